@@ -1,0 +1,39 @@
+cmake_minimum_required(VERSION 3.25)
+project(jointsynth VERSION 0.1.0 LANGUAGES C CXX)
+
+# Release by default: the optimiser runs millions of voxel visits.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(JOINTSYNTH_WERROR "Treat warnings as errors (ON in CI)" OFF)
+option(JOINTSYNTH_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(JOINTSYNTH_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
+set(JOINTSYNTH_SANITIZE "" CACHE STRING "Sanitizers to instrument everything with, e.g. address,undefined")
+
+# Warnings for our own code only (linked PRIVATE).
+add_library(jointsynth_warnings INTERFACE)
+target_compile_options(jointsynth_warnings INTERFACE
+  -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Woverloaded-virtual
+  $<$<BOOL:${JOINTSYNTH_WERROR}>:-Werror>)
+
+if(JOINTSYNTH_SANITIZE)
+  add_compile_options(-fsanitize=${JOINTSYNTH_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${JOINTSYNTH_SANITIZE})
+endif()
+
+include(cmake/Dependencies.cmake)
+
+add_subdirectory(voxel)
+add_subdirectory(bridge)
+add_subdirectory(sim)
+add_subdirectory(tools)
+
+if(JOINTSYNTH_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,1 @@
+# jointsynth::bridge — Bullet, FCL and OSMesa behind our own types.

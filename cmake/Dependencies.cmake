@@ -1,0 +1,49 @@
+# Every dependency is a Debian package; a missing one is a configure error naming it.
+# tools/install_deps.sh installs all of them.
+find_package(PkgConfig QUIET)
+if(NOT PKG_CONFIG_FOUND)
+  message(FATAL_ERROR "pkg-config not found: apt-get install pkg-config (or run tools/install_deps.sh)")
+endif()
+
+macro(jointsynth_require found package)
+  if(NOT ${found})
+    message(FATAL_ERROR "Missing dependency: install the Debian package '${package}' (tools/install_deps.sh installs everything)")
+  endif()
+endmacro()
+
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.3 QUIET NO_MODULE)
+jointsynth_require(Eigen3_FOUND libeigen3-dev)
+
+# Bullet: the double-precision build. Its pkg-config file adds -DBT_USE_DOUBLE_PRECISION, which must
+# match the libraries or the program crashes at run time (bridge/ checks btIsDoublePrecision()).
+pkg_check_modules(BULLET64 QUIET IMPORTED_TARGET bullet-float64)
+jointsynth_require(BULLET64_FOUND libbullet-dev)
+
+find_package(fcl 0.7 QUIET)
+jointsynth_require(fcl_FOUND libfcl-dev)
+pkg_check_modules(CCD QUIET IMPORTED_TARGET ccd)
+jointsynth_require(CCD_FOUND libccd-dev)
+
+# OSMesa provides every gl* symbol; never link -lGL in front of it.
+pkg_check_modules(OSMESA QUIET IMPORTED_TARGET osmesa)
+jointsynth_require(OSMESA_FOUND libosmesa6-dev)
+
+find_package(PNG QUIET)
+jointsynth_require(PNG_FOUND libpng-dev)
+find_package(ZLIB QUIET)
+jointsynth_require(ZLIB_FOUND zlib1g-dev)
+
+find_package(tomlplusplus QUIET)
+jointsynth_require(tomlplusplus_FOUND libtomlplusplus-dev)
+find_package(nlohmann_json 3 QUIET)
+jointsynth_require(nlohmann_json_FOUND nlohmann-json3-dev)
+
+if(JOINTSYNTH_BUILD_TESTS)
+  find_package(GTest QUIET)
+  jointsynth_require(GTest_FOUND libgtest-dev)
+endif()
+if(JOINTSYNTH_BUILD_BENCHMARKS)
+  find_package(benchmark QUIET)
+  jointsynth_require(benchmark_FOUND libbenchmark-dev)
+endif()

@@ -1,0 +1,12 @@
+# jointsynth::voxel — grids, kernels, contact measures and modelling. Depends on Eigen only
+# (ITK stays inside its IO files).
+add_library(jointsynth_voxel
+  body.cc
+  error.cc
+  grid.cc
+  overlap_volume.cc
+  shapes.cc
+)
+add_library(jointsynth::voxel ALIAS jointsynth_voxel)
+target_include_directories(jointsynth_voxel PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(jointsynth_voxel PUBLIC Eigen3::Eigen Threads::Threads PRIVATE jointsynth_warnings)
