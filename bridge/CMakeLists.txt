@@ -1,1 +1,10 @@
-# jointsynth::bridge — Bullet, FCL and OSMesa behind our own types.
+# jointsynth::bridge — Bullet, FCL and OSMesa behind our own types. No bt*/fcl:: type leaves this
+# folder's headers.
+add_library(jointsynth_bridge
+  bridge_version.cc
+)
+add_library(jointsynth::bridge ALIAS jointsynth_bridge)
+target_include_directories(jointsynth_bridge PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(jointsynth_bridge
+  PUBLIC jointsynth::voxel
+  PRIVATE jointsynth_warnings PkgConfig::BULLET64 fcl PkgConfig::CCD PkgConfig::OSMESA PNG::PNG)

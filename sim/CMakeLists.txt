@@ -1,1 +1,9 @@
 # jointsynth::sim — poses, scene files, the contact search, the optimiser and the step loop.
+add_library(jointsynth_sim
+  pose.cc
+)
+add_library(jointsynth::sim ALIAS jointsynth_sim)
+target_include_directories(jointsynth_sim PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(jointsynth_sim
+  PUBLIC jointsynth::voxel jointsynth::bridge
+  PRIVATE jointsynth_warnings tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)

@@ -1,0 +1,38 @@
+// jointsynth: predict a joint's path of motion from one scan. Dispatches to the subcommands.
+#include <cstdio>
+#include <cstring>
+#include <iterator>
+
+#include "tools/command.h"
+
+namespace jointsynth::tools {
+// One declaration and one table row per subcommand (tools/<name>_command.cc).
+int ContactMain(int argc, char** argv);
+int SceneMain(int argc, char** argv);
+
+constexpr Command kCommands[] = {
+    {"contact", "evaluate one pose of the moving body: overlap volume, contact area, D, f", ContactMain},
+    {"scene", "check a scene file and print it fully resolved (--print)", SceneMain},
+};
+}  // namespace jointsynth::tools
+
+int main(int argc, char** argv) {
+  using namespace jointsynth::tools;
+  const auto usage = [](std::FILE* out) {
+    std::fprintf(out, "usage: jointsynth COMMAND [options]   (jointsynth COMMAND --help for details)\n\ncommands:\n");
+    for (const Command& c : kCommands) std::fprintf(out, "  %-12s %s\n", c.name, c.summary);
+  };
+  if (argc < 2) {
+    usage(stderr);
+    return kExitUsage;
+  }
+  if (!std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") || !std::strcmp(argv[1], "help")) {
+    usage(stdout);
+    return kExitOk;
+  }
+  for (const Command& c : kCommands)
+    if (!std::strcmp(argv[1], c.name)) return c.run(argc - 1, argv + 1);
+  std::fprintf(stderr, "jointsynth: unknown command '%s'\n", argv[1]);
+  usage(stderr);
+  return kExitUsage;
+}
