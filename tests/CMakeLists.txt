@@ -12,3 +12,4 @@ function(jointsynth_add_gtest target)
 endfunction()
 
 add_subdirectory(voxel)
+add_subdirectory(sim)

@@ -7,12 +7,13 @@
 
 namespace jointsynth::tools {
 // One declaration and one table row per subcommand (tools/<name>_command.cc).
-int ContactMain(int argc, char** argv);
-int SceneMain(int argc, char** argv);
+int VersionMain(int, char**) {
+  std::printf("jointsynth %s\n", JOINTSYNTH_VERSION);
+  return kExitOk;
+}
 
 constexpr Command kCommands[] = {
-    {"contact", "evaluate one pose of the moving body: overlap volume, contact area, D, f", ContactMain},
-    {"scene", "check a scene file and print it fully resolved (--print)", SceneMain},
+    {"version", "print the version", VersionMain},
 };
 }  // namespace jointsynth::tools
 
