@@ -1,0 +1,45 @@
+#pragma once
+// Resolving the volume constraint (DESIGN §6, thesis §4.3.2 Figures 22–23): the vertical component
+// of the pose is not optimised but solved so that the kernel overlap V(y) equals V0.
+//
+// The search, along the motion frame's vertical axis:
+//  1. Start at y_start. If V(y_start) > 0, back off against `step_mm` until V = 0 (within
+//     maximum_mm of the start), so that the contact boundary and V0 both lie ahead.
+//  2. Step by `step_mm` (signed; negative compresses downwards) until V ≥ V0, within maximum_mm of
+//     where the stepping began. This brackets V0: V(y_lo) < V0 ≤ V(y_hi).
+//  3. y_contact: refine the bracket by regula falsi with the Illinois safeguard until successive
+//     estimates differ by less than accuracy_mm, or |V − V0| ≤ 1e-9·V0.
+//  4. y_noncontact: bisection between the last V = 0 and the first V > 0 position met, until the
+//     interval is below accuracy_mm; y_noncontact is its V > 0 end (the first contact known).
+//  5. D = |y_contact − y_noncontact|.
+// Infeasible (a result, never an exception or NaN): the overlap does not clear while backing off, the
+// bodies never touch, or V0 is not reached, within maximum_mm.
+
+#include <functional>
+#include <string>
+
+namespace jointsynth {
+
+struct VolumeConstraintOptions {
+  double v0_mm3 = 1.0;       // > 0
+  double step_mm = -0.5;     // signed, ≠ 0
+  double maximum_mm = 20.0;  // > 0
+  double accuracy_mm = 0.005;  // > 0
+};
+
+struct VolumeConstraintResult {
+  bool feasible = false;
+  std::string reason;             // why infeasible; empty when feasible
+  double y_contact_mm = 0;        // where V = V0 (within accuracy); meaningful only when feasible
+  double y_noncontact_mm = 0;     // the first-touch boundary
+  double D_mm = 0;                // |y_contact − y_noncontact|
+  double volume_mm3 = 0;          // V(y_contact)
+  int evaluations = 0;            // calls of V
+};
+
+/// volume(y) is the kernel overlap with the moving body's vertical pose component set to y (mm).
+/// It must be ≥ 0 and non-decreasing along sign(step_mm).
+VolumeConstraintResult SolveVolumeConstraint(const std::function<double(double)>& volume,
+                                             double y_start_mm, const VolumeConstraintOptions& options);
+
+}  // namespace jointsynth
