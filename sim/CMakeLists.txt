@@ -1,6 +1,7 @@
 # jointsynth::sim — poses, scene files, the contact search, the optimiser and the step loop.
 add_library(jointsynth_sim
   pose.cc
+  volume_constraint.cc
 )
 add_library(jointsynth::sim ALIAS jointsynth_sim)
 target_include_directories(jointsynth_sim PUBLIC ${PROJECT_SOURCE_DIR})
