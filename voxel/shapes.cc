@@ -31,7 +31,9 @@ bool ShapeContains(const ShapeSpec& shape, const Eigen::Vector3d& q) {
       if (!(q.array().abs() <= half.array() + kTol).all()) return false;
       const bool in_groove_width = std::abs(q.z()) < shape.track_width_vox / 2.0 - kTol;
       const bool in_groove_depth = q.y() > half.y() - shape.track_depth_vox + kTol;
-      return !(in_groove_width && in_groove_depth);
+      const bool in_groove_length =
+          shape.track_length_vox <= 0 || q.x() < -half.x() + shape.track_length_vox - kTol;
+      return !(in_groove_width && in_groove_depth && in_groove_length);
     }
   }
   return false;

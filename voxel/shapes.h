@@ -8,9 +8,11 @@
 //  - box [nx, ny, nz]: a box nx·h × ny·h × nz·h (N = the box size);
 //  - sphere d: diameter d (N = ⌈d⌉);
 //  - ellipsoid [dx, dy, dz]: diameters (N = ⌈d⌉ per axis);
-//  - track { block = [nx, ny, nz], width = w, depth = k }: the block with a straight groove along x in
-//    its top (+y) face, w wide along z and k deep, centred in z. The groove is open: voxels on its
-//    side walls belong to the block. (N = the block size.)
+//  - track { block = [nx, ny, nz], width = w, depth = k, length = L }: the block with a straight groove
+//    along x in its top (+y) face, w wide along z and k deep, centred in z. The groove runs from the
+//    block's −x face for L voxels (default: the whole block), so that a body stepped along +x can
+//    leave it and meet the flat top (thesis §5.1 example two). The groove is open: voxels on its side
+//    and end walls belong to the block. (N = the block size.)
 
 #include <optional>
 
@@ -26,6 +28,7 @@ struct ShapeSpec {
   Eigen::Vector3d size_vox = Eigen::Vector3d::Ones();  // box / ellipsoid / track block; sphere: d, d, d
   double track_width_vox = 0;                          // track only
   double track_depth_vox = 0;                          // track only
+  double track_length_vox = 0;                         // track only; 0 = the whole block
   std::optional<Eigen::Vector3i> lattice;              // overrides N (DESIGN §2)
 };
 

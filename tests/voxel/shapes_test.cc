@@ -67,5 +67,16 @@ TEST(Shapes, TrackHasAGrooveAlongXInItsTopFace) {
   EXPECT_TRUE(g.occupied(7, 2, 10));  // groove floor
 }
 
+TEST(Shapes, TrackGrooveOfLimitedLengthEndsInAWall) {
+  ShapeSpec s = Shape(ShapeSpec::Kind::kTrack, {20, 6, 15});
+  s.track_width_vox = 7;
+  s.track_depth_vox = 2;
+  s.track_length_vox = 12;  // x from −10 to +2 (voxel centres −9.5 … 1.5: 12 columns)
+  const VoxelGrid g = MakeShapeGrid(s, 1.0, {0, 0, 0});
+  EXPECT_EQ(g.CountOccupied(), 20 * 6 * 15 - 12 * 2 * 7);
+  EXPECT_FALSE(g.occupied(11, 5, 7));  // x = 1.5: still groove
+  EXPECT_TRUE(g.occupied(12, 5, 7));   // x = 2.5: the end wall
+}
+
 }  // namespace
 }  // namespace jointsynth
