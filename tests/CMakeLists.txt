@@ -13,3 +13,6 @@ endfunction()
 
 add_subdirectory(voxel)
 add_subdirectory(sim)
+if(JOINTSYNTH_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

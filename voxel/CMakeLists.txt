@@ -1,11 +1,15 @@
 # jointsynth::voxel — grids, kernels, contact measures and modelling. Depends on Eigen only
 # (ITK stays inside its IO files).
 add_library(jointsynth_voxel
+  atomic_file.cc
   body.cc
+  contact_area.cc
   error.cc
   grid.cc
+  marching_cubes.cc
   overlap_volume.cc
   shapes.cc
+  surface_io.cc
 )
 add_library(jointsynth::voxel ALIAS jointsynth_voxel)
 target_include_directories(jointsynth_voxel PUBLIC ${PROJECT_SOURCE_DIR})

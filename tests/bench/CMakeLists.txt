@@ -1,0 +1,11 @@
+# Google Benchmark targets (STYLE §5). Each runs once under ctest as a smoke test (label `bench`), so
+# they don't rot; run the binaries directly for figures.
+function(jointsynth_add_benchmark target)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${target} ${ARG_SOURCES})
+  target_link_libraries(${target} PRIVATE ${ARG_LIBS} benchmark::benchmark jointsynth_warnings)
+  add_test(NAME ${target} COMMAND ${target} --benchmark_min_time=0.01)
+  set_tests_properties(${target} PROPERTIES LABELS bench)
+endfunction()
+
+jointsynth_add_benchmark(contact_bench SOURCES contact_bench.cc LIBS jointsynth::voxel)
