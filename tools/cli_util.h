@@ -1,0 +1,35 @@
+#pragma once
+// Small helpers shared by the subcommands: pose parsing, error printing, the progress bar.
+
+#include <chrono>
+#include <optional>
+#include <string>
+
+#include "sim/pose.h"
+#include "voxel/error.h"
+
+namespace jointsynth::tools {
+
+/// "x,y,z,roll,pitch,yaw" in mm and degrees → a PoseVector in mm and radians. nullopt if malformed.
+std::optional<PoseVector> ParsePoseArgument(const std::string& text);
+
+/// Prints "jointsynth: <error>" as one line on stderr and returns kExitBadInput.
+int ReportError(const Error& error);
+
+/// A one-line progress bar on stderr, drawn only when stderr is a terminal.
+class ProgressBar {
+ public:
+  explicit ProgressBar(std::string label);
+  /// done of total finished; `detail` is shown after the bar (e.g. "roll=2.5 f=19.8").
+  void Update(size_t done, size_t total, const std::string& detail);
+  /// Ends the line (if one was drawn).
+  void Finish();
+
+ private:
+  std::string label_;
+  bool enabled_ = false;
+  bool drawn_ = false;
+  std::chrono::steady_clock::time_point start_;
+};
+
+}  // namespace jointsynth::tools

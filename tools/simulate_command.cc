@@ -1,0 +1,126 @@
+// jointsynth simulate SCENE --out DIR   and   jointsynth exhaustive SCENE --out DIR
+// Synthesises the path of motion (DESIGN §9) with stepped Fletcher–Reeves, or with the exhaustive
+// baseline, and writes the run folder (sim/run_files.h).
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "sim/run_files.h"
+#include "tools/cli_util.h"
+#include "tools/command.h"
+#include "voxel/parallel.h"
+
+namespace jointsynth::tools {
+namespace {
+
+int RunSearch(int argc, char** argv, SearchKind kind) {
+  const bool fr = kind == SearchKind::kFletcherReeves;
+  CLI::App app{fr ? "Synthesise the path of motion: step one DOF and optimise the others with "
+                    "Fletcher–Reeves at each step (DESIGN §9)."
+                  : "The exhaustive baseline: at each step, sample every free DOF on the scene's "
+                    "[exhaustive] grid and keep the best f (thesis §5.1).",
+               fr ? "jointsynth simulate" : "jointsynth exhaustive"};
+  std::string scene_file, out_dir, data_dir;
+  bool resume = false, force = false, no_cull = false, quiet = false;
+  int threads = DefaultThreadCount(), max_steps = -1;
+  app.add_option("SCENE", scene_file, "scene file (TOML)")->required();
+  app.add_option("--out", out_dir, "run folder for path.csv, transforms.csv, run.json, ...")->required();
+  app.add_flag("--resume", resume, "continue an interrupted run in --out from its last finished step");
+  app.add_flag("--force", force, "replace an earlier run in --out");
+  app.add_option("--threads", threads, "worker threads (results do not depend on it)")
+      ->default_val(threads)->check(CLI::Range(1, 256));
+  app.add_flag("--no-cull", no_cull, "run the plain narrow phase without FCL brick culling");
+  app.add_option("--max-steps", max_steps, "stop after this many new steps (resumable); -1: all")
+      ->default_val(-1);
+  app.add_option("--data", data_dir, "what ${JOINTSYNTH_DATA} expands to in the scene's paths");
+  app.add_flag("--quiet", quiet, "no summary on stdout");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? kExitOk : kExitUsage;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  SceneLoadOptions load;
+  if (!data_dir.empty()) load.data_dir = data_dir;
+  Expected<Scene> scene = LoadScene(scene_file, load);
+  if (!scene.ok()) return ReportError(scene.error());
+
+  const std::filesystem::path dir(out_dir);
+  std::vector<StepRecord> done;
+  if (resume) {
+    Expected<std::vector<StepRecord>> earlier = ReadRunForResume(dir, *scene);
+    if (!earlier.ok()) return ReportError(earlier.error());
+    done = std::move(earlier).value();
+    std::fprintf(stderr, "jointsynth: resuming %s after %zu finished steps\n", dir.c_str(), done.size());
+  } else if (std::filesystem::exists(dir / "path.csv") && !force) {
+    return ReportError(Error{(dir / "path.csv").string(), 0, "",
+                             "an earlier run is there; pass --resume to continue it or --force to replace it"});
+  }
+
+  const ContactModel model(*scene);
+  RunInfo info;
+  info.command = fr ? "simulate" : "exhaustive";
+  info.version = JOINTSYNTH_VERSION;
+  info.threads = threads;
+  info.cull = !no_cull;
+  ProgressBar progress(fr ? "simulate" : "exhaustive");
+  std::optional<Error> write_error;
+  PathSearchOptions options;
+  options.kind = kind;
+  options.threads = threads;
+  options.evaluator.cull = !no_cull;
+  options.max_new_steps = max_steps;
+  options.on_step = [&](const std::vector<StepRecord>& steps, size_t total) {
+    const StepRecord& s = steps.back();
+    const Dof step = scene->spec.motion.step;
+    std::string detail = std::string(DofName(step)) + "=" +
+                         FormatDouble(DofToFileUnit(step, s.step_value)) + " " + std::string(DofUnit(step));
+    detail += s.measures.feasible ? "  f=" + FormatDouble(s.measures.f) : "  infeasible";
+    progress.Update(steps.size(), total, detail);
+    info.complete = steps.size() == total;
+    info.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (!write_error) {
+      Expected<bool> ok = WriteRunFolder(dir, *scene, steps, info);
+      if (!ok.ok()) write_error = ok.error();
+    }
+  };
+  const std::vector<StepRecord> steps = RunPathSearch(model, options, std::move(done));
+  progress.Finish();
+  if (write_error) return ReportError(*write_error);
+  // A resumed run with nothing left still refreshes its files.
+  info.complete = steps.size() == StepValues(scene->spec.motion).size();
+  info.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (Expected<bool> ok = WriteRunFolder(dir, *scene, steps, info); !ok.ok()) return ReportError(ok.error());
+
+  if (!quiet) {
+    int feasible = 0, evaluations = 0;
+    double seconds = 0;
+    for (const StepRecord& s : steps) {
+      feasible += s.measures.feasible;
+      evaluations += s.evaluations;
+      seconds += s.seconds;
+    }
+    std::printf("%s: %zu steps (%d feasible), %d evaluations, %.2f s in steps -> %s\n", info.command.c_str(),
+                steps.size(), feasible, evaluations, seconds, dir.c_str());
+    const AxisFit axis = FitPathAxis(*scene, steps);
+    if (axis.valid)
+      std::printf("axis: direction (%.4f, %.4f, %.4f), inclination %.2f deg, deviation %.2f deg, "
+                  "dispersion %.2f deg\n",
+                  axis.direction_W.x(), axis.direction_W.y(), axis.direction_W.z(), axis.inclination_deg,
+                  axis.deviation_deg, axis.dispersion_deg);
+    else
+      std::printf("axis: undefined (fewer than two feasible steps with a measurable rotation)\n");
+    if (!info.complete) std::printf("incomplete: continue with --resume\n");
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+int SimulateMain(int argc, char** argv) { return RunSearch(argc, argv, SearchKind::kFletcherReeves); }
+int ExhaustiveMain(int argc, char** argv) { return RunSearch(argc, argv, SearchKind::kExhaustive); }
+
+}  // namespace jointsynth::tools
