@@ -2,9 +2,15 @@
 # folder's headers.
 add_library(jointsynth_bridge
   bridge_version.cc
+  plot.cc
+  renderer.cc
+  video_writer.cc
+  vtk_export.cc
 )
 add_library(jointsynth::bridge ALIAS jointsynth_bridge)
 target_include_directories(jointsynth_bridge PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(jointsynth_bridge
   PUBLIC jointsynth::voxel
-  PRIVATE jointsynth_warnings PkgConfig::BULLET64 fcl PkgConfig::CCD PkgConfig::OSMESA PNG::PNG)
+  PRIVATE jointsynth_warnings PkgConfig::BULLET64 fcl PkgConfig::CCD PkgConfig::OSMESA PNG::PNG
+          PkgConfig::LIBAVFORMAT PkgConfig::LIBAVCODEC PkgConfig::LIBSWSCALE PkgConfig::LIBAVUTIL GIF::GIF
+          PkgConfig::PLPLOT)

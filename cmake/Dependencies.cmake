@@ -34,6 +34,21 @@ jointsynth_require(PNG_FOUND libpng-dev)
 find_package(ZLIB QUIET)
 jointsynth_require(ZLIB_FOUND zlib1g-dev)
 
+# Animation and plots (bridge/video_writer.cc, bridge/plot.cc): MP4 through libavcodec's libx264,
+# animated GIF through giflib, plots through PLplot's svg and cairo (pngcairo) drivers.
+pkg_check_modules(LIBAVCODEC QUIET IMPORTED_TARGET libavcodec)
+jointsynth_require(LIBAVCODEC_FOUND libavcodec-dev)
+pkg_check_modules(LIBAVFORMAT QUIET IMPORTED_TARGET libavformat)
+jointsynth_require(LIBAVFORMAT_FOUND libavformat-dev)
+pkg_check_modules(LIBAVUTIL QUIET IMPORTED_TARGET libavutil)
+jointsynth_require(LIBAVUTIL_FOUND libavutil-dev)
+pkg_check_modules(LIBSWSCALE QUIET IMPORTED_TARGET libswscale)
+jointsynth_require(LIBSWSCALE_FOUND libswscale-dev)
+find_package(GIF QUIET)
+jointsynth_require(GIF_FOUND libgif-dev)
+pkg_check_modules(PLPLOT QUIET IMPORTED_TARGET plplot)
+jointsynth_require(PLPLOT_FOUND "libplplot-dev plplot-driver-cairo")
+
 find_package(tomlplusplus QUIET)
 jointsynth_require(tomlplusplus_FOUND libtomlplusplus-dev)
 find_package(nlohmann_json 3 QUIET)

@@ -13,6 +13,7 @@ endfunction()
 
 add_subdirectory(voxel)
 add_subdirectory(sim)
+add_subdirectory(bridge)
 if(JOINTSYNTH_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
