@@ -77,6 +77,7 @@ class CachedObjective {
 struct LinePoint {
   double t = 0;
   std::optional<double> f;
+  Eigen::VectorXd x;  // the point exactly as evaluated (the result must be one of them, bit for bit)
 };
 
 // The vertex of the parabola through three points with t1 < t2 < t3, if the parabola is concave.
@@ -150,11 +151,12 @@ class Search {
 
     const double h = options_.line_step;
     const double accuracy = options_.line_accuracy;
-    std::vector<LinePoint> line = {{0.0, f0}};
+    std::vector<LinePoint> line = {{0.0, f0, x}};
     {
-      const std::vector<std::optional<double>> fs = objective_.Evaluate(std::vector<Eigen::VectorXd>{point_at(h), point_at(2 * h)});
-      line.push_back({h, fs[0]});
-      line.push_back({2 * h, fs[1]});
+      std::vector<Eigen::VectorXd> first = {point_at(h), point_at(2 * h)};
+      const std::vector<std::optional<double>> fs = objective_.Evaluate(first);
+      line.push_back({h, fs[0], std::move(first[0])});
+      line.push_back({2 * h, fs[1], std::move(first[1])});
     }
     std::optional<double> previous_estimate;
     for (int iteration = 0; iteration < options_.max_line_iterations; ++iteration) {
@@ -203,7 +205,9 @@ class Search {
       auto at = std::lower_bound(line.begin(), line.end(), *trial,
                                  [](const LinePoint& p, double t) { return p.t < t; });
       if (at != line.end() && at->t == *trial) break;  // nothing new to learn
-      line.insert(at, LinePoint{*trial, objective_.EvaluateOne(point_at(*trial))});
+      Eigen::VectorXd x_trial = point_at(*trial);
+      const std::optional<double> f_trial = objective_.EvaluateOne(x_trial);
+      line.insert(at, LinePoint{*trial, f_trial, std::move(x_trial)});
     }
     LineResult result;
     result.x = x;
@@ -213,7 +217,7 @@ class Search {
       if (line[i].f && *line[i].f > *line[b].f) b = i;
     }
     if (b != 0 && *line[b].f > f0) {
-      result.x = point_at(line[b].t);
+      result.x = line[b].x;
       result.f = *line[b].f;
       result.t = line[b].t;
       result.stalled = false;

@@ -88,7 +88,8 @@ struct FletcherReevesStep {
 };
 
 struct FletcherReevesResult {
-  Eigen::VectorXd x;                     // the best point found, original units
+  Eigen::VectorXd x;                     // the best point found, original units: x0 itself or,
+                                         // bit for bit, one of the points passed to the objective
   std::optional<double> f;               // f(x); nullopt only for kInfeasible
   int iterations = 0;                    // line searches done (a restart retry counts as one)
   int evaluations = 0;                   // distinct points evaluated, the start included

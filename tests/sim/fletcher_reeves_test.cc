@@ -25,6 +25,11 @@ struct Recorder {
   int points = 0;  // all points passed, duplicates included
   std::set<std::vector<double>> distinct;
 
+  // The result must be a point the objective saw, bit for bit (callers look its measures up).
+  bool Saw(const Eigen::VectorXd& x) const {
+    return distinct.count(std::vector<double>(x.data(), x.data() + x.size())) > 0;
+  }
+
   BatchObjective Batch() {
     return [this](const std::vector<Eigen::VectorXd>& xs) {
       batch_sizes.push_back(static_cast<int>(xs.size()));
@@ -99,6 +104,7 @@ TEST(FletcherReeves, ConcaveQuadraticInAboutNLineSearches) {
     EXPECT_EQ(rec.batch_sizes[0], 1);
     EXPECT_EQ(rec.batch_sizes[1], 8);
     EXPECT_EQ(rec.batch_sizes[2], 2);
+    EXPECT_TRUE(rec.Saw(r.x));
   }
 }
 
@@ -137,6 +143,7 @@ TEST(FletcherReeves, RosenbrockRidgeReachesTheMaximiser) {
   EXPECT_LT((r.x - Eigen::Vector2d(1, 1)).norm(), 1e-2) << StopReasonName(r.stop_reason);
   EXPECT_GT(*r.f, -1e-4);
   EXPECT_NE(r.stop_reason, StopReason::kMaxIterations);
+  EXPECT_TRUE(rec.Saw(r.x));
   EXPECT_EQ(r.evaluations, static_cast<int>(rec.distinct.size()));
   EXPECT_EQ(rec.points, r.evaluations);
 }
@@ -189,6 +196,7 @@ TEST(FletcherReeves, InfeasibleRegionIsAvoided) {
   ExpectFiniteResult(r);
   EXPECT_GT(infeasible_asked, 0);  // the test does probe the region
   EXPECT_LE(r.x[0], 0.5);
+  EXPECT_TRUE(rec.Saw(r.x));
   EXPECT_EQ(*r.f, -(r.x - c).squaredNorm());
   // Close to the constrained maximiser: within a few difference intervals (0.01) of it.
   EXPECT_LT((r.x - Eigen::Vector3d(0.5, 0.3, -0.2)).norm(), 0.05) << r.x.transpose();
