@@ -16,6 +16,8 @@ packages=(
   libgif-dev libavcodec-dev libavformat-dev libavutil-dev libswscale-dev libplplot-dev plplot-driver-cairo
   # the segmentation studio
   libcpp-httplib-dev
+  # the studio's browser test (tests/tools/studio_e2e, Playwright with /usr/bin/chromium)
+  chromium
 )
 
 missing=()

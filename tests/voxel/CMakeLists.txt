@@ -4,7 +4,12 @@ jointsynth_add_gtest(voxel_tests
     grid_test.cc
     marching_cubes_test.cc
     overlap_volume_test.cc
+    seg_script_test.cc
+    seg_session_test.cc
+    segmentation_io_test.cc
+    segmentation_test.cc
     shapes_test.cc
+    slice_display_test.cc
     surface_io_test.cc
   LIBS jointsynth::voxel
   LABELS unit)
