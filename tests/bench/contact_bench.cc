@@ -1,7 +1,8 @@
 // Per-evaluation cost of the contact measures at a subtalar-size grid (DESIGN §14): two thick
 // ellipsoidal shells of ~40,000 voxels each, each on its own 256×256×86 lattice at h = 0.6 mm, placed
 // in partial contact: their outer surfaces interpenetrate at the poles by 1.5 or 4 voxels (the
-// benchmark argument, in tenths of a voxel).
+// benchmark argument, in tenths of a voxel). Argument 720 (72 voxels) puts the two shells on top of
+// each other, tilted: the worst case, where every voxel of one reaches the other's occupied box.
 // Single thread, no culling mask (the plain evaluation that culled runs are compared with).
 //
 //   build-*/tests/bench/contact_bench --benchmark_min_time=1
@@ -76,7 +77,7 @@ void BM_OverlapVolume(benchmark::State& state) {
   state.counters["volume_mm3"] = r.volume_mm3;
   state.counters["moving_voxels"] = static_cast<double>(f.moving.voxel_count());
 }
-BENCHMARK(BM_OverlapVolume)->Arg(15)->Arg(40)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_OverlapVolume)->Arg(15)->Arg(40)->Arg(720)->Unit(benchmark::kMillisecond);
 
 void ReportArea(benchmark::State& state, const ContactAreaResult& r) {
   state.counters["voxels_visited"] = static_cast<double>(r.voxels_visited);
@@ -98,7 +99,7 @@ void BM_ContactAreaOverFixed(benchmark::State& state) {
   }
   ReportArea(state, r);
 }
-BENCHMARK(BM_ContactAreaOverFixed)->Arg(15)->Arg(40)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ContactAreaOverFixed)->Arg(15)->Arg(40)->Arg(720)->Unit(benchmark::kMillisecond);
 
 void BM_ContactAreaOverMoving(benchmark::State& state) {
   const Fixture& f = GetFixture();

@@ -8,6 +8,7 @@
 #include <numbers>
 #include <random>
 #include <set>
+#include <thread>
 
 #include <gtest/gtest.h>
 
@@ -347,6 +348,27 @@ TEST(ContactArea, ScratchIsReusableAcrossBodies) {
   EXPECT_EQ(a1, ComputeContactArea(a, sa, b, X_AB, fresh1).area_mm2);
   EXPECT_EQ(b1, ComputeContactArea(b, sb, a, X_BA, fresh2).area_mm2);
   EXPECT_EQ(a1, a2);
+}
+
+// One shared ContactSurface, one scratch per thread: concurrent evaluations give the serial results.
+TEST(ContactArea, ConcurrentEvaluationsShareOneSurface) {
+  std::mt19937 rng(41);
+  const VoxelBody m = RandomBlob(rng, {16, 14, 14}, 0.5, 4);
+  const VoxelBody o = RandomBlob(rng, {12, 12, 12}, 0.5, 3);
+  const ContactSurface s = ContactSurface::Build(m);
+  std::vector<Eigen::Isometry3d> poses;
+  for (int q = 0; q < 64; ++q) poses.push_back(RandomPose(rng, m, o));
+  std::vector<double> serial(poses.size()), parallel(poses.size());
+  ContactAreaScratch scratch;
+  for (size_t q = 0; q < poses.size(); ++q) serial[q] = ComputeContactArea(m, s, o, poses[q], scratch).area_mm2;
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t)
+    threads.emplace_back([&, t] {
+      ContactAreaScratch own;
+      for (size_t q = t; q < poses.size(); q += 4) parallel[q] = ComputeContactArea(m, s, o, poses[q], own).area_mm2;
+    });
+  for (std::thread& t : threads) t.join();
+  EXPECT_EQ(parallel, serial);
 }
 
 TEST(ContactArea, FarApartIsZeroWithNothingVisited) {
