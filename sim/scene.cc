@@ -4,7 +4,11 @@
 #include <string>
 #include <utility>
 
+#include "voxel/label_body.h"
+#include "voxel/mesh_io.h"
+#include "voxel/mesh_voxelize.h"
 #include "voxel/shapes.h"
+#include "voxel/volume_io.h"
 
 namespace jointsynth {
 namespace {
@@ -22,7 +26,27 @@ Expected<VoxelGrid> BuildGrid(const SceneSpec& spec, const BodySpec& body) {
   if (const auto* shape = std::get_if<ShapeSource>(&body.source)) {
     return MakeShapeGrid(shape->shape, body.voxel_mm, shape->center_mm);
   }
-  return BodyError(spec, body, "source", "this body source is not supported by this build");
+  // A file-level error (the file's own name, line and field) keeps its text; the scene's field is
+  // put in front so that the user sees both where in the scene and what in the file.
+  const auto wrap = [&](const char* key, const Error& e) {
+    return BodyError(spec, body, key, e.ToString());
+  };
+  if (const auto* labels = std::get_if<LabelsSource>(&body.source)) {
+    Expected<LabelImage> image = ReadLabelImage(labels->file.string());
+    if (!image.ok()) return wrap("labels.file", image.error());
+    Expected<VoxelGrid> grid = GridFromLabels(*image, labels->labels, body.voxel_mm, labels->file.string());
+    if (!grid.ok()) return wrap("labels.label", grid.error());
+    return grid;
+  }
+  const auto& mesh_source = std::get<MeshSource>(body.source);
+  Expected<TriangleMesh> mesh = ReadMesh(mesh_source.file);
+  if (!mesh.ok()) return wrap("mesh.file", mesh.error());
+  VoxelizeOptions options;
+  options.mesh_name = mesh_source.file.string();
+  Expected<VoxelGrid> grid =
+      VoxelizeMesh(TransformMesh(*mesh, mesh_source.file_to_world), body.voxel_mm, options);
+  if (!grid.ok()) return wrap("mesh.file", grid.error());
+  return grid;
 }
 
 }  // namespace
@@ -34,8 +58,8 @@ Expected<Scene> BuildScene(SceneSpec spec) {
     Expected<VoxelGrid> grid = BuildGrid(spec, *body);
     if (!grid.ok()) return grid.error();
     if (grid->CountOccupied() == 0)
-      return BodyError(spec, *body, "shape",
-                       "the body has no occupied voxel (its lattice holds no voxel centre inside it)");
+      return BodyError(spec, *body, "source",
+                       "the body has no occupied voxel (no voxel centre lies inside it at this voxel_mm)");
     bodies[body->fixed ? 0 : 1] = VoxelBody(body->name, std::move(grid).value());
   }
   scene.fixed = std::move(bodies[0]);
