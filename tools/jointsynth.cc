@@ -7,12 +7,18 @@
 
 namespace jointsynth::tools {
 // One declaration and one table row per subcommand (tools/<name>_command.cc).
+int ReformatMain(int argc, char** argv);
+int ResampleMain(int argc, char** argv);
+int PhantomMain(int argc, char** argv);
 int VersionMain(int, char**) {
   std::printf("jointsynth %s\n", JOINTSYNTH_VERSION);
   return kExitOk;
 }
 
 constexpr Command kCommands[] = {
+    {"reformat", "permute/flip a volume's axes, keeping every voxel's world position", ReformatMain},
+    {"resample", "resample a volume to cubic voxels (trilinear; --labels: nearest)", ResampleMain},
+    {"phantom", "write a scan-like two-bone MR phantom and its label map", PhantomMain},
     {"version", "print the version", VersionMain},
 };
 }  // namespace jointsynth::tools

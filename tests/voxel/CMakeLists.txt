@@ -2,8 +2,12 @@ jointsynth_add_gtest(voxel_tests
   SOURCES
     contact_area_test.cc
     grid_test.cc
+    label_body_test.cc
     marching_cubes_test.cc
     overlap_volume_test.cc
+    reformat_test.cc
+    resample_test.cc
+    scan_phantom_test.cc
     seg_script_test.cc
     seg_session_test.cc
     segmentation_io_test.cc
@@ -11,5 +15,6 @@ jointsynth_add_gtest(voxel_tests
     shapes_test.cc
     slice_display_test.cc
     surface_io_test.cc
+    volume_io_test.cc
   LIBS jointsynth::voxel
   LABELS unit)
