@@ -17,6 +17,7 @@
 #include "voxel/mesh_voxelize.h"
 
 namespace jointsynth {
+
 namespace {
 
 TriangleMesh BumpySphere(int levels, double r) {
@@ -78,6 +79,8 @@ void BM_VoxelizeBumpySphere(benchmark::State& state) {
 }
 BENCHMARK(BM_VoxelizeBumpySphere)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
+}  // namespace
+
 std::filesystem::path RealFile() {
   const char* data = std::getenv("JOINTSYNTH_DATA");
   if (data == nullptr) return {};
@@ -99,7 +102,6 @@ void BM_ReadReal(benchmark::State& state) {
     benchmark::DoNotOptimize(mesh->vertices.data());
   }
 }
-BENCHMARK(BM_ReadReal)->Unit(benchmark::kMillisecond);
 
 void BM_VoxelizeReal(benchmark::State& state) {
   const std::filesystem::path file = RealFile();
@@ -120,9 +122,22 @@ void BM_VoxelizeReal(benchmark::State& state) {
   }
   state.counters["triangles"] = static_cast<double>(mesh->triangles.size());
 }
-BENCHMARK(BM_VoxelizeReal)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
-}  // namespace
 }  // namespace jointsynth
 
-BENCHMARK_MAIN();
+// The real-mesh benchmarks are registered only when the data is there, so that the ctest smoke run
+// stays clean without it.
+int main(int argc, char** argv) {
+  if (!jointsynth::RealFile().empty()) {
+    benchmark::RegisterBenchmark("BM_ReadReal", jointsynth::BM_ReadReal)->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark("BM_VoxelizeReal", jointsynth::BM_VoxelizeReal)
+        ->Arg(1)
+        ->Arg(2)
+        ->Unit(benchmark::kMillisecond);
+  }
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
