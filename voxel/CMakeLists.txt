@@ -8,6 +8,8 @@ add_library(jointsynth_voxel
   grid.cc
   label_body.cc
   marching_cubes.cc
+  mesh_io.cc
+  mesh_voxelize.cc
   overlap_volume.cc
   reformat.cc
   resample.cc

@@ -9,3 +9,4 @@ function(jointsynth_add_benchmark target)
 endfunction()
 
 jointsynth_add_benchmark(contact_bench SOURCES contact_bench.cc LIBS jointsynth::voxel)
+jointsynth_add_benchmark(voxelize_bench SOURCES voxelize_bench.cc LIBS jointsynth::voxel)

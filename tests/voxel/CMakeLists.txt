@@ -4,6 +4,8 @@ jointsynth_add_gtest(voxel_tests
     grid_test.cc
     label_body_test.cc
     marching_cubes_test.cc
+    mesh_io_test.cc
+    mesh_voxelize_test.cc
     overlap_volume_test.cc
     reformat_test.cc
     resample_test.cc
