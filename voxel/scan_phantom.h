@@ -21,13 +21,16 @@
 //   b(p) = 1 + bias_amplitude · (0.3·x/X + 0.2·y/Y + 0.5·z/Z),
 // with X, Y, Z the half field of view (so 1 − bias_amplitude ≤ b ≤ 1 + bias_amplitude).
 // Defaults: mean = {0: 300 soft tissue, 1 and 3: 100 bone, 2 and 4: 550 cartilage, 5: 900 fluid},
-// noise_sigma = 20, bias_amplitude = 0.1. So within a structure the values spread over
-// mean·(1 ± 0.1) ± 3·20, and neighbouring structures stay ≥ 115 apart (bone 110 + 60 against
-// soft tissue 270 − 60, …) locally, where the bias is nearly constant, by ≥ 200 (10σ).
+// noise_sigma = 20, bias_amplitude = 0.1. Noise-free ranges over the whole field of view:
+// bone 90–110, soft tissue 270–330, cartilage 495–605, fluid 810–990, so the structures are
+// separated by ≥ 160 (8σ) even across the bias field, and at one place (one b) neighbouring
+// means differ by 200·b ≥ 180 (bone/soft tissue), 250·b ≥ 225 (soft tissue/cartilage) and
+// 350·b ≥ 315 (cartilage/fluid). Within a structure the sample σ is 20 plus the bias spread.
 // No partial-volume blurring: the label map is exactly the sampled analytic shapes.
 //
-// Noise is a counter-based hash of (seed, linear voxel index) turned Gaussian by Box–Muller, so
-// the volume is bit-identical per seed on every platform and thread count.
+// Noise is a counter-based hash of (seed, linear voxel index) turned Gaussian by Box–Muller (no
+// std::normal_distribution, whose output differs between standard libraries), so the volume is
+// bit-identical per seed whatever the thread count (and across machines sharing a libm).
 
 #include <array>
 #include <cstdint>

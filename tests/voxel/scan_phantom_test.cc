@@ -79,17 +79,18 @@ TEST(ScanPhantom, LabelsAreTheSampledAnalyticShapes) {
       Cap(14.5, 10.5) - Cap(12, 8),         // 4 talus cartilage cap
       Cap(16.5, 9.5) - Cap(14.5, 7.5),      // 5 fluid
   };
-  // Tolerance: a voxel-centre sample of a shape misclassifies only voxels whose cell meets the
-  // boundary, and those errors largely cancel. The thin layers (2–2.5 mm, about two slices of
-  // 1.05 mm) are sampled worst; 4 % covers them, 1 % the bones.
+  // Tolerance: sampling at voxel centres moves each face of a shape by less than one spacing, so
+  // the volume error is a fraction of (surface area · spacing), and errors partly cancel. Measured
+  // (they are deterministic): calcaneus bone −0.84 % (the block's x extent samples 76 centres,
+  // 47.5 mm instead of 48), talus bone −0.03 %, the 2–2.5 mm layers −0.3 … −2.6 % (fluid, about
+  // two 1.05 mm slices thick). Bones get 2 %, the thin layers 4 %.
   const double voxel_mm3 = g.spacing_mm.prod();
-  const double tolerance[6] = {0, 0.01, 0.04, 0.01, 0.04, 0.04};
+  const double tolerance[6] = {0, 0.02, 0.04, 0.02, 0.04, 0.04};
   for (int l = 1; l <= 5; ++l) {
     SCOPED_TRACE("label " + std::to_string(l));
     const double v = count[l] * voxel_mm3;
-    EXPECT_NEAR(v, expected[l], tolerance[l] * expected[l]);
-    std::printf("label %d: voxels %.0f volume %.1f mm3 analytic %.1f mm3 (%+.2f %%)\n", l, count[l],
-                v, expected[l], 100 * (v / expected[l] - 1));
+    EXPECT_NEAR(v, expected[l], tolerance[l] * expected[l])
+        << count[l] << " voxels; " << 100 * (v / expected[l] - 1) << " %";
   }
 }
 

@@ -284,6 +284,13 @@ TEST_F(VolumeIo, DicomSeriesReadsBackSortedByPositionNotByName) {
   EXPECT_LT((back->geometry.origin_mm - img.geometry.origin_mm).cwiseAbs().maxCoeff(), 1e-4);
   EXPECT_LT((back->geometry.direction - img.geometry.direction).cwiseAbs().maxCoeff(), 1e-4);
   for (int k = 0; k < 7; ++k) EXPECT_EQ(back->at(2, 3, k), 1000 * k + 32 - 300) << "slice " << k;
+
+  // A missing slice leaves uneven positions: one spacing would misplace slices, so it is an error.
+  fs::remove(fs::path(folder) / "im03.dcm");
+  auto gap = ReadScalarImage(folder);
+  ASSERT_FALSE(gap.ok());
+  ExpectOneLineNaming(gap.error(), folder);
+  EXPECT_NE(gap.error().message.find("evenly spaced"), std::string::npos) << gap.error().ToString();
 }
 
 TEST_F(VolumeIo, BadFilesGiveOneLineErrorsNamingTheFile) {
