@@ -1,7 +1,10 @@
 # jointsynth::bridge — Bullet, FCL and OSMesa behind our own types. No bt*/fcl:: type leaves this
 # folder's headers.
 add_library(jointsynth_bridge
+  brick_boxes.cc
+  broad_phase.cc
   bridge_version.cc
+  bullet_scene.cc
   plot.cc
   renderer.cc
   video_writer.cc

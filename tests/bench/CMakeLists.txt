@@ -9,4 +9,5 @@ function(jointsynth_add_benchmark target)
 endfunction()
 
 jointsynth_add_benchmark(contact_bench SOURCES contact_bench.cc LIBS jointsynth::voxel)
+jointsynth_add_benchmark(cull_bench SOURCES cull_bench.cc LIBS jointsynth::bridge)
 jointsynth_add_benchmark(voxelize_bench SOURCES voxelize_bench.cc LIBS jointsynth::voxel)

@@ -1,5 +1,8 @@
 jointsynth_add_gtest(bridge_tests
   SOURCES
+    broad_phase_test.cc
+    bullet_scene_test.cc
+    cull_contact_test.cc
     plot_test.cc
     renderer_test.cc
     video_writer_test.cc
