@@ -1,6 +1,8 @@
 # jointsynth::sim — poses, scene files, the contact search, the optimiser and the step loop.
 add_library(jointsynth_sim
   pose.cc
+  scene_file.cc
+  scene_spec.cc
   fletcher_reeves.cc
   axis_fit.cc
   volume_constraint.cc

@@ -46,7 +46,9 @@ struct BodySpec {
   int line = 0;                                                // where [[body]] starts, for errors
 };
 
-/// The motion frame in world coordinates (DESIGN §5); depth = vertical × horizontal.
+/// The motion frame in world coordinates (DESIGN §5). Depth = horizontal × vertical, so that the
+/// columns (horizontal, vertical, depth) are right-handed and the defaults give the world frame
+/// (DESIGN §5's "vertical × horizontal" would make the default frame left-handed, depth = −z).
 struct FrameSpec {
   Eigen::Vector3d vertical = Eigen::Vector3d::UnitY();
   Eigen::Vector3d horizontal = Eigen::Vector3d::UnitX();

@@ -5,6 +5,7 @@ add_executable(jointsynth
   phantom_command.cc
   reformat_command.cc
   resample_command.cc
+  scene_command.cc
 )
 target_include_directories(jointsynth PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(jointsynth PRIVATE jointsynth::sim jointsynth_warnings CLI11::CLI11)

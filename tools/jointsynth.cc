@@ -10,6 +10,7 @@ namespace jointsynth::tools {
 int ReformatMain(int argc, char** argv);
 int ResampleMain(int argc, char** argv);
 int PhantomMain(int argc, char** argv);
+int SceneMain(int argc, char** argv);
 int VersionMain(int, char**) {
   std::printf("jointsynth %s\n", JOINTSYNTH_VERSION);
   return kExitOk;
@@ -19,6 +20,7 @@ constexpr Command kCommands[] = {
     {"reformat", "permute/flip a volume's axes, keeping every voxel's world position", ReformatMain},
     {"resample", "resample a volume to cubic voxels (trilinear; --labels: nearest)", ResampleMain},
     {"phantom", "write a scan-like two-bone MR phantom and its label map", PhantomMain},
+    {"scene", "check a scene file and print it fully resolved (--print, --json)", SceneMain},
     {"version", "print the version", VersionMain},
 };
 }  // namespace jointsynth::tools

@@ -1,6 +1,7 @@
 jointsynth_add_gtest(sim_tests
   SOURCES
     pose_test.cc
+    scene_file_test.cc
     fletcher_reeves_test.cc
     axis_fit_test.cc
     volume_constraint_test.cc
