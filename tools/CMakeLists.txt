@@ -1,6 +1,9 @@
 # Thin command-line tools: the `jointsynth` executable and its subcommands (tools/<name>_command.cc).
 add_executable(jointsynth
   jointsynth.cc
+  segment_command.cc
+  slice_command.cc
+  studio_command.cc
   cli_util.cc
   phantom_command.cc
   reformat_command.cc
@@ -10,3 +13,23 @@ add_executable(jointsynth
 target_include_directories(jointsynth PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(jointsynth PRIVATE jointsynth::sim jointsynth_warnings CLI11::CLI11)
 target_compile_definitions(jointsynth PRIVATE JOINTSYNTH_VERSION="${PROJECT_VERSION}")
+# The segmentation studio (DESIGN §12): its HTTP layer (cpp-httplib) and the page, embedded at build
+# time, as a library so that tests can run the server in-process.
+pkg_check_modules(HTTPLIB QUIET IMPORTED_TARGET GLOBAL cpp-httplib)
+jointsynth_require(HTTPLIB_FOUND libcpp-httplib-dev)
+set(jointsynth_studio_web index.html studio.js studio.css)
+list(TRANSFORM jointsynth_studio_web PREPEND "${CMAKE_CURRENT_SOURCE_DIR}/studio/web/" OUTPUT_VARIABLE jointsynth_studio_files)
+list(TRANSFORM jointsynth_studio_web PREPEND "/" OUTPUT_VARIABLE jointsynth_studio_names)
+list(JOIN jointsynth_studio_files "|" jointsynth_studio_files_arg)
+list(JOIN jointsynth_studio_names "|" jointsynth_studio_names_arg)
+add_custom_command(
+  OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/studio_assets.cc
+  COMMAND ${CMAKE_COMMAND} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/studio_assets.cc "-DFILES=${jointsynth_studio_files_arg}"
+          "-DNAMES=${jointsynth_studio_names_arg}" -P ${CMAKE_CURRENT_SOURCE_DIR}/studio/embed_assets.cmake
+  DEPENDS ${jointsynth_studio_files} ${CMAKE_CURRENT_SOURCE_DIR}/studio/embed_assets.cmake
+  COMMENT "Embedding the studio page"
+  VERBATIM)
+add_library(jointsynth_studio STATIC studio/studio_server.cc ${CMAKE_CURRENT_BINARY_DIR}/studio_assets.cc)
+target_include_directories(jointsynth_studio PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(jointsynth_studio PUBLIC jointsynth::voxel PRIVATE PkgConfig::HTTPLIB nlohmann_json::nlohmann_json jointsynth_warnings)
+target_link_libraries(jointsynth PRIVATE jointsynth_studio)

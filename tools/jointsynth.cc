@@ -11,6 +11,9 @@ int ReformatMain(int argc, char** argv);
 int ResampleMain(int argc, char** argv);
 int PhantomMain(int argc, char** argv);
 int SceneMain(int argc, char** argv);
+int SegmentMain(int argc, char** argv);
+int SliceMain(int argc, char** argv);
+int StudioMain(int argc, char** argv);
 int VersionMain(int, char**) {
   std::printf("jointsynth %s\n", JOINTSYNTH_VERSION);
   return kExitOk;
@@ -21,6 +24,9 @@ constexpr Command kCommands[] = {
     {"resample", "resample a volume to cubic voxels (trilinear; --labels: nearest)", ResampleMain},
     {"phantom", "write a scan-like two-bone MR phantom and its label map", PhantomMain},
     {"scene", "check a scene file and print it fully resolved (--print, --json)", SceneMain},
+    {"segment", "replay a segmentation ops script on a volume into a label map", SegmentMain},
+    {"slice", "render one slice (colour map, labels, highlight, zoom) to PNG", SliceMain},
+    {"studio", "segment a volume in the browser (local server on 127.0.0.1)", StudioMain},
     {"version", "print the version", VersionMain},
 };
 }  // namespace jointsynth::tools

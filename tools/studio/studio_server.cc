@@ -1,0 +1,228 @@
+#include "tools/studio/studio_server.h"
+
+#include <httplib.h>
+
+#include <chrono>
+#include <mutex>
+#include <nlohmann/json.hpp>
+
+#include "tools/studio/studio_assets.h"
+#include "voxel/segmentation_io.h"
+#include "voxel/slice_display.h"
+
+namespace jointsynth::studio {
+namespace {
+
+using Json = nlohmann::json;
+
+void SendJson(httplib::Response& res, const Json& j, int status = 200) {
+  res.status = status;
+  res.set_content(j.dump(), "application/json");
+}
+
+void SendError(httplib::Response& res, int status, const Error& e) {
+  SendJson(res, Json{{"error", e.ToString()}}, status);
+}
+
+Json StructuresJson(const std::vector<Structure>& structures) {
+  Json a = Json::array();
+  for (const Structure& s : structures)
+    a.push_back({{"label", s.label}, {"name", s.name}, {"color", s.color_rgb}, {"alpha", s.alpha}});
+  return a;
+}
+
+}  // namespace
+
+struct StudioServer::Impl {
+  SegSession& session;
+  StudioOptions options;
+  httplib::Server server;
+  std::mutex mutex;  // guards session and display
+  DisplaySettings display;
+  std::array<double, 2> range{};
+  int port = 0;
+
+  Impl(SegSession& s, StudioOptions o) : session(s), options(std::move(o)) {
+    range = IntensityRange(session.image());
+  }
+
+  bool HostAllowed(const httplib::Request& req) const {
+    const std::string host = req.get_header_value("Host");
+    std::string p = ":";
+    p += std::to_string(port);
+    if (host != std::string("127.0.0.1") + p && host != std::string("localhost") + p) return false;
+    if (req.method != "GET" && req.has_header("Origin")) {
+      const std::string origin = req.get_header_value("Origin");
+      if (origin != std::string("http://127.0.0.1") + p && origin != std::string("http://localhost") + p) return false;
+    }
+    return true;
+  }
+
+  Json Info() {
+    const ImageGeometry& g = session.image().geometry;
+    Json planes = Json::object();
+    for (SlicePlane p : {SlicePlane::kSagittal, SlicePlane::kCoronal, SlicePlane::kAxial}) {
+      const Eigen::Vector2i size = SliceSize(g, p);
+      const Eigen::Vector2d px = SlicePixel_mm(g, p);
+      const SliceAxes a = AxesOf(p);
+      planes[std::string(ToString(p))] = {{"size", {size.x(), size.y()}},
+                                          {"pixel_mm", {px.x(), px.y()}},
+                                          {"count", SliceCount(g, p)},
+                                          {"axes", {a.fixed, a.u, a.v}},
+                                          {"flip_v", a.flip_v}};
+    }
+    return {{"dims", {g.dims.x(), g.dims.y(), g.dims.z()}},
+            {"spacing_mm", {g.spacing_mm.x(), g.spacing_mm.y(), g.spacing_mm.z()}},
+            {"planes", planes},
+            {"structures", StructuresJson(session.structures())},
+            {"range", range},
+            {"revision", session.revision()},
+            {"can_undo", session.CanUndo()},
+            {"can_redo", session.CanRedo()},
+            {"save_path", options.save_path}};
+  }
+
+  void Routes() {
+    server.set_payload_max_length(options.max_body_bytes);
+    server.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
+      if (!HostAllowed(req)) {
+        SendError(res, 403, Error{"", 0, "Host", "only 127.0.0.1 and localhost on this port are served"});
+        return httplib::Server::HandlerResponse::Handled;
+      }
+      if (req.method == "POST" && req.get_header_value("Content-Type").rfind("application/json", 0) != 0) {
+        SendError(res, 415, Error{"", 0, "Content-Type", "expected application/json"});
+        return httplib::Server::HandlerResponse::Handled;
+      }
+      return httplib::Server::HandlerResponse::Unhandled;
+    });
+    server.set_exception_handler([](const httplib::Request&, httplib::Response& res, std::exception_ptr) {
+      SendError(res, 500, Error{"", 0, "", "internal error"});
+    });
+    for (const Asset& asset : Assets()) {
+      const std::string path = asset.path == std::string("/index.html") ? "/" : asset.path;
+      server.Get(path, [&asset](const httplib::Request&, httplib::Response& res) {
+        res.set_content(reinterpret_cast<const char*>(asset.data), asset.size, asset.mime);
+        res.set_header("Cache-Control", "no-store");
+      });
+    }
+    server.Get("/api/info", [this](const httplib::Request&, httplib::Response& res) {
+      std::lock_guard lock(mutex);
+      SendJson(res, Info());
+    });
+    server.Get("/api/stats", [this](const httplib::Request&, httplib::Response& res) {
+      std::lock_guard lock(mutex);
+      std::map<int, int64_t> counts;
+      for (uint16_t l : session.labels().data) ++counts[l];
+      Json j = Json::object();
+      for (const auto& [l, n] : counts) j[std::to_string(l)] = n;
+      SendJson(res, {{"counts", j}, {"revision", session.revision()}});
+    });
+    server.Get("/api/slice", [this](const httplib::Request& req, httplib::Response& res) {
+      std::vector<std::pair<std::string, std::string>> params(req.params.begin(), req.params.end());
+      std::lock_guard lock(mutex);
+      Expected<SliceRequest> q = ParseSliceQuery(params, session.image().geometry);
+      if (!q) return SendError(res, 400, q.error());
+      SliceRenderOptions o;
+      o.plane = q->plane;
+      o.index = q->index;
+      o.width_px = q->width_px;
+      o.zoom_stack = q->zoom;
+      o.colormap = display.colormap;
+      o.auto_window = display.auto_window;
+      o.window_lo = display.window_lo;
+      o.window_hi = display.window_hi;
+      o.shading = display.shading;
+      o.highlight_label = display.highlight_label;
+      o.highlight_gain = display.highlight_gain;
+      o.structures = session.structures();
+      Expected<RgbImage> img = RenderSlice(session.image(), &session.labels(), o, range);
+      if (!img) return SendError(res, 400, img.error());
+      const std::vector<uint8_t> png = EncodePng(*img, 1);
+      res.set_content(reinterpret_cast<const char*>(png.data()), png.size(), "image/png");
+      res.set_header("Cache-Control", "no-store");
+    });
+    server.Post("/api/op", [this](const httplib::Request& req, httplib::Response& res) {
+      std::lock_guard lock(mutex);
+      Expected<SegmentationOp> op = session.ParseOpRequest(req.body);
+      if (!op) return SendError(res, 400, op.error());
+      const auto start = std::chrono::steady_clock::now();
+      Expected<SegmentationResult> r = session.Apply(*op);
+      const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+      if (!r) return SendError(res, 400, r.error());
+      SendJson(res, {{"unmarked", r->unmarked},
+                     {"region_voxels", r->region_voxels},
+                     {"changed_voxels", r->changed_voxels},
+                     {"mean", r->mean},
+                     {"sigma", r->sigma},
+                     {"lower", r->lower},
+                     {"upper", r->upper},
+                     {"seed", {op->seed_ijk.x(), op->seed_ijk.y(), op->seed_ijk.z()}},
+                     {"ms", ms},
+                     {"revision", session.revision()},
+                     {"can_undo", session.CanUndo()},
+                     {"can_redo", session.CanRedo()}});
+    });
+    const auto undo_redo = [this](bool undo) {
+      return [this, undo](const httplib::Request&, httplib::Response& res) {
+        std::lock_guard lock(mutex);
+        const bool ok = undo ? session.Undo() : session.Redo();
+        SendJson(res, {{"ok", ok}, {"revision", session.revision()}, {"can_undo", session.CanUndo()},
+                       {"can_redo", session.CanRedo()}});
+      };
+    };
+    server.Post("/api/undo", undo_redo(true));
+    server.Post("/api/redo", undo_redo(false));
+    server.Post("/api/save", [this](const httplib::Request&, httplib::Response& res) {
+      std::lock_guard lock(mutex);
+      if (options.save_path.empty()) return SendError(res, 409, Error{"", 0, "", "no --out path was given"});
+      const auto start = std::chrono::steady_clock::now();
+      Expected<bool> ok = WriteSegmentation(session.labels(), session.structures(), options.save_path);
+      const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+      if (!ok) return SendError(res, 500, ok.error());
+      SendJson(res, {{"ok", true}, {"path", options.save_path}, {"label_file", LabelDescriptionPath(options.save_path)},
+                     {"ms", ms}, {"revision", session.revision()}});
+    });
+    server.Post("/api/structure", [this](const httplib::Request& req, httplib::Response& res) {
+      std::lock_guard lock(mutex);
+      Expected<Structure> s = session.ParseStructureRequest(req.body);
+      if (!s) return SendError(res, 400, s.error());
+      if (Expected<bool> ok = session.SetStructure(*s); !ok) return SendError(res, 400, ok.error());
+      SendJson(res, {{"structures", StructuresJson(session.structures())}, {"revision", session.revision()}});
+    });
+    server.Post("/api/display", [this](const httplib::Request& req, httplib::Response& res) {
+      Expected<DisplaySettings> d = ParseDisplayRequest(req.body);
+      if (!d) return SendError(res, 400, d.error());
+      std::lock_guard lock(mutex);
+      display = *d;
+      SendJson(res, {{"ok", true}});
+    });
+  }
+};
+
+StudioServer::StudioServer(SegSession& session, StudioOptions options)
+    : impl_(std::make_unique<Impl>(session, std::move(options))) {
+  impl_->Routes();
+}
+
+StudioServer::~StudioServer() { Stop(); }
+
+Expected<int> StudioServer::Bind() {
+  const std::string host = "127.0.0.1";  // loopback only, by design
+  if (impl_->options.port == 0) {
+    impl_->port = impl_->server.bind_to_any_port(host);
+    if (impl_->port <= 0) return Error{"", 0, "port", "cannot bind a free port on 127.0.0.1"};
+  } else {
+    if (!impl_->server.bind_to_port(host, impl_->options.port))
+      return Error{"", 0, "port", std::string("cannot bind 127.0.0.1:") + std::to_string(impl_->options.port) + " (in use?)"};
+    impl_->port = impl_->options.port;
+  }
+  return impl_->port;
+}
+
+void StudioServer::Run() { impl_->server.listen_after_bind(); }
+
+void StudioServer::Stop() {
+  if (impl_) impl_->server.stop();
+}
+
+}  // namespace jointsynth::studio
