@@ -1,12 +1,14 @@
 # jointsynth::bridge — Bullet, FCL and OSMesa behind our own types. No bt*/fcl:: type leaves this
 # folder's headers.
 add_library(jointsynth_bridge
+  body_surfaces.cc
   brick_boxes.cc
   broad_phase.cc
   bridge_version.cc
   bullet_scene.cc
   plot.cc
   renderer.cc
+  transforms_csv.cc
   video_writer.cc
   vtk_export.cc
 )

@@ -221,7 +221,7 @@ Expected<std::filesystem::path> WritePlot(const std::filesystem::path& path, std
     for (int k = 0; k < kPaletteSize; ++k) plscol0(2 + k, kPalette[k][0], kPalette[k][1], kPalette[k][2]);
     plscol0(kGridColour, 200, 200, 200);
     const int n = static_cast<int>(panels.size());
-    const int columns = options.columns > 0 ? options.columns : (n <= 2 ? n : n == 4 ? 2 : 3);
+    const int columns = options.columns > 0 ? options.columns : (n <= 2 ? n : n <= 4 ? 2 : 3);
     const int rows = (n + columns - 1) / columns;
     plssub(columns, rows);
     plinit();
@@ -259,17 +259,18 @@ Expected<PathTable> ReadPathCsv(const std::filesystem::path& file, std::string n
     if (!expected_header.empty()) expected_header += ',';
     expected_header.append(c);
   }
-  if (header.size() != kPathCsvColumns.size() ||
-      !std::equal(header.begin(), header.end(), kPathCsvColumns.begin()))
-    return CsvError(file, 1, "", "unexpected header; expected " + expected_header);
+  // Later columns (e.g. the lead's `decision`) are allowed and ignored; the first 15 are fixed.
+  if (header.size() < kPathCsvColumns.size() ||
+      !std::equal(kPathCsvColumns.begin(), kPathCsvColumns.end(), header.begin()))
+    return CsvError(file, 1, "", "unexpected header; expected it to start with " + expected_header);
   const double nan = std::numeric_limits<double>::quiet_NaN();
   int line_no = 1;
   while (std::getline(in, line)) {
     ++line_no;
     if (line.empty() || line == "\r") continue;
     const std::vector<std::string> f = SplitCsv(line);
-    if (f.size() != kPathCsvColumns.size())
-      return CsvError(file, line_no, "", "expected " + std::to_string(kPathCsvColumns.size()) + " fields, got " +
+    if (f.size() != header.size())
+      return CsvError(file, line_no, "", "expected " + std::to_string(header.size()) + " fields, got " +
                                              std::to_string(f.size()));
     const bool infeasible = f[13] == "infeasible";
     double v[15];

@@ -42,7 +42,7 @@ Expected<PlotFormat> ParsePlotFormat(std::string_view name);
 struct PlotOptions {
   PlotFormat format = PlotFormat::kSvg;
   int width_px = 1200, height_px = 900;  // each in [100, 8000]
-  int columns = 0;                       // panels per row; 0: n for n ≤ 2, 2 for 4, else 3
+  int columns = 0;                       // panels per row; 0: n for n ≤ 2, 2 up to 4, else 3
   std::string title;                     // optional page title (drawn above the first panel)
 };
 
@@ -71,8 +71,9 @@ inline constexpr std::array<std::string_view, 15> kPathCsvColumns = {
     "step", "x_mm", "y_mm", "z_mm", "roll_deg", "pitch_deg", "yaw_deg", "volume_mm3", "D_mm",
     "area_mm2", "f", "iterations", "evaluations", "stop_reason", "seconds"};
 
-/// Reads path.csv. Errors name the file, the line and the column: a missing file, a header that is
-/// not kPathCsvColumns, a row with the wrong number of fields, a non-numeric value, an empty pose
+/// Reads path.csv. Columns after the 15 of kPathCsvColumns are allowed and ignored. Errors name
+/// the file, the line and the column: a missing file, a header that does not start with
+/// kPathCsvColumns, a row with the wrong number of fields, a non-numeric value, an empty pose
 /// field in a feasible row, or no rows.
 Expected<PathTable> ReadPathCsv(const std::filesystem::path& file, std::string name = "");
 

@@ -2,8 +2,9 @@
 //   - A 3.3 core context renders into our own framebuffer objects (multisampled colour + depth,
 //     resolved into a single-sample FBO, then read back with glReadPixels); OSMesa's own buffer is
 //     only there to make the context current.
-//   - Meshes are expanded to one vertex per triangle corner so that the highlight flag can be
-//     constant over a triangle (the patch's per-triangle rule) while normals stay smooth.
+//   - Meshes are drawn indexed (shared vertices are shaded once). The highlight is a per-triangle
+//     flag in a texture buffer looked up with gl_PrimitiveID, so it is constant over a triangle
+//     (the patch's per-triangle rule) while normals stay smooth.
 //   - The caption is drawn on the CPU after read-back, so it needs no font library and is
 //     exactly the same on every machine.
 #include "bridge/renderer.h"
@@ -124,18 +125,15 @@ constexpr uint8_t kFont5x7[95][7] = {
 constexpr const char* kVertexShader = R"(#version 330 core
 layout(location = 0) in vec3 position_B;
 layout(location = 1) in vec3 normal_B;
-layout(location = 2) in float highlight;
 uniform mat4 X_EB;        // body to eye
 uniform mat3 R_EB;        // rotation part (rigid placement: the normal matrix)
 uniform mat4 projection;
 out vec3 position_E;
 out vec3 normal_E;
-flat out float highlighted;
 void main() {
   vec4 p_E = X_EB * vec4(position_B, 1.0);
   position_E = p_E.xyz;
   normal_E = R_EB * normal_B;
-  highlighted = highlight;
   gl_Position = projection * p_E;
 }
 )";
@@ -143,14 +141,16 @@ void main() {
 constexpr const char* kFragmentShader = R"(#version 330 core
 in vec3 position_E;
 in vec3 normal_E;
-flat in float highlighted;
+uniform samplerBuffer highlight_flags;  // one R8 texel per triangle
+uniform int has_highlight;
 uniform vec4 base_rgba;
 uniform vec3 highlight_rgb;
 uniform int lighting;
 uniform int orthographic;
 out vec4 colour;
 void main() {
-  vec3 albedo = highlighted > 0.5 ? highlight_rgb : base_rgba.rgb;
+  bool lit = has_highlight != 0 && texelFetch(highlight_flags, gl_PrimitiveID).r > 0.5;
+  vec3 albedo = lit ? highlight_rgb : base_rgba.rgb;
   if (lighting == 0) {
     colour = vec4(albedo, base_rgba.a);
     return;
@@ -210,32 +210,35 @@ bool ColourInRange(const Eigen::Vector4f& c) {
   return c.allFinite() && (c.array() >= 0.0f).all() && (c.array() <= 1.0f).all();
 }
 
-// Per-triangle-corner vertex arrays of one body.
-struct ExpandedMesh {
-  std::vector<float> positions;  // 9 per triangle
-  std::vector<float> normals;    // 9 per triangle
-  std::vector<float> highlight;  // 3 per triangle
+// GPU arrays of one body: positions and normals per vertex, indices, and one flag per triangle.
+struct MeshArrays {
+  std::vector<float> positions;   // 3 per vertex
+  std::vector<float> normals;     // 3 per vertex
+  std::vector<uint32_t> indices;  // 3 per triangle
+  std::vector<uint8_t> flags;     // 1 per triangle: 255 when all three vertices have highlight ≥ 0.5
 };
 
-void Expand(const TriangleMesh& mesh, std::span<const float> highlight, ExpandedMesh& out) {
+void Prepare(const TriangleMesh& mesh, std::span<const float> highlight, MeshArrays& out) {
   const std::vector<Eigen::Vector3f> normals = ComputeVertexNormals(mesh);
-  const size_t f = mesh.triangles.size();
-  out.positions.resize(9 * f);
-  out.normals.resize(9 * f);
-  out.highlight.assign(3 * f, 0.0f);
+  const size_t v = mesh.vertices.size(), f = mesh.triangles.size();
+  out.positions.resize(3 * v);
+  out.normals.resize(3 * v);
+  for (size_t i = 0; i < v; ++i)
+    for (int k = 0; k < 3; ++k) {
+      out.positions[3 * i + k] = static_cast<float>(mesh.vertices[i][k]);
+      out.normals[3 * i + k] = normals[i][k];
+    }
+  out.indices.resize(3 * f);
+  out.flags.assign(f, 0);
   for (size_t t = 0; t < f; ++t) {
-    const auto& tri = mesh.triangles[t];
     bool lit = !highlight.empty();
     for (int c = 0; c < 3; ++c) {
-      const Eigen::Vector3d& p = mesh.vertices[tri[c]];
-      const Eigen::Vector3f& n = normals[tri[c]];
-      for (int k = 0; k < 3; ++k) {
-        out.positions[9 * t + 3 * c + k] = static_cast<float>(p[k]);
-        out.normals[9 * t + 3 * c + k] = n[k];
-      }
-      if (lit && !(highlight[tri[c]] >= 0.5f)) lit = false;
+      const int32_t idx = mesh.triangles[t][c];
+      JOINTSYNTH_DEMAND(idx >= 0 && static_cast<size_t>(idx) < v);
+      out.indices[3 * t + c] = static_cast<uint32_t>(idx);
+      if (lit && !(highlight[idx] >= 0.5f)) lit = false;
     }
-    if (lit) std::fill_n(&out.highlight[3 * t], 3, 1.0f);
+    out.flags[t] = lit ? 255 : 0;
   }
 }
 
@@ -398,10 +401,11 @@ struct Renderer::Impl {
   GLuint program = 0, vao = 0;
   GLuint ms_fbo = 0, ms_colour = 0, ms_depth = 0;   // multisampled target (samples > 0)
   GLuint fbo = 0, colour = 0, depth = 0;            // single-sample target / resolve
-  std::vector<GLuint> buffers;                      // 3 per body slot: position, normal, highlight
+  std::vector<GLuint> buffers;                      // 4 per body slot: position, normal, index, flags
+  std::vector<GLuint> textures;                     // 1 per body slot: the flags' buffer texture
   GLint u_X_EB = -1, u_R_EB = -1, u_projection = -1, u_base = -1, u_highlight = -1, u_lighting = -1,
-        u_ortho = -1;
-  ExpandedMesh scratch;
+        u_ortho = -1, u_flags = -1, u_has_highlight = -1;
+  MeshArrays scratch;
   std::vector<uint8_t> readback;
 
   bool MakeCurrent() {
@@ -411,6 +415,7 @@ struct Renderer::Impl {
     if (!context) return;
     if (MakeCurrent()) {
       if (!buffers.empty()) glDeleteBuffers(static_cast<GLsizei>(buffers.size()), buffers.data());
+      if (!textures.empty()) glDeleteTextures(static_cast<GLsizei>(textures.size()), textures.data());
       glDeleteVertexArrays(1, &vao);
       glDeleteProgram(program);
       glDeleteFramebuffers(1, &fbo);
@@ -469,6 +474,8 @@ Expected<std::unique_ptr<Renderer>> Renderer::Create(int width, int height, int 
   impl->u_highlight = glGetUniformLocation(prog, "highlight_rgb");
   impl->u_lighting = glGetUniformLocation(prog, "lighting");
   impl->u_ortho = glGetUniformLocation(prog, "orthographic");
+  impl->u_flags = glGetUniformLocation(prog, "highlight_flags");
+  impl->u_has_highlight = glGetUniformLocation(prog, "has_highlight");
   glGenVertexArrays(1, &impl->vao);
 
   GLint max_samples = 0;
@@ -530,10 +537,12 @@ Expected<RenderResult> Renderer::Render(std::span<const RenderBody> bodies, cons
   }
 
   if (!im.MakeCurrent()) return Error{"", 0, "renderer", "OSMesaMakeCurrent failed"};
-  while (im.buffers.size() < 3 * bodies.size()) {
-    GLuint ids[3];
-    glGenBuffers(3, ids);
-    im.buffers.insert(im.buffers.end(), ids, ids + 3);
+  while (im.textures.size() < bodies.size()) {
+    GLuint ids[4], tex = 0;
+    glGenBuffers(4, ids);
+    im.buffers.insert(im.buffers.end(), ids, ids + 4);
+    glGenTextures(1, &tex);
+    im.textures.push_back(tex);
   }
 
   Eigen::Matrix4d P = Eigen::Matrix4d::Zero();
@@ -569,20 +578,27 @@ Expected<RenderResult> Renderer::Render(std::span<const RenderBody> bodies, cons
   glUniformMatrix4fv(im.u_projection, 1, GL_FALSE, Pf.data());  // Eigen is column-major, as GL
   glUniform1i(im.u_lighting, options.lighting ? 1 : 0);
   glUniform1i(im.u_ortho, cam.projection == Projection::kOrthographic ? 1 : 0);
+  glUniform1i(im.u_flags, 0);  // texture unit 0
 
   // Upload every body.
-  std::vector<GLsizei> vertex_counts(bodies.size());
+  std::vector<GLsizei> index_counts(bodies.size());
   int64_t triangles = 0;
   for (size_t i = 0; i < bodies.size(); ++i) {
-    Expand(*bodies[i].mesh_B, bodies[i].highlight, im.scratch);
-    vertex_counts[i] = static_cast<GLsizei>(im.scratch.highlight.size());
+    Prepare(*bodies[i].mesh_B, bodies[i].highlight, im.scratch);
+    index_counts[i] = static_cast<GLsizei>(im.scratch.indices.size());
     triangles += static_cast<int64_t>(bodies[i].mesh_B->triangles.size());
-    const std::vector<float>* arrays[3] = {&im.scratch.positions, &im.scratch.normals, &im.scratch.highlight};
-    for (int a = 0; a < 3; ++a) {
-      glBindBuffer(GL_ARRAY_BUFFER, im.buffers[3 * i + a]);
-      glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(arrays[a]->size() * sizeof(float)),
-                   arrays[a]->data(), GL_STREAM_DRAW);
-    }
+    const auto upload = [&](GLenum target, GLuint id, const auto& v) {
+      glBindBuffer(target, id);
+      glBufferData(target, static_cast<GLsizeiptr>(v.size() * sizeof(v[0])), v.data(), GL_STREAM_DRAW);
+    };
+    upload(GL_ARRAY_BUFFER, im.buffers[4 * i + 0], im.scratch.positions);
+    upload(GL_ARRAY_BUFFER, im.buffers[4 * i + 1], im.scratch.normals);
+    // The element buffer binding is VAO state; it is re-bound before each draw.
+    upload(GL_ARRAY_BUFFER, im.buffers[4 * i + 2], im.scratch.indices);
+    if (im.scratch.flags.empty()) im.scratch.flags.push_back(0);  // a buffer texture needs ≥ 1 texel
+    upload(GL_TEXTURE_BUFFER, im.buffers[4 * i + 3], im.scratch.flags);
+    glBindTexture(GL_TEXTURE_BUFFER, im.textures[i]);
+    glTexBuffer(GL_TEXTURE_BUFFER, GL_R8, im.buffers[4 * i + 3]);
   }
   const auto draw = [&](size_t i) {
     const RenderBody& b = bodies[i];
@@ -593,13 +609,16 @@ Expected<RenderResult> Renderer::Render(std::span<const RenderBody> bodies, cons
     glUniformMatrix3fv(im.u_R_EB, 1, GL_FALSE, R.data());
     glUniform4f(im.u_base, b.rgba[0], b.rgba[1], b.rgba[2], b.rgba[3]);
     glUniform3f(im.u_highlight, b.highlight_rgba[0], b.highlight_rgba[1], b.highlight_rgba[2]);
-    const int sizes[3] = {3, 3, 1};
-    for (GLuint a = 0; a < 3; ++a) {
-      glBindBuffer(GL_ARRAY_BUFFER, im.buffers[3 * i + a]);
+    glUniform1i(im.u_has_highlight, b.highlight.empty() ? 0 : 1);
+    for (GLuint a = 0; a < 2; ++a) {
+      glBindBuffer(GL_ARRAY_BUFFER, im.buffers[4 * i + a]);
       glEnableVertexAttribArray(a);
-      glVertexAttribPointer(a, sizes[a], GL_FLOAT, GL_FALSE, 0, nullptr);
+      glVertexAttribPointer(a, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
     }
-    glDrawArrays(GL_TRIANGLES, 0, vertex_counts[i]);
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, im.buffers[4 * i + 2]);
+    glActiveTexture(GL_TEXTURE0);
+    glBindTexture(GL_TEXTURE_BUFFER, im.textures[i]);
+    glDrawElements(GL_TRIANGLES, index_counts[i], GL_UNSIGNED_INT, nullptr);
   };
 
   // Opaque bodies first, in the given order (the depth test makes the order irrelevant).
@@ -659,7 +678,17 @@ Expected<RenderResult> Renderer::Render(std::span<const RenderBody> bodies, cons
   for (int y = 0; y < im.height; ++y)  // GL's row 0 is the bottom
     std::memcpy(&img.rgba[y * row], &im.readback[(im.height - 1 - y) * row], row);
   for (size_t p = 3; p < img.rgba.size(); p += 4) img.rgba[p] = 255;
-  if (!options.caption.empty()) DrawCaption(img, options.caption, 4, 4, options.caption_scale);
+  if (!options.caption.empty()) {
+    // Shrink the font (down to 1) until the longest line fits the image width.
+    size_t longest = 0, current = 0;
+    for (char c : options.caption) {
+      current = c == '\n' ? 0 : current + 1;
+      longest = std::max(longest, current);
+    }
+    int scale = options.caption_scale;
+    while (scale > 1 && static_cast<int>(longest * 6 + 1) * scale + 4 > im.width) --scale;
+    DrawCaption(img, options.caption, 4, 4, scale);
+  }
   return result;
 }
 

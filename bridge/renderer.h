@@ -119,7 +119,7 @@ struct RenderOptions {
   Eigen::Vector4f background{1.0f, 1.0f, 1.0f, 1.0f};
   bool lighting = true;                         // false: every fragment is its flat colour (tests)
   std::string caption;                          // empty: none; '\n' starts a new line
-  int caption_scale = 2;                        // pixels per font pixel, ≥ 1
+  int caption_scale = 2;                        // pixels per font pixel, ≥ 1; smaller if the text is too wide
 };
 
 struct RenderResult {

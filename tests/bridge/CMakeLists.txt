@@ -1,5 +1,6 @@
 jointsynth_add_gtest(bridge_tests
   SOURCES
+    body_surfaces_test.cc
     broad_phase_test.cc
     bullet_scene_test.cc
     cull_contact_test.cc

@@ -286,6 +286,17 @@ TEST_F(PlotTest, ReadPathCsvReadsFeasibleAndInfeasibleRows) {
   EXPECT_EQ(t->evaluations[1], 90);
 }
 
+TEST_F(PlotTest, ReadPathCsvIgnoresLaterColumns) {
+  WriteText(dir_ / "path.csv", std::string(kHeader).insert(std::string(kHeader).size() - 1, ",decision") +
+                                   "0,0,0,0,0,0,0,1,2,3,4,1,1,converged,0,warm_start\n");
+  Expected<PathTable> t = ReadPathCsv(dir_ / "path.csv");
+  ASSERT_TRUE(t.ok()) << t.error().ToString();
+  EXPECT_EQ(t->f[0], 4);
+  WriteText(dir_ / "short.csv", std::string(kHeader).insert(std::string(kHeader).size() - 1, ",decision") +
+                                    "0,0,0,0,0,0,0,1,2,3,4,1,1,converged,0\n");
+  EXPECT_EQ(ReadPathCsv(dir_ / "short.csv").error().line, 2);
+}
+
 TEST_F(PlotTest, ReadPathCsvErrorsNameTheLineAndColumn) {
   WriteText(dir_ / "a.csv", "step,x\n1,2\n");
   Expected<PathTable> a = ReadPathCsv(dir_ / "a.csv");

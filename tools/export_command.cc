@@ -1,0 +1,103 @@
+// jointsynth export RUN_DIR --format vtp|stl|ply [--out DIR] [--ascii]
+// Writes both bodies' surfaces at every feasible step of a run, placed in world mm, with the
+// contact patch as a per-vertex scalar `contact` (VTP, PLY; STL has no per-vertex data). VTP output
+// adds path.pvd, a ParaView time series over the stepped value (bridge/vtk_export.h).
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "bridge/body_surfaces.h"
+#include "bridge/transforms_csv.h"
+#include "bridge/vtk_export.h"
+#include "sim/contact_evaluator.h"
+#include "tools/cli_util.h"
+#include "tools/command.h"
+#include "voxel/surface_io.h"
+
+namespace jointsynth::tools {
+
+int ExportMain(int argc, char** argv) {
+  CLI::App app{"Export a run's per-step surfaces (both bodies in world mm, contact patch as point data) for\n"
+               "ParaView and other tools.",
+               "jointsynth export"};
+  std::string run_dir, out_dir, format = "vtp";
+  bool ascii = false;
+  app.add_option("RUN_DIR", run_dir, "run folder (transforms.csv, scene.toml)")->required();
+  app.add_option("--format", format, "vtp (with path.pvd), stl or ply")->default_val(format)
+      ->check(CLI::IsMember({"vtp", "stl", "ply"}));
+  app.add_option("--out", out_dir, "output folder (default: RUN_DIR/export)");
+  app.add_flag("--ascii", ascii, "VTP: ASCII data arrays instead of raw binary");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? kExitOk : kExitUsage;
+  }
+  namespace fs = std::filesystem;
+  const fs::path run(run_dir);
+  Expected<Scene> scene = LoadScene(run / "scene.toml");
+  if (!scene.ok()) return ReportError(scene.error());
+  Expected<std::vector<StepTransform>> steps = ReadTransformsCsv(run / "transforms.csv");
+  if (!steps.ok()) return ReportError(steps.error());
+  const fs::path out = out_dir.empty() ? run / "export" : fs::path(out_dir);
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) return ReportError(Error{out.string(), 0, "", "cannot create the folder: " + ec.message()});
+
+  const ContactModel model(*scene);
+  const BodySurfaces surfaces(scene->fixed, scene->moving, model.surface,
+                              scene->spec.motion.area_over == AreaOver::kMoving);
+  ContactAreaScratch scratch;
+  std::vector<PvdDataSet> datasets;
+  ProgressBar progress("export");
+  int64_t files = 0, patch_vertices = 0;
+  for (size_t k = 0; k < steps->size(); ++k) {
+    const StepTransform& s = (*steps)[k];
+    const std::vector<float> patch = surfaces.PatchScalar(s.motion_W, scratch);
+    for (float v : patch) patch_vertices += v != 0;
+    const std::vector<float> none;
+    struct Part {
+      const char* prefix;
+      const std::string& name;
+      const TriangleMesh& mesh;
+      Eigen::Isometry3d X_WB;
+      const std::vector<float>& contact;
+    };
+    const bool moving_measured = surfaces.measure_moving();
+    const Part parts[2] = {
+        {"fixed", scene->fixed.name(), surfaces.fixed_G(), surfaces.X_WFixed(), moving_measured ? none : patch},
+        {"moving", scene->moving.name(), surfaces.moving_G(), surfaces.X_WMoving(s.motion_W), moving_measured ? patch : none}};
+    for (int p = 0; p < 2; ++p) {
+      char name[64];
+      std::snprintf(name, sizeof name, "%s_%04zu.%s", parts[p].prefix, k, format.c_str());
+      const fs::path file = out / name;
+      if (format == "vtp") {
+        Expected<VtpResult> r = WriteVtp(file, {&parts[p].mesh, parts[p].X_WB, parts[p].contact},
+                                         ascii ? VtpEncoding::kAscii : VtpEncoding::kBinaryAppended);
+        if (!r.ok()) return ReportError(r.error());
+        datasets.push_back({s.step, p, parts[p].name, name});
+      } else {
+        TriangleMesh world = parts[p].mesh;
+        for (Eigen::Vector3d& v : world.vertices) v = parts[p].X_WB * v;
+        world.vertex_scalar = parts[p].contact;
+        if (world.vertex_scalar.empty()) world.vertex_scalar.assign(world.vertices.size(), 0.0f);
+        Expected<SurfaceWriteInfo> r = format == "stl" ? WriteStl(file.string(), world) : WritePly(file.string(), world);
+        if (!r.ok()) return ReportError(r.error());
+      }
+      ++files;
+    }
+    progress.Update(k + 1, steps->size(), "");
+  }
+  progress.Finish();
+  if (format == "vtp") {
+    Expected<fs::path> pvd = WritePvd(out / "path.pvd", datasets);
+    if (!pvd.ok()) return ReportError(pvd.error());
+    std::printf("%s\n", pvd->c_str());
+  }
+  std::fprintf(stderr, "jointsynth export: %lld files for %zu steps in %s (%lld contact vertices in all)\n",
+               static_cast<long long>(files), steps->size(), out.c_str(), static_cast<long long>(patch_vertices));
+  return kExitOk;
+}
+
+}  // namespace jointsynth::tools

@@ -1,0 +1,74 @@
+// jointsynth plot RUN_DIR [--vs OTHER_RUN] [--out DIR] [--format svg|png]
+// Plots a run's path (path.csv): every DOF against the stepped value (dofs.svg) and f, A, D against
+// it (measures.svg), optionally overlaying a second run. PLplot (bridge/plot.h).
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "bridge/plot.h"
+#include "sim/scene_file.h"
+#include "tools/cli_util.h"
+#include "tools/command.h"
+
+namespace jointsynth::tools {
+
+int PlotMain(int argc, char** argv) {
+  CLI::App app{"Plot a run's path of motion: the six DOFs and the measures f, A, D against the stepped value.",
+               "jointsynth plot"};
+  std::string run_dir, vs_dir, out_dir, format_name = "svg";
+  int width = 1200, height = 900;
+  app.add_option("RUN_DIR", run_dir, "run folder (path.csv, scene.toml)")->required();
+  app.add_option("--vs", vs_dir, "a second run folder to overlay");
+  app.add_option("--out", out_dir, "folder for dofs.<fmt> and measures.<fmt> (default: RUN_DIR)");
+  app.add_option("--format", format_name, "svg or png")->default_val(format_name);
+  app.add_option("--width", width, "page width, pixels (points for SVG)")->default_val(width);
+  app.add_option("--height", height, "page height")->default_val(height);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? kExitOk : kExitUsage;
+  }
+  Expected<PlotFormat> format = ParsePlotFormat(format_name);
+  if (!format.ok()) return ReportError(format.error());
+  namespace fs = std::filesystem;
+  const auto name_of = [](const std::string& dir) {
+    const fs::path p = fs::path(dir).lexically_normal();
+    return (p.has_filename() ? p.filename() : p.parent_path().filename()).string();
+  };
+  std::vector<PathTable> runs;
+  std::string step_label;
+  for (const std::string& dir : {run_dir, vs_dir}) {
+    if (dir.empty()) continue;
+    Expected<SceneSpec> spec = LoadSceneFile(fs::path(dir) / "scene.toml");
+    if (!spec.ok()) return ReportError(spec.error());
+    const std::string label =
+        std::string(DofName(spec->motion.step)) + " (" + std::string(DofUnit(spec->motion.step)) + ")";
+    if (step_label.empty()) step_label = label;
+    else if (label != step_label)
+      std::fprintf(stderr, "jointsynth plot: warning: the runs step different DOFs (%s, %s)\n", step_label.c_str(),
+                   label.c_str());
+    Expected<PathTable> table = ReadPathCsv(fs::path(dir) / "path.csv", name_of(dir));
+    if (!table.ok()) return ReportError(table.error());
+    runs.push_back(std::move(table).value());
+  }
+  if (runs.size() == 2 && runs[0].name == runs[1].name) {
+    runs[0].name += " (1)";
+    runs[1].name += " (2)";
+  }
+  const fs::path out = out_dir.empty() ? fs::path(run_dir) : fs::path(out_dir);
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  PlotOptions options{*format, width, height, 0, runs.size() == 1 ? runs[0].name : runs[0].name + " vs " + runs[1].name};
+  const std::string ext = format_name;
+  for (const auto& [file, panels] : {std::pair{"dofs." + ext, PathDofPanels(runs, step_label)},
+                                     std::pair{"measures." + ext, PathMeasurePanels(runs, step_label)}}) {
+    Expected<fs::path> written = WritePlot(out / file, panels, options);
+    if (!written.ok()) return ReportError(written.error());
+    std::printf("%s\n", written->c_str());
+  }
+  return kExitOk;
+}
+
+}  // namespace jointsynth::tools
