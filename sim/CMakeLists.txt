@@ -6,8 +6,15 @@ add_library(jointsynth_sim
   fletcher_reeves.cc
   axis_fit.cc
   volume_constraint.cc
+  scene.cc
+  contact_evaluator.cc
+  path_search.cc
+  run_files.cc
+  validation.cc
+  screw_phantom.cc
 )
 add_library(jointsynth::sim ALIAS jointsynth_sim)
+target_compile_definitions(jointsynth_sim PUBLIC JOINTSYNTH_VERSION="${PROJECT_VERSION}")
 target_include_directories(jointsynth_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(jointsynth_sim
   PUBLIC jointsynth::voxel jointsynth::bridge

@@ -16,6 +16,8 @@
 #include "sim/scene.h"
 #include "sim/volume_constraint.h"
 #include "voxel/contact_area.h"
+#include "voxel/overlap_volume.h"
+#include "voxel/smooth_contact_area.h"
 
 namespace jointsynth {
 
@@ -24,8 +26,11 @@ struct ContactModel {
   explicit ContactModel(const Scene& scene);
   const Scene& scene;
   ContactAreaOptions area_options;
-  ContactSurface surface;           // over the body selected by motion.area_over
+  ContactSurface surface;                // thesis area model: over the body chosen by motion.area_over
+  SmoothContactSurface smooth_surface;   // smooth area model (the robust method)
+  OverlapOptions overlap_options;
   VolumeConstraintOptions volume_options;
+  double reach_vox = 1;                  // what the broad phase must keep: the measures' reach
 };
 
 struct EvaluatorOptions {
@@ -54,8 +59,9 @@ class ContactEvaluator {
   Eigen::Isometry3d WorldMotion(const PoseVector& pose) const;
   /// Kernel overlap at exactly `pose`.
   double Overlap_mm3(const PoseVector& pose);
-  /// Contact area at exactly `pose` (over the body chosen by motion.area_over).
-  ContactAreaResult Area(const PoseVector& pose);
+  /// Contact area at exactly `pose` (over the body chosen by motion.area_over), by the scene's
+  /// area model (thesis voxel sets, or the smooth robust measure).
+  double Area_mm2(const PoseVector& pose);
   /// Measures at exactly `pose`; D and f are undefined (feasible = true only means V > 0 here;
   /// `f` is then A, `D_mm` 0).
   PoseMeasures EvaluateAtFixedY(const PoseVector& pose);

@@ -49,18 +49,13 @@ PoseVector ComposePose(const PoseVector& base, const std::vector<Dof>& free, con
   return pose;
 }
 
-StepRecord RunFletcherReevesStep(const ContactModel& model, EvaluatorPool& pool, const PoseVector& start) {
-  const SceneSpec& spec = model.scene.spec;
-  const std::vector<Dof> free = FreeDofs(spec.motion);
-  const Eigen::Index n = static_cast<Eigen::Index>(free.size());
-  Eigen::VectorXd x0(n);
+FletcherReevesOptions OptimizerOptions(const SceneSpec& spec, const std::vector<Dof>& free) {
   FletcherReevesOptions options;
-  options.gradient_step.resize(n);
-  for (Eigen::Index i = 0; i < n; ++i) {
+  options.gradient_step.resize(static_cast<Eigen::Index>(free.size()));
+  for (size_t i = 0; i < free.size(); ++i) {
     const Dof dof = free[i];
-    x0[i] = start[static_cast<int>(dof)];
     const auto it = spec.optimizer.gradient_step.find(dof);
-    options.gradient_step[i] =
+    options.gradient_step[static_cast<Eigen::Index>(i)] =
         it != spec.optimizer.gradient_step.end()
             ? it->second
             : DofFromFileUnit(dof, IsAngular(dof) ? OptimizerSpec::kDefaultGradientStepDeg
@@ -71,6 +66,16 @@ StepRecord RunFletcherReevesStep(const ContactModel& model, EvaluatorPool& pool,
   options.gradient_tol = spec.optimizer.gradient_tol;
   options.max_iterations = spec.optimizer.max_iterations;
   options.scaled = spec.optimizer.scaled;
+  return options;
+}
+
+StepRecord RunFletcherReevesStep(const ContactModel& model, EvaluatorPool& pool, const PoseVector& start) {
+  const SceneSpec& spec = model.scene.spec;
+  const std::vector<Dof> free = FreeDofs(spec.motion);
+  const Eigen::Index n = static_cast<Eigen::Index>(free.size());
+  Eigen::VectorXd x0(n);
+  for (Eigen::Index i = 0; i < n; ++i) x0[i] = start[static_cast<int>(free[i])];
+  const FletcherReevesOptions options = OptimizerOptions(spec, free);
 
   // Every evaluated point's measures, so the best one needs no re-evaluation.
   std::map<std::vector<double>, PoseMeasures> seen;
@@ -94,7 +99,69 @@ StepRecord RunFletcherReevesStep(const ContactModel& model, EvaluatorPool& pool,
   const auto it = seen.find(std::vector<double>(r.x.data(), r.x.data() + n));
   JOINTSYNTH_DEMAND(it != seen.end());
   record.measures = it->second;
-  if (!record.measures.feasible) record.stop_reason = "infeasible";
+  record.decision = "warm_start";
+  if (!record.measures.feasible) {
+    record.stop_reason = "infeasible";
+    record.decision = "none";
+  }
+  return record;
+}
+
+// DESIGN §16 item 2: predict, search a capture grid, polish, never worse than the prediction.
+StepRecord RunTrackingStep(const ContactModel& model, EvaluatorPool& pool, const PoseVector& prediction) {
+  const SceneSpec& spec = model.scene.spec;
+  const std::vector<Dof> free = FreeDofs(spec.motion);
+  const FletcherReevesOptions fr = OptimizerOptions(spec, free);
+  const int samples = spec.optimizer.capture_samples;
+  // The prediction first, then the grid (the prediction's own grid point is skipped).
+  std::vector<PoseVector> poses = {prediction};
+  std::vector<int> index(free.size(), 0);
+  for (bool more = samples > 1; more;) {
+    PoseVector pose = prediction;
+    bool centre = true;
+    for (size_t d = 0; d < free.size(); ++d) {
+      const double t = samples == 1 ? 0.0 : -1.0 + 2.0 * index[d] / (samples - 1);  // in [−1, 1]
+      centre = centre && t == 0.0;
+      pose[static_cast<int>(free[d])] += t * spec.optimizer.capture_scale * fr.gradient_step[static_cast<Eigen::Index>(d)];
+    }
+    if (!centre) poses.push_back(pose);
+    more = false;
+    for (size_t d = free.size(); d-- > 0;) {
+      if (++index[d] < samples) {
+        more = true;
+        break;
+      }
+      index[d] = 0;
+    }
+  }
+  const std::vector<PoseMeasures> measures = pool.Evaluate(poses);
+  int best = -1;
+  for (size_t i = 0; i < measures.size(); ++i)
+    if (measures[i].feasible && (best < 0 || measures[i].f > measures[best].f)) best = static_cast<int>(i);
+  StepRecord record;
+  if (best < 0) {
+    record.measures = measures.front();
+    record.measures.pose = prediction;
+    record.evaluations = static_cast<int>(poses.size());
+    record.stop_reason = "infeasible";
+    record.decision = "none";
+    return record;
+  }
+  // Polish from the best grid point; its V0 search starts at that point's solved y.
+  PoseVector start = measures[best].pose;
+  record = RunFletcherReevesStep(model, pool, start);
+  record.evaluations += static_cast<int>(poses.size());
+  const PoseMeasures& grid_best = measures[best];
+  const PoseMeasures& predicted = measures[0];
+  if (!record.measures.feasible || record.measures.f < grid_best.f) {
+    record.measures = grid_best;  // cannot happen with a monotone polisher; kept as a guard
+  }
+  record.decision = record.measures.f > grid_best.f ? "polished" : "capture";
+  if (predicted.feasible && predicted.f >= record.measures.f) {
+    record.measures = predicted;
+    record.decision = "predicted";
+  }
+  if (record.stop_reason == "infeasible") record.stop_reason = "converged";
   return record;
 }
 
@@ -141,9 +208,11 @@ StepRecord RunExhaustiveStep(const ContactModel& model, EvaluatorPool& pool, con
     record.measures = measures.empty() ? PoseMeasures{} : measures.front();
     record.measures.pose = base;
     record.stop_reason = "infeasible";
+    record.decision = "none";
   } else {
     record.measures = measures[best];
     record.stop_reason = "grid";
+    record.decision = "grid";
   }
   return record;
 }
@@ -161,18 +230,27 @@ std::vector<StepRecord> RunPathSearch(const ContactModel& model, const PathSearc
   for (size_t k = done.size(); k < values.size(); ++k) {
     if (options.max_new_steps >= 0 && new_steps >= options.max_new_steps) break;
     const auto t0 = Clock::now();
-    // Warm start: the last feasible step's pose (its y is where the V0 search starts).
+    // Warm start: the last feasible step's pose (its y is where the V0 search starts). Tracking
+    // extrapolates linearly from the last two steps when both are feasible.
     PoseVector start = spec.motion.initial;
+    const bool tracking = options.kind == SearchKind::kFletcherReeves && spec.optimizer.tracking;
     if (options.kind == SearchKind::kFletcherReeves) {
-      for (size_t j = k; j-- > 0;)
-        if (done[j].measures.feasible) {
-          start = done[j].measures.pose;
-          break;
-        }
+      if (k >= 1 && done[k - 1].measures.feasible) {
+        start = done[k - 1].measures.pose;
+        if (tracking && k >= 2 && done[k - 2].measures.feasible)
+          start += done[k - 1].measures.pose - done[k - 2].measures.pose;
+      } else {
+        for (size_t j = k; j-- > 0;)
+          if (done[j].measures.feasible) {
+            start = done[j].measures.pose;
+            break;
+          }
+      }
     }
     start[step_dof] = values[k];
-    StepRecord record = options.kind == SearchKind::kFletcherReeves ? RunFletcherReevesStep(model, pool, start)
-                                                                     : RunExhaustiveStep(model, pool, start);
+    StepRecord record = options.kind == SearchKind::kExhaustive ? RunExhaustiveStep(model, pool, start)
+                        : tracking                              ? RunTrackingStep(model, pool, start)
+                                                                : RunFletcherReevesStep(model, pool, start);
     record.step_value = values[k];
     record.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
     done.push_back(std::move(record));

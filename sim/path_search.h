@@ -6,6 +6,11 @@
 // every evaluation solving y for V0 first:
 //  - Fletcher–Reeves (sim/fletcher_reeves.h), warm-started from the previous step's solution (the
 //    first step starts at motion.initial); the V0 search of a step starts at the previous step's y;
+//  - with [optimizer] tracking (the robust method, DESIGN §16 item 2): predict the step's pose by
+//    linear extrapolation of the previous two steps (free DOFs and y), evaluate a capture grid of
+//    capture_samples per free DOF spanning ±capture_scale·gradient_step around the prediction (one
+//    parallel batch), polish the best grid point with Fletcher–Reeves, and keep the prediction if it
+//    is better than the result (never worse than the prediction). `decision` records which won;
 //  - or the exhaustive baseline: every free DOF sampled on [min, max] × samples ([exhaustive]; a DOF
 //    without a range is held at its initial value), keeping the best f (the first in sample order
 //    on ties). Its stop_reason is "grid".
@@ -28,6 +33,10 @@ struct StepRecord {
   int iterations = 0;      // Fletcher–Reeves line searches (0 for the exhaustive search)
   int evaluations = 0;     // V0-solved contact evaluations this step
   std::string stop_reason; // converged | max_iterations | line_search_stalled | infeasible | grid
+  /// How the step's pose was chosen: warm_start (thesis FR), polished (tracking: FR improved on the
+  /// capture grid's best), capture (the grid's best, FR found nothing better), predicted (the
+  /// prediction itself), grid (exhaustive), none (infeasible).
+  std::string decision;
   double seconds = 0;      // wall time of this step
 };
 

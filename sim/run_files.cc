@@ -21,21 +21,22 @@ std::string FormatDouble(double value) {
 }
 
 std::string PathCsv(const MotionSpec& motion, const std::vector<StepRecord>& steps) {
-  std::string out = std::string(kPathCsvHeader) + "\n";
+  std::string out = kPathCsvHeader;
+  out.append("\n");
   for (const StepRecord& s : steps) {
     out += FormatDouble(DofToFileUnit(motion.step, s.step_value));
     const PoseMeasures& m = s.measures;
     if (m.feasible) {
-      for (int d = 0; d < kNumDofs; ++d) out += "," + FormatDouble(DofToFileUnit(Dof(d), m.pose[d]));
-      out += "," + FormatDouble(m.volume_mm3) + "," + FormatDouble(m.D_mm) + "," +
-             FormatDouble(m.area_mm2) + "," + FormatDouble(m.f);
+      for (int d = 0; d < kNumDofs; ++d) out.append(",").append(FormatDouble(DofToFileUnit(Dof(d), m.pose[d])));
+      out.append(",").append(FormatDouble(m.volume_mm3) + "," + FormatDouble(m.D_mm) + "," +
+             FormatDouble(m.area_mm2) + "," + FormatDouble(m.f));
     } else {
       out += ",,,,,,,,,,";
     }
     char seconds[32];
     std::snprintf(seconds, sizeof seconds, "%.4f", s.seconds);
-    out += "," + std::to_string(s.iterations) + "," + std::to_string(s.evaluations) + "," +
-           s.stop_reason + "," + seconds + "\n";
+    out.append(",").append(std::to_string(s.iterations)).append(",").append(std::to_string(s.evaluations));
+    out.append(",").append(s.stop_reason).append(",").append(seconds).append(",").append(s.decision).append("\n");
   }
   return out;
 }
@@ -43,7 +44,7 @@ std::string PathCsv(const MotionSpec& motion, const std::vector<StepRecord>& ste
 std::string TransformsCsv(const Scene& scene, const std::vector<StepRecord>& steps) {
   std::string out = "step";
   for (int r = 0; r < 4; ++r)
-    for (int c = 0; c < 4; ++c) out += ",m" + std::to_string(r) + std::to_string(c);
+    for (int c = 0; c < 4; ++c) out.append(",m").append(std::to_string(r)).append(std::to_string(c));
   out += "\n";
   for (const StepRecord& s : steps) {
     if (!s.measures.feasible) continue;
@@ -51,7 +52,7 @@ std::string TransformsCsv(const Scene& scene, const std::vector<StepRecord>& ste
         PoseToWorldMotion(s.measures.pose, scene.origin_W_mm, scene.R_WN).matrix();
     out += FormatDouble(DofToFileUnit(scene.spec.motion.step, s.step_value));
     for (int r = 0; r < 4; ++r)
-      for (int c = 0; c < 4; ++c) out += "," + FormatDouble(M(r, c));
+      for (int c = 0; c < 4; ++c) out.append(",").append(FormatDouble(M(r, c)));
     out += "\n";
   }
   return out;
@@ -66,17 +67,17 @@ std::string Hex(double v) {
 }  // namespace
 
 std::string StateText(const std::vector<StepRecord>& steps) {
-  // 19 fields: step feasible x y z roll pitch yaw y_contact y_noncontact D V A f seconds (hexadecimal
-  // floats), iterations evaluations overlap_evaluations (integers), stop_reason.
+  // 20 fields: step feasible x y z roll pitch yaw y_contact y_noncontact D V A f seconds (hexadecimal
+  // floats), iterations evaluations overlap_evaluations (integers), stop_reason, decision.
   std::string out = "# jointsynth run state v1\n";
   for (const StepRecord& s : steps) {
     const PoseMeasures& m = s.measures;
-    out += Hex(s.step_value) + (m.feasible ? " 1" : " 0");
-    for (int d = 0; d < kNumDofs; ++d) out += " " + Hex(m.pose[d]);
+    out.append(Hex(s.step_value)).append(m.feasible ? " 1" : " 0");
+    for (int d = 0; d < kNumDofs; ++d) out.append(" ").append(Hex(m.pose[d]));
     for (double v : {m.y_contact_mm, m.y_noncontact_mm, m.D_mm, m.volume_mm3, m.area_mm2, m.f, s.seconds})
-      out += " " + Hex(v);
-    out += " " + std::to_string(s.iterations) + " " + std::to_string(s.evaluations) + " " +
-           std::to_string(m.overlap_evaluations) + " " + s.stop_reason + "\n";
+      out.append(" ").append(Hex(v));
+    for (int v : {s.iterations, s.evaluations, m.overlap_evaluations}) out.append(" ").append(std::to_string(v));
+    out.append(" ").append(s.stop_reason).append(" ").append(s.decision).append("\n");
   }
   return out;
 }
@@ -92,8 +93,8 @@ Expected<std::vector<StepRecord>> ParseStateText(const std::string& text, const 
     std::istringstream fields(line);
     std::vector<std::string> f;
     for (std::string token; fields >> token;) f.push_back(token);
-    if (f.size() != 19)
-      return Error{file.string(), line_number, "", "expected 19 fields, got " + std::to_string(f.size())};
+    if (f.size() != 20)
+      return Error{file.string(), line_number, "", "expected 20 fields, got " + std::to_string(f.size())};
     const auto num = [&](size_t i, double* out) {
       char* end = nullptr;
       *out = std::strtod(f[i].c_str(), &end);
@@ -113,6 +114,7 @@ Expected<std::vector<StepRecord>> ParseStateText(const std::string& text, const 
     s.evaluations = static_cast<int>(ev);
     m.overlap_evaluations = static_cast<int>(ov);
     s.stop_reason = f[18];
+    s.decision = f[19];
     steps.push_back(std::move(s));
   }
   return steps;

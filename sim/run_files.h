@@ -28,7 +28,7 @@ namespace jointsynth {
 
 inline constexpr const char* kPathCsvHeader =
     "step,x_mm,y_mm,z_mm,roll_deg,pitch_deg,yaw_deg,volume_mm3,D_mm,area_mm2,f,iterations,"
-    "evaluations,stop_reason,seconds";
+    "evaluations,stop_reason,seconds,decision";
 
 /// The shortest decimal text that reads back to exactly `value` (std::to_chars).
 std::string FormatDouble(double value);

@@ -171,6 +171,9 @@ constexpr RealCheck kAnyReal{[](double) { return true; }, "a number"};
 constexpr RealCheck kPositive{[](double v) { return v > 0; }, "a number > 0"};
 constexpr RealCheck kNonZero{[](double v) { return v != 0; }, "a non-zero number"};
 constexpr IntCheck kAtLeastOne{[](long long v) { return v >= 1; }, "an integer >= 1"};
+constexpr IntCheck kSubsamples{[](long long v) { return v >= 1 && v <= 8; }, "an integer from 1 to 8"};
+constexpr RealCheck kFraction{[](double v) { return v >= 0 && v < 1; }, "a number in [0, 1)"};
+constexpr RealCheck kSmoothing{[](double v) { return v >= 0.5 && v <= 4; }, "a number of voxels in [0.5, 4]"};
 constexpr IntCheck kPerimeter{[](long long v) { return v == 6 || v == 18 || v == 26; }, "6, 18 or 26"};
 
 enum class Need { kOptional, kRequired };
@@ -178,6 +181,8 @@ enum class Need { kOptional, kRequired };
 template <class E>
 using Names = std::span<const std::pair<std::string_view, E>>;
 constexpr std::pair<std::string_view, Method> kMethodNames[] = {{"thesis", Method::kThesis}, {"robust", Method::kRobust}};
+constexpr std::pair<std::string_view, AreaModel> kAreaModelNames[] = {{"thesis", AreaModel::kThesis},
+                                                                      {"smooth", AreaModel::kSmooth}};
 constexpr std::pair<std::string_view, Criterion> kCriterionNames[] = {{"hamilton", Criterion::kHamilton},
                                                                       {"contact_area", Criterion::kContactArea}};
 constexpr std::pair<std::string_view, AreaOver> kAreaOverNames[] = {{"static", AreaOver::kStatic},
@@ -487,10 +492,12 @@ class Writer {
 constexpr std::string_view kFrameKeys[] = {"vertical", "horizontal"};
 constexpr std::string_view kAnatomyKeys[] = {"superior", "anterior", "medial"};
 constexpr std::string_view kMotionKeys[] = {"step", "from", "to", "by", "criterion", "area_over", "initial"};
-constexpr std::string_view kContactVolumeKeys[] = {"v0_mm3", "step_mm", "maximum_mm", "accuracy_mm"};
-constexpr std::string_view kContactAreaKeys[] = {"iso", "field_vox", "perimeter"};
+constexpr std::string_view kContactVolumeKeys[] = {"v0_mm3",     "step_mm",    "maximum_mm",
+                                                   "accuracy_mm", "subsamples", "noncontact_fraction"};
+constexpr std::string_view kContactAreaKeys[] = {"iso", "field_vox", "perimeter", "model", "smoothing_vox"};
 constexpr std::string_view kOptimizerKeys[] = {"gradient_step", "line_step", "line_accuracy", "gradient_tol",
-                                               "max_iterations", "scaled"};
+                                               "max_iterations", "scaled", "tracking", "capture_scale",
+                                               "capture_samples"};
 constexpr std::string_view kExhaustiveKeys[] = {"horizontal", "vertical", "depth", "roll", "pitch", "yaw",
                                                 "x", "y", "z", "ry", "rx", "rz"};
 constexpr std::string_view kSampleRangeKeys[] = {"min", "max", "samples"};
@@ -581,6 +588,8 @@ void ContactVolumeSection(IO& io, SceneSpec& s) {
   io.OptionalReal("step_mm", s.contact_volume.step_mm, kNonZero, -0.5 * s.bodies.at(0).voxel_mm);
   io.Real("maximum_mm", s.contact_volume.maximum_mm, kPositive);
   io.Real("accuracy_mm", s.contact_volume.accuracy_mm, kPositive);
+  io.Integer("subsamples", s.contact_volume.subsamples, kSubsamples);
+  io.Real("noncontact_fraction", s.contact_volume.noncontact_fraction, kFraction);
 }
 
 template <class IO>
@@ -588,6 +597,8 @@ void ContactAreaSection(IO& io, SceneSpec& s) {
   io.Real("iso", s.contact_area.iso, kPositive);
   io.Real("field_vox", s.contact_area.field_vox, kPositive);
   io.Integer("perimeter", s.contact_area.perimeter, kPerimeter);
+  io.Enum("model", s.contact_area.model, kAreaModelNames);
+  io.Real("smoothing_vox", s.contact_area.smoothing_vox, kSmoothing);
 }
 
 double DefaultGradientStep(Dof dof) {
@@ -622,6 +633,9 @@ void OptimizerSection(IO& io, SceneSpec& s) {
   io.Real("gradient_tol", o.gradient_tol, kPositive);
   io.Integer("max_iterations", o.max_iterations, kAtLeastOne);
   io.Bool("scaled", o.scaled);
+  io.Bool("tracking", o.tracking);
+  io.Real("capture_scale", o.capture_scale, kPositive);
+  io.Integer("capture_samples", o.capture_samples, kAtLeastOne);
 }
 
 template <class IO>
@@ -979,6 +993,7 @@ SceneSpec ReadScene(const Context& ctx, const toml::table& root) {
     top.FailKey("version", "unsupported version " + std::to_string(version->as_integer()->get()) +
                                "; expected 1 (the only version this jointsynth reads)");
   TopSection(top, s);
+  s.ApplyMethodDefaults();  // before the sections, whose own keys override it
   ReadBodies(ctx, top, s);
   for (const SectionRow& row : kSections) {
     const toml::node* node = top.Take(row.name);

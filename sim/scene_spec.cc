@@ -35,4 +35,16 @@ Eigen::Matrix3d SceneSpec::R_WN() const {
   return R;
 }
 
+void SceneSpec::ApplyMethodDefaults() {
+  const RobustMethodDefaults robust;
+  const ContactVolumeSpec thesis_volume;
+  const ContactAreaSpec thesis_area;
+  const OptimizerSpec thesis_optimizer;
+  const bool r = method == Method::kRobust;
+  contact_volume.subsamples = r ? robust.subsamples : thesis_volume.subsamples;
+  contact_volume.noncontact_fraction = r ? robust.noncontact_fraction : thesis_volume.noncontact_fraction;
+  contact_area.model = r ? robust.area_model : thesis_area.model;
+  optimizer.tracking = r ? robust.tracking : thesis_optimizer.tracking;
+}
+
 }  // namespace jointsynth

@@ -66,6 +66,9 @@ enum class AreaOver { kStatic, kMoving };
 /// `method`: the thesis's measures and plain Fletcher–Reeves, or jointsynth's anti-aliased measures
 /// with robust tracking (DESIGN §16).
 enum class Method { kThesis, kRobust };
+/// How the contact area is measured: the thesis's voxel sets (voxel/contact_area.h), or jointsynth's
+/// anti-aliased area on smoothed fields (voxel/smooth_contact_area.h).
+enum class AreaModel { kThesis, kSmooth };
 
 struct MotionSpec {
   Dof step = Dof::kRoll;                       // the stepped DOF
@@ -80,12 +83,16 @@ struct ContactVolumeSpec {
   std::optional<double> step_mm;           // signed; nullopt means −0.5 voxel (resolved when printed)
   double maximum_mm = 20.0;                // > 0
   double accuracy_mm = 0.005;              // > 0
+  int subsamples = 1;                      // kernel samples per moving voxel and axis (1 = thesis)
+  double noncontact_fraction = 0;          // D's far end: 0 = first touch (thesis), else V = ε·V0
 };
 
 struct ContactAreaSpec {
   double iso = 1.0;        // marching-cubes threshold on the 0/1 field; inside when value ≥ iso
   double field_vox = 1.0;  // intersection-set distance, voxels (inclusive)
   int perimeter = 26;      // 6, 18 or 26
+  AreaModel model = AreaModel::kThesis;
+  double smoothing_vox = 0.8;  // Gaussian σ of the smoothed fields (model = smooth), voxels
 };
 
 struct OptimizerSpec {
@@ -99,6 +106,12 @@ struct OptimizerSpec {
   double gradient_tol = 1.0e-3;  // |∇f| in scaled units
   int max_iterations = 50;
   bool scaled = true;
+  /// Robust tracking (DESIGN §16 item 2): predict each step from the previous ones, search a capture
+  /// grid of capture_samples per free DOF spanning ±capture_scale·gradient_step around the
+  /// prediction, polish the best with Fletcher–Reeves, and never return worse than the prediction.
+  bool tracking = false;
+  double capture_scale = 2.0;
+  int capture_samples = 3;
 };
 
 struct SampleRange {
@@ -107,6 +120,17 @@ struct SampleRange {
 };
 struct ExhaustiveSpec {
   std::map<Dof, SampleRange> ranges;  // one entry per free DOF; a missing DOF is held at its initial value
+};
+
+/// What `method = "robust"` (the default) changes, applied before a file's own [contact_volume],
+/// [contact_area] and [optimizer] keys, which still override it. `method = "thesis"` keeps the
+/// section structs' defaults above: the measures and plain warm-started Fletcher–Reeves of DESIGN
+/// §3–§9. This is the one place the robust defaults live.
+struct RobustMethodDefaults {
+  int subsamples = 2;                    // 2³ kernel samples per moving voxel
+  double noncontact_fraction = 0.1;      // D measured from V = 0.1·V0
+  AreaModel area_model = AreaModel::kSmooth;
+  bool tracking = true;
 };
 
 struct SceneSpec {
@@ -128,6 +152,8 @@ struct SceneSpec {
   double ResolvedStep_mm() const;
   /// The motion frame as a rotation (columns horizontal, vertical, depth).
   Eigen::Matrix3d R_WN() const;
+  /// Sets the fields RobustMethodDefaults lists to `method`'s defaults.
+  void ApplyMethodDefaults();
 };
 
 }  // namespace jointsynth

@@ -5,6 +5,41 @@
 #include "voxel/demand.h"
 
 namespace jointsynth {
+namespace {
+
+// Regula falsi with the Illinois rule for V(y) = level on [a, b], V(a) < level ≤ V(b). Stops when
+// successive estimates differ by less than accuracy_mm, or |V − level| ≤ 1e-9·v0. Returns y and V(y).
+std::pair<double, double> RefineLevel(const std::function<double(double)>& V, double a, double va, double b,
+                                      double vb, double level, double v0, double accuracy_mm) {
+  const double tol_v = 1e-9 * v0;
+  double y_best = b, v_best = vb;
+  if (std::abs(vb - level) <= tol_v) return {b, vb};
+  double fa = va - level, fb = vb - level;  // fa < 0 ≤ fb
+  double previous = a;
+  int side = 0;
+  for (int it = 0; it < 200; ++it) {
+    const double y = (fb - fa) != 0 ? a - fa * (b - a) / (fb - fa) : 0.5 * (a + b);
+    const double fy = V(y) - level;
+    y_best = y;
+    v_best = fy + level;
+    if (std::abs(fy) <= tol_v || std::abs(y - previous) < accuracy_mm || std::abs(b - a) < accuracy_mm) break;
+    previous = y;
+    if (fy < 0) {
+      a = y;
+      fa = fy;
+      if (side == -1) fb *= 0.5;  // Illinois: halve the stale end's value
+      side = -1;
+    } else {
+      b = y;
+      fb = fy;
+      if (side == +1) fa *= 0.5;
+      side = +1;
+    }
+  }
+  return {y_best, v_best};
+}
+
+}  // namespace
 
 VolumeConstraintResult SolveVolumeConstraint(const std::function<double(double)>& volume,
                                              double y_start_mm, const VolumeConstraintOptions& options) {
@@ -49,9 +84,21 @@ VolumeConstraintResult SolveVolumeConstraint(const std::function<double(double)>
   double y_lo = y_base, v_lo = v_base, y_hi = 0, v_hi = 0;
   bool bracketed = false;
   bool any_positive_ahead = false;
+  // For noncontact_fraction ε > 0: the stepping positions just below and at/above ε·V0.
+  const double level = options.noncontact_fraction * options.v0_mm3;
+  double y_below_level = y_base, v_below_level = v_base, y_at_level = 0, v_at_level = 0;
+  bool level_found = false;
   for (int k = 1; k <= max_steps; ++k) {
     const double y = y_base + k * step;
     const double v = V(y);
+    if (v < level) {
+      y_below_level = y;
+      v_below_level = v;
+    } else if (!level_found) {
+      level_found = true;
+      y_at_level = y;
+      v_at_level = v;
+    }
     if (v == 0) {
       y_last_zero = y;
     } else if (!any_positive_ahead) {
@@ -75,44 +122,25 @@ VolumeConstraintResult SolveVolumeConstraint(const std::function<double(double)>
   }
 
   // 3. y_contact by regula falsi with the Illinois rule.
-  const double tol_v = 1e-9 * options.v0_mm3;
-  double y_c = y_hi, v_c = v_hi;
-  if (std::abs(v_hi - options.v0_mm3) > tol_v) {
-    double a = y_lo, fa = v_lo - options.v0_mm3;  // fa < 0
-    double b = y_hi, fb = v_hi - options.v0_mm3;  // fb ≥ 0
-    double previous = a;
-    int side = 0;
-    for (int it = 0; it < 200; ++it) {
-      const double y = (fb - fa) != 0 ? a - fa * (b - a) / (fb - fa) : 0.5 * (a + b);
-      const double fy = V(y) - options.v0_mm3;
-      y_c = y;
-      v_c = fy + options.v0_mm3;
-      if (std::abs(fy) <= tol_v || std::abs(y - previous) < options.accuracy_mm ||
-          std::abs(b - a) < options.accuracy_mm)
-        break;
-      previous = y;
-      if (fy < 0) {
-        a = y;
-        fa = fy;
-        if (side == -1) fb *= 0.5;  // Illinois: halve the stale end's value
-        side = -1;
-      } else {
-        b = y;
-        fb = fy;
-        if (side == +1) fa *= 0.5;
-        side = +1;
-      }
-    }
-  }
+  const auto [y_c, v_c] = RefineLevel(V, y_lo, v_lo, y_hi, v_hi, options.v0_mm3, options.v0_mm3,
+                                      options.accuracy_mm);
 
-  // 4. y_noncontact by bisection between the last V = 0 and the first V > 0 position.
-  double zero = y_last_zero, positive = y_first_positive;
-  while (std::abs(positive - zero) >= options.accuracy_mm) {
-    const double mid = 0.5 * (zero + positive);
-    if (V(mid) > 0)
-      positive = mid;
-    else
-      zero = mid;
+  double positive = y_first_positive;
+  if (options.noncontact_fraction > 0) {
+    // 4'. y_noncontact where V = ε·V0, bracketed by the stepping positions around that level.
+    JOINTSYNTH_DEMAND(level_found && v_below_level < level);
+    positive = RefineLevel(V, y_below_level, v_below_level, y_at_level, v_at_level, level,
+                           options.v0_mm3, options.accuracy_mm).first;
+  } else {
+    // 4. y_noncontact by bisection between the last V = 0 and the first V > 0 position.
+    double zero = y_last_zero;
+    while (std::abs(positive - zero) >= options.accuracy_mm) {
+      const double mid = 0.5 * (zero + positive);
+      if (V(mid) > 0)
+        positive = mid;
+      else
+        zero = mid;
+    }
   }
 
   result.feasible = true;

@@ -11,6 +11,10 @@
 //     estimates differ by less than accuracy_mm, or |V − V0| ≤ 1e-9·V0.
 //  4. y_noncontact: bisection between the last V = 0 and the first V > 0 position met, until the
 //     interval is below accuracy_mm; y_noncontact is its V > 0 end (the first contact known).
+//     With noncontact_fraction ε > 0 (jointsynth's robust method, DESIGN §16 item 1: "D from a small
+//     volume level rather than the very first contact"), y_noncontact is instead where V = ε·V0,
+//     refined like y_contact: the first touch is set by a single voxel pair and jumps with sub-voxel
+//     motion, a small volume level does not.
 //  5. D = |y_contact − y_noncontact|.
 // Infeasible (a result, never an exception or NaN): the overlap does not clear while backing off, the
 // bodies never touch, or V0 is not reached, within maximum_mm.
@@ -25,6 +29,7 @@ struct VolumeConstraintOptions {
   double step_mm = -0.5;     // signed, ≠ 0
   double maximum_mm = 20.0;  // > 0
   double accuracy_mm = 0.005;  // > 0
+  double noncontact_fraction = 0;  // 0: the thesis's first touch; in (0, 1): the level ε·V0
 };
 
 struct VolumeConstraintResult {

@@ -1,18 +1,25 @@
 # Thin command-line tools: the `jointsynth` executable and its subcommands (tools/<name>_command.cc).
 add_executable(jointsynth
   jointsynth.cc
+  export_command.cc
+  plot_command.cc
+  render_command.cc
   segment_command.cc
   slice_command.cc
   studio_command.cc
-  cli_util.cc
   phantom_command.cc
+  phantom_joint_command.cc
   reformat_command.cc
   resample_command.cc
+  cli_util.cc
+  contact_command.cc
+  simulate_command.cc
+  validate_command.cc
   scene_command.cc
 )
 target_include_directories(jointsynth PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(jointsynth PRIVATE jointsynth::sim jointsynth_warnings CLI11::CLI11)
-target_compile_definitions(jointsynth PRIVATE JOINTSYNTH_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(jointsynth PRIVATE JOINTSYNTH_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
+target_link_libraries(jointsynth PRIVATE jointsynth::sim jointsynth_warnings CLI11::CLI11 nlohmann_json::nlohmann_json)
 # The segmentation studio (DESIGN §12): its HTTP layer (cpp-httplib) and the page, embedded at build
 # time, as a library so that tests can run the server in-process.
 pkg_check_modules(HTTPLIB QUIET IMPORTED_TARGET GLOBAL cpp-httplib)

@@ -7,10 +7,18 @@
 
 namespace jointsynth::tools {
 // One declaration and one table row per subcommand (tools/<name>_command.cc).
+int ContactMain(int argc, char** argv);
+int SimulateMain(int argc, char** argv);
+int ExhaustiveMain(int argc, char** argv);
+int ValidateMain(int argc, char** argv);
+int SceneMain(int argc, char** argv);
 int ReformatMain(int argc, char** argv);
 int ResampleMain(int argc, char** argv);
 int PhantomMain(int argc, char** argv);
-int SceneMain(int argc, char** argv);
+int PhantomJointMain(int argc, char** argv);
+int RenderMain(int argc, char** argv);
+int PlotMain(int argc, char** argv);
+int ExportMain(int argc, char** argv);
 int SegmentMain(int argc, char** argv);
 int SliceMain(int argc, char** argv);
 int StudioMain(int argc, char** argv);
@@ -20,13 +28,21 @@ int VersionMain(int, char**) {
 }
 
 constexpr Command kCommands[] = {
+    {"contact", "evaluate one pose: overlap volume, contact area, V0-solved y, D and f", ContactMain},
+    {"simulate", "synthesise the path of motion (stepped Fletcher-Reeves) into a run folder", SimulateMain},
+    {"exhaustive", "the exhaustive baseline over the scene's [exhaustive] grid", ExhaustiveMain},
+    {"validate", "run the thesis's synthetic validation cases and check the expected behaviour", ValidateMain},
+    {"scene", "check a scene file and print it fully resolved (--print, --json)", SceneMain},
     {"reformat", "permute/flip a volume's axes, keeping every voxel's world position", ReformatMain},
     {"resample", "resample a volume to cubic voxels (trilinear; --labels: nearest)", ResampleMain},
     {"phantom", "write a scan-like two-bone MR phantom and its label map", PhantomMain},
-    {"scene", "check a scene file and print it fully resolved (--print, --json)", SceneMain},
+    {"phantom-joint", "write a screw-joint phantom with a known axis: labels, scene and truth", PhantomJointMain},
     {"segment", "replay a segmentation ops script on a volume into a label map", SegmentMain},
     {"slice", "render one slice (colour map, labels, highlight, zoom) to PNG", SliceMain},
     {"studio", "segment a volume in the browser (local server on 127.0.0.1)", StudioMain},
+    {"render", "render a run as an animation (mp4, gif, png) or one pose as a PNG (OSMesa)", RenderMain},
+    {"plot", "plot a run's DOFs and f, A, D against the step (PLplot; --vs overlays a second run)", PlotMain},
+    {"export", "export per-step surfaces with the contact patch (vtp + pvd, stl, ply)", ExportMain},
     {"version", "print the version", VersionMain},
 };
 }  // namespace jointsynth::tools

@@ -11,6 +11,8 @@ add_library(jointsynth_voxel
   mesh_io.cc
   mesh_voxelize.cc
   overlap_volume.cc
+  smooth_contact_area.cc
+  smooth_field.cc
   reformat.cc
   resample.cc
   scan_phantom.cc

@@ -10,7 +10,8 @@ namespace jointsynth {
 
 OverlapResult ComputeOverlapVolume(const VoxelBody& fixed, const VoxelBody& moving,
                                    const Eigen::Isometry3d& X_FM,
-                                   std::span<const uint8_t> moving_brick_mask) {
+                                   std::span<const uint8_t> moving_brick_mask,
+                                   const OverlapOptions& options) {
   const double h = fixed.voxel_mm();
   JOINTSYNTH_DEMAND(std::abs(moving.voxel_mm() - h) <= 1e-12 * h);
   const auto& bricks = moving.bricks().bricks();
@@ -24,6 +25,17 @@ OverlapResult ComputeOverlapVolume(const VoxelBody& fixed, const VoxelBody& movi
   const int64_t sx = 1, sy = fixed.padded_dims().x(),
                 sz = static_cast<int64_t>(fixed.padded_dims().x()) * fixed.padded_dims().y();
   const double ka = ParabolicKernel::A(), kb = ParabolicKernel::B();
+  JOINTSYNTH_DEMAND(options.subsamples >= 1 && options.subsamples <= 8);
+  // Sub-sample offsets in moving voxel units, already rotated into the fixed lattice.
+  std::vector<Eigen::Vector3d> offsets;
+  const int n_sub = options.subsamples;
+  for (int a = 0; a < n_sub; ++a)
+    for (int b = 0; b < n_sub; ++b)
+      for (int c = 0; c < n_sub; ++c) {
+        const Eigen::Vector3d o((a + 0.5) / n_sub - 0.5, (b + 0.5) / n_sub - 0.5, (c + 0.5) / n_sub - 0.5);
+        offsets.push_back(R * o);
+      }
+  const double weight = 1.0 / static_cast<double>(offsets.size());
 
   OverlapResult result;
   double total = 0;
@@ -33,7 +45,9 @@ OverlapResult ComputeOverlapVolume(const VoxelBody& fixed, const VoxelBody& movi
     double brick_sum = 0;
     const Eigen::Vector3i* v = moving.bricks().voxels().data() + brick.first;
     for (int32_t q = 0; q < brick.count; ++q) {
-      const Eigen::Vector3d c = R * v[q].cast<double>() + t;
+     const Eigen::Vector3d centre = R * v[q].cast<double>() + t;
+     for (const Eigen::Vector3d& offset : offsets) {
+      const Eigen::Vector3d c = centre + offset;
       const double fx = std::floor(c.x()), fy = std::floor(c.y()), fz = std::floor(c.z());
       // The cell's corners are valid padded lookups for floor(c) in [-1, n-1].
       if (fx < -1 || fy < -1 || fz < -1 || fx > n.x() - 1 || fy > n.y() - 1 || fz > n.z() - 1)
@@ -53,7 +67,8 @@ OverlapResult ComputeOverlapVolume(const VoxelBody& fixed, const VoxelBody& movi
             const double d = std::sqrt(d2);
             s += 1.0 + kb * d + ka * d * d;
           }
-      brick_sum += std::min(1.0, s);
+      brick_sum += std::min(1.0, s) * weight;
+     }
     }
     result.voxels_visited += brick.count;
     total += brick_sum;

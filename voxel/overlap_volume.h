@@ -17,6 +17,15 @@
 
 namespace jointsynth {
 
+struct OverlapOptions {
+  /// Sub-samples per moving voxel along each axis. 1 is the thesis's measure (one sample at the
+  /// voxel centre). n > 1 is jointsynth's anti-aliased measure (DESIGN §16 item 1): each moving voxel
+  /// is represented by n³ points at the centres of its n³ sub-cells, each weighted 1/n³, and every
+  /// point is scored with the same kernel and the same min(1, ·). V then varies smoothly with
+  /// sub-voxel motion and no longer rewards poses that align the two lattices.
+  int subsamples = 1;
+};
+
 struct OverlapResult {
   double volume_mm3 = 0;       // ≥ 0; exactly 0 once no moving centre is within one voxel of a fixed one
   int64_t voxels_visited = 0;  // moving voxels whose transformed centre was computed
@@ -31,6 +40,7 @@ struct OverlapResult {
 /// then over bricks in a fixed order.
 OverlapResult ComputeOverlapVolume(const VoxelBody& fixed, const VoxelBody& moving,
                                    const Eigen::Isometry3d& X_FM,
-                                   std::span<const uint8_t> moving_brick_mask = {});
+                                   std::span<const uint8_t> moving_brick_mask = {},
+                                   const OverlapOptions& options = {});
 
 }  // namespace jointsynth

@@ -87,6 +87,17 @@ TEST(BroadPhaseTest, CulledOverlapVolumeIsBitwiseEqualOnRandomPoses) {
           ComputeOverlapVolume(scene.fixed, scene.moving, X_FM, r.moving_brick_mask);
       ASSERT_EQ(std::bit_cast<uint64_t>(all.volume_mm3), std::bit_cast<uint64_t>(culled.volume_mm3))
           << "trial " << trial << ": " << all.volume_mm3 << " vs " << culled.volume_mm3;
+      if (trial % 10 == 0) {
+        // The anti-aliased measure samples n³ points inside each moving voxel's cube (DESIGN §16);
+        // the brick boxes cover whole voxel cubes, so culling is exact for it too.
+        OverlapOptions sub;
+        sub.subsamples = 3;
+        const double v = ComputeOverlapVolume(scene.fixed, scene.moving, X_FM, {}, sub).volume_mm3;
+        const double vc =
+            ComputeOverlapVolume(scene.fixed, scene.moving, X_FM, r.moving_brick_mask, sub).volume_mm3;
+        ASSERT_EQ(std::bit_cast<uint64_t>(v), std::bit_cast<uint64_t>(vc))
+            << "subsampled, trial " << trial;
+      }
       if (!r.near) {
         EXPECT_EQ(all.volume_mm3, 0.0);
         ++far;

@@ -5,5 +5,6 @@ jointsynth_add_gtest(sim_tests
     fletcher_reeves_test.cc
     axis_fit_test.cc
     volume_constraint_test.cc
+    screw_phantom_test.cc
   LIBS jointsynth::sim
   LABELS unit)

@@ -1,0 +1,177 @@
+#pragma once
+// Screw-joint phantoms with a known axis (DESIGN §16 "The phantom", issue 8 item 1): a static block
+// whose groove is a surface of revolution about a known oblique axis, and the matching convex moving
+// body seated in it. Rotation about the axis is then the true path, so a synthesised path can be
+// scored against an exact answer.
+//
+// World frame (the scene's): +y superior (vertical), +z anterior, +x medial, mm. The axis passes
+// through c = axis_point_W_mm with direction
+//   a = (cos A·sin B, sin A, cos A·cos B),  A = inclination_deg, B = deviation_deg,
+// i.e. inclined A above the x–z plane and deviating B from +z towards +x, so that FitAxis /
+// InclinationDeviation (sim/axis_fit.h) with superior +y, anterior +z, medial +x report exactly A, B.
+//
+// Local frame of the joint: a; n = the unit vector ⟂ a that points as upward as possible
+// (n ∝ y − (y·a)a, so n·y = cos A); b = a × n (horizontal). A point p has the coordinates
+//   s = (p − c)·a,  u = (p − c)·n,  v = (p − c)·b,  r = √(u² + v²) (distance from the axis),
+//   φ = atan2(v, −u) (angle about the axis, 0 at the lowest direction −n).
+// Every solid is a closed set (boundary included); a lattice point is occupied when its voxel centre
+// lies in the solid (DESIGN §2). The gap g = gap_vox·h is a normal clearance between the bodies.
+//
+// kBarrel (default). Groove profile ρ(s) = ρ0 − k·s², |s| ≤ L/2, k = (ρ0 − ρ_e)/(L/2)² (ρ_e = the
+// radius at the ends). The axis lies in the block's top face (the plane u = 0, normal n).
+//   static = { |s| ≤ L/2 + w, −(ρ0 + w) ≤ u ≤ 0, |v| ≤ ρ0 + w }  minus  { |s| ≤ L/2, r ≤ ρ(s) }
+//   moving = { |s| ≤ L/2 − g, r ≤ ρ(s) − g·√(1 + ρ'(s)²) }   (the whole solid of revolution)
+// w = wall_mm. The groove is closed at both ends by flat end walls ⟂ a (also surfaces of revolution).
+// The barrel alone already forbids axial sliding; the end walls make the joint well posed under
+// vertical compression at every inclination: pressing down (−y) on a groove inclined A has an axial
+// component sin A, which the barrel's flanks could only hold if its end slope kL exceeded tan A
+// (1.73 at 60°, a spindle); the lower end wall's normal +a, with the groove bottom's n, spans a cone
+// that contains +y = sin A·a + cos A·n for every A in (0°, 90°), so pressing the moving body down
+// drives it into the groove, not along or out of it.
+//
+// kTorus. A tube of radius r_t about the ring of radius R_t centred on c in the plane s = 0; with
+// d_ring = √((r − R_t)² + s²) the distance from the ring,
+//   static = { |s| ≤ r_t + w, R_t ≤ r ≤ R_t + r_t + w, |φ| ≤ Φ_g }  minus  { d_ring ≤ r_t }
+//   moving = { d_ring ≤ r_t − g, |φ| ≤ Φ_m }   (an arc of the tube, flat end caps)
+// The static block is a sector of a thick cylindrical shell below the axis, whose inner face r = R_t
+// passes through the ring: the groove is the outer half of the tube, the same at every φ, so rotating
+// the arc about a keeps it congruent. Φ_m = torus_arc_deg/2; Φ_g = Φ_m + (the largest rotation about
+// a of the roll sweep) + 10°, so the arc stays in the groove over the whole sweep. Under vertical
+// compression the arc seats at the tube's lowest point, where the groove's normal is exactly +y, and
+// the groove's normals (a half circle about n in the a–n plane) contain +y for every A in (0°, 90°).
+// A torus tube has a weak extra mode (DESIGN §16): a near-symmetry about its own centreline.
+//
+// Both bodies are voxelised on ONE world lattice, like two labels of one scan: lattice points
+//   p(m) = c + o + D·h·m,  m integer,
+// D = the lattice rotation (lattice_rotation_deg about lattice_rotation_axis_W, by default the fixed
+// oblique world direction (1, 1, 1)/√3, so that no lattice axis stays aligned with the world or the
+// joint), o = D·h·ξ with
+// ξ ∈ [−½, ½)³ drawn from `seed` (seed 0: ξ = 0, so c is a lattice point). The label map holds the
+// smallest index box around both bodies plus 2 empty voxels, spacing h, direction D (a rotation) and
+// origin = the world position of its voxel (0, 0, 0): p_W = origin + D·h·ijk (voxel/volume.h; the
+// world coordinates are stored as they are, so GridFromLabels turns D into the grid pose X_WG).
+// Labels: 1 = static block, 2 = moving body. The bodies' voxel sets are disjoint (with g > 0 every
+// moving voxel centre is at least ~g from the nearest static one).
+//
+// Sizes (defaults, mm, independent of h): barrel ρ0 = 6, ρ_e = 4 (end slope kL = 0.5), L = 16, w = 3
+// (block 22 × 18 × 9 mm, moving barrel 15 mm long); torus R_t = 12, r_t = 4, arc 50°, w = 3.
+//
+// The scene (ScrewPhantom::scene_toml, written as DIR/scene.toml): a roll-step simulation from
+// roll_from_deg to roll_to_deg by roll_by_deg, both bodies from DIR/labels.nii.gz, the moving origin
+// at its centre of mass, [frame] vertical +y, horizontal +x, [anatomy] superior +y, anterior +z,
+// medial +x (so a perfect result reports exactly A and B); no `method` key (the default method).
+// Its parameters, and why:
+//  - v0_mm3 = v0_shell_fraction (0.05) × the contact shell volume, the groove's surface area (analytic:
+//    the half barrel's lateral area plus the two half-disc end walls; the half tube's area over the
+//    moving arc's length) times h. A small fraction, so that the pressed pose stays within a fraction
+//    of a voxel of the true seat, yet dozens of voxels' worth, so that contact is not one voxel pair.
+//  - step_mm = −h/4 (a quarter voxel: the bracket is fine enough for the regula falsi to converge in
+//    a few steps), accuracy_mm = h/100, maximum_mm = 4 mm + 4·g (the search starts at the seat,
+//    initial vertical = g; V0 is met within about 2 g; the slack covers the optimiser's excursions).
+//  - gradient_step: h for horizontal and depth, and for pitch and yaw the angle that moves the moving
+//    body's farthest voxel from its origin by h (h / r_max in degrees): each central difference then
+//    moves every voxel by at most one voxel, the scale of the measures' aliasing.
+//
+// Failure: options out of range (inclination outside [10°, 80°], |deviation| > 80°, h ≤ 0 or larger
+// than half the smallest feature (w, ρ_e, r_t), sizes ≤ 0 or inconsistent, a gap that leaves no
+// moving body, a roll sweep that the axis cannot produce, a groove that would pass 175° about the axis) return an Error whose field names the option
+// (file "phantom-joint", line 0). The well-posedness argument above holds for 25° ≤ A ≤ 60°, and
+// the generator accepts a wider range.
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "sim/pose.h"
+#include "voxel/error.h"
+#include "voxel/volume.h"
+
+namespace jointsynth {
+
+enum class ScrewKind { kBarrel, kTorus };
+
+/// "barrel" / "torus".
+const char* ScrewKindName(ScrewKind kind);
+
+struct ScrewPhantomOptions {
+  ScrewKind kind = ScrewKind::kBarrel;
+  double inclination_deg = 42.0;  // A
+  double deviation_deg = 16.0;    // B
+  double voxel_mm = 0.5;          // h
+  double lattice_rotation_deg = 0.0;
+  Eigen::Vector3d lattice_rotation_axis_W = Eigen::Vector3d::Ones().normalized();  // non-zero
+  uint64_t seed = 0;              // 0: no sub-voxel lattice offset
+  Eigen::Vector3d axis_point_W_mm = Eigen::Vector3d::Zero();  // c
+
+  double gap_vox = 1.0;           // g / h
+  double wall_mm = 3.0;           // w
+  // kBarrel
+  double barrel_radius_mm = 6.0;       // ρ0 (at s = 0)
+  double barrel_end_radius_mm = 4.0;   // ρ_e = ρ(±L/2)
+  double barrel_length_mm = 16.0;      // L, the groove's length
+  // kTorus
+  double torus_ring_radius_mm = 12.0;  // R_t
+  double torus_tube_radius_mm = 4.0;   // r_t
+  double torus_arc_deg = 50.0;         // the moving arc's angle about the axis (2·Φ_m)
+
+  // The scene's roll sweep (degrees) and V0.
+  double roll_from_deg = -10.0, roll_to_deg = 10.0, roll_by_deg = 2.5;
+  double v0_shell_fraction = 0.05;
+};
+
+/// One step of the roll sweep: the true pose (sim/pose.h; relative to the placement, motion frame
+/// = world, about the moving body's centre of mass), and the rotation about the axis it is.
+struct ScrewTruthStep {
+  double roll_deg = 0;
+  double axis_angle_rad = 0;   // rotation about +axis_direction_W
+  PoseVector pose;             // mm, radians
+};
+
+struct ScrewPhantom {
+  ScrewPhantomOptions options;
+  LabelImage labels;                       // 1 static block, 2 moving body
+  Eigen::Vector3d axis_direction_W;        // a, unit
+  Eigen::Vector3d axis_point_W_mm;         // c
+  Eigen::Vector3d face_normal_W;           // n (the barrel's top-face normal; ⟂ a, most upward)
+  Eigen::Matrix3d lattice_direction;       // D (= labels.geometry.direction)
+  Eigen::Vector3d lattice_offset_W_mm;     // o
+  Eigen::Vector3d origin_W_mm;             // the moving body's centre of mass (mean voxel centre)
+  double moving_max_radius_mm = 0;         // r_max: farthest moving voxel centre from origin_W_mm
+  int64_t static_voxels = 0, moving_voxels = 0;
+  double groove_half_angle_deg = 0;        // kTorus: Φ_g; kBarrel: 0
+  double shell_area_mm2 = 0;               // the groove surface used for V0
+  double v0_mm3 = 0;
+  std::vector<ScrewTruthStep> truth;       // one per step of the roll sweep
+  std::string scene_toml;                  // DIR/scene.toml
+  std::string truth_json;                  // DIR/truth.json
+};
+
+/// The unit axis direction a(A, B) of the convention above.
+Eigen::Vector3d ScrewAxisDirection(double inclination_rad, double deviation_rad);
+
+/// Groove radius of the barrel at axis coordinate s (mm): ρ0 − k·s², k = (ρ0 − ρ_e)/(L/2)².
+double BarrelGrooveRadius_mm(const ScrewPhantomOptions& options, double s_mm);
+
+/// Builds the phantom: labels, truth, scene and truth files' text. Errors: see the file comment.
+Expected<ScrewPhantom> MakeScrewPhantom(const ScrewPhantomOptions& options);
+
+/// Writes DIR/labels.nii.gz, DIR/scene.toml and DIR/truth.json, each atomically, creating DIR if
+/// needed. Without `force`, an existing one of the three files is an Error (nothing is written).
+Expected<bool> WriteScrewPhantom(const ScrewPhantom& phantom, const std::filesystem::path& dir, bool force);
+
+/// The rotation angle θ about +axis_direction_W whose pose has roll component roll_rad (the 1-D
+/// equation roll(θ) = roll_rad, solved to round-off on the branch through θ = 0, where
+/// d roll/dθ = a_y). Pre: a_y ≥ sin 5°, |roll_rad| < 90°, a solution with |θ| < 175° exists
+/// (JOINTSYNTH_DEMAND; MakeScrewPhantom checks its sweep first).
+double AxisAngleForRoll(const Eigen::Vector3d& axis_direction_W, double roll_rad);
+
+/// The true pose (sim/pose.h, relative to the placement, motion frame = world) for a stepped roll:
+/// the rotation about the line (axis_point_W_mm, axis_direction_W) by AxisAngleForRoll, expressed
+/// about origin_W_mm (the moving body's centre of mass). Its roll component equals roll_rad.
+PoseVector TruePoseForRoll(const Eigen::Vector3d& axis_direction_W, const Eigen::Vector3d& axis_point_W_mm,
+                           const Eigen::Vector3d& origin_W_mm, double roll_rad);
+
+}  // namespace jointsynth

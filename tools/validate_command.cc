@@ -1,0 +1,50 @@
+// jointsynth validate [--out DIR] [--threads N] [--scenes DIR]
+// Runs the thesis's synthetic cases (DESIGN §10) with Fletcher–Reeves and the exhaustive search,
+// prints them side by side, and exits 1 when an expected behaviour is not met (sim/validation.h).
+#include <cstdio>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "sim/validation.h"
+#include "tools/cli_util.h"
+#include "tools/command.h"
+#include "voxel/parallel.h"
+
+namespace jointsynth::tools {
+
+int ValidateMain(int argc, char** argv) {
+  CLI::App app{"Scripted validation on the thesis's synthetic cases: cube over sphere and ellipsoid in a\n"
+               "track, each with Fletcher-Reeves and the exhaustive baseline. Exits 1 if an expected\n"
+               "behaviour fails.",
+               "jointsynth validate"};
+  std::string out_dir, scenes_dir = JOINTSYNTH_SCENES_DIR;
+  int threads = DefaultThreadCount();
+  app.add_option("--out", out_dir, "write each case's run folders under this folder");
+  app.add_option("--scenes", scenes_dir, "the folder with cube_over_sphere.toml and ellipsoid_in_track.toml")
+      ->default_val(scenes_dir);
+  app.add_option("--threads", threads, "worker threads (results do not depend on it)")->default_val(threads);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? kExitOk : kExitUsage;
+  }
+  ValidationOptions options;
+  options.scenes_dir = scenes_dir;
+  options.out_dir = out_dir;
+  options.threads = threads;
+  Expected<std::vector<ValidationCase>> cases = RunSyntheticValidation(options);
+  if (!cases.ok()) return ReportError(cases.error());
+  bool all = true;
+  int passed = 0, failed = 0, informational = 0;
+  for (const ValidationCase& c : *cases) {
+    std::printf("%s\n", FormatValidationCase(c, Dof::kX).c_str());
+    for (const ValidationCheck& check : c.checks)
+      (check.passed ? passed : check.required ? failed : informational)++;
+    all = all && c.passed();
+  }
+  std::printf("validate: %d passed, %d failed (%d informational not met)\n", passed, failed, informational);
+  return all ? kExitOk : kExitBadInput;
+}
+
+}  // namespace jointsynth::tools
