@@ -226,33 +226,59 @@ std::vector<StepRecord> RunPathSearch(const ContactModel& model, const PathSearc
   JOINTSYNTH_DEMAND(done.size() <= values.size());
   EvaluatorPool pool(model, options.threads, options.evaluator);
   const int step_dof = static_cast<int>(spec.motion.step);
-  int new_steps = 0;
-  for (size_t k = done.size(); k < values.size(); ++k) {
-    if (options.max_new_steps >= 0 && new_steps >= options.max_new_steps) break;
-    const auto t0 = Clock::now();
+  const bool fr = options.kind == SearchKind::kFletcherReeves;
+  const bool tracking = fr && spec.optimizer.tracking;
+
+  // One step of the chosen search from the history `previous` (the steps before it, lead-in included).
+  const auto run_step = [&](const std::vector<StepRecord>& previous, double value) {
     // Warm start: the last feasible step's pose (its y is where the V0 search starts). Tracking
     // extrapolates linearly from the last two steps when both are feasible.
     PoseVector start = spec.motion.initial;
-    const bool tracking = options.kind == SearchKind::kFletcherReeves && spec.optimizer.tracking;
-    if (options.kind == SearchKind::kFletcherReeves) {
-      if (k >= 1 && done[k - 1].measures.feasible) {
-        start = done[k - 1].measures.pose;
-        if (tracking && k >= 2 && done[k - 2].measures.feasible)
-          start += done[k - 1].measures.pose - done[k - 2].measures.pose;
+    const size_t k = previous.size();
+    if (fr) {
+      if (k >= 1 && previous[k - 1].measures.feasible) {
+        start = previous[k - 1].measures.pose;
+        if (tracking && k >= 2 && previous[k - 2].measures.feasible)
+          start += previous[k - 1].measures.pose - previous[k - 2].measures.pose;
       } else {
         for (size_t j = k; j-- > 0;)
-          if (done[j].measures.feasible) {
-            start = done[j].measures.pose;
+          if (previous[j].measures.feasible) {
+            start = previous[j].measures.pose;
             break;
           }
       }
     }
-    start[step_dof] = values[k];
-    StepRecord record = options.kind == SearchKind::kExhaustive ? RunExhaustiveStep(model, pool, start)
-                        : tracking                              ? RunTrackingStep(model, pool, start)
-                                                                : RunFletcherReevesStep(model, pool, start);
-    record.step_value = values[k];
+    start[step_dof] = value;
+    StepRecord record = !fr       ? RunExhaustiveStep(model, pool, start)
+                        : tracking ? RunTrackingStep(model, pool, start)
+                                   : RunFletcherReevesStep(model, pool, start);
+    record.step_value = value;
+    return record;
+  };
+
+  // Lead-in (tracking only): when the first stepped value is more than half a step from the stepped
+  // DOF's initial value (the scanned pose), the tracker first walks there by |by|, so that it is
+  // warm-started from the scanned pose rather than thrown a whole range away. The lead-in steps are
+  // history for the predictor, not part of the path. They are recomputed on --resume too
+  // (deterministically), so a resumed run predicts exactly as an uninterrupted one.
+  std::vector<StepRecord> history;
+  if (tracking && !values.empty()) {
+    const double from = values.front(), initial = spec.motion.initial[step_dof];
+    const double stride = std::abs(spec.motion.by);
+    const double direction = from > initial ? 1.0 : -1.0;
+    for (int k = 1; std::abs(from - initial) > 0.5 * stride && k * stride < std::abs(from - initial) - 0.5 * stride;
+         ++k)
+      history.push_back(run_step(history, initial + direction * k * stride));
+  }
+  history.insert(history.end(), done.begin(), done.end());
+
+  int new_steps = 0;
+  for (size_t k = done.size(); k < values.size(); ++k) {
+    if (options.max_new_steps >= 0 && new_steps >= options.max_new_steps) break;
+    const auto t0 = Clock::now();
+    StepRecord record = run_step(history, values[k]);
     record.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    history.push_back(record);
     done.push_back(std::move(record));
     ++new_steps;
     if (options.on_step) options.on_step(done, values.size());

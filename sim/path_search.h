@@ -10,7 +10,9 @@
 //    linear extrapolation of the previous two steps (free DOFs and y), evaluate a capture grid of
 //    capture_samples per free DOF spanning ±capture_scale·gradient_step around the prediction (one
 //    parallel batch), polish the best grid point with Fletcher–Reeves, and keep the prediction if it
-//    is better than the result (never worse than the prediction). `decision` records which won;
+//    is better than the result (never worse than the prediction). `decision` records which won.
+//    When the first stepped value is far from the stepped DOF's initial value, the tracker first
+//    walks there from the initial (scanned) pose by |by| (a lead-in that is not part of the path);
 //  - or the exhaustive baseline: every free DOF sampled on [min, max] × samples ([exhaustive]; a DOF
 //    without a range is held at its initial value), keeping the best f (the first in sample order
 //    on ties). Its stop_reason is "grid".
