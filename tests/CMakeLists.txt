@@ -7,8 +7,29 @@ function(jointsynth_add_gtest target)
   target_compile_definitions(${target} PRIVATE
     JOINTSYNTH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     JOINTSYNTH_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60
-    PROPERTIES LABELS "${ARG_LABELS}" ENVIRONMENT "JOINTSYNTH_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  # ctest labels by suite name (STYLE: long tests live in `Validate…`/`Real…` suites): suites starting
+  # with Validate get `validate`, Real get `real`, all others LABELS (default `unit`). The three
+  # filters partition the tests; `*/Validate*` catches parameterised suites (Prefix/ValidateX.Test/0).
+  set(default_labels "${ARG_LABELS}")
+  if(NOT default_labels)
+    set(default_labels unit)
+  endif()
+  set(validate_filter "Validate*:*/Validate*")
+  set(real_filter "Real*:*/Real*")
+  foreach(group IN ITEMS validate real default)
+    if(group STREQUAL "validate")
+      set(filter "${validate_filter}")
+      set(labels validate)
+    elseif(group STREQUAL "real")
+      set(filter "${real_filter}")
+      set(labels real)
+    else()
+      set(filter "-${validate_filter}:${real_filter}")
+      set(labels "${default_labels}")
+    endif()
+    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 TEST_FILTER "${filter}"
+      PROPERTIES LABELS "${labels}" ENVIRONMENT "JOINTSYNTH_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  endforeach()
 endfunction()
 
 add_subdirectory(voxel)
@@ -18,3 +39,6 @@ add_subdirectory(tools)
 if(JOINTSYNTH_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+# The scripted synthetic validation (DESIGN §10) through the CLI; ~5 s.
+add_test(NAME validate_synthetic COMMAND jointsynth validate --out ${PROJECT_BINARY_DIR}/validate_out)
+set_tests_properties(validate_synthetic PROPERTIES LABELS validate)

@@ -12,3 +12,5 @@ jointsynth_add_benchmark(contact_bench SOURCES contact_bench.cc LIBS jointsynth:
 jointsynth_add_benchmark(cull_bench SOURCES cull_bench.cc LIBS jointsynth::bridge)
 jointsynth_add_benchmark(voxelize_bench SOURCES voxelize_bench.cc LIBS jointsynth::voxel)
 jointsynth_add_benchmark(segmentation_bench SOURCES segmentation_bench.cc LIBS jointsynth::voxel)
+jointsynth_add_benchmark(sim_bench SOURCES sim_bench.cc LIBS jointsynth::sim)
+target_compile_definitions(sim_bench PRIVATE JOINTSYNTH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

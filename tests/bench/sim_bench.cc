@@ -1,0 +1,178 @@
+// Where a path step's time goes, on the synthetic scenes (DESIGN §10, §14): one V0-solved evaluation
+// (ContactEvaluator::Evaluate), the contact area alone (Area_mm2), the kernel overlap alone
+// (Overlap_mm3), one central-difference gradient (2n V0-solved evaluations through an EvaluatorPool)
+// and one whole Fletcher–Reeves step of the path (RunPathSearch, first step), each with method
+// thesis (as in the scene files) and robust (DESIGN §16 defaults applied to the same scene).
+// Single thread (the pool runs inline), FCL culling on, as `simulate --threads 1` runs.
+//
+// Arguments: scene (0 cube_over_sphere, 1 ellipsoid_in_track), method (0 thesis, 1 robust).
+// The pose for Area/Overlap/gradient is the first step's initial pose with y solved for V0; the
+// Evaluate benchmark starts the V0 search at the scene's initial y, as the first step does.
+//
+//   build-*/tests/bench/sim_bench --benchmark_min_time=0.5
+#include <benchmark/benchmark.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <memory>
+#include <numbers>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "sim/contact_evaluator.h"
+#include "sim/path_search.h"
+#include "sim/scene.h"
+
+namespace jointsynth {
+namespace {
+
+struct Case {
+  std::unique_ptr<Scene> scene;
+  std::unique_ptr<ContactModel> model;  // refers to *scene
+  PoseVector start;                     // first step, initial y
+  PoseVector solved;                    // start with y solved for V0
+};
+
+const char* const kSceneFiles[] = {"cube_over_sphere.toml", "ellipsoid_in_track.toml"};
+
+Case& GetCase(int scene_index, int method_index) {
+  static std::map<std::pair<int, int>, Case> cases;
+  auto it = cases.find({scene_index, method_index});
+  if (it != cases.end()) return it->second;
+  const std::string file = std::string(JOINTSYNTH_SOURCE_DIR) + "/scenes/" + kSceneFiles[scene_index];
+  Expected<Scene> loaded = LoadScene(file);
+  if (!loaded.ok()) {
+    std::fprintf(stderr, "sim_bench: %s\n", loaded.error().ToString().c_str());
+    std::abort();
+  }
+  Case c;
+  if (method_index == 0) {
+    c.scene = std::make_unique<Scene>(std::move(loaded).value());
+  } else {
+    SceneSpec spec = loaded->spec;
+    spec.method = Method::kRobust;
+    spec.ApplyMethodDefaults();
+    Expected<Scene> built = BuildScene(std::move(spec));
+    if (!built.ok()) {
+      std::fprintf(stderr, "sim_bench: %s\n", built.error().ToString().c_str());
+      std::abort();
+    }
+    c.scene = std::make_unique<Scene>(std::move(built).value());
+  }
+  c.model = std::make_unique<ContactModel>(*c.scene);
+  const MotionSpec& motion = c.scene->spec.motion;
+  c.start = motion.initial;
+  c.start[static_cast<int>(motion.step)] = motion.from;
+  ContactEvaluator evaluator(*c.model);
+  const PoseMeasures m = evaluator.Evaluate(c.start);
+  if (!m.feasible) {
+    std::fprintf(stderr, "sim_bench: %s: the first step's initial pose is infeasible: %s\n", file.c_str(),
+                 m.reason.c_str());
+    std::abort();
+  }
+  c.solved = m.pose;
+  return cases.emplace(std::make_pair(scene_index, method_index), std::move(c)).first->second;
+}
+
+void Label(benchmark::State& state) {
+  state.SetLabel(std::string(state.range(0) == 0 ? "cube_over_sphere" : "ellipsoid_in_track") +
+                 (state.range(1) == 0 ? " thesis" : " robust"));
+}
+
+void BM_Evaluate(benchmark::State& state) {
+  Case& c = GetCase(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  ContactEvaluator evaluator(*c.model);
+  int overlaps = 0;
+  for (auto _ : state) {
+    const PoseMeasures m = evaluator.Evaluate(c.start);
+    overlaps = m.overlap_evaluations;
+    benchmark::DoNotOptimize(m.f);
+  }
+  state.counters["overlaps"] = overlaps;
+  Label(state);
+}
+
+void BM_Area(benchmark::State& state) {
+  Case& c = GetCase(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  ContactEvaluator evaluator(*c.model);
+  double area = 0;
+  for (auto _ : state) {
+    area = evaluator.Area_mm2(c.solved);
+    benchmark::DoNotOptimize(area);
+  }
+  state.counters["area_mm2"] = area;
+  Label(state);
+}
+
+void BM_Overlap(benchmark::State& state) {
+  Case& c = GetCase(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  ContactEvaluator evaluator(*c.model);
+  double volume = 0;
+  for (auto _ : state) {
+    volume = evaluator.Overlap_mm3(c.solved);
+    benchmark::DoNotOptimize(volume);
+  }
+  state.counters["volume_mm3"] = volume;
+  Label(state);
+}
+
+// ±s_i along each free DOF around the solved pose: 2n V0-solved evaluations in one batch.
+void BM_Gradient(benchmark::State& state) {
+  Case& c = GetCase(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  const SceneSpec& spec = c.scene->spec;
+  std::vector<PoseVector> poses;
+  for (Dof d : FreeDofs(spec.motion)) {
+    double s = static_cast<int>(d) >= static_cast<int>(Dof::kRoll) ? OptimizerSpec::kDefaultGradientStepDeg * std::numbers::pi / 180
+                             : OptimizerSpec::kDefaultGradientStepMm;
+    if (auto it = spec.optimizer.gradient_step.find(d); it != spec.optimizer.gradient_step.end()) s = it->second;
+    for (double sign : {+1.0, -1.0}) {
+      PoseVector p = c.solved;
+      p[static_cast<int>(d)] += sign * s;
+      poses.push_back(p);
+    }
+  }
+  EvaluatorPool pool(*c.model, 1);
+  for (auto _ : state) {
+    const std::vector<PoseMeasures> m = pool.Evaluate(poses);
+    benchmark::DoNotOptimize(m.data());
+  }
+  state.counters["evaluations"] = static_cast<double>(poses.size());
+  Label(state);
+}
+
+// The path's first step: Fletcher–Reeves (thesis) or tracking + polish (robust) from the initial pose.
+void BM_PathStep(benchmark::State& state) {
+  Case& c = GetCase(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  PathSearchOptions options;
+  options.threads = 1;
+  options.max_new_steps = 1;
+  int evaluations = 0, iterations = 0;
+  for (auto _ : state) {
+    const std::vector<StepRecord> steps = RunPathSearch(*c.model, options);
+    evaluations = steps.front().evaluations;
+    iterations = steps.front().iterations;
+    benchmark::DoNotOptimize(steps.data());
+  }
+  state.counters["evaluations"] = evaluations;
+  state.counters["iterations"] = iterations;
+  Label(state);
+}
+
+void Args(benchmark::internal::Benchmark* b) {
+  for (int scene = 0; scene < 2; ++scene)
+    for (int method = 0; method < 2; ++method) b->Args({scene, method});
+  b->Unit(benchmark::kMillisecond);
+}
+
+BENCHMARK(BM_Evaluate)->Apply(Args);
+BENCHMARK(BM_Area)->Apply(Args);
+BENCHMARK(BM_Overlap)->Apply(Args);
+BENCHMARK(BM_Gradient)->Apply(Args);
+BENCHMARK(BM_PathStep)->Apply(Args);
+
+}  // namespace
+}  // namespace jointsynth
+
+BENCHMARK_MAIN();

@@ -1,0 +1,499 @@
+// End-to-end tests of the `jointsynth` executable: the real binary (JOINTSYNTH_EXE) is started with
+// posix_spawn, its stdout/stderr captured into files and its exit status checked (tools/command.h:
+// 0 ok, 1 bad input, 2 bad usage, 3 infeasible pose). Covers `contact` against DESIGN §3 (thesis
+// Table 2) and the §6 worked example, error reporting, and `simulate`/`exhaustive` run folders
+// (sim/run_files.h): determinism across runs, thread counts and culling, --max-steps/--resume, a
+// SIGKILLed run resumed, and the files' formats. The long exhaustive kill-and-resume is in the
+// `Validate` suite.
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <Eigen/Dense>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+extern char** environ;
+
+namespace jointsynth {
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path kSourceDir = JOINTSYNTH_SOURCE_DIR;
+const fs::path kScenes = kSourceDir / "scenes";
+
+struct ProcessResult {
+  int exit_code = -1;  // WEXITSTATUS, or −signal when killed
+  std::string out, err;
+};
+
+std::string ReadFile(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void WriteFile(const fs::path& file, const std::string& text) {
+  std::ofstream out(file, std::ios::binary | std::ios::trunc);
+  out << text;
+}
+
+// Starts `jointsynth args...` with stdin from /dev/null and stdout/stderr into the given files.
+pid_t Spawn(const std::vector<std::string>& args, const fs::path& out_file, const fs::path& err_file) {
+  std::vector<std::string> argv_text = {JOINTSYNTH_EXE};
+  argv_text.insert(argv_text.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& a : argv_text) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, 1, out_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&actions, 2, err_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, argv_text[0].c_str(), &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) return -1;
+  return pid;
+}
+
+int Wait(pid_t pid) {
+  int status = 0;
+  if (waitpid(pid, &status, 0) != pid) return -1000;
+  if (WIFEXITED(status)) return WEXITSTATUS(status);
+  if (WIFSIGNALED(status)) return -WTERMSIG(status);
+  return -1000;
+}
+
+// Lines of `text` (a final line without '\n' counts).
+std::vector<std::string> Lines(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+std::vector<std::string> Split(const std::string& line, char sep = ',') {
+  std::vector<std::string> fields;
+  std::string field;
+  std::istringstream in(line);
+  while (std::getline(in, field, sep)) fields.push_back(field);
+  if (!line.empty() && line.back() == sep) fields.push_back("");
+  return fields;
+}
+
+// path.csv without its `seconds` column (wall time is the one thing that may differ between runs).
+std::vector<std::vector<std::string>> PathRowsWithoutSeconds(const fs::path& file) {
+  const std::vector<std::string> lines = Lines(ReadFile(file));
+  std::vector<std::vector<std::string>> rows;
+  if (lines.empty()) return rows;
+  const std::vector<std::string> header = Split(lines[0]);
+  size_t seconds = header.size();
+  for (size_t i = 0; i < header.size(); ++i)
+    if (header[i] == "seconds") seconds = i;
+  EXPECT_LT(seconds, header.size()) << file << " has no seconds column";
+  for (const std::string& line : lines) {
+    std::vector<std::string> fields = Split(line);
+    EXPECT_EQ(fields.size(), header.size()) << file << ": " << line;
+    if (seconds < fields.size()) fields.erase(fields.begin() + static_cast<std::ptrdiff_t>(seconds));
+    rows.push_back(std::move(fields));
+  }
+  return rows;
+}
+
+size_t DataRows(const fs::path& path_csv) {
+  const size_t lines = Lines(ReadFile(path_csv)).size();
+  return lines == 0 ? 0 : lines - 1;
+}
+
+class CliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::path(::testing::TempDir()) /
+           ("jointsynth_cli_" + std::to_string(::getpid()) + "_" + info->test_suite_name() + "_" + info->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    if (!HasFailure()) fs::remove_all(dir_);
+  }
+
+ public:
+  const fs::path& dir() const { return dir_; }
+
+  ProcessResult Run(const std::vector<std::string>& args) {
+    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
+    ProcessResult r;
+    const pid_t pid = Spawn(args, out, err);
+    EXPECT_GT(pid, 0) << "cannot start " << JOINTSYNTH_EXE;
+    if (pid <= 0) return r;
+    r.exit_code = Wait(pid);
+    r.out = ReadFile(out);
+    r.err = ReadFile(err);
+    return r;
+  }
+
+  // `jointsynth <command> <scene> --out <dir_/name> <extra...>`, expecting exit 0.
+  fs::path RunSearch(const std::string& command, const fs::path& scene, const std::string& name,
+                     std::vector<std::string> extra = {}) {
+    const fs::path out = dir_ / name;
+    std::vector<std::string> args = {command, scene.string(), "--out", out.string(), "--quiet"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const ProcessResult r = Run(args);
+    EXPECT_EQ(r.exit_code, 0) << command << " " << scene << " " << name << ": " << r.err;
+    return out;
+  }
+
+ protected:
+  fs::path dir_;
+};
+
+nlohmann::json ParseOneJsonObject(const std::string& text) {
+  // parse() rejects anything after the first value, so this is "exactly one JSON value".
+  nlohmann::json j = nlohmann::json::parse(text);
+  EXPECT_TRUE(j.is_object());
+  return j;
+}
+
+// ---------------------------------------------------------------------------------------------------
+// contact
+
+using CliContact = CliTest;
+
+TEST_F(CliContact, TableTwoVolumeAtFixedY) {
+  // DESIGN §3, thesis Table 2: the upper 2³ cube 1.75 voxels above the lower one overlaps by
+  // V = 1.124433 mm³ under the parabolic kernel.
+  const std::string scene = (kScenes / "two_cubes.toml").string();
+  const ProcessResult text = Run({"contact", scene, "--pose", "0,1.75,0,0,0,0", "--fixed-y"});
+  ASSERT_EQ(text.exit_code, 0) << text.err;
+  double text_volume = NAN, text_area = NAN;
+  for (const std::string& line : Lines(text.out)) {
+    std::istringstream in(line);
+    std::string key;
+    double value = NAN;
+    in >> key >> value;
+    if (key == "volume_mm3") text_volume = value;
+    if (key == "area_mm2") text_area = value;
+  }
+  EXPECT_NEAR(text_volume, 1.124433, 1e-6) << text.out;
+  EXPECT_FALSE(std::isnan(text_area)) << text.out;
+
+  const ProcessResult json = Run({"contact", scene, "--pose", "0,1.75,0,0,0,0", "--fixed-y", "--json"});
+  ASSERT_EQ(json.exit_code, 0) << json.err;
+  const nlohmann::json j = ParseOneJsonObject(json.out);
+  ASSERT_TRUE(j["volume_mm3"].is_number()) << json.out;
+  ASSERT_TRUE(j["area_mm2"].is_number()) << json.out;
+  EXPECT_NEAR(j["volume_mm3"].get<double>(), 1.124433, 1e-6);
+  EXPECT_EQ(j["area_mm2"].get<double>(), text_area);  // the same measure in both outputs
+  EXPECT_EQ(j["fixed_y"], true);
+}
+
+TEST_F(CliContact, WorkedExampleSolvesV0) {
+  // DESIGN §6 worked example: from y = 3 with step −0.25, V0 = 2.165911 gives y_c = 1.5, y_n = 2.0,
+  // D = 0.5, A = 1, f = A/D = 2. Tolerances from the scene's accuracy_mm = 1e-4: y_c and y_n are each
+  // found to within accuracy (1e-4); D = y_n − y_c to within 2e-4; f = A/D with A exact (a count of
+  // whole faces) moves by |df| = A·|dD|/D² ≤ 2e-4/0.25 = 8e-4.
+  const double accuracy = 1e-4;
+  const ProcessResult r =
+      Run({"contact", (kScenes / "two_cubes.toml").string(), "--pose", "0,3,0,0,0,0", "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = ParseOneJsonObject(r.out);
+  ASSERT_EQ(j["feasible"], true) << r.out;
+  EXPECT_NEAR(j["y_contact_mm"].get<double>(), 1.5, accuracy);
+  EXPECT_NEAR(j["y_mm"].get<double>(), 1.5, accuracy);
+  EXPECT_NEAR(j["y_noncontact_mm"].get<double>(), 2.0, accuracy);
+  EXPECT_NEAR(j["D_mm"].get<double>(), 0.5, 2 * accuracy);
+  EXPECT_NEAR(j["area_mm2"].get<double>(), 1.0, 1e-9);
+  EXPECT_NEAR(j["f"].get<double>(), 2.0, 2 * accuracy / (0.5 * 0.5));
+  // The solved volume is V0 (regula falsi stops within accuracy in y; V changes by at most
+  // |dV/dy|·1e-4 ≈ 1e-4·(2³ cross-section bound 4 mm²)).
+  EXPECT_NEAR(j["volume_mm3"].get<double>(), 2.165911, 4 * accuracy);
+}
+
+TEST_F(CliContact, UnreachableV0IsInfeasibleExitThree) {
+  // Two 2³ cubes overlap by at most 8 mm³, so V0 = 100 mm³ cannot be reached.
+  std::string scene = ReadFile(kScenes / "two_cubes.toml");
+  const size_t at = scene.find("v0_mm3 = 2.165911");
+  ASSERT_NE(at, std::string::npos);
+  scene.replace(at, std::string("v0_mm3 = 2.165911").size(), "v0_mm3 = 100.0");
+  const fs::path file = dir_ / "unreachable.toml";
+  WriteFile(file, scene);
+
+  const ProcessResult r = Run({"contact", file.string(), "--pose", "0,3,0,0,0,0", "--json"});
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  const nlohmann::json j = ParseOneJsonObject(r.out);
+  EXPECT_EQ(j["feasible"], false);
+  for (const char* key : {"y_mm", "y_contact_mm", "y_noncontact_mm", "D_mm", "f", "volume_mm3", "area_mm2"})
+    EXPECT_TRUE(j[key].is_null()) << key << " in " << r.out;
+  EXPECT_EQ(r.out.find("nan"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("NaN"), std::string::npos) << r.out;
+  const std::vector<std::string> err = Lines(r.err);
+  ASSERT_EQ(err.size(), 1u) << r.err;
+  EXPECT_NE(err[0].find("infeasible"), std::string::npos) << r.err;
+
+  // The text form prints empty fields, never nan, with the same exit code.
+  const ProcessResult text = Run({"contact", file.string(), "--pose", "0,3,0,0,0,0"});
+  EXPECT_EQ(text.exit_code, 3);
+  EXPECT_EQ(text.out.find("nan"), std::string::npos) << text.out;
+  EXPECT_EQ(Lines(text.err).size(), 1u) << text.err;
+}
+
+TEST_F(CliContact, UnknownKeyNamesFileLineAndKeyExitOne) {
+  // An unknown key on line N of [motion] (a section the reader knows).
+  const std::vector<std::string> lines = Lines(ReadFile(kScenes / "two_cubes.toml"));
+  std::string scene;
+  int line_number = 0;
+  for (size_t i = 0; i < lines.size(); ++i) {
+    scene += lines[i] + "\n";
+    if (lines[i] == "[motion]") {
+      scene += "speed_of_light = 3.0\n";
+      line_number = static_cast<int>(i) + 2;
+    }
+  }
+  ASSERT_GT(line_number, 0);
+  const fs::path file = dir_ / "bad.toml";
+  WriteFile(file, scene);
+  for (const char* command : {"contact", "simulate"}) {
+    std::vector<std::string> args = {command, file.string()};
+    if (std::string(command) == "simulate") args.insert(args.end(), {"--out", (dir_ / "run").string()});
+    const ProcessResult r = Run(args);
+    EXPECT_EQ(r.exit_code, 1) << command;
+    const std::vector<std::string> err = Lines(r.err);
+    ASSERT_EQ(err.size(), 1u) << command << ": " << r.err;
+    EXPECT_NE(err[0].find(file.string() + ":" + std::to_string(line_number) + ":"), std::string::npos) << err[0];
+    EXPECT_NE(err[0].find("speed_of_light"), std::string::npos) << err[0];
+    EXPECT_TRUE(r.out.empty()) << r.out;
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "run"));
+
+  const ProcessResult missing = Run({"contact", (dir_ / "no_such_scene.toml").string()});
+  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_EQ(Lines(missing.err).size(), 1u) << missing.err;
+}
+
+TEST_F(CliContact, BadUsageExitsTwo) {
+  const std::string scene = (kScenes / "two_cubes.toml").string();
+  EXPECT_EQ(Run({"contact"}).exit_code, 2);                                        // no SCENE
+  EXPECT_EQ(Run({"contact", scene, "--pose", "1,2"}).exit_code, 2);                // 2 of 6 numbers
+  EXPECT_EQ(Run({"contact", scene, "--pose", "0,3,0,0,0,x"}).exit_code, 2);        // not a number
+  EXPECT_EQ(Run({"contact", scene, "--pose", "0,3,0,0,0,0,0"}).exit_code, 2);      // 7 numbers
+  EXPECT_EQ(Run({"contact", scene, "--no-such-flag"}).exit_code, 2);
+  EXPECT_EQ(Run({"simulate", scene}).exit_code, 2);                                // no --out
+  EXPECT_EQ(Run({"simulate", scene, "--out", (dir_ / "r").string(), "--threads", "0"}).exit_code, 2);
+  EXPECT_FALSE(fs::exists(dir_ / "r"));
+}
+
+// ---------------------------------------------------------------------------------------------------
+// simulate: determinism and run folder
+
+using CliSimulate = CliTest;
+
+// Two runs, 1 vs 2 threads, and culled vs --no-cull all give the same path.csv apart from `seconds`.
+void ExpectDeterministic(CliTest& t, const fs::path& scene, size_t expected_steps) {
+  const fs::path a = t.RunSearch("simulate", scene, "a", {"--threads", "2"});
+  const fs::path b = t.RunSearch("simulate", scene, "b", {"--threads", "2"});
+  const fs::path one = t.RunSearch("simulate", scene, "one", {"--threads", "1"});
+  const fs::path no_cull = t.RunSearch("simulate", scene, "no_cull", {"--threads", "2", "--no-cull"});
+  const auto rows = PathRowsWithoutSeconds(a / "path.csv");
+  ASSERT_EQ(rows.size(), expected_steps + 1) << scene;
+  EXPECT_EQ(PathRowsWithoutSeconds(b / "path.csv"), rows) << "two runs differ: " << scene;
+  EXPECT_EQ(PathRowsWithoutSeconds(one / "path.csv"), rows) << "--threads 1 vs 2 differ: " << scene;
+  EXPECT_EQ(PathRowsWithoutSeconds(no_cull / "path.csv"), rows) << "--no-cull differs: " << scene;
+  // The transforms are thread- and cull-independent too.
+  EXPECT_EQ(ReadFile(no_cull / "transforms.csv"), ReadFile(a / "transforms.csv"));
+}
+
+TEST_F(CliSimulate, TwoCubesDeterministic) {
+  // from 0 to 1 by 0.25: 5 steps.
+  ExpectDeterministic(*this, kScenes / "two_cubes.toml", 5);
+}
+
+TEST_F(CliSimulate, CubeOverSphereDeterministic) {
+  // from 0 to 12 by 0.8: 16 steps.
+  ExpectDeterministic(*this, kScenes / "cube_over_sphere.toml", 16);
+}
+
+TEST_F(CliSimulate, RunFolderFiles) {
+  const fs::path run = RunSearch("simulate", kScenes / "cube_over_sphere.toml", "run", {"--threads", "2"});
+
+  // path.csv: the documented header, one row per step (16), every row of the header's width.
+  const std::vector<std::string> path = Lines(ReadFile(run / "path.csv"));
+  ASSERT_EQ(path.size(), 17u);
+  const std::string header =
+      "step,x_mm,y_mm,z_mm,roll_deg,pitch_deg,yaw_deg,volume_mm3,D_mm,area_mm2,f,iterations,evaluations,"
+      "stop_reason,seconds";
+  EXPECT_EQ(path[0].rfind(header, 0), 0u) << path[0];
+  const size_t width = Split(path[0]).size();
+  for (size_t i = 1; i < path.size(); ++i) {
+    const std::vector<std::string> f = Split(path[i]);
+    ASSERT_EQ(f.size(), width) << path[i];
+    // The step column is the stepped DOF (horizontal, mm) and, for a horizontal step, equals x.
+    EXPECT_NEAR(std::stod(f[0]), 0.8 * static_cast<double>(i - 1), 1e-9);
+    EXPECT_EQ(f[1], f[0]);
+    const std::string& stop = f[13];
+    EXPECT_TRUE(stop == "converged" || stop == "max_iterations" || stop == "line_search_stalled" ||
+                stop == "infeasible")
+        << stop;
+    // V0 = 20 mm³; y is solved to accuracy_mm = 0.005, and V changes by at most the cube's 7×7 mm²
+    // cross-section per mm of y: |V − V0| ≤ 0.005·49 ≈ 0.25 mm³.
+    if (stop != "infeasible") {
+      EXPECT_NEAR(std::stod(f[7]), 20.0, 0.25) << path[i];
+    }
+  }
+
+  // transforms.csv: step + a row-major 4×4 rigid motion per feasible step.
+  const std::vector<std::string> transforms = Lines(ReadFile(run / "transforms.csv"));
+  ASSERT_GE(transforms.size(), 2u);
+  EXPECT_EQ(Split(transforms[0]).size(), 17u) << transforms[0];
+  EXPECT_EQ(Split(transforms[0])[0], "step");
+  for (size_t i = 1; i < transforms.size(); ++i) {
+    const std::vector<std::string> f = Split(transforms[i]);
+    ASSERT_EQ(f.size(), 17u) << transforms[i];
+    Eigen::Matrix4d m;
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c) m(r, c) = std::stod(f[1 + 4 * r + c]);
+    const Eigen::Matrix3d R = m.topLeftCorner<3, 3>();
+    EXPECT_LT((R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(), 1e-9) << transforms[i];
+    EXPECT_NEAR(R.determinant(), 1.0, 1e-9);
+    EXPECT_EQ(m.row(3), Eigen::RowVector4d(0, 0, 0, 1)) << transforms[i];
+  }
+
+  // run.json: the axis, with direction a unit 3-vector.
+  const nlohmann::json j = nlohmann::json::parse(ReadFile(run / "run.json"));
+  ASSERT_TRUE(j.contains("axis")) << j.dump();
+  const nlohmann::json& axis = j["axis"];
+  ASSERT_TRUE(axis["direction"].is_array() && axis["direction"].size() == 3) << axis.dump();
+  ASSERT_TRUE(axis["point_mm"].is_array() && axis["point_mm"].size() == 3) << axis.dump();
+  EXPECT_TRUE(axis["inclination_deg"].is_number()) << axis.dump();
+  EXPECT_TRUE(axis["deviation_deg"].is_number()) << axis.dump();
+  const Eigen::Vector3d d(axis["direction"][0].get<double>(), axis["direction"][1].get<double>(),
+                          axis["direction"][2].get<double>());
+  EXPECT_NEAR(d.norm(), 1.0, 1e-9);
+
+  // Nothing else, in particular no temporary (".name.tmp-pid-n") files.
+  for (const fs::directory_entry& e : fs::directory_iterator(run)) {
+    const std::string name = e.path().filename().string();
+    EXPECT_NE(name[0], '.') << "left behind: " << name;
+    EXPECT_EQ(name.find("tmp"), std::string::npos) << "left behind: " << name;
+  }
+  for (const char* name : {"path.csv", "transforms.csv", "run.json", "scene.toml", "state.txt"})
+    EXPECT_TRUE(fs::exists(run / name)) << name;
+}
+
+// ---------------------------------------------------------------------------------------------------
+// resume
+
+using CliResume = CliTest;
+
+TEST_F(CliResume, MaxStepsThenResumeMatchesUninterrupted) {
+  const fs::path scene = kScenes / "cube_over_sphere.toml";
+  const fs::path whole = RunSearch("simulate", scene, "whole", {"--threads", "2"});
+  const fs::path part = RunSearch("simulate", scene, "part", {"--threads", "2", "--max-steps", "5"});
+  EXPECT_EQ(DataRows(part / "path.csv"), 5u);
+  EXPECT_EQ(nlohmann::json::parse(ReadFile(part / "run.json"))["complete"], false);
+  const ProcessResult r = Run({"simulate", scene.string(), "--out", part.string(), "--resume", "--threads", "1"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(PathRowsWithoutSeconds(part / "path.csv"), PathRowsWithoutSeconds(whole / "path.csv"));
+  EXPECT_EQ(ReadFile(part / "transforms.csv"), ReadFile(whole / "transforms.csv"));
+  EXPECT_EQ(nlohmann::json::parse(ReadFile(part / "run.json"))["complete"], true);
+}
+
+TEST_F(CliResume, ExistingRunNeedsResumeOrForceAndTheSameScene) {
+  const fs::path two_cubes = kScenes / "two_cubes.toml";
+  const fs::path run = RunSearch("simulate", two_cubes, "run", {"--threads", "2"});
+  const std::string before = ReadFile(run / "path.csv");
+
+  const ProcessResult again = Run({"simulate", two_cubes.string(), "--out", run.string()});
+  EXPECT_EQ(again.exit_code, 1);
+  EXPECT_EQ(Lines(again.err).size(), 1u) << again.err;
+  EXPECT_NE(again.err.find("path.csv"), std::string::npos) << again.err;
+  EXPECT_EQ(ReadFile(run / "path.csv"), before);
+
+  const ProcessResult other =
+      Run({"simulate", (kScenes / "cube_over_sphere.toml").string(), "--out", run.string(), "--resume"});
+  EXPECT_EQ(other.exit_code, 1);
+  EXPECT_EQ(Lines(other.err).size(), 1u) << other.err;
+  EXPECT_NE(other.err.find("scene.toml"), std::string::npos) << other.err;
+  EXPECT_EQ(ReadFile(run / "path.csv"), before);
+
+  // --resume of a finished run with the same scene: nothing left, same rows.
+  const ProcessResult same = Run({"simulate", two_cubes.string(), "--out", run.string(), "--resume"});
+  EXPECT_EQ(same.exit_code, 0) << same.err;
+  EXPECT_EQ(DataRows(run / "path.csv"), 5u);
+  WriteFile(dir_ / "before.csv", before);
+  EXPECT_EQ(PathRowsWithoutSeconds(run / "path.csv"), PathRowsWithoutSeconds(dir_ / "before.csv"));
+
+  const ProcessResult resume_nothing =
+      Run({"simulate", two_cubes.string(), "--out", (dir_ / "empty").string(), "--resume"});
+  EXPECT_EQ(resume_nothing.exit_code, 1);
+
+  // --force replaces it.
+  const ProcessResult force = Run({"simulate", two_cubes.string(), "--out", run.string(), "--force", "--quiet"});
+  EXPECT_EQ(force.exit_code, 0) << force.err;
+  EXPECT_EQ(DataRows(run / "path.csv"), 5u);
+}
+
+// Starts `command scene --out dir/killed`, SIGKILLs it once path.csv has ≥ 2 rows, resumes it, and
+// compares with an uninterrupted run.
+void KillAndResume(CliTest& t, const std::string& command, const fs::path& scene, size_t total_steps,
+                   const std::string& threads) {
+  const fs::path& dir = t.dir();
+  const auto run = [&t](const std::vector<std::string>& args) { return t.Run(args); };
+  const fs::path killed = dir / "killed";
+  const pid_t pid = Spawn({command, scene.string(), "--out", killed.string(), "--quiet", "--threads", threads},
+                          dir / "killed_stdout.txt", dir / "killed_stderr.txt");
+  ASSERT_GT(pid, 0);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  size_t rows = 0;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (fs::exists(killed / "path.csv")) rows = DataRows(killed / "path.csv");
+    if (rows >= 2) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  ::kill(pid, SIGKILL);
+  const int status = Wait(pid);
+  ASSERT_EQ(status, -SIGKILL) << "the run ended before it could be interrupted (" << rows << " rows)";
+  const size_t rows_at_kill = DataRows(killed / "path.csv");
+  ASSERT_GE(rows_at_kill, 2u);
+  ASSERT_LT(rows_at_kill, total_steps) << "interrupted too late to test resuming";
+
+  const ProcessResult resumed =
+      run({command, scene.string(), "--out", killed.string(), "--resume", "--quiet", "--threads", threads});
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  const ProcessResult whole =
+      run({command, scene.string(), "--out", (dir / "whole").string(), "--quiet", "--threads", threads});
+  ASSERT_EQ(whole.exit_code, 0) << whole.err;
+  const auto rows_whole = PathRowsWithoutSeconds(dir / "whole" / "path.csv");
+  EXPECT_EQ(rows_whole.size(), total_steps + 1);
+  EXPECT_EQ(PathRowsWithoutSeconds(killed / "path.csv"), rows_whole);
+  EXPECT_EQ(ReadFile(killed / "transforms.csv"), ReadFile(dir / "whole" / "transforms.csv"));
+}
+
+TEST_F(CliResume, KilledRunResumesIdentically) {
+  // One thread so that the 16 steps take long enough to interrupt after the second.
+  KillAndResume(*this, "simulate", kScenes / "ellipsoid_in_track.toml", 16, "1");
+}
+
+using ValidateCliResume = CliTest;
+
+TEST_F(ValidateCliResume, KilledExhaustiveRunResumesIdentically) {
+  // Cube over sphere, exhaustive (Table 6: 1250 evaluations a step, 16 steps): ~20 s.
+  KillAndResume(*this, "exhaustive", kScenes / "cube_over_sphere.toml", 16, "2");
+}
+
+}  // namespace
+}  // namespace jointsynth
