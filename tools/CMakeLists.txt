@@ -16,6 +16,7 @@ add_executable(jointsynth
   simulate_command.cc
   validate_command.cc
   scene_command.cc
+  voxelize_command.cc
 )
 target_include_directories(jointsynth PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(jointsynth PRIVATE JOINTSYNTH_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")

@@ -22,6 +22,7 @@ int ExportMain(int argc, char** argv);
 int SegmentMain(int argc, char** argv);
 int SliceMain(int argc, char** argv);
 int StudioMain(int argc, char** argv);
+int VoxelizeMain(int argc, char** argv);
 int VersionMain(int, char**) {
   std::printf("jointsynth %s\n", JOINTSYNTH_VERSION);
   return kExitOk;
@@ -43,6 +44,7 @@ constexpr Command kCommands[] = {
     {"render", "render a run as an animation (mp4, gif, png) or one pose as a PNG (OSMesa)", RenderMain},
     {"plot", "plot a run's DOFs and f, A, D against the step (PLplot; --vs overlays a second run)", PlotMain},
     {"export", "export per-step surfaces with the contact patch (vtp + pvd, stl, ply)", ExportMain},
+    {"voxelize", "voxelise a closed mesh into a label map (label 1) that overlays it (LPS)", VoxelizeMain},
     {"version", "print the version", VersionMain},
 };
 }  // namespace jointsynth::tools
