@@ -10,7 +10,9 @@ add_library(jointsynth_sim
   contact_evaluator.cc
   path_search.cc
   run_files.cc
+  run_report.cc
   validation.cc
+  phantom_validation.cc
   screw_phantom.cc
 )
 add_library(jointsynth::sim ALIAS jointsynth_sim)

@@ -113,27 +113,19 @@ StepRecord RunTrackingStep(const ContactModel& model, EvaluatorPool& pool, const
   const std::vector<Dof> free = FreeDofs(spec.motion);
   const FletcherReevesOptions fr = OptimizerOptions(spec, free);
   const int samples = spec.optimizer.capture_samples;
-  // The prediction first, then the grid (the prediction's own grid point is skipped).
+  // The prediction first, then a cross of capture_samples points along each free DOF spanning
+  // ±capture_scale·gradient_step (the prediction's own point is not repeated): 2n·(m − 1)/… points,
+  // one parallel batch.
   std::vector<PoseVector> poses = {prediction};
-  std::vector<int> index(free.size(), 0);
-  for (bool more = samples > 1; more;) {
-    PoseVector pose = prediction;
-    bool centre = true;
-    for (size_t d = 0; d < free.size(); ++d) {
-      const double t = samples == 1 ? 0.0 : -1.0 + 2.0 * index[d] / (samples - 1);  // in [−1, 1]
-      centre = centre && t == 0.0;
-      pose[static_cast<int>(free[d])] += t * spec.optimizer.capture_scale * fr.gradient_step[static_cast<Eigen::Index>(d)];
+  for (size_t d = 0; d < free.size(); ++d)
+    for (int i = 0; i < samples; ++i) {
+      const double t = samples == 1 ? 0.0 : -1.0 + 2.0 * i / (samples - 1);  // in [−1, 1]
+      if (t == 0.0) continue;
+      PoseVector pose = prediction;
+      pose[static_cast<int>(free[d])] +=
+          t * spec.optimizer.capture_scale * fr.gradient_step[static_cast<Eigen::Index>(d)];
+      poses.push_back(pose);
     }
-    if (!centre) poses.push_back(pose);
-    more = false;
-    for (size_t d = free.size(); d-- > 0;) {
-      if (++index[d] < samples) {
-        more = true;
-        break;
-      }
-      index[d] = 0;
-    }
-  }
   const std::vector<PoseMeasures> measures = pool.Evaluate(poses);
   int best = -1;
   for (size_t i = 0; i < measures.size(); ++i)

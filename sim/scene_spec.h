@@ -107,8 +107,8 @@ struct OptimizerSpec {
   int max_iterations = 50;
   bool scaled = true;
   /// Robust tracking (DESIGN §16 item 2): predict each step from the previous ones, search a capture
-  /// grid of capture_samples per free DOF spanning ±capture_scale·gradient_step around the
-  /// prediction, polish the best with Fletcher–Reeves, and never return worse than the prediction.
+  /// cross of capture_samples points along each free DOF spanning ±capture_scale·gradient_step
+  /// around the prediction, polish the best with Fletcher–Reeves, and never return worse than the prediction.
   bool tracking = false;
   double capture_scale = 2.0;
   int capture_samples = 3;

@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "sim/phantom_validation.h"
 #include "sim/validation.h"
 #include "tools/cli_util.h"
 #include "tools/command.h"
@@ -20,6 +21,9 @@ int ValidateMain(int argc, char** argv) {
                "jointsynth validate"};
   std::string out_dir, scenes_dir = JOINTSYNTH_SCENES_DIR;
   int threads = DefaultThreadCount();
+  bool phantoms = false;
+  app.add_flag("--phantoms", phantoms,
+               "instead: screw-joint phantoms with known axes, robust against thesis method (needs --out)");
   app.add_option("--out", out_dir, "write each case's run folders under this folder");
   app.add_option("--scenes", scenes_dir, "the folder with cube_over_sphere.toml and ellipsoid_in_track.toml")
       ->default_val(scenes_dir);
@@ -28,6 +32,23 @@ int ValidateMain(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? kExitOk : kExitUsage;
+  }
+  if (phantoms) {
+    if (out_dir.empty()) {
+      std::fprintf(stderr, "jointsynth validate: --phantoms needs --out DIR for the phantoms and runs\n");
+      return kExitUsage;
+    }
+    PhantomValidationOptions po;
+    po.out_dir = out_dir;
+    po.threads = threads;
+    Expected<std::vector<PhantomResult>> results = RunPhantomValidation(po);
+    if (!results.ok()) return ReportError(results.error());
+    std::printf("%s", FormatPhantomResults(*results).c_str());
+    int passed = 0, failed = 0;
+    for (const PhantomResult& r : *results) (r.passed() ? passed : failed)++;
+    std::printf("validate --phantoms: %d passed, %d failed (robust axis within %.1f deg of the truth)\n", passed,
+                failed, kPhantomAxisTolerance_deg);
+    return failed == 0 ? kExitOk : kExitBadInput;
   }
   ValidationOptions options;
   options.scenes_dir = scenes_dir;
