@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 
 #include "bridge/plot.h"
+#include "sim/run_report.h"
 #include "sim/scene_file.h"
 #include "tools/cli_util.h"
 #include "tools/command.h"
@@ -43,8 +44,7 @@ int PlotMain(int argc, char** argv) {
     if (dir.empty()) continue;
     Expected<SceneSpec> spec = LoadSceneFile(fs::path(dir) / "scene.toml");
     if (!spec.ok()) return ReportError(spec.error());
-    const std::string label =
-        std::string(DofName(spec->motion.step)) + " (" + std::string(DofUnit(spec->motion.step)) + ")";
+    const std::string label = StepAxisLabel(spec->motion);
     if (step_label.empty()) step_label = label;
     else if (label != step_label)
       std::fprintf(stderr, "jointsynth plot: warning: the runs step different DOFs (%s, %s)\n", step_label.c_str(),
@@ -58,16 +58,11 @@ int PlotMain(int argc, char** argv) {
     runs[1].name += " (2)";
   }
   const fs::path out = out_dir.empty() ? fs::path(run_dir) : fs::path(out_dir);
-  std::error_code ec;
-  fs::create_directories(out, ec);
-  PlotOptions options{*format, width, height, 0, runs.size() == 1 ? runs[0].name : runs[0].name + " vs " + runs[1].name};
-  const std::string ext = format_name;
-  for (const auto& [file, panels] : {std::pair{"dofs." + ext, PathDofPanels(runs, step_label)},
-                                     std::pair{"measures." + ext, PathMeasurePanels(runs, step_label)}}) {
-    Expected<fs::path> written = WritePlot(out / file, panels, options);
-    if (!written.ok()) return ReportError(written.error());
-    std::printf("%s\n", written->c_str());
-  }
+  Expected<std::vector<fs::path>> written =
+      WritePathPlots(runs, step_label, out, *format, width, height,
+                     runs.size() == 1 ? runs[0].name : runs[0].name + " vs " + runs[1].name);
+  if (!written.ok()) return ReportError(written.error());
+  for (const fs::path& p : *written) std::printf("%s\n", p.c_str());
   return kExitOk;
 }
 

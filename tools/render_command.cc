@@ -12,52 +12,15 @@
 
 #include <CLI/CLI.hpp>
 
-#include "bridge/body_surfaces.h"
 #include "bridge/plot.h"
 #include "bridge/renderer.h"
-#include "bridge/transforms_csv.h"
 #include "bridge/video_writer.h"
-#include "sim/contact_evaluator.h"
+#include "sim/run_report.h"
 #include "tools/cli_util.h"
 #include "tools/command.h"
 #include "voxel/parallel.h"
 
 namespace jointsynth::tools {
-namespace {
-
-namespace fs = std::filesystem;
-
-const Eigen::Vector4f kFixedColour{0.89f, 0.85f, 0.76f, 1.0f};
-const Eigen::Vector4f kMovingColour{0.60f, 0.72f, 0.92f, 0.55f};
-
-std::string Number(double v, int decimals) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%.*f", decimals, v);
-  return buffer;
-}
-
-// "roll 2.50 deg  f 19.80  A 45.60 mm2  D 0.120 mm" from the path.csv row of the step.
-std::string Caption(const Scene& scene, double step, const PathTable* path) {
-  const Dof dof = scene.spec.motion.step;
-  std::string text = std::string(DofName(dof)) + " " + Number(step, 2) + " " + std::string(DofUnit(dof));
-  if (!path) return text;
-  for (size_t i = 0; i < path->rows(); ++i) {
-    if (std::abs(path->step[i] - step) > 1e-9 * std::max(1.0, std::abs(step))) continue;
-    if (!std::isfinite(path->f[i])) return text + "  infeasible";
-    text += "  f " + Number(path->f[i], 2) + "  A " + Number(path->area_mm2[i], 2) + " mm2  D " +
-            Number(path->D_mm[i], 3) + " mm";
-    break;
-  }
-  return text;
-}
-
-struct Frame {
-  double step = 0;
-  Eigen::Isometry3d motion_W = Eigen::Isometry3d::Identity();
-  std::string caption;
-};
-
-}  // namespace
 
 int RenderMain(int argc, char** argv) {
   CLI::App app{"Render a run folder's path of motion as an animation (MP4, GIF or numbered PNGs), or one pose\n"
@@ -87,12 +50,12 @@ int RenderMain(int argc, char** argv) {
     std::fprintf(stderr, "jointsynth render: --size: expected WxH, e.g. 640x480, got '%s'\n", size_text.c_str());
     return kExitUsage;
   }
-  Expected<CameraView> view = ParseCameraView(view_name);
-  if (!view.ok()) return ReportError(view.error());
+  if (Expected<CameraView> view = ParseCameraView(view_name); !view.ok()) return ReportError(view.error());
   Expected<VideoFormat> format = ParseVideoFormat(format_name);
   if (!format.ok()) return ReportError(format.error());
 
   const bool scene_mode = !pose_text.empty();
+  namespace fs = std::filesystem;
   const fs::path in(input);
   if (scene_mode == fs::is_directory(in)) {
     std::fprintf(stderr, "jointsynth render: give a run folder, or a scene file with --pose\n");
@@ -101,7 +64,7 @@ int RenderMain(int argc, char** argv) {
   Expected<Scene> scene = LoadScene(scene_mode ? in : in / "scene.toml");
   if (!scene.ok()) return ReportError(scene.error());
 
-  std::vector<Frame> frames;
+  std::vector<PathFrame> frames;
   std::optional<PathTable> path;
   if (scene_mode) {
     const std::optional<PoseVector> pose = ParsePoseArgument(pose_text);
@@ -110,7 +73,7 @@ int RenderMain(int argc, char** argv) {
                    pose_text.c_str());
       return kExitUsage;
     }
-    Frame f;
+    PathFrame f;
     f.motion_W = PoseToWorldMotion(*pose, scene->origin_W_mm, scene->R_WN);
     f.caption = "pose " + pose_text;
     frames.push_back(f);
@@ -119,60 +82,34 @@ int RenderMain(int argc, char** argv) {
       return kExitUsage;
     }
   } else {
-    Expected<std::vector<StepTransform>> transforms = ReadTransformsCsv(in / "transforms.csv");
-    if (!transforms.ok()) return ReportError(transforms.error());
-    if (transforms->empty()) return ReportError(Error{(in / "transforms.csv").string(), 0, "", "no feasible step to render"});
     Expected<PathTable> table = ReadPathCsv(in / "path.csv");
     if (table.ok()) path = std::move(table).value();
     else std::fprintf(stderr, "jointsynth render: warning: captions without measures: %s\n", table.error().ToString().c_str());
-    for (const StepTransform& t : *transforms) frames.push_back({t.step, t.motion_W, ""});
-    for (Frame& f : frames) f.caption = Caption(*scene, f.step, path ? &*path : nullptr);
+    Expected<std::vector<PathFrame>> read = ReadRunFrames(*scene, in, path ? &*path : nullptr);
+    if (!read.ok()) return ReportError(read.error());
+    if (read->empty()) return ReportError(Error{(in / "transforms.csv").string(), 0, "", "no feasible step to render"});
+    frames = std::move(read).value();
     if (out.empty()) out = (in / (*format == VideoFormat::kPngSequence ? "frames" : "animation." + format_name)).string();
     else if (fs::exists(out) && !force)
       return ReportError(Error{out, 0, "", "exists; pass --force to overwrite it"});
   }
   if (scene_mode && fs::exists(out) && !force) return ReportError(Error{out, 0, "", "exists; pass --force to overwrite it"});
 
-  const auto t0 = std::chrono::steady_clock::now();
-  const ContactModel model(*scene);
-  const BodySurfaces surfaces(scene->fixed, scene->moving, model.surface,
-                              scene->spec.motion.area_over == AreaOver::kMoving);
-  std::vector<Eigen::Isometry3d> motions;
-  for (const Frame& f : frames) motions.push_back(f.motion_W);
-  const Eigen::AlignedBox3d focus = surfaces.WorldBounds(motions);  // one camera for every frame
-
-  RenderOptions options;
-  options.camera.view = *view;
-  options.camera.anatomy = {scene->spec.anatomy.superior, scene->spec.anatomy.anterior, scene->spec.anatomy.medial};
-  options.focus_W = focus;
-  threads = std::min<int>(threads, static_cast<int>(frames.size()));
-  std::vector<std::unique_ptr<Renderer>> renderers;
-  for (int t = 0; t < threads; ++t) {
-    Expected<std::unique_ptr<Renderer>> r = Renderer::Create(width, height, msaa);
-    if (!r.ok()) return ReportError(r.error());
-    renderers.push_back(std::move(r).value());
-  }
-  std::vector<ContactAreaScratch> scratch(threads);
-  const auto render = [&](int worker, const Frame& frame) -> Expected<RenderResult> {
-    const std::vector<float> patch = surfaces.PatchScalar(frame.motion_W, scratch[worker]);
-    RenderBody bodies[2];
-    bodies[0].mesh_B = &surfaces.fixed_G();
-    bodies[0].X_WB = surfaces.X_WFixed();
-    bodies[0].rgba = kFixedColour;
-    bodies[1].mesh_B = &surfaces.moving_G();
-    bodies[1].X_WB = surfaces.X_WMoving(frame.motion_W);
-    bodies[1].rgba = kMovingColour;
-    bodies[surfaces.measure_moving() ? 1 : 0].highlight = patch;
-    RenderOptions o = options;
-    o.caption = frame.caption;
-    return renderers[worker]->Render(bodies, o);
-  };
+  FrameRenderOptions render_options;
+  render_options.width = width;
+  render_options.height = height;
+  render_options.view = view_name;
+  render_options.threads = threads;
+  render_options.msaa = msaa;
 
   if (scene_mode) {
-    Expected<RenderResult> r = render(0, frames[0]);
+    Expected<FrameRenderStats> r = RenderPathFrames(*scene, frames, render_options,
+                                                    [&](size_t, const RgbaImage& image) -> Expected<bool> {
+                                                      Expected<fs::path> written = WritePng(out, image);
+                                                      if (!written.ok()) return written.error();
+                                                      return true;
+                                                    });
     if (!r.ok()) return ReportError(r.error());
-    Expected<fs::path> written = WritePng(out, r->image);
-    if (!written.ok()) return ReportError(written.error());
     std::printf("%s\n", out.c_str());
     return kExitOk;
   }
@@ -183,25 +120,19 @@ int RenderMain(int argc, char** argv) {
   Expected<std::unique_ptr<VideoWriter>> writer = VideoWriter::Open(out, width, height, vo);
   if (!writer.ok()) return ReportError(writer.error());
   ProgressBar progress("render");
-  // Render a chunk in parallel (each worker its own OSMesa context), then write it in order.
-  const size_t chunk = static_cast<size_t>(2 * threads);
-  for (size_t first = 0; first < frames.size(); first += chunk) {
-    const size_t n = std::min(chunk, frames.size() - first);
-    std::vector<std::optional<Expected<RenderResult>>> results(n);
-    ParallelFor(static_cast<int64_t>(n), threads, [&](int worker, int64_t i) { results[i] = render(worker, frames[first + i]); });
-    for (size_t i = 0; i < n; ++i) {
-      if (!results[i]->ok()) return ReportError(results[i]->error());
-      Expected<int> added = (*writer)->AddFrame((*results[i])->image);
-      if (!added.ok()) return ReportError(added.error());
-      progress.Update(first + i + 1, frames.size(), frames[first + i].caption);
-    }
-  }
+  Expected<FrameRenderStats> stats =
+      RenderPathFrames(*scene, frames, render_options, [&](size_t index, const RgbaImage& image) -> Expected<bool> {
+        Expected<int> added = (*writer)->AddFrame(image);
+        if (!added.ok()) return added.error();
+        progress.Update(index + 1, frames.size(), frames[index].caption);
+        return true;
+      });
+  if (!stats.ok()) return ReportError(stats.error());
   Expected<VideoResult> done = (*writer)->Finish();
   progress.Finish();
   if (!done.ok()) return ReportError(done.error());
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::fprintf(stderr, "jointsynth render: %d frames %dx%d in %.2f s (%.0f ms per frame, %d threads)\n", done->frames,
-               width, height, seconds, 1000 * seconds / done->frames, threads);
+               width, height, stats->seconds, 1000 * stats->seconds / done->frames, stats->threads);
   std::printf("%s\n", done->path.c_str());
   return kExitOk;
 }

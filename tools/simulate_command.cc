@@ -4,11 +4,13 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
 #include "sim/run_files.h"
+#include "sim/run_report.h"
 #include "tools/cli_util.h"
 #include "tools/command.h"
 #include "voxel/parallel.h"
@@ -24,7 +26,7 @@ int RunSearch(int argc, char** argv, SearchKind kind) {
                     "[exhaustive] grid and keep the best f (thesis §5.1).",
                fr ? "jointsynth simulate" : "jointsynth exhaustive"};
   std::string scene_file, out_dir, data_dir;
-  bool resume = false, force = false, no_cull = false, quiet = false;
+  bool resume = false, force = false, no_cull = false, quiet = false, no_report = false;
   int threads = DefaultThreadCount(), max_steps = -1;
   app.add_option("SCENE", scene_file, "scene file (TOML)")->required();
   app.add_option("--out", out_dir, "run folder for path.csv, transforms.csv, run.json, ...")->required();
@@ -37,6 +39,7 @@ int RunSearch(int argc, char** argv, SearchKind kind) {
       ->default_val(-1);
   app.add_option("--data", data_dir, "what ${JOINTSYNTH_DATA} expands to in the scene's paths");
   app.add_flag("--quiet", quiet, "no summary on stdout");
+  app.add_flag("--no-report", no_report, "skip the animation, plots and index.html (sim/run_report.h)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -95,6 +98,20 @@ int RunSearch(int argc, char** argv, SearchKind kind) {
   info.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (Expected<bool> ok = WriteRunFolder(dir, *scene, steps, info); !ok.ok()) return ReportError(ok.error());
 
+  std::optional<RunReport> report;
+  if (!no_report) {
+    RunReportOptions report_options;
+    report_options.frames.threads = threads;
+    ProgressBar render_progress("report");
+    report_options.on_frame = [&](size_t frames_done, size_t frames_total) {
+      render_progress.Update(frames_done, frames_total, "rendering");
+    };
+    Expected<RunReport> written = WriteRunReport(*scene, dir, report_options);
+    render_progress.Finish();
+    if (!written.ok()) return ReportError(written.error());
+    report = std::move(written).value();
+  }
+
   if (!quiet) {
     int feasible = 0, evaluations = 0;
     double seconds = 0;
@@ -114,6 +131,9 @@ int RunSearch(int argc, char** argv, SearchKind kind) {
     else
       std::printf("axis: undefined (fewer than two feasible steps with a measurable rotation)\n");
     if (!info.complete) std::printf("incomplete: continue with --resume\n");
+    if (report)
+      std::printf("report: %s (%d frames rendered in %.2f s, plots in %.2f s)\n", report->index_html.c_str(),
+                  report->frames, report->render_seconds, report->plot_seconds);
   }
   return kExitOk;
 }

@@ -6,5 +6,7 @@ jointsynth_add_gtest(sim_tests
     axis_fit_test.cc
     volume_constraint_test.cc
     screw_phantom_test.cc
-  LIBS jointsynth::sim
+    real_scenes_test.cc
+    run_report_test.cc
+  LIBS jointsynth::sim GIF::GIF
   LABELS unit)
