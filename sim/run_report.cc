@@ -108,7 +108,7 @@ std::string IndexHtml(const Scene& scene, const fs::path& run_dir, const RunSumm
        "max-width:1180px;padding:16px 24px;color:#222;line-height:1.45}\n"
     << "h1{font-size:1.5em;margin:.2em 0}h2{font-size:1.15em;margin:1.4em 0 .4em;border-bottom:1px solid #ccc}\n"
     << ".sub{color:#555;margin:0 0 .8em}.note{color:#555;font-size:.9em}\n"
-    << ".top{display:flex;flex-wrap:wrap;gap:24px;align-items:flex-start}\n"
+    << ".top{display:flex;flex-wrap:wrap;gap:24px;align-items:flex-start}.top>div{flex:1 1 380px}\n"
     << "figure{margin:0}figure img{max-width:100%;height:auto;border:1px solid #ddd;background:#fff}\n"
     << "figcaption{font-size:.9em;color:#444;max-width:640px}\n"
     << "table{border-collapse:collapse;font-size:.9em}td,th{padding:2px 8px;text-align:right;"
@@ -370,6 +370,10 @@ Expected<RunReport> WriteRunReport(const Scene& scene, const fs::path& run_dir, 
       for (const std::unique_ptr<VideoWriter>& writer : writers) {
         Expected<VideoResult> done = writer->Finish();
         if (!done.ok()) return done.error();
+        // The GIF encoder's temporary file is owner-only; a report is for sharing.
+        std::error_code ec;
+        fs::permissions(done->path, fs::perms::owner_read | fs::perms::group_read | fs::perms::others_read,
+                        fs::perm_options::add, ec);
         report.files.push_back(done->path);
       }
       Expected<fs::path> written = WritePng(run_dir / "poster.png", poster);
