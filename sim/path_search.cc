@@ -69,7 +69,10 @@ FletcherReevesOptions OptimizerOptions(const SceneSpec& spec, const std::vector<
   return options;
 }
 
-StepRecord RunFletcherReevesStep(const ContactModel& model, EvaluatorPool& pool, const PoseVector& start) {
+// Fletcher–Reeves from `start`. With a trust region (tracking), points whose free DOFs leave
+// centre ± half_width are treated as infeasible, so the polish stays within the capture region.
+StepRecord RunFletcherReevesStep(const ContactModel& model, EvaluatorPool& pool, const PoseVector& start,
+                                 const PoseVector* trust_centre = nullptr, const Eigen::VectorXd* trust_half_width = nullptr) {
   const SceneSpec& spec = model.scene.spec;
   const std::vector<Dof> free = FreeDofs(spec.motion);
   const Eigen::Index n = static_cast<Eigen::Index>(free.size());
@@ -86,6 +89,14 @@ StepRecord RunFletcherReevesStep(const ContactModel& model, EvaluatorPool& pool,
     std::vector<PoseMeasures> measures = pool.Evaluate(poses);
     std::vector<std::optional<double>> values(xs.size());
     for (size_t i = 0; i < xs.size(); ++i) {
+      bool inside = true;
+      if (trust_centre)
+        for (Eigen::Index d = 0; d < n; ++d)
+          inside = inside && std::abs(xs[i][d] - (*trust_centre)[static_cast<int>(free[d])]) <= (*trust_half_width)[d];
+      if (!inside) {
+        measures[i].feasible = false;
+        measures[i].reason = "outside the tracking region around the prediction";
+      }
       if (measures[i].feasible) values[i] = measures[i].f;
       seen[std::vector<double>(xs[i].data(), xs[i].data() + n)] = std::move(measures[i]);
     }
@@ -141,7 +152,10 @@ StepRecord RunTrackingStep(const ContactModel& model, EvaluatorPool& pool, const
   }
   // Polish from the best grid point; its V0 search starts at that point's solved y.
   PoseVector start = measures[best].pose;
-  record = RunFletcherReevesStep(model, pool, start);
+  // The polish stays within twice the capture region around the prediction: a path of motion is
+  // continuous, and a distant higher f (another contact, off the joint surface) is not this step.
+  const Eigen::VectorXd half_width = 2.0 * spec.optimizer.capture_scale * fr.gradient_step;
+  record = RunFletcherReevesStep(model, pool, start, &prediction, &half_width);
   record.evaluations += static_cast<int>(poses.size());
   const PoseMeasures& grid_best = measures[best];
   const PoseMeasures& predicted = measures[0];

@@ -9,7 +9,8 @@
 //  - with [optimizer] tracking (the robust method, DESIGN §16 item 2): predict the step's pose by
 //    linear extrapolation of the previous two steps (free DOFs and y), evaluate a capture cross of
 //    capture_samples points along each free DOF spanning ±capture_scale·gradient_step around the
-//    prediction (one parallel batch), polish the best grid point with Fletcher–Reeves, and keep the prediction if it
+//    prediction (one parallel batch), polish the best point with Fletcher–Reeves within twice that
+//    region (a trust region: the path is continuous), and keep the prediction if it
 //    is better than the result (never worse than the prediction). `decision` records which won.
 //    When the first stepped value is far from the stepped DOF's initial value, the tracker first
 //    walks there from the initial (scanned) pose by |by| (a lead-in that is not part of the path);

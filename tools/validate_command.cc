@@ -22,8 +22,11 @@ int ValidateMain(int argc, char** argv) {
   std::string out_dir, scenes_dir = JOINTSYNTH_SCENES_DIR;
   int threads = DefaultThreadCount();
   bool phantoms = false;
+  std::string kinds = "barrel,torus";
   app.add_flag("--phantoms", phantoms,
                "instead: screw-joint phantoms with known axes, robust against thesis method (needs --out)");
+  app.add_option("--kinds", kinds, "with --phantoms: the phantom kinds to run, comma-separated")
+      ->default_val(kinds);
   app.add_option("--out", out_dir, "write each case's run folders under this folder");
   app.add_option("--scenes", scenes_dir, "the folder with cube_over_sphere.toml and ellipsoid_in_track.toml")
       ->default_val(scenes_dir);
@@ -41,6 +44,15 @@ int ValidateMain(int argc, char** argv) {
     PhantomValidationOptions po;
     po.out_dir = out_dir;
     po.threads = threads;
+    std::vector<PhantomCase> selected;
+    for (const PhantomCase& c : po.cases)
+      if (("," + kinds + ",").find("," + std::string(ScrewKindName(c.kind)) + ",") != std::string::npos)
+        selected.push_back(c);
+    if (selected.empty()) {
+      std::fprintf(stderr, "jointsynth validate: --kinds: expected barrel and/or torus, got '%s'\n", kinds.c_str());
+      return kExitUsage;
+    }
+    po.cases = selected;
     Expected<std::vector<PhantomResult>> results = RunPhantomValidation(po);
     if (!results.ok()) return ReportError(results.error());
     std::printf("%s", FormatPhantomResults(*results).c_str());
