@@ -70,19 +70,37 @@ Expected<ImageGeometry> CubicGeometry(const ImageGeometry& g, double voxel_mm) {
   return out;
 }
 
-Expected<ScalarImage> ResampleToCubic(const ScalarImage& image, const ResampleOptions& options) {
+namespace {
+
+// The cubic output image for `image` (CubicGeometry(image.geometry, options.voxel_mm), data sized,
+// values unset) and the per-axis tables from output to input indices. Error if voxel_mm is invalid.
+template <class T>
+Expected<Image<T>> CubicTarget(const Image<T>& image, const ResampleOptions& options, AxisTable* tx,
+                               AxisTable* ty, AxisTable* tz) {
   const ImageGeometry& g = image.geometry;
   JOINTSYNTH_DEMAND(static_cast<int64_t>(image.data.size()) == g.size() && g.size() > 0);
   auto geometry = CubicGeometry(g, options.voxel_mm);
   if (!geometry) return geometry.error();
-  ScalarImage out;
+  Image<T> out;
   out.geometry = *geometry;
   const Eigen::Vector3i& nd = out.geometry.dims;
   const double h = out.geometry.spacing_mm.x();
-  const AxisTable tx = MakeAxisTable(g.dims.x(), g.spacing_mm.x(), nd.x(), h);
-  const AxisTable ty = MakeAxisTable(g.dims.y(), g.spacing_mm.y(), nd.y(), h);
-  const AxisTable tz = MakeAxisTable(g.dims.z(), g.spacing_mm.z(), nd.z(), h);
+  *tx = MakeAxisTable(g.dims.x(), g.spacing_mm.x(), nd.x(), h);
+  *ty = MakeAxisTable(g.dims.y(), g.spacing_mm.y(), nd.y(), h);
+  *tz = MakeAxisTable(g.dims.z(), g.spacing_mm.z(), nd.z(), h);
   out.data.resize(out.geometry.size());
+  return out;
+}
+
+}  // namespace
+
+Expected<ScalarImage> ResampleToCubic(const ScalarImage& image, const ResampleOptions& options) {
+  const ImageGeometry& g = image.geometry;
+  AxisTable tx, ty, tz;
+  Expected<ScalarImage> target = CubicTarget(image, options, &tx, &ty, &tz);
+  if (!target) return target.error();
+  ScalarImage& out = *target;
+  const Eigen::Vector3i& nd = out.geometry.dims;
   const float* src = image.data.data();
   const int64_t nx = g.dims.x(), nxy = nx * g.dims.y();
   ParallelFor(nd.z(), Threads(options), [&](int, int64_t k) {
@@ -109,22 +127,16 @@ Expected<ScalarImage> ResampleToCubic(const ScalarImage& image, const ResampleOp
       }
     }
   });
-  return out;
+  return target;
 }
 
 Expected<LabelImage> ResampleToCubic(const LabelImage& image, const ResampleOptions& options) {
   const ImageGeometry& g = image.geometry;
-  JOINTSYNTH_DEMAND(static_cast<int64_t>(image.data.size()) == g.size() && g.size() > 0);
-  auto geometry = CubicGeometry(g, options.voxel_mm);
-  if (!geometry) return geometry.error();
-  LabelImage out;
-  out.geometry = *geometry;
+  AxisTable tx, ty, tz;
+  Expected<LabelImage> target = CubicTarget(image, options, &tx, &ty, &tz);
+  if (!target) return target.error();
+  LabelImage& out = *target;
   const Eigen::Vector3i& nd = out.geometry.dims;
-  const double h = out.geometry.spacing_mm.x();
-  const AxisTable tx = MakeAxisTable(g.dims.x(), g.spacing_mm.x(), nd.x(), h);
-  const AxisTable ty = MakeAxisTable(g.dims.y(), g.spacing_mm.y(), nd.y(), h);
-  const AxisTable tz = MakeAxisTable(g.dims.z(), g.spacing_mm.z(), nd.z(), h);
-  out.data.resize(out.geometry.size());
   ParallelFor(nd.z(), Threads(options), [&](int, int64_t k) {
     for (int j = 0; j < nd.y(); ++j) {
       const uint16_t* row = image.data.data() + g.LinearIndex(0, ty.nearest[j], tz.nearest[k]);
@@ -132,7 +144,7 @@ Expected<LabelImage> ResampleToCubic(const LabelImage& image, const ResampleOpti
       for (int i = 0; i < nd.x(); ++i) dst[i] = row[tx.nearest[i]];
     }
   });
-  return out;
+  return target;
 }
 
 double SampleTrilinear(const ScalarImage& image, const Eigen::Vector3d& ijk) {
