@@ -24,6 +24,13 @@ Error OptionError(const char* field, const std::string& message) {
   return Error{kErrorFile, 0, field, message};
 }
 
+// A short number for comments.
+std::string Short(double v) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.4g", v);
+  return buffer;
+}
+
 std::string Num(double v) {
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "%.10g", v);
@@ -106,8 +113,9 @@ struct Geometry {
   double g, w;
   // barrel
   double rho0, k, half_length;
+  bool closed_upper = true;  // an end wall at s = +L/2 too
   // torus
-  double ring, tube, arc_half_rad, groove_half_rad;
+  double ring, tube, arc_half_rad, groove_half_rad, cone_slope;  // cone_slope = tan A
 
   Eigen::Vector3d Local(const Eigen::Vector3d& p) const {
     const Eigen::Vector3d d = p - c;
@@ -125,14 +133,14 @@ struct Geometry {
     const double s = l.x(), u = l.y(), v = l.z();
     const double r = std::hypot(u, v);
     if (kind == ScrewKind::kBarrel) {
-      const bool block = std::abs(s) <= half_length + w && u <= 0 && u >= -(rho0 + w) && std::abs(v) <= rho0 + w;
+      const bool block = s >= -(half_length + w) && s <= half_length + (closed_upper ? w : 0) && u <= 0 &&
+                         u >= -(rho0 + w) && std::abs(v) <= rho0 + w;
       const bool groove = std::abs(s) <= half_length && r <= Rho(s);
       return block && !groove;
     }
-    const bool sector = std::abs(s) <= tube + w && r >= ring && r <= ring + tube + w &&
-                        std::abs(Phi(u, v)) <= groove_half_rad;
-    const bool groove = std::hypot(r - ring, s) <= tube;
-    return sector && !groove;
+    const double d_ring = std::hypot(r - ring, s);
+    return d_ring > tube && d_ring <= tube + w && r >= ring + s * cone_slope &&
+           std::abs(Phi(u, v)) <= groove_half_rad;
   }
   bool InMoving(const Eigen::Vector3d& l) const {
     const double s = l.x(), u = l.y(), v = l.z();
@@ -144,10 +152,10 @@ struct Geometry {
   void LocalBounds(Eigen::Vector3d* lo, Eigen::Vector3d* hi) const {
     if (kind == ScrewKind::kBarrel) {
       *lo = Eigen::Vector3d(-(half_length + w), -(rho0 + w), -(rho0 + w));
-      *hi = Eigen::Vector3d(half_length + w, rho0, rho0 + w);
+      *hi = Eigen::Vector3d(half_length + (closed_upper ? w : 0), rho0, rho0 + w);
       return;
     }
-    const double r_out = ring + tube + w, r_in = ring - tube;
+    const double r_out = ring + tube + w, r_in = ring - tube - w;  // CheckOptions: r_in > 0
     const double phi = groove_half_rad;  // ≥ arc_half_rad
     const double u_max = std::cos(phi) >= 0 ? -r_in * std::cos(phi) : -r_out * std::cos(phi);
     const double v_max = phi >= M_PI / 2 ? r_out : r_out * std::sin(phi);
@@ -159,10 +167,13 @@ struct Geometry {
 // The groove surface that the moving body seats against, mm² (see the header's V0 rule).
 double ShellArea_mm2(const Geometry& geo) {
   if (geo.kind == ScrewKind::kTorus) {
-    // Outer half tube: per radian of arc, ∫_{−π/2}^{π/2} r_t (R_t + r_t cos ψ) dψ = r_t (π R_t + 2 r_t).
-    return geo.tube * (M_PI * geo.ring + 2 * geo.tube) * 2 * geo.arc_half_rad;
+    // The half tube on the cone's side: its cross-section is the half circle centred on the direction
+    // at angle A from the outward radial, so per radian of arc ∫_{−A−π/2}^{−A+π/2} r_t (R_t + r_t cos χ) dχ
+    // = r_t (π R_t + 2 r_t cos A).
+    const double cos_a = 1 / std::sqrt(1 + geo.cone_slope * geo.cone_slope);
+    return geo.tube * (M_PI * geo.ring + 2 * geo.tube * cos_a) * 2 * geo.arc_half_rad;
   }
-  // Half the barrel's lateral surface, π ∫ ρ √(1 + ρ'²) ds (Simpson), plus two half-disc end walls.
+  // Half the barrel's lateral surface, π ∫ ρ √(1 + ρ'²) ds (Simpson), plus the half-disc end wall(s).
   const int n = 2000;
   const double hs = 2 * geo.half_length / n;
   double sum = 0;
@@ -173,7 +184,7 @@ double ShellArea_mm2(const Geometry& geo) {
     sum += f * (i == 0 || i == n ? 1 : (i % 2 ? 4 : 2));
   }
   const double rho_end = geo.Rho(geo.half_length);
-  return M_PI * sum * hs / 3 + M_PI * rho_end * rho_end;
+  return M_PI * sum * hs / 3 + (geo.closed_upper ? 2 : 1) * M_PI * rho_end * rho_end / 2;
 }
 
 nlohmann::ordered_json Vec(const Eigen::Vector3d& v) { return nlohmann::ordered_json::array({v.x(), v.y(), v.z()}); }
@@ -196,7 +207,6 @@ Expected<bool> CheckOptions(const ScrewPhantomOptions& o) {
     return OptionError("gap_vox", "must be in [0, 4] voxels, got " + Num(o.gap_vox));
   }
   if (!finite_positive(o.wall_mm)) return OptionError("wall_mm", "must be > 0 mm, got " + Num(o.wall_mm));
-  const double g = o.gap_vox * o.voxel_mm;
   double feature = o.wall_mm;
   if (o.kind == ScrewKind::kBarrel) {
     if (!finite_positive(o.barrel_length_mm)) return OptionError("barrel_length_mm", "must be > 0 mm");
@@ -207,24 +217,18 @@ Expected<bool> CheckOptions(const ScrewPhantomOptions& o) {
                                                      Num(o.barrel_end_radius_mm));
     }
     feature = std::min(feature, o.barrel_end_radius_mm);
-    const double k = (o.barrel_radius_mm - o.barrel_end_radius_mm) / std::pow(o.barrel_length_mm / 2, 2);
-    const double end_slope = k * o.barrel_length_mm;
-    if (!(o.barrel_length_mm / 2 > g) ||
-        !(o.barrel_end_radius_mm - g * std::sqrt(1 + end_slope * end_slope) > 0)) {
-      return OptionError("gap_vox", "a gap of " + Num(g) + " mm leaves no moving barrel");
-    }
   } else {
     if (!finite_positive(o.torus_tube_radius_mm)) return OptionError("torus_tube_radius_mm", "must be > 0 mm");
-    if (!std::isfinite(o.torus_ring_radius_mm) || !(o.torus_ring_radius_mm > o.torus_tube_radius_mm)) {
-      return OptionError("torus_ring_radius_mm", "must be > torus_tube_radius_mm (" +
-                                                     Num(o.torus_tube_radius_mm) + " mm), got " +
+    if (!std::isfinite(o.torus_ring_radius_mm) ||
+        !(o.torus_ring_radius_mm > o.torus_tube_radius_mm + o.wall_mm)) {
+      return OptionError("torus_ring_radius_mm", "must be > torus_tube_radius_mm + wall_mm (" +
+                                                     Num(o.torus_tube_radius_mm + o.wall_mm) + " mm), got " +
                                                      Num(o.torus_ring_radius_mm));
     }
     if (!std::isfinite(o.torus_arc_deg) || !(o.torus_arc_deg > 0) || !(o.torus_arc_deg < 180)) {
       return OptionError("torus_arc_deg", "must be in (0, 180) degrees, got " + Num(o.torus_arc_deg));
     }
     feature = std::min(feature, o.torus_tube_radius_mm);
-    if (!(o.torus_tube_radius_mm > g)) return OptionError("gap_vox", "a gap of " + Num(g) + " mm leaves no moving arc");
   }
   if (o.voxel_mm > feature / 2) {
     return OptionError("voxel_mm", "must be at most half the smallest feature (" + Num(feature) +
@@ -244,15 +248,15 @@ Expected<bool> CheckOptions(const ScrewPhantomOptions& o) {
 
 std::string SceneToml(const ScrewPhantom& p) {
   const ScrewPhantomOptions& o = p.options;
-  const double h = o.voxel_mm, g = o.gap_vox * h;
+  const double h = o.voxel_mm, g = p.gap_mm;
   const double step_mm = -h / 4, accuracy_mm = h / 100, maximum_mm = 4 + 4 * g;
   const double angle_step_deg = h / p.moving_max_radius_mm / kDeg;
   std::ostringstream t;
   t << "# Screw-joint phantom (jointsynth phantom-joint; sim/screw_phantom.h): " << ScrewKindName(o.kind)
     << ", inclination " << Num(o.inclination_deg) << " deg, deviation " << Num(o.deviation_deg)
     << " deg,\n# h = " << Num(h) << " mm, lattice rotated " << Num(o.lattice_rotation_deg)
-    << " deg about (" << Num(o.lattice_rotation_axis_W.normalized().x()) << ", "
-    << Num(o.lattice_rotation_axis_W.normalized().y()) << ", " << Num(o.lattice_rotation_axis_W.normalized().z())
+    << " deg about (" << Short(o.lattice_rotation_axis_W.normalized().x()) << ", "
+    << Short(o.lattice_rotation_axis_W.normalized().y()) << ", " << Short(o.lattice_rotation_axis_W.normalized().z())
     << "), seed " << o.seed << ".\n"
     << "# Rotation about the known axis is the true path; truth.json holds the axis and the true pose of\n"
     << "# every roll step (about the moving body's centre of mass, at its scanned seat, y as placed: a\n"
@@ -269,14 +273,14 @@ std::string SceneToml(const ScrewPhantom& p) {
     << "superior = [0.0, 1.0, 0.0]\nanterior = [0.0, 0.0, 1.0]\nmedial = [1.0, 0.0, 0.0]\n\n"
     << "[motion]\nstep = \"roll\"\nfrom = " << Num(o.roll_from_deg) << "\nto = " << Num(o.roll_to_deg)
     << "\nby = " << Num(o.roll_by_deg) << "\ncriterion = \"hamilton\"\n"
-    << "# The V0 search starts one gap (" << Num(g) << " mm) above the seat, clear of contact; the free DOFs\n"
+    << "# The V0 search starts one gap (" << Short(g) << " mm) above the seat, clear of contact; the free DOFs\n"
     << "# start at the scanned pose (the first step's true pose is in truth.json).\n"
     << "initial = { vertical = " << Num(g) << " }\n\n"
     << "[contact_volume]\n"
     << "# V0 = " << Num(o.v0_shell_fraction) << " x the contact shell volume, the groove's surface ("
-    << Num(p.shell_area_mm2) << " mm2) times h:\n"
+    << Short(p.shell_area_mm2) << " mm2) times h:\n"
     << "# small, so that the pressed pose stays within a fraction of a voxel of the true seat, yet\n"
-    << "# " << Num(p.v0_mm3 / (h * h * h)) << " voxel volumes, so that the contact is not a single voxel pair.\n"
+    << "# " << Short(p.v0_mm3 / (h * h * h)) << " voxel volumes, so that the contact is not a single voxel pair.\n"
     << "v0_mm3 = " << Num(p.v0_mm3) << "\n"
     << "# A quarter-voxel bracket step, so the regula falsi converges in a few steps; y to 1/100 voxel.\n"
     << "step_mm = " << Num(step_mm) << "\n"
@@ -284,7 +288,7 @@ std::string SceneToml(const ScrewPhantom& p) {
     << "maximum_mm = " << Num(maximum_mm) << "\naccuracy_mm = " << Num(accuracy_mm) << "\n\n"
     << "[optimizer]\n"
     << "# Central differences that move every voxel by at most one voxel (the measures' aliasing scale):\n"
-    << "# h for the translations; h / r_max for the angles, r_max = " << Num(p.moving_max_radius_mm)
+    << "# h for the translations; h / r_max for the angles, r_max = " << Short(p.moving_max_radius_mm)
     << " mm being the moving body's\n# farthest voxel from its origin.\n"
     << "gradient_step = { horizontal = " << Num(h) << ", depth = " << Num(h) << ", pitch = " << Num(angle_step_deg)
     << ", yaw = " << Num(angle_step_deg) << " }\n";
@@ -304,7 +308,7 @@ std::string TruthJson(const ScrewPhantom& p) {
   j["face_normal_W"] = Vec(p.face_normal_W);
   j["anatomy"] = {{"superior", {0, 1, 0}}, {"anterior", {0, 0, 1}}, {"medial", {1, 0, 0}}};
   j["voxel_mm"] = o.voxel_mm;
-  j["gap_mm"] = o.gap_vox * o.voxel_mm;
+  j["gap_mm"] = p.gap_mm;
   j["lattice_rotation_deg"] = o.lattice_rotation_deg;
   j["lattice_rotation_axis_W"] = Vec(o.lattice_rotation_axis_W.normalized());
   nlohmann::ordered_json rows = nlohmann::ordered_json::array();
@@ -318,6 +322,7 @@ std::string TruthJson(const ScrewPhantom& p) {
     dims["barrel_radius_mm"] = o.barrel_radius_mm;
     dims["barrel_end_radius_mm"] = o.barrel_end_radius_mm;
     dims["barrel_length_mm"] = o.barrel_length_mm;
+    dims["barrel_closed_upper_end"] = o.barrel_closed_upper_end;
   } else {
     dims["torus_ring_radius_mm"] = o.torus_ring_radius_mm;
     dims["torus_tube_radius_mm"] = o.torus_tube_radius_mm;
@@ -359,12 +364,6 @@ const char* ScrewKindName(ScrewKind kind) { return kind == ScrewKind::kBarrel ? 
 Eigen::Vector3d ScrewAxisDirection(double inclination_rad, double deviation_rad) {
   return Eigen::Vector3d(std::cos(inclination_rad) * std::sin(deviation_rad), std::sin(inclination_rad),
                          std::cos(inclination_rad) * std::cos(deviation_rad));
-}
-
-double BarrelGrooveRadius_mm(const ScrewPhantomOptions& options, double s_mm) {
-  const double half = options.barrel_length_mm / 2;
-  const double k = (options.barrel_radius_mm - options.barrel_end_radius_mm) / (half * half);
-  return options.barrel_radius_mm - k * s_mm * s_mm;
 }
 
 double AxisAngleForRoll(const Eigen::Vector3d& axis_direction_W, double roll_rad) {
@@ -414,21 +413,50 @@ Expected<ScrewPhantom> MakeScrewPhantom(const ScrewPhantomOptions& options) {
     theta_max = std::max(theta_max, std::abs(*theta));
   }
 
+  // The gap rule (header): clear the lift's brush with the groove by a quarter more than its bound.
+  const double tan_a = std::tan(options.inclination_deg * kDeg);
+  double brush_mm = 0;
+  if (options.kind == ScrewKind::kBarrel && options.barrel_closed_upper_end) {
+    brush_mm = 0;  // the upper end wall blocks a vertical lift whatever the gap (header)
+  } else if (options.kind == ScrewKind::kBarrel) {
+    const double end_slope = 4 * (options.barrel_radius_mm - options.barrel_end_radius_mm) / options.barrel_length_mm;
+    brush_mm = std::pow(end_slope * tan_a, 2) * options.barrel_end_radius_mm / 4;
+  } else {
+    const double phi_max = options.torus_arc_deg / 2 * kDeg + theta_max;
+    const double delta = phi_max < M_PI / 2 ? std::atan(tan_a / std::cos(phi_max)) - options.inclination_deg * kDeg
+                                            : M_PI / 2 - options.inclination_deg * kDeg;
+    brush_mm = options.torus_tube_radius_mm * delta * delta / 4;
+  }
+  p.gap_mm = std::max(options.gap_vox * h, h + 1.25 * brush_mm);
+  const double g = p.gap_mm;
+  if (options.kind == ScrewKind::kBarrel) {
+    const double k = (options.barrel_radius_mm - options.barrel_end_radius_mm) / std::pow(options.barrel_length_mm / 2, 2);
+    const double end_slope = k * options.barrel_length_mm;
+    if (!(options.barrel_length_mm / 2 > g) ||
+        !(options.barrel_end_radius_mm - g * std::sqrt(1 + end_slope * end_slope) > h)) {
+      return OptionError("gap_vox", "a gap of " + Num(g) + " mm leaves no moving barrel");
+    }
+  } else if (!(options.torus_tube_radius_mm - g > h)) {
+    return OptionError("gap_vox", "a gap of " + Num(g) + " mm leaves no moving arc");
+  }
+
   Geometry geo;
   geo.kind = options.kind;
   geo.c = options.axis_point_W_mm;
   geo.a = a;
   geo.n = n;
   geo.b = a.cross(n);
-  geo.g = options.gap_vox * h;
+  geo.g = g;
   geo.w = options.wall_mm;
   geo.rho0 = options.barrel_radius_mm;
   geo.half_length = options.barrel_length_mm / 2;
+  geo.closed_upper = options.barrel_closed_upper_end;
   geo.k = (options.barrel_radius_mm - options.barrel_end_radius_mm) / (geo.half_length * geo.half_length);
   geo.ring = options.torus_ring_radius_mm;
   geo.tube = options.torus_tube_radius_mm;
   geo.arc_half_rad = options.torus_arc_deg / 2 * kDeg;
   geo.groove_half_rad = geo.arc_half_rad + theta_max + 10 * kDeg;
+  geo.cone_slope = tan_a;
   if (options.kind == ScrewKind::kTorus) {
     p.groove_half_angle_deg = geo.groove_half_rad / kDeg;
     if (p.groove_half_angle_deg > kMaxGrooveHalfAngleDeg) {
@@ -509,7 +537,7 @@ Expected<ScrewPhantom> MakeScrewPhantom(const ScrewPhantomOptions& options) {
   // Truth: the rotation about the axis of every roll step, as a pose about the centre of mass.
   for (size_t i = 0; i < rolls.size(); ++i) {
     ScrewTruthStep step;
-    step.roll_deg = DofToFileUnit(Dof::kRoll, rolls[i]);
+    step.roll_deg = options.roll_from_deg + static_cast<double>(i) * options.roll_by_deg;
     step.axis_angle_rad = thetas[i];
     step.pose = WorldMotionToPose(RotationAboutLine(a, geo.c, thetas[i]), p.origin_W_mm,
                                   Eigen::Matrix3d::Identity());

@@ -15,31 +15,56 @@
 //   s = (p − c)·a,  u = (p − c)·n,  v = (p − c)·b,  r = √(u² + v²) (distance from the axis),
 //   φ = atan2(v, −u) (angle about the axis, 0 at the lowest direction −n).
 // Every solid is a closed set (boundary included); a lattice point is occupied when its voxel centre
-// lies in the solid (DESIGN §2). The gap g = gap_vox·h is a normal clearance between the bodies.
+// lies in the solid (DESIGN §2). g is the normal clearance between the bodies (the gap rule below).
+//
+// Posed for the scene's vertical (+y = sin A·a + cos A·n): the V0 search (DESIGN §6) moves the moving
+// body only along y, so the joint must (1) hold the body when it is pressed down, and (2) let it be
+// lifted straight up without jamming (the search backs off upwards when it starts in overlap). Both
+// kinds are built so, for 25° ≤ A ≤ 60° (and the generator accepts 10°–80°):
 //
 // kBarrel (default). Groove profile ρ(s) = ρ0 − k·s², |s| ≤ L/2, k = (ρ0 − ρ_e)/(L/2)² (ρ_e = the
-// radius at the ends). The axis lies in the block's top face (the plane u = 0, normal n).
-//   static = { |s| ≤ L/2 + w, −(ρ0 + w) ≤ u ≤ 0, |v| ≤ ρ0 + w }  minus  { |s| ≤ L/2, r ≤ ρ(s) }
+// radius at the ends; the end slope is kL). The axis lies in the block's top face (the plane u = 0,
+// normal n); the groove is the part of the barrel below it.
+//   static = { −(L/2 + w) ≤ s ≤ L/2, −(ρ0 + w) ≤ u ≤ 0, |v| ≤ ρ0 + w }  minus  { |s| ≤ L/2, r ≤ ρ(s) }
 //   moving = { |s| ≤ L/2 − g, r ≤ ρ(s) − g·√(1 + ρ'(s)²) }   (the whole solid of revolution)
-// w = wall_mm. The groove is closed at both ends by flat end walls ⟂ a (also surfaces of revolution).
-// The barrel alone already forbids axial sliding; the end walls make the joint well posed under
-// vertical compression at every inclination: pressing down (−y) on a groove inclined A has an axial
-// component sin A, which the barrel's flanks could only hold if its end slope kL exceeded tan A
-// (1.73 at 60°, a spindle); the lower end wall's normal +a, with the groove bottom's n, spans a cone
-// that contains +y = sin A·a + cos A·n for every A in (0°, 90°), so pressing the moving body down
-// drives it into the groove, not along or out of it.
+// w = wall_mm. The barrel profile leaves no congruent motion but rotation about a. The groove is
+// closed at its lower end (s = −L/2) by a flat end wall ⟂ a (itself a surface of revolution) and open
+// at the upper end, where the block ends:
+//  (1) pressing down has an axial component sin A, which the barrel's flanks alone could hold only if
+//      kL > tan A (1.73 at 60°: a spindle); the lower end wall's normal +a, with the groove bottom's n,
+//      spans a cone containing +y for every A in (0°, 90°), so pressing drives the body into the seat;
+//  (2) lifting moves the body up the axis, away from the lower wall and out of the open upper end; in
+//      each cross-section ⟂ a the lift is along n, the half disc's opening. Only the narrowing of the
+//      upper half makes the body brush the groove, by at most (kL·tan A)²·ρ_e/4 (0.20 mm at 60°, 0.05
+//      mm at 42°, with kL = 0.25), which the gap clears (below).
+// barrel_closed_upper_end = true adds the upper end wall (static s up to L/2 + w): the joint is then
+// also confined up the axis, but any wall against +a meets a vertical lift (its normal −a has
+// −a·y = −sin A < 0), so the V0 search cannot back off from an overlapping start and rotated poses
+// come out infeasible (measured: 0 of 9 steps feasible at A = 42° and 60°). Hence the default false.
 //
-// kTorus. A tube of radius r_t about the ring of radius R_t centred on c in the plane s = 0; with
-// d_ring = √((r − R_t)² + s²) the distance from the ring,
-//   static = { |s| ≤ r_t + w, R_t ≤ r ≤ R_t + r_t + w, |φ| ≤ Φ_g }  minus  { d_ring ≤ r_t }
-//   moving = { d_ring ≤ r_t − g, |φ| ≤ Φ_m }   (an arc of the tube, flat end caps)
-// The static block is a sector of a thick cylindrical shell below the axis, whose inner face r = R_t
-// passes through the ring: the groove is the outer half of the tube, the same at every φ, so rotating
-// the arc about a keeps it congruent. Φ_m = torus_arc_deg/2; Φ_g = Φ_m + (the largest rotation about
-// a of the roll sweep) + 10°, so the arc stays in the groove over the whole sweep. Under vertical
-// compression the arc seats at the tube's lowest point, where the groove's normal is exactly +y, and
-// the groove's normals (a half circle about n in the a–n plane) contain +y for every A in (0°, 90°).
+// kTorus. A tube of radius r_t about the ring of radius R_t centred on c in the plane s = 0. With
+// d_ring = √((r − R_t)² + s²) the distance from the ring, and the cone K = { r ≥ R_t + s·tan A } (a
+// surface of revolution about a through the ring; at φ = 0 it is the horizontal plane through the
+// ring's lowest point q = c − R_t·n),
+//   static = { r_t < d_ring ≤ r_t + w, in K, |φ| ≤ Φ_g }     (a trough: a thick toroidal shell cut by K)
+//   moving = { d_ring ≤ r_t − g, |φ| ≤ Φ_m }                  (an arc of the tube, flat end caps)
+// The groove, the half tube on K's side, is the same at every φ, so rotating the arc about a keeps it
+// congruent. Φ_m = torus_arc_deg/2; Φ_g = Φ_m + (the largest rotation about a of the roll sweep) + 10°,
+// so the arc stays in the groove over the whole sweep.
+//  (1) Pressed down, the arc seats at the tube's lowest point; the groove's normals (a half circle
+//      about +y in the a–n plane at φ = 0) contain +y for every A.
+//  (2) At φ = 0 the lift is exactly the groove's opening direction (the cut is horizontal); at the
+//      arc's other angles it tilts by δ = atan(tan A / cos φ) − A past it, which brushes the groove by
+//      at most r_t·δ²/4 (0.015 mm at 42°), which the gap clears.
+// The outer half of the tube (cut by the cylinder r = R_t) would jam when lifted at A from its opening.
 // A torus tube has a weak extra mode (DESIGN §16): a near-symmetry about its own centreline.
+//
+// The gap g = max(gap_vox·h, h + 1.25·brush), brush being the bound of (2) for the kind (over the
+// arc's angles in the whole roll sweep, for the torus). The kernel overlap reaches one voxel (DESIGN
+// §3), so a clearance of g − h > brush keeps V = 0 all the way up a lift from the true seat, and g > h
+// makes V = 0 exactly at every true pose of the sweep (a rotation about a keeps every point's s and r,
+// so the bodies stay at least g apart). With the defaults (gap_vox = 1.5, h = 0.5) g = 0.75 mm for
+// A ≤ 60°.
 //
 // Both bodies are voxelised on ONE world lattice, like two labels of one scan: lattice points
 //   p(m) = c + o + D·h·m,  m integer,
@@ -50,11 +75,12 @@
 // smallest index box around both bodies plus 2 empty voxels, spacing h, direction D (a rotation) and
 // origin = the world position of its voxel (0, 0, 0): p_W = origin + D·h·ijk (voxel/volume.h; the
 // world coordinates are stored as they are, so GridFromLabels turns D into the grid pose X_WG).
-// Labels: 1 = static block, 2 = moving body. The bodies' voxel sets are disjoint (with g > 0 every
-// moving voxel centre is at least ~g from the nearest static one).
+// Labels: 1 = static block, 2 = moving body. The bodies' voxel sets are disjoint (every moving voxel
+// centre is at least about g from the nearest static one).
 //
-// Sizes (defaults, mm, independent of h): barrel ρ0 = 6, ρ_e = 4 (end slope kL = 0.5), L = 16, w = 3
-// (block 22 × 18 × 9 mm, moving barrel 15 mm long); torus R_t = 12, r_t = 4, arc 50°, w = 3.
+// Sizes (defaults, mm, independent of h): barrel ρ0 = 6, ρ_e = 5 (end slope kL = 0.25), L = 16, w = 3
+// (block 19 × 18 × 9 mm, moving barrel 14.5 mm long at h = 0.5); torus R_t = 12, r_t = 4, arc 50°,
+// w = 3 (the trough 7 mm in cross-section radius).
 //
 // The scene (ScrewPhantom::scene_toml, written as DIR/scene.toml): a roll-step simulation from
 // roll_from_deg to roll_to_deg by roll_by_deg, both bodies from DIR/labels.nii.gz, the moving origin
@@ -62,21 +88,22 @@
 // medial +x (so a perfect result reports exactly A and B); no `method` key (the default method).
 // Its parameters, and why:
 //  - v0_mm3 = v0_shell_fraction (0.05) × the contact shell volume, the groove's surface area (analytic:
-//    the half barrel's lateral area plus the two half-disc end walls; the half tube's area over the
-//    moving arc's length) times h. A small fraction, so that the pressed pose stays within a fraction
+//    the half barrel's lateral area π∫ρ√(1 + ρ'²)ds plus the half-disc end wall πρ_e²/2; the half
+//    tube's area r_t·(π·R_t + 2·r_t·cos A) per radian over the moving arc's angle) times h. A small fraction, so that the pressed pose stays within a fraction
 //    of a voxel of the true seat, yet dozens of voxels' worth, so that contact is not one voxel pair.
 //  - step_mm = −h/4 (a quarter voxel: the bracket is fine enough for the regula falsi to converge in
-//    a few steps), accuracy_mm = h/100, maximum_mm = 4 mm + 4·g (the search starts at the seat,
-//    initial vertical = g; V0 is met within about 2 g; the slack covers the optimiser's excursions).
+//    a few steps), accuracy_mm = h/100, maximum_mm = 4 mm + 4·g (the search starts one gap above the
+//    seat, initial vertical = g; V0 is met within about 2 g; the slack covers the optimiser's
+//    excursions).
 //  - gradient_step: h for horizontal and depth, and for pitch and yaw the angle that moves the moving
 //    body's farthest voxel from its origin by h (h / r_max in degrees): each central difference then
 //    moves every voxel by at most one voxel, the scale of the measures' aliasing.
 //
 // Failure: options out of range (inclination outside [10°, 80°], |deviation| > 80°, h ≤ 0 or larger
-// than half the smallest feature (w, ρ_e, r_t), sizes ≤ 0 or inconsistent, a gap that leaves no
-// moving body, a roll sweep that the axis cannot produce, a groove that would pass 175° about the axis) return an Error whose field names the option
-// (file "phantom-joint", line 0). The well-posedness argument above holds for 25° ≤ A ≤ 60°, and
-// the generator accepts a wider range.
+// than half the smallest feature (w, ρ_e, r_t), sizes ≤ 0 or inconsistent (R_t ≤ r_t + w), a gap that
+// leaves no moving body, a roll sweep that the axis cannot produce (a shallow axis deviating far
+// cannot roll 10°), a torus groove that would pass 175° about the axis) return an Error whose field
+// names the option (file "phantom-joint", line 0).
 
 #include <cstdint>
 #include <filesystem>
@@ -106,12 +133,13 @@ struct ScrewPhantomOptions {
   uint64_t seed = 0;              // 0: no sub-voxel lattice offset
   Eigen::Vector3d axis_point_W_mm = Eigen::Vector3d::Zero();  // c
 
-  double gap_vox = 1.0;           // g / h
+  double gap_vox = 1.5;           // the least gap, in voxels (the gap rule above may widen it)
   double wall_mm = 3.0;           // w
   // kBarrel
   double barrel_radius_mm = 6.0;       // ρ0 (at s = 0)
-  double barrel_end_radius_mm = 4.0;   // ρ_e = ρ(±L/2)
+  double barrel_end_radius_mm = 5.0;   // ρ_e = ρ(±L/2)
   double barrel_length_mm = 16.0;      // L, the groove's length
+  bool barrel_closed_upper_end = false;  // an end wall at s = +L/2 too: blocks a vertical lift (header)
   // kTorus
   double torus_ring_radius_mm = 12.0;  // R_t
   double torus_tube_radius_mm = 4.0;   // r_t
@@ -139,6 +167,7 @@ struct ScrewPhantom {
   Eigen::Matrix3d lattice_direction;       // D (= labels.geometry.direction)
   Eigen::Vector3d lattice_offset_W_mm;     // o
   Eigen::Vector3d origin_W_mm;             // the moving body's centre of mass (mean voxel centre)
+  double gap_mm = 0;                       // g, by the gap rule
   double moving_max_radius_mm = 0;         // r_max: farthest moving voxel centre from origin_W_mm
   int64_t static_voxels = 0, moving_voxels = 0;
   double groove_half_angle_deg = 0;        // kTorus: Φ_g; kBarrel: 0
@@ -152,8 +181,6 @@ struct ScrewPhantom {
 /// The unit axis direction a(A, B) of the convention above.
 Eigen::Vector3d ScrewAxisDirection(double inclination_rad, double deviation_rad);
 
-/// Groove radius of the barrel at axis coordinate s (mm): ρ0 − k·s², k = (ρ0 − ρ_e)/(L/2)².
-double BarrelGrooveRadius_mm(const ScrewPhantomOptions& options, double s_mm);
 
 /// Builds the phantom: labels, truth, scene and truth files' text. Errors: see the file comment.
 Expected<ScrewPhantom> MakeScrewPhantom(const ScrewPhantomOptions& options);

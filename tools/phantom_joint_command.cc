@@ -4,7 +4,6 @@
 // DIR/scene.toml (a roll-step simulation) and DIR/truth.json (the axis and the true pose of every
 // step). Exit codes: 0 ok, 1 bad input, 2 usage.
 #include <cstdio>
-#include <map>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -19,18 +18,19 @@ int PhantomJointMain(int argc, char** argv) {
   CLI::App app{"Write a screw-joint phantom with a known axis (sim/screw_phantom.h): a static block whose\n"
                "groove is a surface of revolution about the axis a = (cos A sin B, sin A, cos A cos B)\n"
                "(world: +y superior, +z anterior, +x medial) and the matching moving body seated in it\n"
-               "with a one-voxel gap, both voxelised on one lattice. Writes DIR/labels.nii.gz (1 static,\n"
-               "2 moving), DIR/scene.toml (roll stepped -10..10 by 2.5 degrees) and DIR/truth.json (the\n"
-               "axis and the true pose of every step).",
+               "with a gap of at least 1.5 voxels, both voxelised on one lattice. Writes DIR/labels.nii.gz\n"
+               "(1 static, 2 moving), DIR/scene.toml (roll stepped -10..10 by 2.5 degrees) and\n"
+               "DIR/truth.json (the axis and the true pose of every step).",
                "jointsynth phantom-joint"};
   ScrewPhantomOptions options;
   std::string out;
   bool force = false;
-  const std::map<std::string, ScrewKind> kinds = {{"barrel", ScrewKind::kBarrel}, {"torus", ScrewKind::kTorus}};
-  app.add_option("--kind", options.kind,
-                 "barrel (groove radius 6 - k s^2 mm over 16 mm, closed ends) or torus (tube of radius 4 mm "
-                 "about a ring of radius 12 mm; the moving body is a 50-degree arc); default barrel")
-      ->transform(CLI::CheckedTransformer(kinds, CLI::ignore_case));
+  std::string kind = "barrel";
+  app.add_option("--kind", kind,
+                 "barrel (groove radius 6 - k s^2 mm, 5 mm at the ends, 16 mm long, closed at its lower end) "
+                 "or torus (a tube of radius 4 mm about a ring of radius 12 mm; the moving body is a "
+                 "50-degree arc of it); default barrel")
+      ->check(CLI::IsMember({"barrel", "torus"}));
   app.add_option("--inclination-deg", options.inclination_deg,
                  "A: the axis's inclination above the horizontal plane, degrees, in [10, 80]")
       ->required();
@@ -52,6 +52,7 @@ int PhantomJointMain(int argc, char** argv) {
     return app.exit(e) == 0 ? kExitOk : kExitUsage;
   }
 
+  options.kind = kind == "torus" ? ScrewKind::kTorus : ScrewKind::kBarrel;
   Expected<ScrewPhantom> phantom = MakeScrewPhantom(options);
   if (!phantom.ok()) return ReportError(phantom.error());
   if (Expected<bool> w = WriteScrewPhantom(*phantom, out, force); !w.ok()) return ReportError(w.error());
@@ -60,8 +61,9 @@ int PhantomJointMain(int argc, char** argv) {
   std::printf("phantom-joint: %s, inclination %g deg, deviation %g deg, h %g mm, lattice rotation %g deg, seed %llu\n",
               ScrewKindName(options.kind), options.inclination_deg, options.deviation_deg, options.voxel_mm,
               options.lattice_rotation_deg, static_cast<unsigned long long>(options.seed));
-  std::printf("  labels %d x %d x %d: %lld static voxels, %lld moving voxels; V0 %.4g mm3\n", d.x(), d.y(), d.z(),
-              static_cast<long long>(p.static_voxels), static_cast<long long>(p.moving_voxels), p.v0_mm3);
+  std::printf("  labels %d x %d x %d: %lld static voxels, %lld moving voxels; gap %.4g mm, V0 %.4g mm3\n", d.x(),
+              d.y(), d.z(), static_cast<long long>(p.static_voxels), static_cast<long long>(p.moving_voxels), p.gap_mm,
+              p.v0_mm3);
   std::printf("  axis (%.6f, %.6f, %.6f) through (%g, %g, %g) mm -> %s/{labels.nii.gz, scene.toml, truth.json}\n",
               p.axis_direction_W.x(), p.axis_direction_W.y(), p.axis_direction_W.z(), p.axis_point_W_mm.x(),
               p.axis_point_W_mm.y(), p.axis_point_W_mm.z(), out.c_str());

@@ -83,7 +83,7 @@ ScrewPhantom Make(const ScrewPhantomOptions& options) {
 
 TEST(ScrewPhantomTruth, TrueRollSweepFitsTheAxis) {
   // Exact poses: FitAxis must return the axis essentially to round-off; 0.01° is the bound.
-  const double cases[][2] = {{25, 0}, {42, 16}, {60, -20}, {35, 40}, {10, 0}, {80, 80}};
+  const double cases[][2] = {{25, 0}, {42, 16}, {60, -20}, {35, 40}, {10, 0}, {75, 60}};
   for (ScrewKind kind : {ScrewKind::kBarrel, ScrewKind::kTorus}) {
     for (const auto& ab : cases) {
       ScrewPhantomOptions o;
@@ -146,18 +146,27 @@ TEST(ScrewPhantomTruth, TruePoseHasTheRollAndFixesTheAxis) {
 }
 
 // Loads the written scene and checks the bodies against the header's analytic solids.
-class ScrewPhantomScene : public ::testing::TestWithParam<ScrewKind> {};
+struct SceneCase {
+  ScrewKind kind;
+  double lattice_rotation_deg;
+  uint64_t seed;
+};
+void PrintTo(const SceneCase& c, std::ostream* os) {
+  *os << ScrewKindName(c.kind) << ", lattice rotation " << c.lattice_rotation_deg << " deg, seed " << c.seed;
+}
+class ScrewPhantomScene : public ::testing::TestWithParam<SceneCase> {};
 
 TEST_P(ScrewPhantomScene, LoadsAsTwoDisjointBodiesWithTheAnalyticGroove) {
   ScrewPhantomOptions o;
-  o.kind = GetParam();
+  o.kind = GetParam().kind;
   o.inclination_deg = 42;
   o.deviation_deg = 16;
   o.voxel_mm = 0.5;
-  o.seed = 5;
+  o.lattice_rotation_deg = GetParam().lattice_rotation_deg;
+  o.seed = GetParam().seed;
   o.axis_point_W_mm = Eigen::Vector3d(4.0, 2.0, -6.0);
   const ScrewPhantom p = Make(o);
-  const std::filesystem::path dir = TempDir(ScrewKindName(o.kind));
+  const std::filesystem::path dir = TempDir(std::string(ScrewKindName(o.kind)) + std::to_string(o.seed));
   ASSERT_TRUE(WriteScrewPhantom(p, dir, false).ok());
   // No `method` key: the validation picks the method; the scene uses the default.
   EXPECT_EQ(p.scene_toml.find("\nmethod"), std::string::npos);
@@ -197,7 +206,8 @@ TEST_P(ScrewPhantomScene, LoadsAsTwoDisjointBodiesWithTheAnalyticGroove) {
   EXPECT_EQ(overlapping, 0);
 
   const LocalFrame f(o.axis_point_W_mm, 42, 16);
-  const double h = o.voxel_mm, g = o.gap_vox * h, w = o.wall_mm, tol = 1e-4;  // tol: header floats
+  const double h = o.voxel_mm, g = p.gap_mm, w = o.wall_mm, tol = 1e-4;  // tol: header floats
+  EXPECT_GE(g, 1.5 * h);  // the least gap; a rotated true pose then has V = 0 (kernel reach h)
   const double sqrt3h = std::sqrt(3.0) * h;
   if (o.kind == ScrewKind::kBarrel) {
     const double half = o.barrel_length_mm / 2;
@@ -209,7 +219,8 @@ TEST_P(ScrewPhantomScene, LoadsAsTwoDisjointBodiesWithTheAnalyticGroove) {
       const Eigen::Vector3d l = f.Local(q);
       const double r = std::hypot(l.y(), l.z());
       EXPECT_LE(l.y(), tol);
-      EXPECT_LE(std::abs(l.x()), half + w + tol);
+      EXPECT_GE(l.x(), -(half + w) - tol);  // the lower end wall
+      EXPECT_LE(l.x(), half + tol);         // open at the upper end
       EXPECT_FALSE(std::abs(l.x()) < half - tol && r < rho(l.x()) - tol) << "static voxel in the groove";
     }
     // The block minus the half barrel: its volume, to the voxelisation's surface error.
@@ -218,10 +229,11 @@ TEST_P(ScrewPhantomScene, LoadsAsTwoDisjointBodiesWithTheAnalyticGroove) {
       const double s = -half + (i + 0.5) * (2 * half / 4000);
       half_barrel_mm3 += 0.5 * M_PI * rho(s) * rho(s) * (2 * half / 4000);
     }
-    const double block_mm3 = (2 * half + 2 * w) * (o.barrel_radius_mm + w) * (2 * o.barrel_radius_mm + 2 * w);
+    const double block_mm3 = (2 * half + w) * (o.barrel_radius_mm + w) * (2 * o.barrel_radius_mm + 2 * w);
     EXPECT_NEAR(fixed.CountOccupied() * h * h * h, block_mm3 - half_barrel_mm3, 0.03 * block_mm3);
     // Moving: inside the moving profile; and in every slice of one voxel along the axis its farthest
-    // voxel from the axis reaches the profile to within a voxel (the surface is really there).
+    // voxel from the axis reaches the profile to within half a voxel (the surface is really there: a
+    // slice holds lattice points at every angle about the axis, so one lies that close below it).
     std::vector<double> max_r(64, 0);
     const double slice = h;
     for (const Eigen::Vector3d& q : moving_W) {
@@ -236,7 +248,7 @@ TEST_P(ScrewPhantomScene, LoadsAsTwoDisjointBodiesWithTheAnalyticGroove) {
     }
     for (int bin = 1; (bin + 2) * slice < 2 * (half - g); ++bin) {
       const double s0 = -half + bin * slice, s1 = s0 + slice;
-      EXPECT_GE(max_r[bin], std::min(rho_moving(s0), rho_moving(s1)) - sqrt3h) << "slice " << bin;
+      EXPECT_GE(max_r[bin], std::min(rho_moving(s0), rho_moving(s1)) - 0.5 * h) << "slice " << bin;
     }
     // A solid of revolution: the moving voxels split evenly among 12 sectors about the axis.
     std::vector<int> sector(12, 0);
@@ -253,16 +265,17 @@ TEST_P(ScrewPhantomScene, LoadsAsTwoDisjointBodiesWithTheAnalyticGroove) {
     for (const Eigen::Vector3d& q : fixed_W) {
       const Eigen::Vector3d l = f.Local(q);
       const double r = std::hypot(l.y(), l.z());
-      // The sector of the thick cylindrical shell R_t ≤ r ≤ R_t + r_t + w, |s| ≤ r_t + w, |φ| ≤ Φ_g.
-      EXPECT_GE(r, R - tol);
-      EXPECT_LE(r, R + rt + w + tol);
-      EXPECT_LE(std::abs(l.x()), rt + w + tol);
+      // A trough: the shell r_t < d_ring ≤ r_t + w below the cone r = R_t + s·tan A, |φ| ≤ Φ_g.
+      const double d_ring = std::hypot(r - R, l.x());
+      EXPECT_GT(d_ring, rt - tol) << "static voxel in the tube";
+      EXPECT_LE(d_ring, rt + w + tol);
+      EXPECT_GE(r, R + l.x() * std::tan(42 * kDeg) - tol);
       EXPECT_LE(std::abs(std::atan2(l.z(), -l.y())) / kDeg, p.groove_half_angle_deg + 1e-3);
-      EXPECT_GT(std::hypot(r - R, l.x()), rt - tol) << "static voxel in the tube";
     }
-    // Moving: an arc of the tube of radius r_t − g, |φ| ≤ Φ_m; in every 2° of arc and every 45° of the
-    // tube's cross-section its farthest voxel from the ring reaches r_t − g to within a voxel.
-    std::vector<double> reach(200, 0);
+    // Moving: an arc of the tube of radius r_t − g, |φ| ≤ Φ_m; in every 5° of arc and every 45° of the
+    // tube's cross-section (a patch of about 3 mm², holding lattice points at many depths) its
+    // farthest voxel from the ring reaches r_t − g to within half a voxel.
+    std::vector<double> reach(80, 0);
     for (const Eigen::Vector3d& q : moving_W) {
       const Eigen::Vector3d l = f.Local(q);
       const double r = std::hypot(l.y(), l.z());
@@ -270,25 +283,26 @@ TEST_P(ScrewPhantomScene, LoadsAsTwoDisjointBodiesWithTheAnalyticGroove) {
       const double phi_deg = std::atan2(l.z(), -l.y()) / kDeg;
       EXPECT_LE(d_ring, rt - g + tol);
       EXPECT_LE(std::abs(phi_deg), half_arc + tol);
-      const int arc_bin = static_cast<int>(std::floor((phi_deg + half_arc) / 2));
+      const int arc_bin = static_cast<int>(std::floor((phi_deg + half_arc) / 5));
       const double psi = std::atan2(l.x(), r - R) + M_PI;
       const int psi_bin = std::min(7, static_cast<int>(psi / (2 * M_PI) * 8));
-      if (arc_bin >= 0 && arc_bin < 25) reach[arc_bin * 8 + psi_bin] = std::max(reach[arc_bin * 8 + psi_bin], d_ring);
+      if (arc_bin >= 0 && arc_bin < 10) reach[arc_bin * 8 + psi_bin] = std::max(reach[arc_bin * 8 + psi_bin], d_ring);
     }
-    for (int arc_bin = 1; arc_bin < static_cast<int>(o.torus_arc_deg / 2) - 1; ++arc_bin)
+    for (int arc_bin = 0; arc_bin < static_cast<int>(o.torus_arc_deg / 5); ++arc_bin)
       for (int psi_bin = 0; psi_bin < 8; ++psi_bin)
-        EXPECT_GE(reach[arc_bin * 8 + psi_bin], rt - g - sqrt3h) << arc_bin << " " << psi_bin;
+        EXPECT_GE(reach[arc_bin * 8 + psi_bin], rt - g - 0.5 * h) << arc_bin << " " << psi_bin;
   }
 
-  // The groove hugs the moving body: most moving voxels on its lower surface have a static voxel
-  // within g + 2√3 voxels (the rest face the open top or the arc's free ends).
+  // The groove hugs the moving body: most moving voxels on its lower surface (1 mm below the face or
+  // the cone, away from the arc's free ends) have a static voxel within g + 2√3 voxels.
   int lower_surface = 0, hugged = 0;
   const double reach_mm = g + 2 * sqrt3h;
   for (const Eigen::Vector3d& q : moving_W) {
     const Eigen::Vector3d l = f.Local(q);
     const bool lower = o.kind == ScrewKind::kBarrel
                            ? l.y() <= -1.5
-                           : std::hypot(l.y(), l.z()) >= o.torus_ring_radius_mm + 1.0 &&
+                           : (std::hypot(l.y(), l.z()) - o.torus_ring_radius_mm) * std::cos(42 * kDeg) -
+                                         l.x() * std::sin(42 * kDeg) >= 1.0 &&
                                  std::abs(std::atan2(l.z(), -l.y())) / kDeg <= o.torus_arc_deg / 2 - 3;
     if (!lower) continue;
     const Eigen::Vector3d gm = moving.X_WG().inverse() * q / h;
@@ -328,9 +342,13 @@ TEST_P(ScrewPhantomScene, LoadsAsTwoDisjointBodiesWithTheAnalyticGroove) {
   std::filesystem::remove_all(dir);
 }
 
-INSTANTIATE_TEST_SUITE_P(Kinds, ScrewPhantomScene, ::testing::Values(ScrewKind::kBarrel, ScrewKind::kTorus),
-                         [](const ::testing::TestParamInfo<ScrewKind>& kind_info) {
-                           return std::string(ScrewKindName(kind_info.param));
+INSTANTIATE_TEST_SUITE_P(Kinds, ScrewPhantomScene,
+                         ::testing::Values(SceneCase{ScrewKind::kBarrel, 0, 5}, SceneCase{ScrewKind::kTorus, 0, 5},
+                                           SceneCase{ScrewKind::kBarrel, 23, 9}, SceneCase{ScrewKind::kTorus, 23, 9}),
+                         [](const ::testing::TestParamInfo<SceneCase>& info_in) {
+                           return std::string(ScrewKindName(info_in.param.kind)) + "_rot" +
+                                  std::to_string(static_cast<int>(info_in.param.lattice_rotation_deg)) + "_seed" +
+                                  std::to_string(info_in.param.seed);
                          });
 
 TEST(ScrewPhantom, LatticeRotationChangesTheVoxelsNotTheTruth) {
