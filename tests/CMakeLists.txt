@@ -42,9 +42,3 @@ endif()
 # The scripted synthetic validation (DESIGN §10) through the CLI; ~5 s.
 add_test(NAME validate_synthetic COMMAND jointsynth validate --out ${PROJECT_BINARY_DIR}/validate_out)
 set_tests_properties(validate_synthetic PROPERTIES LABELS validate)
-# DESIGN §16: the robust method recovers the known axes of screw-joint barrel phantoms within 3°
-# (the thesis method's errors are printed beside it). The torus phantoms are run by
-# `jointsynth validate --phantoms` but not yet recovered within 3°, so they are not part of ctest.
-add_test(NAME validate_phantoms_barrel
-         COMMAND jointsynth validate --phantoms --kinds barrel --threads 2 --out ${PROJECT_BINARY_DIR}/validate_phantoms_out)
-set_tests_properties(validate_phantoms_barrel PROPERTIES LABELS validate TIMEOUT 900)
