@@ -11,6 +11,7 @@ add_library(jointsynth_bridge
   transforms_csv.cc
   video_writer.cc
   vtk_export.cc
+  xml_escape.cc
 )
 add_library(jointsynth::bridge ALIAS jointsynth_bridge)
 target_include_directories(jointsynth_bridge PUBLIC ${PROJECT_SOURCE_DIR})

@@ -8,26 +8,13 @@
 #include <string>
 #include <vector>
 
+#include "bridge/xml_escape.h"
 #include "voxel/atomic_file.h"
 
 namespace jointsynth {
 namespace {
 
 static_assert(std::endian::native == std::endian::little, "the binary .vtp writer assumes a little-endian host");
-
-std::string XmlAttribute(std::string_view s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
 
 // Shortest round-trip text for doubles and floats (std::to_chars).
 template <class T>
@@ -148,8 +135,8 @@ Expected<std::filesystem::path> WritePvd(const std::filesystem::path& path, std:
     out += "    <DataSet timestep=\"";
     AppendNumber(out, d.timestep);
     out += "\" group=\"\" part=\"" + std::to_string(d.part) + "\"";
-    if (!d.name.empty()) out += " name=\"" + XmlAttribute(d.name) + "\"";
-    out += " file=\"" + XmlAttribute(d.file) + "\"/>\n";
+    if (!d.name.empty()) out += " name=\"" + XmlEscape(d.name) + "\"";
+    out += " file=\"" + XmlEscape(d.file) + "\"/>\n";
   }
   out += "  </Collection>\n";
   out += "</VTKFile>\n";

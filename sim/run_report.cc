@@ -15,6 +15,7 @@
 #include "bridge/renderer.h"
 #include "bridge/transforms_csv.h"
 #include "bridge/video_writer.h"
+#include "bridge/xml_escape.h"
 #include "sim/contact_evaluator.h"
 #include "voxel/atomic_file.h"
 #include "voxel/parallel.h"
@@ -36,20 +37,6 @@ std::string Number(double v, int decimals) {
 
 double Seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
-}
-
-std::string Html(std::string_view text) {
-  std::string out;
-  for (char c : text) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
 }
 
 // A json number with `decimals`, or "–" when absent/null.
@@ -98,11 +85,11 @@ std::string IndexHtml(const Scene& scene, const fs::path& run_dir, const RunSumm
   const bool measure_moving = motion.area_over == AreaOver::kMoving;
   std::ostringstream h;
   const auto link = [&](const std::string& rel, const std::string& text) {
-    return present(rel) ? "<a href=\"" + Html(rel) + "\">" + Html(text) + "</a>" : std::string();
+    return present(rel) ? "<a href=\"" + XmlEscape(rel) + "\">" + XmlEscape(text) + "</a>" : std::string();
   };
   h << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
     << "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n"
-    << "<title>jointsynth: " << Html(moving) << " on " << Html(fixed) << " (" << Html(RunName(run_dir))
+    << "<title>jointsynth: " << XmlEscape(moving) << " on " << XmlEscape(fixed) << " (" << XmlEscape(RunName(run_dir))
     << ")</title>\n<style>\n"
     << "body{font-family:system-ui,-apple-system,'Segoe UI',Helvetica,Arial,sans-serif;margin:0 auto;"
        "max-width:1180px;padding:16px 24px;color:#222;line-height:1.45}\n"
@@ -118,13 +105,13 @@ std::string IndexHtml(const Scene& scene, const fs::path& run_dir, const RunSumm
     << ".scroll{overflow-x:auto}a{color:#1558b0}\n"
     << "</style>\n</head>\n<body>\n";
 
-  h << "<h1>Path of motion: " << Html(moving) << " on " << Html(fixed) << "</h1>\n";
-  h << "<p class=\"sub\">Scene <code>" << Html(run.root.value("scene_file", std::string())) << "</code> &middot; "
-    << Html(run.root.value("command", std::string())) << " (jointsynth " << Html(run.root.value("version", std::string()))
-    << ", method " << Html(scene.spec.method == Method::kThesis ? "thesis" : "robust") << ") &middot; stepping "
-    << Html(std::string(DofName(motion.step))) << " from " << Number(DofToFileUnit(motion.step, motion.from), 2)
+  h << "<h1>Path of motion: " << XmlEscape(moving) << " on " << XmlEscape(fixed) << "</h1>\n";
+  h << "<p class=\"sub\">Scene <code>" << XmlEscape(run.root.value("scene_file", std::string())) << "</code> &middot; "
+    << XmlEscape(run.root.value("command", std::string())) << " (jointsynth " << XmlEscape(run.root.value("version", std::string()))
+    << ", method " << XmlEscape(scene.spec.method == Method::kThesis ? "thesis" : "robust") << ") &middot; stepping "
+    << XmlEscape(std::string(DofName(motion.step))) << " from " << Number(DofToFileUnit(motion.step, motion.from), 2)
     << " to " << Number(DofToFileUnit(motion.step, motion.to), 2) << " by " << Number(DofToFileUnit(motion.step, motion.by), 2)
-    << " " << Html(std::string(DofUnit(motion.step)));
+    << " " << XmlEscape(std::string(DofUnit(motion.step)));
   if (!run.root.value("complete", true)) h << " &middot; <b>incomplete run</b> (continue with --resume)";
   h << "</p>\n<div class=\"top\">\n";
 
@@ -136,8 +123,8 @@ std::string IndexHtml(const Scene& scene, const fs::path& run_dir, const RunSumm
     h << "<img src=\"poster.png\" width=\"640\" alt=\"the middle step of the path\">\n";
   h << "<figcaption>";
   if (frames > 0) {
-    h << "The " << frames << " feasible steps. " << Html(moving) << " (blue, semi-transparent) moves on " << Html(fixed)
-      << " (beige); red: the contact patch on " << Html(measure_moving ? moving : fixed)
+    h << "The " << frames << " feasible steps. " << XmlEscape(moving) << " (blue, semi-transparent) moves on " << XmlEscape(fixed)
+      << " (beige); red: the contact patch on " << XmlEscape(measure_moving ? moving : fixed)
       << " (the surface whose area is A). ";
   } else if (!rendered) {
     h << "No animation (rendering skipped). ";
@@ -172,7 +159,7 @@ std::string IndexHtml(const Scene& scene, const fs::path& run_dir, const RunSumm
       << "<tr><td>total rotation</td><td>" << JsonNumber(a, "total_rotation_deg", 2, "&deg;") << "</td></tr>\n";
   } else {
     h << "<tr><td>axis</td><td>undefined</td></tr>\n<tr><td colspan=\"2\" class=\"note\">"
-      << Html(a.is_object() ? a.value("reason", std::string()) : std::string()) << "</td></tr>\n";
+      << XmlEscape(a.is_object() ? a.value("reason", std::string()) : std::string()) << "</td></tr>\n";
   }
   h << "</table>\n<p class=\"note\">One axis fitted to all steps, pointing anterior. Inclination: its angle above "
        "the horizontal plane (perpendicular to superior). Deviation: the angle of its horizontal projection from "
@@ -201,7 +188,7 @@ std::string IndexHtml(const Scene& scene, const fs::path& run_dir, const RunSumm
     const std::string shown = present(svg) ? svg : present(png) ? png : "";
     if (shown.empty()) continue;
     h << "<figure><img src=\"" << shown << "\" alt=\"" << stem << " against the step\"><figcaption>" << what
-      << " against " << Html(StepAxisLabel(motion)) << ". " << link(svg, "SVG");
+      << " against " << XmlEscape(StepAxisLabel(motion)) << ". " << link(svg, "SVG");
     if (present(svg) && present(png)) h << " &middot; ";
     h << link(png, "PNG") << "</figcaption></figure>\n";
   }
@@ -221,7 +208,7 @@ std::string IndexHtml(const Scene& scene, const fs::path& run_dir, const RunSumm
     for (int k = 0; k < 6; ++k) h << "<td>" << Number(path.dof[k][i], k < 3 ? 3 : 2) << "</td>";
     h << "<td>" << Number(path.volume_mm3[i], 3) << "</td><td>" << Number(path.D_mm[i], 3) << "</td><td>"
       << Number(path.area_mm2[i], 2) << "</td><td>" << Number(path.f[i], 3) << "</td><td>" << path.iterations[i]
-      << "</td><td>" << path.evaluations[i] << "</td><td>" << Html(path.stop_reason[i]) << "</td><td>"
+      << "</td><td>" << path.evaluations[i] << "</td><td>" << XmlEscape(path.stop_reason[i]) << "</td><td>"
       << Number(path.seconds[i], 2) << "</td></tr>\n";
   }
   h << "</table></div>\n<p class=\"note\">Made by jointsynth from this folder's files; every link is relative, so "

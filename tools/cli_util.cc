@@ -7,6 +7,8 @@
 #include <sstream>
 
 #include "tools/command.h"
+#include "voxel/seg_session.h"
+#include "voxel/volume_io.h"
 
 namespace jointsynth::tools {
 
@@ -25,6 +27,23 @@ std::optional<PoseVector> ParsePoseArgument(const std::string& text) {
   }
   if (n != 6) return std::nullopt;
   return pose;
+}
+
+Expected<LabelImage> ReadStartLabels(const ScalarImage& image, const std::string& labels_path) {
+  LabelImage labels;
+  if (labels_path.empty()) {
+    labels.geometry = image.geometry;
+    labels.data.assign(image.data.size(), 0);
+    return labels;
+  }
+  Expected<LabelImage> read = ReadLabelImage(labels_path);
+  if (!read) return read.error();
+  if (Expected<bool> ok = SegSession::CheckCompatible(image, *read); !ok) {
+    Error e = ok.error();
+    e.file = labels_path;
+    return e;
+  }
+  return read;
 }
 
 int ReportError(const Error& error) {

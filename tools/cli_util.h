@@ -7,6 +7,7 @@
 
 #include "sim/pose.h"
 #include "voxel/error.h"
+#include "voxel/volume.h"
 
 namespace jointsynth::tools {
 
@@ -15,6 +16,11 @@ std::optional<PoseVector> ParsePoseArgument(const std::string& text);
 
 /// Prints "jointsynth: <error>" as one line on stderr and returns kExitBadInput.
 int ReportError(const Error& error);
+
+/// The label map a segmentation starts from (segment, studio): read from `labels_path` and checked
+/// against `image`'s geometry (SegSession::CheckCompatible; a mismatch is reported against
+/// labels_path), or all background on `image`'s geometry when labels_path is empty.
+Expected<LabelImage> ReadStartLabels(const ScalarImage& image, const std::string& labels_path);
 
 /// A one-line progress bar on stderr, drawn only when stderr is a terminal.
 class ProgressBar {

@@ -46,21 +46,9 @@ int SegmentMain(int argc, char** argv) {
   if (!script) return ReportError(script.error());
   Expected<ScalarImage> image = ReadScalarImage(volume_path);
   if (!image) return ReportError(image.error());
-  LabelImage labels;
-  if (!labels_path.empty()) {
-    Expected<LabelImage> read = ReadLabelImage(labels_path);
-    if (!read) return ReportError(read.error());
-    labels = std::move(*read);
-    if (Expected<bool> ok = SegSession::CheckCompatible(*image, labels); !ok) {
-      Error e = ok.error();
-      e.file = labels_path;
-      return ReportError(e);
-    }
-  } else {
-    labels.geometry = image->geometry;
-    labels.data.assign(image->data.size(), 0);
-  }
-  SegSession session(std::move(*image), std::move(labels), script->structures);
+  Expected<LabelImage> labels = ReadStartLabels(*image, labels_path);
+  if (!labels) return ReportError(labels.error());
+  SegSession session(std::move(*image), std::move(*labels), script->structures);
   const auto start = std::chrono::steady_clock::now();
   if (Expected<bool> ok = session.Replay(*script, script_path); !ok) return ReportError(ok.error());
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

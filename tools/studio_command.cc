@@ -71,21 +71,9 @@ int StudioMain(int argc, char** argv) {
   }
   Expected<ScalarImage> image = ReadScalarImage(volume_path);
   if (!image) return ReportError(image.error());
-  LabelImage labels;
-  if (!labels_path.empty()) {
-    Expected<LabelImage> read = ReadLabelImage(labels_path);
-    if (!read) return ReportError(read.error());
-    labels = std::move(*read);
-    if (Expected<bool> ok = SegSession::CheckCompatible(*image, labels); !ok) {
-      Error e = ok.error();
-      e.file = labels_path;
-      return ReportError(e);
-    }
-  } else {
-    labels.geometry = image->geometry;
-    labels.data.assign(image->data.size(), 0);
-  }
-  SegSession session(std::move(*image), std::move(labels), structures);
+  Expected<LabelImage> labels = ReadStartLabels(*image, labels_path);
+  if (!labels) return ReportError(labels.error());
+  SegSession session(std::move(*image), std::move(*labels), structures);
   if (Expected<bool> ok = session.OpenOpsLog(ops_log, force); !ok) return ReportError(ok.error());
 
   studio::StudioServer server(session, studio::StudioOptions{port, out_path});
