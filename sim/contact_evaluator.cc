@@ -28,12 +28,18 @@ ContactModel::ContactModel(const Scene& s) : scene(s) {
   // A sub-sample lies up to (n − 1)/(2n)·√3 voxel from its voxel's centre, and the kernel reaches one
   // voxel beyond it: the broad phase keeps everything within that reach.
   const int n = spec.contact_volume.subsamples;
-  reach_vox = std::max(area_options.field_vox, 1.0 + std::sqrt(3.0) * (n - 1) / (2.0 * n));
+  double volume_reach_vox = 1.0 + std::sqrt(3.0) * (n - 1) / (2.0 * n);
+  if (spec.contact_volume.model == VolumeModel::kSmooth) {
+    smooth_overlap = SmoothOverlap::Build(scene.fixed, scene.moving, spec.contact_volume.smoothing_vox, n);
+    volume_reach_vox = smooth_overlap.reach_vox();
+  }
+  reach_vox = std::max(area_options.field_vox, volume_reach_vox);
   volume_options.v0_mm3 = spec.contact_volume.v0_mm3;
   volume_options.step_mm = spec.ResolvedStep_mm();
   volume_options.maximum_mm = spec.contact_volume.maximum_mm;
   volume_options.accuracy_mm = spec.contact_volume.accuracy_mm;
   volume_options.noncontact_fraction = spec.contact_volume.noncontact_fraction;
+  volume_options.volume_tolerance = spec.contact_volume.volume_tolerance;
 }
 
 struct ContactEvaluator::Impl {
@@ -58,6 +64,8 @@ struct ContactEvaluator::Impl {
     const CullResult& cull = broad_phase.Update(X_WM);
     if (!cull.near) return 0.0;
     const Eigen::Isometry3d X_FM = scene.fixed.grid().X_WG().inverse() * X_WM;
+    if (scene.spec.contact_volume.model == VolumeModel::kSmooth)
+      return model.smooth_overlap.Volume(X_FM, cull.moving_brick_mask).volume_mm3;
     return ComputeOverlapVolume(scene.fixed, scene.moving, X_FM, cull.moving_brick_mask,
                                 model.overlap_options)
         .volume_mm3;

@@ -18,6 +18,7 @@
 #include "voxel/contact_area.h"
 #include "voxel/overlap_volume.h"
 #include "voxel/smooth_contact_area.h"
+#include "voxel/smooth_overlap_volume.h"
 
 namespace jointsynth {
 
@@ -29,6 +30,7 @@ struct ContactModel {
   ContactSurface surface;                // thesis area model: over the body chosen by motion.area_over
   SmoothContactSurface smooth_surface;   // smooth area model (the robust method)
   OverlapOptions overlap_options;
+  SmoothOverlap smooth_overlap;          // smooth volume model (the robust method)
   VolumeConstraintOptions volume_options;
   double reach_vox = 1;                  // what the broad phase must keep: the measures' reach
 };

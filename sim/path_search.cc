@@ -244,8 +244,14 @@ std::vector<StepRecord> RunPathSearch(const ContactModel& model, const PathSearc
     if (fr) {
       if (k >= 1 && previous[k - 1].measures.feasible) {
         start = previous[k - 1].measures.pose;
-        if (tracking && k >= 2 && previous[k - 2].measures.feasible)
-          start += previous[k - 1].measures.pose - previous[k - 2].measures.pose;
+        // Linear in the stepped value, so that a reversal (the lead-in walks away from the first
+        // stepped value's side, the path then comes back) extrapolates the right way.
+        if (tracking && k >= 2 && previous[k - 2].measures.feasible) {
+          const double dv = previous[k - 1].step_value - previous[k - 2].step_value;
+          if (dv != 0)
+            start += (value - previous[k - 1].step_value) / dv *
+                     (previous[k - 1].measures.pose - previous[k - 2].measures.pose);
+        }
       } else {
         for (size_t j = k; j-- > 0;)
           if (previous[j].measures.feasible) {

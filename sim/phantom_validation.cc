@@ -5,7 +5,10 @@
 #include <cstdio>
 
 #include "sim/run_files.h"
+#include "sim/path_search.h"
 #include "sim/scene.h"
+#include "voxel/atomic_file.h"
+#include "voxel/demand.h"
 
 namespace jointsynth {
 
@@ -58,6 +61,74 @@ Expected<PhantomMethodResult> RunMethod(const SceneSpec& base, Method method, co
 
 }  // namespace
 
+Expected<TruePathProfile> MeasureTruePath(const ScrewPhantom& phantom, const SceneSpec& base, Method method,
+                                          double by_deg, int threads) {
+  JOINTSYNTH_DEMAND(by_deg > 0);
+  SceneSpec spec = base;
+  spec.method = method;
+  spec.ApplyMethodDefaults();
+  Expected<Scene> scene = BuildScene(std::move(spec));
+  if (!scene.ok()) return scene.error();
+  const ContactModel model(*scene);
+  TruePathProfile profile;
+  const double from = phantom.options.roll_from_deg, to = phantom.options.roll_to_deg;
+  // Samples at integer multiples of by_deg, so that roll 0 is one of them.
+  for (long k = std::lround(std::ceil(from / by_deg - 1e-9)); k * by_deg <= to + 1e-9; ++k)
+    profile.roll_deg.push_back(k * by_deg);
+  std::vector<PoseVector> poses;
+  for (double roll : profile.roll_deg) {
+    PoseVector pose = TruePoseForRoll(phantom.axis_direction_W, phantom.axis_point_W_mm, phantom.origin_W_mm,
+                                      roll * M_PI / 180);
+    poses.push_back(pose);
+  }
+  EvaluatorPool pool(model, threads);
+  profile.measures = pool.Evaluate(poses);
+  const size_t n = profile.measures.size();
+  double lo = HUGE_VAL, hi = -HUGE_VAL, sum = 0;
+  for (size_t k = 0; k < n; ++k) {
+    const PoseMeasures& m = profile.measures[k];
+    if (!m.feasible) {
+      profile.max_step_variation = profile.spread = profile.aligned_ratio = HUGE_VAL;
+      return profile;
+    }
+    lo = std::min(lo, m.f);
+    hi = std::max(hi, m.f);
+    sum += m.f;
+    if (k > 0) {
+      const double a = profile.measures[k - 1].f, b = m.f;
+      const double variation = std::min(a, b) > 0 ? std::abs(b - a) / std::min(a, b) : (a == b ? 0 : HUGE_VAL);
+      profile.max_step_variation = std::max(profile.max_step_variation, variation);
+    }
+  }
+  profile.spread = sum > 0 ? (hi - lo) / (sum / n) : (hi > lo ? HUGE_VAL : 0);
+  for (size_t k = 0; k < n; ++k)
+    if (std::abs(profile.roll_deg[k]) < 1e-9 && k > 0 && k + 1 < n)
+    {
+      const double neighbours = std::max(profile.measures[k - 1].f, profile.measures[k + 1].f);
+      profile.aligned_ratio = neighbours > 0 ? profile.measures[k].f / neighbours
+                                             : (profile.measures[k].f > 0 ? HUGE_VAL : 1.0);
+    }
+  return profile;
+}
+
+std::string TruePathCsv(const TruePathProfile& robust, const TruePathProfile& thesis) {
+  std::string out =
+      "roll_deg,robust_f,robust_area_mm2,robust_D_mm,robust_y_mm,thesis_f,thesis_area_mm2,thesis_D_mm,thesis_y_mm\n";
+  const auto cells = [](const PoseMeasures& m) {
+    char buf[160];
+    if (!m.feasible) return std::string(",,,");
+    std::snprintf(buf, sizeof buf, "%.17g,%.17g,%.17g,%.17g", m.f, m.area_mm2, m.D_mm, m.y_contact_mm);
+    return std::string(buf);
+  };
+  for (size_t k = 0; k < robust.roll_deg.size(); ++k) {
+    char roll[32];
+    std::snprintf(roll, sizeof roll, "%.17g", robust.roll_deg[k]);
+    out += std::string(roll) + "," + cells(robust.measures[k]) + "," +
+           (k < thesis.measures.size() ? cells(thesis.measures[k]) : std::string(",,,")) + "\n";
+  }
+  return out;
+}
+
 Expected<std::vector<PhantomResult>> RunPhantomValidation(const PhantomValidationOptions& options) {
   std::vector<PhantomResult> results;
   for (const PhantomCase& c : options.cases) {
@@ -78,14 +149,26 @@ Expected<std::vector<PhantomResult>> RunPhantomValidation(const PhantomValidatio
     result.phantom = c;
     result.static_voxels = phantom->static_voxels;
     result.moving_voxels = phantom->moving_voxels;
-    Expected<PhantomMethodResult> robust =
-        RunMethod(*spec, Method::kRobust, phantom->axis_direction_W, dir / "robust", options.threads);
-    if (!robust.ok()) return robust.error();
-    Expected<PhantomMethodResult> thesis =
-        RunMethod(*spec, Method::kThesis, phantom->axis_direction_W, dir / "thesis", options.threads);
-    if (!thesis.ok()) return thesis.error();
-    result.robust = *robust;
-    result.thesis = *thesis;
+    if (options.run_paths) {
+      Expected<PhantomMethodResult> robust =
+          RunMethod(*spec, Method::kRobust, phantom->axis_direction_W, dir / "robust", options.threads);
+      if (!robust.ok()) return robust.error();
+      Expected<PhantomMethodResult> thesis =
+          RunMethod(*spec, Method::kThesis, phantom->axis_direction_W, dir / "thesis", options.threads);
+      if (!thesis.ok()) return thesis.error();
+      result.robust = *robust;
+      result.thesis = *thesis;
+    }
+    Expected<TruePathProfile> robust_path =
+        MeasureTruePath(*phantom, *spec, Method::kRobust, options.true_path_by_deg, options.threads);
+    if (!robust_path.ok()) return robust_path.error();
+    Expected<TruePathProfile> thesis_path =
+        MeasureTruePath(*phantom, *spec, Method::kThesis, options.true_path_by_deg, options.threads);
+    if (!thesis_path.ok()) return thesis_path.error();
+    result.robust_true_path = *robust_path;
+    result.thesis_true_path = *thesis_path;
+    if (Expected<bool> ok = WriteFileAtomic(dir / "true_path.csv", TruePathCsv(*robust_path, *thesis_path)); !ok.ok())
+      return ok.error();
     results.push_back(result);
   }
   return results;
@@ -113,6 +196,18 @@ std::string FormatPhantomResults(const std::vector<PhantomResult>& results) {
                   r.robust.dispersion_deg, r.robust.feasible_steps, r.robust.steps, r.robust.evaluations_per_step,
                   r.robust.seconds_per_step, tab, r.thesis.axis_error_deg, r.thesis.feasible_steps, r.thesis.steps,
                   r.thesis.evaluations_per_step, r.thesis.seconds_per_step, r.passed() ? "PASS" : "FAIL");
+    out += line;
+  }
+  out += "\nf along the true path (every pose congruent: an ideal criterion is constant; contract: step "
+         "variation <= 5%, aligned pose not above its neighbours)\n"
+         "phantom            | robust: step var.  spread  aligned/neigh. | thesis: step var.  spread  aligned/neigh.\n";
+  for (const PhantomResult& r : results) {
+    char line[256];
+    std::snprintf(line, sizeof line, "%-8s A%2.0f B%2.0f   |          %6.1f%%  %5.1f%%  %8.3f      |          %6.1f%%  %5.1f%%  %8.3f\n",
+                  ScrewKindName(r.phantom.kind), r.phantom.inclination_deg, r.phantom.deviation_deg,
+                  100 * r.robust_true_path.max_step_variation, 100 * r.robust_true_path.spread,
+                  r.robust_true_path.aligned_ratio, 100 * r.thesis_true_path.max_step_variation,
+                  100 * r.thesis_true_path.spread, r.thesis_true_path.aligned_ratio);
     out += line;
   }
   return out;

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "sim/contact_evaluator.h"
+#include "sim/scene_spec.h"
 #include "sim/screw_phantom.h"
 #include "voxel/error.h"
 
@@ -32,10 +34,25 @@ struct PhantomMethodResult {
   double evaluations_per_step = 0, seconds = 0, seconds_per_step = 0;
 };
 
+/// The measures along a phantom's true path (DESIGN §16 item 1's contract): every sample is a true
+/// pose (a rotation about the known axis, sim/screw_phantom.h TruePoseForRoll) with y solved for V0
+/// by the scene's measures. Every true pose is congruent, so an ideal criterion is constant here.
+struct TruePathProfile {
+  std::vector<double> roll_deg;           // the samples, ascending; one of them is 0 (the scanned pose)
+  std::vector<PoseMeasures> measures;     // one per sample
+  /// Largest |f_{k+1} − f_k| / min(f_k, f_{k+1}) between neighbouring samples (∞ when one is infeasible).
+  double max_step_variation = 0;
+  /// (max f − min f) / mean f over the samples.
+  double spread = 0;
+  /// f at roll 0 divided by the larger f of its two neighbours (> 1: the aligned pose scores higher).
+  double aligned_ratio = 0;
+};
+
 struct PhantomResult {
   PhantomCase phantom;
   int64_t static_voxels = 0, moving_voxels = 0;
   PhantomMethodResult robust, thesis;
+  TruePathProfile robust_true_path, thesis_true_path;  // f along the true path, each method's measures
   bool passed() const { return robust.axis_valid && robust.axis_error_deg <= kPhantomAxisTolerance_deg; }
 };
 
@@ -44,11 +61,21 @@ struct PhantomValidationOptions {
   double voxel_mm = 0.5;
   int threads = 1;
   std::vector<PhantomCase> cases = DefaultPhantomCases();
+  double true_path_by_deg = 0.5;
+  bool run_paths = true;          // false: only the true-path profiles (no path synthesis, no axes)  // sampling of the true-path profile (DIR/<phantom>/true_path.csv)
 };
 
 Expected<std::vector<PhantomResult>> RunPhantomValidation(const PhantomValidationOptions& options);
 
-/// The table of results, one row per phantom.
+/// Samples the true path of `phantom` from roll_from_deg to roll_to_deg by `by_deg` (the scene's
+/// sweep by default), with `method`'s measures (the phantom's scene otherwise unchanged).
+Expected<TruePathProfile> MeasureTruePath(const ScrewPhantom& phantom, const SceneSpec& scene, Method method,
+                                          double by_deg, int threads = 1);
+
+/// DIR/<phantom>/true_path.csv: roll and both methods' f, A, D and y per sample.
+std::string TruePathCsv(const TruePathProfile& robust, const TruePathProfile& thesis);
+
+/// The table of results, one row per phantom, then the true-path table (f's variation, both methods).
 std::string FormatPhantomResults(const std::vector<PhantomResult>& results);
 
 }  // namespace jointsynth

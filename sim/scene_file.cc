@@ -173,6 +173,7 @@ constexpr RealCheck kNonZero{[](double v) { return v != 0; }, "a non-zero number
 constexpr IntCheck kAtLeastOne{[](long long v) { return v >= 1; }, "an integer >= 1"};
 constexpr IntCheck kSubsamples{[](long long v) { return v >= 1 && v <= 8; }, "an integer from 1 to 8"};
 constexpr RealCheck kFraction{[](double v) { return v >= 0 && v < 1; }, "a number in [0, 1)"};
+constexpr RealCheck kTolerance{[](double v) { return v >= 0 && v < 0.1; }, "a number in [0, 0.1)"};
 constexpr RealCheck kSmoothing{[](double v) { return v >= 0.5 && v <= 4; }, "a number of voxels in [0.5, 4]"};
 constexpr IntCheck kPerimeter{[](long long v) { return v == 6 || v == 18 || v == 26; }, "6, 18 or 26"};
 
@@ -493,7 +494,8 @@ constexpr std::string_view kFrameKeys[] = {"vertical", "horizontal"};
 constexpr std::string_view kAnatomyKeys[] = {"superior", "anterior", "medial"};
 constexpr std::string_view kMotionKeys[] = {"step", "from", "to", "by", "criterion", "area_over", "initial"};
 constexpr std::string_view kContactVolumeKeys[] = {"v0_mm3",     "step_mm",    "maximum_mm",
-                                                   "accuracy_mm", "subsamples", "noncontact_fraction"};
+                                                   "accuracy_mm", "subsamples", "noncontact_fraction",
+                                                   "model", "smoothing_vox", "volume_tolerance"};
 constexpr std::string_view kContactAreaKeys[] = {"iso", "field_vox", "perimeter", "model", "smoothing_vox"};
 constexpr std::string_view kOptimizerKeys[] = {"gradient_step", "line_step", "line_accuracy", "gradient_tol",
                                                "max_iterations", "scaled", "tracking", "capture_scale",
@@ -590,6 +592,9 @@ void ContactVolumeSection(IO& io, SceneSpec& s) {
   io.Real("accuracy_mm", s.contact_volume.accuracy_mm, kPositive);
   io.Integer("subsamples", s.contact_volume.subsamples, kSubsamples);
   io.Real("noncontact_fraction", s.contact_volume.noncontact_fraction, kFraction);
+  io.Enum("model", s.contact_volume.model, kAreaModelNames);
+  io.Real("smoothing_vox", s.contact_volume.smoothing_vox, kSmoothing);
+  io.Real("volume_tolerance", s.contact_volume.volume_tolerance, kTolerance);
 }
 
 template <class IO>

@@ -44,6 +44,8 @@ void SceneSpec::ApplyMethodDefaults() {
   contact_volume.subsamples = r ? robust.subsamples : thesis_volume.subsamples;
   contact_volume.noncontact_fraction = r ? robust.noncontact_fraction : thesis_volume.noncontact_fraction;
   contact_area.model = r ? robust.area_model : thesis_area.model;
+  contact_volume.model = r ? robust.volume_model : thesis_volume.model;
+  contact_volume.volume_tolerance = r ? robust.volume_tolerance : thesis_volume.volume_tolerance;
   optimizer.tracking = r ? robust.tracking : thesis_optimizer.tracking;
 }
 

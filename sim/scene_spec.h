@@ -66,9 +66,12 @@ enum class AreaOver { kStatic, kMoving };
 /// `method`: the thesis's measures and plain Fletcher–Reeves, or jointsynth's anti-aliased measures
 /// with robust tracking (DESIGN §16).
 enum class Method { kThesis, kRobust };
-/// How the contact area is measured: the thesis's voxel sets (voxel/contact_area.h), or jointsynth's
-/// anti-aliased area on smoothed fields (voxel/smooth_contact_area.h).
-enum class AreaModel { kThesis, kSmooth };
+/// How a measure is computed: the thesis's (voxel/overlap_volume.h, voxel/contact_area.h), or
+/// jointsynth's anti-aliased one on smoothed fields (voxel/smooth_overlap_volume.h,
+/// voxel/smooth_contact_area.h).
+enum class MeasureModel { kThesis, kSmooth };
+using AreaModel = MeasureModel;
+using VolumeModel = MeasureModel;
 
 struct MotionSpec {
   Dof step = Dof::kRoll;                       // the stepped DOF
@@ -85,6 +88,9 @@ struct ContactVolumeSpec {
   double accuracy_mm = 0.005;              // > 0
   int subsamples = 1;                      // kernel samples per moving voxel and axis (1 = thesis)
   double noncontact_fraction = 0;          // D's far end: 0 = first touch (thesis), else V = ε·V0
+  double volume_tolerance = 0;             // > 0: refine y to |V − level| ≤ τ·level (else accuracy_mm)
+  VolumeModel model = VolumeModel::kThesis; // thesis kernel on the 0/1 lattice, or the smoothed field
+  double smoothing_vox = 0.8;              // Gaussian σ of the fixed body's field (model = smooth), voxels
 };
 
 struct ContactAreaSpec {
@@ -130,6 +136,8 @@ struct RobustMethodDefaults {
   int subsamples = 2;                    // 2³ kernel samples per moving voxel
   double noncontact_fraction = 0.1;      // D measured from V = 0.1·V0
   AreaModel area_model = AreaModel::kSmooth;
+  VolumeModel volume_model = VolumeModel::kSmooth;
+  double volume_tolerance = 1e-5;        // y solved to |V − V0| ≤ 1e-5·V0: D and f smooth in the pose
   bool tracking = true;
 };
 

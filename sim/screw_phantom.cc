@@ -11,6 +11,7 @@
 
 #include "sim/path_search.h"
 #include "voxel/atomic_file.h"
+#include "voxel/hash.h"
 #include "voxel/volume_io.h"
 
 namespace jointsynth {
@@ -41,11 +42,10 @@ std::string Num(double v) {
 }
 
 // splitmix64: a fixed, platform-independent sequence per seed.
-uint64_t SplitMix64(uint64_t* state) {
-  uint64_t z = (*state += 0x9E3779B97F4A7C15ull);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
+uint64_t NextSplitMix64(uint64_t* state) {
+  const uint64_t z = SplitMix64(*state);
+  *state += 0x9E3779B97F4A7C15ull;
+  return z;
 }
 
 // The roll component of the rotation by theta about unit a (R = R_y(roll)·R_z(yaw)·R_x(pitch);
@@ -250,7 +250,7 @@ std::string SceneToml(const ScrewPhantom& p) {
   const ScrewPhantomOptions& o = p.options;
   const double h = o.voxel_mm, g = p.gap_mm;
   const double step_mm = -h / 4, accuracy_mm = h / 100, maximum_mm = 4 + 4 * g;
-  const double angle_step_deg = h / p.moving_max_radius_mm / kDeg;
+  const double angle_step_deg = h / 4 / p.moving_max_radius_mm / kDeg;
   std::ostringstream t;
   t << "# Screw-joint phantom (jointsynth phantom-joint; sim/screw_phantom.h): " << ScrewKindName(o.kind)
     << ", inclination " << Num(o.inclination_deg) << " deg, deviation " << Num(o.deviation_deg)
@@ -287,11 +287,15 @@ std::string SceneToml(const ScrewPhantom& p) {
     << "# V0 is met within about two gaps of the start; the slack covers the optimiser's excursions.\n"
     << "maximum_mm = " << Num(maximum_mm) << "\naccuracy_mm = " << Num(accuracy_mm) << "\n\n"
     << "[optimizer]\n"
-    << "# Central differences that move every voxel by at most one voxel (the measures' aliasing scale):\n"
-    << "# h for the translations; h / r_max for the angles, r_max = " << Short(p.moving_max_radius_mm)
-    << " mm being the moving body's\n# farthest voxel from its origin.\n"
-    << "gradient_step = { horizontal = " << Num(h) << ", depth = " << Num(h) << ", pitch = " << Num(angle_step_deg)
-    << ", yaw = " << Num(angle_step_deg) << " }\n";
+    << "# Central differences that move every voxel by at most a quarter voxel: h/4 for the\n"
+    << "# translations, h / (4 r_max) for the angles, r_max = " << Short(p.moving_max_radius_mm)
+    << " mm being the moving body's farthest voxel\n# from its origin. The robust measures are smooth "
+       "at that scale, and the true peak of f is only\n# about a voxel wide, so wider differences straddle it.\n"
+    << "gradient_step = { horizontal = " << Num(h / 4) << ", depth = " << Num(h / 4) << ", pitch = " << Num(angle_step_deg)
+    << ", yaw = " << Num(angle_step_deg) << " }\n"
+    << "# The tracker's capture cross spans +-8 difference intervals (+-2 voxels at the far end) around\n"
+    << "# its prediction; the polish stays within twice that.\n"
+    << "capture_scale = 8.0\n";
   return t.str();
 }
 
@@ -427,7 +431,7 @@ Expected<ScrewPhantom> MakeScrewPhantom(const ScrewPhantomOptions& options) {
                                             : M_PI / 2 - options.inclination_deg * kDeg;
     brush_mm = options.torus_tube_radius_mm * delta * delta / 4;
   }
-  p.gap_mm = std::max(options.gap_vox * h, h + 1.25 * brush_mm);
+  p.gap_mm = std::max(options.gap_vox * h, 0.25 * h + 1.25 * brush_mm);
   const double g = p.gap_mm;
   if (options.kind == ScrewKind::kBarrel) {
     const double k = (options.barrel_radius_mm - options.barrel_end_radius_mm) / std::pow(options.barrel_length_mm / 2, 2);
@@ -474,7 +478,7 @@ Expected<ScrewPhantom> MakeScrewPhantom(const ScrewPhantomOptions& options) {
   Eigen::Vector3d xi = Eigen::Vector3d::Zero();
   if (options.seed != 0) {
     uint64_t state = options.seed;
-    for (int i = 0; i < 3; ++i) xi[i] = static_cast<double>(SplitMix64(&state) >> 11) * 0x1.0p-53 - 0.5;
+    for (int i = 0; i < 3; ++i) xi[i] = static_cast<double>(NextSplitMix64(&state) >> 11) * 0x1.0p-53 - 0.5;
   }
   const Eigen::Vector3d o = D * (h * xi);
   p.lattice_direction = D;

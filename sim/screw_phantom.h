@@ -59,12 +59,16 @@
 // The outer half of the tube (cut by the cylinder r = R_t) would jam when lifted at A from its opening.
 // A torus tube has a weak extra mode (DESIGN §16): a near-symmetry about its own centreline.
 //
-// The gap g = max(gap_vox·h, h + 1.25·brush), brush being the bound of (2) for the kind (over the
-// arc's angles in the whole roll sweep, for the torus). The kernel overlap reaches one voxel (DESIGN
-// §3), so a clearance of g − h > brush keeps V = 0 all the way up a lift from the true seat, and g > h
-// makes V = 0 exactly at every true pose of the sweep (a rotation about a keeps every point's s and r,
-// so the bodies stay at least g apart). With the defaults (gap_vox = 1.5, h = 0.5) g = 0.75 mm for
-// A ≤ 60°.
+// The gap g = max(gap_vox·h, h/4 + 1.25·brush), brush being the bound of (2) for the kind (over the
+// arc's angles in the whole roll sweep, for the torus): the lift's brush is cleared by a quarter more
+// than its bound plus a quarter voxel. The gap is kept small on purpose: inside a uniform gap g the
+// moving body can rattle (tilt by up to about g over its half length) and the criterion's optimum
+// within that rattle space is not the concentric pose, which tilts the recovered axis by as much
+// (measured: g = 0.75 mm left 1–5° axis errors on barrels, g = 0.25 mm 0.5–0.7°). With the defaults
+// (gap_vox = 0.5, h = 0.5) g = 0.25 mm for A ≤ 45° and 0.42 mm at A = 60°. The thesis's kernel
+// reaches one voxel (DESIGN §3), so with g < h its V is already > 0 at the scanned pose and its V0
+// search starts by backing off upwards; the robust measures' reach is about half a voxel beyond the
+// smooth surfaces.
 //
 // Both bodies are voxelised on ONE world lattice, like two labels of one scan: lattice points
 //   p(m) = c + o + D·h·m,  m integer,
@@ -75,12 +79,15 @@
 // smallest index box around both bodies plus 2 empty voxels, spacing h, direction D (a rotation) and
 // origin = the world position of its voxel (0, 0, 0): p_W = origin + D·h·ijk (voxel/volume.h; the
 // world coordinates are stored as they are, so GridFromLabels turns D into the grid pose X_WG).
-// Labels: 1 = static block, 2 = moving body. The bodies' voxel sets are disjoint (every moving voxel
-// centre is at least about g from the nearest static one).
+// Labels: 1 = static block, 2 = moving body. The bodies' voxel sets are disjoint (the solids are g
+// apart, so no voxel centre lies in both).
 //
 // Sizes (defaults, mm, independent of h): barrel ρ0 = 6, ρ_e = 5 (end slope kL = 0.25), L = 16, w = 3
-// (block 19 × 18 × 9 mm, moving barrel 14.5 mm long at h = 0.5); torus R_t = 12, r_t = 4, arc 50°,
-// w = 3 (the trough 7 mm in cross-section radius).
+// (block 19 × 18 × 9 mm, moving barrel 14.5 mm long at h = 0.5); torus R_t = 12, r_t = 4, arc 120°,
+// w = 3 (the trough 7 mm in cross-section radius). The arc is long so that the torus's weak mode, a
+// rotation about its own centreline, moves the arc's ends by R_t(1 − cos 60°) = 6 mm per radian
+// against the trough (a 50° arc: 1.1 mm per radian, and the robust method drifted along that mode by
+// up to 35° of pitch, missing the axis by 6–37°; 90°: 1.1–4.9°; 120°: 0.4–2.2°).
 //
 // The scene (ScrewPhantom::scene_toml, written as DIR/scene.toml): a roll-step simulation from
 // roll_from_deg to roll_to_deg by roll_by_deg, both bodies from DIR/labels.nii.gz, the moving origin
@@ -93,11 +100,13 @@
 //    of a voxel of the true seat, yet dozens of voxels' worth, so that contact is not one voxel pair.
 //  - step_mm = −h/4 (a quarter voxel: the bracket is fine enough for the regula falsi to converge in
 //    a few steps), accuracy_mm = h/100, maximum_mm = 4 mm + 4·g (the search starts one gap above the
-//    seat, initial vertical = g; V0 is met within about 2 g; the slack covers the optimiser's
-//    excursions).
-//  - gradient_step: h for horizontal and depth, and for pitch and yaw the angle that moves the moving
-//    body's farthest voxel from its origin by h (h / r_max in degrees): each central difference then
-//    moves every voxel by at most one voxel, the scale of the measures' aliasing.
+//    seat, initial vertical = g; V0 is met within about 2 g, or after a back-off of a few voxels; the
+//    slack covers the optimiser's excursions).
+//  - gradient_step: h/4 for horizontal and depth, and for pitch and yaw the angle that moves the
+//    moving body's farthest voxel from its origin by h/4 (h / (4 r_max) in degrees). The robust
+//    measures are smooth at that scale, and the true peak of f is about a voxel wide: differences of
+//    a whole voxel straddled it (measured on barrel 60/30: h → 3.3°, h/2 → 1.8°, h/4 → 0.5° error).
+//  - capture_scale = 8: the tracker's capture cross spans ±8 difference intervals, ±2 voxels.
 //
 // Failure: options out of range (inclination outside [10°, 80°], |deviation| > 80°, h ≤ 0 or larger
 // than half the smallest feature (w, ρ_e, r_t), sizes ≤ 0 or inconsistent (R_t ≤ r_t + w), a gap that
@@ -133,7 +142,7 @@ struct ScrewPhantomOptions {
   uint64_t seed = 0;              // 0: no sub-voxel lattice offset
   Eigen::Vector3d axis_point_W_mm = Eigen::Vector3d::Zero();  // c
 
-  double gap_vox = 1.5;           // the least gap, in voxels (the gap rule above may widen it)
+  double gap_vox = 0.5;           // the least gap, in voxels (the gap rule above may widen it)
   double wall_mm = 3.0;           // w
   // kBarrel
   double barrel_radius_mm = 6.0;       // ρ0 (at s = 0)
@@ -143,7 +152,7 @@ struct ScrewPhantomOptions {
   // kTorus
   double torus_ring_radius_mm = 12.0;  // R_t
   double torus_tube_radius_mm = 4.0;   // r_t
-  double torus_arc_deg = 50.0;         // the moving arc's angle about the axis (2·Φ_m)
+  double torus_arc_deg = 120.0;        // the moving arc's angle about the axis (2·Φ_m)
 
   // The scene's roll sweep (degrees) and V0.
   double roll_from_deg = -10.0, roll_to_deg = 10.0, roll_by_deg = 2.5;

@@ -10,14 +10,17 @@ namespace {
 // Regula falsi with the Illinois rule for V(y) = level on [a, b], V(a) < level ≤ V(b). Stops when
 // successive estimates differ by less than accuracy_mm, or |V − level| ≤ 1e-9·v0. Returns y and V(y).
 std::pair<double, double> RefineLevel(const std::function<double(double)>& V, double a, double va, double b,
-                                      double vb, double level, double v0, double accuracy_mm) {
-  const double tol_v = 1e-9 * v0;
+                                      double vb, double level, double v0, double accuracy_mm,
+                                      double volume_tolerance) {
+  const double tol_v = volume_tolerance > 0 ? volume_tolerance * level : 1e-9 * v0;
+  // With a volume tolerance the estimate must meet it: the y tests below use a negligible accuracy.
+  if (volume_tolerance > 0) accuracy_mm = 1e-9;
   double y_best = b, v_best = vb;
   if (std::abs(vb - level) <= tol_v) return {b, vb};
   double fa = va - level, fb = vb - level;  // fa < 0 ≤ fb
   double previous = a;
   int side = 0;
-  for (int it = 0; it < 200; ++it) {
+  for (int it = 0; it < 200; ++it) {  // Illinois converges superlinearly: 200 is never reached
     const double y = (fb - fa) != 0 ? a - fa * (b - a) / (fb - fa) : 0.5 * (a + b);
     const double fy = V(y) - level;
     y_best = y;
@@ -55,21 +58,24 @@ VolumeConstraintResult SolveVolumeConstraint(const std::function<double(double)>
   // their base and do not drift with round-off.
   const int max_steps = static_cast<int>(std::floor(options.maximum_mm / std::abs(step) + 1e-9));
 
-  // 1. Back off until there is no overlap.
+  // 1. Back off until there is no overlap, or (ε > 0) until V is below the level ε·V0: only that
+  //    level and V0 need to lie ahead.
+  const double level = options.noncontact_fraction * options.v0_mm3;
+  const auto clear = [&](double v) { return options.noncontact_fraction > 0 ? v < level : v == 0; };
   double y_base = y_start_mm;
   double v_base = V(y_base);
   double y_first_positive = 0;
   bool have_positive = false;
-  if (v_base > 0) {
+  if (!clear(v_base)) {
     int k = 1;
     for (; k <= max_steps; ++k) {
       const double y = y_start_mm - k * step;
       const double v = V(y);
-      if (v == 0) {
+      if (clear(v)) {
         y_first_positive = y_start_mm - (k - 1) * step;  // the last overlapping position met
         have_positive = true;
         y_base = y;
-        v_base = 0;
+        v_base = v;
         break;
       }
     }
@@ -85,7 +91,6 @@ VolumeConstraintResult SolveVolumeConstraint(const std::function<double(double)>
   bool bracketed = false;
   bool any_positive_ahead = false;
   // For noncontact_fraction ε > 0: the stepping positions just below and at/above ε·V0.
-  const double level = options.noncontact_fraction * options.v0_mm3;
   double y_below_level = y_base, v_below_level = v_base, y_at_level = 0, v_at_level = 0;
   bool level_found = false;
   for (int k = 1; k <= max_steps; ++k) {
@@ -123,14 +128,14 @@ VolumeConstraintResult SolveVolumeConstraint(const std::function<double(double)>
 
   // 3. y_contact by regula falsi with the Illinois rule.
   const auto [y_c, v_c] = RefineLevel(V, y_lo, v_lo, y_hi, v_hi, options.v0_mm3, options.v0_mm3,
-                                      options.accuracy_mm);
+                                      options.accuracy_mm, options.volume_tolerance);
 
   double positive = y_first_positive;
   if (options.noncontact_fraction > 0) {
     // 4'. y_noncontact where V = ε·V0, bracketed by the stepping positions around that level.
     JOINTSYNTH_DEMAND(level_found && v_below_level < level);
     positive = RefineLevel(V, y_below_level, v_below_level, y_at_level, v_at_level, level,
-                           options.v0_mm3, options.accuracy_mm).first;
+                           options.v0_mm3, options.accuracy_mm, options.volume_tolerance).first;
   } else {
     // 4. y_noncontact by bisection between the last V = 0 and the first V > 0 position.
     double zero = y_last_zero;

@@ -4,11 +4,14 @@
 //
 // The search, along the motion frame's vertical axis:
 //  1. Start at y_start. If V(y_start) > 0, back off against `step_mm` until V = 0 (within
-//     maximum_mm of the start), so that the contact boundary and V0 both lie ahead.
+//     maximum_mm of the start), so that the contact boundary and V0 both lie ahead. With
+//     noncontact_fraction ε > 0 the back-off stops once V < ε·V0 (only that level and V0 need to
+//     lie ahead; a smoothed field's long tail need not clear).
 //  2. Step by `step_mm` (signed; negative compresses downwards) until V ≥ V0, within maximum_mm of
 //     where the stepping began. This brackets V0: V(y_lo) < V0 ≤ V(y_hi).
 //  3. y_contact: refine the bracket by regula falsi with the Illinois safeguard until successive
-//     estimates differ by less than accuracy_mm, or |V − V0| ≤ 1e-9·V0.
+//     estimates differ by less than accuracy_mm, or |V − V0| ≤ 1e-9·V0 (with volume_tolerance τ > 0:
+//     until |V − V0| ≤ τ·V0).
 //  4. y_noncontact: bisection between the last V = 0 and the first V > 0 position met, until the
 //     interval is below accuracy_mm; y_noncontact is its V > 0 end (the first contact known).
 //     With noncontact_fraction ε > 0 (jointsynth's robust method, DESIGN §16 item 1: "D from a small
@@ -30,6 +33,10 @@ struct VolumeConstraintOptions {
   double maximum_mm = 20.0;  // > 0
   double accuracy_mm = 0.005;  // > 0
   double noncontact_fraction = 0;  // 0: the thesis's first touch; in (0, 1): the level ε·V0
+  /// 0: the refinements (steps 3, 4') stop on accuracy_mm (the thesis). > 0: they stop when
+  /// |V − level| ≤ volume_tolerance·level instead, so that y_contact and y_noncontact, hence D and f,
+  /// are smooth functions of the pose to that tolerance (a smooth V converges in a few steps).
+  double volume_tolerance = 0;
 };
 
 struct VolumeConstraintResult {

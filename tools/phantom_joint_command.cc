@@ -18,7 +18,7 @@ int PhantomJointMain(int argc, char** argv) {
   CLI::App app{"Write a screw-joint phantom with a known axis (sim/screw_phantom.h): a static block whose\n"
                "groove is a surface of revolution about the axis a = (cos A sin B, sin A, cos A cos B)\n"
                "(world: +y superior, +z anterior, +x medial) and the matching moving body seated in it\n"
-               "with a gap of at least 1.5 voxels, both voxelised on one lattice. Writes DIR/labels.nii.gz\n"
+               "with a gap of at least half a voxel, both voxelised on one lattice. Writes DIR/labels.nii.gz\n"
                "(1 static, 2 moving), DIR/scene.toml (roll stepped -10..10 by 2.5 degrees) and\n"
                "DIR/truth.json (the axis and the true pose of every step).",
                "jointsynth phantom-joint"};
@@ -29,7 +29,7 @@ int PhantomJointMain(int argc, char** argv) {
   app.add_option("--kind", kind,
                  "barrel (groove radius 6 - k s^2 mm, 5 mm at the ends, 16 mm long, closed at its lower end) "
                  "or torus (a tube of radius 4 mm about a ring of radius 12 mm; the moving body is a "
-                 "50-degree arc of it); default barrel")
+                 "120-degree arc of it); default barrel")
       ->check(CLI::IsMember({"barrel", "torus"}));
   app.add_option("--inclination-deg", options.inclination_deg,
                  "A: the axis's inclination above the horizontal plane, degrees, in [10, 80]")

@@ -27,6 +27,9 @@ int ValidateMain(int argc, char** argv) {
                "instead: screw-joint phantoms with known axes, robust against thesis method (needs --out)");
   app.add_option("--kinds", kinds, "with --phantoms: the phantom kinds to run, comma-separated")
       ->default_val(kinds);
+  bool true_path_only = false;
+  app.add_flag("--true-path-only", true_path_only,
+               "with --phantoms: only measure f along each phantom's true path (both methods), no path synthesis");
   app.add_option("--out", out_dir, "write each case's run folders under this folder");
   app.add_option("--scenes", scenes_dir, "the folder with cube_over_sphere.toml and ellipsoid_in_track.toml")
       ->default_val(scenes_dir);
@@ -53,6 +56,7 @@ int ValidateMain(int argc, char** argv) {
       return kExitUsage;
     }
     po.cases = selected;
+    po.run_paths = !true_path_only;
     Expected<std::vector<PhantomResult>> results = RunPhantomValidation(po);
     if (!results.ok()) return ReportError(results.error());
     std::printf("%s", FormatPhantomResults(*results).c_str());

@@ -13,6 +13,7 @@ add_library(jointsynth_voxel
   overlap_volume.cc
   smooth_contact_area.cc
   smooth_field.cc
+  smooth_overlap_volume.cc
   reformat.cc
   resample.cc
   scan_phantom.cc

@@ -4,17 +4,11 @@
 #include <numbers>
 #include <sstream>
 
+#include "voxel/hash.h"
 #include "voxel/parallel.h"
 
 namespace jointsynth {
 namespace {
-
-uint64_t SplitMix64(uint64_t x) {
-  x += 0x9e3779b97f4a7c15ull;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
-  return x ^ (x >> 31);
-}
 
 // A standard normal deviate from (seed, index): two 53-bit uniforms and Box–Muller's cosine branch.
 double Gaussian(uint64_t seed, uint64_t index) {

@@ -6,6 +6,7 @@
 #include <tuple>
 
 #include "voxel/demand.h"
+#include "voxel/hash.h"
 #include "voxel/marching_cubes.h"
 
 namespace jointsynth {
@@ -41,7 +42,13 @@ SmoothContactSurface SmoothContactSurface::Build(const VoxelBody& measured, cons
     const Eigen::Vector3d& c = surface.mesh.vertices[tri[2]];
     const double area = 0.5 * (b - a).cross(c - a).norm();
     if (area <= 0) continue;
-    const Eigen::Vector3d centroid = (a + b + c) / 3.0 + shift;
+    // The triangle is sampled at a point drawn uniformly within it by a hash of its index (fixed to
+    // the body): centroids of marching-cubes triangles share a few phases relative to the lattice,
+    // which would make the other field's trilinear ripple add up coherently at aligned poses.
+    const uint64_t jitter = SplitMix64(static_cast<uint64_t>(centroids.size()) ^ 0x5a17u);
+    double r1 = UnitFromHash(jitter), r2 = UnitFromHash(jitter + 1);
+    if (r1 + r2 > 1) r1 = 1 - r1, r2 = 1 - r2;
+    const Eigen::Vector3d centroid = a + r1 * (b - a) + r2 * (c - a) + shift;
     const Eigen::Vector3i key = (centroid / (8 * h)).array().floor().cast<int>();
     by_bin[{key.z(), key.y(), key.x()}].push_back(static_cast<int32_t>(centroids.size()));
     centroids.push_back(centroid);

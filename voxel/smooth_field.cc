@@ -6,7 +6,8 @@
 
 namespace jointsynth {
 
-SmoothField::SmoothField(const VoxelGrid& grid, double sigma_vox) : voxel_mm_(grid.voxel_mm()) {
+SmoothField::SmoothField(const VoxelGrid& grid, double sigma_vox)
+    : voxel_mm_(grid.voxel_mm()), sigma_vox_(sigma_vox) {
   JOINTSYNTH_DEMAND(sigma_vox >= 0);
   const int radius = sigma_vox > 0 ? static_cast<int>(std::ceil(3 * sigma_vox)) : 0;
   pad_ = radius + 1;

@@ -8,6 +8,7 @@
 // body's grid frame G. A Gaussian of σ ≥ 0.7 voxel suppresses the lattice frequency of a 0/1 field by
 // exp(−2π²σ²) < 1e-4, so the field (and anything measured on it) no longer "sees" the lattice.
 
+#include <cmath>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -27,6 +28,10 @@ class SmoothField {
 
   const Eigen::Vector3i& dims() const { return dims_; }
   int pad() const { return pad_; }
+  double sigma_vox() const { return sigma_vox_; }
+  /// How far from the body's occupied voxel centres Sample can be non-zero, voxels: the blur's
+  /// truncation radius ⌈3σ⌉ plus a cell diagonal (trilinear interpolation).
+  double reach_vox() const { return (pad_ - 1) + std::sqrt(3.0); }
   double voxel_mm() const { return voxel_mm_; }
   std::span<const float> values() const { return values_; }
 
@@ -37,6 +42,7 @@ class SmoothField {
   Eigen::Vector3i dims_ = Eigen::Vector3i::Zero();
   int pad_ = 0;
   double voxel_mm_ = 1;
+  double sigma_vox_ = 0;
   std::vector<float> values_;
 };
 
