@@ -13,6 +13,7 @@ add_library(jointsynth_sim
   run_report.cc
   validation.cc
   phantom_validation.cc
+  method_comparison.cc
   screw_phantom.cc
 )
 add_library(jointsynth::sim ALIAS jointsynth_sim)

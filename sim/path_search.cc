@@ -163,6 +163,7 @@ StepRecord RunTrackingStep(const ContactModel& model, EvaluatorPool& pool, const
     record.measures = grid_best;  // cannot happen with a monotone polisher; kept as a guard
   }
   record.decision = record.measures.f > grid_best.f ? "polished" : "capture";
+  if (predicted.feasible) record.predicted_f = predicted.f;
   if (predicted.feasible && predicted.f >= record.measures.f) {
     record.measures = predicted;
     record.decision = "predicted";

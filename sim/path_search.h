@@ -23,6 +23,7 @@
 // ContactEvaluator; results do not depend on the thread count.
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,9 @@ struct StepRecord {
   /// prediction itself), grid (exhaustive), none (infeasible).
   std::string decision;
   double seconds = 0;      // wall time of this step
+  /// Tracking only: f at the step's prediction (nullopt when the prediction was infeasible, or for
+  /// the other searches). The tracker never returns a step with measures.f below it.
+  std::optional<double> predicted_f;
 };
 
 /// Evaluates batches of poses on a fixed set of workers, one ContactEvaluator each.

@@ -998,6 +998,7 @@ SceneSpec ReadScene(const Context& ctx, const toml::table& root) {
     top.FailKey("version", "unsupported version " + std::to_string(version->as_integer()->get()) +
                                "; expected 1 (the only version this jointsynth reads)");
   TopSection(top, s);
+  if (ctx.options.method) s.method = *ctx.options.method;
   s.ApplyMethodDefaults();  // before the sections, whose own keys override it
   ReadBodies(ctx, top, s);
   for (const SectionRow& row : kSections) {

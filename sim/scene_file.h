@@ -35,6 +35,9 @@ namespace jointsynth {
 struct SceneLoadOptions {
   /// `--data DIR`: what `${JOINTSYNTH_DATA}` expands to. nullopt: the environment variable.
   std::optional<std::filesystem::path> data_dir;
+  /// Replaces the file's `method` key (as if it said so), before the sections' own keys apply:
+  /// `jointsynth compare` runs one scene with both methods this way.
+  std::optional<Method> method;
 };
 
 /// Reads and checks the scene file. Errors name `file` as given (relative stays relative); an

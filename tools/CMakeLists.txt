@@ -15,6 +15,7 @@ add_executable(jointsynth
   contact_command.cc
   simulate_command.cc
   validate_command.cc
+  compare_command.cc
   scene_command.cc
   voxelize_command.cc
 )

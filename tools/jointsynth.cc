@@ -11,6 +11,7 @@ int ContactMain(int argc, char** argv);
 int SimulateMain(int argc, char** argv);
 int ExhaustiveMain(int argc, char** argv);
 int ValidateMain(int argc, char** argv);
+int CompareMain(int argc, char** argv);
 int SceneMain(int argc, char** argv);
 int ReformatMain(int argc, char** argv);
 int ResampleMain(int argc, char** argv);
@@ -33,6 +34,7 @@ constexpr Command kCommands[] = {
     {"simulate", "synthesise the path of motion (stepped Fletcher-Reeves) into a run folder", SimulateMain},
     {"exhaustive", "the exhaustive baseline over the scene's [exhaustive] grid", ExhaustiveMain},
     {"validate", "run the thesis's synthetic validation cases and check the expected behaviour", ValidateMain},
+    {"compare", "run a scene with both methods (thesis, robust): side-by-side table and overlaid plots", CompareMain},
     {"scene", "check a scene file and print it fully resolved (--print, --json)", SceneMain},
     {"reformat", "permute/flip a volume's axes, keeping every voxel's world position", ReformatMain},
     {"resample", "resample a volume to cubic voxels (trilinear; --labels: nearest)", ResampleMain},

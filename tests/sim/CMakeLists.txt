@@ -6,6 +6,7 @@ jointsynth_add_gtest(sim_tests
     axis_fit_test.cc
     volume_constraint_test.cc
     screw_phantom_test.cc
+    phantom_validation_test.cc
     real_scenes_test.cc
     run_report_test.cc
   LIBS jointsynth::sim GIF::GIF

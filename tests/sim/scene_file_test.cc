@@ -15,6 +15,12 @@
 namespace jointsynth {
 namespace {
 
+SceneLoadOptions DataDirOption(const char* dir) {
+  SceneLoadOptions options;
+  options.data_dir = dir;
+  return options;
+}
+
 constexpr double kDeg = M_PI / 180.0;
 
 // Lines 1–11: a floor and a cube. Tests add lines at 12 (inside the moving body) or after kMotion.
@@ -518,12 +524,12 @@ TEST(SceneFile, DataVariableExpandsFromOptionThenEnvironment) {
     EXPECT_EQ(std::get<LabelsSource>(e.FixedBody().source).labels, (std::vector<int>{2, 4}));
     EXPECT_EQ(std::get<MeshSource>(e.MovingBody().source).file, std::filesystem::path("/from/env/stl/talus.stl"));
     // --data wins over the environment.
-    const SceneSpec o = Parse(toml, "/work/scenes/x.toml", SceneLoadOptions{"/from/option/"});
+    const SceneSpec o = Parse(toml, "/work/scenes/x.toml", DataDirOption("/from/option/"));
     EXPECT_EQ(std::get<LabelsSource>(o.FixedBody().source).file, std::filesystem::path("/from/option/ankle.nii.gz"));
     EXPECT_EQ(std::get<MeshSource>(o.MovingBody().source).file, std::filesystem::path("/from/option/stl/talus.stl"));
   }
   const ScopedEnv unset("JOINTSYNTH_DATA", std::nullopt);
-  const SceneSpec o = Parse(toml, "/work/scenes/x.toml", SceneLoadOptions{"/opt/data"});
+  const SceneSpec o = Parse(toml, "/work/scenes/x.toml", DataDirOption("/opt/data"));
   EXPECT_EQ(std::get<MeshSource>(o.MovingBody().source).file, std::filesystem::path("/opt/data/stl/talus.stl"));
 }
 
@@ -587,7 +593,7 @@ std::string RichScene() {
 }
 
 TEST(SceneFile, PrintRoundTripIsAFixedPoint) {
-  const SceneLoadOptions data{"/data"};
+  const SceneLoadOptions data = DataDirOption("/data");
   for (const std::string& toml :
        {RichScene(), Make(),
         Replace(Replace(RichScene(), "shape = { track = { block = [24, 9, 15], width = 11, depth = 4.5 } }\ncenter_mm = [0.25, -1, 0]",
@@ -627,7 +633,7 @@ TEST(SceneFile, PrintShowsEveryResolvedKeyInFileUnits) {
   EXPECT_EQ(printed.find("origin"), printed.rfind("origin"));
 
   // Degrees come back as the file wrote them, not as radians or with round-off noise.
-  const std::string rich = PrintSceneToml(Parse(RichScene(), "/work/scenes/rich.toml", SceneLoadOptions{"/data"}));
+  const std::string rich = PrintSceneToml(Parse(RichScene(), "/work/scenes/rich.toml", DataDirOption("/data")));
   for (const char* line : {"\nstep = \"roll\"\nfrom = -10.0\nto = 10.0\nby = 2.5\n",
                            "\ninitial = { horizontal = 0.1, vertical = 3.0, depth = 0.1, roll = 0.0, pitch = 0.5, yaw = 0.7 }\n",
                            "\ngradient_step = { horizontal = 0.3, depth = 0.5, pitch = 0.7, yaw = 1.0 }\n",
@@ -640,7 +646,7 @@ TEST(SceneFile, PrintShowsEveryResolvedKeyInFileUnits) {
 }
 
 TEST(SceneFile, JsonHasTheSameContent) {
-  const nlohmann::json j = nlohmann::json::parse(SceneToJson(Parse(RichScene(), "/work/scenes/rich.toml", SceneLoadOptions{"/data"})));
+  const nlohmann::json j = nlohmann::json::parse(SceneToJson(Parse(RichScene(), "/work/scenes/rich.toml", DataDirOption("/data"))));
   EXPECT_EQ(j["version"], 1);
   EXPECT_EQ(j["method"], "thesis");
   ASSERT_EQ(j["body"].size(), 2u);

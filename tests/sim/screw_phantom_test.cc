@@ -207,7 +207,7 @@ TEST_P(ScrewPhantomScene, LoadsAsTwoDisjointBodiesWithTheAnalyticGroove) {
 
   const LocalFrame f(o.axis_point_W_mm, 42, 16);
   const double h = o.voxel_mm, g = p.gap_mm, w = o.wall_mm, tol = 1e-4;  // tol: header floats
-  EXPECT_GE(g, 1.5 * h);  // the least gap; a rotated true pose then has V = 0 (kernel reach h)
+  EXPECT_GE(g, 0.5 * h - 1e-12);  // the least gap (gap_vox = 0.5): the solids never touch
   const double sqrt3h = std::sqrt(3.0) * h;
   if (o.kind == ScrewKind::kBarrel) {
     const double half = o.barrel_length_mm / 2;
@@ -275,7 +275,8 @@ TEST_P(ScrewPhantomScene, LoadsAsTwoDisjointBodiesWithTheAnalyticGroove) {
     // Moving: an arc of the tube of radius r_t − g, |φ| ≤ Φ_m; in every 5° of arc and every 45° of the
     // tube's cross-section (a patch of about 3 mm², holding lattice points at many depths) its
     // farthest voxel from the ring reaches r_t − g to within half a voxel.
-    std::vector<double> reach(80, 0);
+    const int arc_bins = static_cast<int>(o.torus_arc_deg / 5);
+    std::vector<double> reach(arc_bins * 8, 0);
     for (const Eigen::Vector3d& q : moving_W) {
       const Eigen::Vector3d l = f.Local(q);
       const double r = std::hypot(l.y(), l.z());
@@ -286,9 +287,9 @@ TEST_P(ScrewPhantomScene, LoadsAsTwoDisjointBodiesWithTheAnalyticGroove) {
       const int arc_bin = static_cast<int>(std::floor((phi_deg + half_arc) / 5));
       const double psi = std::atan2(l.x(), r - R) + M_PI;
       const int psi_bin = std::min(7, static_cast<int>(psi / (2 * M_PI) * 8));
-      if (arc_bin >= 0 && arc_bin < 10) reach[arc_bin * 8 + psi_bin] = std::max(reach[arc_bin * 8 + psi_bin], d_ring);
+      if (arc_bin >= 0 && arc_bin < arc_bins) reach[arc_bin * 8 + psi_bin] = std::max(reach[arc_bin * 8 + psi_bin], d_ring);
     }
-    for (int arc_bin = 0; arc_bin < static_cast<int>(o.torus_arc_deg / 5); ++arc_bin)
+    for (int arc_bin = 0; arc_bin < arc_bins; ++arc_bin)
       for (int psi_bin = 0; psi_bin < 8; ++psi_bin)
         EXPECT_GE(reach[arc_bin * 8 + psi_bin], rt - g - 0.5 * h) << arc_bin << " " << psi_bin;
   }

@@ -495,5 +495,39 @@ TEST_F(ValidateCliResume, KilledExhaustiveRunResumesIdentically) {
   KillAndResume(*this, "exhaustive", kScenes / "cube_over_sphere.toml", 16, "2");
 }
 
+// ---------------------------------------------------------------------------------------------------
+// compare: both methods on one scene, side by side
+
+using CliCompare = CliTest;
+
+TEST_F(CliCompare, BothMethodsSideBySideWithOverlaidPlots) {
+  const fs::path out = dir() / "compare";
+  const ProcessResult r = Run({"compare", (kScenes / "cube_over_sphere.toml").string(), "--out", out.string(),
+                               "--threads", "2", "--quiet"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* file : {"compare.md", "compare.csv", "dofs.svg", "measures.svg", "dofs.png", "measures.png",
+                           "thesis/path.csv", "robust/path.csv", "thesis/run.json", "robust/run.json"})
+    EXPECT_TRUE(fs::exists(out / file)) << file;
+  // The scene says method = "thesis"; compare runs it both ways: the thesis run is exactly what
+  // `simulate` gives, and the robust run is a different path (its own measures and the tracker).
+  const fs::path simulate = RunSearch("simulate", kScenes / "cube_over_sphere.toml", "simulate", {"--threads", "2"});
+  EXPECT_EQ(PathRowsWithoutSeconds(out / "thesis" / "path.csv"), PathRowsWithoutSeconds(simulate / "path.csv"));
+  EXPECT_NE(PathRowsWithoutSeconds(out / "robust" / "path.csv"), PathRowsWithoutSeconds(simulate / "path.csv"));
+  EXPECT_NE(ReadFile(out / "robust" / "scene.toml").find("method = \"robust\""), std::string::npos);
+  // compare.csv: one header and one row per step (16), both methods' columns.
+  const std::vector<std::string> csv = Lines(ReadFile(out / "compare.csv"));
+  ASSERT_EQ(csv.size(), 17u);
+  EXPECT_EQ(csv[0].rfind("horizontal_mm,thesis_horizontal_mm", 0), 0u) << csv[0];
+  EXPECT_NE(csv[0].find("robust_decision"), std::string::npos);
+  const std::string md = ReadFile(out / "compare.md");
+  EXPECT_NE(md.find("| inclination (deg) |"), std::string::npos);
+  EXPECT_NE(md.find("Angle between the two axes"), std::string::npos);
+  // An existing comparison needs --force; a bad scene names the file.
+  EXPECT_EQ(Run({"compare", (kScenes / "cube_over_sphere.toml").string(), "--out", out.string()}).exit_code, 1);
+  const ProcessResult bad = Run({"compare", (dir() / "missing.toml").string(), "--out", (dir() / "x").string()});
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.err.find("missing.toml"), std::string::npos) << bad.err;
+}
+
 }  // namespace
 }  // namespace jointsynth

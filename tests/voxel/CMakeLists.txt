@@ -15,6 +15,7 @@ jointsynth_add_gtest(voxel_tests
     segmentation_io_test.cc
     segmentation_test.cc
     shapes_test.cc
+    smooth_overlap_volume_test.cc
     slice_display_test.cc
     surface_io_test.cc
     volume_io_test.cc

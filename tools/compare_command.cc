@@ -1,0 +1,64 @@
+// jointsynth compare SCENE --out DIR: the scene run with method = "thesis" and method = "robust",
+// side by side (sim/method_comparison.h).
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "sim/method_comparison.h"
+#include "tools/cli_util.h"
+#include "tools/command.h"
+#include "voxel/parallel.h"
+
+namespace jointsynth::tools {
+
+int CompareMain(int argc, char** argv) {
+  CLI::App app{"Run one scene with both methods, method = \"thesis\" (DESIGN 3-9) and method = \"robust\"\n"
+               "(DESIGN 16), and write DIR/thesis and DIR/robust (run folders), DIR/compare.md (the\n"
+               "side-by-side table), DIR/compare.csv (both paths per step) and the overlaid plots\n"
+               "DIR/dofs.svg|png and DIR/measures.svg|png. The scene's own section keys apply to both.",
+               "jointsynth compare"};
+  std::string scene_file, out_dir, data_dir;
+  bool force = false, no_cull = false, quiet = false;
+  int threads = DefaultThreadCount();
+  app.add_option("SCENE", scene_file, "scene file (TOML)")->required();
+  app.add_option("--out", out_dir, "output folder")->required();
+  app.add_flag("--force", force, "replace an earlier comparison in --out");
+  app.add_option("--threads", threads, "worker threads (results do not depend on it)")
+      ->default_val(threads)->check(CLI::Range(1, 256));
+  app.add_flag("--no-cull", no_cull, "run the plain narrow phase without FCL brick culling");
+  app.add_option("--data", data_dir, "what ${JOINTSYNTH_DATA} expands to in the scene's paths");
+  app.add_flag("--quiet", quiet, "no table on stdout");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? kExitOk : kExitUsage;
+  }
+  const std::filesystem::path dir(out_dir);
+  if (std::filesystem::exists(dir / "compare.md") && !force)
+    return ReportError(Error{(dir / "compare.md").string(), 0, "",
+                             "an earlier comparison is there; pass --force to replace it"});
+  CompareOptions options;
+  if (!data_dir.empty()) options.load.data_dir = data_dir;
+  options.threads = threads;
+  options.cull = !no_cull;
+  std::unique_ptr<ProgressBar> progress;
+  Method current = Method::kThesis;
+  options.on_step = [&](Method method, size_t done, size_t total) {
+    if (!progress || method != current) {
+      if (progress) progress->Finish();
+      progress = std::make_unique<ProgressBar>(method == Method::kThesis ? "thesis" : "robust");
+      current = method;
+    }
+    progress->Update(done, total, "");
+  };
+  Expected<MethodComparison> comparison = CompareMethods(scene_file, dir, options);
+  if (progress) progress->Finish();
+  if (!comparison.ok()) return ReportError(comparison.error());
+  if (!quiet) std::printf("%s\nwritten: %s\n", ComparisonMarkdown(*comparison).c_str(), dir.c_str());
+  return kExitOk;
+}
+
+}  // namespace jointsynth::tools
