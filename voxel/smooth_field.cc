@@ -49,22 +49,4 @@ SmoothField::SmoothField(const VoxelGrid& grid, double sigma_vox)
   values_ = std::move(a);
 }
 
-double SmoothField::Sample(const Eigen::Vector3d& p_G_mm) const {
-  const Eigen::Vector3d q = p_G_mm / voxel_mm_ + Eigen::Vector3d::Constant(pad_);
-  const double fx = std::floor(q.x()), fy = std::floor(q.y()), fz = std::floor(q.z());
-  if (fx < 0 || fy < 0 || fz < 0 || fx > dims_.x() - 2 || fy > dims_.y() - 2 || fz > dims_.z() - 2)
-    return 0.0;  // the outermost layer of the padded lattice is zero (pad ≥ radius + 1)
-  const int64_t i = static_cast<int64_t>(fx), j = static_cast<int64_t>(fy), k = static_cast<int64_t>(fz);
-  const double tx = q.x() - fx, ty = q.y() - fy, tz = q.z() - fz;
-  const int64_t nx = dims_.x(), nxy = static_cast<int64_t>(dims_.x()) * dims_.y();
-  const float* v = values_.data() + i + nx * j + nxy * k;
-  const double c00 = v[0] + tx * (v[1] - v[0]);
-  const double c10 = v[nx] + tx * (v[nx + 1] - v[nx]);
-  const double c01 = v[nxy] + tx * (v[nxy + 1] - v[nxy]);
-  const double c11 = v[nxy + nx] + tx * (v[nxy + nx + 1] - v[nxy + nx]);
-  const double c0 = c00 + ty * (c10 - c00);
-  const double c1 = c01 + ty * (c11 - c01);
-  return c0 + tz * (c1 - c0);
-}
-
 }  // namespace jointsynth

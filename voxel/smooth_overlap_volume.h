@@ -59,7 +59,13 @@ class SmoothOverlap {
   // The moving body's sub-samples in its grid frame (mm), samples_per_voxel_ per voxel, in the
   // order of moving.bricks().voxels(); brick_first_/brick_count_ copy the brick index.
   std::vector<Eigen::Vector3d> samples_G_mm_;
+  std::vector<Eigen::Vector3d> centres_G_mm_;  // one per moving voxel, same order
   std::vector<int32_t> brick_first_, brick_count_;
+  // near_[cell] = 1 when some field value at the lattice points cell − 1 … cell + 2 (per axis) exceeds
+  // the ramp's zero, ½ − ½/gain. A jittered sub-sample lies within ½√3 < 1 voxel of its voxel centre,
+  // so its trilinear corners are among those points: a voxel whose centre falls in a cell with
+  // near_ = 0 contributes exactly 0 and is skipped (the sum is bitwise the same).
+  std::vector<uint8_t> near_;
 };
 
 }  // namespace jointsynth
