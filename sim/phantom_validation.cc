@@ -19,12 +19,17 @@ std::vector<PhantomCase> DefaultPhantomCases() {
 
 namespace {
 
-Expected<PhantomMethodResult> RunMethod(const SceneSpec& base, Method method, const Eigen::Vector3d& true_axis,
-                                        const std::filesystem::path& run_dir, int threads) {
+// The phantom's scene with `method`'s defaults (the generated scene sets none of the keys they cover).
+Expected<Scene> BuildWithMethod(const SceneSpec& base, Method method) {
   SceneSpec spec = base;
   spec.method = method;
   spec.ApplyMethodDefaults();
-  Expected<Scene> scene = BuildScene(std::move(spec));
+  return BuildScene(std::move(spec));
+}
+
+Expected<PhantomMethodResult> RunMethod(const SceneSpec& base, Method method, const Eigen::Vector3d& true_axis,
+                                        const std::filesystem::path& run_dir, int threads) {
+  Expected<Scene> scene = BuildWithMethod(base, method);
   if (!scene.ok()) return scene.error();
   const ContactModel model(*scene);
   PathSearchOptions search;
@@ -64,10 +69,7 @@ Expected<PhantomMethodResult> RunMethod(const SceneSpec& base, Method method, co
 Expected<TruePathProfile> MeasureTruePath(const ScrewPhantom& phantom, const SceneSpec& base, Method method,
                                           double by_deg, int threads) {
   JOINTSYNTH_DEMAND(by_deg > 0);
-  SceneSpec spec = base;
-  spec.method = method;
-  spec.ApplyMethodDefaults();
-  Expected<Scene> scene = BuildScene(std::move(spec));
+  Expected<Scene> scene = BuildWithMethod(base, method);
   if (!scene.ok()) return scene.error();
   const ContactModel model(*scene);
   TruePathProfile profile;
