@@ -43,7 +43,7 @@ endif()
 add_test(NAME validate_synthetic COMMAND jointsynth validate --out ${PROJECT_BINARY_DIR}/validate_out)
 set_tests_properties(validate_synthetic PROPERTIES LABELS validate)
 # The screw-joint phantoms (issue "make the model testable"): the robust method must recover all six
-# known axes within 3 degrees (exit 1 otherwise); ~2 min on 2 cores, so it runs alone.
+# known axes within 3 degrees (exit 1 otherwise); ~45 s on 2 cores, run alone so it has both.
 add_test(NAME validate_phantoms
          COMMAND jointsynth validate --phantoms --out ${PROJECT_BINARY_DIR}/validate_phantoms_out --threads 2)
 set_tests_properties(validate_phantoms PROPERTIES LABELS validate RUN_SERIAL TRUE TIMEOUT 1200)
