@@ -14,6 +14,8 @@
 #include "voxel/contact_area.h"
 #include "voxel/marching_cubes.h"
 #include "voxel/overlap_volume.h"
+#include "voxel/smooth_contact_area.h"
+#include "voxel/smooth_overlap_volume.h"
 
 namespace jointsynth {
 namespace {
@@ -78,6 +80,39 @@ void BM_OverlapVolume(benchmark::State& state) {
   state.counters["moving_voxels"] = static_cast<double>(f.moving.voxel_count());
 }
 BENCHMARK(BM_OverlapVolume)->Arg(15)->Arg(40)->Arg(720)->Unit(benchmark::kMillisecond);
+
+// The robust method's measures (DESIGN §16): the smooth overlap (2³ jittered sub-samples on the
+// blurred fixed field, voxels beyond its ramp skipped) and the smooth area, on the same shells; each
+// is built once per scene (not timed here).
+const SmoothOverlap& GetSmoothOverlap() {
+  static const SmoothOverlap o = SmoothOverlap::Build(GetFixture().fixed, GetFixture().moving, 0.8, 2);
+  return o;
+}
+
+void BM_SmoothOverlapVolume(benchmark::State& state) {
+  const SmoothOverlap& o = GetSmoothOverlap();
+  const Eigen::Isometry3d X_FM = Placement(Depth(state));
+  OverlapResult r;
+  for (auto _ : state) {
+    r = o.Volume(X_FM);
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["volume_mm3"] = r.volume_mm3;
+}
+BENCHMARK(BM_SmoothOverlapVolume)->Arg(15)->Arg(40)->Arg(720)->Unit(benchmark::kMillisecond);
+
+void BM_SmoothContactArea(benchmark::State& state) {
+  static const SmoothContactSurface surface = SmoothContactSurface::Build(GetFixture().fixed, GetFixture().moving);
+  // X_OM: the fixed (measured) grid frame into the moving grid frame.
+  const Eigen::Isometry3d X_OM = Placement(Depth(state)).inverse();
+  double area = 0;
+  for (auto _ : state) {
+    area = surface.Area_mm2(X_OM);
+    benchmark::DoNotOptimize(area);
+  }
+  state.counters["area_mm2"] = area;
+}
+BENCHMARK(BM_SmoothContactArea)->Arg(15)->Arg(40)->Arg(720)->Unit(benchmark::kMillisecond);
 
 void ReportArea(benchmark::State& state, const ContactAreaResult& r) {
   state.counters["voxels_visited"] = static_cast<double>(r.voxels_visited);
