@@ -98,7 +98,7 @@ Expected<MethodComparison> CompareMethods(const std::filesystem::path& scene_fil
   for (PlotFormat format : {PlotFormat::kSvg, PlotFormat::kPng}) {
     Expected<std::vector<std::filesystem::path>> plots =
         WritePathPlots(tables, c.step_label, out_dir, format, 1200, 900,
-                       "thesis vs robust: " + scene_file.filename().string());
+                       "thesis vs robust");
     if (!plots.ok()) return plots.error();
   }
   return c;
