@@ -20,34 +20,9 @@ Expected<MethodRun> RunOne(const std::filesystem::path& scene_file, Method metho
   load.method = method;
   Expected<Scene> scene = LoadScene(scene_file, load);
   if (!scene.ok()) return scene.error();
-  const ContactModel model(*scene);
-  MethodRun run;
-  run.method = method;
-  RunInfo info;
-  info.command = "simulate";
-  info.version = JOINTSYNTH_VERSION;
-  info.threads = options.threads;
-  info.cull = options.cull;
-  PathSearchOptions search;
-  search.threads = options.threads;
-  search.evaluator.cull = options.cull;
-  search.on_step = [&](const std::vector<StepRecord>& done, size_t total) {
-    if (options.on_step) options.on_step(method, done.size(), total);
-  };
-  const auto t0 = std::chrono::steady_clock::now();
-  run.steps = RunPathSearch(model, search);
-  run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  info.total_seconds = run.seconds;
-  if (Expected<bool> ok = WriteRunFolder(dir, *scene, run.steps, info); !ok.ok()) return ok.error();
-  long evaluations = 0;
-  for (const StepRecord& s : run.steps) {
-    run.feasible_steps += s.measures.feasible;
-    evaluations += s.evaluations;
-  }
-  const double n = std::max<size_t>(run.steps.size(), 1);
-  run.evaluations_per_step = evaluations / n;
-  run.seconds_per_step = run.seconds / n;
-  run.axis = FitPathAxis(*scene, run.steps);
+  Expected<MethodRun> run = RunMethodToFolder(*scene, dir, options.threads, options.cull, [&](size_t done, size_t total) {
+    if (options.on_step) options.on_step(method, done, total);
+  });
   *scene_out = std::move(scene).value();
   return run;
 }
@@ -66,6 +41,37 @@ std::string Fixed(double v, int digits) {
 }
 
 }  // namespace
+
+Expected<MethodRun> RunMethodToFolder(const Scene& scene, const std::filesystem::path& run_dir, int threads,
+                                      bool cull, const std::function<void(size_t done, size_t total)>& on_step) {
+  const ContactModel model(scene);
+  MethodRun run;
+  run.method = scene.spec.method;
+  RunInfo info;
+  info.command = "simulate";
+  info.version = JOINTSYNTH_VERSION;
+  info.threads = threads;
+  info.cull = cull;
+  PathSearchOptions search;
+  search.threads = threads;
+  search.evaluator.cull = cull;
+  if (on_step) search.on_step = [&](const std::vector<StepRecord>& done, size_t total) { on_step(done.size(), total); };
+  const auto t0 = std::chrono::steady_clock::now();
+  run.steps = RunPathSearch(model, search);
+  run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  info.total_seconds = run.seconds;
+  if (Expected<bool> ok = WriteRunFolder(run_dir, scene, run.steps, info); !ok.ok()) return ok.error();
+  long evaluations = 0;
+  for (const StepRecord& s : run.steps) {
+    run.feasible_steps += s.measures.feasible;
+    evaluations += s.evaluations;
+  }
+  const double n = std::max<size_t>(run.steps.size(), 1);
+  run.evaluations_per_step = evaluations / n;
+  run.seconds_per_step = run.seconds / n;
+  run.axis = FitPathAxis(scene, run.steps);
+  return run;
+}
 
 Expected<MethodComparison> CompareMethods(const std::filesystem::path& scene_file,
                                           const std::filesystem::path& out_dir, const CompareOptions& options) {

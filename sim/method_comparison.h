@@ -50,6 +50,12 @@ struct CompareOptions {
   std::function<void(Method method, size_t done, size_t total)> on_step;
 };
 
+/// Synthesises `scene`'s path (the search its spec selects) and writes the run folder `run_dir`:
+/// the one way `compare` and `validate --phantoms` run a method. on_step (may be empty) gets the
+/// steps done and the total.
+Expected<MethodRun> RunMethodToFolder(const Scene& scene, const std::filesystem::path& run_dir, int threads,
+                                      bool cull, const std::function<void(size_t done, size_t total)>& on_step = {});
+
 /// Runs both methods (thesis first) and writes DIR's files. Errors: the scene's, or a file that
 /// cannot be written (named). Infeasible steps are results (reported in the tables), not errors.
 Expected<MethodComparison> CompareMethods(const std::filesystem::path& scene_file,

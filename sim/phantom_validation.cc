@@ -1,10 +1,10 @@
 #include "sim/phantom_validation.h"
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 
 #include "sim/run_files.h"
+#include "sim/method_comparison.h"
 #include "sim/path_search.h"
 #include "sim/scene.h"
 #include "voxel/atomic_file.h"
@@ -19,40 +19,27 @@ std::vector<PhantomCase> DefaultPhantomCases() {
 
 namespace {
 
-// The phantom's scene with `method`'s defaults (the generated scene sets none of the keys they cover).
-Expected<Scene> BuildWithMethod(const SceneSpec& base, Method method) {
-  SceneSpec spec = base;
-  spec.method = method;
-  spec.ApplyMethodDefaults();
-  return BuildScene(std::move(spec));
+// The phantom's scene file loaded as if its `method` key said `method`.
+Expected<Scene> LoadWithMethod(const std::filesystem::path& scene_file, Method method) {
+  SceneLoadOptions load;
+  load.method = method;
+  return LoadScene(scene_file, load);
 }
 
-Expected<PhantomMethodResult> RunMethod(const SceneSpec& base, Method method, const Eigen::Vector3d& true_axis,
-                                        const std::filesystem::path& run_dir, int threads) {
-  Expected<Scene> scene = BuildWithMethod(base, method);
+Expected<PhantomMethodResult> RunMethod(const std::filesystem::path& scene_file, Method method,
+                                        const Eigen::Vector3d& true_axis, const std::filesystem::path& run_dir,
+                                        int threads) {
+  Expected<Scene> scene = LoadWithMethod(scene_file, method);
   if (!scene.ok()) return scene.error();
-  const ContactModel model(*scene);
-  PathSearchOptions search;
-  search.threads = threads;
-  const auto t0 = std::chrono::steady_clock::now();
-  const std::vector<StepRecord> steps = RunPathSearch(model, search);
+  Expected<MethodRun> run = RunMethodToFolder(*scene, run_dir, threads, /*cull=*/true);
+  if (!run.ok()) return run.error();
   PhantomMethodResult r;
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  RunInfo info;
-  info.command = "simulate";
-  info.version = JOINTSYNTH_VERSION;
-  info.threads = threads;
-  info.total_seconds = r.seconds;
-  if (Expected<bool> ok = WriteRunFolder(run_dir, *scene, steps, info); !ok.ok()) return ok.error();
-  r.steps = static_cast<int>(steps.size());
-  long evaluations = 0;
-  for (const StepRecord& s : steps) {
-    r.feasible_steps += s.measures.feasible;
-    evaluations += s.evaluations;
-  }
-  r.evaluations_per_step = steps.empty() ? 0 : double(evaluations) / steps.size();
-  r.seconds_per_step = steps.empty() ? 0 : r.seconds / steps.size();
-  const AxisFit axis = FitPathAxis(*scene, steps);
+  r.seconds = run->seconds;
+  r.steps = static_cast<int>(run->steps.size());
+  r.feasible_steps = run->feasible_steps;
+  r.evaluations_per_step = run->evaluations_per_step;
+  r.seconds_per_step = run->seconds_per_step;
+  const AxisFit& axis = run->axis;
   r.axis_valid = axis.valid;
   if (axis.valid) {
     const double c = std::min(1.0, std::abs(axis.direction_W.normalized().dot(true_axis.normalized())));
@@ -66,10 +53,10 @@ Expected<PhantomMethodResult> RunMethod(const SceneSpec& base, Method method, co
 
 }  // namespace
 
-Expected<TruePathProfile> MeasureTruePath(const ScrewPhantom& phantom, const SceneSpec& base, Method method,
-                                          double by_deg, int threads) {
+Expected<TruePathProfile> MeasureTruePath(const ScrewPhantom& phantom, const std::filesystem::path& scene_file,
+                                          Method method, double by_deg, int threads) {
   JOINTSYNTH_DEMAND(by_deg > 0);
-  Expected<Scene> scene = BuildWithMethod(base, method);
+  Expected<Scene> scene = LoadWithMethod(scene_file, method);
   if (!scene.ok()) return scene.error();
   const ContactModel model(*scene);
   TruePathProfile profile;
@@ -145,27 +132,25 @@ Expected<std::vector<PhantomResult>> RunPhantomValidation(const PhantomValidatio
     std::snprintf(name, sizeof name, "%s_A%.0f_B%.0f", ScrewKindName(c.kind), c.inclination_deg, c.deviation_deg);
     const std::filesystem::path dir = options.out_dir / name;
     if (Expected<bool> ok = WriteScrewPhantom(*phantom, dir, /*force=*/true); !ok.ok()) return ok.error();
-    Expected<SceneSpec> spec = LoadSceneFile(dir / "scene.toml");
-    if (!spec.ok()) return spec.error();
     PhantomResult result;
     result.phantom = c;
     result.static_voxels = phantom->static_voxels;
     result.moving_voxels = phantom->moving_voxels;
     if (options.run_paths) {
       Expected<PhantomMethodResult> robust =
-          RunMethod(*spec, Method::kRobust, phantom->axis_direction_W, dir / "robust", options.threads);
+          RunMethod(dir / "scene.toml", Method::kRobust, phantom->axis_direction_W, dir / "robust", options.threads);
       if (!robust.ok()) return robust.error();
       Expected<PhantomMethodResult> thesis =
-          RunMethod(*spec, Method::kThesis, phantom->axis_direction_W, dir / "thesis", options.threads);
+          RunMethod(dir / "scene.toml", Method::kThesis, phantom->axis_direction_W, dir / "thesis", options.threads);
       if (!thesis.ok()) return thesis.error();
       result.robust = *robust;
       result.thesis = *thesis;
     }
     Expected<TruePathProfile> robust_path =
-        MeasureTruePath(*phantom, *spec, Method::kRobust, options.true_path_by_deg, options.threads);
+        MeasureTruePath(*phantom, dir / "scene.toml", Method::kRobust, options.true_path_by_deg, options.threads);
     if (!robust_path.ok()) return robust_path.error();
     Expected<TruePathProfile> thesis_path =
-        MeasureTruePath(*phantom, *spec, Method::kThesis, options.true_path_by_deg, options.threads);
+        MeasureTruePath(*phantom, dir / "scene.toml", Method::kThesis, options.true_path_by_deg, options.threads);
     if (!thesis_path.ok()) return thesis_path.error();
     result.robust_true_path = *robust_path;
     result.thesis_true_path = *thesis_path;

@@ -67,10 +67,10 @@ struct PhantomValidationOptions {
 
 Expected<std::vector<PhantomResult>> RunPhantomValidation(const PhantomValidationOptions& options);
 
-/// Samples the true path of `phantom` from roll_from_deg to roll_to_deg by `by_deg` (the scene's
-/// sweep by default), with `method`'s measures (the phantom's scene otherwise unchanged).
-Expected<TruePathProfile> MeasureTruePath(const ScrewPhantom& phantom, const SceneSpec& scene, Method method,
-                                          double by_deg, int threads = 1);
+/// Samples the true path of `phantom` from roll_from_deg to roll_to_deg by `by_deg`, with the
+/// measures of its scene file (as written by WriteScrewPhantom) loaded as if it said `method`.
+Expected<TruePathProfile> MeasureTruePath(const ScrewPhantom& phantom, const std::filesystem::path& scene_file,
+                                          Method method, double by_deg, int threads = 1);
 
 /// DIR/<phantom>/true_path.csv: roll and both methods' f, A, D and y per sample.
 std::string TruePathCsv(const TruePathProfile& robust, const TruePathProfile& thesis);

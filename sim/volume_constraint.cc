@@ -8,7 +8,8 @@ namespace jointsynth {
 namespace {
 
 // Regula falsi with the Illinois rule for V(y) = level on [a, b], V(a) < level ≤ V(b). Stops when
-// successive estimates differ by less than accuracy_mm, or |V − level| ≤ 1e-9·v0. Returns y and V(y).
+// successive estimates differ by less than accuracy_mm, or |V − level| ≤ 1e-9·v0 (with a volume tolerance
+// τ > 0: only when |V − level| ≤ τ·level). Returns y and V(y).
 std::pair<double, double> RefineLevel(const std::function<double(double)>& V, double a, double va, double b,
                                       double vb, double level, double v0, double accuracy_mm,
                                       double volume_tolerance) {

@@ -41,10 +41,8 @@ TEST_P(TruePathContract, RobustFIsSmoothAndDoesNotRewardTheAlignedPose) {
   Expected<ScrewPhantom> p = MakeScrewPhantom(o);
   ASSERT_TRUE(p.ok()) << p.error().ToString();
   const std::filesystem::path dir = WritePhantom(*p, ScrewKindName(o.kind));
-  Expected<SceneSpec> spec = LoadSceneFile(dir / "scene.toml");
-  ASSERT_TRUE(spec.ok()) << spec.error().ToString();
-  Expected<TruePathProfile> robust = MeasureTruePath(*p, *spec, Method::kRobust, 0.5, 2);
-  Expected<TruePathProfile> thesis = MeasureTruePath(*p, *spec, Method::kThesis, 0.5, 2);
+  Expected<TruePathProfile> robust = MeasureTruePath(*p, dir / "scene.toml", Method::kRobust, 0.5, 2);
+  Expected<TruePathProfile> thesis = MeasureTruePath(*p, dir / "scene.toml", Method::kThesis, 0.5, 2);
   ASSERT_TRUE(robust.ok() && thesis.ok());
   ASSERT_EQ(robust->roll_deg.size(), 41u);  // −10…10 by 0.5, roll 0 included
   for (const PoseMeasures& m : robust->measures) ASSERT_TRUE(m.feasible) << m.reason;

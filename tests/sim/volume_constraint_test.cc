@@ -119,5 +119,32 @@ TEST(VolumeConstraint, WorksOnTheRealKernelOverlap) {
   EXPECT_NEAR(r.D_mm, 0.5, 2e-6);
 }
 
+// The robust settings on a smooth model with a known inverse: V(y) = exp(−y) for all y (never 0, a
+// long tail like a blurred field's). With ε = 0.1 the back-off from an overlapping start must stop
+// below ε·V0 (V never clears), and with volume_tolerance τ both levels are met to τ: y_c = −ln V0,
+// y_n = −ln(ε V0), D = ln(1/ε), whatever the start.
+TEST(VolumeConstraint, RobustLevelsOnASmoothTailMeetTheVolumeTolerance) {
+  const auto V = [](double y) { return std::exp(-y); };
+  VolumeConstraintOptions options;
+  options.v0_mm3 = 2.0;
+  options.step_mm = -0.25;
+  options.maximum_mm = 20;
+  options.accuracy_mm = 0.05;  // coarse: the volume tolerance must govern
+  options.noncontact_fraction = 0.1;
+  options.volume_tolerance = 1e-6;
+  for (double start : {-3.0, -0.4, 0.0, 2.7, 6.0}) {
+    const VolumeConstraintResult r = SolveVolumeConstraint(V, start, options);
+    ASSERT_TRUE(r.feasible) << r.reason << " start " << start;
+    EXPECT_NEAR(V(r.y_contact_mm), 2.0, 1e-6 * 2.0) << start;
+    EXPECT_NEAR(V(r.y_noncontact_mm), 0.2, 1e-6 * 0.2) << start;
+    EXPECT_NEAR(r.D_mm, std::log(10.0), 1e-5) << start;
+  }
+  // Without the volume tolerance the same solve stops on accuracy_mm: D is only that good.
+  options.volume_tolerance = 0;
+  const VolumeConstraintResult coarse = SolveVolumeConstraint(V, 2.7, options);
+  ASSERT_TRUE(coarse.feasible);
+  EXPECT_NEAR(coarse.D_mm, std::log(10.0), 2 * options.accuracy_mm);
+}
+
 }  // namespace
 }  // namespace jointsynth
