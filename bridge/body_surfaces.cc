@@ -5,11 +5,14 @@
 
 namespace jointsynth {
 
-BodySurfaces::BodySurfaces(const VoxelBody& fixed, const VoxelBody& moving, const ContactSurface& surface,
+BodySurfaces::BodySurfaces(const VoxelBody& fixed, const VoxelBody& moving, const ContactAreaOptions& options,
                            bool measure_moving)
-    : fixed_(&fixed), moving_(&moving), surface_(&surface), measure_moving_(measure_moving) {
+    : fixed_(&fixed),
+      moving_(&moving),
+      measure_moving_(measure_moving),
+      surface_(ContactSurface::Build(measure_moving ? moving : fixed, options)) {
   MarchingCubesOptions mc;
-  mc.iso = surface.options().iso;
+  mc.iso = options.iso;
   MarchingCubesResult f = RunMarchingCubes(fixed.grid(), mc);
   MarchingCubesResult m = RunMarchingCubes(moving.grid(), mc);
   fixed_mesh_ = std::move(f.mesh);
@@ -23,7 +26,7 @@ std::vector<float> BodySurfaces::PatchScalar(const Eigen::Isometry3d& motion_W, 
   const Eigen::Isometry3d X_WM = measure_moving_ ? X_WMoving(motion_W) : X_WFixed();
   const Eigen::Isometry3d X_WO = measure_moving_ ? X_WFixed() : X_WMoving(motion_W);
   const std::vector<int64_t> counted =
-      ComputeContactCells(measured, *surface_, other, X_WM.inverse() * X_WO, scratch);
+      ComputeContactCells(measured, surface_, other, X_WM.inverse() * X_WO, scratch);
   const TriangleMesh& mesh = measure_moving_ ? moving_mesh_ : fixed_mesh_;
   std::vector<float> scalar(mesh.vertices.size(), 0.0f);
   const Eigen::Vector3i& dims = measured.grid().dims();

@@ -4,6 +4,10 @@
 // contact patch per pose as a per-vertex scalar on the measured body's surface, computed with the
 // thesis's contact-cell rule (voxel/contact_area.h) without re-running marching cubes.
 //
+// BodySurfaces builds and owns the thesis ContactSurface it needs, whatever area model the scene's
+// method measures with: the robust method's smooth area (voxel/smooth_contact_area.h) has no
+// voxel-set surface, and the display must not depend on which model the run used.
+//
 // Frames: surfaces are in each body's grid frame G (mm); the fixed one is placed by X_WG(fixed),
 // the moving one at a step by motion_W · X_WG(moving), where motion_W is the step's rigid motion
 // (transforms.csv, world → world).
@@ -21,9 +25,10 @@ namespace jointsynth {
 
 class BodySurfaces {
  public:
-  /// `surface` is the ContactSurface built over the measured body (fixed unless measure_moving).
-  /// Both bodies must outlive this object.
-  BodySurfaces(const VoxelBody& fixed, const VoxelBody& moving, const ContactSurface& surface, bool measure_moving);
+  /// `options` are the contact-area options of the thesis surface built over the measured body
+  /// (fixed unless measure_moving). Both bodies must outlive this object.
+  BodySurfaces(const VoxelBody& fixed, const VoxelBody& moving, const ContactAreaOptions& options,
+               bool measure_moving);
 
   const TriangleMesh& fixed_G() const { return fixed_mesh_; }
   const TriangleMesh& moving_G() const { return moving_mesh_; }
@@ -42,8 +47,8 @@ class BodySurfaces {
  private:
   const VoxelBody* fixed_;
   const VoxelBody* moving_;
-  const ContactSurface* surface_;
   bool measure_moving_;
+  ContactSurface surface_;  // the thesis surface over the measured body, built here
   TriangleMesh fixed_mesh_, moving_mesh_;
   std::vector<MarchingCubesCell> measured_cells_;  // in CellLinearIndex order
 };

@@ -202,7 +202,7 @@ Expected<std::filesystem::path> WritePlot(const std::filesystem::path& path, std
   {
     std::lock_guard lock(PlplotMutex());
     if (!DeviceAvailable(device)) {
-      std::filesystem::remove(temp);
+      DiscardTemporary(temp);
       return Error{path.string(), 0, "", std::string("PLplot has no '") + device +
                                              "' driver (install libplplot-dev and plplot-driver-cairo)"};
     }
@@ -238,7 +238,7 @@ Expected<std::filesystem::path> WritePlot(const std::filesystem::path& path, std
     g_abort_message = nullptr;
   }
   if (!abort_message.empty()) {
-    std::filesystem::remove(temp);
+    DiscardTemporary(temp);
     return Error{path.string(), 0, "", "PLplot: " + abort_message};
   }
   Expected<bool> committed = CommitTemporary(temp, path);

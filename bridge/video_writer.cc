@@ -42,10 +42,7 @@ class TempFile {
  public:
   explicit TempFile(std::filesystem::path p) : path_(std::move(p)) {}
   ~TempFile() {
-    if (!path_.empty()) {
-      std::error_code ec;
-      std::filesystem::remove(path_, ec);
-    }
+    if (!path_.empty()) DiscardTemporary(path_);
   }
   TempFile(const TempFile&) = delete;
   TempFile& operator=(const TempFile&) = delete;

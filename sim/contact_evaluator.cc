@@ -9,11 +9,17 @@
 
 namespace jointsynth {
 
+ContactAreaOptions ThesisAreaOptions(const SceneSpec& spec) {
+  ContactAreaOptions options;
+  options.iso = spec.contact_area.iso;
+  options.field_vox = spec.contact_area.field_vox;
+  options.perimeter = spec.contact_area.perimeter;
+  return options;
+}
+
 ContactModel::ContactModel(const Scene& s) : scene(s) {
   const SceneSpec& spec = scene.spec;
-  area_options.iso = spec.contact_area.iso;
-  area_options.field_vox = spec.contact_area.field_vox;
-  area_options.perimeter = spec.contact_area.perimeter;
+  area_options = ThesisAreaOptions(spec);
   const bool over_static = spec.motion.area_over == AreaOver::kStatic;
   const VoxelBody& measured = over_static ? scene.fixed : scene.moving;
   const VoxelBody& other = over_static ? scene.moving : scene.fixed;

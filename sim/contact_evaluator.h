@@ -22,6 +22,10 @@
 
 namespace jointsynth {
 
+/// The thesis contact-area options of a scene (iso, field distance, perimeter), whatever its area
+/// model: the render and export surfaces (bridge/body_surfaces.h) use them for both methods.
+ContactAreaOptions ThesisAreaOptions(const SceneSpec& spec);
+
 /// What the measures need beyond the Scene, computed once per scene.
 struct ContactModel {
   explicit ContactModel(const Scene& scene);

@@ -250,8 +250,7 @@ Expected<FrameRenderStats> RenderPathFrames(const Scene& scene, std::span<const 
   const auto t0 = std::chrono::steady_clock::now();
   Expected<CameraView> view = ParseCameraView(options.view);
   if (!view.ok()) return view.error();
-  const ContactModel model(scene);
-  const BodySurfaces surfaces(scene.fixed, scene.moving, model.surface,
+  const BodySurfaces surfaces(scene.fixed, scene.moving, ThesisAreaOptions(scene.spec),
                               scene.spec.motion.area_over == AreaOver::kMoving);
   std::vector<Eigen::Isometry3d> motions;
   for (const PathFrame& f : frames) motions.push_back(f.motion_W);

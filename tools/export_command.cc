@@ -45,8 +45,7 @@ int ExportMain(int argc, char** argv) {
   fs::create_directories(out, ec);
   if (ec) return ReportError(Error{out.string(), 0, "", "cannot create the folder: " + ec.message()});
 
-  const ContactModel model(*scene);
-  const BodySurfaces surfaces(scene->fixed, scene->moving, model.surface,
+  const BodySurfaces surfaces(scene->fixed, scene->moving, ThesisAreaOptions(scene->spec),
                               scene->spec.motion.area_over == AreaOver::kMoving);
   ContactAreaScratch scratch;
   std::vector<PvdDataSet> datasets;

@@ -100,8 +100,7 @@ Expected<bool> WriteAtomic(const Image<T>& image, const std::string& path) {
     err = itk_io::WriteUInt16(ToRaw(image.geometry), image.data.data(), tmp.string());
   }
   if (!err.empty()) {
-    std::error_code ec;
-    fs::remove(tmp, ec);
+    DiscardTemporary(tmp);
     return FileError(path, err);
   }
   return CommitTemporary(tmp, path);

@@ -36,7 +36,7 @@ TEST(BodySurfacesTest, PatchScalarMatchesBuildContactPatchMeshes) {
   const VoxelBody sphere = ShapeBody("sphere", ShapeSpec::Kind::kSphere, 7, {0.5, 8, 0.5}, Eigen::Vector3i(8, 7, 8));
   for (bool measure_moving : {false, true}) {
     const ContactSurface surface = ContactSurface::Build(measure_moving ? sphere : cube);
-    const BodySurfaces s(cube, sphere, surface, measure_moving);
+    const BodySurfaces s(cube, sphere, surface.options(), measure_moving);
     ContactAreaScratch scratch;
     std::vector<int> patch_sizes;
     for (const Eigen::Isometry3d& motion : {Motion({0, 0, 0}, 0), Motion({0, -1, 0}, 0), Motion({0.3, -2.2, 0.1}, 0.2),
@@ -60,7 +60,7 @@ TEST(BodySurfacesTest, WorldBoundsCoverEveryPlacedVertex) {
   const VoxelBody cube = ShapeBody("cube", ShapeSpec::Kind::kBox, 5, {0, 0, 0});
   const VoxelBody sphere = ShapeBody("sphere", ShapeSpec::Kind::kSphere, 5, {0, 6, 0});
   const ContactSurface surface = ContactSurface::Build(cube);
-  const BodySurfaces s(cube, sphere, surface, false);
+  const BodySurfaces s(cube, sphere, surface.options(), false);
   const std::vector<Eigen::Isometry3d> motions = {Motion({0, 0, 0}, 0), Motion({10, 2, -3}, 1.0)};
   const Eigen::AlignedBox3d box = s.WorldBounds(motions);
   for (const Eigen::Vector3d& p : s.fixed_G().vertices) EXPECT_TRUE(box.contains(s.X_WFixed() * p));

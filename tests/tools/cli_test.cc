@@ -529,5 +529,76 @@ TEST_F(CliCompare, BothMethodsSideBySideWithOverlaidPlots) {
   EXPECT_NE(bad.err.find("missing.toml"), std::string::npos) << bad.err;
 }
 
+// ---------------------------------------------------------------------------------------------------
+// The default method (robust) through every command that looks at a run: simulate with its report,
+// render (run and scene modes), export in every format, plot and compare. The bundled §5.1 scenes name
+// method = "thesis", so each of these would otherwise only ever see the thesis method's surfaces.
+
+class CliDefaultMethod : public CliTest {
+ protected:
+  // cube_over_sphere.toml with its method line removed (so the default applies) and 3 steps.
+  fs::path DefaultMethodScene() {
+    std::string text = ReadFile(kScenes / "cube_over_sphere.toml");
+    const std::string method = "method = \"thesis\"\n";
+    const size_t at = text.find(method);
+    EXPECT_NE(at, std::string::npos);
+    text.erase(at, method.size());
+    const std::string to = "to = 12.0";
+    text.replace(text.find(to), to.size(), "to = 1.6");
+    const fs::path scene = dir() / "default_method.toml";
+    WriteFile(scene, text);
+    return scene;
+  }
+  // No `.name.tmp-*` debris anywhere under `folder`.
+  static void ExpectNoTemporaries(const fs::path& folder) {
+    for (const fs::directory_entry& e : fs::recursive_directory_iterator(folder))
+      EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
+  }
+};
+
+TEST_F(CliDefaultMethod, SimulateWithReportRenderExportPlotCompare) {
+  const fs::path scene = DefaultMethodScene();
+  const ProcessResult printed = Run({"scene", scene.string(), "--print"});
+  ASSERT_EQ(printed.exit_code, 0) << printed.err;
+  ASSERT_NE(printed.out.find("method = \"robust\""), std::string::npos) << printed.out;
+
+  // simulate with its report (the default): the animation, poster, plots and page.
+  const fs::path run = dir() / "run";
+  const ProcessResult sim = Run({"simulate", scene.string(), "--out", run.string(), "--threads", "2", "--quiet"});
+  ASSERT_EQ(sim.exit_code, 0) << sim.err;
+  EXPECT_EQ(DataRows(run / "path.csv"), 3u);
+  for (const char* file : {"animation.mp4", "animation.gif", "poster.png", "index.html", "plots/dofs.svg"})
+    EXPECT_TRUE(fs::exists(run / file)) << file;
+
+  // render: the run (GIF) and the scene at a pose (PNG).
+  const ProcessResult gif = Run({"render", run.string(), "--format", "gif", "--out", (dir() / "run.gif").string(),
+                                 "--size", "160x120"});
+  EXPECT_EQ(gif.exit_code, 0) << gif.err;
+  EXPECT_GT(fs::file_size(dir() / "run.gif"), 0u);
+  const ProcessResult png = Run({"render", scene.string(), "--pose", "0,0,0,0,0,0", "--format", "png", "--out",
+                                 (dir() / "pose.png").string(), "--size", "160x120"});
+  EXPECT_EQ(png.exit_code, 0) << png.err;
+  EXPECT_GT(fs::file_size(dir() / "pose.png"), 0u);
+
+  // export in every format.
+  for (const char* format : {"vtp", "stl", "ply"}) {
+    const fs::path out = dir() / (std::string("export_") + format);
+    const ProcessResult e = Run({"export", run.string(), "--format", format, "--out", out.string()});
+    EXPECT_EQ(e.exit_code, 0) << format << ": " << e.err;
+    EXPECT_TRUE(fs::exists(out) && !fs::is_empty(out)) << format;
+  }
+
+  // plot, and compare (both methods on the default-method scene).
+  const ProcessResult plot = Run({"plot", run.string(), "--out", (dir() / "plots").string()});
+  EXPECT_EQ(plot.exit_code, 0) << plot.err;
+  EXPECT_TRUE(fs::exists(dir() / "plots" / "dofs.svg"));
+  const ProcessResult compare =
+      Run({"compare", scene.string(), "--out", (dir() / "compare").string(), "--threads", "2", "--quiet"});
+  EXPECT_EQ(compare.exit_code, 0) << compare.err;
+  EXPECT_TRUE(fs::exists(dir() / "compare" / "compare.md"));
+
+  ExpectNoTemporaries(dir());
+}
+
 }  // namespace
 }  // namespace jointsynth

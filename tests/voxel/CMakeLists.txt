@@ -1,5 +1,6 @@
 jointsynth_add_gtest(voxel_tests
   SOURCES
+    atomic_file_test.cc
     contact_area_test.cc
     grid_test.cc
     label_body_test.cc
