@@ -40,5 +40,5 @@ add_custom_command(
   VERBATIM)
 add_library(jointsynth_studio STATIC studio/studio_server.cc ${CMAKE_CURRENT_BINARY_DIR}/studio_assets.cc)
 target_include_directories(jointsynth_studio PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(jointsynth_studio PUBLIC jointsynth::voxel PRIVATE PkgConfig::HTTPLIB nlohmann_json::nlohmann_json jointsynth_warnings)
+target_link_libraries(jointsynth_studio PUBLIC jointsynth::voxel::segmentation PRIVATE PkgConfig::HTTPLIB nlohmann_json::nlohmann_json jointsynth_warnings)
 target_link_libraries(jointsynth PRIVATE jointsynth_studio)

@@ -7,8 +7,8 @@
 #include <sstream>
 
 #include "tools/command.h"
-#include "voxel/seg_session.h"
-#include "voxel/volume_io.h"
+#include "voxel/segmentation/seg_session.h"
+#include "voxel/imaging/volume_io.h"
 
 namespace jointsynth::tools {
 

@@ -5,9 +5,9 @@
 #include <optional>
 #include <string>
 
-#include "sim/pose.h"
-#include "voxel/error.h"
-#include "voxel/volume.h"
+#include "sim/scene/pose.h"
+#include "voxel/base/error.h"
+#include "voxel/imaging/volume.h"
 
 namespace jointsynth::tools {
 

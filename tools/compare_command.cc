@@ -7,10 +7,10 @@
 
 #include <CLI/CLI.hpp>
 
-#include "sim/method_comparison.h"
+#include "sim/run/method_comparison.h"
 #include "tools/cli_util.h"
 #include "tools/command.h"
-#include "voxel/parallel.h"
+#include "voxel/base/parallel.h"
 
 namespace jointsynth::tools {
 

@@ -6,8 +6,8 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
-#include "sim/contact_evaluator.h"
-#include "sim/run_files.h"
+#include "sim/search/contact_evaluator.h"
+#include "sim/run/run_files.h"
 #include "tools/cli_util.h"
 #include "tools/command.h"
 

@@ -8,13 +8,13 @@
 
 #include <CLI/CLI.hpp>
 
-#include "bridge/body_surfaces.h"
-#include "bridge/transforms_csv.h"
-#include "bridge/vtk_export.h"
-#include "sim/contact_evaluator.h"
+#include "sim/run/body_surfaces.h"
+#include "sim/run/transforms_csv.h"
+#include "sim/run/vtk_export.h"
+#include "sim/search/contact_evaluator.h"
 #include "tools/cli_util.h"
 #include "tools/command.h"
-#include "voxel/surface_io.h"
+#include "voxel/geometry/surface_io.h"
 
 namespace jointsynth::tools {
 

@@ -8,7 +8,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "sim/screw_phantom.h"
+#include "sim/validation/screw_phantom.h"
 #include "tools/cli_util.h"
 #include "tools/command.h"
 

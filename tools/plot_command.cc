@@ -7,9 +7,9 @@
 
 #include <CLI/CLI.hpp>
 
-#include "bridge/plot.h"
-#include "sim/run_report.h"
-#include "sim/scene_file.h"
+#include "bridge/render/plot.h"
+#include "sim/run/run_report.h"
+#include "sim/scene/scene_file.h"
 #include "tools/cli_util.h"
 #include "tools/command.h"
 

@@ -9,8 +9,8 @@
 
 #include "tools/cli_util.h"
 #include "tools/command.h"
-#include "voxel/reformat.h"
-#include "voxel/volume_io.h"
+#include "voxel/imaging/reformat.h"
+#include "voxel/imaging/volume_io.h"
 
 namespace jointsynth::tools {
 namespace {

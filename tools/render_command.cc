@@ -12,13 +12,13 @@
 
 #include <CLI/CLI.hpp>
 
-#include "bridge/plot.h"
-#include "bridge/renderer.h"
-#include "bridge/video_writer.h"
-#include "sim/run_report.h"
+#include "bridge/render/plot.h"
+#include "bridge/render/renderer.h"
+#include "bridge/render/video_writer.h"
+#include "sim/run/run_report.h"
 #include "tools/cli_util.h"
 #include "tools/command.h"
-#include "voxel/parallel.h"
+#include "voxel/base/parallel.h"
 
 namespace jointsynth::tools {
 

@@ -10,8 +10,8 @@
 
 #include "tools/cli_util.h"
 #include "tools/command.h"
-#include "voxel/resample.h"
-#include "voxel/volume_io.h"
+#include "voxel/imaging/resample.h"
+#include "voxel/imaging/volume_io.h"
 
 namespace jointsynth::tools {
 namespace {

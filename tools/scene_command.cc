@@ -6,7 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "sim/scene_file.h"
+#include "sim/scene/scene_file.h"
 #include "tools/cli_util.h"
 #include "tools/command.h"
 

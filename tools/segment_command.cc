@@ -11,10 +11,10 @@
 
 #include "tools/cli_util.h"
 #include "tools/command.h"
-#include "voxel/seg_script.h"
-#include "voxel/seg_session.h"
-#include "voxel/segmentation_io.h"
-#include "voxel/volume_io.h"
+#include "voxel/segmentation/seg_script.h"
+#include "voxel/segmentation/seg_session.h"
+#include "voxel/segmentation/segmentation_io.h"
+#include "voxel/imaging/volume_io.h"
 
 namespace jointsynth::tools {
 

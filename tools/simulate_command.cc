@@ -9,11 +9,11 @@
 
 #include <CLI/CLI.hpp>
 
-#include "sim/run_files.h"
-#include "sim/run_report.h"
+#include "sim/run/run_files.h"
+#include "sim/run/run_report.h"
 #include "tools/cli_util.h"
 #include "tools/command.h"
-#include "voxel/parallel.h"
+#include "voxel/base/parallel.h"
 
 namespace jointsynth::tools {
 namespace {

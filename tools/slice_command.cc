@@ -11,9 +11,9 @@
 
 #include "tools/cli_util.h"
 #include "tools/command.h"
-#include "voxel/seg_script.h"
-#include "voxel/slice_display.h"
-#include "voxel/volume_io.h"
+#include "voxel/segmentation/seg_script.h"
+#include "voxel/segmentation/slice_display.h"
+#include "voxel/imaging/volume_io.h"
 
 namespace jointsynth::tools {
 namespace {

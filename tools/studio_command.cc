@@ -15,9 +15,9 @@
 #include "tools/cli_util.h"
 #include "tools/command.h"
 #include "tools/studio/studio_server.h"
-#include "voxel/seg_script.h"
-#include "voxel/seg_session.h"
-#include "voxel/volume_io.h"
+#include "voxel/segmentation/seg_script.h"
+#include "voxel/segmentation/seg_session.h"
+#include "voxel/imaging/volume_io.h"
 
 namespace jointsynth::tools {
 namespace {

@@ -6,11 +6,11 @@
 
 #include <CLI/CLI.hpp>
 
-#include "sim/phantom_validation.h"
-#include "sim/validation.h"
+#include "sim/validation/phantom_validation.h"
+#include "sim/validation/validation.h"
 #include "tools/cli_util.h"
 #include "tools/command.h"
-#include "voxel/parallel.h"
+#include "voxel/base/parallel.h"
 
 namespace jointsynth::tools {
 

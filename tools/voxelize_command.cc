@@ -21,9 +21,9 @@
 
 #include "tools/cli_util.h"
 #include "tools/command.h"
-#include "voxel/mesh_io.h"
-#include "voxel/mesh_voxelize.h"
-#include "voxel/volume_io.h"
+#include "voxel/geometry/mesh_io.h"
+#include "voxel/geometry/mesh_voxelize.h"
+#include "voxel/imaging/volume_io.h"
 
 namespace jointsynth::tools {
 

@@ -11,11 +11,11 @@
 #include <cmath>
 #include <numbers>
 
-#include "voxel/contact_area.h"
-#include "voxel/marching_cubes.h"
-#include "voxel/overlap_volume.h"
-#include "voxel/smooth_contact_area.h"
-#include "voxel/smooth_overlap_volume.h"
+#include "voxel/contact/contact_area.h"
+#include "voxel/geometry/marching_cubes.h"
+#include "voxel/contact/overlap_volume.h"
+#include "voxel/contact/smooth_contact_area.h"
+#include "voxel/contact/smooth_overlap_volume.h"
 
 namespace jointsynth {
 namespace {

@@ -21,11 +21,11 @@
 
 #include <benchmark/benchmark.h>
 
-#include "bridge/broad_phase.h"
-#include "voxel/body.h"
-#include "voxel/contact_area.h"
-#include "voxel/overlap_volume.h"
-#include "voxel/shapes.h"
+#include "bridge/collision/broad_phase.h"
+#include "voxel/base/body.h"
+#include "voxel/contact/contact_area.h"
+#include "voxel/contact/overlap_volume.h"
+#include "voxel/geometry/shapes.h"
 
 namespace jointsynth {
 namespace {

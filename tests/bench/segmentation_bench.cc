@@ -3,9 +3,9 @@
 // (render one slice at 420 px and PNG-encode it). Run the binary directly for figures.
 #include <benchmark/benchmark.h>
 
-#include "voxel/scan_phantom.h"
-#include "voxel/segmentation.h"
-#include "voxel/slice_display.h"
+#include "voxel/imaging/scan_phantom.h"
+#include "voxel/segmentation/segmentation.h"
+#include "voxel/segmentation/slice_display.h"
 
 namespace jointsynth {
 namespace {

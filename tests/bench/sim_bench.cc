@@ -21,9 +21,9 @@
 #include <utility>
 #include <vector>
 
-#include "sim/contact_evaluator.h"
-#include "sim/path_search.h"
-#include "sim/scene.h"
+#include "sim/search/contact_evaluator.h"
+#include "sim/search/path_search.h"
+#include "sim/scene/scene.h"
 
 namespace jointsynth {
 namespace {

@@ -13,9 +13,9 @@
 #include <utility>
 #include <vector>
 
-#include "voxel/mesh_io.h"
-#include "voxel/mesh_voxelize.h"
-#include "tests/voxel/mesh_fixtures.h"
+#include "voxel/geometry/mesh_io.h"
+#include "voxel/geometry/mesh_voxelize.h"
+#include "tests/voxel/geometry/mesh_fixtures.h"
 
 namespace jointsynth {
 

@@ -1,12 +1,13 @@
-jointsynth_add_gtest(bridge_tests
+# One GoogleTest binary per room of bridge/.
+jointsynth_add_gtest(bridge_collision_tests
   SOURCES
-    body_surfaces_test.cc
-    broad_phase_test.cc
-    bullet_scene_test.cc
-    cull_contact_test.cc
-    plot_test.cc
-    renderer_test.cc
-    video_writer_test.cc
-    vtk_export_test.cc
-  LIBS jointsynth::bridge PkgConfig::LIBAVFORMAT PkgConfig::LIBAVCODEC PkgConfig::LIBAVUTIL GIF::GIF
-  LABELS unit)
+    collision/broad_phase_test.cc
+    collision/bullet_scene_test.cc
+    collision/cull_contact_test.cc
+  LIBS jointsynth::bridge::collision jointsynth::voxel::contact)
+jointsynth_add_gtest(bridge_render_tests
+  SOURCES
+    render/plot_test.cc
+    render/renderer_test.cc
+    render/video_writer_test.cc
+  LIBS jointsynth::bridge::render PkgConfig::LIBAVFORMAT PkgConfig::LIBAVCODEC PkgConfig::LIBAVUTIL GIF::GIF)

@@ -18,8 +18,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "voxel/seg_script.h"
-#include "voxel/seg_session.h"
+#include "voxel/segmentation/seg_script.h"
+#include "voxel/segmentation/seg_session.h"
 
 namespace jointsynth::studio {
 namespace {

@@ -1,24 +1,36 @@
-jointsynth_add_gtest(voxel_tests
+# One GoogleTest binary per room of voxel/ (tests/voxel/<room>/<name>_test.cc tests voxel/<room>/<name>.h).
+jointsynth_add_gtest(voxel_base_tests
   SOURCES
-    atomic_file_test.cc
-    contact_area_test.cc
-    grid_test.cc
-    label_body_test.cc
-    marching_cubes_test.cc
-    mesh_io_test.cc
-    mesh_voxelize_test.cc
-    overlap_volume_test.cc
-    reformat_test.cc
-    resample_test.cc
-    scan_phantom_test.cc
-    seg_script_test.cc
-    seg_session_test.cc
-    segmentation_io_test.cc
-    segmentation_test.cc
-    shapes_test.cc
-    smooth_overlap_volume_test.cc
-    slice_display_test.cc
-    surface_io_test.cc
-    volume_io_test.cc
-  LIBS jointsynth::voxel
-  LABELS unit)
+    base/atomic_file_test.cc
+    base/grid_test.cc
+  LIBS jointsynth::voxel::base)
+jointsynth_add_gtest(voxel_geometry_tests
+  SOURCES
+    geometry/marching_cubes_test.cc
+    geometry/mesh_io_test.cc
+    geometry/mesh_voxelize_test.cc
+    geometry/shapes_test.cc
+    geometry/surface_io_test.cc
+  LIBS jointsynth::voxel::geometry)
+jointsynth_add_gtest(voxel_contact_tests
+  SOURCES
+    contact/contact_area_test.cc
+    contact/overlap_volume_test.cc
+    contact/smooth_overlap_volume_test.cc
+  LIBS jointsynth::voxel::contact)
+jointsynth_add_gtest(voxel_imaging_tests
+  SOURCES
+    imaging/label_body_test.cc
+    imaging/reformat_test.cc
+    imaging/resample_test.cc
+    imaging/scan_phantom_test.cc
+    imaging/volume_io_test.cc
+  LIBS jointsynth::voxel::imaging)
+jointsynth_add_gtest(voxel_segmentation_tests
+  SOURCES
+    segmentation/seg_script_test.cc
+    segmentation/seg_session_test.cc
+    segmentation/segmentation_io_test.cc
+    segmentation/segmentation_test.cc
+    segmentation/slice_display_test.cc
+  LIBS jointsynth::voxel::segmentation)

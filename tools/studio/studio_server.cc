@@ -7,8 +7,8 @@
 #include <nlohmann/json.hpp>
 
 #include "tools/studio/studio_assets.h"
-#include "voxel/segmentation_io.h"
-#include "voxel/slice_display.h"
+#include "voxel/segmentation/segmentation_io.h"
+#include "voxel/segmentation/slice_display.h"
 
 namespace jointsynth::studio {
 namespace {

@@ -21,8 +21,8 @@
 #include <memory>
 #include <string>
 
-#include "voxel/error.h"
-#include "voxel/seg_session.h"
+#include "voxel/base/error.h"
+#include "voxel/segmentation/seg_session.h"
 
 namespace jointsynth::studio {
 

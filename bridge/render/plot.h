@@ -1,0 +1,87 @@
+#pragma once
+// Line plots of a path of motion with PLplot (DESIGN §9): every DOF against the stepped value, and
+// the measures f, A (mm²) and D (mm) against it, optionally overlaying a second run. PLplot does the
+// axis layout, ticks and labels; this file only arranges panels and series.
+//
+// Devices: SVG through PLplot's own "svg" driver (one <polyline> per continuous piece of a
+// series), PNG through the cairo driver's "pngcairo" (Debian: plplot-driver-cairo). A missing
+// driver is reported as an Error naming the package.
+//
+// Files appear atomically (temp + rename). PLplot keeps global state, so the functions here
+// serialise on an internal mutex; they may be called from any thread.
+
+#include <array>
+#include <filesystem>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "voxel/base/error.h"
+
+namespace jointsynth {
+
+/// One curve. x and y have the same length; a non-finite y (an infeasible step) breaks the line.
+/// A point with no finite neighbour is drawn as a marker.
+struct PlotSeries {
+  std::string label;  // legend text; empty: no legend entry
+  std::vector<double> x, y;
+};
+
+/// One set of axes. Labels may use PLplot's escapes (e.g. "mm#u2#d" for mm²).
+struct PlotPanel {
+  std::string title, x_label, y_label;
+  std::vector<PlotSeries> series;  // drawn in order, colours from a fixed palette by index
+};
+
+enum class PlotFormat { kSvg, kPng };
+
+/// "svg" or "png". Error (field "format") otherwise.
+Expected<PlotFormat> ParsePlotFormat(std::string_view name);
+
+struct PlotOptions {
+  PlotFormat format = PlotFormat::kSvg;
+  int width_px = 1200, height_px = 900;  // each in [100, 8000]
+  int columns = 0;                       // panels per row; 0: n for n ≤ 2, 2 up to 4, else 3
+  std::string title;                     // optional page title (drawn above the first panel)
+};
+
+/// Draws `panels` (at least one) on one page into `path`. Errors: a bad size (field "size"),
+/// mismatched series lengths (field "series"), an unavailable driver or an unwritable file
+/// (file = path).
+Expected<std::filesystem::path> WritePlot(const std::filesystem::path& path, std::span<const PlotPanel> panels,
+                                          const PlotOptions& options = {});
+
+/// One run's path (path.csv, DESIGN §9) as columns, in the file's units: lengths mm, angles degrees.
+/// Infeasible rows hold NaN in the measures (f, volume, D, A); their pose columns are kept as read
+/// (NaN when empty).
+struct PathTable {
+  std::string name;                    // legend label, e.g. the run folder's name
+  std::vector<double> step;            // the stepped DOF's value (mm or deg)
+  std::array<std::vector<double>, 6> dof;  // x_mm, y_mm, z_mm, roll_deg, pitch_deg, yaw_deg
+  std::vector<double> volume_mm3, D_mm, area_mm2, f;
+  std::vector<int> iterations, evaluations;
+  std::vector<std::string> stop_reason;
+  std::vector<double> seconds;
+  size_t rows() const { return step.size(); }
+};
+
+/// The column names of path.csv, in order (the header row).
+inline constexpr std::array<std::string_view, 15> kPathCsvColumns = {
+    "step", "x_mm", "y_mm", "z_mm", "roll_deg", "pitch_deg", "yaw_deg", "volume_mm3", "D_mm",
+    "area_mm2", "f", "iterations", "evaluations", "stop_reason", "seconds"};
+
+/// Reads path.csv. Columns after the 15 of kPathCsvColumns are allowed and ignored. Errors name
+/// the file, the line and the column: a missing file, a header that does not start with
+/// kPathCsvColumns, a row with the wrong number of fields, a non-numeric value, an empty pose
+/// field in a feasible row, or no rows.
+Expected<PathTable> ReadPathCsv(const std::filesystem::path& file, std::string name = "");
+
+/// Panels for the DOFs: one per DOF (x, y, z in mm; roll, pitch, yaw in deg) against the step, one
+/// series per run. `step_label` names the x axis, e.g. "roll (deg)".
+std::vector<PlotPanel> PathDofPanels(std::span<const PathTable> runs, const std::string& step_label);
+
+/// Panels for the measures: f, A (mm²) and D (mm) against the step, one series per run.
+std::vector<PlotPanel> PathMeasurePanels(std::span<const PathTable> runs, const std::string& step_label);
+
+}  // namespace jointsynth

@@ -1,0 +1,695 @@
+// OSMesa renderer. See renderer.h for what is drawn. Implementation notes:
+//   - A 3.3 core context renders into our own framebuffer objects (multisampled colour + depth,
+//     resolved into a single-sample FBO, then read back with glReadPixels); OSMesa's own buffer is
+//     only there to make the context current.
+//   - Meshes are drawn indexed (shared vertices are shaded once). The highlight is a per-triangle
+//     flag in a texture buffer looked up with gl_PrimitiveID, so it is constant over a triangle
+//     (the patch's per-triangle rule) while normals stay smooth.
+//   - The caption is drawn on the CPU after read-back, so it needs no font library and is
+//     exactly the same on every machine.
+#include "bridge/render/renderer.h"
+
+#define GL_GLEXT_PROTOTYPES 1
+#include <GL/osmesa.h>
+#include <GL/gl.h>
+#include <GL/glext.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <numbers>
+
+namespace jointsynth {
+namespace {
+
+// 5×7 glyphs for ASCII 32–126: 7 rows, top first; bit 4 is the leftmost column.
+constexpr uint8_t kFont5x7[95][7] = {
+    {0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00},  // space
+    {0x04, 0x04, 0x04, 0x04, 0x04, 0x00, 0x04},  // !
+    {0x0a, 0x0a, 0x0a, 0x00, 0x00, 0x00, 0x00},  // "
+    {0x0a, 0x0a, 0x1f, 0x0a, 0x1f, 0x0a, 0x0a},  // #
+    {0x04, 0x0f, 0x14, 0x0e, 0x05, 0x1e, 0x04},  // $
+    {0x18, 0x19, 0x02, 0x04, 0x08, 0x13, 0x03},  // %
+    {0x0c, 0x12, 0x14, 0x08, 0x15, 0x12, 0x0d},  // &
+    {0x04, 0x04, 0x08, 0x00, 0x00, 0x00, 0x00},  // quote
+    {0x02, 0x04, 0x08, 0x08, 0x08, 0x04, 0x02},  // (
+    {0x08, 0x04, 0x02, 0x02, 0x02, 0x04, 0x08},  // )
+    {0x00, 0x04, 0x15, 0x0e, 0x15, 0x04, 0x00},  // *
+    {0x00, 0x04, 0x04, 0x1f, 0x04, 0x04, 0x00},  // +
+    {0x00, 0x00, 0x00, 0x00, 0x0c, 0x04, 0x08},  // ,
+    {0x00, 0x00, 0x00, 0x1f, 0x00, 0x00, 0x00},  // -
+    {0x00, 0x00, 0x00, 0x00, 0x00, 0x0c, 0x0c},  // .
+    {0x00, 0x01, 0x02, 0x04, 0x08, 0x10, 0x00},  // /
+    {0x0e, 0x11, 0x13, 0x15, 0x19, 0x11, 0x0e},  // 0
+    {0x04, 0x0c, 0x04, 0x04, 0x04, 0x04, 0x0e},  // 1
+    {0x0e, 0x11, 0x01, 0x02, 0x04, 0x08, 0x1f},  // 2
+    {0x1f, 0x02, 0x04, 0x02, 0x01, 0x11, 0x0e},  // 3
+    {0x02, 0x06, 0x0a, 0x12, 0x1f, 0x02, 0x02},  // 4
+    {0x1f, 0x10, 0x1e, 0x01, 0x01, 0x11, 0x0e},  // 5
+    {0x06, 0x08, 0x10, 0x1e, 0x11, 0x11, 0x0e},  // 6
+    {0x1f, 0x01, 0x02, 0x04, 0x08, 0x08, 0x08},  // 7
+    {0x0e, 0x11, 0x11, 0x0e, 0x11, 0x11, 0x0e},  // 8
+    {0x0e, 0x11, 0x11, 0x0f, 0x01, 0x02, 0x0c},  // 9
+    {0x00, 0x0c, 0x0c, 0x00, 0x0c, 0x0c, 0x00},  // :
+    {0x00, 0x0c, 0x0c, 0x00, 0x0c, 0x04, 0x08},  // ;
+    {0x02, 0x04, 0x08, 0x10, 0x08, 0x04, 0x02},  // <
+    {0x00, 0x00, 0x1f, 0x00, 0x1f, 0x00, 0x00},  // =
+    {0x08, 0x04, 0x02, 0x01, 0x02, 0x04, 0x08},  // >
+    {0x0e, 0x11, 0x01, 0x02, 0x04, 0x00, 0x04},  // ?
+    {0x0e, 0x11, 0x01, 0x0d, 0x15, 0x15, 0x0e},  // @
+    {0x0e, 0x11, 0x11, 0x1f, 0x11, 0x11, 0x11},  // A
+    {0x1e, 0x11, 0x11, 0x1e, 0x11, 0x11, 0x1e},  // B
+    {0x0e, 0x11, 0x10, 0x10, 0x10, 0x11, 0x0e},  // C
+    {0x1c, 0x12, 0x11, 0x11, 0x11, 0x12, 0x1c},  // D
+    {0x1f, 0x10, 0x10, 0x1e, 0x10, 0x10, 0x1f},  // E
+    {0x1f, 0x10, 0x10, 0x1e, 0x10, 0x10, 0x10},  // F
+    {0x0e, 0x11, 0x10, 0x17, 0x11, 0x11, 0x0f},  // G
+    {0x11, 0x11, 0x11, 0x1f, 0x11, 0x11, 0x11},  // H
+    {0x0e, 0x04, 0x04, 0x04, 0x04, 0x04, 0x0e},  // I
+    {0x07, 0x02, 0x02, 0x02, 0x02, 0x12, 0x0c},  // J
+    {0x11, 0x12, 0x14, 0x18, 0x14, 0x12, 0x11},  // K
+    {0x10, 0x10, 0x10, 0x10, 0x10, 0x10, 0x1f},  // L
+    {0x11, 0x1b, 0x15, 0x15, 0x11, 0x11, 0x11},  // M
+    {0x11, 0x11, 0x19, 0x15, 0x13, 0x11, 0x11},  // N
+    {0x0e, 0x11, 0x11, 0x11, 0x11, 0x11, 0x0e},  // O
+    {0x1e, 0x11, 0x11, 0x1e, 0x10, 0x10, 0x10},  // P
+    {0x0e, 0x11, 0x11, 0x11, 0x15, 0x12, 0x0d},  // Q
+    {0x1e, 0x11, 0x11, 0x1e, 0x14, 0x12, 0x11},  // R
+    {0x0f, 0x10, 0x10, 0x0e, 0x01, 0x01, 0x1e},  // S
+    {0x1f, 0x04, 0x04, 0x04, 0x04, 0x04, 0x04},  // T
+    {0x11, 0x11, 0x11, 0x11, 0x11, 0x11, 0x0e},  // U
+    {0x11, 0x11, 0x11, 0x11, 0x11, 0x0a, 0x04},  // V
+    {0x11, 0x11, 0x11, 0x15, 0x15, 0x15, 0x0a},  // W
+    {0x11, 0x11, 0x0a, 0x04, 0x0a, 0x11, 0x11},  // X
+    {0x11, 0x11, 0x11, 0x0a, 0x04, 0x04, 0x04},  // Y
+    {0x1f, 0x01, 0x02, 0x04, 0x08, 0x10, 0x1f},  // Z
+    {0x0e, 0x08, 0x08, 0x08, 0x08, 0x08, 0x0e},  // [
+    {0x00, 0x10, 0x08, 0x04, 0x02, 0x01, 0x00},  // backslash
+    {0x0e, 0x02, 0x02, 0x02, 0x02, 0x02, 0x0e},  // ]
+    {0x04, 0x0a, 0x11, 0x00, 0x00, 0x00, 0x00},  // ^
+    {0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x1f},  // _
+    {0x08, 0x04, 0x02, 0x00, 0x00, 0x00, 0x00},  // `
+    {0x00, 0x00, 0x0e, 0x01, 0x0f, 0x11, 0x0f},  // a
+    {0x10, 0x10, 0x16, 0x19, 0x11, 0x11, 0x1e},  // b
+    {0x00, 0x00, 0x0e, 0x10, 0x10, 0x11, 0x0e},  // c
+    {0x01, 0x01, 0x0d, 0x13, 0x11, 0x11, 0x0f},  // d
+    {0x00, 0x00, 0x0e, 0x11, 0x1f, 0x10, 0x0e},  // e
+    {0x06, 0x09, 0x08, 0x1c, 0x08, 0x08, 0x08},  // f
+    {0x00, 0x0f, 0x11, 0x11, 0x0f, 0x01, 0x0e},  // g
+    {0x10, 0x10, 0x16, 0x19, 0x11, 0x11, 0x11},  // h
+    {0x04, 0x00, 0x0c, 0x04, 0x04, 0x04, 0x0e},  // i
+    {0x02, 0x00, 0x06, 0x02, 0x02, 0x12, 0x0c},  // j
+    {0x10, 0x10, 0x12, 0x14, 0x18, 0x14, 0x12},  // k
+    {0x0c, 0x04, 0x04, 0x04, 0x04, 0x04, 0x0e},  // l
+    {0x00, 0x00, 0x1a, 0x15, 0x15, 0x11, 0x11},  // m
+    {0x00, 0x00, 0x16, 0x19, 0x11, 0x11, 0x11},  // n
+    {0x00, 0x00, 0x0e, 0x11, 0x11, 0x11, 0x0e},  // o
+    {0x00, 0x00, 0x1e, 0x11, 0x1e, 0x10, 0x10},  // p
+    {0x00, 0x00, 0x0d, 0x13, 0x0f, 0x01, 0x01},  // q
+    {0x00, 0x00, 0x16, 0x19, 0x10, 0x10, 0x10},  // r
+    {0x00, 0x00, 0x0e, 0x10, 0x0e, 0x01, 0x1e},  // s
+    {0x08, 0x08, 0x1c, 0x08, 0x08, 0x09, 0x06},  // t
+    {0x00, 0x00, 0x11, 0x11, 0x11, 0x13, 0x0d},  // u
+    {0x00, 0x00, 0x11, 0x11, 0x11, 0x0a, 0x04},  // v
+    {0x00, 0x00, 0x11, 0x11, 0x15, 0x15, 0x0a},  // w
+    {0x00, 0x00, 0x11, 0x0a, 0x04, 0x0a, 0x11},  // x
+    {0x00, 0x00, 0x11, 0x11, 0x0f, 0x01, 0x0e},  // y
+    {0x00, 0x00, 0x1f, 0x02, 0x04, 0x08, 0x1f},  // z
+    {0x02, 0x04, 0x04, 0x08, 0x04, 0x04, 0x02},  // {
+    {0x04, 0x04, 0x04, 0x04, 0x04, 0x04, 0x04},  // |
+    {0x08, 0x04, 0x04, 0x02, 0x04, 0x04, 0x08},  // }
+    {0x00, 0x00, 0x08, 0x15, 0x02, 0x00, 0x00},  // ~
+};
+
+constexpr const char* kVertexShader = R"(#version 330 core
+layout(location = 0) in vec3 position_B;
+layout(location = 1) in vec3 normal_B;
+uniform mat4 X_EB;        // body to eye
+uniform mat3 R_EB;        // rotation part (rigid placement: the normal matrix)
+uniform mat4 projection;
+out vec3 position_E;
+out vec3 normal_E;
+void main() {
+  vec4 p_E = X_EB * vec4(position_B, 1.0);
+  position_E = p_E.xyz;
+  normal_E = R_EB * normal_B;
+  gl_Position = projection * p_E;
+}
+)";
+
+constexpr const char* kFragmentShader = R"(#version 330 core
+in vec3 position_E;
+in vec3 normal_E;
+uniform samplerBuffer highlight_flags;  // one R8 texel per triangle
+uniform int has_highlight;
+uniform vec4 base_rgba;
+uniform vec3 highlight_rgb;
+uniform int lighting;
+uniform int orthographic;
+out vec4 colour;
+void main() {
+  bool lit = has_highlight != 0 && texelFetch(highlight_flags, gl_PrimitiveID).r > 0.5;
+  vec3 albedo = lit ? highlight_rgb : base_rgba.rgb;
+  if (lighting == 0) {
+    colour = vec4(albedo, base_rgba.a);
+    return;
+  }
+  vec3 n = normalize(normal_E);
+  if (!gl_FrontFacing) n = -n;                       // two-sided: inside faces lit too
+  vec3 v = orthographic != 0 ? vec3(0.0, 0.0, 1.0) : normalize(-position_E);
+  vec3 l = normalize(vec3(-0.35, 0.45, 1.0));        // head light, a little up and left
+  float diffuse = max(dot(n, l), 0.0);
+  float specular = pow(max(dot(n, normalize(l + v)), 0.0), 32.0);
+  vec3 rgb = albedo * (0.28 + 0.72 * diffuse) + vec3(0.12 * specular);
+  colour = vec4(min(rgb, vec3(1.0)), base_rgba.a);
+}
+)";
+
+struct Basis {
+  Eigen::Vector3d superior, anterior, medial;  // orthonormal
+};
+
+Expected<Basis> Orthonormalise(const AnatomicalFrame& frame) {
+  const auto fail = [](const std::string& what) {
+    return Error{"", 0, "anatomy", what + " (superior, anterior and medial must be non-zero and not parallel)"};
+  };
+  const Eigen::Vector3d s_in = frame.superior_W, a_in = frame.anterior_W, m_in = frame.medial_W;
+  if (!s_in.allFinite() || !a_in.allFinite() || !m_in.allFinite()) return fail("a direction is not finite");
+  if (s_in.norm() < 1e-12 || a_in.norm() < 1e-12 || m_in.norm() < 1e-12) return fail("a direction is zero");
+  Basis b;
+  b.superior = s_in.normalized();
+  Eigen::Vector3d a = a_in.normalized();
+  a -= a.dot(b.superior) * b.superior;
+  if (a.norm() < 1e-6) return fail("anterior is parallel to superior");
+  b.anterior = a.normalized();
+  Eigen::Vector3d m = m_in.normalized();
+  m -= m.dot(b.superior) * b.superior + m.dot(b.anterior) * b.anterior;
+  if (m.norm() < 1e-6) return fail("medial lies in the superior–anterior plane");
+  b.medial = m.normalized();
+  return b;
+}
+
+Eigen::Matrix4f ToFloat(const Eigen::Matrix4d& m) { return m.cast<float>(); }
+
+GLuint CompileShader(GLenum type, const char* source, std::string& log) {
+  const GLuint shader = glCreateShader(type);
+  glShaderSource(shader, 1, &source, nullptr);
+  glCompileShader(shader);
+  GLint ok = 0;
+  glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
+  if (!ok) {
+    char buffer[2048] = {};
+    glGetShaderInfoLog(shader, sizeof buffer, nullptr, buffer);
+    log = buffer;
+  }
+  return ok ? shader : 0;
+}
+
+bool ColourInRange(const Eigen::Vector4f& c) {
+  return c.allFinite() && (c.array() >= 0.0f).all() && (c.array() <= 1.0f).all();
+}
+
+// GPU arrays of one body: positions and normals per vertex, indices, and one flag per triangle.
+struct MeshArrays {
+  std::vector<float> positions;   // 3 per vertex
+  std::vector<float> normals;     // 3 per vertex
+  std::vector<uint32_t> indices;  // 3 per triangle
+  std::vector<uint8_t> flags;     // 1 per triangle: 255 when all three vertices have highlight ≥ 0.5
+};
+
+void Prepare(const TriangleMesh& mesh, std::span<const float> highlight, MeshArrays& out) {
+  const std::vector<Eigen::Vector3f> normals = ComputeVertexNormals(mesh);
+  const size_t v = mesh.vertices.size(), f = mesh.triangles.size();
+  out.positions.resize(3 * v);
+  out.normals.resize(3 * v);
+  for (size_t i = 0; i < v; ++i)
+    for (int k = 0; k < 3; ++k) {
+      out.positions[3 * i + k] = static_cast<float>(mesh.vertices[i][k]);
+      out.normals[3 * i + k] = normals[i][k];
+    }
+  out.indices.resize(3 * f);
+  out.flags.assign(f, 0);
+  for (size_t t = 0; t < f; ++t) {
+    bool lit = !highlight.empty();
+    for (int c = 0; c < 3; ++c) {
+      const int32_t idx = mesh.triangles[t][c];
+      JOINTSYNTH_DEMAND(idx >= 0 && static_cast<size_t>(idx) < v);
+      out.indices[3 * t + c] = static_cast<uint32_t>(idx);
+      if (lit && !(highlight[idx] >= 0.5f)) lit = false;
+    }
+    out.flags[t] = lit ? 255 : 0;
+  }
+}
+
+}  // namespace
+
+Expected<CameraView> ParseCameraView(std::string_view name) {
+  for (CameraView v : {CameraView::kLateral, CameraView::kMedial, CameraView::kAnterior, CameraView::kPosterior,
+                       CameraView::kSuperior, CameraView::kOblique})
+    if (CameraViewName(v) == name) return v;
+  return Error{"", 0, "view",
+               "unknown view '" + std::string(name) +
+                   "'; expected lateral, medial, anterior, posterior, superior or oblique"};
+}
+
+std::string_view CameraViewName(CameraView view) {
+  switch (view) {
+    case CameraView::kLateral: return "lateral";
+    case CameraView::kMedial: return "medial";
+    case CameraView::kAnterior: return "anterior";
+    case CameraView::kPosterior: return "posterior";
+    case CameraView::kSuperior: return "superior";
+    case CameraView::kOblique: return "oblique";
+  }
+  JOINTSYNTH_DEMAND(false);
+  return {};
+}
+
+Eigen::Vector3d Camera::Project(const Eigen::Vector3d& p_W, int width, int height) const {
+  const Eigen::Vector3d p_E = X_EW * p_W;
+  const double depth = -p_E.z();
+  double ndc_x, ndc_y;
+  if (projection == Projection::kPerspective) {
+    ndc_x = p_E.x() / (depth * half_height * aspect);
+    ndc_y = p_E.y() / (depth * half_height);
+  } else {
+    ndc_x = p_E.x() / (half_height * aspect);
+    ndc_y = p_E.y() / half_height;
+  }
+  return {(ndc_x + 1) / 2 * width, (1 - ndc_y) / 2 * height, depth};
+}
+
+Expected<Camera> FrameCamera(const Eigen::AlignedBox3d& focus_W, double aspect, const CameraOptions& options) {
+  JOINTSYNTH_DEMAND(!focus_W.isEmpty() && aspect > 0 && options.margin >= 1);
+  if (!(options.fov_y_deg > 0 && options.fov_y_deg < 120))
+    return Error{"", 0, "fov_y_deg", "expected a field of view in (0, 120) degrees, got " +
+                                         std::to_string(options.fov_y_deg)};
+  Expected<Basis> basis = Orthonormalise(options.anatomy);
+  if (!basis) return basis.error();
+  const Basis& b = *basis;
+  Eigen::Vector3d dir = b.anterior, up = b.superior;  // dir: from the target towards the eye
+  switch (options.view) {
+    case CameraView::kLateral: dir = -b.medial; break;
+    case CameraView::kMedial: dir = b.medial; break;
+    case CameraView::kAnterior: dir = b.anterior; break;
+    case CameraView::kPosterior: dir = -b.anterior; break;
+    case CameraView::kSuperior: dir = b.superior; up = b.anterior; break;
+    case CameraView::kOblique: dir = (b.anterior - b.medial + b.superior).normalized(); break;
+  }
+  const Eigen::Vector3d forward = -dir;
+  const Eigen::Vector3d right = forward.cross(up).normalized();
+  const Eigen::Vector3d up_e = right.cross(forward);
+  const Eigen::Vector3d centre = focus_W.center();
+
+  Camera cam;
+  cam.projection = options.projection;
+  cam.aspect = aspect;
+  const double radius = std::max(0.5 * focus_W.diagonal().norm(), 1e-6);
+  double distance = 0;
+  if (options.projection == Projection::kPerspective) {
+    const double tan_y = std::tan(options.fov_y_deg * std::numbers::pi / 360.0);
+    const double tan_x = tan_y * aspect;
+    cam.half_height = tan_y;
+    for (int corner = 0; corner < 8; ++corner) {
+      const Eigen::Vector3d q =
+          focus_W.corner(static_cast<Eigen::AlignedBox3d::CornerType>(corner)) - centre;
+      const double x = q.dot(right), y = q.dot(up_e), z = q.dot(dir);
+      distance = std::max({distance, z + options.margin * std::abs(x) / tan_x,
+                           z + options.margin * std::abs(y) / tan_y, z + 1e-3 * radius});
+    }
+  } else {
+    double half = 0;
+    for (int corner = 0; corner < 8; ++corner) {
+      const Eigen::Vector3d q =
+          focus_W.corner(static_cast<Eigen::AlignedBox3d::CornerType>(corner)) - centre;
+      half = std::max({half, std::abs(q.dot(up_e)), std::abs(q.dot(right)) / aspect});
+    }
+    cam.half_height = std::max(options.margin * half, 1e-6);
+    distance = 2 * radius + 1;
+  }
+  const Eigen::Vector3d eye = centre + distance * dir;
+  Eigen::Matrix3d R_EW;
+  R_EW.row(0) = right.transpose();
+  R_EW.row(1) = up_e.transpose();
+  R_EW.row(2) = -forward.transpose();
+  cam.X_EW.linear() = R_EW;
+  cam.X_EW.translation() = -R_EW * eye;
+  cam.near_mm = std::max(distance - radius, 1e-3 * distance);
+  cam.far_mm = distance + radius;
+  return cam;
+}
+
+std::vector<Eigen::Vector3f> ComputeVertexNormals(const TriangleMesh& mesh) {
+  std::vector<Eigen::Vector3d> sum(mesh.vertices.size(), Eigen::Vector3d::Zero());
+  for (const auto& t : mesh.triangles) {
+    // The cross product's length is twice the area: area weighting for free.
+    const Eigen::Vector3d n = (mesh.vertices[t[1]] - mesh.vertices[t[0]]).cross(mesh.vertices[t[2]] - mesh.vertices[t[0]]);
+    for (int c = 0; c < 3; ++c) sum[t[c]] += n;
+  }
+  std::vector<Eigen::Vector3f> out(sum.size());
+  for (size_t i = 0; i < sum.size(); ++i) {
+    const double len = sum[i].norm();
+    out[i] = len > 0 ? Eigen::Vector3f((sum[i] / len).cast<float>()) : Eigen::Vector3f::Zero();
+  }
+  return out;
+}
+
+void DrawCaption(RgbaImage& image, std::string_view text, int x, int y, int scale) {
+  JOINTSYNTH_DEMAND(scale >= 1);
+  if (text.empty()) return;
+  // Layout: 6 font pixels per character (5 + 1 space), 9 per line (7 + 2), 1 font pixel border.
+  int lines = 1, columns = 0, col = 0;
+  for (char c : text) {
+    if (c == '\n') { ++lines; col = 0; continue; }
+    columns = std::max(columns, ++col);
+  }
+  const int box_w = (columns * 6 + 1) * scale, box_h = (lines * 9 - 2 + 2) * scale;
+  const auto inside = [&](int px, int py) { return px >= 0 && py >= 0 && px < image.width && py < image.height; };
+  for (int py = y; py < y + box_h; ++py)
+    for (int px = x; px < x + box_w; ++px) {
+      if (!inside(px, py)) continue;
+      uint8_t* p = &image.rgba[4 * (static_cast<size_t>(py) * image.width + px)];
+      for (int k = 0; k < 3; ++k) p[k] = static_cast<uint8_t>(p[k] * 35 / 100);
+    }
+  int line = 0;
+  col = 0;
+  for (char c : text) {
+    if (c == '\n') { ++line; col = 0; continue; }
+    const int code = static_cast<unsigned char>(c);
+    const uint8_t* glyph = kFont5x7[(code >= 32 && code <= 126) ? code - 32 : '?' - 32];
+    const int gx = x + (1 + 6 * col) * scale, gy = y + (1 + 9 * line) * scale;
+    for (int row = 0; row < 7; ++row)
+      for (int bit = 0; bit < 5; ++bit) {
+        if (!(glyph[row] & (0x10 >> bit))) continue;
+        for (int sy = 0; sy < scale; ++sy)
+          for (int sx = 0; sx < scale; ++sx) {
+            const int px = gx + bit * scale + sx, py = gy + row * scale + sy;
+            if (!inside(px, py)) continue;
+            uint8_t* p = &image.rgba[4 * (static_cast<size_t>(py) * image.width + px)];
+            p[0] = p[1] = p[2] = 255;
+          }
+      }
+    ++col;
+  }
+}
+
+struct Renderer::Impl {
+  int width = 0, height = 0, samples = 0;
+  OSMesaContext context = nullptr;
+  std::vector<uint8_t> osmesa_buffer;  // OSMesa's own colour buffer (unused for drawing)
+  GLuint program = 0, vao = 0;
+  GLuint ms_fbo = 0, ms_colour = 0, ms_depth = 0;   // multisampled target (samples > 0)
+  GLuint fbo = 0, colour = 0, depth = 0;            // single-sample target / resolve
+  std::vector<GLuint> buffers;                      // 4 per body slot: position, normal, index, flags
+  std::vector<GLuint> textures;                     // 1 per body slot: the flags' buffer texture
+  GLint u_X_EB = -1, u_R_EB = -1, u_projection = -1, u_base = -1, u_highlight = -1, u_lighting = -1,
+        u_ortho = -1, u_flags = -1, u_has_highlight = -1;
+  MeshArrays scratch;
+  std::vector<uint8_t> readback;
+
+  bool MakeCurrent() {
+    return OSMesaMakeCurrent(context, osmesa_buffer.data(), GL_UNSIGNED_BYTE, width, height);
+  }
+  ~Impl() {
+    if (!context) return;
+    if (MakeCurrent()) {
+      if (!buffers.empty()) glDeleteBuffers(static_cast<GLsizei>(buffers.size()), buffers.data());
+      if (!textures.empty()) glDeleteTextures(static_cast<GLsizei>(textures.size()), textures.data());
+      glDeleteVertexArrays(1, &vao);
+      glDeleteProgram(program);
+      glDeleteFramebuffers(1, &fbo);
+      glDeleteRenderbuffers(1, &colour);
+      glDeleteRenderbuffers(1, &depth);
+      if (ms_fbo) {
+        glDeleteFramebuffers(1, &ms_fbo);
+        glDeleteRenderbuffers(1, &ms_colour);
+        glDeleteRenderbuffers(1, &ms_depth);
+      }
+    }
+    OSMesaDestroyContext(context);
+  }
+};
+
+Renderer::Renderer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Renderer::~Renderer() = default;
+int Renderer::width() const { return impl_->width; }
+int Renderer::height() const { return impl_->height; }
+
+Expected<std::unique_ptr<Renderer>> Renderer::Create(int width, int height, int msaa_samples) {
+  if (width < 1 || height < 1 || width > 8192 || height > 8192)
+    return Error{"", 0, "size", "expected an image size within 1..8192 × 1..8192, got " + std::to_string(width) +
+                                    "x" + std::to_string(height)};
+  JOINTSYNTH_DEMAND(msaa_samples >= 0);
+  auto impl = std::make_unique<Impl>();
+  impl->width = width;
+  impl->height = height;
+  const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 24, OSMESA_STENCIL_BITS, 0,
+                         OSMESA_PROFILE, OSMESA_CORE_PROFILE, OSMESA_CONTEXT_MAJOR_VERSION, 3,
+                         OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
+  impl->context = OSMesaCreateContextAttribs(attribs, nullptr);
+  if (!impl->context)
+    return Error{"", 0, "renderer", "OSMesa could not create an OpenGL 3.3 core context (is libOSMesa linked before any libGL?)"};
+  impl->osmesa_buffer.assign(static_cast<size_t>(width) * height * 4, 0);
+  if (!impl->MakeCurrent()) return Error{"", 0, "renderer", "OSMesaMakeCurrent failed"};
+
+  std::string log;
+  const GLuint vs = CompileShader(GL_VERTEX_SHADER, kVertexShader, log);
+  const GLuint fs = vs ? CompileShader(GL_FRAGMENT_SHADER, kFragmentShader, log) : 0;
+  if (!vs || !fs) return Error{"", 0, "renderer", "shader compilation failed: " + log};
+  impl->program = glCreateProgram();
+  glAttachShader(impl->program, vs);
+  glAttachShader(impl->program, fs);
+  glLinkProgram(impl->program);
+  glDeleteShader(vs);
+  glDeleteShader(fs);
+  GLint linked = 0;
+  glGetProgramiv(impl->program, GL_LINK_STATUS, &linked);
+  if (!linked) return Error{"", 0, "renderer", "shader link failed"};
+  const GLuint prog = impl->program;
+  impl->u_X_EB = glGetUniformLocation(prog, "X_EB");
+  impl->u_R_EB = glGetUniformLocation(prog, "R_EB");
+  impl->u_projection = glGetUniformLocation(prog, "projection");
+  impl->u_base = glGetUniformLocation(prog, "base_rgba");
+  impl->u_highlight = glGetUniformLocation(prog, "highlight_rgb");
+  impl->u_lighting = glGetUniformLocation(prog, "lighting");
+  impl->u_ortho = glGetUniformLocation(prog, "orthographic");
+  impl->u_flags = glGetUniformLocation(prog, "highlight_flags");
+  impl->u_has_highlight = glGetUniformLocation(prog, "has_highlight");
+  glGenVertexArrays(1, &impl->vao);
+
+  GLint max_samples = 0;
+  glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
+  impl->samples = std::min(msaa_samples, static_cast<int>(max_samples));
+  const auto make_target = [&](GLuint& fbo, GLuint& colour, GLuint& depth, int samples) {
+    glGenFramebuffers(1, &fbo);
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+    glGenRenderbuffers(1, &colour);
+    glBindRenderbuffer(GL_RENDERBUFFER, colour);
+    glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, GL_RGBA8, width, height);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, colour);
+    glGenRenderbuffers(1, &depth);
+    glBindRenderbuffer(GL_RENDERBUFFER, depth);
+    glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, GL_DEPTH_COMPONENT24, width, height);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
+    return glCheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE;
+  };
+  if (!make_target(impl->fbo, impl->colour, impl->depth, 0))
+    return Error{"", 0, "renderer", "could not create a framebuffer of that size"};
+  if (impl->samples > 0 && !make_target(impl->ms_fbo, impl->ms_colour, impl->ms_depth, impl->samples))
+    return Error{"", 0, "renderer", "could not create a multisampled framebuffer"};
+  if (glGetError() != GL_NO_ERROR) return Error{"", 0, "renderer", "OpenGL error while setting up"};
+  return std::unique_ptr<Renderer>(new Renderer(std::move(impl)));
+}
+
+Expected<RenderResult> Renderer::Render(std::span<const RenderBody> bodies, const RenderOptions& options) {
+  JOINTSYNTH_DEMAND(!bodies.empty() && options.caption_scale >= 1);
+  Impl& im = *impl_;
+  // Validate, and find the world bounds of everything drawn.
+  Eigen::AlignedBox3d bounds_W;
+  for (size_t i = 0; i < bodies.size(); ++i) {
+    const RenderBody& b = bodies[i];
+    JOINTSYNTH_DEMAND(b.mesh_B != nullptr);
+    if (!b.highlight.empty() && b.highlight.size() != b.mesh_B->vertices.size())
+      return Error{"", 0, "highlight", "body " + std::to_string(i) + ": expected " +
+                                           std::to_string(b.mesh_B->vertices.size()) + " values, got " +
+                                           std::to_string(b.highlight.size())};
+    if (!ColourInRange(b.rgba) || !ColourInRange(b.highlight_rgba))
+      return Error{"", 0, "rgba", "body " + std::to_string(i) + ": colour components must lie in [0, 1]"};
+    for (const Eigen::Vector3d& p : b.mesh_B->vertices) bounds_W.extend(b.X_WB * p);
+  }
+  const Eigen::AlignedBox3d focus = options.focus_W ? *options.focus_W : bounds_W;
+  if (focus.isEmpty()) return Error{"", 0, "focus", "nothing to frame: no vertices and no focus box"};
+  Expected<Camera> camera = FrameCamera(focus, static_cast<double>(im.width) / im.height, options.camera);
+  if (!camera) return camera.error();
+  Camera cam = *camera;
+  // Near and far planes: cover every vertex in front of the camera, not just the focus box.
+  if (!bounds_W.isEmpty()) {
+    double zmin = std::numeric_limits<double>::infinity(), zmax = 0;
+    for (int corner = 0; corner < 8; ++corner) {
+      const double z = -(cam.X_EW * bounds_W.corner(static_cast<Eigen::AlignedBox3d::CornerType>(corner))).z();
+      zmin = std::min(zmin, z);
+      zmax = std::max(zmax, z);
+    }
+    cam.far_mm = std::max(cam.far_mm, zmax * 1.01 + 1e-6);
+    cam.near_mm = std::max(std::min(cam.near_mm, zmin * 0.99), cam.far_mm * 1e-5);
+    if (cam.projection == Projection::kOrthographic && zmin < cam.near_mm) cam.near_mm = zmin - 1;
+  }
+
+  if (!im.MakeCurrent()) return Error{"", 0, "renderer", "OSMesaMakeCurrent failed"};
+  while (im.textures.size() < bodies.size()) {
+    GLuint ids[4], tex = 0;
+    glGenBuffers(4, ids);
+    im.buffers.insert(im.buffers.end(), ids, ids + 4);
+    glGenTextures(1, &tex);
+    im.textures.push_back(tex);
+  }
+
+  Eigen::Matrix4d P = Eigen::Matrix4d::Zero();
+  const double n = cam.near_mm, f = cam.far_mm;
+  if (cam.projection == Projection::kPerspective) {
+    const double t = cam.half_height, r = t * cam.aspect;  // at unit depth
+    P(0, 0) = 1 / r;
+    P(1, 1) = 1 / t;
+    P(2, 2) = -(f + n) / (f - n);
+    P(2, 3) = -2 * f * n / (f - n);
+    P(3, 2) = -1;
+  } else {
+    const double t = cam.half_height, r = t * cam.aspect;
+    P(0, 0) = 1 / r;
+    P(1, 1) = 1 / t;
+    P(2, 2) = -2 / (f - n);
+    P(2, 3) = -(f + n) / (f - n);
+    P(3, 3) = 1;
+  }
+
+  glBindFramebuffer(GL_FRAMEBUFFER, im.samples > 0 ? im.ms_fbo : im.fbo);
+  glViewport(0, 0, im.width, im.height);
+  glClearColor(options.background[0], options.background[1], options.background[2], 1.0f);
+  glClearDepth(1.0);
+  glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+  glDepthMask(GL_TRUE);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  glEnable(GL_DEPTH_TEST);
+  glDisable(GL_CULL_FACE);
+  glUseProgram(im.program);
+  glBindVertexArray(im.vao);
+  const Eigen::Matrix4f Pf = ToFloat(P);
+  glUniformMatrix4fv(im.u_projection, 1, GL_FALSE, Pf.data());  // Eigen is column-major, as GL
+  glUniform1i(im.u_lighting, options.lighting ? 1 : 0);
+  glUniform1i(im.u_ortho, cam.projection == Projection::kOrthographic ? 1 : 0);
+  glUniform1i(im.u_flags, 0);  // texture unit 0
+
+  // Upload every body.
+  std::vector<GLsizei> index_counts(bodies.size());
+  int64_t triangles = 0;
+  for (size_t i = 0; i < bodies.size(); ++i) {
+    Prepare(*bodies[i].mesh_B, bodies[i].highlight, im.scratch);
+    index_counts[i] = static_cast<GLsizei>(im.scratch.indices.size());
+    triangles += static_cast<int64_t>(bodies[i].mesh_B->triangles.size());
+    const auto upload = [&](GLenum target, GLuint id, const auto& v) {
+      glBindBuffer(target, id);
+      glBufferData(target, static_cast<GLsizeiptr>(v.size() * sizeof(v[0])), v.data(), GL_STREAM_DRAW);
+    };
+    upload(GL_ARRAY_BUFFER, im.buffers[4 * i + 0], im.scratch.positions);
+    upload(GL_ARRAY_BUFFER, im.buffers[4 * i + 1], im.scratch.normals);
+    // The element buffer binding is VAO state; it is re-bound before each draw.
+    upload(GL_ARRAY_BUFFER, im.buffers[4 * i + 2], im.scratch.indices);
+    if (im.scratch.flags.empty()) im.scratch.flags.push_back(0);  // a buffer texture needs ≥ 1 texel
+    upload(GL_TEXTURE_BUFFER, im.buffers[4 * i + 3], im.scratch.flags);
+    glBindTexture(GL_TEXTURE_BUFFER, im.textures[i]);
+    glTexBuffer(GL_TEXTURE_BUFFER, GL_R8, im.buffers[4 * i + 3]);
+  }
+  const auto draw = [&](size_t i) {
+    const RenderBody& b = bodies[i];
+    const Eigen::Isometry3d X_EB = cam.X_EW * b.X_WB;
+    const Eigen::Matrix4f M = ToFloat(X_EB.matrix());
+    const Eigen::Matrix3f R = X_EB.linear().cast<float>();
+    glUniformMatrix4fv(im.u_X_EB, 1, GL_FALSE, M.data());
+    glUniformMatrix3fv(im.u_R_EB, 1, GL_FALSE, R.data());
+    glUniform4f(im.u_base, b.rgba[0], b.rgba[1], b.rgba[2], b.rgba[3]);
+    glUniform3f(im.u_highlight, b.highlight_rgba[0], b.highlight_rgba[1], b.highlight_rgba[2]);
+    glUniform1i(im.u_has_highlight, b.highlight.empty() ? 0 : 1);
+    for (GLuint a = 0; a < 2; ++a) {
+      glBindBuffer(GL_ARRAY_BUFFER, im.buffers[4 * i + a]);
+      glEnableVertexAttribArray(a);
+      glVertexAttribPointer(a, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
+    }
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, im.buffers[4 * i + 2]);
+    glActiveTexture(GL_TEXTURE0);
+    glBindTexture(GL_TEXTURE_BUFFER, im.textures[i]);
+    glDrawElements(GL_TRIANGLES, index_counts[i], GL_UNSIGNED_INT, nullptr);
+  };
+
+  // Opaque bodies first, in the given order (the depth test makes the order irrelevant).
+  std::vector<size_t> transparent;
+  glDisable(GL_BLEND);
+  glDepthFunc(GL_LESS);
+  for (size_t i = 0; i < bodies.size(); ++i) {
+    if (bodies[i].rgba[3] < 1.0f) {
+      transparent.push_back(i);
+      continue;
+    }
+    draw(i);
+  }
+  // Transparent bodies back to front (by the eye depth of their bounds' centre; ties by index).
+  std::vector<double> depth_of(bodies.size(), 0.0);
+  for (size_t i : transparent) {
+    Eigen::AlignedBox3d box;
+    for (const Eigen::Vector3d& p : bodies[i].mesh_B->vertices) box.extend(bodies[i].X_WB * p);
+    depth_of[i] = box.isEmpty() ? 0.0 : -(cam.X_EW * box.center()).z();
+  }
+  std::stable_sort(transparent.begin(), transparent.end(),
+                   [&](size_t a, size_t b) { return depth_of[a] > depth_of[b]; });
+  glEnable(GL_BLEND);
+  glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ZERO, GL_ONE);
+  for (size_t i : transparent) {
+    // Pass 1: depth only, so pass 2 blends only the body's nearest layer, once per pixel.
+    glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+    glDepthFunc(GL_LESS);
+    draw(i);
+    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+    glDepthFunc(GL_EQUAL);
+    draw(i);
+  }
+  glDisable(GL_BLEND);
+  glDepthFunc(GL_LESS);
+
+  if (im.samples > 0) {
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, im.ms_fbo);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, im.fbo);
+    glBlitFramebuffer(0, 0, im.width, im.height, 0, 0, im.width, im.height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  }
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, im.fbo);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  im.readback.resize(static_cast<size_t>(im.width) * im.height * 4);
+  glReadPixels(0, 0, im.width, im.height, GL_RGBA, GL_UNSIGNED_BYTE, im.readback.data());
+  if (const GLenum err = glGetError(); err != GL_NO_ERROR)
+    return Error{"", 0, "renderer", "OpenGL error " + std::to_string(err) + " while drawing"};
+
+  RenderResult result;
+  result.camera = cam;
+  result.triangles = triangles;
+  RgbaImage& img = result.image;
+  img.width = im.width;
+  img.height = im.height;
+  img.rgba.resize(im.readback.size());
+  const size_t row = static_cast<size_t>(im.width) * 4;
+  for (int y = 0; y < im.height; ++y)  // GL's row 0 is the bottom
+    std::memcpy(&img.rgba[y * row], &im.readback[(im.height - 1 - y) * row], row);
+  for (size_t p = 3; p < img.rgba.size(); p += 4) img.rgba[p] = 255;
+  if (!options.caption.empty()) {
+    // Shrink the font (down to 1) until the longest line fits the image width.
+    size_t longest = 0, current = 0;
+    for (char c : options.caption) {
+      current = c == '\n' ? 0 : current + 1;
+      longest = std::max(longest, current);
+    }
+    int scale = options.caption_scale;
+    while (scale > 1 && static_cast<int>(longest * 6 + 1) * scale + 4 > im.width) --scale;
+    DrawCaption(img, options.caption, 4, 4, scale);
+  }
+  return result;
+}
+
+}  // namespace jointsynth

@@ -1,0 +1,165 @@
+#pragma once
+// Off-screen rendering of triangle meshes with OSMesa (Mesa's llvmpipe on the CPU; no DISPLAY, no
+// GPU). Used for the path-of-motion animations and single-pose pictures (DESIGN §1, §9).
+//
+// What is drawn:
+//   - each body is smooth-shaded with per-vertex normals computed from its mesh (area-weighted face
+//     normals), two-sided, under a head light;
+//   - a body has an RGBA colour; alpha < 1 makes it semi-transparent, so the contact patch under the
+//     moving body stays visible. Only the nearest layer of a transparent body is blended (a depth
+//     pre-pass per transparent body), transparent bodies are blended back to front after the opaque
+//     ones, so the result does not depend on triangle order;
+//   - an optional per-vertex highlight scalar (the contact patch, DESIGN §4): a triangle is drawn in
+//     the highlight colour when all three of its vertices have highlight ≥ 0.5. This matches the
+//     patch's own rule (a triangle of the patch has all its vertices in the contact set);
+//   - an optional caption in a small built-in 5×7 bitmap font (ASCII 32–126), drawn on the CPU into
+//     the image's top-left corner (white on a darkened box).
+//   - edges are anti-aliased by multisampling (4 samples by default; 0 turns it off).
+//
+// Cameras are named views in an anatomical frame given by the caller (world directions superior,
+// anterior and medial; they are orthonormalised, superior first). The camera is framed
+// automatically on the world bounds of the meshes, or on a given focus box.
+//
+// Frames. Meshes are in a body frame B and placed by X_WB (world mm). The camera looks at the focus
+// box's centre. Images are row-major, row 0 at the top, 4 bytes per pixel (R, G, B, A), A = 255.
+//
+// Determinism: the same input gives byte-identical pixels (llvmpipe is deterministic). A Renderer
+// holds one OSMesa context and must be used by one thread at a time; for parallel rendering give
+// every thread its own Renderer. Frames do not depend on how many Renderers exist.
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "voxel/base/error.h"
+#include "voxel/geometry/triangle_mesh.h"
+
+namespace jointsynth {
+
+/// An 8-bit RGBA image, row 0 at the top, pixel (x, y) at rgba[4·(y·width + x)].
+struct RgbaImage {
+  int width = 0;
+  int height = 0;
+  std::vector<uint8_t> rgba;  // width·height·4 bytes
+  const uint8_t* Pixel(int x, int y) const { return &rgba[4 * (static_cast<size_t>(y) * width + x)]; }
+};
+
+/// Named views. The camera sits on the named side of the focus and looks at it:
+///   lateral   from −medial,  image up = superior
+///   medial    from +medial,  image up = superior
+///   anterior  from +anterior, image up = superior
+///   posterior from −anterior, image up = superior
+///   superior  from +superior, image up = anterior
+///   oblique   from (anterior − medial + superior)/√3 (antero-latero-superior), image up = superior
+enum class CameraView { kLateral, kMedial, kAnterior, kPosterior, kSuperior, kOblique };
+
+/// "lateral", "medial", "anterior", "posterior", "superior", "oblique" (exact, lower case).
+/// Error (field "view") listing the valid names otherwise.
+Expected<CameraView> ParseCameraView(std::string_view name);
+std::string_view CameraViewName(CameraView view);
+
+/// World directions of the anatomy (scene `[anatomy]`, DESIGN §15). Need not be unit or exactly
+/// orthogonal; they must not be (nearly) parallel.
+struct AnatomicalFrame {
+  Eigen::Vector3d superior_W = Eigen::Vector3d::UnitY();
+  Eigen::Vector3d anterior_W = Eigen::Vector3d::UnitZ();
+  Eigen::Vector3d medial_W = -Eigen::Vector3d::UnitX();
+};
+
+enum class Projection { kPerspective, kOrthographic };
+
+/// A resolved camera: world → eye (right-handed, looking down −z) and the projection volume.
+struct Camera {
+  Eigen::Isometry3d X_EW = Eigen::Isometry3d::Identity();  // world to eye
+  Projection projection = Projection::kPerspective;
+  double half_height = 1;   // orthographic: half the view height, mm; perspective: tan(fov_y/2)
+  double aspect = 1;        // width / height
+  double near_mm = 1, far_mm = 1000;
+  /// Pixel coordinates (x right, y down, pixel centres at +0.5) of a world point; z = eye depth (mm,
+  /// positive in front of the camera).
+  Eigen::Vector3d Project(const Eigen::Vector3d& p_W, int width, int height) const;
+};
+
+struct CameraOptions {
+  CameraView view = CameraView::kOblique;
+  AnatomicalFrame anatomy;
+  Projection projection = Projection::kPerspective;
+  double fov_y_deg = 30;    // perspective only, in (0, 120)
+  double margin = 1.08;     // ≥ 1: the focus box's projection fills 1/margin of the smaller side
+};
+
+/// Frames `focus_W` (world mm, non-empty) for an image of the given aspect (width/height > 0): the
+/// camera looks at the box's centre from the view's direction, at the distance (perspective) or
+/// with the half-height (orthographic) at which all 8 corners fit inside the image with `margin`.
+/// Error (field "anatomy") when the anatomical directions are zero or (nearly) parallel.
+Expected<Camera> FrameCamera(const Eigen::AlignedBox3d& focus_W, double aspect, const CameraOptions& options);
+
+/// One body to draw. The mesh is referenced, not copied, and must outlive the Render call.
+struct RenderBody {
+  const TriangleMesh* mesh_B = nullptr;                       // body frame, mm; triangles CCW outside
+  Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();     // placement
+  Eigen::Vector4f rgba{0.85f, 0.82f, 0.72f, 1.0f};            // components in [0, 1]
+  /// Per-vertex highlight scalar (empty: none). Same length as mesh_B->vertices. A triangle whose
+  /// three values are all ≥ 0.5 is drawn in `highlight_rgba` (its alpha is ignored; the body's is used).
+  std::span<const float> highlight;
+  Eigen::Vector4f highlight_rgba{0.90f, 0.15f, 0.10f, 1.0f};
+};
+
+struct RenderOptions {
+  CameraOptions camera;
+  std::optional<Eigen::AlignedBox3d> focus_W;   // nullopt: the world bounds of all bodies' vertices
+  Eigen::Vector4f background{1.0f, 1.0f, 1.0f, 1.0f};
+  bool lighting = true;                         // false: every fragment is its flat colour (tests)
+  std::string caption;                          // empty: none; '\n' starts a new line
+  int caption_scale = 2;                        // pixels per font pixel, ≥ 1; smaller if the text is too wide
+};
+
+struct RenderResult {
+  RgbaImage image;
+  Camera camera;          // the camera used (for tests and overlays)
+  int64_t triangles = 0;  // triangles drawn
+};
+
+/// An OSMesa context of a fixed image size. Create once and render many frames. Not copyable.
+class Renderer {
+ public:
+  /// width, height in [1, 8192]; msaa_samples 0 (off) or up to the driver's maximum (clamped).
+  /// Error (field "size") when out of range, or (field "renderer") when OSMesa cannot create a
+  /// context (the message says why).
+  static Expected<std::unique_ptr<Renderer>> Create(int width, int height, int msaa_samples = 4);
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  int width() const;
+  int height() const;
+
+  /// Draws `bodies` (at least one, each with a mesh; may be empty meshes) and returns the image.
+  /// Errors: a highlight of the wrong length (field "highlight"), a colour outside [0, 1] (field
+  /// "rgba"), no vertices at all and no focus box (field "focus"), and the camera's errors.
+  Expected<RenderResult> Render(std::span<const RenderBody> bodies, const RenderOptions& options);
+
+ private:
+  struct Impl;
+  explicit Renderer(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Area-weighted vertex normals of `mesh` (unit length; zero for a vertex used by no triangle of
+/// non-zero area). V entries, in the mesh's frame.
+std::vector<Eigen::Vector3f> ComputeVertexNormals(const TriangleMesh& mesh);
+
+/// Draws `text` into `image` with the built-in 5×7 font at (x, y) = top-left pixel, `scale` pixels
+/// per font pixel, over a darkened box (pixels scaled to 35 %) with a 1-font-pixel border. Characters outside ASCII
+/// 32–126 are drawn as '?'. Clipped at the image border.
+void DrawCaption(RgbaImage& image, std::string_view text, int x, int y, int scale);
+
+}  // namespace jointsynth

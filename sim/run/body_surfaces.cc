@@ -1,0 +1,57 @@
+// See body_surfaces.h.
+#include "sim/run/body_surfaces.h"
+
+#include "voxel/geometry/marching_cubes.h"
+
+namespace jointsynth {
+
+BodySurfaces::BodySurfaces(const VoxelBody& fixed, const VoxelBody& moving, const ContactAreaOptions& options,
+                           bool measure_moving)
+    : fixed_(&fixed),
+      moving_(&moving),
+      measure_moving_(measure_moving),
+      surface_(ContactSurface::Build(measure_moving ? moving : fixed, options)) {
+  MarchingCubesOptions mc;
+  mc.iso = options.iso;
+  MarchingCubesResult f = RunMarchingCubes(fixed.grid(), mc);
+  MarchingCubesResult m = RunMarchingCubes(moving.grid(), mc);
+  fixed_mesh_ = std::move(f.mesh);
+  moving_mesh_ = std::move(m.mesh);
+  measured_cells_ = measure_moving ? std::move(m.cells) : std::move(f.cells);
+}
+
+std::vector<float> BodySurfaces::PatchScalar(const Eigen::Isometry3d& motion_W, ContactAreaScratch& scratch) const {
+  const VoxelBody& measured = measure_moving_ ? *moving_ : *fixed_;
+  const VoxelBody& other = measure_moving_ ? *fixed_ : *moving_;
+  const Eigen::Isometry3d X_WM = measure_moving_ ? X_WMoving(motion_W) : X_WFixed();
+  const Eigen::Isometry3d X_WO = measure_moving_ ? X_WFixed() : X_WMoving(motion_W);
+  const std::vector<int64_t> counted =
+      ComputeContactCells(measured, surface_, other, X_WM.inverse() * X_WO, scratch);
+  const TriangleMesh& mesh = measure_moving_ ? moving_mesh_ : fixed_mesh_;
+  std::vector<float> scalar(mesh.vertices.size(), 0.0f);
+  const Eigen::Vector3i& dims = measured.grid().dims();
+  size_t next = 0;  // both lists are in CellLinearIndex order
+  for (const MarchingCubesCell& cell : measured_cells_) {
+    const int64_t id = CellLinearIndex(dims, cell.cell_ijk);
+    while (next < counted.size() && counted[next] < id) ++next;
+    if (next == counted.size()) break;
+    if (counted[next] != id) continue;
+    for (int32_t t = cell.first_triangle; t < cell.first_triangle + cell.triangle_count; ++t)
+      for (int32_t v : mesh.triangles[t]) scalar[v] = 1.0f;
+  }
+  return scalar;
+}
+
+Eigen::AlignedBox3d BodySurfaces::WorldBounds(const std::vector<Eigen::Isometry3d>& motions_W) const {
+  Eigen::AlignedBox3d box;
+  for (const Eigen::Vector3d& p : fixed_mesh_.vertices) box.extend(X_WFixed() * p);
+  Eigen::AlignedBox3d moving_G;
+  for (const Eigen::Vector3d& p : moving_mesh_.vertices) moving_G.extend(p);
+  if (moving_G.isEmpty()) return box;
+  for (const Eigen::Isometry3d& motion : motions_W)
+    for (int c = 0; c < 8; ++c)
+      box.extend(X_WMoving(motion) * moving_G.corner(static_cast<Eigen::AlignedBox3d::CornerType>(c)));
+  return box;
+}
+
+}  // namespace jointsynth

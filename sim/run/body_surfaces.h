@@ -1,0 +1,56 @@
+#pragma once
+// The two bodies' surfaces for rendering and export (render/export commands): each voxel body's
+// marching-cubes surface (voxel/marching_cubes.h, at the contact-area iso) computed once, and the
+// contact patch per pose as a per-vertex scalar on the measured body's surface, computed with the
+// thesis's contact-cell rule (voxel/contact_area.h) without re-running marching cubes.
+//
+// BodySurfaces builds and owns the thesis ContactSurface it needs, whatever area model the scene's
+// method measures with: the robust method's smooth area (voxel/smooth_contact_area.h) has no
+// voxel-set surface, and the display must not depend on which model the run used.
+//
+// Frames: surfaces are in each body's grid frame G (mm); the fixed one is placed by X_WG(fixed),
+// the moving one at a step by motion_W · X_WG(moving), where motion_W is the step's rigid motion
+// (transforms.csv, world → world).
+
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "voxel/base/body.h"
+#include "voxel/contact/contact_area.h"
+#include "voxel/geometry/marching_cubes.h"
+#include "voxel/geometry/triangle_mesh.h"
+
+namespace jointsynth {
+
+class BodySurfaces {
+ public:
+  /// `options` are the contact-area options of the thesis surface built over the measured body
+  /// (fixed unless measure_moving). Both bodies must outlive this object.
+  BodySurfaces(const VoxelBody& fixed, const VoxelBody& moving, const ContactAreaOptions& options,
+               bool measure_moving);
+
+  const TriangleMesh& fixed_G() const { return fixed_mesh_; }
+  const TriangleMesh& moving_G() const { return moving_mesh_; }
+  Eigen::Isometry3d X_WFixed() const { return fixed_->grid().X_WG(); }
+  Eigen::Isometry3d X_WMoving(const Eigen::Isometry3d& motion_W) const { return motion_W * moving_->grid().X_WG(); }
+  bool measure_moving() const { return measure_moving_; }
+
+  /// The measured body's per-vertex contact scalar at the step with motion `motion_W`: 1 on every
+  /// vertex of a counted cell's triangles, 0 elsewhere (the same values as
+  /// BuildContactPatchMeshes(...).surface.vertex_scalar). One value per measured-surface vertex.
+  std::vector<float> PatchScalar(const Eigen::Isometry3d& motion_W, ContactAreaScratch& scratch) const;
+
+  /// World bounds of the fixed surface and of the moving surface at every motion in `motions_W`.
+  Eigen::AlignedBox3d WorldBounds(const std::vector<Eigen::Isometry3d>& motions_W) const;
+
+ private:
+  const VoxelBody* fixed_;
+  const VoxelBody* moving_;
+  bool measure_moving_;
+  ContactSurface surface_;  // the thesis surface over the measured body, built here
+  TriangleMesh fixed_mesh_, moving_mesh_;
+  std::vector<MarchingCubesCell> measured_cells_;  // in CellLinearIndex order
+};
+
+}  // namespace jointsynth

@@ -1,0 +1,118 @@
+#pragma once
+// The report of a run folder (the README's main job): what `jointsynth simulate` leaves next to
+// path.csv / transforms.csv / run.json (sim/run_files.h) so that a researcher can open one page:
+//   animation.gif   the path of motion (GIF: what every browser shows), and animation.mp4 (H.264);
+//   poster.png      the middle feasible step, also the MP4's poster on the page;
+//   plots/dofs.svg|png       every DOF against the stepped value;
+//   plots/measures.svg|png   f, A (mm²) and D (mm) against the stepped value;
+//   index.html      a self-contained page (inline CSS, relative links, no external resource) with the
+//                   animation, the plots, the run summary from run.json (axis direction, inclination,
+//                   deviation, dispersion; steps, evaluations, timings) and path.csv as a table.
+// Also the building blocks that `jointsynth render` and `jointsynth plot` share with it: the step
+// captions, the frames of a run folder, rendering frames in parallel (OSMesa, bridge/renderer.h) and
+// the two path plots (PLplot, bridge/plot.h).
+//
+// Frames: the fixed body at its placement, the moving body at each step's world motion
+// (transforms.csv); the measured body's contact patch in red, the moving body semi-transparent. One
+// camera for every frame (framed on the union of all frames' bounds).
+//
+// Every file appears atomically (temp + rename); a failure leaves the files written before it and
+// no temporary file. Frames and files do not depend on the thread count.
+//
+// This header does not include bridge/renderer.h (its AnatomicalFrame clashes with sim/axis_fit.h's),
+// so that sim/run_files.h users can include it; images are forward-declared.
+
+#include <filesystem>
+#include <functional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "bridge/render/plot.h"
+#include "sim/scene/scene.h"
+#include "voxel/base/error.h"
+
+namespace jointsynth {
+
+struct RgbaImage;  // bridge/renderer.h
+
+/// One frame of a path animation.
+struct PathFrame {
+  double step = 0;                                             // the stepped DOF, file units (mm, deg)
+  Eigen::Isometry3d motion_W = Eigen::Isometry3d::Identity();  // the moving body's world motion
+  std::string caption;                                         // drawn top-left; empty: none
+};
+
+/// "roll 2.50 deg  f 19.80  A 45.60 mm2  D 0.120 mm" from the row of `path` whose step equals
+/// `step` (file units); just "roll 2.50 deg" without a path or a matching row, "... infeasible" for
+/// an infeasible row.
+std::string StepCaption(const Scene& scene, double step, const PathTable* path);
+
+/// The stepped DOF as an axis label, e.g. "horizontal (mm)".
+std::string StepAxisLabel(const MotionSpec& motion);
+
+/// The frames of a run folder: one per row of run_dir/transforms.csv (the feasible steps), captioned
+/// with StepCaption(path). Errors: transforms.csv's (missing, malformed).
+Expected<std::vector<PathFrame>> ReadRunFrames(const Scene& scene, const std::filesystem::path& run_dir,
+                                               const PathTable* path);
+
+struct FrameRenderOptions {
+  int width = 640, height = 480;  // pixels
+  std::string view = "oblique";   // bridge/renderer.h CameraView name
+  int threads = 1;                // OSMesa contexts rendering in parallel (pixels do not depend on it)
+  int msaa = 4;                   // anti-aliasing samples per pixel, 0: off
+};
+
+struct FrameRenderStats {
+  int frames = 0;
+  int threads = 0;       // contexts actually used (≤ frames)
+  double seconds = 0;    // wall time including the surfaces and the sink
+};
+
+/// Called with every image in frame order (index into `frames`). An error stops the rendering and is
+/// returned.
+using FrameSink = std::function<Expected<bool>(size_t index, const RgbaImage& image)>;
+
+/// Builds the two bodies' surfaces once and renders `frames` (at least one) in order, in parallel
+/// chunks, each image handed to `sink`. Errors: a bad view name (field "view"), the renderer's
+/// (size, OSMesa context), the sink's.
+Expected<FrameRenderStats> RenderPathFrames(const Scene& scene, std::span<const PathFrame> frames,
+                                            const FrameRenderOptions& options, const FrameSink& sink);
+
+/// Writes out_dir/dofs.<ext> and out_dir/measures.<ext> (ext "svg" or "png") of `runs` (at least
+/// one; overlaid) and returns the two paths. `title` heads each page. out_dir is created if needed.
+/// Errors: bridge/plot.h's, or an uncreatable folder (file = out_dir).
+Expected<std::vector<std::filesystem::path>> WritePathPlots(std::span<const PathTable> runs,
+                                                            const std::string& step_label,
+                                                            const std::filesystem::path& out_dir,
+                                                            PlotFormat format, int width_px, int height_px,
+                                                            const std::string& title);
+
+struct RunReportOptions {
+  bool render = true;                // false: no animation and no poster (plots and page only)
+  bool mp4 = true, gif = true;       // which animations (with render)
+  FrameRenderOptions frames;         // size, view, threads, msaa
+  int fps = 8;                       // animation frames per second
+  int plot_width = 1200, plot_height = 900;
+  /// Progress: called after each rendered frame (done, total). May be empty.
+  std::function<void(size_t done, size_t total)> on_frame;
+};
+
+struct RunReport {
+  std::filesystem::path index_html;          // run_dir/index.html
+  std::vector<std::filesystem::path> files;  // every file written, index.html last
+  int frames = 0;                            // frames rendered (0 without render or feasible steps)
+  double render_seconds = 0;                 // rendering + encoding
+  double plot_seconds = 0;
+};
+
+/// Reads run_dir's path.csv, transforms.csv and run.json (written by WriteRunFolder for `scene`) and
+/// writes the files listed at the top into run_dir. A run without a feasible step gets no
+/// animation (the page says so). Errors: the run folder's files (missing, malformed), the renderer's,
+/// the encoders', PLplot's, or an unwritable folder; each names the file.
+Expected<RunReport> WriteRunReport(const Scene& scene, const std::filesystem::path& run_dir,
+                                   const RunReportOptions& options = {});
+
+}  // namespace jointsynth

@@ -1,0 +1,80 @@
+#include "sim/scene/scene.h"
+
+#include <cmath>
+#include <string>
+#include <utility>
+
+#include "voxel/imaging/label_body.h"
+#include "voxel/geometry/mesh_io.h"
+#include "voxel/geometry/mesh_voxelize.h"
+#include "voxel/geometry/shapes.h"
+#include "voxel/imaging/volume_io.h"
+
+namespace jointsynth {
+namespace {
+
+std::string BodyField(const SceneSpec& spec, const BodySpec& body, const char* key) {
+  const int index = static_cast<int>(&body - spec.bodies.data());
+  return "body[" + std::to_string(index) + "]." + key;
+}
+
+Error BodyError(const SceneSpec& spec, const BodySpec& body, const char* key, std::string message) {
+  return Error{spec.file.string(), body.line, BodyField(spec, body, key), std::move(message)};
+}
+
+Expected<VoxelGrid> BuildGrid(const SceneSpec& spec, const BodySpec& body) {
+  if (const auto* shape = std::get_if<ShapeSource>(&body.source)) {
+    return MakeShapeGrid(shape->shape, body.voxel_mm, shape->center_mm);
+  }
+  // A file-level error (the file's own name, line and field) keeps its text; the scene's field is
+  // put in front so that the user sees both where in the scene and what in the file.
+  const auto wrap = [&](const char* key, const Error& e) {
+    return BodyError(spec, body, key, e.ToString());
+  };
+  if (const auto* labels = std::get_if<LabelsSource>(&body.source)) {
+    Expected<LabelImage> image = ReadLabelImage(labels->file.string());
+    if (!image.ok()) return wrap("labels.file", image.error());
+    Expected<VoxelGrid> grid = GridFromLabels(*image, labels->labels, body.voxel_mm, labels->file.string());
+    if (!grid.ok()) return wrap("labels.label", grid.error());
+    return grid;
+  }
+  const auto& mesh_source = std::get<MeshSource>(body.source);
+  Expected<TriangleMesh> mesh = ReadMesh(mesh_source.file);
+  if (!mesh.ok()) return wrap("mesh.file", mesh.error());
+  VoxelizeOptions options;
+  options.mesh_name = mesh_source.file.string();
+  Expected<VoxelGrid> grid =
+      VoxelizeMesh(TransformMesh(*mesh, mesh_source.file_to_world), body.voxel_mm, options);
+  if (!grid.ok()) return wrap("mesh.file", grid.error());
+  return grid;
+}
+
+}  // namespace
+
+Expected<Scene> BuildScene(SceneSpec spec) {
+  Scene scene;
+  VoxelBody bodies[2];
+  for (const BodySpec* body : {&spec.FixedBody(), &spec.MovingBody()}) {
+    Expected<VoxelGrid> grid = BuildGrid(spec, *body);
+    if (!grid.ok()) return grid.error();
+    if (grid->CountOccupied() == 0)
+      return BodyError(spec, *body, "source",
+                       "the body has no occupied voxel (no voxel centre lies inside it at this voxel_mm)");
+    bodies[body->fixed ? 0 : 1] = VoxelBody(body->name, std::move(grid).value());
+  }
+  scene.fixed = std::move(bodies[0]);
+  scene.moving = std::move(bodies[1]);
+  const BodySpec& moving = spec.MovingBody();
+  scene.origin_W_mm = moving.origin_mm ? *moving.origin_mm : scene.moving.grid().CentreOfMass_W_mm();
+  scene.R_WN = spec.R_WN();
+  scene.spec = std::move(spec);
+  return scene;
+}
+
+Expected<Scene> LoadScene(const std::filesystem::path& file, const SceneLoadOptions& options) {
+  Expected<SceneSpec> spec = LoadSceneFile(file, options);
+  if (!spec.ok()) return spec.error();
+  return BuildScene(std::move(spec).value());
+}
+
+}  // namespace jointsynth

@@ -1,0 +1,159 @@
+#include "sim/search/contact_evaluator.h"
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+#include "bridge/collision/broad_phase.h"
+#include "voxel/contact/overlap_volume.h"
+
+namespace jointsynth {
+
+ContactAreaOptions ThesisAreaOptions(const SceneSpec& spec) {
+  ContactAreaOptions options;
+  options.iso = spec.contact_area.iso;
+  options.field_vox = spec.contact_area.field_vox;
+  options.perimeter = spec.contact_area.perimeter;
+  return options;
+}
+
+ContactModel::ContactModel(const Scene& s) : scene(s) {
+  const SceneSpec& spec = scene.spec;
+  area_options = ThesisAreaOptions(spec);
+  const bool over_static = spec.motion.area_over == AreaOver::kStatic;
+  const VoxelBody& measured = over_static ? scene.fixed : scene.moving;
+  const VoxelBody& other = over_static ? scene.moving : scene.fixed;
+  if (spec.contact_area.model == AreaModel::kThesis) {
+    surface = ContactSurface::Build(measured, area_options);
+  } else {
+    SmoothContactOptions smooth;
+    smooth.sigma_vox = spec.contact_area.smoothing_vox;
+    smooth_surface = SmoothContactSurface::Build(measured, other, smooth);
+  }
+  overlap_options.subsamples = spec.contact_volume.subsamples;
+  // A sub-sample lies up to (n − 1)/(2n)·√3 voxel from its voxel's centre, and the kernel reaches one
+  // voxel beyond it: the broad phase keeps everything within that reach.
+  const int n = spec.contact_volume.subsamples;
+  double volume_reach_vox = 1.0 + std::sqrt(3.0) * (n - 1) / (2.0 * n);
+  if (spec.contact_volume.model == VolumeModel::kSmooth) {
+    smooth_overlap = SmoothOverlap::Build(scene.fixed, scene.moving, spec.contact_volume.smoothing_vox, n);
+    volume_reach_vox = smooth_overlap.reach_vox();
+  }
+  reach_vox = std::max(area_options.field_vox, volume_reach_vox);
+  volume_options.v0_mm3 = spec.contact_volume.v0_mm3;
+  volume_options.step_mm = spec.ResolvedStep_mm();
+  volume_options.maximum_mm = spec.contact_volume.maximum_mm;
+  volume_options.accuracy_mm = spec.contact_volume.accuracy_mm;
+  volume_options.noncontact_fraction = spec.contact_volume.noncontact_fraction;
+  volume_options.volume_tolerance = spec.contact_volume.volume_tolerance;
+}
+
+struct ContactEvaluator::Impl {
+  Impl(const ContactModel& m, const EvaluatorOptions& options)
+      : model(m),
+        broad_phase(m.scene.fixed, m.scene.moving,
+                    CullOptions{.enabled = options.cull, .reach_vox = m.reach_vox}) {}
+
+  const ContactModel& model;
+  BroadPhase broad_phase;
+  ContactAreaScratch scratch;
+
+  // X_WM of the moving grid at `pose`, and the relative transform into the fixed grid frame.
+  Eigen::Isometry3d MovingGridPose(const PoseVector& pose) const {
+    const Scene& scene = model.scene;
+    return PoseToWorldMotion(pose, scene.origin_W_mm, scene.R_WN) * scene.moving.grid().X_WG();
+  }
+
+  double Overlap(const PoseVector& pose) {
+    const Scene& scene = model.scene;
+    const Eigen::Isometry3d X_WM = MovingGridPose(pose);
+    const CullResult& cull = broad_phase.Update(X_WM);
+    if (!cull.near) return 0.0;
+    const Eigen::Isometry3d X_FM = scene.fixed.grid().X_WG().inverse() * X_WM;
+    if (scene.spec.contact_volume.model == VolumeModel::kSmooth)
+      return model.smooth_overlap.Volume(X_FM, cull.moving_brick_mask).volume_mm3;
+    return ComputeOverlapVolume(scene.fixed, scene.moving, X_FM, cull.moving_brick_mask,
+                                model.overlap_options)
+        .volume_mm3;
+  }
+
+  double Area(const PoseVector& pose) {
+    const Scene& scene = model.scene;
+    const Eigen::Isometry3d X_WM = MovingGridPose(pose);
+    const Eigen::Isometry3d X_WF = scene.fixed.grid().X_WG();
+    const bool over_static = scene.spec.motion.area_over == AreaOver::kStatic;
+    if (scene.spec.contact_area.model == AreaModel::kSmooth) {
+      // X_OM: measured grid frame → other grid frame.
+      return over_static ? model.smooth_surface.Area_mm2(X_WM.inverse() * X_WF)
+                         : model.smooth_surface.Area_mm2(X_WF.inverse() * X_WM);
+    }
+    const CullResult& cull = broad_phase.Update(X_WM);
+    if (!cull.near) return 0.0;
+    if (over_static) {
+      return ComputeContactArea(scene.fixed, model.surface, scene.moving, X_WF.inverse() * X_WM,
+                                scratch, cull.moving_brick_mask)
+          .area_mm2;
+    }
+    return ComputeContactArea(scene.moving, model.surface, scene.fixed, X_WM.inverse() * X_WF,
+                              scratch, cull.fixed_brick_mask)
+        .area_mm2;
+  }
+};
+
+ContactEvaluator::ContactEvaluator(const ContactModel& model, const EvaluatorOptions& options)
+    : impl_(std::make_unique<Impl>(model, options)) {}
+ContactEvaluator::~ContactEvaluator() = default;
+ContactEvaluator::ContactEvaluator(ContactEvaluator&&) noexcept = default;
+
+Eigen::Isometry3d ContactEvaluator::WorldMotion(const PoseVector& pose) const {
+  const Scene& scene = impl_->model.scene;
+  return PoseToWorldMotion(pose, scene.origin_W_mm, scene.R_WN);
+}
+
+double ContactEvaluator::Overlap_mm3(const PoseVector& pose) { return impl_->Overlap(pose); }
+
+double ContactEvaluator::Area_mm2(const PoseVector& pose) { return impl_->Area(pose); }
+
+PoseMeasures ContactEvaluator::EvaluateAtFixedY(const PoseVector& pose) {
+  PoseMeasures m;
+  m.pose = pose;
+  m.volume_mm3 = impl_->Overlap(pose);
+  m.overlap_evaluations = 1;
+  m.area_mm2 = impl_->Area(pose);
+  m.y_contact_mm = pose[1];
+  m.feasible = m.volume_mm3 > 0;
+  if (!m.feasible) m.reason = "the bodies do not overlap at this pose";
+  m.f = m.area_mm2;
+  return m;
+}
+
+PoseMeasures ContactEvaluator::Evaluate(const PoseVector& pose) {
+  PoseMeasures m;
+  m.pose = pose;
+  PoseVector trial = pose;
+  const VolumeConstraintResult v = SolveVolumeConstraint(
+      [&](double y) {
+        trial[1] = y;
+        return impl_->Overlap(trial);
+      },
+      pose[1], impl_->model.volume_options);
+  m.overlap_evaluations = v.evaluations;
+  if (!v.feasible) {
+    m.reason = v.reason;
+    return m;
+  }
+  m.feasible = true;
+  m.pose[1] = v.y_contact_mm;
+  m.y_contact_mm = v.y_contact_mm;
+  m.y_noncontact_mm = v.y_noncontact_mm;
+  m.volume_mm3 = v.volume_mm3;
+  m.D_mm = v.D_mm;
+  m.area_mm2 = impl_->Area(m.pose);
+  // D is only known to the search's accuracy; dividing by at least that keeps f = A/D finite.
+  const double D_floor_mm = std::max(v.D_mm, impl_->model.volume_options.accuracy_mm);
+  m.f = impl_->model.scene.spec.motion.criterion == Criterion::kHamilton ? m.area_mm2 / D_floor_mm
+                                                                        : m.area_mm2;
+  return m;
+}
+
+}  // namespace jointsynth

@@ -1,0 +1,82 @@
+#pragma once
+// ContactEvaluator: "the narrow phase at this pose". For a pose of the moving body it computes the
+// kernel overlap volume (DESIGN §3), solves the volume constraint (§6), and measures the contact
+// area (§4) and the criterion f (§7). The broad phase (bridge/broad_phase.h: FCL brick culling)
+// runs in front of every narrow-phase call unless culling is switched off; culled and unculled
+// results are bitwise identical (tests/bridge).
+//
+// Threading: a ContactModel is immutable and shared; each thread owns its own ContactEvaluator
+// (which holds the broad phase's mutable state and scratch buffers).
+
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "sim/scene/pose.h"
+#include "sim/scene/scene.h"
+#include "sim/search/volume_constraint.h"
+#include "voxel/contact/contact_area.h"
+#include "voxel/contact/overlap_volume.h"
+#include "voxel/contact/smooth_contact_area.h"
+#include "voxel/contact/smooth_overlap_volume.h"
+
+namespace jointsynth {
+
+/// The thesis contact-area options of a scene (iso, field distance, perimeter), whatever its area
+/// model: the render and export surfaces (bridge/body_surfaces.h) use them for both methods.
+ContactAreaOptions ThesisAreaOptions(const SceneSpec& spec);
+
+/// What the measures need beyond the Scene, computed once per scene.
+struct ContactModel {
+  explicit ContactModel(const Scene& scene);
+  const Scene& scene;
+  ContactAreaOptions area_options;
+  ContactSurface surface;                // thesis area model: over the body chosen by motion.area_over
+  SmoothContactSurface smooth_surface;   // smooth area model (the robust method)
+  OverlapOptions overlap_options;
+  SmoothOverlap smooth_overlap;          // smooth volume model (the robust method)
+  VolumeConstraintOptions volume_options;
+  double reach_vox = 1;                  // what the broad phase must keep: the measures' reach
+};
+
+struct EvaluatorOptions {
+  bool cull = true;  // --no-cull: the plain narrow phase, for comparison
+};
+
+/// The measures at one pose. When !feasible, only `reason` (and the pose as given) mean anything;
+/// writers print them as null/empty, never as NaN.
+struct PoseMeasures {
+  bool feasible = false;
+  std::string reason;
+  PoseVector pose = PoseVector::Zero();  // y = y_contact when solved
+  double y_contact_mm = 0, y_noncontact_mm = 0;
+  double D_mm = 0, volume_mm3 = 0, area_mm2 = 0, f = 0;
+  int overlap_evaluations = 0;           // kernel-overlap calls made by the V0 search
+};
+
+class ContactEvaluator {
+ public:
+  ContactEvaluator(const ContactModel& model, const EvaluatorOptions& options = {});
+  ~ContactEvaluator();
+  ContactEvaluator(ContactEvaluator&&) noexcept;
+  ContactEvaluator& operator=(ContactEvaluator&&) = delete;
+
+  /// The moving body's world motion for `pose` (about the scene's origin, in its motion frame).
+  Eigen::Isometry3d WorldMotion(const PoseVector& pose) const;
+  /// Kernel overlap at exactly `pose`.
+  double Overlap_mm3(const PoseVector& pose);
+  /// Contact area at exactly `pose` (over the body chosen by motion.area_over), by the scene's
+  /// area model (thesis voxel sets, or the smooth robust measure).
+  double Area_mm2(const PoseVector& pose);
+  /// Measures at exactly `pose`; D and f are undefined (feasible = true only means V > 0 here;
+  /// `f` is then A, `D_mm` 0).
+  PoseMeasures EvaluateAtFixedY(const PoseVector& pose);
+  /// Solves y for V0 starting from pose[1] (DESIGN §6), then measures A, D and f.
+  PoseMeasures Evaluate(const PoseVector& pose);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace jointsynth

@@ -1,0 +1,311 @@
+#include "sim/search/path_search.h"
+
+#include <chrono>
+#include <cmath>
+#include <map>
+
+#include "sim/search/fletcher_reeves.h"
+#include "voxel/base/demand.h"
+#include "voxel/base/parallel.h"
+
+namespace jointsynth {
+
+EvaluatorPool::EvaluatorPool(const ContactModel& model, int threads, const EvaluatorOptions& options) {
+  JOINTSYNTH_DEMAND(threads >= 1);
+  evaluators_.reserve(threads);
+  for (int t = 0; t < threads; ++t) evaluators_.emplace_back(model, options);
+}
+
+std::vector<PoseMeasures> EvaluatorPool::Evaluate(const std::vector<PoseVector>& poses) {
+  std::vector<PoseMeasures> out(poses.size());
+  ParallelFor(static_cast<int64_t>(poses.size()), threads(),
+              [&](int worker, int64_t i) { out[i] = evaluators_[worker].Evaluate(poses[i]); });
+  return out;
+}
+
+std::vector<double> StepValues(const MotionSpec& motion) {
+  JOINTSYNTH_DEMAND(motion.by != 0);
+  std::vector<double> values;
+  const double span = (motion.to - motion.from) / motion.by;
+  const int n = static_cast<int>(std::floor(span + 0.5 + 1e-9));
+  for (int k = 0; k <= std::max(0, n); ++k) values.push_back(motion.from + k * motion.by);
+  return values;
+}
+
+std::vector<Dof> FreeDofs(const MotionSpec& motion) {
+  std::vector<Dof> free;
+  for (int d = 0; d < kNumDofs; ++d)
+    if (Dof(d) != motion.step && Dof(d) != Dof::kY) free.push_back(Dof(d));
+  return free;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+PoseVector ComposePose(const PoseVector& base, const std::vector<Dof>& free, const Eigen::VectorXd& x) {
+  PoseVector pose = base;
+  for (size_t i = 0; i < free.size(); ++i) pose[static_cast<int>(free[i])] = x[static_cast<Eigen::Index>(i)];
+  return pose;
+}
+
+FletcherReevesOptions OptimizerOptions(const SceneSpec& spec, const std::vector<Dof>& free) {
+  FletcherReevesOptions options;
+  options.gradient_step.resize(static_cast<Eigen::Index>(free.size()));
+  for (size_t i = 0; i < free.size(); ++i) {
+    const Dof dof = free[i];
+    const auto it = spec.optimizer.gradient_step.find(dof);
+    options.gradient_step[static_cast<Eigen::Index>(i)] =
+        it != spec.optimizer.gradient_step.end()
+            ? it->second
+            : DofFromFileUnit(dof, IsAngular(dof) ? OptimizerSpec::kDefaultGradientStepDeg
+                                                  : OptimizerSpec::kDefaultGradientStepMm);
+  }
+  options.line_step = spec.optimizer.line_step;
+  options.line_accuracy = spec.optimizer.line_accuracy;
+  options.gradient_tol = spec.optimizer.gradient_tol;
+  options.max_iterations = spec.optimizer.max_iterations;
+  options.scaled = spec.optimizer.scaled;
+  return options;
+}
+
+// Fletcher–Reeves from `start`. With a trust region (tracking), points whose free DOFs leave
+// centre ± half_width are treated as infeasible, so the polish stays within the capture region.
+StepRecord RunFletcherReevesStep(const ContactModel& model, EvaluatorPool& pool, const PoseVector& start,
+                                 const PoseVector* trust_centre = nullptr, const Eigen::VectorXd* trust_half_width = nullptr) {
+  const SceneSpec& spec = model.scene.spec;
+  const std::vector<Dof> free = FreeDofs(spec.motion);
+  const Eigen::Index n = static_cast<Eigen::Index>(free.size());
+  Eigen::VectorXd x0(n);
+  for (Eigen::Index i = 0; i < n; ++i) x0[i] = start[static_cast<int>(free[i])];
+  const FletcherReevesOptions options = OptimizerOptions(spec, free);
+
+  // Every evaluated point's measures, so the best one needs no re-evaluation.
+  std::map<std::vector<double>, PoseMeasures> seen;
+  const BatchObjective objective = [&](const std::vector<Eigen::VectorXd>& xs) {
+    std::vector<PoseVector> poses;
+    poses.reserve(xs.size());
+    for (const Eigen::VectorXd& x : xs) poses.push_back(ComposePose(start, free, x));
+    std::vector<PoseMeasures> measures = pool.Evaluate(poses);
+    std::vector<std::optional<double>> values(xs.size());
+    for (size_t i = 0; i < xs.size(); ++i) {
+      bool inside = true;
+      if (trust_centre)
+        for (Eigen::Index d = 0; d < n; ++d)
+          inside = inside && std::abs(xs[i][d] - (*trust_centre)[static_cast<int>(free[d])]) <= (*trust_half_width)[d];
+      if (!inside) {
+        measures[i].feasible = false;
+        measures[i].reason = "outside the tracking region around the prediction";
+      }
+      if (measures[i].feasible) values[i] = measures[i].f;
+      seen[std::vector<double>(xs[i].data(), xs[i].data() + n)] = std::move(measures[i]);
+    }
+    return values;
+  };
+  const FletcherReevesResult r = MaximizeFletcherReeves(objective, x0, options);
+  StepRecord record;
+  record.iterations = r.iterations;
+  record.evaluations = r.evaluations;
+  record.stop_reason = std::string(StopReasonName(r.stop_reason));
+  const auto it = seen.find(std::vector<double>(r.x.data(), r.x.data() + n));
+  JOINTSYNTH_DEMAND(it != seen.end());
+  record.measures = it->second;
+  record.decision = "warm_start";
+  if (!record.measures.feasible) {
+    record.stop_reason = "infeasible";
+    record.decision = "none";
+  }
+  return record;
+}
+
+// DESIGN §16 item 2: predict, search a capture grid, polish, never worse than the prediction.
+StepRecord RunTrackingStep(const ContactModel& model, EvaluatorPool& pool, const PoseVector& prediction) {
+  const SceneSpec& spec = model.scene.spec;
+  const std::vector<Dof> free = FreeDofs(spec.motion);
+  const FletcherReevesOptions fr = OptimizerOptions(spec, free);
+  const int samples = spec.optimizer.capture_samples;
+  // The prediction first, then a cross of capture_samples points along each free DOF spanning
+  // ±capture_scale·gradient_step (the prediction's own point is not repeated): 2n·(m − 1)/… points,
+  // one parallel batch.
+  std::vector<PoseVector> poses = {prediction};
+  for (size_t d = 0; d < free.size(); ++d)
+    for (int i = 0; i < samples; ++i) {
+      const double t = samples == 1 ? 0.0 : -1.0 + 2.0 * i / (samples - 1);  // in [−1, 1]
+      if (t == 0.0) continue;
+      PoseVector pose = prediction;
+      pose[static_cast<int>(free[d])] +=
+          t * spec.optimizer.capture_scale * fr.gradient_step[static_cast<Eigen::Index>(d)];
+      poses.push_back(pose);
+    }
+  const std::vector<PoseMeasures> measures = pool.Evaluate(poses);
+  int best = -1;
+  for (size_t i = 0; i < measures.size(); ++i)
+    if (measures[i].feasible && (best < 0 || measures[i].f > measures[best].f)) best = static_cast<int>(i);
+  StepRecord record;
+  if (best < 0) {
+    record.measures = measures.front();
+    record.measures.pose = prediction;
+    record.evaluations = static_cast<int>(poses.size());
+    record.stop_reason = "infeasible";
+    record.decision = "none";
+    return record;
+  }
+  // Polish from the best grid point; its V0 search starts at that point's solved y.
+  PoseVector start = measures[best].pose;
+  // The polish stays within twice the capture region around the prediction: a path of motion is
+  // continuous, and a distant higher f (another contact, off the joint surface) is not this step.
+  const Eigen::VectorXd half_width = 2.0 * spec.optimizer.capture_scale * fr.gradient_step;
+  record = RunFletcherReevesStep(model, pool, start, &prediction, &half_width);
+  record.evaluations += static_cast<int>(poses.size());
+  const PoseMeasures& grid_best = measures[best];
+  const PoseMeasures& predicted = measures[0];
+  if (!record.measures.feasible || record.measures.f < grid_best.f) {
+    record.measures = grid_best;  // cannot happen with a monotone polisher; kept as a guard
+  }
+  record.decision = record.measures.f > grid_best.f ? "polished" : "capture";
+  if (predicted.feasible) record.predicted_f = predicted.f;
+  if (predicted.feasible && predicted.f >= record.measures.f) {
+    record.measures = predicted;
+    record.decision = "predicted";
+  }
+  if (record.stop_reason == "infeasible") record.stop_reason = "converged";
+  return record;
+}
+
+StepRecord RunExhaustiveStep(const ContactModel& model, EvaluatorPool& pool, const PoseVector& base) {
+  const SceneSpec& spec = model.scene.spec;
+  const std::vector<Dof> free = FreeDofs(spec.motion);
+  // Sample lists per free DOF, in pose order; the last DOF varies fastest.
+  std::vector<std::vector<double>> samples;
+  for (Dof dof : free) {
+    const auto it = spec.exhaustive.ranges.find(dof);
+    std::vector<double> values;
+    if (it == spec.exhaustive.ranges.end()) {
+      values.push_back(base[static_cast<int>(dof)]);
+    } else {
+      const SampleRange& range = it->second;
+      for (int s = 0; s < range.samples; ++s)
+        values.push_back(range.samples == 1 ? range.min
+                                            : range.min + (range.max - range.min) * s / (range.samples - 1));
+    }
+    samples.push_back(std::move(values));
+  }
+  std::vector<PoseVector> poses;
+  std::vector<size_t> index(free.size(), 0);
+  for (bool more = true; more;) {
+    PoseVector pose = base;
+    for (size_t d = 0; d < free.size(); ++d) pose[static_cast<int>(free[d])] = samples[d][index[d]];
+    poses.push_back(pose);
+    more = false;
+    for (size_t d = free.size(); d-- > 0;) {
+      if (++index[d] < samples[d].size()) {
+        more = true;
+        break;
+      }
+      index[d] = 0;
+    }
+  }
+  std::vector<PoseMeasures> measures = pool.Evaluate(poses);
+  StepRecord record;
+  record.evaluations = static_cast<int>(poses.size());
+  int best = -1;
+  for (size_t i = 0; i < measures.size(); ++i)
+    if (measures[i].feasible && (best < 0 || measures[i].f > measures[best].f)) best = static_cast<int>(i);
+  if (best < 0) {
+    record.measures = measures.empty() ? PoseMeasures{} : measures.front();
+    record.measures.pose = base;
+    record.stop_reason = "infeasible";
+    record.decision = "none";
+  } else {
+    record.measures = measures[best];
+    record.stop_reason = "grid";
+    record.decision = "grid";
+  }
+  return record;
+}
+
+}  // namespace
+
+std::vector<StepRecord> RunPathSearch(const ContactModel& model, const PathSearchOptions& options,
+                                      std::vector<StepRecord> done) {
+  const SceneSpec& spec = model.scene.spec;
+  const std::vector<double> values = StepValues(spec.motion);
+  JOINTSYNTH_DEMAND(done.size() <= values.size());
+  EvaluatorPool pool(model, options.threads, options.evaluator);
+  const int step_dof = static_cast<int>(spec.motion.step);
+  const bool fr = options.kind == SearchKind::kFletcherReeves;
+  const bool tracking = fr && spec.optimizer.tracking;
+
+  // One step of the chosen search from the history `previous` (the steps before it, lead-in included).
+  const auto run_step = [&](const std::vector<StepRecord>& previous, double value) {
+    // Warm start: the last feasible step's pose (its y is where the V0 search starts). Tracking
+    // extrapolates linearly from the last two steps when both are feasible.
+    PoseVector start = spec.motion.initial;
+    const size_t k = previous.size();
+    if (fr) {
+      if (k >= 1 && previous[k - 1].measures.feasible) {
+        start = previous[k - 1].measures.pose;
+        // Linear in the stepped value, so that a reversal (the lead-in walks away from the first
+        // stepped value's side, the path then comes back) extrapolates the right way.
+        if (tracking && k >= 2 && previous[k - 2].measures.feasible) {
+          const double dv = previous[k - 1].step_value - previous[k - 2].step_value;
+          if (dv != 0)
+            start += (value - previous[k - 1].step_value) / dv *
+                     (previous[k - 1].measures.pose - previous[k - 2].measures.pose);
+        }
+      } else {
+        for (size_t j = k; j-- > 0;)
+          if (previous[j].measures.feasible) {
+            start = previous[j].measures.pose;
+            break;
+          }
+      }
+    }
+    start[step_dof] = value;
+    StepRecord record = !fr       ? RunExhaustiveStep(model, pool, start)
+                        : tracking ? RunTrackingStep(model, pool, start)
+                                   : RunFletcherReevesStep(model, pool, start);
+    record.step_value = value;
+    return record;
+  };
+
+  // Lead-in (tracking only): when the first stepped value is more than half a step from the stepped
+  // DOF's initial value (the scanned pose), the tracker first walks there by |by|, so that it is
+  // warm-started from the scanned pose rather than thrown a whole range away. The lead-in steps are
+  // history for the predictor, not part of the path. They are recomputed on --resume too
+  // (deterministically), so a resumed run predicts exactly as an uninterrupted one.
+  std::vector<StepRecord> history;
+  if (tracking && !values.empty()) {
+    const double from = values.front(), initial = spec.motion.initial[step_dof];
+    const double stride = std::abs(spec.motion.by);
+    const double direction = from > initial ? 1.0 : -1.0;
+    for (int k = 1; std::abs(from - initial) > 0.5 * stride && k * stride < std::abs(from - initial) - 0.5 * stride;
+         ++k)
+      history.push_back(run_step(history, initial + direction * k * stride));
+  }
+  history.insert(history.end(), done.begin(), done.end());
+
+  int new_steps = 0;
+  for (size_t k = done.size(); k < values.size(); ++k) {
+    if (options.max_new_steps >= 0 && new_steps >= options.max_new_steps) break;
+    const auto t0 = Clock::now();
+    StepRecord record = run_step(history, values[k]);
+    record.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    history.push_back(record);
+    done.push_back(std::move(record));
+    ++new_steps;
+    if (options.on_step) options.on_step(done, values.size());
+  }
+  return done;
+}
+
+std::vector<Eigen::Isometry3d> FeasibleWorldMotions(const Scene& scene,
+                                                    const std::vector<StepRecord>& steps) {
+  std::vector<Eigen::Isometry3d> motions;
+  for (const StepRecord& s : steps)
+    if (s.measures.feasible)
+      motions.push_back(PoseToWorldMotion(s.measures.pose, scene.origin_W_mm, scene.R_WN));
+  return motions;
+}
+
+}  // namespace jointsynth

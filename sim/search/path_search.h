@@ -1,0 +1,89 @@
+#pragma once
+// The step loop (DESIGN §9, thesis §4.2.1 Figure 20) and the exhaustive baseline (§5.1).
+//
+// One DOF (motion.step) is stepped from `from` to `to` by `by` (inclusive, to within half a step).
+// At each step the free DOFs (all but the stepped DOF and vertical) are optimised to maximise f,
+// every evaluation solving y for V0 first:
+//  - Fletcher–Reeves (sim/fletcher_reeves.h), warm-started from the previous step's solution (the
+//    first step starts at motion.initial); the V0 search of a step starts at the previous step's y;
+//  - with [optimizer] tracking (the robust method, DESIGN §16 item 2): predict the step's pose by
+//    linear extrapolation of the previous two steps (free DOFs and y), evaluate a capture cross of
+//    capture_samples points along each free DOF spanning ±capture_scale·gradient_step around the
+//    prediction (one parallel batch), polish the best point with Fletcher–Reeves within twice that
+//    region (a trust region: the path is continuous), and keep the prediction if it
+//    is better than the result (never worse than the prediction). `decision` records which won.
+//    When the first stepped value is far from the stepped DOF's initial value, the tracker first
+//    walks there from the initial (scanned) pose by |by| (a lead-in that is not part of the path);
+//  - or the exhaustive baseline: every free DOF sampled on [min, max] × samples ([exhaustive]; a DOF
+//    without a range is held at its initial value), keeping the best f (the first in sample order
+//    on ties). Its stop_reason is "grid".
+// A step where nothing is feasible is recorded as infeasible with empty measures, and the loop goes on.
+//
+// Evaluations within a step are independent and run on `threads` workers, each with its own
+// ContactEvaluator; results do not depend on the thread count.
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "sim/search/contact_evaluator.h"
+
+namespace jointsynth {
+
+struct StepRecord {
+  double step_value = 0;   // the stepped DOF's value, internal units (mm or rad)
+  PoseMeasures measures;   // the best pose (y solved) and its V, D, A, f; measures.feasible
+  int iterations = 0;      // Fletcher–Reeves line searches (0 for the exhaustive search)
+  int evaluations = 0;     // V0-solved contact evaluations this step
+  std::string stop_reason; // converged | max_iterations | line_search_stalled | infeasible | grid
+  /// How the step's pose was chosen: warm_start (thesis FR), polished (tracking: FR improved on the
+  /// capture grid's best), capture (the grid's best, FR found nothing better), predicted (the
+  /// prediction itself), grid (exhaustive), none (infeasible).
+  std::string decision;
+  double seconds = 0;      // wall time of this step
+  /// Tracking only: f at the step's prediction (nullopt when the prediction was infeasible, or for
+  /// the other searches). The tracker never returns a step with measures.f below it.
+  std::optional<double> predicted_f;
+};
+
+/// Evaluates batches of poses on a fixed set of workers, one ContactEvaluator each.
+class EvaluatorPool {
+ public:
+  EvaluatorPool(const ContactModel& model, int threads, const EvaluatorOptions& options = {});
+  int threads() const { return static_cast<int>(evaluators_.size()); }
+  /// Evaluate(pose) for each pose (V0 solved from each pose's y); result[i] belongs to poses[i].
+  std::vector<PoseMeasures> Evaluate(const std::vector<PoseVector>& poses);
+  ContactEvaluator& evaluator(int worker) { return evaluators_[worker]; }
+
+ private:
+  std::vector<ContactEvaluator> evaluators_;
+};
+
+/// The stepped values from..to by `by`, inclusive to within half a step.
+std::vector<double> StepValues(const MotionSpec& motion);
+/// The free DOFs in pose order: every DOF except motion.step and vertical.
+std::vector<Dof> FreeDofs(const MotionSpec& motion);
+
+enum class SearchKind { kFletcherReeves, kExhaustive };
+
+struct PathSearchOptions {
+  SearchKind kind = SearchKind::kFletcherReeves;
+  int threads = 1;
+  EvaluatorOptions evaluator;
+  /// Called after each finished step (also for resumed ones: no), e.g. to write files and progress.
+  std::function<void(const std::vector<StepRecord>& done, size_t total)> on_step;
+  /// Stop after this many *new* steps (−1: run to the end). The run can be resumed later.
+  int max_new_steps = -1;
+};
+
+/// Runs the path from the step after `done` (a resumed run passes the steps already finished, which
+/// must be a prefix of StepValues) to the end, and returns all steps.
+std::vector<StepRecord> RunPathSearch(const ContactModel& model, const PathSearchOptions& options,
+                                      std::vector<StepRecord> done = {});
+
+/// The moving body's world motions of the feasible steps (for the axis fit and the renderer).
+std::vector<Eigen::Isometry3d> FeasibleWorldMotions(const Scene& scene,
+                                                    const std::vector<StepRecord>& steps);
+
+}  // namespace jointsynth

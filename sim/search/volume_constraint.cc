@@ -1,0 +1,160 @@
+#include "sim/search/volume_constraint.h"
+
+#include <cmath>
+
+#include "voxel/base/demand.h"
+
+namespace jointsynth {
+namespace {
+
+// Regula falsi with the Illinois rule for V(y) = level on [a, b], V(a) < level ≤ V(b). Stops when
+// successive estimates differ by less than accuracy_mm, or |V − level| ≤ 1e-9·v0 (with a volume tolerance
+// τ > 0: only when |V − level| ≤ τ·level). Returns y and V(y).
+std::pair<double, double> RefineLevel(const std::function<double(double)>& V, double a, double va, double b,
+                                      double vb, double level, double v0, double accuracy_mm,
+                                      double volume_tolerance) {
+  const double tol_v = volume_tolerance > 0 ? volume_tolerance * level : 1e-9 * v0;
+  // With a volume tolerance the estimate must meet it: the y tests below use a negligible accuracy.
+  if (volume_tolerance > 0) accuracy_mm = 1e-9;
+  double y_best = b, v_best = vb;
+  if (std::abs(vb - level) <= tol_v) return {b, vb};
+  double fa = va - level, fb = vb - level;  // fa < 0 ≤ fb
+  double previous = a;
+  int side = 0;
+  for (int it = 0; it < 200; ++it) {  // Illinois converges superlinearly: 200 is never reached
+    const double y = (fb - fa) != 0 ? a - fa * (b - a) / (fb - fa) : 0.5 * (a + b);
+    const double fy = V(y) - level;
+    y_best = y;
+    v_best = fy + level;
+    if (std::abs(fy) <= tol_v || std::abs(y - previous) < accuracy_mm || std::abs(b - a) < accuracy_mm) break;
+    previous = y;
+    if (fy < 0) {
+      a = y;
+      fa = fy;
+      if (side == -1) fb *= 0.5;  // Illinois: halve the stale end's value
+      side = -1;
+    } else {
+      b = y;
+      fb = fy;
+      if (side == +1) fa *= 0.5;
+      side = +1;
+    }
+  }
+  return {y_best, v_best};
+}
+
+}  // namespace
+
+VolumeConstraintResult SolveVolumeConstraint(const std::function<double(double)>& volume,
+                                             double y_start_mm, const VolumeConstraintOptions& options) {
+  JOINTSYNTH_DEMAND(options.step_mm != 0 && options.maximum_mm > 0 && options.accuracy_mm > 0);
+  JOINTSYNTH_DEMAND(options.v0_mm3 > 0);
+  VolumeConstraintResult result;
+  const auto V = [&](double y) {
+    ++result.evaluations;
+    return volume(y);
+  };
+  const double step = options.step_mm;
+  // Steps are counted, not accumulated, so that positions are exact multiples of the step from
+  // their base and do not drift with round-off.
+  const int max_steps = static_cast<int>(std::floor(options.maximum_mm / std::abs(step) + 1e-9));
+
+  // 1. Back off until there is no overlap, or (ε > 0) until V is below the level ε·V0: only that
+  //    level and V0 need to lie ahead.
+  const double level = options.noncontact_fraction * options.v0_mm3;
+  const auto clear = [&](double v) { return options.noncontact_fraction > 0 ? v < level : v == 0; };
+  double y_base = y_start_mm;
+  double v_base = V(y_base);
+  double y_first_positive = 0;
+  bool have_positive = false;
+  if (!clear(v_base)) {
+    int k = 1;
+    for (; k <= max_steps; ++k) {
+      const double y = y_start_mm - k * step;
+      const double v = V(y);
+      if (clear(v)) {
+        y_first_positive = y_start_mm - (k - 1) * step;  // the last overlapping position met
+        have_positive = true;
+        y_base = y;
+        v_base = v;
+        break;
+      }
+    }
+    if (k > max_steps) {
+      result.reason = "the bodies still overlap after backing off maximum_mm from the start";
+      return result;
+    }
+  }
+
+  // 2. Bracket V0, remembering the last V = 0 and the first V > 0 positions along the way.
+  double y_last_zero = y_base;
+  double y_lo = y_base, v_lo = v_base, y_hi = 0, v_hi = 0;
+  bool bracketed = false;
+  bool any_positive_ahead = false;
+  // For noncontact_fraction ε > 0: the stepping positions just below and at/above ε·V0.
+  double y_below_level = y_base, v_below_level = v_base, y_at_level = 0, v_at_level = 0;
+  bool level_found = false;
+  for (int k = 1; k <= max_steps; ++k) {
+    const double y = y_base + k * step;
+    const double v = V(y);
+    if (v < level) {
+      y_below_level = y;
+      v_below_level = v;
+    } else if (!level_found) {
+      level_found = true;
+      y_at_level = y;
+      v_at_level = v;
+    }
+    if (v == 0) {
+      y_last_zero = y;
+    } else if (!any_positive_ahead) {
+      any_positive_ahead = true;
+      y_first_positive = y;
+      have_positive = true;
+    }
+    if (v >= options.v0_mm3) {
+      y_hi = y;
+      v_hi = v;
+      bracketed = true;
+      break;
+    }
+    y_lo = y;
+    v_lo = v;
+  }
+  if (!bracketed) {
+    result.reason = have_positive ? "V0 is not reached within maximum_mm (the bodies touch but cannot overlap by V0)"
+                                  : "the bodies never touch within maximum_mm";
+    return result;
+  }
+
+  // 3. y_contact by regula falsi with the Illinois rule.
+  const auto [y_c, v_c] = RefineLevel(V, y_lo, v_lo, y_hi, v_hi, options.v0_mm3, options.v0_mm3,
+                                      options.accuracy_mm, options.volume_tolerance);
+
+  double positive = y_first_positive;
+  if (options.noncontact_fraction > 0) {
+    // 4'. y_noncontact where V = ε·V0, bracketed by the stepping positions around that level.
+    JOINTSYNTH_DEMAND(level_found && v_below_level < level);
+    positive = RefineLevel(V, y_below_level, v_below_level, y_at_level, v_at_level, level,
+                           options.v0_mm3, options.accuracy_mm, options.volume_tolerance).first;
+  } else {
+    // 4. y_noncontact by bisection between the last V = 0 and the first V > 0 position.
+    double zero = y_last_zero;
+    while (std::abs(positive - zero) >= options.accuracy_mm) {
+      const double mid = 0.5 * (zero + positive);
+      if (V(mid) > 0)
+        positive = mid;
+      else
+        zero = mid;
+    }
+  }
+
+  result.feasible = true;
+  result.y_contact_mm = y_c;
+  result.volume_mm3 = v_c;
+  result.y_noncontact_mm = positive;
+  result.D_mm = std::abs(y_c - positive);
+  return result;
+}
+
+}  // namespace jointsynth

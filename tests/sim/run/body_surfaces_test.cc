@@ -1,0 +1,99 @@
+// Tests for bridge/body_surfaces.h (the render/export surfaces and per-step contact patch) and
+// bridge/transforms_csv.h.
+#include "sim/run/body_surfaces.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "sim/run/transforms_csv.h"
+#include "voxel/geometry/shapes.h"
+
+namespace jointsynth {
+namespace {
+
+VoxelBody ShapeBody(const std::string& name, ShapeSpec::Kind kind, double size_vox, const Eigen::Vector3d& centre,
+                    std::optional<Eigen::Vector3i> lattice = std::nullopt) {
+  ShapeSpec spec;
+  spec.kind = kind;
+  spec.size_vox = Eigen::Vector3d::Constant(size_vox);
+  spec.lattice = lattice;
+  return VoxelBody(name, MakeShapeGrid(spec, 1.0, centre));
+}
+
+Eigen::Isometry3d Motion(const Eigen::Vector3d& t, double angle) {
+  Eigen::Isometry3d m = Eigen::Isometry3d::Identity();
+  m.linear() = Eigen::AngleAxisd(angle, Eigen::Vector3d(0.3, 1, 0.2).normalized()).toRotationMatrix();
+  m.translation() = t;
+  return m;
+}
+
+// The patch scalar reuses one marching-cubes surface; it must equal the contact-area module's own
+// BuildContactPatchMeshes, which re-runs marching cubes, at every pose — over either body.
+TEST(BodySurfacesTest, PatchScalarMatchesBuildContactPatchMeshes) {
+  // The DESIGN §4 Table 5 set-up: a 9-voxel cube and a sphere of diameter 7 above it.
+  const VoxelBody cube = ShapeBody("cube", ShapeSpec::Kind::kBox, 9, {0, 0, 0});
+  const VoxelBody sphere = ShapeBody("sphere", ShapeSpec::Kind::kSphere, 7, {0.5, 8, 0.5}, Eigen::Vector3i(8, 7, 8));
+  for (bool measure_moving : {false, true}) {
+    const ContactSurface surface = ContactSurface::Build(measure_moving ? sphere : cube);
+    const BodySurfaces s(cube, sphere, surface.options(), measure_moving);
+    ContactAreaScratch scratch;
+    std::vector<int> patch_sizes;
+    for (const Eigen::Isometry3d& motion : {Motion({0, 0, 0}, 0), Motion({0, -1, 0}, 0), Motion({0.3, -2.2, 0.1}, 0.2),
+                                            Motion({0, 5, 0}, 0)}) {
+      const VoxelBody& measured = measure_moving ? sphere : cube;
+      const VoxelBody& other = measure_moving ? cube : sphere;
+      const Eigen::Isometry3d X_WM = measure_moving ? s.X_WMoving(motion) : s.X_WFixed();
+      const Eigen::Isometry3d X_WO = measure_moving ? s.X_WFixed() : s.X_WMoving(motion);
+      const ContactPatchMeshes reference = BuildContactPatchMeshes(measured, surface, other, X_WM.inverse() * X_WO);
+      const std::vector<float> scalar = s.PatchScalar(motion, scratch);
+      ASSERT_EQ(scalar, reference.surface.vertex_scalar);
+      patch_sizes.push_back(static_cast<int>(std::count(scalar.begin(), scalar.end(), 1.0f)));
+      EXPECT_EQ((measure_moving ? s.moving_G() : s.fixed_G()).vertices.size(), scalar.size());
+    }
+    EXPECT_GT(patch_sizes[0], 0) << "T = 8: the thesis's touching case (5 mm² over the cube)";
+    EXPECT_EQ(patch_sizes[3], 0) << "T = 13: 5 mm clear";
+  }
+}
+
+TEST(BodySurfacesTest, WorldBoundsCoverEveryPlacedVertex) {
+  const VoxelBody cube = ShapeBody("cube", ShapeSpec::Kind::kBox, 5, {0, 0, 0});
+  const VoxelBody sphere = ShapeBody("sphere", ShapeSpec::Kind::kSphere, 5, {0, 6, 0});
+  const ContactSurface surface = ContactSurface::Build(cube);
+  const BodySurfaces s(cube, sphere, surface.options(), false);
+  const std::vector<Eigen::Isometry3d> motions = {Motion({0, 0, 0}, 0), Motion({10, 2, -3}, 1.0)};
+  const Eigen::AlignedBox3d box = s.WorldBounds(motions);
+  for (const Eigen::Vector3d& p : s.fixed_G().vertices) EXPECT_TRUE(box.contains(s.X_WFixed() * p));
+  for (const Eigen::Isometry3d& m : motions)
+    for (const Eigen::Vector3d& p : s.moving_G().vertices) EXPECT_TRUE(box.contains(s.X_WMoving(m) * p));
+  // The cube's surface runs through its outer voxel centres: ±2 mm.
+  EXPECT_NEAR(box.min().x(), -2, 1e-12);
+}
+
+TEST(TransformsCsvTest, ReadsRowsAndRejectsBadOnes) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("jointsynth_tcsv_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string header = "step,m00,m01,m02,m03,m10,m11,m12,m13,m20,m21,m22,m23,m30,m31,m32,m33\n";
+  // A rotation of 90° about z and a translation (1, 2, 3).
+  std::ofstream(dir / "t.csv") << header << "-2.5,0,-1,0,1,1,0,0,2,0,0,1,3,0,0,0,1\n";
+  Expected<std::vector<StepTransform>> t = ReadTransformsCsv(dir / "t.csv");
+  ASSERT_TRUE(t.ok()) << t.error().ToString();
+  ASSERT_EQ(t->size(), 1u);
+  EXPECT_EQ((*t)[0].step, -2.5);
+  EXPECT_TRUE(((*t)[0].motion_W * Eigen::Vector3d(1, 0, 0)).isApprox(Eigen::Vector3d(1, 3, 3)));
+  std::ofstream(dir / "bad.csv") << header << "0,1,0,0,0,0,1,0,0,0,0,1,0,0,0,0,1\n0,2,0,0,0,0,1,0,0,0,0,1,0,0,0,0,1\n";
+  Expected<std::vector<StepTransform>> bad = ReadTransformsCsv(dir / "bad.csv");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.error().line, 3);
+  EXPECT_NE(bad.error().message.find("orthonormal"), std::string::npos);
+  std::ofstream(dir / "short.csv") << header << "0,1,0\n";
+  EXPECT_EQ(ReadTransformsCsv(dir / "short.csv").error().line, 2);
+  std::ofstream(dir / "text.csv") << header << "0,1,0,0,x,0,1,0,0,0,0,1,0,0,0,0,1\n";
+  EXPECT_EQ(ReadTransformsCsv(dir / "text.csv").error().field, "m03");
+  std::ofstream(dir / "header.csv") << "step,a\n";
+  EXPECT_EQ(ReadTransformsCsv(dir / "header.csv").error().line, 1);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace jointsynth

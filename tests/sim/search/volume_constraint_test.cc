@@ -1,0 +1,150 @@
+// Tests sim/volume_constraint.h on the analytic overlap model of two 2×2×2 unit cubes (the thesis's
+// Table 2 kernel, DESIGN §3) and on the worked example of DESIGN §6.
+#include "sim/search/volume_constraint.h"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "voxel/contact/kernel.h"
+#include "voxel/contact/overlap_volume.h"
+#include "voxel/geometry/shapes.h"
+
+namespace jointsynth {
+namespace {
+
+// The exact kernel overlap of two 2×2×2 unit cubes at vertical centre distance t, derived by hand:
+// each of the 4 moving voxels of the lower layer sits exactly above a fixed voxel of the upper
+// layer at vertical distance d = t − 1 (for 1 ≤ t ≤ 2), every other corner is ≥ 1 away, so
+// V = 4·p(t − 1); for 0 ≤ t ≤ 1 the lower layer is fully inside (4) and the upper layer adds 4·p(t).
+double TwoCubeOverlap(double t) {
+  if (t >= 2) return 0;
+  if (t >= 1) return 4 * ParabolicKernel::Value(t - 1);
+  return 4 + 4 * ParabolicKernel::Value(t);
+}
+
+TEST(VolumeConstraint, AnalyticModelMatchesThesisTable2) {
+  // Guards the model used below against the published numbers (DESIGN §3).
+  EXPECT_NEAR(TwoCubeOverlap(1.75), 1.124433, 1e-6);
+  EXPECT_NEAR(TwoCubeOverlap(0.25), 7.124434, 1e-6);
+}
+
+TEST(VolumeConstraint, WorkedExampleOfDesignSection6) {
+  VolumeConstraintOptions options;
+  options.v0_mm3 = 2.165911;
+  options.step_mm = -0.25;
+  options.maximum_mm = 20;
+  options.accuracy_mm = 1e-4;
+  const VolumeConstraintResult r = SolveVolumeConstraint(TwoCubeOverlap, 3.0, options);
+  ASSERT_TRUE(r.feasible) << r.reason;
+  EXPECT_NEAR(r.y_contact_mm, 1.5, options.accuracy_mm);
+  EXPECT_NEAR(r.y_noncontact_mm, 2.0, options.accuracy_mm);
+  EXPECT_NEAR(r.D_mm, 0.5, 2 * options.accuracy_mm);
+}
+
+TEST(VolumeConstraint, MatchesTheAnalyticInverseForManyV0AndStarts) {
+  for (double v0 : {0.1, 0.5, 1.0, 2.0, 3.9, 4.5, 6.0, 7.9}) {
+    for (double start : {2.3, 5.0, 1.2, 0.4}) {  // the last two start overlapping: back off first
+      for (double accuracy : {1e-2, 1e-3, 1e-5}) {
+        VolumeConstraintOptions options;
+        options.v0_mm3 = v0;
+        options.step_mm = -0.3;
+        options.accuracy_mm = accuracy;
+        const VolumeConstraintResult r = SolveVolumeConstraint(TwoCubeOverlap, start, options);
+        ASSERT_TRUE(r.feasible) << "v0 " << v0 << " start " << start;
+        // Invert V analytically: V is strictly decreasing in t on (0, 2).
+        double lo = 0, hi = 2;
+        for (int i = 0; i < 200; ++i) {
+          const double mid = 0.5 * (lo + hi);
+          (TwoCubeOverlap(mid) > v0 ? lo : hi) = mid;
+        }
+        const double t_exact = 0.5 * (lo + hi);
+        // The slope |dV/dt| ≥ 4·min|p'| = 4·0.50 on [0, 2], so the y tolerance implied by the
+        // stopping rule is accuracy (successive estimates) or 1e-9·V0 / slope.
+        EXPECT_NEAR(r.y_contact_mm, t_exact, accuracy) << "v0 " << v0 << " start " << start;
+        EXPECT_NEAR(r.y_noncontact_mm, 2.0, accuracy);
+        EXPECT_NEAR(r.D_mm, 2.0 - t_exact, 2 * accuracy);
+        EXPECT_NEAR(r.volume_mm3, TwoCubeOverlap(r.y_contact_mm), 1e-12);
+      }
+    }
+  }
+}
+
+TEST(VolumeConstraint, UnreachableV0IsAFlaggedResult) {
+  VolumeConstraintOptions options;
+  options.v0_mm3 = 100;  // more than the 8 mm³ the cubes can ever overlap
+  options.step_mm = -0.25;
+  options.maximum_mm = 10;
+  const VolumeConstraintResult r = SolveVolumeConstraint(TwoCubeOverlap, 3.0, options);
+  EXPECT_FALSE(r.feasible);
+  EXPECT_NE(r.reason.find("V0 is not reached"), std::string::npos) << r.reason;
+  EXPECT_FALSE(std::isnan(r.D_mm));
+}
+
+TEST(VolumeConstraint, BodiesThatNeverTouchAreAFlaggedResult) {
+  VolumeConstraintOptions options;
+  options.step_mm = -0.5;
+  options.maximum_mm = 5;
+  const VolumeConstraintResult r = SolveVolumeConstraint(TwoCubeOverlap, 30.0, options);
+  EXPECT_FALSE(r.feasible);
+  EXPECT_NE(r.reason.find("never touch"), std::string::npos) << r.reason;
+}
+
+TEST(VolumeConstraint, OverlapThatNeverClearsIsAFlaggedResult) {
+  VolumeConstraintOptions options;
+  options.maximum_mm = 1;
+  const VolumeConstraintResult r =
+      SolveVolumeConstraint([](double) { return 5.0; }, 0.0, options);
+  EXPECT_FALSE(r.feasible);
+  EXPECT_NE(r.reason.find("still overlap"), std::string::npos) << r.reason;
+}
+
+TEST(VolumeConstraint, WorksOnTheRealKernelOverlap) {
+  ShapeSpec box;
+  box.size_vox = Eigen::Vector3d::Constant(2);
+  const VoxelBody lower("lower", MakeShapeGrid(box, 1.0, {0, 0, 0}));
+  const VoxelBody upper("upper", MakeShapeGrid(box, 1.0, {0, 0, 0}));
+  const auto V = [&](double y) {
+    Eigen::Isometry3d X_FM = Eigen::Isometry3d::Identity();
+    X_FM.translation() = Eigen::Vector3d(0, y, 0);
+    return ComputeOverlapVolume(lower, upper, X_FM).volume_mm3;
+  };
+  VolumeConstraintOptions options;
+  options.v0_mm3 = 2.165911;
+  options.step_mm = -0.25;
+  options.accuracy_mm = 1e-6;
+  const VolumeConstraintResult r = SolveVolumeConstraint(V, 3.0, options);
+  ASSERT_TRUE(r.feasible);
+  EXPECT_NEAR(r.y_contact_mm, 1.5, 1e-6);
+  EXPECT_NEAR(r.D_mm, 0.5, 2e-6);
+}
+
+// The robust settings on a smooth model with a known inverse: V(y) = exp(−y) for all y (never 0, a
+// long tail like a blurred field's). With ε = 0.1 the back-off from an overlapping start must stop
+// below ε·V0 (V never clears), and with volume_tolerance τ both levels are met to τ: y_c = −ln V0,
+// y_n = −ln(ε V0), D = ln(1/ε), whatever the start.
+TEST(VolumeConstraint, RobustLevelsOnASmoothTailMeetTheVolumeTolerance) {
+  const auto V = [](double y) { return std::exp(-y); };
+  VolumeConstraintOptions options;
+  options.v0_mm3 = 2.0;
+  options.step_mm = -0.25;
+  options.maximum_mm = 20;
+  options.accuracy_mm = 0.05;  // coarse: the volume tolerance must govern
+  options.noncontact_fraction = 0.1;
+  options.volume_tolerance = 1e-6;
+  for (double start : {-3.0, -0.4, 0.0, 2.7, 6.0}) {
+    const VolumeConstraintResult r = SolveVolumeConstraint(V, start, options);
+    ASSERT_TRUE(r.feasible) << r.reason << " start " << start;
+    EXPECT_NEAR(V(r.y_contact_mm), 2.0, 1e-6 * 2.0) << start;
+    EXPECT_NEAR(V(r.y_noncontact_mm), 0.2, 1e-6 * 0.2) << start;
+    EXPECT_NEAR(r.D_mm, std::log(10.0), 1e-5) << start;
+  }
+  // Without the volume tolerance the same solve stops on accuracy_mm: D is only that good.
+  options.volume_tolerance = 0;
+  const VolumeConstraintResult coarse = SolveVolumeConstraint(V, 2.7, options);
+  ASSERT_TRUE(coarse.feasible);
+  EXPECT_NEAR(coarse.D_mm, std::log(10.0), 2 * options.accuracy_mm);
+}
+
+}  // namespace
+}  // namespace jointsynth

@@ -1,0 +1,102 @@
+// Tests the robust method's contracts on the screw-joint phantoms (sim/phantom_validation.h,
+// DESIGN §16, issue "make the model testable"):
+//  - the smoothness contract: along the true path (every pose congruent) the robust f varies by at
+//    most 5% between neighbouring samples, and the scanned, lattice-aligned pose scores no higher than
+//    its neighbours, on both phantom kinds; the thesis model's variation is printed beside it (and is
+//    far larger: its aliasing is what the robust measures remove);
+//  - tracking never returns a step worse than its prediction, and decides something else than the
+//    prediction on some steps;
+//  - the robust path does not depend on the thread count.
+// The axis recovery itself (every phantom within 3°) is the `validate_phantoms` ctest.
+#include "sim/validation/phantom_validation.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include "sim/search/path_search.h"
+#include "sim/scene/scene.h"
+#include "sim/scene/scene_file.h"
+
+namespace jointsynth {
+namespace {
+
+std::filesystem::path WritePhantom(const ScrewPhantom& p, const std::string& name) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("jointsynth_pv_" + name + "_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  EXPECT_TRUE(WriteScrewPhantom(p, dir, false).ok());
+  return dir;
+}
+
+class TruePathContract : public ::testing::TestWithParam<ScrewKind> {};
+
+TEST_P(TruePathContract, RobustFIsSmoothAndDoesNotRewardTheAlignedPose) {
+  ScrewPhantomOptions o;
+  o.kind = GetParam();
+  Expected<ScrewPhantom> p = MakeScrewPhantom(o);
+  ASSERT_TRUE(p.ok()) << p.error().ToString();
+  const std::filesystem::path dir = WritePhantom(*p, ScrewKindName(o.kind));
+  Expected<TruePathProfile> robust = MeasureTruePath(*p, dir / "scene.toml", Method::kRobust, 0.5, 2);
+  Expected<TruePathProfile> thesis = MeasureTruePath(*p, dir / "scene.toml", Method::kThesis, 0.5, 2);
+  ASSERT_TRUE(robust.ok() && thesis.ok());
+  ASSERT_EQ(robust->roll_deg.size(), 41u);  // −10…10 by 0.5, roll 0 included
+  for (const PoseMeasures& m : robust->measures) ASSERT_TRUE(m.feasible) << m.reason;
+  std::printf("%s: f along the true path, step variation robust %.2f%% (thesis %.1f%%), spread robust %.1f%% "
+              "(thesis %.1f%%), aligned/neighbours robust %.3f (thesis %.3f)\n",
+              ScrewKindName(o.kind), 100 * robust->max_step_variation, 100 * thesis->max_step_variation,
+              100 * robust->spread, 100 * thesis->spread, robust->aligned_ratio, thesis->aligned_ratio);
+  EXPECT_LE(robust->max_step_variation, 0.05);
+  EXPECT_LE(robust->aligned_ratio, 1.0);
+  EXPECT_GT(thesis->max_step_variation, 0.05);  // the thesis's aliasing, which the contract excludes
+  // The scene's own steps (2.5°) are a subset: the contract holds there a fortiori.
+}
+
+INSTANTIATE_TEST_SUITE_P(Kinds, TruePathContract, ::testing::Values(ScrewKind::kBarrel, ScrewKind::kTorus),
+                         [](const auto& param_info) { return std::string(ScrewKindName(param_info.param)); });
+
+std::vector<StepRecord> RunRobust(const std::filesystem::path& scene_file, int threads) {
+  Expected<Scene> scene = LoadScene(scene_file);
+  EXPECT_TRUE(scene.ok());
+  const ContactModel model(*scene);
+  PathSearchOptions search;
+  search.threads = threads;
+  return RunPathSearch(model, search);
+}
+
+TEST(RobustTracking, NeverWorseThanThePredictionAndIndependentOfThreads) {
+  ScrewPhantomOptions o;
+  o.voxel_mm = 1.0;  // coarse: a quick run; the property does not depend on h
+  o.roll_by_deg = 5.0;
+  Expected<ScrewPhantom> p = MakeScrewPhantom(o);
+  ASSERT_TRUE(p.ok()) << p.error().ToString();
+  const std::filesystem::path dir = WritePhantom(*p, "tracking");
+  const std::vector<StepRecord> one = RunRobust(dir / "scene.toml", 1);
+  const std::vector<StepRecord> two = RunRobust(dir / "scene.toml", 2);
+  ASSERT_EQ(one.size(), 5u);
+  int checked = 0, moved = 0;
+  for (const StepRecord& s : one) {
+    ASSERT_TRUE(s.measures.feasible) << s.measures.reason;
+    if (s.predicted_f) {
+      ++checked;
+      EXPECT_GE(s.measures.f, *s.predicted_f) << "step " << s.step_value;
+    }
+    moved += s.decision != "predicted";
+    EXPECT_TRUE(s.decision == "predicted" || s.decision == "capture" || s.decision == "polished") << s.decision;
+  }
+  EXPECT_EQ(checked, 5);
+  EXPECT_GT(moved, 0);
+  ASSERT_EQ(two.size(), one.size());
+  for (size_t k = 0; k < one.size(); ++k) {
+    EXPECT_EQ(one[k].measures.pose, two[k].measures.pose) << "step " << k;
+    EXPECT_EQ(one[k].measures.f, two[k].measures.f) << "step " << k;
+    EXPECT_EQ(one[k].decision, two[k].decision);
+  }
+}
+
+}  // namespace
+}  // namespace jointsynth

@@ -1,0 +1,102 @@
+// Tests voxel/smooth_overlap_volume.h: the robust overlap measures the geometric overlap of the
+// voxel bodies' surfaces (analytic box penetration), is exactly 0 beyond its reach, varies smoothly
+// with sub-voxel motion where the thesis kernel jumps, does not reward lattice alignment, and the
+// broad phase's mask contract (masked bricks beyond reach leave V bitwise unchanged).
+#include "voxel/contact/smooth_overlap_volume.h"
+
+#include <cmath>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "voxel/contact/overlap_volume.h"
+#include "voxel/geometry/shapes.h"
+
+namespace jointsynth {
+namespace {
+
+VoxelBody Box(const Eigen::Vector3d& size_vox, const Eigen::Vector3d& center_mm, double h = 1.0) {
+  ShapeSpec box;
+  box.kind = ShapeSpec::Kind::kBox;
+  box.size_vox = size_vox;
+  return VoxelBody("box", MakeShapeGrid(box, h, center_mm));
+}
+
+Eigen::Isometry3d Relative(const VoxelBody& fixed, const VoxelBody& moving, const Eigen::Isometry3d& motion_W) {
+  return fixed.grid().X_WG().inverse() * motion_W * moving.grid().X_WG();
+}
+
+Eigen::Isometry3d Translation(const Eigen::Vector3d& t) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation() = t;
+  return X;
+}
+
+// A 20³ fixed box (faces at ±10 mm as a union of unit cubes) and an 8³ moving box whose lower face
+// is pushed p mm into the fixed box's upper face: the overlap of the two solids is 64·p mm³.
+TEST(SmoothOverlap, MeasuresTheGeometricPenetrationOfBoxes) {
+  const VoxelBody fixed = Box(Eigen::Vector3d::Constant(20), Eigen::Vector3d::Zero());
+  const VoxelBody moving = Box(Eigen::Vector3d::Constant(8), Eigen::Vector3d(0, 14, 0));  // lower face at y = 10
+  const SmoothOverlap overlap = SmoothOverlap::Build(fixed, moving, 0.8, 2);
+  for (double p : {1.0, 1.37, 2.0, 2.5, 3.9}) {
+    const double v = overlap.Volume(Relative(fixed, moving, Translation({0.3, -p, 0.1}))).volume_mm3;
+    EXPECT_NEAR(v, 64 * p, 0.01 * 64 * p) << "p = " << p;
+  }
+}
+
+TEST(SmoothOverlap, IsExactlyZeroBeyondItsReach) {
+  const VoxelBody fixed = Box(Eigen::Vector3d::Constant(20), Eigen::Vector3d::Zero());
+  const VoxelBody moving = Box(Eigen::Vector3d::Constant(8), Eigen::Vector3d(0, 14, 0));
+  const SmoothOverlap overlap = SmoothOverlap::Build(fixed, moving, 0.8, 2);
+  // Centres: fixed top row at y = 9.5, moving bottom row at 10.5 + lift.
+  const double gap_vox = overlap.reach_vox() - 1.0;
+  EXPECT_EQ(overlap.Volume(Relative(fixed, moving, Translation({0, gap_vox + 1e-6, 0}))).volume_mm3, 0.0);
+  EXPECT_GT(overlap.Volume(Relative(fixed, moving, Translation({0, -0.2, 0}))).volume_mm3, 0.0);
+}
+
+// Sub-voxel motion: pressing the box in by 1/40 voxel at a time, V rises in steps of 64/40 mm³ to
+// within 10% everywhere (smooth), while the thesis kernel's steps vary far more (it is piecewise
+// smooth with kinks at every lattice crossing); and sliding sideways by a sub-voxel amount, which
+// changes no geometric overlap, leaves V within 0.5% (no reward for lattice alignment).
+TEST(SmoothOverlap, VariesSmoothlyAndDoesNotRewardAlignment) {
+  const VoxelBody fixed = Box(Eigen::Vector3d::Constant(20), Eigen::Vector3d::Zero());
+  const VoxelBody moving = Box(Eigen::Vector3d::Constant(8), Eigen::Vector3d(0, 14, 0));
+  const SmoothOverlap overlap = SmoothOverlap::Build(fixed, moving, 0.8, 2);
+  const auto V = [&](const Eigen::Vector3d& t) { return overlap.Volume(Relative(fixed, moving, Translation(t))).volume_mm3; };
+  double worst = 0, worst_thesis = 0;
+  for (int i = 0; i < 40; ++i) {
+    const double p0 = 1.0 + i / 40.0, p1 = p0 + 1 / 40.0;
+    worst = std::max(worst, std::abs((V({0, -p1, 0}) - V({0, -p0, 0})) / (64 / 40.0) - 1));
+    const double t0 = ComputeOverlapVolume(fixed, moving, Relative(fixed, moving, Translation({0, -p0, 0}))).volume_mm3;
+    const double t1 = ComputeOverlapVolume(fixed, moving, Relative(fixed, moving, Translation({0, -p1, 0}))).volume_mm3;
+    worst_thesis = std::max(worst_thesis, std::abs((t1 - t0) / (64 / 40.0) - 1));
+  }
+  EXPECT_LT(worst, 0.10);
+  EXPECT_GT(worst_thesis, 3 * worst);
+  const double aligned = V({0, -1.5, 0});
+  for (double dx : {0.125, 0.25, 0.5, 0.75})
+    EXPECT_NEAR(V({dx, -1.5, dx / 2}), aligned, 0.005 * aligned) << "dx = " << dx;
+}
+
+TEST(SmoothOverlap, MaskedBricksBeyondReachLeaveVBitwiseUnchanged) {
+  const VoxelBody fixed = Box(Eigen::Vector3d::Constant(20), Eigen::Vector3d::Zero());
+  const VoxelBody moving = Box(Eigen::Vector3d(8, 30, 8), Eigen::Vector3d(0, 24.5, 0));  // tall: bricks far above
+  const SmoothOverlap overlap = SmoothOverlap::Build(fixed, moving, 0.8, 2);
+  const Eigen::Isometry3d X = Relative(fixed, moving, Translation({0.2, -1.3, 0}));
+  const double full = overlap.Volume(X).volume_mm3;
+  std::vector<uint8_t> mask(moving.bricks().bricks().size(), 1);
+  int dropped = 0;
+  for (size_t b = 0; b < mask.size(); ++b) {
+    const Brick& brick = moving.bricks().bricks()[b];
+    int lowest = 1 << 30;
+    for (int32_t q = 0; q < brick.count; ++q)
+      lowest = std::min(lowest, moving.bricks().voxels()[brick.first + q].y());
+    // Moving grid index y → world y = index·h + origin; drop bricks whose lowest voxel is > 6 voxels up.
+    if ((moving.grid().X_WG() * Eigen::Vector3d(0, lowest, 0)).y() - 1.3 > 10 + 6) mask[b] = 0, ++dropped;
+  }
+  ASSERT_GT(dropped, 0);
+  EXPECT_EQ(overlap.Volume(X, mask).volume_mm3, full);
+}
+
+}  // namespace
+}  // namespace jointsynth

@@ -1,0 +1,363 @@
+// Tests voxel/volume_io.h: round trips, the LPS convention against hand-written headers (so that
+// the expected geometry does not come from ITK), DICOM slice order, and one-line errors.
+#include "voxel/imaging/volume_io.h"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+namespace jointsynth {
+namespace {
+
+namespace fs = std::filesystem;
+
+class VolumeIo : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() /
+           ("jointsynth_volume_io_" + std::to_string(::getpid()) + "_" + info->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+  // Files in the test folder, to check that no temporary file is left behind.
+  std::vector<std::string> Listing() const {
+    std::vector<std::string> names;
+    for (const auto& e : fs::directory_iterator(dir_)) names.push_back(e.path().filename().string());
+    std::sort(names.begin(), names.end());
+    return names;
+  }
+  fs::path dir_;
+};
+
+Eigen::Matrix3d Rotation(double rx, double ry, double rz) {
+  return (Eigen::AngleAxisd(rz, Eigen::Vector3d::UnitZ()) *
+          Eigen::AngleAxisd(ry, Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(rx, Eigen::Vector3d::UnitX()))
+      .toRotationMatrix();
+}
+
+ImageGeometry ObliqueGeometry() {
+  ImageGeometry g;
+  g.dims = {7, 5, 4};
+  g.spacing_mm = {0.625, 0.75, 1.05};
+  g.origin_mm = {-12.5, 33.25, 7.0};
+  g.direction = Rotation(0.3, -0.2, 0.5);
+  return g;
+}
+
+ScalarImage RandomScalar(const ImageGeometry& g, unsigned seed) {
+  ScalarImage img;
+  img.geometry = g;
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(-1000.f, 3000.f);
+  img.data.resize(g.size());
+  for (float& v : img.data) v = u(rng);
+  return img;
+}
+
+LabelImage RandomLabels(const ImageGeometry& g, unsigned seed) {
+  LabelImage img;
+  img.geometry = g;
+  std::mt19937 rng(seed);
+  std::uniform_int_distribution<int> u(0, 65535);
+  img.data.resize(g.size());
+  for (uint16_t& v : img.data) v = static_cast<uint16_t>(u(rng));
+  return img;
+}
+
+// NIfTI-1 stores spacing, origin and the sform in float32 (and the rotation as a float32
+// quaternion), so geometry survives to ~1e-7 relative; 1e-5 mm / 1e-6 covers that with margin.
+// NRRD and MetaImage are text with enough digits for the same tolerance.
+void ExpectSameGeometry(const ImageGeometry& a, const ImageGeometry& b) {
+  EXPECT_EQ(a.dims, b.dims);
+  EXPECT_LT((a.spacing_mm - b.spacing_mm).cwiseAbs().maxCoeff(), 1e-5);
+  EXPECT_LT((a.origin_mm - b.origin_mm).cwiseAbs().maxCoeff(), 1e-5);
+  EXPECT_LT((a.direction - b.direction).cwiseAbs().maxCoeff(), 1e-6) << a.direction << "\nvs\n"
+                                                                     << b.direction;
+}
+
+void ExpectOneLineNaming(const Error& e, const std::string& path) {
+  const std::string s = e.ToString();
+  EXPECT_NE(s.find(path), std::string::npos) << s;
+  EXPECT_EQ(s.find('\n'), std::string::npos) << s;
+}
+
+TEST_F(VolumeIo, ScalarRoundTripsKeepValuesAndGeometry) {
+  for (const char* name : {"a.nii", "a.nii.gz", "a.nrrd", "a.mha"}) {
+    SCOPED_TRACE(name);
+    const ScalarImage img = RandomScalar(ObliqueGeometry(), 7);
+    ASSERT_TRUE(WriteScalarImage(img, Path(name)).ok());
+    auto back = ReadScalarImage(Path(name));
+    ASSERT_TRUE(back.ok()) << back.error().ToString();
+    ExpectSameGeometry(back->geometry, img.geometry);
+    EXPECT_EQ(back->data, img.data);  // float32 in, float32 out: bit-identical
+  }
+  EXPECT_EQ(Listing(), (std::vector<std::string>{"a.mha", "a.nii", "a.nii.gz", "a.nrrd"}));
+}
+
+TEST_F(VolumeIo, LabelRoundTripsKeepEveryUint16) {
+  for (const char* name : {"l.nii.gz", "l.seg.nrrd", "l.mha"}) {
+    SCOPED_TRACE(name);
+    ImageGeometry g = ObliqueGeometry();
+    g.direction.col(0) *= -1;  // left-handed (det −1), as many NIfTI files are in LPS
+    const LabelImage img = RandomLabels(g, 11);
+    ASSERT_TRUE(WriteLabelImage(img, Path(name)).ok());
+    auto back = ReadLabelImage(Path(name));
+    ASSERT_TRUE(back.ok()) << back.error().ToString();
+    ExpectSameGeometry(back->geometry, img.geometry);
+    EXPECT_EQ(back->data, img.data);
+  }
+}
+
+// ---- Hand-written files: the expected geometry comes from the format specifications. ----
+
+void Put(std::vector<char>& buf, size_t offset, const void* src, size_t n) {
+  std::memcpy(buf.data() + offset, src, n);
+}
+template <class T>
+void PutValue(std::vector<char>& buf, size_t offset, T v) {
+  Put(buf, offset, &v, sizeof v);
+}
+
+// A NIfTI-1 single file (.nii) with int16 data v(i, j, k) = i + 10 j + 100 k, written byte by
+// byte from the NIfTI-1 header layout (nifti1.h: dim @40, datatype @70, bitpix @72, pixdim @76,
+// vox_offset @108, qform_code @252, sform_code @254, quatern_b/c/d @256, qoffset @268, srow_x/y/z
+// @280/296/312, magic "n+1" @344). Its sform and qform both map ijk to RAS mm:
+//   R_ras = rotation by +90° about z (i → +A, j → −R, k → +S), spacing (0.5, 0.75, 2), offset
+//   (10, −20, 30) mm RAS. The quaternion of that rotation is (cos 45°, 0, 0, sin 45°).
+std::vector<char> HandWrittenNifti(const int dims[3], int sform_code, int qform_code) {
+  const int n = dims[0] * dims[1] * dims[2];
+  std::vector<char> buf(352 + 2 * n, 0);
+  PutValue<int32_t>(buf, 0, 348);
+  const int16_t dim[8] = {3, static_cast<int16_t>(dims[0]), static_cast<int16_t>(dims[1]),
+                          static_cast<int16_t>(dims[2]), 1, 1, 1, 1};
+  Put(buf, 40, dim, sizeof dim);
+  PutValue<int16_t>(buf, 70, 4);   // NIFTI_TYPE_INT16
+  PutValue<int16_t>(buf, 72, 16);  // bitpix
+  const float pixdim[8] = {1.f, 0.5f, 0.75f, 2.f, 1.f, 1.f, 1.f, 1.f};  // pixdim[0] = qfac = 1
+  Put(buf, 76, pixdim, sizeof pixdim);
+  PutValue<float>(buf, 108, 352.f);
+  PutValue<float>(buf, 112, 1.f);  // scl_slope
+  buf[123] = 2;                    // xyzt_units: mm
+  PutValue<int16_t>(buf, 252, static_cast<int16_t>(qform_code));
+  PutValue<int16_t>(buf, 254, static_cast<int16_t>(sform_code));
+  const float s = static_cast<float>(std::sqrt(0.5));
+  const float quat[6] = {0.f, 0.f, s, 10.f, -20.f, 30.f};  // b, c, d, qoffset x, y, z
+  Put(buf, 256, quat, sizeof quat);
+  // srow = R_ras · diag(spacing) | offset: column i = (0, 1, 0)·0.5, j = (−1, 0, 0)·0.75, k = z·2.
+  const float srow[12] = {0.f, -0.75f, 0.f, 10.f, 0.5f, 0.f, 0.f, -20.f, 0.f, 0.f, 2.f, 30.f};
+  Put(buf, 280, srow, sizeof srow);
+  std::memcpy(buf.data() + 344, "n+1\0", 4);
+  for (int k = 0; k < dims[2]; ++k)
+    for (int j = 0; j < dims[1]; ++j)
+      for (int i = 0; i < dims[0]; ++i) {
+        const int v = i + dims[0] * (j + dims[1] * k);
+        PutValue<int16_t>(buf, 352 + 2 * v, static_cast<int16_t>(i + 10 * j + 100 * k));
+      }
+  return buf;
+}
+
+void WriteBytes(const std::string& path, const std::vector<char>& bytes) {
+  std::ofstream out(path, std::ios::binary);
+  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+}
+
+// LPS = diag(−1, −1, 1) · RAS (DICOM's patient frame against NIfTI's): negate x and y.
+void ExpectHandWrittenGeometryInLps(const ImageGeometry& g) {
+  EXPECT_EQ(g.dims, Eigen::Vector3i(4, 3, 2));
+  EXPECT_LT((g.spacing_mm - Eigen::Vector3d(0.5, 0.75, 2.0)).norm(), 1e-6);
+  EXPECT_LT((g.origin_mm - Eigen::Vector3d(-10, 20, 30)).norm(), 1e-5);
+  Eigen::Matrix3d expected;
+  expected.col(0) = Eigen::Vector3d(0, -1, 0);  // i: +A in RAS = −P… = (0, −1, 0) in LPS
+  expected.col(1) = Eigen::Vector3d(1, 0, 0);   // j: −R in RAS = +L = (1, 0, 0) in LPS
+  expected.col(2) = Eigen::Vector3d(0, 0, 1);
+  EXPECT_LT((g.direction - expected).cwiseAbs().maxCoeff(), 1e-6) << g.direction;
+}
+
+TEST_F(VolumeIo, NiftiRasHeaderReadsBackInLps) {
+  const int dims[3] = {4, 3, 2};
+  for (int codes = 0; codes < 3; ++codes) {
+    // Both forms, then sform only, then qform only: each alone must give the same LPS geometry.
+    const int sform = codes == 2 ? 0 : 1, qform = codes == 1 ? 0 : 1;
+    SCOPED_TRACE("sform_code " + std::to_string(sform) + " qform_code " + std::to_string(qform));
+    WriteBytes(Path("hand.nii"), HandWrittenNifti(dims, sform, qform));
+    auto img = ReadScalarImage(Path("hand.nii"));
+    ASSERT_TRUE(img.ok()) << img.error().ToString();
+    ExpectHandWrittenGeometryInLps(img->geometry);
+    EXPECT_EQ(img->at(3, 2, 1), 3 + 20 + 100);
+    EXPECT_EQ(img->at(1, 0, 0), 1);
+    // World position of voxel (1, 2, 1): RAS = (10 − 2·0.75, −20 + 1·0.5, 30 + 2) → LPS (−8.5, 19.5, 32).
+    EXPECT_LT((img->geometry.IndexToWorld_mm({1, 2, 1}) - Eigen::Vector3d(-8.5, 19.5, 32)).norm(),
+              1e-5);
+  }
+}
+
+TEST_F(VolumeIo, NiftiWrittenStoresRasInTheSform) {
+  // Write our LPS geometry, then read the sform bytes of the file directly.
+  ScalarImage img;
+  img.geometry.dims = {4, 3, 2};
+  img.geometry.spacing_mm = {0.5, 0.75, 2.0};
+  img.geometry.origin_mm = {-10, 20, 30};
+  img.geometry.direction << 0, 1, 0, -1, 0, 0, 0, 0, 1;  // columns (0,−1,0), (1,0,0), (0,0,1)
+  img.data.assign(img.geometry.size(), 0.f);
+  ASSERT_TRUE(WriteScalarImage(img, Path("w.nii")).ok());
+  std::ifstream in(Path("w.nii"), std::ios::binary);
+  std::vector<char> head(348);
+  in.read(head.data(), 348);
+  int16_t sform_code = 0;
+  float srow[12];
+  std::memcpy(&sform_code, head.data() + 254, 2);
+  std::memcpy(srow, head.data() + 280, sizeof srow);
+  EXPECT_GT(sform_code, 0);
+  const float expected[12] = {0.f, -0.75f, 0.f, 10.f, 0.5f, 0.f, 0.f, -20.f, 0.f, 0.f, 2.f, 30.f};
+  for (int e = 0; e < 12; ++e) EXPECT_NEAR(srow[e], expected[e], 1e-5) << "srow element " << e;
+}
+
+TEST_F(VolumeIo, HandWrittenNrrdInRasAndMetaImageInLps) {
+  // The same image as HandWrittenNifti, described by a detached NRRD header in RAS and by a
+  // MetaImage header in LPS (MetaImage is always LPS; TransformMatrix lists the i, j, k axes).
+  std::vector<char> raw(2 * 24);
+  for (int k = 0; k < 2; ++k)
+    for (int j = 0; j < 3; ++j)
+      for (int i = 0; i < 4; ++i)
+        PutValue<int16_t>(raw, 2 * (i + 4 * (j + 3 * k)), static_cast<int16_t>(i + 10 * j + 100 * k));
+  WriteBytes(Path("data.raw"), raw);
+  {
+    std::ofstream h(Path("hand.nhdr"));
+    h << "NRRD0004\ntype: short\ndimension: 3\nspace: right-anterior-superior\nsizes: 4 3 2\n"
+         "space directions: (0,0.5,0) (-0.75,0,0) (0,0,2)\nkinds: domain domain domain\n"
+         "endian: little\nencoding: raw\nspace origin: (10,-20,30)\ndata file: data.raw\n";
+  }
+  {
+    std::ofstream h(Path("hand.mhd"));
+    h << "ObjectType = Image\nNDims = 3\nBinaryData = True\nBinaryDataByteOrderMSB = False\n"
+         "TransformMatrix = 0 -1 0 1 0 0 0 0 1\nOffset = -10 20 30\nElementSpacing = 0.5 0.75 2\n"
+         "DimSize = 4 3 2\nElementType = MET_SHORT\nElementDataFile = data.raw\n";
+  }
+  for (const char* name : {"hand.nhdr", "hand.mhd"}) {
+    SCOPED_TRACE(name);
+    auto img = ReadScalarImage(Path(name));
+    ASSERT_TRUE(img.ok()) << img.error().ToString();
+    ExpectHandWrittenGeometryInLps(img->geometry);
+    EXPECT_EQ(img->at(3, 2, 1), 123);
+    auto labels = ReadLabelImage(Path(name));
+    ASSERT_TRUE(labels.ok()) << labels.error().ToString();
+    EXPECT_EQ(labels->at(2, 1, 1), 112);
+  }
+}
+
+TEST_F(VolumeIo, DicomSeriesReadsBackSortedByPositionNotByName) {
+  ScalarImage img;
+  img.geometry.dims = {6, 5, 7};
+  img.geometry.spacing_mm = {0.625, 0.7, 1.5};
+  img.geometry.origin_mm = {-20, 10.5, 3};
+  img.geometry.direction = Rotation(0.0, 0.0, 0.25);  // an in-plane rotation about S
+  img.data.resize(img.geometry.size());
+  for (int k = 0; k < 7; ++k)
+    for (int j = 0; j < 5; ++j)
+      for (int i = 0; i < 6; ++i) img.at(i, j, k) = static_cast<float>(1000 * k + 10 * j + i - 300);
+  const std::string folder = Path("series");
+  ASSERT_TRUE(WriteDicomSeries(img, folder).ok());
+  // Rename so that the name order is the reverse of the position order.
+  for (int k = 0; k < 7; ++k) {
+    char from[32], to[32];
+    std::snprintf(from, sizeof from, "slice_%04d.dcm", k);
+    std::snprintf(to, sizeof to, "im%02d.dcm", 6 - k);
+    fs::rename(fs::path(folder) / from, fs::path(folder) / to);
+  }
+  auto back = ReadScalarImage(folder);
+  ASSERT_TRUE(back.ok()) << back.error().ToString();
+  // DICOM stores positions and spacings as decimal strings (≤ 16 characters): 1e-4 mm suffices.
+  EXPECT_EQ(back->geometry.dims, img.geometry.dims);
+  EXPECT_LT((back->geometry.spacing_mm - img.geometry.spacing_mm).cwiseAbs().maxCoeff(), 1e-4);
+  EXPECT_LT((back->geometry.origin_mm - img.geometry.origin_mm).cwiseAbs().maxCoeff(), 1e-4);
+  EXPECT_LT((back->geometry.direction - img.geometry.direction).cwiseAbs().maxCoeff(), 1e-4);
+  for (int k = 0; k < 7; ++k) EXPECT_EQ(back->at(2, 3, k), 1000 * k + 32 - 300) << "slice " << k;
+
+  // A missing slice leaves uneven positions: one spacing would misplace slices, so it is an error.
+  fs::remove(fs::path(folder) / "im03.dcm");
+  auto gap = ReadScalarImage(folder);
+  ASSERT_FALSE(gap.ok());
+  ExpectOneLineNaming(gap.error(), folder);
+  EXPECT_NE(gap.error().message.find("evenly spaced"), std::string::npos) << gap.error().ToString();
+}
+
+TEST_F(VolumeIo, BadFilesGiveOneLineErrorsNamingTheFile) {
+  const ScalarImage img = RandomScalar(ObliqueGeometry(), 3);
+  ASSERT_TRUE(WriteScalarImage(img, Path("good.nii.gz")).ok());
+  ASSERT_TRUE(WriteScalarImage(img, Path("good.nrrd")).ok());
+  ASSERT_TRUE(WriteScalarImage(img, Path("good.mha")).ok());
+  // Truncated copies: half of each file.
+  for (const char* name : {"good.nii.gz", "good.nrrd", "good.mha"}) {
+    const std::string cut = Path(std::string("cut_") + name);
+    fs::copy_file(Path(name), cut);
+    fs::resize_file(cut, fs::file_size(cut) / 2);
+  }
+  std::vector<char> junk(4096);
+  std::mt19937 rng(5);
+  for (char& c : junk) c = static_cast<char>(rng());
+  WriteBytes(Path("junk.nii"), junk);
+  WriteBytes(Path("junk.nrrd"), junk);
+  WriteBytes(Path("notes.txt"), {'h', 'i', '\n'});
+  fs::create_directories(Path("empty_folder"));
+  // An uncompressed MetaImage header whose data file holds only half of the 7·5·4 floats.
+  {
+    std::ofstream h(Path("short.mhd"));
+    h << "ObjectType = Image\nNDims = 3\nBinaryData = True\nBinaryDataByteOrderMSB = False\n"
+         "DimSize = 7 5 4\nElementType = MET_FLOAT\nElementDataFile = short.raw\n";
+  }
+  WriteBytes(Path("short.raw"), std::vector<char>(7 * 5 * 4 * 2, 0));
+  for (const char* name : {"cut_good.nii.gz", "cut_good.nrrd", "cut_good.mha", "junk.nii",
+                           "junk.nrrd", "notes.txt", "missing.nii.gz", "empty_folder", "short.mhd"}) {
+    SCOPED_TRACE(name);
+    ::testing::internal::CaptureStderr();
+    auto s = ReadScalarImage(Path(name));
+    auto l = ReadLabelImage(Path(name));
+    const std::string printed = ::testing::internal::GetCapturedStderr();
+    ASSERT_FALSE(s.ok());
+    ASSERT_FALSE(l.ok());
+    ExpectOneLineNaming(s.error(), Path(name));
+    ExpectOneLineNaming(l.error(), Path(name));
+    EXPECT_EQ(printed, "") << "ITK printed to stderr";
+  }
+}
+
+TEST_F(VolumeIo, LabelMapsMustHoldIntegersInRange) {
+  ScalarImage img;
+  img.geometry.dims = {3, 2, 2};
+  img.data.assign(12, 2.f);
+  img.data[img.geometry.LinearIndex(2, 1, 0)] = 1.5f;
+  ASSERT_TRUE(WriteScalarImage(img, Path("frac.nrrd")).ok());
+  auto l = ReadLabelImage(Path("frac.nrrd"));
+  ASSERT_FALSE(l.ok());
+  ExpectOneLineNaming(l.error(), Path("frac.nrrd"));
+  EXPECT_NE(l.error().message.find("(2, 1, 0)"), std::string::npos) << l.error().ToString();
+  img.data[img.geometry.LinearIndex(2, 1, 0)] = -1.f;
+  ASSERT_TRUE(WriteScalarImage(img, Path("neg.mha")).ok());
+  EXPECT_FALSE(ReadLabelImage(Path("neg.mha")).ok());
+}
+
+TEST_F(VolumeIo, UnsupportedOutputsFailWithoutLeavingFiles) {
+  const ScalarImage img = RandomScalar(ObliqueGeometry(), 3);
+  for (const char* name : {"x.mhd", "x.nhdr", "x.png", "no_such_dir/x.nii.gz"}) {
+    SCOPED_TRACE(name);
+    auto r = WriteScalarImage(img, Path(name));
+    ASSERT_FALSE(r.ok());
+    ExpectOneLineNaming(r.error(), Path(name));
+  }
+  EXPECT_TRUE(Listing().empty()) << Listing().front();
+}
+
+}  // namespace
+}  // namespace jointsynth

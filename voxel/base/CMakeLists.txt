@@ -1,0 +1,13 @@
+# jointsynth::voxel::base — errors, demands, parallel loops, hashing, atomic files, the voxel grid and body.
+add_library(jointsynth_voxel_base
+  atomic_file.cc
+  body.cc
+  error.cc
+  grid.cc
+  xml_escape.cc
+)
+add_library(jointsynth::voxel::base ALIAS jointsynth_voxel_base)
+target_include_directories(jointsynth_voxel_base PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(jointsynth_voxel_base
+  PUBLIC Eigen3::Eigen Threads::Threads
+  PRIVATE jointsynth_warnings)

@@ -1,0 +1,98 @@
+#include "voxel/contact/smooth_contact_area.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <tuple>
+
+#include "voxel/base/demand.h"
+#include "voxel/base/hash.h"
+#include "voxel/geometry/marching_cubes.h"
+
+namespace jointsynth {
+namespace {
+
+// C¹ smoothstep from 0 at lo to 1 at hi.
+double Ramp(double v, double lo, double hi) {
+  const double t = std::clamp((v - lo) / (hi - lo), 0.0, 1.0);
+  return t * t * (3 - 2 * t);
+}
+
+}  // namespace
+
+SmoothContactSurface SmoothContactSurface::Build(const VoxelBody& measured, const VoxelBody& other,
+                                                 const SmoothContactOptions& options) {
+  JOINTSYNTH_DEMAND(options.contact_hi > options.contact_lo && options.contact_lo >= 0);
+  SmoothContactSurface s;
+  s.options_ = options;
+  const double h = measured.voxel_mm();
+  const SmoothField field(measured.grid(), options.sigma_vox);
+  MarchingCubesOptions mc;
+  mc.iso = 0.5;
+  const MarchingCubesResult surface = RunMarchingCubes(field.dims(), field.values(), h, mc);
+  const Eigen::Vector3d shift = Eigen::Vector3d::Constant(-field.pad() * h);  // padded lattice → G
+
+  // Triangles binned by 8³-voxel blocks of their centroid, bins in lexicographic order.
+  std::map<std::tuple<int, int, int>, std::vector<int32_t>> by_bin;
+  std::vector<Eigen::Vector3d> centroids;
+  std::vector<double> areas;
+  for (const auto& tri : surface.mesh.triangles) {
+    const Eigen::Vector3d& a = surface.mesh.vertices[tri[0]];
+    const Eigen::Vector3d& b = surface.mesh.vertices[tri[1]];
+    const Eigen::Vector3d& c = surface.mesh.vertices[tri[2]];
+    const double area = 0.5 * (b - a).cross(c - a).norm();
+    if (area <= 0) continue;
+    // The triangle is sampled at a point drawn uniformly within it by a hash of its index (fixed to
+    // the body): centroids of marching-cubes triangles share a few phases relative to the lattice,
+    // which would make the other field's trilinear ripple add up coherently at aligned poses.
+    const uint64_t jitter = SplitMix64(static_cast<uint64_t>(centroids.size()) ^ 0x5a17u);
+    double r1 = UnitFromHash(jitter), r2 = UnitFromHash(jitter + 1);
+    if (r1 + r2 > 1) r1 = 1 - r1, r2 = 1 - r2;
+    const Eigen::Vector3d centroid = a + r1 * (b - a) + r2 * (c - a) + shift;
+    const Eigen::Vector3i key = (centroid / (8 * h)).array().floor().cast<int>();
+    by_bin[{key.z(), key.y(), key.x()}].push_back(static_cast<int32_t>(centroids.size()));
+    centroids.push_back(centroid);
+    areas.push_back(area);
+    s.surface_area_mm2_ += area;
+  }
+  for (const auto& [key, members] : by_bin) {
+    Bin bin;
+    bin.first = static_cast<int32_t>(s.centroids_G_mm_.size());
+    bin.count = static_cast<int32_t>(members.size());
+    Eigen::Vector3d lo = centroids[members[0]], hi = lo;
+    for (int32_t m : members) {
+      s.centroids_G_mm_.push_back(centroids[m]);
+      s.areas_.push_back(areas[m]);
+      lo = lo.cwiseMin(centroids[m]);
+      hi = hi.cwiseMax(centroids[m]);
+    }
+    bin.centre_G_mm = 0.5 * (lo + hi);
+    bin.radius_mm = 0.5 * (hi - lo).norm();
+    s.bins_.push_back(bin);
+  }
+  s.other_field_ = SmoothField(other.grid(), options.sigma_vox);
+  const double ho = other.voxel_mm();
+  s.other_lo_G_mm_ = Eigen::Vector3d::Constant(-s.other_field_.pad() * ho);
+  s.other_hi_G_mm_ = (s.other_field_.dims().cast<double>().array() - 1 - s.other_field_.pad()) * ho;
+  return s;
+}
+
+double SmoothContactSurface::Area_mm2(const Eigen::Isometry3d& X_OM) const {
+  double total = 0;
+  for (const Bin& bin : bins_) {
+    const Eigen::Vector3d c = X_OM * bin.centre_G_mm;
+    if (((c.array() + bin.radius_mm) < other_lo_G_mm_.array()).any() ||
+        ((c.array() - bin.radius_mm) > other_hi_G_mm_.array()).any())
+      continue;  // the whole bin lies where φ_O = 0: it adds exactly 0
+    double bin_sum = 0;
+    for (int32_t t = bin.first; t < bin.first + bin.count; ++t) {
+      const double phi = other_field_.Sample(X_OM * centroids_G_mm_[t]);
+      if (phi <= options_.contact_lo) continue;
+      bin_sum += areas_[t] * Ramp(phi, options_.contact_lo, options_.contact_hi);
+    }
+    total += bin_sum;
+  }
+  return total;
+}
+
+}  // namespace jointsynth

@@ -1,0 +1,60 @@
+#pragma once
+// jointsynth's anti-aliased contact area (DESIGN §16 item 1), the robust method's replacement for the
+// thesis's voxel-set contact area (voxel/contact_area.h). It keeps the design card's components —
+// marching cubes and a one-voxel contact band — but evaluates them on smooth data:
+//  - the measured body M's surface is marching cubes of its Gaussian-smoothed occupancy
+//    (voxel/smooth_field.h) at iso ½, computed once;
+//  - the other body O is its smoothed occupancy field φ_O, sampled trilinearly;
+//  - A = Σ_t a_t · w(φ_O(c_t)) over M's triangles t (area a_t, centroid c_t mapped into O's frame),
+//    where w ramps smoothly (C¹ smoothstep) from 0 at φ_O = contact_lo to 1 at φ_O = contact_hi.
+//    With σ = 0.8 voxel, φ_O = ½ on O's surface and ≈ 0.03 one voxel outside it, so the band matches
+//    the thesis's one-voxel field distance while varying continuously with sub-voxel motion.
+// A is then a continuous, piecewise-smooth function of the pose that does not reward lattice alignment.
+//
+// Cost: the per-scene work (two blurs, one marching cubes) happens in Build; an evaluation visits M's
+// triangles in 8³-voxel bins and skips every bin whose bounding sphere lies outside O's field.
+
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "voxel/base/body.h"
+#include "voxel/contact/smooth_field.h"
+
+namespace jointsynth {
+
+struct SmoothContactOptions {
+  double sigma_vox = 0.8;     // Gaussian σ of both occupancy fields, voxels (≥ 0.7 for anti-aliasing)
+  double contact_lo = 0.02;   // w = 0 at or below this value of φ_O
+  double contact_hi = 0.5;    // w = 1 at or above (on or inside O's smoothed surface)
+};
+
+class SmoothContactSurface {
+ public:
+  SmoothContactSurface() = default;
+  static SmoothContactSurface Build(const VoxelBody& measured, const VoxelBody& other,
+                                    const SmoothContactOptions& options = {});
+
+  /// A in mm² with O placed by X_OM (M's grid frame mm → O's grid frame mm).
+  double Area_mm2(const Eigen::Isometry3d& X_OM) const;
+  /// The whole smoothed surface of M (grid frame mm) with vertex_scalar = w at each vertex, for display.
+  double surface_area_mm2() const { return surface_area_mm2_; }
+  int64_t triangle_count() const { return static_cast<int64_t>(areas_.size()); }
+
+ private:
+  struct Bin {
+    Eigen::Vector3d centre_G_mm;
+    double radius_mm = 0;
+    int32_t first = 0, count = 0;
+  };
+  SmoothContactOptions options_;
+  SmoothField other_field_;
+  Eigen::Vector3d other_lo_G_mm_, other_hi_G_mm_;  // where φ_O can be > contact_lo, O's grid frame
+  std::vector<Bin> bins_;
+  std::vector<Eigen::Vector3d> centroids_G_mm_;  // M's grid frame
+  std::vector<double> areas_;
+  double surface_area_mm2_ = 0;
+};
+
+}  // namespace jointsynth

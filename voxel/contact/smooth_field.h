@@ -1,0 +1,66 @@
+#pragma once
+// SmoothField: a body's 0/1 occupancy blurred by a Gaussian and sampled trilinearly — the smooth
+// data on which jointsynth's anti-aliased contact area is measured (DESIGN §16 item 1: "marching
+// cubes on the smoothed fields", "trilinear or distance-field occupancy").
+//
+// The field lives on the body's own lattice, extended by `pad` voxels on every side so that the blur
+// has room: lattice point p (0 ≤ p < dims) sits at grid index p − pad, i.e. at (p − pad)·h in the
+// body's grid frame G. A Gaussian of σ ≥ 0.7 voxel suppresses the lattice frequency of a 0/1 field by
+// exp(−2π²σ²) < 1e-4, so the field (and anything measured on it) no longer "sees" the lattice.
+
+#include <cmath>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "voxel/base/grid.h"
+
+namespace jointsynth {
+
+class SmoothField {
+ public:
+  SmoothField() = default;
+  /// Blurs grid's occupancy with a Gaussian of σ = sigma_vox voxels (truncated at 3σ). sigma_vox = 0
+  /// keeps the 0/1 values. Pre: sigma_vox ≥ 0.
+  SmoothField(const VoxelGrid& grid, double sigma_vox);
+
+  const Eigen::Vector3i& dims() const { return dims_; }
+  int pad() const { return pad_; }
+  double sigma_vox() const { return sigma_vox_; }
+  /// How far from the body's occupied voxel centres Sample can be non-zero, voxels: the blur's
+  /// truncation radius ⌈3σ⌉ plus a cell diagonal (trilinear interpolation).
+  double reach_vox() const { return (pad_ - 1) + std::sqrt(3.0); }
+  double voxel_mm() const { return voxel_mm_; }
+  std::span<const float> values() const { return values_; }
+
+  /// Trilinear value at p_G_mm (the body's grid frame); 0 outside the padded lattice. Inline: it is
+  /// the robust overlap's inner loop.
+  double Sample(const Eigen::Vector3d& p_G_mm) const {
+    const Eigen::Vector3d q = p_G_mm / voxel_mm_ + Eigen::Vector3d::Constant(pad_);
+    const double fx = std::floor(q.x()), fy = std::floor(q.y()), fz = std::floor(q.z());
+    if (fx < 0 || fy < 0 || fz < 0 || fx > dims_.x() - 2 || fy > dims_.y() - 2 || fz > dims_.z() - 2)
+      return 0.0;  // the outermost layer of the padded lattice is zero (pad ≥ radius + 1)
+    const int64_t i = static_cast<int64_t>(fx), j = static_cast<int64_t>(fy), k = static_cast<int64_t>(fz);
+    const double tx = q.x() - fx, ty = q.y() - fy, tz = q.z() - fz;
+    const int64_t nx = dims_.x(), nxy = static_cast<int64_t>(dims_.x()) * dims_.y();
+    const float* v = values_.data() + i + nx * j + nxy * k;
+    const double c00 = v[0] + tx * (v[1] - v[0]);
+    const double c10 = v[nx] + tx * (v[nx + 1] - v[nx]);
+    const double c01 = v[nxy] + tx * (v[nxy + 1] - v[nxy]);
+    const double c11 = v[nxy + nx] + tx * (v[nxy + nx + 1] - v[nxy + nx]);
+    const double c0 = c00 + ty * (c10 - c00);
+    const double c1 = c01 + ty * (c11 - c01);
+    return c0 + tz * (c1 - c0);
+  }
+
+ private:
+  Eigen::Vector3i dims_ = Eigen::Vector3i::Zero();
+  int pad_ = 0;
+  double voxel_mm_ = 1;
+  double sigma_vox_ = 0;
+  std::vector<float> values_;
+};
+
+}  // namespace jointsynth

@@ -1,0 +1,71 @@
+#pragma once
+// jointsynth's anti-aliased volume of intersection (DESIGN §16 item 1), the robust method's
+// replacement for the thesis's kernel overlap (voxel/overlap_volume.h):
+//
+//   V = h³ · Σ_u (1/n³) Σ_{k=1..n³} ψ(φ_F(c_{u,k})),   ψ(φ) = clamp(½ + σ√(2π)·(φ − ½), 0, 1)
+//
+// - u runs over the occupied voxels of the moving body M; c_{u,k} is a point in each of u's n³
+//   sub-cells, jittered within its sub-cell by a hash of (u, k) and fixed to the body, mapped into
+//   the fixed body F's grid frame;
+// - φ_F is F's occupancy blurred by a Gaussian of σ voxels (voxel/smooth_field.h), sampled
+//   trilinearly. The blur removes F's staircase (it suppresses the lattice frequency by exp(−2π²σ²));
+//   its level set ½ is F's smooth surface, crossed with slope 1/(σ√(2π)) per voxel;
+// - ψ maps φ_F back to an occupancy ramp one voxel wide centred on that surface (1 inside, 0 beyond
+//   half a voxel outside), so that V measures the geometric overlap with F's smooth surface and not
+//   the blur's long tail.
+// The thesis's kernel scores every moving point against F's 0/1 lattice, so V depends on where the
+// point falls within F's cell and rises coherently when the two lattices align. Here V varies
+// smoothly with sub-voxel motion, and the jitter keeps the trilinear interpolation's residual ripple
+// from adding up coherently at aligned poses (with one offset pattern in every voxel, all samples
+// would share a few phases relative to F's lattice there).
+//
+// V is exactly 0 once every sub-sample is farther than reach_vox() from F's occupied voxel centres;
+// the broad phase culls with that reach.
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "voxel/base/body.h"
+#include "voxel/contact/overlap_volume.h"
+#include "voxel/contact/smooth_field.h"
+
+namespace jointsynth {
+
+class SmoothOverlap {
+ public:
+  SmoothOverlap() = default;
+  /// Blurs `fixed` (σ = sigma_vox) and draws `moving`'s sub-samples. Pre: equal voxel edges,
+  /// sigma_vox ≥ 0.5, 1 ≤ subsamples ≤ 8.
+  static SmoothOverlap Build(const VoxelBody& fixed, const VoxelBody& moving, double sigma_vox, int subsamples);
+
+  /// V in mm³ with the moving grid placed in the fixed grid frame by X_FM (mm → mm). Masked bricks
+  /// (see ComputeOverlapVolume) are skipped; sums are taken per brick, then over bricks in order, so
+  /// the result is bitwise identical to the unmasked one when the mask drops only bricks beyond reach.
+  OverlapResult Volume(const Eigen::Isometry3d& X_FM, std::span<const uint8_t> moving_brick_mask = {}) const;
+
+  /// How far from the fixed body's occupied voxel centres to a moving voxel centre V can be non-zero,
+  /// voxels: the field's reach plus a jittered sub-sample's largest offset (½√3).
+  double reach_vox() const { return field_.reach_vox() + 0.5 * std::sqrt(3.0); }
+  const SmoothField& field() const { return field_; }
+
+ private:
+  SmoothField field_;
+  double gain_ = 1;  // σ√(2π)
+  double voxel_mm_ = 1;
+  int samples_per_voxel_ = 1;
+  // The moving body's sub-samples in its grid frame (mm), samples_per_voxel_ per voxel, in the
+  // order of moving.bricks().voxels(); brick_first_/brick_count_ copy the brick index.
+  std::vector<Eigen::Vector3d> samples_G_mm_;
+  std::vector<Eigen::Vector3d> centres_G_mm_;  // one per moving voxel, same order
+  std::vector<int32_t> brick_first_, brick_count_;
+  // near_[cell] = 1 when some field value at the lattice points cell − 1 … cell + 2 (per axis) exceeds
+  // the ramp's zero, ½ − ½/gain. A jittered sub-sample lies within ½√3 < 1 voxel of its voxel centre,
+  // so its trilinear corners are among those points: a voxel whose centre falls in a cell with
+  // near_ = 0 contributes exactly 0 and is skipped (the sum is bitwise the same).
+  std::vector<uint8_t> near_;
+};
+
+}  // namespace jointsynth

@@ -1,0 +1,72 @@
+#pragma once
+// The segmentation ops script: a TOML list of tool applications that `jointsynth segment` replays
+// and that the studio appends to as the user works (its ops log). Replaying a studio's log gives
+// the studio's label map byte for byte (both go through SegSession, voxel/seg_session.h).
+//
+//   version = 1
+//
+//   [[structure]]              # optional; without any, DefaultStructures() (voxel/segmentation.h)
+//   label = 4                  # 1 … 65535
+//   name  = "talus cartilage"  # one line
+//   color = [0.3, 0.9, 0.3]    # RGB in [0, 1]
+//   alpha = 0.5                # blending opacity in [0, 1]
+//   # A later [[structure]] with the same label replaces the earlier one (the studio appends one
+//   # when the user changes a colour); a script that lists structures uses only those.
+//
+//   [[op]]
+//   tool = "grow"              # paint | grow | grow_distance | grow_threshold | undo | redo
+//   plane = "sagittal"         # sagittal | coronal | axial | 3d
+//   slice = 40                 # optional; must equal seed[fixed axis]; not allowed with "3d"
+//   seed = [40, 100, 120]      # voxel index ijk
+//   structure = 4              # a label value, or a structure's name
+//   deviation = 2.0            # grow, grow_distance: s
+//   statistics = "window"      # grow, grow_distance: "window" or "marked"
+//   window = 2                 # statistics = "window": half-width w in voxels
+//   radius_mm = 3.0            # paint, grow_distance
+//   lower = 100.0              # grow_threshold
+//   upper = 200.0              # grow_threshold
+//   overwrite = false          # may relabel other structures
+//
+// "undo" and "redo" entries take no other keys. Keys a tool does not use are errors, as are unknown
+// keys; missing parameters take SegmentationOp's defaults. Numbers are written in their shortest
+// round-trip form, so a written script reads back to the same doubles. Errors carry the file, the
+// line and the field: `ops.toml:12: op[3].radius_mm: expected a number > 0`.
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "voxel/base/error.h"
+#include "voxel/segmentation/segmentation.h"
+
+namespace jointsynth {
+
+struct ScriptEntry {
+  enum class Kind { kApply, kUndo, kRedo };
+  Kind kind = Kind::kApply;
+  SegmentationOp op;  // kApply only
+  int line = 0;       // source line when read from a file (0 otherwise)
+};
+
+struct SegScript {
+  std::vector<Structure> structures;  // merged by label, sorted by label
+  std::vector<ScriptEntry> entries;
+};
+
+/// Parses script text; `file` names it in errors.
+Expected<SegScript> ParseSegScript(std::string_view text, const std::string& file);
+Expected<SegScript> ReadSegScript(const std::string& path);
+
+/// "version = 1" and the structure tables.
+std::string FormatScriptHeader(const std::vector<Structure>& structures);
+/// One [[structure]] table.
+std::string FormatStructure(const Structure& structure);
+/// One [[op]] table (with a leading blank line), writing only the keys the tool uses.
+std::string FormatScriptEntry(const ScriptEntry& entry);
+/// The whole script.
+std::string FormatSegScript(const SegScript& script);
+
+/// Checks a structure (label ≥ 1, one-line non-empty name, colour and α in [0, 1]).
+Expected<bool> ValidateStructure(const Structure& structure);
+
+}  // namespace jointsynth
