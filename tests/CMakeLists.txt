@@ -47,3 +47,9 @@ set_tests_properties(validate_synthetic PROPERTIES LABELS validate)
 add_test(NAME validate_phantoms
          COMMAND jointsynth validate --phantoms --out ${PROJECT_BINARY_DIR}/validate_phantoms_out --threads 2)
 set_tests_properties(validate_phantoms PROPERTIES LABELS validate RUN_SERIAL TRUE TIMEOUT 1200)
+# The layout contract: every file keeps to its room's README (uses rooms, may use), and the checker
+# itself catches planted violations.
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+add_test(NAME layout COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/layout/check_layout.py ${PROJECT_SOURCE_DIR})
+add_test(NAME layout_self_test COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/layout/check_layout.py --self-test)
+set_tests_properties(layout layout_self_test PROPERTIES LABELS unit)

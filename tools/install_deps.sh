@@ -5,7 +5,7 @@ set -euo pipefail
 
 packages=(
   # toolchain
-  build-essential cmake ninja-build pkg-config git
+  build-essential cmake ninja-build pkg-config git python3
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
   # the design card: Bullet (double build), Eigen, FCL, libccd, OSMesa
