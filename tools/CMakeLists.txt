@@ -17,6 +17,7 @@ add_executable(jointsynth
   validate_command.cc
   compare_command.cc
   scene_command.cc
+  joint_scene_command.cc
   voxelize_command.cc
 )
 target_include_directories(jointsynth PRIVATE ${PROJECT_SOURCE_DIR})

@@ -13,6 +13,7 @@ int ExhaustiveMain(int argc, char** argv);
 int ValidateMain(int argc, char** argv);
 int CompareMain(int argc, char** argv);
 int SceneMain(int argc, char** argv);
+int JointSceneMain(int argc, char** argv);
 int ReformatMain(int argc, char** argv);
 int ResampleMain(int argc, char** argv);
 int PhantomMain(int argc, char** argv);
@@ -36,6 +37,7 @@ constexpr Command kCommands[] = {
     {"validate", "run the thesis's synthetic validation cases and check the expected behaviour", ValidateMain},
     {"compare", "run a scene with both methods (thesis, robust): side-by-side table and overlaid plots", CompareMain},
     {"scene", "check a scene file and print it fully resolved (--print, --json)", SceneMain},
+    {"joint-scene", "write a complete subtalar scene from two bones: frame, anatomy and V0 derived, commented", JointSceneMain},
     {"reformat", "permute/flip a volume's axes, keeping every voxel's world position", ReformatMain},
     {"resample", "resample a volume to cubic voxels (trilinear; --labels: nearest)", ResampleMain},
     {"phantom", "write a scan-like two-bone MR phantom and its label map", PhantomMain},

@@ -1,5 +1,6 @@
 # jointsynth::sim::scene — poses, scene specs, strict scene files, loaded scenes (bodies from shapes, meshes, labels).
 add_library(jointsynth_sim_scene
+  joint_scene.cc
   pose.cc
   scene.cc
   scene_file.cc

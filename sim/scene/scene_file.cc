@@ -1069,25 +1069,87 @@ bool IsTableArray(const Json& v) {
   return v.is_array() && !v.empty() && std::all_of(v.begin(), v.end(), [](const Json& e) { return e.is_object(); });
 }
 
-std::string EmitToml(const Json& root) {
+/// Whether `path` (dotted, without indices) or a table above it is among `keys`.
+bool Selected(const std::string& path, const std::vector<std::string>& keys) {
+  for (const std::string& k : keys)
+    if (path == k || (path.size() > k.size() && path.compare(0, k.size(), k) == 0 && path[k.size()] == '.')) return true;
+  return false;
+}
+
+/// `v` (at `path`) keeping only the selected keys; null when nothing in it is selected.
+Json Prune(const Json& v, const std::string& path, const std::vector<std::string>& keys) {
+  if (!path.empty() && Selected(path, keys)) return v;
+  if (v.is_object()) {
+    Json out = Json::object();
+    for (const auto& [key, value] : v.items()) {
+      Json child = Prune(value, path.empty() ? key : path + "." + key, keys);
+      if (!child.is_null()) out[key] = std::move(child);
+    }
+    return out.empty() ? Json() : out;
+  }
+  if (IsTableArray(v)) {
+    Json out = Json::array();
+    bool any = false;
+    for (const Json& element : v) {
+      Json child = Prune(element, path, keys);
+      any = any || !child.is_null();
+      out.push_back(child.is_null() ? Json::object() : std::move(child));
+    }
+    return any ? out : Json();
+  }
+  return Json();
+}
+
+void MakePathsPortable(Json& root, const fs::path& data_dir) {
+  if (!root.contains("body")) return;
+  for (Json& body : root["body"])
+    for (const char* source : {"mesh", "labels"})
+      if (body.contains(source) && body[source].contains("file"))
+        body[source]["file"] = PortableScenePath(body[source]["file"].get<std::string>(), data_dir);
+}
+
+void AppendCommentLines(std::string& out, const std::string& text) {
+  std::string line;
+  std::istringstream lines(text);
+  while (std::getline(lines, line)) out += line.empty() ? "#\n" : "# " + line + "\n";
+}
+
+std::string EmitToml(const Json& root, const ScenePrintOptions& options = {}) {
   // The text depends on the scene's content only (not on how its path was spelled), so that a run
   // folder's scene.toml can be compared with a fresh print.
-  std::string out =
-      "# A jointsynth scene, fully resolved: every key, defaults included; absolute paths.\n"
-      "# Lengths mm, angles degrees; [motion] from/to/by, initial and the DOF tables use each DOF's unit.\n";
+  std::string out;
+  if (options.header.empty()) {
+    out = "# A jointsynth scene, fully resolved: every key, defaults included; absolute paths.\n"
+          "# Lengths mm, angles degrees; [motion] from/to/by, initial and the DOF tables use each DOF's unit.\n";
+  } else {
+    for (const std::string& line : options.header) AppendCommentLines(out, line.empty() ? std::string("\n") : line);
+  }
+  const auto line = [&](const std::string& path, const std::string& key, const Json& value) {
+    out += key + " = " + InlineToml(value);
+    if (const auto it = options.comments.find(path); it != options.comments.end()) out += "  # " + it->second;
+    out += "\n";
+  };
+  const auto section_comment = [&](const std::string& path) {
+    if (const auto it = options.comments.find(path); it != options.comments.end()) AppendCommentLines(out, it->second);
+  };
   for (const auto& [key, value] : root.items())
-    if (!value.is_object() && !IsTableArray(value)) out += key + " = " + InlineToml(value) + "\n";
-  const auto members = [&out](const Json& table) {
-    for (const auto& [key, value] : table.items()) out += key + " = " + InlineToml(value) + "\n";
+    if (!value.is_object() && !IsTableArray(value)) line(key, key, value);
+  const auto members = [&](const std::string& path, const Json& table) {
+    for (const auto& [key, value] : table.items()) line(path + "." + key, key, value);
   };
   for (const auto& [key, value] : root.items()) {
     if (value.is_object()) {
-      out += "\n[" + key + "]\n";
-      members(value);
+      out += "\n";
+      section_comment(key);
+      out += "[" + key + "]\n";
+      members(key, value);
     } else if (IsTableArray(value)) {
-      for (const Json& element : value) {
-        out += "\n[[" + key + "]]\n";
-        members(element);
+      for (size_t i = 0; i < value.size(); ++i) {
+        const std::string path = Index(key, i);
+        out += "\n";
+        section_comment(path);
+        out += "[[" + key + "]]\n";
+        members(path, value[i]);
       }
     }
   }
@@ -1095,6 +1157,24 @@ std::string EmitToml(const Json& root) {
 }
 
 }  // namespace
+
+std::string PortableScenePath(const fs::path& file, const fs::path& data_dir) {
+  std::error_code ec;
+  const auto under = [](const fs::path& f, const fs::path& d) -> std::optional<fs::path> {
+    const fs::path rel = f.lexically_relative(d);
+    if (rel.empty() || *rel.begin() == "..") return std::nullopt;
+    return rel;
+  };
+  const fs::path f = fs::absolute(file, ec).lexically_normal();
+  const fs::path d = fs::absolute(data_dir, ec).lexically_normal();
+  std::optional<fs::path> rel = under(f, d);
+  if (!rel) {  // the same folder reached through a link
+    const fs::path fc = fs::weakly_canonical(f, ec), dc = fs::weakly_canonical(d, ec);
+    if (!ec) rel = under(fc, dc);
+  }
+  if (!rel || *rel == ".") return file.string();
+  return std::string(kDataVariable) + "/" + rel->generic_string();
+}
 
 Expected<SceneSpec> ParseSceneString(std::string_view toml_text, const fs::path& file_for_messages,
                                      const SceneLoadOptions& options) {
@@ -1125,6 +1205,16 @@ Expected<SceneSpec> LoadSceneFile(const fs::path& file, const SceneLoadOptions& 
 }
 
 std::string PrintSceneToml(const SceneSpec& scene) { return EmitToml(WriteScene(scene)); }
+
+std::string PrintSceneToml(const SceneSpec& scene, const ScenePrintOptions& options) {
+  Json root = WriteScene(scene);
+  if (options.data_dir) MakePathsPortable(root, *options.data_dir);
+  if (!options.keys.empty()) {
+    root = Prune(root, "", options.keys);
+    if (root.is_null()) root = Json::object();
+  }
+  return EmitToml(root, options);
+}
 
 std::string SceneToJson(const SceneSpec& scene) { return WriteScene(scene).dump(2) + "\n"; }
 

@@ -23,9 +23,11 @@
 // scenes/README.md is the user's reference for every key, its unit, default and meaning.
 
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "sim/scene/scene_spec.h"
 #include "voxel/base/error.h"
@@ -54,6 +56,33 @@ Expected<SceneSpec> ParseSceneString(std::string_view toml, const std::filesyste
 /// DOF's gradient_step, the mesh transform as a matrix), in file units (mm, degrees) with absolute
 /// paths. Parsing it again and printing gives the identical text. Pre: `scene` came from the parser.
 std::string PrintSceneToml(const SceneSpec& scene);
+
+/// How PrintSceneToml lays out a scene that is meant to be read and kept (`jointsynth joint-scene`)
+/// rather than checked: chosen keys only, comments saying where each value came from, portable paths.
+/// The default options give exactly PrintSceneToml(scene).
+struct ScenePrintOptions {
+  /// Comment lines at the top, each printed as "# " + line (empty lines as "#"). Empty: the
+  /// fully-resolved scene's own two-line header.
+  std::vector<std::string> header;
+  /// Only these keys, as dotted paths without body indices ("method", "body.mesh.file", "frame",
+  /// "contact_volume.v0_mm3"); a key prints when it or a table above it is listed, and a table when
+  /// any key in it prints. Empty: every key (the fully-resolved scene).
+  std::vector<std::string> keys;
+  /// "body[1].origin" or "frame.vertical": "  # text" after that key's line. A section's name
+  /// ("frame", "body[0]"): "# text" lines (split at '\n') above its [header].
+  std::map<std::string, std::string> comments;
+  /// File paths under this folder print as "${JOINTSYNTH_DATA}/...", so that the scene reads on any
+  /// machine with `--data` or the environment variable; other paths print as stored (absolute).
+  std::optional<std::filesystem::path> data_dir;
+};
+
+/// `file` as "${JOINTSYNTH_DATA}/rest" when it lies under `data_dir` (lexically, or through
+/// links), else as given: the portable spelling of a scene path.
+std::string PortableScenePath(const std::filesystem::path& file, const std::filesystem::path& data_dir);
+
+/// PrintSceneToml laid out by `options`. Parsing the text (with data_dir as --data) gives back the
+/// printed keys' values; the keys left out take their defaults.
+std::string PrintSceneToml(const SceneSpec& scene, const ScenePrintOptions& options);
 
 /// The same content as one JSON object (same keys, same units; "body" is an array), for run.json.
 std::string SceneToJson(const SceneSpec& scene);

@@ -4,6 +4,7 @@ add_library(jointsynth_sim_search
   contact_evaluator.cc
   fletcher_reeves.cc
   path_search.cc
+  press_v0.cc
   volume_constraint.cc
 )
 add_library(jointsynth::sim::search ALIAS jointsynth_sim_search)

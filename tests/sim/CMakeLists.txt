@@ -1,6 +1,7 @@
 # One GoogleTest binary per room of sim/.
 jointsynth_add_gtest(sim_scene_tests
   SOURCES
+    scene/joint_scene_test.cc
     scene/pose_test.cc
     scene/real_scenes_test.cc
     scene/scene_file_test.cc
