@@ -5,7 +5,7 @@
 //  - the press rule against a brute-force press in the test (both methods' volume models);
 //  - the written file loads, reproduces its V0, and prints to a fixed point; portable paths;
 //  - bad input gives one Error naming the flag;
-//  - RealJointScene: the generated Norm_01 scene equals the committed scenes/real file (JOINTSYNTH_DATA).
+//  - RealJointScene: the generated JMA and Lenz scenes equal the committed scenes/real files (JOINTSYNTH_DATA).
 #include <array>
 #include <cmath>
 #include <cstdlib>
@@ -346,13 +346,22 @@ struct RealCase {
   const char* moving;
   FootSide side;
 };
-const RealCase kNorm01{"jma_norm01.toml", "jma-subtalar-walk/Norm_01/Norm_01_Calcaneus_Right.stl",
-                       "jma-subtalar-walk/Norm_01/Norm_01_Talus.stl", FootSide::kRight};
+const RealCase kRealCases[] = {
+    {"jma_norm01.toml", "jma-subtalar-walk/Norm_01/Norm_01_Calcaneus_Right.stl",
+     "jma-subtalar-walk/Norm_01/Norm_01_Talus.stl", FootSide::kRight},
+    {"jma_norm03.toml", "jma-subtalar-walk/Norm_03/Norm_03_Calcaneus_Right.stl",
+     "jma-subtalar-walk/Norm_03/Norm_03_Talus.stl", FootSide::kRight},
+    {"lenz_ksbl05.toml", "lenz-subtalar-static-ksbl05/KSBL_Left_05_Calcaneus_groomed.vtk",
+     "lenz-subtalar-static-ksbl05/KSBL_Left_05_Talus_groomed.vtk", FootSide::kLeft},
+};
 
-TEST(RealJointScene, GeneratedNorm01EqualsTheCommittedScene) {
+class RealJointScene : public ::testing::TestWithParam<RealCase> {};
+
+// Each scene's header holds the command that made it; these are those commands' options.
+TEST_P(RealJointScene, GeneratedSceneEqualsTheCommittedOne) {
   const char* data = std::getenv("JOINTSYNTH_DATA");
   if (data == nullptr || *data == '\0') GTEST_SKIP() << "JOINTSYNTH_DATA is not set: skipping real-data test";
-  const RealCase& c = kNorm01;
+  const RealCase& c = GetParam();
   JointSceneOptions o;
   o.data_dir = fs::path(data);
   o.fixed = {fs::absolute(fs::path(data) / c.fixed).lexically_normal(), {}};
@@ -364,6 +373,12 @@ TEST(RealJointScene, GeneratedNorm01EqualsTheCommittedScene) {
   const fs::path committed = fs::path(JOINTSYNTH_SOURCE_DIR) / "scenes" / "real" / c.scene;
   EXPECT_EQ(js->toml, ReadText(committed)) << "regenerate with the command in " << committed << "'s header";
 }
+
+INSTANTIATE_TEST_SUITE_P(Scenes, RealJointScene, ::testing::ValuesIn(kRealCases),
+                         [](const ::testing::TestParamInfo<RealCase>& param_info) {
+                           std::string name = param_info.param.scene;
+                           return name.substr(0, name.find('.'));
+                         });
 
 }  // namespace
 }  // namespace jointsynth

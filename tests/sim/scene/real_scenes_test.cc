@@ -6,8 +6,9 @@
 //    boundary-noise term far below that at these sizes).
 //  - RealScenes: every scene loads, both bodies are voxelised, the bones do not overlap in the
 //    scanned (zero) pose, and the two bodies' voxel volumes match their meshes.
-//  - RealSimulation: a three-step roll sweep of jma_norm01 (both methods): every step feasible, its
-//    V0 search met, poses finite, and a finite fitted axis.
+//  - RealSimulation: a three-step sweep of jma_norm01's stepped DOF (yaw since the scene is made by
+//    `jointsynth joint-scene`; both methods): every step feasible, its V0 search met, poses finite,
+//    and a finite fitted axis.
 //  - VoxelizeCommand: the CLI on a box with known voxel count and LPS/RAS placement.
 // The Real* suites skip when JOINTSYNTH_DATA is unset.
 #include <array>
@@ -100,11 +101,12 @@ TEST(RealScenes, EverySceneLoadsWithDisjointBonesAndMatchingVolumes) {
     options.data_dir = *data;
     Expected<Scene> scene = LoadScene(SceneDir() / name, options);
     ASSERT_TRUE(scene.ok()) << scene.error().ToString();
-    EXPECT_EQ(scene->spec.motion.step, Dof::kRoll);
+    const bool opensim = std::string(name).find("opensim") == 0;
+    // The JMA and Lenz scenes are made by `jointsynth joint-scene` (yaw stepped); OpenSim's is hand-written.
+    EXPECT_EQ(scene->spec.motion.step, opensim ? Dof::kRoll : Dof::kYaw);
     const double h3 = std::pow(0.5, 3);
     // The scene's bodies are the meshes, placed: their voxel volumes match the mesh volumes (the
     // OpenSim bones carry the body scale factor, s³ more than SOURCE.md's unscaled figure).
-    const bool opensim = std::string(name).find("opensim") == 0;
     const double s3 = opensim ? std::pow(kOpenSimScale, 3) : 1.0;
     const int first = opensim ? 6 : std::string(name).find("lenz") == 0 ? 4
                                   : std::string(name).find("norm03") != std::string::npos ? 2 : 0;
@@ -125,13 +127,14 @@ TEST(RealScenes, EverySceneLoadsWithDisjointBonesAndMatchingVolumes) {
 
 class RealSimulation : public ::testing::TestWithParam<const char*> {};
 
-TEST_P(RealSimulation, ThreeRollStepsOfNorm01AreFeasibleWithFiniteAxis) {
+TEST_P(RealSimulation, ThreeStepsOfNorm01AreFeasibleWithFiniteAxis) {
   REQUIRE_DATA();
   SceneLoadOptions options;
   options.data_dir = *data;
   Expected<SceneSpec> spec = LoadSceneFile(SceneDir() / "jma_norm01.toml", options);
   ASSERT_TRUE(spec.ok()) << spec.error().ToString();
-  // Three steps, −2.5°, 0°, 2.5° (internal units are radians).
+  // Three steps of the stepped DOF, −2.5°, 0°, 2.5° (internal units are radians).
+  ASSERT_TRUE(IsAngular(spec->motion.step));
   spec->motion.from = -2.5 * M_PI / 180.0;
   spec->motion.to = 2.5 * M_PI / 180.0;
   spec->motion.by = 2.5 * M_PI / 180.0;
@@ -153,11 +156,11 @@ TEST_P(RealSimulation, ThreeRollStepsOfNorm01AreFeasibleWithFiniteAxis) {
     EXPECT_NEAR(s.measures.volume_mm3, scene->spec.contact_volume.v0_mm3, 0.05 * scene->spec.contact_volume.v0_mm3);
     EXPECT_GT(s.measures.area_mm2, 0.0);
     EXPECT_GT(s.measures.D_mm, 0.0);
-    // The stepped roll is the step's value.
-    EXPECT_NEAR(s.measures.pose[3], s.step_value, 1e-12);
+    // The stepped DOF is the step's value.
+    EXPECT_NEAR(s.measures.pose[static_cast<int>(scene->spec.motion.step)], s.step_value, 1e-12);
   }
-  // Pressed down from the scanned pose by about a millimetre (first contact ~0.5 mm, README), not
-  // pushed through the calcaneus.
+  // Pressed down from the scanned pose by about a millimetre (first contact 0.16 mm, then the 1 mm
+  // of the V0 rule; scenes/real/README.md), not pushed through the calcaneus.
   EXPECT_LT(steps[1].measures.pose[1], 0.0);
   EXPECT_GT(steps[1].measures.pose[1], -3.0);
   const AxisFit axis = FitPathAxis(*scene, steps);
