@@ -38,7 +38,7 @@ int JointSceneMain(int argc, char** argv) {
                "V0 = the overlap at d0 + 1 mm, measured with the method's own volume model). Each derived\n"
                "value is commented with how it was obtained. Rules: scenes/real/README.md.",
                "jointsynth joint-scene"};
-  std::string fixed_text, moving_text, side, superior_text = "0,0,1", step = "yaw", frame = "anatomy";
+  std::string fixed_text, moving_text, side, superior_text = "0,0,1", step = "yaw", frame = "scanner";
   std::string method = "robust", out, data_dir, fixed_name = "calcaneus", moving_name = "talus";
   std::optional<double> from, to, by;
   double voxel_mm = 0.5;
@@ -53,8 +53,9 @@ int JointSceneMain(int argc, char** argv) {
   app.add_option("--by", by, "step size (default 1)");
   app.add_option("--voxel-mm", voxel_mm, "voxel edge h, mm (default 0.5)");
   app.add_option("--frame", frame,
-                 "anatomy (default): horizontal = medial, so yaw turns about the anatomical anterior axis; "
-                 "scanner: horizontal = the scanner axis nearest medial (the hand-written scenes' frame)");
+                 "scanner (default): horizontal = the scanner axis nearest medial, so yaw turns about the scanner "
+                 "axis nearest anterior (on the walking data it fits the measured rotation better, "
+                 "scenes/real/README.md); anatomy: horizontal = medial, so yaw turns about the calcaneal anterior axis");
   app.add_option("--method", method, "robust (default) or thesis: the method the scene is for; V0 is measured with its volume model");
   app.add_option("--fixed-name", fixed_name, "the fixed body's name (default calcaneus)");
   app.add_option("--moving-name", moving_name, "the moving body's name (default talus)");

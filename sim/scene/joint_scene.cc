@@ -228,7 +228,7 @@ std::string JointSceneCommand(const JointSceneOptions& o) {
   if (o.to) cmd += " --to " + DofArg(o.step, *o.to);
   if (o.by) cmd += " --by " + DofArg(o.step, *o.by);
   if (o.voxel_mm != 0.5) cmd += " --voxel-mm " + Short(o.voxel_mm);
-  if (o.frame != FrameChoice::kAnatomy) cmd += " --frame scanner";
+  if (o.frame != FrameChoice::kScanner) cmd += " --frame anatomy";
   if (o.method != Method::kRobust) cmd += " --method thesis";
   if (o.fixed_name != "calcaneus") cmd += " --fixed-name " + ShellQuote(o.fixed_name);
   if (o.moving_name != "talus") cmd += " --moving-name " + ShellQuote(o.moving_name);
@@ -324,10 +324,11 @@ Expected<JointScene> MakeJointScene(const JointSceneOptions& o, const V0Rule& ru
   c["body[1]"] = body_comment(out.moving_moments, o.moving, "The moving bone");
   c["body[1].origin"] = "its voxels' centroid: the rotation centre";
   c["frame"] = anatomy_frame
-                   ? std::string("--frame anatomy (the default): horizontal = medial, so depth = horizontal × vertical = ") +
+                   ? std::string("--frame anatomy: horizontal = medial, so depth = horizontal × vertical = ") +
                          (right ? "anterior" : "posterior") +
-                         "\nand yaw turns about the anatomical anterior axis, with the same anatomical sense on both sides."
-                   : std::string("--frame scanner: horizontal = the scanner axis nearest medial, as the hand-written scenes had it.");
+                         "\nand yaw turns about the calcaneal anterior axis, with the same anatomical sense on both sides."
+                   : std::string("--frame scanner (the default): horizontal = the scanner axis nearest medial, so yaw turns about\n"
+                                 "depth = horizontal × vertical, the scanner axis nearest anterior-posterior.");
   c["frame.vertical"] = "= superior: the V0 search presses along -vertical";
   c["frame.horizontal"] = anatomy_frame ? "= medial" : "the scanner axis nearest medial, made ⊥ vertical";
   c["anatomy.superior"] = o.superior == Eigen::Vector3d::UnitZ() ? "--superior (default: the scanner's +z)"

@@ -10,10 +10,11 @@
 //    bone's long axis (1st principal axis of its voxels' second moments) projected ⊥ superior and
 //    signed towards the moving bone's centroid; medial = superior × anterior for a right foot,
 //    anterior × superior for a left one;
-//  - [frame]: vertical = superior (the V0 search presses along −superior); horizontal = medial
-//    (FrameChoice::kAnatomy: depth = horizontal × vertical = ±anterior, so yaw turns about the
-//    anatomical anterior axis, with the same anatomical sense on both sides) or the positive scanner
-//    axis nearest to medial, made ⊥ vertical (kScanner: the frame of the hand-written scenes);
+//  - [frame]: vertical = superior (the V0 search presses along −superior); horizontal = the positive
+//    scanner axis nearest to medial, made ⊥ vertical (FrameChoice::kScanner, the default: the frame
+//    of the hand-written scenes), or medial itself (kAnatomy: depth = horizontal × vertical =
+//    ±anterior, so yaw turns about the calcaneal anterior axis, with the same anatomical sense on
+//    both sides). Why scanner is the default: scenes/real/README.md ("How the scenes are made");
 //  - [motion]: the stepped DOF (default yaw, −12° … 12° by 1°), criterion hamilton, initial 0.1 mm
 //    for each free translation and 0.5° for each free rotation (the thesis's small non-zero start);
 //  - method and [contact_volume] v0_mm3: V0 by the press rule, measured with the method's own volume
@@ -44,8 +45,8 @@
 namespace jointsynth {
 
 enum class FootSide { kRight, kLeft };
-/// kAnatomy: horizontal = medial. kScanner: horizontal = the scanner axis nearest to medial.
-enum class FrameChoice { kAnatomy, kScanner };
+/// kScanner (default): horizontal = the scanner axis nearest to medial. kAnatomy: horizontal = medial.
+enum class FrameChoice { kScanner, kAnatomy };
 
 /// A bone on the command line: a mesh file, or a label map `FILE:LABEL[,LABEL...]`.
 struct BoneInput {
@@ -68,7 +69,7 @@ struct JointSceneOptions {
   Dof step = Dof::kYaw;
   std::optional<double> from, to, by;  // internal units; unset: −12°, 12°, 1° (required for a translation)
   double voxel_mm = 0.5;
-  FrameChoice frame = FrameChoice::kAnatomy;
+  FrameChoice frame = FrameChoice::kScanner;
   Method method = Method::kRobust;
   double press_past_contact_mm = 1.0;  // the V0 rule's press beyond first overlap
   /// Paths under it are written as ${JOINTSYNTH_DATA}/... (and the command in the header too).

@@ -89,11 +89,12 @@ TEST_F(JointSceneCli, WritesALoadableSceneAndRefusesToOverwrite) {
   EXPECT_EQ(Run(Bones() + " --side left --out " + scene.string()), 1);
   ExpectOneLineNaming("--out");
   EXPECT_EQ(Slurp(scene), text);
-  ASSERT_EQ(Run(Bones() + " --side left --frame scanner --out " + scene.string() + " --force"), 0) << err_;
+  EXPECT_NE(text.find("horizontal = [1.0, 0.0, 0.0]"), std::string::npos) << text;  // --frame scanner: +x
+  ASSERT_EQ(Run(Bones() + " --side left --frame anatomy --out " + scene.string() + " --force"), 0) << err_;
   const std::string left = Slurp(scene);
   EXPECT_NE(left.find("medial = [-1.0, 0.0, 0.0]"), std::string::npos) << left;  // anterior × superior
-  EXPECT_NE(left.find("horizontal = [1.0, 0.0, 0.0]"), std::string::npos) << left;  // the scanner's +x
-  EXPECT_NE(left.find("--side left --voxel-mm 1 --frame scanner --out s.toml"), std::string::npos) << left;
+  EXPECT_NE(left.find("horizontal = [-1.0, 0.0, 0.0]"), std::string::npos) << left;  // --frame anatomy: medial
+  EXPECT_NE(left.find("--side left --voxel-mm 1 --frame anatomy --out s.toml"), std::string::npos) << left;
 }
 
 TEST_F(JointSceneCli, HelpNamesTheRules) {

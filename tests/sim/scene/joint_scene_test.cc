@@ -137,9 +137,12 @@ TEST_F(JointSceneTest, DerivedAxesMatchTheAnalyticBoxAxes) {
 }
 
 TEST_F(JointSceneTest, LeftFootIsTheMirroredRightFoot) {
-  const Expected<JointScene> right = MakeJointScene(Options(), &MeasurePressV0);
+  JointSceneOptions r = Options();
+  r.frame = FrameChoice::kAnatomy;
+  const Expected<JointScene> right = MakeJointScene(r, &MeasurePressV0);
   JointSceneOptions o = Options("calc_left.obj", "talus_left.obj");
   o.side = FootSide::kLeft;
+  o.frame = FrameChoice::kAnatomy;
   const Expected<JointScene> left = MakeJointScene(o, &MeasurePressV0);
   ASSERT_TRUE(right.ok()) << right.error().ToString();
   ASSERT_TRUE(left.ok()) << left.error().ToString();
@@ -150,6 +153,10 @@ TEST_F(JointSceneTest, LeftFootIsTheMirroredRightFoot) {
   // medial side, which for these boxes is the same side of the long axis mirrored.
   EXPECT_LT(left->spec.anatomy.medial.dot(right->spec.anatomy.medial), 0.0);
   EXPECT_LT((left->spec.frame.horizontal - left->spec.anatomy.medial).norm(), 1e-12);
+  // --frame anatomy: depth = horizontal × vertical is anterior for the right foot, posterior for the
+  // left, so that a positive yaw is the same anatomical rotation on both sides (mirror images).
+  EXPECT_GT(right->spec.R_WN().col(2).dot(right->spec.anatomy.anterior), 0.999);
+  EXPECT_LT(left->spec.R_WN().col(2).dot(left->spec.anatomy.anterior), -0.999);
   // The press is a property of the shapes, which are mirror images (the voxel lattice is not
   // mirrored exactly: the 1 mm voxels sample the two boxes differently, hence 0.15 voxel).
   EXPECT_NEAR(left->press.first_overlap_mm, right->press.first_overlap_mm, 0.15);
