@@ -136,6 +136,26 @@ TEST_F(JointSceneTest, DerivedAxesMatchTheAnalyticBoxAxes) {
   }
 }
 
+// OpenSim's convention: +y superior, +x anterior, +z right (lateral for a right foot). Axis-aligned
+// boxes: the calcaneus long along x, the talus above (+y) and anterior (+x) of it.
+TEST_F(JointSceneTest, SuperiorAlongYGivesTheOpenSimAxes) {
+  WriteBoxObj(dir_ / "calc_y.obj", Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity(), Eigen::Vector3d(30, 8, 10));
+  WriteBoxObj(dir_ / "talus_y.obj", Eigen::Vector3d(10, 20, 0), Eigen::Matrix3d::Identity(), Eigen::Vector3d(10, 8, 8));
+  JointSceneOptions o = Options("calc_y.obj", "talus_y.obj");
+  o.superior = Eigen::Vector3d(0, 2, 0);  // any length
+  const Expected<JointScene> js = MakeJointScene(o, &MeasurePressV0);
+  ASSERT_TRUE(js.ok()) << js.error().ToString();
+  EXPECT_LT((js->spec.anatomy.superior - Eigen::Vector3d::UnitY()).norm(), 1e-12);
+  EXPECT_LT((js->spec.anatomy.anterior - Eigen::Vector3d::UnitX()).norm(), 1e-6);
+  EXPECT_LT((js->spec.anatomy.medial - Eigen::Vector3d(0, 0, -1)).norm(), 1e-6);  // y × x = −z
+  EXPECT_LT((js->spec.frame.vertical - Eigen::Vector3d::UnitY()).norm(), 1e-12);
+  EXPECT_LT((js->spec.frame.horizontal - Eigen::Vector3d::UnitZ()).norm(), 1e-12);  // the positive axis nearest medial
+  // The talus box's bottom (y = 12) is 4 mm above the calcaneus's top (y = 8): pressed along −y.
+  EXPECT_GT(js->press.first_overlap_mm, 3.0);
+  EXPECT_LT(js->press.first_overlap_mm, 4.5);
+  EXPECT_NE(js->toml.find("--superior 0,2,0"), std::string::npos);
+}
+
 TEST_F(JointSceneTest, LeftFootIsTheMirroredRightFoot) {
   JointSceneOptions r = Options();
   r.frame = FrameChoice::kAnatomy;
