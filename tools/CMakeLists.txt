@@ -18,6 +18,7 @@ add_executable(jointsynth
   compare_command.cc
   scene_command.cc
   voxelize_command.cc
+  invivo_command.cc
 )
 target_include_directories(jointsynth PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(jointsynth PRIVATE JOINTSYNTH_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")

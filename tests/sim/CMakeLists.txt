@@ -22,3 +22,8 @@ jointsynth_add_gtest(sim_validation_tests
     validation/phantom_validation_test.cc
     validation/screw_phantom_test.cc
   LIBS jointsynth::sim::validation)
+jointsynth_add_gtest(sim_invivo_tests
+  SOURCES
+    invivo/kinematics_test.cc
+    invivo/invivo_test.cc
+  LIBS jointsynth::sim::invivo jointsynth::sim::validation)

@@ -9,6 +9,7 @@ include(studio_e2e/studio_e2e.cmake)
 jointsynth_add_gtest(cli_tests
   SOURCES
     cli_test.cc
+    invivo_cli_test.cc
   LIBS nlohmann_json::nlohmann_json Eigen3::Eigen
   LABELS unit)
 target_compile_definitions(cli_tests PRIVATE JOINTSYNTH_EXE="$<TARGET_FILE:jointsynth>")

@@ -1,0 +1,559 @@
+// See invivo.h.
+#include "sim/invivo/invivo.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "bridge/render/plot.h"
+#include "sim/run/run_files.h"
+#include "voxel/base/atomic_file.h"
+
+namespace jointsynth {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+double WrapDeg(double deg) {
+  double w = std::fmod(deg + 180.0, 360.0);
+  if (w <= 0) w += 360.0;
+  return w - 180.0;
+}
+
+double RotationAngleDeg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
+  // The angle of aᵀ·b, from its quaternion (accurate for small angles, unlike acos of the trace).
+  const Eigen::Quaterniond q(a.transpose() * b);
+  return 2.0 * std::atan2(q.vec().norm(), std::abs(q.w())) / kDeg;
+}
+
+// The stepped value of the pose of a rotation by θ about d_W through c (no translation).
+double SteppedValueOfRotation(const Eigen::Vector3d& d_W, const Eigen::Vector3d& c_W,
+                              const Eigen::Matrix3d& R_WN, Dof step, double theta) {
+  Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();
+  motion.linear() = Eigen::AngleAxisd(theta, d_W).toRotationMatrix();
+  motion.translation() = c_W - motion.linear() * c_W;
+  return WorldMotionToPose(motion, c_W, R_WN)[static_cast<int>(step)];
+}
+
+std::string Fixed(double v, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+constexpr const char* kDofColumn[6] = {"x_mm", "y_mm", "z_mm", "roll_deg", "pitch_deg", "yaw_deg"};
+
+}  // namespace
+
+Eigen::Vector3d ManterAxis_W(const AnatomySpec& anatomy) {
+  const double inc = kManterInclinationDeg * kDeg, dev = kManterDeviationDeg * kDeg;
+  const Eigen::Vector3d d = std::sin(inc) * anatomy.superior.normalized() +
+                            std::cos(inc) * (std::cos(dev) * anatomy.anterior.normalized() +
+                                             std::sin(dev) * anatomy.medial.normalized());
+  return d.normalized();
+}
+
+Eigen::Vector3d SteppedAxis_W(const Eigen::Matrix3d& R_WN, Dof step) {
+  switch (step) {
+    case Dof::kX: case Dof::kPitch: return R_WN.col(0);
+    case Dof::kY: case Dof::kRoll: return R_WN.col(1);
+    case Dof::kZ: case Dof::kYaw: return R_WN.col(2);
+  }
+  return R_WN.col(0);
+}
+
+MotionSpec InvivoPathMotion(const MotionSpec& motion, const std::vector<double>& stepped_values) {
+  JOINTSYNTH_DEMAND(!stepped_values.empty() && motion.by != 0);
+  const auto [lo, hi] = std::minmax_element(stepped_values.begin(), stepped_values.end());
+  const double by = std::abs(motion.by);
+  MotionSpec out = motion;
+  out.by = by;
+  out.from = std::floor(*lo / by + 1e-9) * by;
+  out.to = std::ceil(*hi / by - 1e-9) * by;
+  return out;
+}
+
+std::optional<double> FixedAxisAngle(const Eigen::Vector3d& d_W, const Eigen::Vector3d& origin_W_mm,
+                                     const Eigen::Matrix3d& R_WN, Dof step, double s) {
+  const auto g = [&](double theta) { return SteppedValueOfRotation(d_W, origin_W_mm, R_WN, step, theta) - s; };
+  const double g0 = g(0.0);
+  if (g0 == 0) return 0.0;
+  // Scan outwards from 0 in both directions at once, so that the root nearest 0 is found first.
+  constexpr double kScan = 0.25 * kDeg, kLimit = 90.0 * kDeg;
+  for (int side_step = 1; side_step * kScan < kLimit; ++side_step) {
+    for (const double sign : {1.0, -1.0}) {
+      const double a = sign * (side_step - 1) * kScan;
+      const double b = sign * std::min(side_step * kScan, kLimit - 1e-12);
+      double ga = g(a), gb = g(b);
+      if (gb == 0) return b;
+      if ((ga < 0) == (gb < 0)) continue;
+      double lo = a, hi = b;
+      for (int it = 0; it < 200 && lo != hi; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        if (mid == lo || mid == hi) break;
+        const double gm = g(mid);
+        if (gm == 0) { lo = hi = mid; break; }
+        if ((gm < 0) == (ga < 0)) { lo = mid; ga = gm; } else { hi = mid; gb = gm; }
+      }
+      const double root = std::abs(ga) < std::abs(gb) ? lo : hi;
+      // A sign change across a wrap of the angle (atan2's ±180°) is not a root.
+      if (std::abs(g(root)) < 1e-9) return root;
+    }
+  }
+  return std::nullopt;
+}
+
+FrameErrors PredictionErrors(const FramePrediction& predicted, const PoseVector& measured) {
+  FrameErrors e;
+  if (!predicted.available) return e;
+  e.available = true;
+  const Eigen::Matrix3d R_P = PoseRotation(predicted.pose[3], predicted.pose[4], predicted.pose[5]);
+  const Eigen::Matrix3d R_Q = PoseRotation(measured[3], measured[4], measured[5]);
+  e.rotation_deg = RotationAngleDeg(R_P, R_Q);
+  e.translation_mm = (predicted.pose.head<3>() - measured.head<3>()).norm();
+  for (int i = 0; i < 6; ++i) {
+    const Dof dof = static_cast<Dof>(i);
+    const double diff = DofToFileUnit(dof, predicted.pose[i] - measured[i]);
+    e.dof[i] = IsAngular(dof) ? WrapDeg(diff) : diff;
+  }
+  return e;
+}
+
+PredictionSummary Summarise(const std::string& name, const std::vector<InvivoFrame>& frames,
+                            FrameErrors InvivoFrame::*which) {
+  PredictionSummary s;
+  s.name = name;
+  s.frames = static_cast<int>(frames.size());
+  double rot2 = 0, tr2 = 0;
+  std::array<double, 6> dof2{};
+  int available = 0;
+  for (const InvivoFrame& frame : frames) {
+    const FrameErrors& e = frame.*which;
+    rot2 += e.rotation_deg * e.rotation_deg;
+    s.rotation_max_deg = std::max(s.rotation_max_deg, e.rotation_deg);
+    if (!e.available) {
+      ++s.frames_without_prediction;
+      continue;
+    }
+    ++available;
+    tr2 += e.translation_mm * e.translation_mm;
+    for (int i = 0; i < 6; ++i) dof2[i] += e.dof[i] * e.dof[i];
+  }
+  if (!frames.empty()) s.rotation_rmse_deg = std::sqrt(rot2 / frames.size());
+  if (available > 0) {
+    s.translation_rmse_mm = std::sqrt(tr2 / available);
+    for (int i = 0; i < 6; ++i) s.dof_rmse[i] = std::sqrt(dof2[i] / available);
+  }
+  return s;
+}
+
+void ComputeBaselines(const Scene& scene, std::vector<InvivoFrame>& frames, PredictionSummary& no_coupling,
+                      PredictionSummary& fixed_axis, Eigen::Vector3d& fixed_axis_W) {
+  const Dof step = scene.spec.motion.step;
+  const int si = static_cast<int>(step);
+  fixed_axis_W = ManterAxis_W(scene.spec.anatomy);
+  std::string refusal;
+  if (!IsAngular(step)) {
+    refusal = "the stepped DOF (" + std::string(DofName(step)) +
+              ") is a translation; the fixed-axis baseline needs a stepped rotation";
+  } else {
+    const double alignment = std::abs(fixed_axis_W.dot(SteppedAxis_W(scene.R_WN, step)));
+    if (alignment < kFixedAxisMinAlignment) {
+      char buf[256];
+      std::snprintf(buf, sizeof buf,
+                    "|d . stepped axis| = %.3f is below %.1f: the %s value barely changes with a rotation "
+                    "about Manter's axis, so its angle is ill-posed",
+                    alignment, kFixedAxisMinAlignment, std::string(DofName(step)).c_str());
+      refusal = buf;
+    }
+  }
+  for (InvivoFrame& frame : frames) {
+    frame.no_coupling = FramePrediction{true, PoseVector::Zero()};
+    frame.no_coupling.pose[si] = frame.step_value;
+    frame.no_coupling_error = PredictionErrors(frame.no_coupling, frame.measured);
+    frame.fixed_axis = FramePrediction{};
+    frame.fixed_axis_theta_rad.reset();
+    if (refusal.empty()) {
+      frame.fixed_axis_theta_rad =
+          FixedAxisAngle(fixed_axis_W, scene.origin_W_mm, scene.R_WN, step, frame.step_value);
+      if (frame.fixed_axis_theta_rad) {
+        Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();
+        motion.linear() = Eigen::AngleAxisd(*frame.fixed_axis_theta_rad, fixed_axis_W).toRotationMatrix();
+        motion.translation() = scene.origin_W_mm - motion.linear() * scene.origin_W_mm;
+        frame.fixed_axis.available = true;
+        frame.fixed_axis.pose = WorldMotionToPose(motion, scene.origin_W_mm, scene.R_WN);
+      }
+    }
+    frame.fixed_axis_error = PredictionErrors(frame.fixed_axis, frame.measured);
+  }
+  no_coupling = Summarise("no_coupling", frames, &InvivoFrame::no_coupling_error);
+  fixed_axis = Summarise("fixed_axis", frames, &InvivoFrame::fixed_axis_error);
+  if (!refusal.empty()) {
+    fixed_axis.available = false;
+    fixed_axis.refusal = refusal;
+  }
+}
+
+InvivoVerdict JudgeVerdict(const PredictionSummary& model, const PredictionSummary& no_coupling,
+                           const PredictionSummary& fixed_axis) {
+  InvivoVerdict v;
+  v.margin_no_coupling_deg = std::min(0.5, 0.25 * no_coupling.rotation_rmse_deg);
+  v.beats_no_coupling = model.rotation_rmse_deg <= no_coupling.rotation_rmse_deg - v.margin_no_coupling_deg;
+  if (fixed_axis.available) {
+    v.margin_fixed_axis_deg = std::min(0.5, 0.25 * fixed_axis.rotation_rmse_deg);
+    v.beats_fixed_axis = model.rotation_rmse_deg <= fixed_axis.rotation_rmse_deg - v.margin_fixed_axis_deg;
+  }
+  std::ostringstream t;
+  t << "verdict: the model " << (v.beats_both() ? "beats" : "does not beat")
+    << " both baselines by the margin (min(0.5 deg, 25%)): model " << Fixed(model.rotation_rmse_deg, 2)
+    << " deg RMS against no coupling " << Fixed(no_coupling.rotation_rmse_deg, 2) << " deg (needs <= "
+    << Fixed(no_coupling.rotation_rmse_deg - v.margin_no_coupling_deg, 2) << ", "
+    << (v.beats_no_coupling ? "beaten" : "not beaten") << ") and fixed axis ";
+  if (fixed_axis.available)
+    t << Fixed(fixed_axis.rotation_rmse_deg, 2) << " deg (needs <= "
+      << Fixed(fixed_axis.rotation_rmse_deg - v.margin_fixed_axis_deg, 2) << ", "
+      << (v.beats_fixed_axis ? "beaten" : "not beaten") << ")";
+  else
+    t << "refused (" << fixed_axis.refusal << ")";
+  v.text = t.str();
+  return v;
+}
+
+InvivoResult RunInvivo(Scene& scene, const std::vector<MeasuredFrame>& measured, const InvivoOptions& options) {
+  JOINTSYNTH_DEMAND(!measured.empty());
+  InvivoResult result;
+  const Dof step = scene.spec.motion.step;
+  const int si = static_cast<int>(step);
+  result.frames.resize(measured.size());
+  std::vector<double> stepped;
+  for (size_t k = 0; k < measured.size(); ++k) {
+    InvivoFrame& frame = result.frames[k];
+    frame.label = measured[k].label;
+    frame.measured = measured[k].pose;
+    frame.step_value = measured[k].pose[si];
+    stepped.push_back(frame.step_value);
+  }
+  result.measured_lo = *std::min_element(stepped.begin(), stepped.end());
+  result.measured_hi = *std::max_element(stepped.begin(), stepped.end());
+  result.path_motion = InvivoPathMotion(scene.spec.motion, stepped);
+  scene.spec.motion = result.path_motion;
+
+  const ContactModel model(scene);
+  PathSearchOptions search;
+  search.threads = options.threads;
+  search.evaluator = options.evaluator;
+  search.on_step = options.on_step;
+  result.steps = RunPathSearch(model, search);
+
+  // The model: interpolation between the bracketing steps (ascending stepped values).
+  const std::vector<StepRecord>& steps = result.steps;
+  for (InvivoFrame& frame : result.frames) {
+    const double s = frame.step_value;
+    size_t k = 0;
+    while (k + 1 < steps.size() && steps[k + 1].step_value <= s) ++k;
+    const StepRecord& a = steps[k];
+    const StepRecord& b = steps[std::min(k + 1, steps.size() - 1)];
+    const double span = b.step_value - a.step_value;
+    const double t = span > 0 ? std::clamp((s - a.step_value) / span, 0.0, 1.0) : 0.0;
+    const bool need_a = t < 1.0, need_b = t > 0.0;
+    const bool ok = (!need_a || a.measures.feasible) && (!need_b || b.measures.feasible);
+    frame.model = FramePrediction{};
+    if (ok) {
+      const PoseVector pa = need_a ? a.measures.pose : b.measures.pose;
+      const PoseVector pb = need_b ? b.measures.pose : a.measures.pose;
+      frame.model.available = true;
+      frame.model.pose = (1.0 - t) * pa + t * pb;
+      frame.model.pose[si] = s;
+      const double fa = need_a ? a.measures.f : b.measures.f;
+      const double fb = need_b ? b.measures.f : a.measures.f;
+      frame.synthesised_f = (1.0 - t) * fa + t * fb;
+    }
+    frame.model_error = PredictionErrors(frame.model, frame.measured);
+  }
+  result.model = Summarise("model", result.frames, &InvivoFrame::model_error);
+  ComputeBaselines(scene, result.frames, result.no_coupling, result.fixed_axis, result.fixed_axis_W);
+  result.verdict = JudgeVerdict(result.model, result.no_coupling, result.fixed_axis);
+
+  // f (V0-solved) at every measured pose.
+  EvaluatorPool pool(model, options.threads, options.evaluator);
+  std::vector<PoseVector> poses;
+  for (const InvivoFrame& frame : result.frames) poses.push_back(frame.measured);
+  const std::vector<PoseMeasures> at_measured = pool.Evaluate(poses);
+  for (size_t k = 0; k < result.frames.size(); ++k) {
+    if (!at_measured[k].feasible) continue;
+    result.frames[k].measured_f = at_measured[k].f;
+    result.frames[k].measured_y_v0_mm = at_measured[k].pose[1];
+  }
+  return result;
+}
+
+// ------------------------------------------------------------------------------------------------
+// Output files.
+
+namespace {
+
+nlohmann::ordered_json SummaryJson(const PredictionSummary& s) {
+  nlohmann::ordered_json j;
+  j["available"] = s.available;
+  if (!s.available) {
+    j["refusal"] = s.refusal;
+    j["rotation_rmse_deg"] = nullptr;
+    j["rotation_max_deg"] = nullptr;
+    j["translation_rmse_mm"] = nullptr;
+    return j;
+  }
+  j["rotation_rmse_deg"] = s.rotation_rmse_deg;
+  j["rotation_max_deg"] = s.rotation_max_deg;
+  j["translation_rmse_mm"] = s.translation_rmse_mm;
+  j["frames"] = s.frames;
+  j["frames_without_prediction"] = s.frames_without_prediction;
+  nlohmann::ordered_json dof;
+  for (int i = 0; i < 6; ++i) dof[kDofColumn[i]] = s.dof_rmse[i];
+  j["dof_rmse"] = dof;
+  return j;
+}
+
+std::string CsvNumber(double v) { return FormatDouble(v); }
+std::string CsvOptional(const std::optional<double>& v) { return v ? FormatDouble(*v) : ""; }
+
+void AppendPose(std::string& row, const PoseVector& pose, bool available) {
+  for (int i = 0; i < 6; ++i) {
+    row += ',';
+    if (available) row += CsvNumber(DofToFileUnit(static_cast<Dof>(i), pose[i]));
+  }
+}
+
+void AppendErrors(std::string& row, const FrameErrors& e) {
+  row += ',' + CsvNumber(e.rotation_deg);
+  row += ',';
+  if (e.available) row += CsvNumber(e.translation_mm);
+}
+
+}  // namespace
+
+std::string InvivoJson(const Scene& scene, const InvivoResult& result, const InvivoRunInfo& info) {
+  const Dof step = scene.spec.motion.step;
+  nlohmann::ordered_json j;
+  j["command"] = "invivo";
+  j["version"] = info.version;
+  j["scene_file"] = info.scene_file;
+  j["fixed_kinematics"] = info.fixed_kinematics;
+  j["moving_kinematics"] = info.moving_kinematics;
+  j["method"] = scene.spec.method == Method::kThesis ? "thesis" : "robust";
+  j["threads"] = info.threads;
+  j["frames"] = result.frames.size();
+  j["stepped_dof"] = std::string(DofName(step));
+  j["unit"] = std::string(DofUnit(step));
+  j["measured_range"] = {DofToFileUnit(step, result.measured_lo), DofToFileUnit(step, result.measured_hi)};
+  int feasible = 0, evaluations = 0;
+  for (const StepRecord& s : result.steps) {
+    feasible += s.measures.feasible;
+    evaluations += s.evaluations;
+  }
+  j["path"] = {{"from", DofToFileUnit(step, result.path_motion.from)},
+               {"to", DofToFileUnit(step, result.path_motion.to)},
+               {"by", DofToFileUnit(step, result.path_motion.by)},
+               {"steps", result.steps.size()},
+               {"feasible_steps", feasible},
+               {"evaluations", evaluations},
+               {"run_folder", "run"}};
+  j["model"] = SummaryJson(result.model);
+  j["no_coupling"] = SummaryJson(result.no_coupling);
+  j["fixed_axis"] = SummaryJson(result.fixed_axis);
+  j["fixed_axis"]["axis_W"] = {result.fixed_axis_W.x(), result.fixed_axis_W.y(), result.fixed_axis_W.z()};
+  j["fixed_axis"]["inclination_deg"] = kManterInclinationDeg;
+  j["fixed_axis"]["deviation_deg"] = kManterDeviationDeg;
+  nlohmann::ordered_json verdict;
+  verdict["beats_no_coupling"] = result.verdict.beats_no_coupling;
+  verdict["beats_fixed_axis"] = result.verdict.beats_fixed_axis;
+  verdict["beats_both"] = result.verdict.beats_both();
+  verdict["margin_no_coupling_deg"] = result.verdict.margin_no_coupling_deg;
+  verdict["margin_fixed_axis_deg"] =
+      result.fixed_axis.available ? nlohmann::ordered_json(result.verdict.margin_fixed_axis_deg) : nullptr;
+  verdict["text"] = result.verdict.text;
+  j["verdict"] = verdict;
+  // f at the measured poses against the synthesised f at the same stepped value.
+  double sum_synth = 0, sum_meas = 0;
+  int both = 0, below = 0, measured_infeasible = 0;
+  for (const InvivoFrame& f : result.frames) {
+    if (!f.measured_f) ++measured_infeasible;
+    if (!f.measured_f || !f.synthesised_f) continue;
+    ++both;
+    sum_synth += *f.synthesised_f;
+    sum_meas += *f.measured_f;
+    below += *f.measured_f < *f.synthesised_f;
+  }
+  j["f"] = {{"frames_compared", both},
+            {"synthesised_mean", both ? nlohmann::ordered_json(sum_synth / both) : nullptr},
+            {"measured_mean", both ? nlohmann::ordered_json(sum_meas / both) : nullptr},
+            {"frames_measured_below_synthesised", below},
+            {"measured_infeasible_frames", measured_infeasible}};
+  j["total_seconds"] = info.total_seconds;
+  return j.dump(2) + "\n";
+}
+
+std::string InvivoCsv(const Scene& scene, const InvivoResult& result) {
+  const Dof step = scene.spec.motion.step;
+  std::string out = "frame,step";
+  for (const char* prefix : {"measured_", "model_"})
+    for (const char* c : kDofColumn) out += std::string(",") + prefix + c;
+  out += ",model_rotation_deg,model_translation_mm,no_coupling_rotation_deg,no_coupling_translation_mm,"
+         "fixed_axis_theta_deg,fixed_axis_rotation_deg,fixed_axis_translation_mm,synthesised_f,measured_f,"
+         "measured_y_v0_mm\n";
+  for (const InvivoFrame& f : result.frames) {
+    std::string row = f.label + "," + CsvNumber(DofToFileUnit(step, f.step_value));
+    AppendPose(row, f.measured, true);
+    AppendPose(row, f.model.pose, f.model.available);
+    AppendErrors(row, f.model_error);
+    AppendErrors(row, f.no_coupling_error);
+    row += ',';
+    if (f.fixed_axis_theta_rad) row += CsvNumber(*f.fixed_axis_theta_rad / kDeg);
+    if (result.fixed_axis.available) {
+      AppendErrors(row, f.fixed_axis_error);
+    } else {
+      row += ",,";
+    }
+    row += ',' + CsvOptional(f.synthesised_f) + ',' + CsvOptional(f.measured_f) + ',' +
+           CsvOptional(f.measured_y_v0_mm);
+    out += row + "\n";
+  }
+  return out;
+}
+
+std::string InvivoMarkdown(const Scene& scene, const InvivoResult& result, const InvivoRunInfo& info) {
+  const Dof step = scene.spec.motion.step;
+  const std::string unit(DofUnit(step));
+  std::ostringstream md;
+  md << "# In-vivo validation\n\n";
+  md << "Scene `" << info.scene_file << "`, kinematics `" << info.fixed_kinematics << "` (fixed) and `"
+     << info.moving_kinematics << "` (moving): " << result.frames.size() << " frames, "
+     << DofName(step) << " measured " << Fixed(DofToFileUnit(step, result.measured_lo), 2) << " … "
+     << Fixed(DofToFileUnit(step, result.measured_hi), 2) << " " << unit << "; path "
+     << Fixed(DofToFileUnit(step, result.path_motion.from), 2) << " … "
+     << Fixed(DofToFileUnit(step, result.path_motion.to), 2) << " by "
+     << Fixed(DofToFileUnit(step, result.path_motion.by), 2) << " " << unit << " ("
+     << (scene.spec.method == Method::kThesis ? "thesis" : "robust") << " method).\n\n";
+  md << "| prediction | rotation RMSE (deg) | rotation max (deg) | translation RMSE (mm) | frames without "
+        "prediction | x | y | z (mm RMSE) | roll | pitch | yaw (deg RMSE) |\n";
+  md << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const PredictionSummary* s : {&result.model, &result.no_coupling, &result.fixed_axis}) {
+    md << "| " << s->name << " | ";
+    if (!s->available) {
+      md << "refused: " << s->refusal << " | | | | | | | | | |\n";
+      continue;
+    }
+    md << Fixed(s->rotation_rmse_deg, 2) << " | " << Fixed(s->rotation_max_deg, 2) << " | "
+       << Fixed(s->translation_rmse_mm, 2) << " | " << s->frames_without_prediction << " / " << s->frames;
+    for (int i = 0; i < 6; ++i) md << " | " << Fixed(s->dof_rmse[i], 2);
+    md << " |\n";
+  }
+  md << "\n" << result.verdict.text << "\n";
+  return md.str();
+}
+
+Expected<std::vector<std::filesystem::path>> WriteInvivoFolder(const std::filesystem::path& dir, const Scene& scene,
+                                                               const InvivoResult& result,
+                                                               const InvivoRunInfo& info) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) return Error{dir.string(), 0, "", "cannot create the folder: " + ec.message()};
+  std::vector<std::filesystem::path> written;
+  const std::pair<const char*, std::string> texts[] = {
+      {"invivo.json", InvivoJson(scene, result, info)},
+      {"invivo.csv", InvivoCsv(scene, result)},
+      {"invivo.md", InvivoMarkdown(scene, result, info)},
+  };
+  for (const auto& [name, text] : texts) {
+    Expected<bool> ok = WriteFileAtomic(dir / name, text);
+    if (!ok.ok()) return ok.error();
+    written.push_back(dir / name);
+  }
+
+  // The run folder of the synthesised path.
+  RunInfo run_info;
+  run_info.command = "invivo";
+  run_info.version = info.version;
+  run_info.threads = info.threads;
+  run_info.complete = true;
+  for (const StepRecord& s : result.steps) run_info.total_seconds += s.seconds;
+  if (Expected<bool> ok = WriteRunFolder(dir / "run", scene, result.steps, run_info); !ok.ok()) return ok.error();
+  written.push_back(dir / "run");
+
+  // Plots: every DOF against the stepped value; measured frames as markers (a NaN between points
+  // breaks the line, so each point is drawn alone), the model's path as a line, the fixed axis as a
+  // line through its per-frame poses sorted by the stepped value.
+  const Dof step = scene.spec.motion.step;
+  const std::string step_label = std::string(DofName(step)) + " (" + std::string(DofUnit(step)) + ")";
+  std::vector<size_t> order(result.frames.size());
+  for (size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::sort(order.begin(), order.end(),
+            [&](size_t a, size_t b) { return result.frames[a].step_value < result.frames[b].step_value; });
+  std::vector<PlotPanel> panels;
+  for (int i = 0; i < 6; ++i) {
+    const Dof dof = static_cast<Dof>(i);
+    PlotPanel panel;
+    panel.title = std::string(DofName(dof));
+    panel.x_label = step_label;
+    panel.y_label = std::string(DofName(dof)) + " (" + std::string(DofUnit(dof)) + ")";
+    PlotSeries meas{"measured", {}, {}}, path{"model (path)", {}, {}}, none{"no coupling", {}, {}},
+        fixed{"fixed axis", {}, {}};
+    for (size_t k : order) {
+      const InvivoFrame& f = result.frames[k];
+      const double x = DofToFileUnit(step, f.step_value);
+      meas.x.push_back(x);
+      meas.y.push_back(DofToFileUnit(dof, f.measured[i]));
+      meas.x.push_back(x);
+      meas.y.push_back(kNaN);
+      none.x.push_back(x);
+      none.y.push_back(DofToFileUnit(dof, f.no_coupling.pose[i]));
+      if (result.fixed_axis.available) {
+        fixed.x.push_back(x);
+        fixed.y.push_back(f.fixed_axis.available ? DofToFileUnit(dof, f.fixed_axis.pose[i]) : kNaN);
+      }
+    }
+    for (const StepRecord& s : result.steps) {
+      path.x.push_back(DofToFileUnit(step, s.step_value));
+      path.y.push_back(s.measures.feasible ? DofToFileUnit(dof, s.measures.pose[i]) : kNaN);
+    }
+    panel.series = {meas, path, none};
+    if (result.fixed_axis.available) panel.series.push_back(fixed);
+    panels.push_back(std::move(panel));
+  }
+  PlotOptions plot_options;
+  plot_options.title = "measured against predicted";
+  Expected<std::filesystem::path> dofs = WritePlot(dir / "dofs.svg", panels, plot_options);
+  if (!dofs.ok()) return dofs.error();
+  written.push_back(*dofs);
+
+  PlotPanel fpanel;
+  fpanel.title = "f (V0-solved)";
+  fpanel.x_label = step_label;
+  fpanel.y_label = "f";
+  PlotSeries fm{"at the measured poses", {}, {}}, fs{"synthesised path", {}, {}};
+  for (size_t k : order) {
+    const InvivoFrame& f = result.frames[k];
+    fm.x.push_back(DofToFileUnit(step, f.step_value));
+    fm.y.push_back(f.measured_f ? *f.measured_f : kNaN);
+    fm.x.push_back(DofToFileUnit(step, f.step_value));
+    fm.y.push_back(kNaN);
+  }
+  for (const StepRecord& s : result.steps) {
+    fs.x.push_back(DofToFileUnit(step, s.step_value));
+    fs.y.push_back(s.measures.feasible ? s.measures.f : kNaN);
+  }
+  fpanel.series = {fm, fs};
+  PlotOptions f_options;
+  f_options.width_px = 900;
+  f_options.height_px = 600;
+  Expected<std::filesystem::path> fplot = WritePlot(dir / "f.svg", std::span<const PlotPanel>(&fpanel, 1), f_options);
+  if (!fplot.ok()) return fplot.error();
+  written.push_back(*fplot);
+  return written;
+}
+
+}  // namespace jointsynth

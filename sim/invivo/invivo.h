@@ -1,0 +1,182 @@
+#pragma once
+// In-vivo validation (issue 12, part 3): a synthesised path scored frame by frame against measured
+// motion (sim/invivo/kinematics.h), beside two baselines.
+//
+// The path. The scene's stepped DOF is stepped over the measured range of that DOF, rounded outwards
+// to multiples of |by| anchored at 0 (by from the scene's [motion]), upwards from the lower end, with
+// the scene's method; the tracker starts from the scanned pose (motion.initial) as `simulate` does
+// (sim/search/path_search.h: the lead-in walks from the initial value to the first step).
+//
+// Three predictions per measured frame, each at the frame's measured stepped value s:
+//  - model: linear interpolation of the pose (all six parameters) between the two path steps that
+//    bracket s (s on a step: that step). If either bracketing step is infeasible the frame has no
+//    prediction: it is counted, reported and scored as a 90° rotation error, never dropped.
+//  - no_coupling (baseline a): the stepped DOF at s, every other DOF (y included) at its scanned value 0.
+//  - fixed_axis (baseline b): Manter's average subtalar axis (DESIGN §11),
+//        d = sin 42°·S + cos 42°·(cos 16°·A + sin 16°·M),
+//    S, A, M the scene's [anatomy] superior, anterior, medial (as written, each normalised; M is
+//    superior × anterior for a right foot, anterior × superior for a left one, which mirrors d with
+//    the foot). The motion is a rotation by θ about d (right-hand rule, world frame) about the moving
+//    body's origin c, with no translation (so its translation error equals no_coupling's), where
+//    θ ∈ (−90°, 90°) is the root nearest 0 of: stepped value of the pose of R_d(θ) = s (found by a
+//    0.25° scan outwards from 0 and bisection to round-off; no root: scored like an infeasible frame).
+//    Refused (fixed_axis.refusal says why, no numbers) when the stepped DOF is a translation, or when
+//    |d · stepped axis| < 0.2 (the stepped rotation's axis in world; θ ill-posed).
+//
+// The errors of a prediction P against the measured pose Q (both in the scene's pose parameters):
+//  - rotation: the angle of R_Pᵀ·R_Q (deg); 90° for a frame without a prediction;
+//  - translation: |t_P − t_Q|, the distance between the predicted and measured positions of the
+//    moving body's origin (mm); frames without a prediction are left out (and counted);
+//  - per DOF: P − Q in mm or degrees (angles wrapped to (−180°, 180°]).
+// Summaries: rotation RMSE and maximum over all frames, translation RMSE and per-DOF RMSE over the
+// frames with a prediction.
+//
+// f: at every measured pose the V0-solved measures (y solved from the measured y, DESIGN §6) give
+// measured_f, beside the synthesised f interpolated like the model's pose.
+//
+// The verdict (issue 12 part 4's target): the model beats a baseline when its rotation RMSE is below
+// the baseline's by at least min(0.5°, 25% of the baseline's). A refused fixed axis is not beaten.
+//
+// Deterministic regardless of the thread count (sim/search/path_search.h).
+
+#include <array>
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "sim/invivo/kinematics.h"
+#include "sim/search/path_search.h"
+#include "voxel/base/error.h"
+
+namespace jointsynth {
+
+/// Manter (1941): 42° inclination from the horizontal plane, 16° medial deviation (DESIGN §11).
+inline constexpr double kManterInclinationDeg = 42.0;
+inline constexpr double kManterDeviationDeg = 16.0;
+/// |d · stepped axis| below which baseline (b) is refused.
+inline constexpr double kFixedAxisMinAlignment = 0.2;
+/// The rotation error charged to a frame without a prediction.
+inline constexpr double kNoPredictionRotationDeg = 90.0;
+
+/// d (unit, world) from the scene's anatomy (header).
+Eigen::Vector3d ManterAxis_W(const AnatomySpec& anatomy);
+
+/// The stepped DOF's axis in world: the motion frame's vertical (roll), horizontal (pitch) or depth
+/// (yaw) column, or the translation's direction for x/z.
+Eigen::Vector3d SteppedAxis_W(const Eigen::Matrix3d& R_WN, Dof step);
+
+/// The path's stepped range for measured stepped values (internal units): [floor(lo/b)·b, ceil(hi/b)·b]
+/// by b = |motion.by| (to within 1e-9 of a multiple). Every other field of `motion` is kept.
+/// Pre: values non-empty.
+MotionSpec InvivoPathMotion(const MotionSpec& motion, const std::vector<double>& stepped_values);
+
+/// One prediction of one frame.
+struct FramePrediction {
+  bool available = false;             // false: no prediction (scored 90° of rotation)
+  PoseVector pose = PoseVector::Zero();
+};
+
+struct FrameErrors {
+  bool available = false;
+  double rotation_deg = kNoPredictionRotationDeg;
+  double translation_mm = 0;          // meaningful when available
+  std::array<double, 6> dof{};        // predicted − measured, file units (mm, deg)
+};
+
+struct InvivoFrame {
+  std::string label;
+  PoseVector measured = PoseVector::Zero();
+  double step_value = 0;                // measured[step], internal units
+  FramePrediction model, no_coupling, fixed_axis;
+  FrameErrors model_error, no_coupling_error, fixed_axis_error;
+  std::optional<double> fixed_axis_theta_rad;  // baseline (b)'s θ (nullopt: refused or no root)
+  std::optional<double> synthesised_f;         // interpolated f of the path (nullopt: no prediction)
+  std::optional<double> measured_f;            // V0-solved f at the measured pose (nullopt: infeasible)
+  std::optional<double> measured_y_v0_mm;      // the V0-solved y at the measured pose
+};
+
+struct PredictionSummary {
+  std::string name;               // model | no_coupling | fixed_axis
+  bool available = true;          // false: refused (fixed_axis only)
+  std::string refusal;            // why, when refused
+  int frames = 0;
+  int frames_without_prediction = 0;
+  double rotation_rmse_deg = 0, rotation_max_deg = 0, translation_rmse_mm = 0;
+  std::array<double, 6> dof_rmse{};  // file units
+};
+
+struct InvivoVerdict {
+  bool beats_no_coupling = false, beats_fixed_axis = false;
+  bool beats_both() const { return beats_no_coupling && beats_fixed_axis; }
+  double margin_no_coupling_deg = 0, margin_fixed_axis_deg = 0;  // min(0.5°, 25%) of each baseline
+  std::string text;               // one line, printed by the command
+};
+
+struct InvivoResult {
+  MotionSpec path_motion;               // the stepped range actually run
+  std::vector<StepRecord> steps;        // the synthesised path (sim/search/path_search.h)
+  std::vector<InvivoFrame> frames;
+  Eigen::Vector3d fixed_axis_W = Eigen::Vector3d::Zero();
+  PredictionSummary model, no_coupling, fixed_axis;
+  InvivoVerdict verdict;
+  double measured_lo = 0, measured_hi = 0;  // the measured stepped range, internal units
+};
+
+struct InvivoOptions {
+  int threads = 1;
+  EvaluatorOptions evaluator;
+  /// After each path step (for the progress bar).
+  std::function<void(const std::vector<StepRecord>& done, size_t total)> on_step;
+};
+
+/// Baseline (b)'s θ for stepped value s (header): nullopt when no root lies in (−90°, 90°).
+std::optional<double> FixedAxisAngle(const Eigen::Vector3d& d_W, const Eigen::Vector3d& origin_W_mm,
+                                     const Eigen::Matrix3d& R_WN, Dof step, double s);
+
+/// The errors of `predicted` against `measured` (header). `available` false: 90°, nothing else.
+FrameErrors PredictionErrors(const FramePrediction& predicted, const PoseVector& measured);
+
+/// The baselines of every frame (no path needed): fills no_coupling, fixed_axis, their errors and θ,
+/// and the two summaries. `scene` gives the origin, motion frame, anatomy and stepped DOF.
+void ComputeBaselines(const Scene& scene, std::vector<InvivoFrame>& frames, PredictionSummary& no_coupling,
+                      PredictionSummary& fixed_axis, Eigen::Vector3d& fixed_axis_W);
+
+/// Summary of one prediction over the frames (`which` selects its errors).
+PredictionSummary Summarise(const std::string& name, const std::vector<InvivoFrame>& frames,
+                            FrameErrors InvivoFrame::*which);
+
+/// The verdict for three summaries (header).
+InvivoVerdict JudgeVerdict(const PredictionSummary& model, const PredictionSummary& no_coupling,
+                           const PredictionSummary& fixed_axis);
+
+/// The whole comparison: sets scene.spec.motion to InvivoPathMotion, runs the path, predicts and scores
+/// every frame, evaluates f at the measured poses. Pre: `measured` non-empty, from MeasuredMotions on
+/// this scene.
+InvivoResult RunInvivo(Scene& scene, const std::vector<MeasuredFrame>& measured, const InvivoOptions& options);
+
+/// What the output files record besides the result.
+struct InvivoRunInfo {
+  std::string scene_file, fixed_kinematics, moving_kinematics, version;
+  int threads = 1;
+  double total_seconds = 0;
+};
+
+/// The file texts (header of WriteInvivoFolder).
+std::string InvivoJson(const Scene& scene, const InvivoResult& result, const InvivoRunInfo& info);
+std::string InvivoCsv(const Scene& scene, const InvivoResult& result);
+std::string InvivoMarkdown(const Scene& scene, const InvivoResult& result, const InvivoRunInfo& info);
+
+/// Writes into `dir` (created if needed), each file atomically: invivo.json ("model", "no_coupling",
+/// "fixed_axis" objects with rotation_rmse_deg, rotation_max_deg, translation_rmse_mm, ...),
+/// invivo.csv (one row per frame), invivo.md (the table and the verdict), dofs.svg (every DOF,
+/// measured against predicted, against the stepped value), f.svg (synthesised against measured f),
+/// and the run folder of the synthesised path in dir/run (sim/run/run_files.h). Returns the files.
+Expected<std::vector<std::filesystem::path>> WriteInvivoFolder(const std::filesystem::path& dir, const Scene& scene,
+                                                               const InvivoResult& result,
+                                                               const InvivoRunInfo& info);
+
+}  // namespace jointsynth

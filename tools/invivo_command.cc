@@ -1,0 +1,99 @@
+// jointsynth invivo SCENE --fixed-kinematics F --moving-kinematics M --out DIR
+// In-vivo validation (issue 12): synthesise the path over the measured range of the scene's stepped
+// DOF and score it frame by frame against measured motion, beside the no-coupling and fixed-axis
+// baselines (sim/invivo/invivo.h).
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "sim/invivo/invivo.h"
+#include "sim/run/run_files.h"
+#include "tools/cli_util.h"
+#include "tools/command.h"
+#include "voxel/base/parallel.h"
+
+namespace jointsynth::tools {
+
+int InvivoMain(int argc, char** argv) {
+  CLI::App app{
+      "In-vivo validation: synthesise the path over the measured range of the scene's stepped DOF "
+      "(rounded outwards to multiples of the scene's `by`, anchored at 0, starting from the scanned pose "
+      "as simulate does) and compare it frame by frame, at the same stepped value, with measured bone "
+      "kinematics: rotation error (the angle of R_predicted^T R_measured), the moving origin's error (mm) "
+      "and each DOF's, beside two baselines: (a) no coupling (every other DOF at its scanned value) and "
+      "(b) a rotation about Manter's fixed cadaver-average axis. Kinematics files: the JMA text format "
+      "(16 comma-separated numbers a line, a row-major 4x4, mm) or a CSV with the header frame,m00,...,m33; "
+      "each 4x4 maps the bone's mesh file coordinates to the lab. Writes DIR/invivo.json, invivo.csv, "
+      "invivo.md, dofs.svg, f.svg and the path's run folder DIR/run, and prints the table and the verdict "
+      "(whether the model beats both baselines by min(0.5 deg, 25%)).",
+      "jointsynth invivo"};
+  std::string scene_file, fixed_file, moving_file, out_dir, data_dir;
+  bool force = false, no_cull = false;
+  int threads = DefaultThreadCount();
+  app.add_option("SCENE", scene_file, "scene file (TOML); its [motion] step, by and method are used")->required();
+  app.add_option("--fixed-kinematics", fixed_file, "pose series of the fixed body (calcaneus)")->required();
+  app.add_option("--moving-kinematics", moving_file, "pose series of the moving body (talus), frame for frame")
+      ->required();
+  app.add_option("--out", out_dir, "output folder")->required();
+  app.add_option("--data", data_dir, "what ${JOINTSYNTH_DATA} expands to in the scene's paths");
+  app.add_option("--threads", threads, "worker threads (results do not depend on it)")
+      ->default_val(threads)->check(CLI::Range(1, 256));
+  app.add_flag("--force", force, "replace an earlier invivo result in --out");
+  app.add_flag("--no-cull", no_cull, "run the plain narrow phase without FCL brick culling");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? kExitOk : kExitUsage;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::filesystem::path dir(out_dir);
+  if (std::filesystem::exists(dir / "invivo.json") && !force)
+    return ReportError(Error{(dir / "invivo.json").string(), 0, "",
+                             "an earlier result is there; pass --force to replace it"});
+  // The kinematics first: a bad file is reported before the bodies are voxelised.
+  Expected<PoseSeries> fixed = ReadPoseSeries(fixed_file);
+  if (!fixed.ok()) return ReportError(fixed.error());
+  Expected<PoseSeries> moving = ReadPoseSeries(moving_file);
+  if (!moving.ok()) return ReportError(moving.error());
+  SceneLoadOptions load;
+  if (!data_dir.empty()) load.data_dir = data_dir;
+  Expected<Scene> scene = LoadScene(scene_file, load);
+  if (!scene.ok()) return ReportError(scene.error());
+  Expected<std::vector<MeasuredFrame>> measured = MeasuredMotions(*scene, *fixed, *moving);
+  if (!measured.ok()) return ReportError(measured.error());
+
+  ProgressBar progress("invivo");
+  InvivoOptions options;
+  options.threads = threads;
+  options.evaluator.cull = !no_cull;
+  const Dof step = scene->spec.motion.step;
+  options.on_step = [&](const std::vector<StepRecord>& steps, size_t total) {
+    const StepRecord& s = steps.back();
+    std::string detail = std::string(DofName(step)) + "=" + FormatDouble(DofToFileUnit(step, s.step_value)) +
+                         " " + std::string(DofUnit(step));
+    detail += s.measures.feasible ? "  f=" + FormatDouble(s.measures.f) : "  infeasible";
+    progress.Update(steps.size(), total, detail);
+  };
+  const InvivoResult result = RunInvivo(*scene, *measured, options);
+  progress.Finish();
+
+  InvivoRunInfo info;
+  info.scene_file = scene_file;
+  info.fixed_kinematics = fixed_file;
+  info.moving_kinematics = moving_file;
+  info.version = JOINTSYNTH_VERSION;
+  info.threads = threads;
+  info.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  Expected<std::vector<std::filesystem::path>> written = WriteInvivoFolder(dir, *scene, result, info);
+  if (!written.ok()) return ReportError(written.error());
+
+  std::printf("%s", InvivoMarkdown(*scene, result, info).substr(std::string("# In-vivo validation\n\n").size()).c_str());
+  std::printf("wrote %s (invivo.json, invivo.csv, invivo.md, dofs.svg, f.svg, run/) in %.1f s\n", dir.c_str(),
+              info.total_seconds);
+  return kExitOk;
+}
+
+}  // namespace jointsynth::tools
