@@ -173,7 +173,8 @@ TEST_F(InvivoCli, TwoCubesWritesTheFolderAndRefusesTheFixedAxisForATranslationSt
   for (std::string line; std::getline(csv, line);) lines.push_back(line);
   ASSERT_EQ(lines.size(), 5u);
   EXPECT_EQ(lines[0].rfind("frame,step,measured_x_mm,", 0), 0u);
-  EXPECT_EQ(lines[1].rfind("7,0.1,", 0), 0u) << lines[1];
+  EXPECT_EQ(lines[1].rfind("7,", 0), 0u) << lines[1];  // the CSV's frame label
+  EXPECT_NEAR(std::stod(lines[1].substr(2, lines[1].find(',', 2) - 2)), 0.1, 1e-12) << lines[1];
   // The run folder's path.csv has the 5 steps.
   std::istringstream path(Slurp(out / "run" / "path.csv"));
   int rows = -1;
