@@ -22,7 +22,10 @@ std::string MatrixField(int k) {
 
 std::string CsvHeader() {
   std::string header = "frame";
-  for (int k = 0; k < 16; ++k) header += "," + MatrixField(k);
+  for (int k = 0; k < 16; ++k) {
+    header += ',';
+    header += MatrixField(k);
+  }
   return header;
 }
 
@@ -84,7 +87,10 @@ Expected<PoseSeries> ParsePoseSeries(const std::string& text, const std::filesys
       if (Trim(line).rfind("frame", 0) == 0) {
         // A CSV: the header must be exactly frame,m00,...,m33.
         std::string compact;
-        for (const std::string& f : SplitCommas(line)) compact += (compact.empty() ? "" : ",") + f;
+        for (const std::string& f : SplitCommas(line)) {
+          if (!compact.empty()) compact += ',';
+          compact += f;
+        }
         if (compact != header) return error(line_no, "columns", "unexpected header; expected " + header);
         series.format = KinematicsFormat::kCsv;
         continue;

@@ -40,7 +40,8 @@ std::string JmaRow(const Eigen::Matrix4d& m) {
   char buf[64];
   for (int k = 0; k < 16; ++k) {
     std::snprintf(buf, sizeof buf, "%.17g", m(k / 4, k % 4));
-    s += (k ? "," : "") + std::string(buf);
+    if (k) s += ',';
+    s += buf;
   }
   return s + "\n";
 }
