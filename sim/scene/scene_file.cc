@@ -172,6 +172,7 @@ constexpr RealCheck kPositive{[](double v) { return v > 0; }, "a number > 0"};
 constexpr RealCheck kNonZero{[](double v) { return v != 0; }, "a non-zero number"};
 constexpr IntCheck kAtLeastOne{[](long long v) { return v >= 1; }, "an integer >= 1"};
 constexpr IntCheck kSubsamples{[](long long v) { return v >= 1 && v <= 8; }, "an integer from 1 to 8"};
+constexpr RealCheck kNonNegative{[](double v) { return v >= 0; }, "a number >= 0 (0: off)"};
 constexpr RealCheck kFraction{[](double v) { return v >= 0 && v < 1; }, "a number in [0, 1)"};
 constexpr RealCheck kTolerance{[](double v) { return v >= 0 && v < 0.1; }, "a number in [0, 0.1)"};
 constexpr RealCheck kSmoothing{[](double v) { return v >= 0.5 && v <= 4; }, "a number of voxels in [0.5, 4]"};
@@ -492,7 +493,8 @@ class Writer {
 
 constexpr std::string_view kFrameKeys[] = {"vertical", "horizontal"};
 constexpr std::string_view kAnatomyKeys[] = {"superior", "anterior", "medial"};
-constexpr std::string_view kMotionKeys[] = {"step", "from", "to", "by", "criterion", "area_over", "initial"};
+constexpr std::string_view kMotionKeys[] = {"step", "from", "to", "by", "criterion", "area_over", "initial",
+                                            "restraint_mm"};
 constexpr std::string_view kContactVolumeKeys[] = {"v0_mm3",     "step_mm",    "maximum_mm",
                                                    "accuracy_mm", "subsamples", "noncontact_fraction",
                                                    "model", "smoothing_vox", "volume_tolerance"};
@@ -582,6 +584,7 @@ void MotionSection(IO& io, SceneSpec& s) {
     for (int d = 0; d < kNumDofs; ++d) initial[std::string(DofName(Dof(d)))] = ToFileUnit(Dof(d), m.initial[d]);
     io.Set("initial", std::move(initial));
   }
+  io.Real("restraint_mm", m.restraint_mm, kNonNegative);
 }
 
 template <class IO>

@@ -79,6 +79,11 @@ struct MotionSpec {
   Criterion criterion = Criterion::kHamilton;
   AreaOver area_over = AreaOver::kStatic;
   PoseVector initial = PoseVector::Zero();     // internal units; initial.y is the V0 search's start
+  /// A ligament-like restraint on the moving origin's displacement t = (x, y, z) from its scanned
+  /// place (issue 12 part 4): the criterion becomes f·exp(−|t|²/(2σ²)), σ = restraint_mm (y the
+  /// V0-solved one). 0 (the default): off. The robust method only: the thesis method ignores it, so
+  /// that it stays exactly the thesis's and `compare` can run both methods on one scene.
+  double restraint_mm = 0;
 };
 
 struct ContactVolumeSpec {

@@ -153,6 +153,13 @@ PoseMeasures ContactEvaluator::Evaluate(const PoseVector& pose) {
   const double D_floor_mm = std::max(v.D_mm, impl_->model.volume_options.accuracy_mm);
   m.f = impl_->model.scene.spec.motion.criterion == Criterion::kHamilton ? m.area_mm2 / D_floor_mm
                                                                         : m.area_mm2;
+  // The origin restraint (MotionSpec::restraint_mm; robust method only): a Gaussian well of width σ
+  // about the scanned place, so that f keeps its unit and scale.
+  const SceneSpec& spec = impl_->model.scene.spec;
+  if (spec.method == Method::kRobust && spec.motion.restraint_mm > 0) {
+    const double sigma = spec.motion.restraint_mm;
+    m.f *= std::exp(-m.pose.head<3>().squaredNorm() / (2.0 * sigma * sigma));
+  }
   return m;
 }
 
