@@ -19,6 +19,7 @@ add_executable(jointsynth
   scene_command.cc
   joint_scene_command.cc
   voxelize_command.cc
+  invivo_command.cc
 )
 target_include_directories(jointsynth PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(jointsynth PRIVATE JOINTSYNTH_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")

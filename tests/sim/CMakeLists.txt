@@ -9,6 +9,7 @@ jointsynth_add_gtest(sim_scene_tests
 jointsynth_add_gtest(sim_search_tests
   SOURCES
     search/axis_fit_test.cc
+    search/contact_restraint_test.cc
     search/fletcher_reeves_test.cc
     search/volume_constraint_test.cc
   LIBS jointsynth::sim::search)
@@ -23,3 +24,8 @@ jointsynth_add_gtest(sim_validation_tests
     validation/phantom_validation_test.cc
     validation/screw_phantom_test.cc
   LIBS jointsynth::sim::validation)
+jointsynth_add_gtest(sim_invivo_tests
+  SOURCES
+    invivo/kinematics_test.cc
+    invivo/invivo_test.cc
+  LIBS jointsynth::sim::invivo jointsynth::sim::validation)
