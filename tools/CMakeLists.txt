@@ -14,6 +14,7 @@ add_executable(jointsynth
   cli_util.cc
   contact_command.cc
   simulate_command.cc
+  rom_command.cc
   validate_command.cc
   compare_command.cc
   scene_command.cc

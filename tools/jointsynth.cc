@@ -24,6 +24,7 @@ int SegmentMain(int argc, char** argv);
 int SliceMain(int argc, char** argv);
 int StudioMain(int argc, char** argv);
 int VoxelizeMain(int argc, char** argv);
+int RomMain(int argc, char** argv);
 int VersionMain(int, char**) {
   std::printf("jointsynth %s\n", JOINTSYNTH_VERSION);
   return kExitOk;
@@ -32,6 +33,7 @@ int VersionMain(int, char**) {
 constexpr Command kCommands[] = {
     {"contact", "evaluate one pose: overlap volume, contact area, V0-solved y, D and f", ContactMain},
     {"simulate", "synthesise the path of motion (stepped Fletcher-Reeves) into a run folder", SimulateMain},
+    {"rom", "range-of-motion map: two DOFs on a grid, the others optimised per node (heat maps, region)", RomMain},
     {"exhaustive", "the exhaustive baseline over the scene's [exhaustive] grid", ExhaustiveMain},
     {"validate", "run the thesis's synthetic validation cases and check the expected behaviour", ValidateMain},
     {"compare", "run a scene with both methods (thesis, robust): side-by-side table and overlaid plots", CompareMain},

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <functional>
+#include <optional>
 #include <limits>
 #include <mutex>
 #include <sstream>
@@ -177,18 +179,12 @@ Expected<PlotFormat> ParsePlotFormat(std::string_view name) {
   return Error{"", 0, "format", "unknown plot format '" + std::string(name) + "'; expected svg or png"};
 }
 
-Expected<std::filesystem::path> WritePlot(const std::filesystem::path& path, std::span<const PlotPanel> panels,
-                                          const PlotOptions& options) {
-  JOINTSYNTH_DEMAND(!panels.empty());
-  if (options.width_px < 100 || options.height_px < 100 || options.width_px > 8000 || options.height_px > 8000)
-    return Error{"", 0, "size", "expected a plot size within 100..8000 × 100..8000, got " +
-                                    std::to_string(options.width_px) + "x" + std::to_string(options.height_px)};
-  for (const PlotPanel& p : panels)
-    for (const PlotSeries& s : p.series)
-      if (s.x.size() != s.y.size())
-        return Error{"", 0, "series", "series '" + s.label + "' of panel '" + p.title + "' has " +
-                                          std::to_string(s.x.size()) + " x values and " +
-                                          std::to_string(s.y.size()) + " y values"};
+namespace {
+
+// Opens a PLplot stream on `path` (through a temporary), lays out n panels, calls draw(i) for each
+// and commits the file. Serialised on the PLplot mutex.
+Expected<std::filesystem::path> WritePage(const std::filesystem::path& path, int n, const PlotOptions& options,
+                                          const std::function<void(int)>& draw) {
   const char* device = options.format == PlotFormat::kSvg ? "svg" : "pngcairo";
   const std::filesystem::path temp = TemporarySibling(path);
   // PLplot exits the process when it cannot open its output file, so make sure it can first.
@@ -220,18 +216,12 @@ Expected<std::filesystem::path> WritePlot(const std::filesystem::path& path, std
     plscol0(1, 0, 0, 0);
     for (int k = 0; k < kPaletteSize; ++k) plscol0(2 + k, kPalette[k][0], kPalette[k][1], kPalette[k][2]);
     plscol0(kGridColour, 200, 200, 200);
-    const int n = static_cast<int>(panels.size());
     const int columns = options.columns > 0 ? options.columns : (n <= 2 ? n : n <= 4 ? 2 : 3);
     const int rows = (n + columns - 1) / columns;
     plssub(columns, rows);
     plinit();
     plfontld(1);
-    for (int i = 0; i < n; ++i) {
-      PlotPanel panel = panels[i];
-      if (i == 0 && !options.title.empty())
-        panel.title = panel.title.empty() ? options.title : options.title + ": " + panel.title;
-      DrawPanel(panel, /*with_legend=*/i == 0);
-    }
+    for (int i = 0; i < n; ++i) draw(i);
     plend1();
     plsstrm(previous);
     plsabort(nullptr);
@@ -244,6 +234,150 @@ Expected<std::filesystem::path> WritePlot(const std::filesystem::path& path, std
   Expected<bool> committed = CommitTemporary(temp, path);
   if (!committed) return committed.error();
   return path;
+}
+
+std::optional<Error> CheckSize(const PlotOptions& options) {
+  if (options.width_px < 100 || options.height_px < 100 || options.width_px > 8000 || options.height_px > 8000)
+    return Error{"", 0, "size", "expected a plot size within 100..8000 × 100..8000, got " +
+                                    std::to_string(options.width_px) + "x" + std::to_string(options.height_px)};
+  return std::nullopt;
+}
+
+// Half a cell beyond the first and last centres of an evenly spaced axis.
+std::pair<double, double> CellSpan(const std::vector<double>& v) {
+  const double half = v.size() > 1 ? 0.5 * std::abs(v.back() - v.front()) / (v.size() - 1) : 0.5;
+  return {std::min(v.front(), v.back()) - half, std::max(v.front(), v.back()) + half};
+}
+
+void DrawHeatPanel(const HeatMapPanel& panel) {
+  pladv(0);
+  plvpor(0.12, 0.78, 0.12, 0.88);
+  const auto [x_lo, x_hi] = CellSpan(panel.x);
+  const auto [y_lo, y_hi] = CellSpan(panel.y);
+  plwind(x_lo, x_hi, y_lo, y_hi);
+  Range zr;
+  for (double z : panel.z) zr.Add(z);
+  if (std::isfinite(panel.z_min) && std::isfinite(panel.z_max)) {
+    zr.lo = panel.z_min;
+    zr.hi = panel.z_max;
+  }
+  if (zr.empty()) {
+    zr.lo = 0;
+    zr.hi = 1;
+  } else if (zr.hi - zr.lo < 1e-12 * std::max(1.0, std::abs(zr.hi))) {
+    const double d = std::max(1e-3, 0.05 * std::abs(zr.hi));
+    zr.lo -= d;
+    zr.hi += d;
+  }
+  const int nx = static_cast<int>(panel.x.size()), ny = static_cast<int>(panel.y.size());
+  // The image's cell (a, b) covers [x_lo + a·dx, …] with a counted from the low end: flip descending axes.
+  const bool x_desc = nx > 1 && panel.x.back() < panel.x.front();
+  const bool y_desc = ny > 1 && panel.y.back() < panel.y.front();
+  std::vector<PLFLT> storage(static_cast<size_t>(nx) * ny);
+  std::vector<PLFLT*> rows(nx);
+  const double blank = zr.lo - 1.0 - std::abs(zr.lo);  // outside [lo, hi]: not drawn
+  for (int a = 0; a < nx; ++a) {
+    rows[a] = storage.data() + static_cast<size_t>(a) * ny;
+    for (int b = 0; b < ny; ++b) {
+      const int i = x_desc ? nx - 1 - a : a, j = y_desc ? ny - 1 - b : b;
+      const double z = panel.z[static_cast<size_t>(i) * ny + j];
+      rows[a][b] = std::isfinite(z) ? std::clamp(z, zr.lo, zr.hi) : blank;
+    }
+  }
+  // plimagefr: cells outside [lo, hi] are not drawn; lo..hi spans cmap1 (plimage would scale the
+  // colours to the array's own range, the blank marker included).
+  plimagefr(const_cast<const PLFLT* const*>(rows.data()), nx, ny, x_lo, x_hi, y_lo, y_hi, zr.lo, zr.hi, zr.lo, zr.hi,
+            nullptr, nullptr);
+  plcol0(1);
+  plwidth(1);
+  plbox("bcnst", 0, 0, "bcnstv", 0, 0);
+  pllab(panel.x_label.c_str(), panel.y_label.c_str(), panel.title.c_str());
+  if (!panel.dots_x.empty()) {
+    plcol0(1);
+    plssym(0, 0.6);
+    plpoin(static_cast<PLINT>(panel.dots_x.size()), panel.dots_x.data(), panel.dots_y.data(), 17);
+    plssym(0, 1.0);
+  }
+  for (const HeatMapMarker& m : panel.markers) {
+    plcol0(2 + 3);  // red (palette entry 3)
+    plwidth(3);
+    plpoin(1, &m.x, &m.y, 5);
+    plwidth(1);
+    plcol0(1);
+    if (!m.label.empty()) plptex(m.x, m.y + 0.04 * (y_hi - y_lo), 1, 0, 0.5, EscapeText(m.label).c_str());
+  }
+  // The colour bar at the right, labelled with the value's name and unit.
+  PLFLT bar_w = 0, bar_h = 0;
+  PLINT label_opts[] = {PL_COLORBAR_LABEL_RIGHT};
+  const char* labels[] = {panel.z_label.c_str()};
+  const char* axis_opts[] = {"bcvtm"};
+  PLFLT ticks[] = {0.0};
+  PLINT sub_ticks[] = {0};
+  PLINT n_values[] = {2};
+  PLFLT value_row[] = {zr.lo, zr.hi};
+  const PLFLT* values[] = {value_row};
+  plcolorbar(&bar_w, &bar_h, PL_COLORBAR_GRADIENT, PL_POSITION_RIGHT | PL_POSITION_OUTSIDE, 0.02, 0.0, 0.04, 0.76,
+             0, 1, 1, 0, 0, 0, 0, 1, label_opts, labels, 1, axis_opts, ticks, sub_ticks, n_values, values);
+}
+
+}  // namespace
+
+Expected<std::filesystem::path> WritePlot(const std::filesystem::path& path, std::span<const PlotPanel> panels,
+                                          const PlotOptions& options) {
+  JOINTSYNTH_DEMAND(!panels.empty());
+  if (std::optional<Error> e = CheckSize(options)) return *e;
+  for (const PlotPanel& p : panels)
+    for (const PlotSeries& s : p.series)
+      if (s.x.size() != s.y.size())
+        return Error{"", 0, "series", "series '" + s.label + "' of panel '" + p.title + "' has " +
+                                          std::to_string(s.x.size()) + " x values and " +
+                                          std::to_string(s.y.size()) + " y values"};
+  return WritePage(path, static_cast<int>(panels.size()), options, [&](int i) {
+    PlotPanel panel = panels[i];
+    if (i == 0 && !options.title.empty())
+      panel.title = panel.title.empty() ? options.title : options.title + ": " + panel.title;
+    DrawPanel(panel, /*with_legend=*/i == 0);
+  });
+}
+
+Expected<std::filesystem::path> WriteHeatMaps(const std::filesystem::path& path,
+                                              std::span<const HeatMapPanel> panels, const PlotOptions& options) {
+  JOINTSYNTH_DEMAND(!panels.empty());
+  if (std::optional<Error> e = CheckSize(options)) return *e;
+  const auto even = [](const std::vector<double>& v) {
+    if (v.empty()) return false;
+    for (double x : v)
+      if (!std::isfinite(x)) return false;
+    if (v.size() < 2) return true;
+    const double d = (v.back() - v.front()) / (v.size() - 1);
+    if (d == 0) return false;
+    for (size_t k = 0; k < v.size(); ++k)
+      if (std::abs(v[k] - (v.front() + k * d)) > 1e-6 * std::abs(d)) return false;
+    return true;
+  };
+  for (const HeatMapPanel& p : panels) {
+    if (!even(p.x) || !even(p.y))
+      return Error{"", 0, "heat_map", "panel '" + p.title + "': x and y must be non-empty and evenly spaced"};
+    if (p.z.size() != p.x.size() * p.y.size())
+      return Error{"", 0, "heat_map", "panel '" + p.title + "' has " + std::to_string(p.z.size()) +
+                                          " values for a " + std::to_string(p.x.size()) + " × " +
+                                          std::to_string(p.y.size()) + " grid"};
+    if (p.dots_x.size() != p.dots_y.size())
+      return Error{"", 0, "heat_map", "panel '" + p.title + "': dots_x and dots_y differ in length"};
+  }
+  return WritePage(path, static_cast<int>(panels.size()), options, [&](int i) {
+    // A perceptually ordered colour map (viridis, 5 control points) for cmap1.
+    static const PLFLT pos[] = {0.0, 0.25, 0.5, 0.75, 1.0};
+    static const PLFLT r[] = {0.267, 0.231, 0.129, 0.369, 0.993};
+    static const PLFLT g[] = {0.005, 0.322, 0.569, 0.788, 0.906};
+    static const PLFLT b[] = {0.329, 0.546, 0.553, 0.383, 0.144};
+    plscmap1n(256);
+    plscmap1l(1, 5, pos, r, g, b, nullptr);
+    HeatMapPanel panel = panels[i];
+    if (i == 0 && !options.title.empty())
+      panel.title = panel.title.empty() ? options.title : options.title + ": " + panel.title;
+    DrawHeatPanel(panel);
+  });
 }
 
 Expected<PathTable> ReadPathCsv(const std::filesystem::path& file, std::string name) {

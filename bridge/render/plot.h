@@ -12,6 +12,7 @@
 
 #include <array>
 #include <filesystem>
+#include <limits>
 #include <span>
 #include <string>
 #include <string_view>
@@ -51,6 +52,32 @@ struct PlotOptions {
 /// (file = path).
 Expected<std::filesystem::path> WritePlot(const std::filesystem::path& path, std::span<const PlotPanel> panels,
                                           const PlotOptions& options = {});
+
+/// A marked point of a heat map (e.g. the scanned pose), drawn as a cross with its label.
+struct HeatMapMarker {
+  double x = 0, y = 0;
+  std::string label;
+};
+
+/// A heat map over a regular grid (issue 17's range-of-motion maps): z[i·y.size() + j] is the value
+/// of the cell centred on (x[i], y[j]); x and y are evenly spaced (ascending or descending). A
+/// non-finite z leaves its cell blank. The colour bar spans the finite values (or z_min..z_max when
+/// both are finite) and is labelled z_label; `dots` are drawn as small filled circles on top (e.g.
+/// the boundary of a region).
+struct HeatMapPanel {
+  std::string title, x_label, y_label, z_label;
+  std::vector<double> x, y, z;
+  double z_min = std::numeric_limits<double>::quiet_NaN(), z_max = std::numeric_limits<double>::quiet_NaN();
+  std::vector<HeatMapMarker> markers;
+  std::vector<double> dots_x, dots_y;
+};
+
+/// Draws heat maps (at least one) on one page into `path`, like WritePlot. Errors: as WritePlot, and
+/// a panel whose z does not have x.size()·y.size() values, an empty or unevenly spaced axis, or
+/// dots_x/dots_y of different lengths (field "heat_map").
+Expected<std::filesystem::path> WriteHeatMaps(const std::filesystem::path& path,
+                                              std::span<const HeatMapPanel> panels,
+                                              const PlotOptions& options = {});
 
 /// One run's path (path.csv, DESIGN §9) as columns, in the file's units: lengths mm, angles degrees.
 /// Infeasible rows hold NaN in the measures (f, volume, D, A); their pose columns are kept as read

@@ -71,10 +71,10 @@ FletcherReevesOptions OptimizerOptions(const SceneSpec& spec, const std::vector<
 
 // Fletcher–Reeves from `start`. With a trust region (tracking), points whose free DOFs leave
 // centre ± half_width are treated as infeasible, so the polish stays within the capture region.
-StepRecord RunFletcherReevesStep(const ContactModel& model, EvaluatorPool& pool, const PoseVector& start,
-                                 const PoseVector* trust_centre = nullptr, const Eigen::VectorXd* trust_half_width = nullptr) {
+StepRecord RunFletcherReevesStep(const ContactModel& model, EvaluatorPool& pool, const std::vector<Dof>& free,
+                                 const PoseVector& start, const PoseVector* trust_centre = nullptr,
+                                 const Eigen::VectorXd* trust_half_width = nullptr) {
   const SceneSpec& spec = model.scene.spec;
-  const std::vector<Dof> free = FreeDofs(spec.motion);
   const Eigen::Index n = static_cast<Eigen::Index>(free.size());
   Eigen::VectorXd x0(n);
   for (Eigen::Index i = 0; i < n; ++i) x0[i] = start[static_cast<int>(free[i])];
@@ -119,9 +119,9 @@ StepRecord RunFletcherReevesStep(const ContactModel& model, EvaluatorPool& pool,
 }
 
 // DESIGN §16 item 2: predict, search a capture grid, polish, never worse than the prediction.
-StepRecord RunTrackingStep(const ContactModel& model, EvaluatorPool& pool, const PoseVector& prediction) {
+StepRecord RunTrackingStep(const ContactModel& model, EvaluatorPool& pool, const std::vector<Dof>& free,
+                           const PoseVector& prediction) {
   const SceneSpec& spec = model.scene.spec;
-  const std::vector<Dof> free = FreeDofs(spec.motion);
   const FletcherReevesOptions fr = OptimizerOptions(spec, free);
   const int samples = spec.optimizer.capture_samples;
   // The prediction first, then a cross of capture_samples points along each free DOF spanning
@@ -155,7 +155,7 @@ StepRecord RunTrackingStep(const ContactModel& model, EvaluatorPool& pool, const
   // The polish stays within twice the capture region around the prediction: a path of motion is
   // continuous, and a distant higher f (another contact, off the joint surface) is not this step.
   const Eigen::VectorXd half_width = 2.0 * spec.optimizer.capture_scale * fr.gradient_step;
-  record = RunFletcherReevesStep(model, pool, start, &prediction, &half_width);
+  record = RunFletcherReevesStep(model, pool, free, start, &prediction, &half_width);
   record.evaluations += static_cast<int>(poses.size());
   const PoseMeasures& grid_best = measures[best];
   const PoseMeasures& predicted = measures[0];
@@ -172,9 +172,9 @@ StepRecord RunTrackingStep(const ContactModel& model, EvaluatorPool& pool, const
   return record;
 }
 
-StepRecord RunExhaustiveStep(const ContactModel& model, EvaluatorPool& pool, const PoseVector& base) {
+StepRecord RunExhaustiveStep(const ContactModel& model, EvaluatorPool& pool, const std::vector<Dof>& free,
+                             const PoseVector& base) {
   const SceneSpec& spec = model.scene.spec;
-  const std::vector<Dof> free = FreeDofs(spec.motion);
   // Sample lists per free DOF, in pose order; the last DOF varies fastest.
   std::vector<std::vector<double>> samples;
   for (Dof dof : free) {
@@ -226,6 +226,13 @@ StepRecord RunExhaustiveStep(const ContactModel& model, EvaluatorPool& pool, con
 
 }  // namespace
 
+StepRecord OptimizeStep(const ContactModel& model, EvaluatorPool& pool, SearchKind kind,
+                        const std::vector<Dof>& free, const PoseVector& start) {
+  if (kind == SearchKind::kExhaustive) return RunExhaustiveStep(model, pool, free, start);
+  if (model.scene.spec.optimizer.tracking) return RunTrackingStep(model, pool, free, start);
+  return RunFletcherReevesStep(model, pool, free, start);
+}
+
 std::vector<StepRecord> RunPathSearch(const ContactModel& model, const PathSearchOptions& options,
                                       std::vector<StepRecord> done) {
   const SceneSpec& spec = model.scene.spec;
@@ -235,6 +242,7 @@ std::vector<StepRecord> RunPathSearch(const ContactModel& model, const PathSearc
   const int step_dof = static_cast<int>(spec.motion.step);
   const bool fr = options.kind == SearchKind::kFletcherReeves;
   const bool tracking = fr && spec.optimizer.tracking;
+  const std::vector<Dof> free = FreeDofs(spec.motion);
 
   // One step of the chosen search from the history `previous` (the steps before it, lead-in included).
   const auto run_step = [&](const std::vector<StepRecord>& previous, double value) {
@@ -262,9 +270,7 @@ std::vector<StepRecord> RunPathSearch(const ContactModel& model, const PathSearc
       }
     }
     start[step_dof] = value;
-    StepRecord record = !fr       ? RunExhaustiveStep(model, pool, start)
-                        : tracking ? RunTrackingStep(model, pool, start)
-                                   : RunFletcherReevesStep(model, pool, start);
+    StepRecord record = OptimizeStep(model, pool, options.kind, free, start);
     record.step_value = value;
     return record;
   };

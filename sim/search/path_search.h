@@ -77,6 +77,16 @@ struct PathSearchOptions {
   int max_new_steps = -1;
 };
 
+/// The step loop's per-step optimiser on its own (the path calls it once per step; sim/rom calls it
+/// once per node of a range-of-motion map, with two DOFs held): the DOFs in `free` are optimised from
+/// `start`, every other DOF is held at start's value, and every evaluation solves y for V0 from
+/// start's y. Fletcher–Reeves with the scene's [optimizer] tracking treats `start` as the prediction
+/// (capture cross, polish within the trust region, never worse than the prediction); without
+/// tracking it warm-starts Fletcher–Reeves at `start`; kExhaustive samples the [exhaustive] ranges
+/// of the DOFs in `free`. `free` must not hold vertical. step_value and seconds are left 0.
+StepRecord OptimizeStep(const ContactModel& model, EvaluatorPool& pool, SearchKind kind,
+                        const std::vector<Dof>& free, const PoseVector& start);
+
 /// Runs the path from the step after `done` (a resumed run passes the steps already finished, which
 /// must be a prefix of StepValues) to the end, and returns all steps.
 std::vector<StepRecord> RunPathSearch(const ContactModel& model, const PathSearchOptions& options,

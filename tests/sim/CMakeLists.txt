@@ -22,3 +22,7 @@ jointsynth_add_gtest(sim_validation_tests
     validation/phantom_validation_test.cc
     validation/screw_phantom_test.cc
   LIBS jointsynth::sim::validation)
+jointsynth_add_gtest(sim_rom_tests
+  SOURCES
+    rom/rom_test.cc
+  LIBS jointsynth::sim::rom jointsynth::sim::validation)

@@ -498,6 +498,66 @@ TEST_F(ValidateCliResume, KilledExhaustiveRunResumesIdentically) {
 // ---------------------------------------------------------------------------------------------------
 // compare: both methods on one scene, side by side
 
+// ---------------------------------------------------------------------------------------------------
+// rom (issue 17): a 3 × 3 map of the thesis's cube over a sphere, its files, --max-nodes then
+// --resume equal to an uninterrupted map, and bad grids.
+
+using CliRom = CliTest;
+
+std::vector<std::vector<std::string>> RomRows(const fs::path& file) { return PathRowsWithoutSeconds(file); }
+
+TEST_F(CliRom, MapFilesResumeAndBadGrids) {
+  const fs::path scene = kScenes / "cube_over_sphere.toml";
+  const std::vector<std::string> grid = {"--grid", "horizontal=0:4:2", "--grid", "depth=-1:1:1"};
+  std::vector<std::string> args = grid;
+  args.insert(args.end(), {"--threads", "2"});
+  const fs::path whole = RunSearch("rom", scene, "whole", args);
+  for (const char* f : {"rom.csv", "rom.json", "state.txt", "scene.toml", "f.png", "f.svg", "feasible.png",
+                        "feasible.svg", "dofs.png", "dofs.svg", "boundary/boundary.pvd"})
+    EXPECT_TRUE(fs::exists(whole / f)) << f;
+  const std::vector<std::vector<std::string>> rows = RomRows(whole / "rom.csv");
+  ASSERT_EQ(rows.size(), 10u);  // header + 9 nodes
+  EXPECT_EQ(rows[0][2], "horizontal_mm");
+  EXPECT_EQ(rows[0][3], "depth_mm");
+  const nlohmann::json j = nlohmann::json::parse(ReadFile(whole / "rom.json"));
+  EXPECT_EQ(j["complete"], true);
+  EXPECT_EQ(j["grid"]["nodes"], 9);
+  EXPECT_EQ(j["region"]["threshold"], 0.5);
+  // The scanned pose (horizontal 0, depth 0.1) is nearest node (0, 1): the first of the sweep.
+  EXPECT_EQ(j["grid"]["first_node"], nlohmann::json::array({0, 1}));
+  int inside = 0;
+  for (size_t r = 1; r < rows.size(); ++r) inside += rows[r][15] == "1";
+  EXPECT_EQ(j["region"]["inside_nodes"], inside);
+
+  args = grid;
+  args.insert(args.end(), {"--threads", "1", "--max-nodes", "4"});
+  const fs::path part = RunSearch("rom", scene, "part", args);
+  EXPECT_EQ(DataRows(part / "rom.csv"), 4u);
+  EXPECT_EQ(nlohmann::json::parse(ReadFile(part / "rom.json"))["complete"], false);
+  std::vector<std::string> again = {"rom", scene.string(), "--out", part.string(), "--quiet"};
+  again.insert(again.end(), grid.begin(), grid.end());
+  EXPECT_EQ(Run(again).exit_code, 1) << "an earlier map needs --resume or --force";
+  again.push_back("--resume");
+  const ProcessResult resumed = Run(again);
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  EXPECT_EQ(RomRows(part / "rom.csv"), rows);
+  EXPECT_EQ(ReadFile(part / "state.txt").size(), ReadFile(whole / "state.txt").size());
+
+  for (const std::vector<std::string>& bad :
+       {std::vector<std::string>{"--grid", "yaw=0:1:0", "--grid", "roll=0:1:1"},
+        std::vector<std::string>{"--grid", "vertical=0:1:1", "--grid", "roll=0:1:1"},
+        std::vector<std::string>{"--grid", "roll=0:1:1", "--grid", "roll=0:2:1"},
+        std::vector<std::string>{"--grid", "roll=0:1:1"}}) {
+    std::vector<std::string> a = {"rom", scene.string(), "--out", (dir() / "bad").string()};
+    a.insert(a.end(), bad.begin(), bad.end());
+    const ProcessResult r = Run(a);
+    EXPECT_EQ(r.exit_code, 1) << bad[1];
+    EXPECT_EQ(Lines(r.err).size(), 1u) << r.err;
+    EXPECT_NE(r.err.find("grid"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir() / "bad" / "rom.csv"));
+  }
+}
+
 using CliCompare = CliTest;
 
 TEST_F(CliCompare, BothMethodsSideBySideWithOverlaidPlots) {

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <iterator>
@@ -245,6 +246,55 @@ TEST_F(PlotTest, PngThroughCairoDecodesAtTheRequestedSize) {
     }
   EXPECT_GT(series, 300);  // three curves 2 px wide
   EXPECT_GT(white, 640 * 480 / 2);
+}
+
+// A 4 × 3 heat map as PNG: the cell centres (computed here from the documented viewport, 0.12–0.78 ×
+// 0.12–0.88 of the page, cells centred on the values) show the colour map's ends for the lowest and
+// the highest value, and a NaN cell stays white; the SVG carries the labels.
+TEST_F(PlotTest, HeatMapCellsShowTheColourMapAndBlankNaN) {
+  HeatMapPanel p;
+  p.title = "f";
+  p.x_label = "yaw (deg)";
+  p.y_label = "roll (deg)";
+  p.z_label = "f (mm)";
+  p.x = {-3, -1, 1, 3};
+  p.y = {10, 5, 0};  // descending
+  p.z.assign(12, 5.0);
+  p.z[0 * 3 + 0] = 0.0;                                       // (−3, 10): the lowest
+  p.z[3 * 3 + 2] = 10.0;                                      // (3, 0): the highest
+  p.z[1 * 3 + 1] = std::numeric_limits<double>::quiet_NaN();  // (−1, 5): blank
+  p.markers.push_back({0.0, 2.5, "scan"});
+  PlotOptions o;
+  o.format = PlotFormat::kPng;
+  o.width_px = 800;
+  o.height_px = 600;
+  ASSERT_TRUE(WriteHeatMaps(dir_ / "f.png", std::span(&p, 1), o).ok());
+  Expected<RgbaImage> img = ReadPng(dir_ / "f.png");
+  ASSERT_TRUE(img.ok()) << img.error().ToString();
+  const auto pixel = [&](double x, double y) {
+    const double u = (x - -4.0) / 8.0, v = (y - -2.5) / 15.0;  // cell span: half a cell beyond the ends
+    const int px = static_cast<int>(800 * (0.12 + 0.66 * u)), py = static_cast<int>(600 * (1 - (0.12 + 0.76 * v)));
+    const uint8_t* q = img->Pixel(px, py);
+    return std::array<int, 3>{q[0], q[1], q[2]};
+  };
+  const auto near = [](std::array<int, 3> c, int r, int g, int b) {
+    return std::abs(c[0] - r) < 25 && std::abs(c[1] - g) < 25 && std::abs(c[2] - b) < 25;
+  };
+  EXPECT_TRUE(near(pixel(-3, 10), 68, 1, 84)) << "lowest value: the dark end";
+  EXPECT_TRUE(near(pixel(3, 0), 253, 231, 37)) << "highest value: the yellow end";
+  EXPECT_TRUE(near(pixel(-1, 5), 255, 255, 255)) << "NaN: blank";
+  EXPECT_FALSE(near(pixel(1, 5), 255, 255, 255)) << "a finite cell is coloured";
+  ASSERT_TRUE(WriteHeatMaps(dir_ / "f.svg", std::span(&p, 1)).ok());
+  const XmlDocument doc = ParseXml(ReadAll(dir_ / "f.svg"));
+  ASSERT_TRUE(doc.ok) << doc.error;
+  for (const char* label : {"yaw (deg)", "roll (deg)", "f (mm)", "scan"})
+    EXPECT_NE(doc.text.find(label), std::string::npos) << label;
+  HeatMapPanel bad = p;
+  bad.z.pop_back();
+  EXPECT_EQ(WriteHeatMaps(dir_ / "x.svg", std::span(&bad, 1)).error().field, "heat_map");
+  bad = p;
+  bad.x = {0, 1, 3, 4};
+  EXPECT_EQ(WriteHeatMaps(dir_ / "x.svg", std::span(&bad, 1)).error().field, "heat_map");
 }
 
 TEST_F(PlotTest, BadInputsAreErrors) {

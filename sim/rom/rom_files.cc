@@ -1,0 +1,323 @@
+#include "sim/rom/rom_files.h"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "bridge/render/plot.h"
+#include "sim/run/body_surfaces.h"
+#include "sim/run/run_files.h"
+#include "sim/run/vtk_export.h"
+#include "sim/scene/scene_file.h"
+#include "voxel/base/atomic_file.h"
+
+namespace jointsynth {
+namespace {
+
+std::string AxisColumn(const RomAxis& a) { return std::string(DofName(a.dof)) + "_" + std::string(DofUnit(a.dof)); }
+
+std::string AxisLabel(const RomAxis& a) { return std::string(DofName(a.dof)) + " (" + std::string(DofUnit(a.dof)) + ")"; }
+
+std::string GridLine(const RomGrid& grid) {
+  return "# grid " + RomAxisText(grid.axes[0]) + " " + RomAxisText(grid.axes[1]);
+}
+
+double FileValue(const RomAxis& a, int k) { return DofToFileUnit(a.dof, a.values[k]); }
+
+}  // namespace
+
+std::string RomCsv(const Scene& scene, const RomGrid& grid, const std::vector<RomNode>& nodes,
+                   const RomRegion* region) {
+  (void)scene;
+  std::string out = "i,j," + AxisColumn(grid.axes[0]) + "," + AxisColumn(grid.axes[1]) +
+                    ",x_mm,y_mm,z_mm,roll_deg,pitch_deg,yaw_deg,volume_mm3,D_mm,area_mm2,f,feasible,inside,"
+                    "iterations,evaluations,stop_reason,decision,seconds,sweep\n";
+  const std::vector<const RomNode*> by = NodesByGridIndex(grid, nodes);
+  std::vector<int> sweep(by.size(), -1);
+  for (size_t k = 0; k < nodes.size(); ++k) sweep[grid.Index(nodes[k].i, nodes[k].j)] = static_cast<int>(k);
+  for (int g = 0; g < grid.nodes(); ++g) {
+    const RomNode* n = by[g];
+    if (!n) continue;
+    const PoseMeasures& m = n->record.measures;
+    out += std::to_string(n->i) + "," + std::to_string(n->j) + "," + FormatDouble(FileValue(grid.axes[0], n->i)) +
+           "," + FormatDouble(FileValue(grid.axes[1], n->j));
+    if (m.feasible) {
+      for (int d = 0; d < kNumDofs; ++d) out += "," + FormatDouble(DofToFileUnit(Dof(d), m.pose[d]));
+      out += "," + FormatDouble(m.volume_mm3) + "," + FormatDouble(m.D_mm) + "," + FormatDouble(m.area_mm2) + "," +
+             FormatDouble(m.f);
+    } else {
+      out += ",,,,,,,,,,";
+    }
+    out += m.feasible ? ",1," : ",0,";
+    if (region) out += region->inside[g] ? "1" : "0";
+    char seconds[32];
+    std::snprintf(seconds, sizeof seconds, "%.4f", n->record.seconds);
+    out += "," + std::to_string(n->record.iterations) + "," + std::to_string(n->record.evaluations) + "," +
+           n->record.stop_reason + "," + n->record.decision + "," + seconds + "," + std::to_string(sweep[g]) + "\n";
+  }
+  return out;
+}
+
+std::string RomJson(const Scene& scene, const RomGrid& grid, const std::vector<RomNode>& nodes,
+                    const RomRegion* region, const RomInfo& info) {
+  nlohmann::ordered_json j;
+  j["tool"] = "jointsynth";
+  j["version"] = info.version;
+  j["command"] = "rom";
+  j["complete"] = info.complete;
+  j["threads"] = info.threads;
+  j["scene_file"] = scene.spec.file.string();
+  j["method"] = scene.spec.method == Method::kThesis ? "thesis" : "robust";
+  nlohmann::ordered_json axes = nlohmann::ordered_json::array();
+  for (const RomAxis& a : grid.axes) {
+    nlohmann::ordered_json values = nlohmann::ordered_json::array();
+    for (size_t k = 0; k < a.values.size(); ++k) values.push_back(FileValue(a, static_cast<int>(k)));
+    axes.push_back({{"dof", std::string(DofName(a.dof))},
+                    {"unit", std::string(DofUnit(a.dof))},
+                    {"from", DofToFileUnit(a.dof, a.from)},
+                    {"to", DofToFileUnit(a.dof, a.to)},
+                    {"by", DofToFileUnit(a.dof, a.by)},
+                    {"count", a.values.size()},
+                    {"values", values}});
+  }
+  const std::vector<RomPlanEntry> plan = PlanSweep(grid, scene.spec.motion.initial);
+  nlohmann::ordered_json free = nlohmann::ordered_json::array();
+  for (Dof d : RomFreeDofs(grid)) free.push_back(std::string(DofName(d)));
+  j["grid"] = {{"axes", axes},
+               {"nodes", grid.nodes()},
+               {"first_node", {plan[0].i, plan[0].j}},
+               {"free_dofs", free},
+               {"sweep",
+                "first the node nearest the scanned pose; then its row along axis 0 (up, then down), each "
+                "node seeded by its neighbour towards the first node; then every column along axis 1 (up, then "
+                "down from the scanned row), each node seeded by its neighbour towards the scanned row"}};
+  int feasible = 0;
+  long evaluations = 0;
+  double node_seconds = 0;
+  for (const RomNode& n : nodes) {
+    feasible += n.record.measures.feasible;
+    evaluations += n.record.evaluations;
+    node_seconds += n.record.seconds;
+  }
+  j["totals"] = {{"nodes", nodes.size()},
+                 {"nodes_planned", grid.nodes()},
+                 {"feasible_nodes", feasible},
+                 {"evaluations", evaluations},
+                 {"evaluations_per_node", nodes.empty() ? 0.0 : double(evaluations) / nodes.size()}};
+  j["timings"] = {{"seconds_in_nodes", node_seconds},
+                  {"seconds_per_node", nodes.empty() ? 0.0 : node_seconds / nodes.size()},
+                  {"seconds_this_invocation", info.total_seconds},
+                  {"seconds_outputs", info.outputs_seconds}};
+  nlohmann::ordered_json r;
+  r["threshold"] = info.threshold;
+  r["rule"] = "a node is inside when it is feasible and f >= threshold * best f; boundary nodes are inside "
+              "nodes with a 4-neighbour outside or off the grid";
+  if (!region) {
+    r["available"] = false;
+  } else if (!region->any_feasible) {
+    r["available"] = true;
+    r["best"] = nullptr;
+    r["inside_nodes"] = 0;
+  } else {
+    const int bi = region->best_index / grid.n1(), bj = region->best_index % grid.n1();
+    r["available"] = true;
+    r["best"] = {{"i", bi}, {"j", bj}, {AxisColumn(grid.axes[0]), FileValue(grid.axes[0], bi)},
+                 {AxisColumn(grid.axes[1]), FileValue(grid.axes[1], bj)}, {"f", region->best_f}};
+    r["f_threshold"] = region->f_threshold;
+    r["inside_nodes"] = region->inside_count;
+    nlohmann::ordered_json extent;
+    for (int a = 0; a < 2; ++a) {
+      const RomAxis& ax = grid.axes[a];
+      extent[AxisColumn(ax)] = {DofToFileUnit(ax.dof, region->min[a]), DofToFileUnit(ax.dof, region->max[a])};
+    }
+    r["extent"] = extent;
+    nlohmann::ordered_json boundary = nlohmann::ordered_json::array();
+    for (int g : region->boundary) {
+      const int i = g / grid.n1(), jj = g % grid.n1();
+      boundary.push_back({{"i", i}, {"j", jj}, {AxisColumn(grid.axes[0]), FileValue(grid.axes[0], i)},
+                          {AxisColumn(grid.axes[1]), FileValue(grid.axes[1], jj)}});
+    }
+    r["boundary"] = boundary;
+  }
+  j["region"] = r;
+  return j.dump(2) + "\n";
+}
+
+std::string RomStateText(const RomGrid& grid, const std::vector<RomNode>& nodes) {
+  std::vector<StepRecord> records;
+  records.reserve(nodes.size());
+  for (const RomNode& n : nodes) records.push_back(n.record);
+  return GridLine(grid) + "\n" + StateText(records);
+}
+
+Expected<std::vector<RomNode>> ParseRomStateText(const std::string& text, const RomGrid& grid,
+                                                 const PoseVector& initial, const std::filesystem::path& file) {
+  const std::string first = text.substr(0, text.find('\n'));
+  if (first != GridLine(grid))
+    return Error{file.string(), 1, "grid", "the map in this folder has another grid ('" + first.substr(0, 200) +
+                                               "'); use another --out folder, or --force"};
+  Expected<std::vector<StepRecord>> records = ParseStateText(text, file);
+  if (!records.ok()) return records.error();
+  const std::vector<RomPlanEntry> plan = PlanSweep(grid, initial);
+  if (records->size() > plan.size()) return Error{file.string(), 0, "", "more nodes than the grid has"};
+  std::vector<RomNode> nodes;
+  for (size_t k = 0; k < records->size(); ++k) {
+    RomNode n{plan[k].i, plan[k].j, (*records)[k]};
+    if (n.record.step_value != grid.axes[1].values[n.j])
+      return Error{file.string(), static_cast<int>(k + 3), "", "node values do not match the grid's sweep"};
+    nodes.push_back(std::move(n));
+  }
+  return nodes;
+}
+
+Expected<bool> WriteRomFolder(const std::filesystem::path& dir, const Scene& scene, const RomGrid& grid,
+                              const std::vector<RomNode>& nodes, const RomRegion* region, const RomInfo& info) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) return Error{dir.string(), 0, "", "cannot create the folder: " + ec.message()};
+  const std::pair<const char*, std::string> files[] = {
+      {"scene.toml", PrintSceneToml(scene.spec)},
+      {"state.txt", RomStateText(grid, nodes)},
+      {"rom.csv", RomCsv(scene, grid, nodes, region)},
+      {"rom.json", RomJson(scene, grid, nodes, region, info)},
+  };
+  for (const auto& [name, text] : files) {
+    Expected<bool> ok = WriteFileAtomic(dir / name, text);
+    if (!ok.ok()) return ok.error();
+  }
+  return true;
+}
+
+Expected<bool> WriteRomPlots(const std::filesystem::path& dir, const Scene& scene, const RomGrid& grid,
+                             const std::vector<RomNode>& nodes, const RomRegion& region) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const std::vector<const RomNode*> by = NodesByGridIndex(grid, nodes);
+  HeatMapPanel base;
+  base.x_label = AxisLabel(grid.axes[0]);
+  base.y_label = AxisLabel(grid.axes[1]);
+  for (int i = 0; i < grid.n0(); ++i) base.x.push_back(FileValue(grid.axes[0], i));
+  for (int j = 0; j < grid.n1(); ++j) base.y.push_back(FileValue(grid.axes[1], j));
+  const PoseVector& initial = scene.spec.motion.initial;
+  base.markers.push_back({DofToFileUnit(grid.axes[0].dof, initial[static_cast<int>(grid.axes[0].dof)]),
+                          DofToFileUnit(grid.axes[1].dof, initial[static_cast<int>(grid.axes[1].dof)]), "scan"});
+  for (int g : region.boundary) {
+    base.dots_x.push_back(base.x[g / grid.n1()]);
+    base.dots_y.push_back(base.y[g % grid.n1()]);
+  }
+  const auto field = [&](auto value) {
+    std::vector<double> z(by.size(), nan);
+    for (size_t g = 0; g < by.size(); ++g)
+      if (by[g] && by[g]->record.measures.feasible) z[g] = value(by[g]->record.measures);
+    return z;
+  };
+  char threshold[96];
+  std::snprintf(threshold, sizeof threshold, "; dots: boundary at f >= %.2f of the best", region.threshold);
+  HeatMapPanel f = base;
+  f.title = std::string("criterion f (blank: infeasible") + threshold + ")";
+  f.z_label = scene.spec.motion.criterion == Criterion::kHamilton ? "f = A/D (mm)" : "f = A (mm#u2#d)";
+  f.z = field([](const PoseMeasures& m) { return m.f; });
+  HeatMapPanel feasible = base;
+  feasible.title = "feasibility (0 infeasible, 1 feasible, 2 in the region)";
+  feasible.z_label = "0 / 1 / 2";
+  feasible.z.assign(by.size(), 0.0);
+  for (size_t g = 0; g < by.size(); ++g)
+    feasible.z[g] = by[g] && by[g]->record.measures.feasible ? (region.inside[g] ? 2.0 : 1.0) : 0.0;
+  feasible.z_min = 0;
+  feasible.z_max = 2;
+  std::vector<HeatMapPanel> dofs;
+  for (int d = 0; d < kNumDofs; ++d) {
+    if (Dof(d) == grid.axes[0].dof || Dof(d) == grid.axes[1].dof) continue;
+    HeatMapPanel p = base;
+    p.title = std::string(DofName(Dof(d))) + (Dof(d) == Dof::kY ? " (solved for V0)" : " (optimised)");
+    p.z_label = std::string(DofName(Dof(d))) + " (" + std::string(DofUnit(Dof(d))) + ")";
+    p.z = field([d](const PoseMeasures& m) { return DofToFileUnit(Dof(d), m.pose[d]); });
+    dofs.push_back(std::move(p));
+  }
+  struct Page {
+    const char* name;
+    std::vector<HeatMapPanel> panels;
+    int width, height;
+  };
+  const Page pages[] = {{"f", {f}, 1000, 800}, {"feasible", {feasible}, 1000, 800}, {"dofs", dofs, 1500, 900}};
+  for (const Page& page : pages)
+    for (PlotFormat format : {PlotFormat::kPng, PlotFormat::kSvg}) {
+      PlotOptions o;
+      o.format = format;
+      o.width_px = page.width;
+      o.height_px = page.height;
+      const std::filesystem::path path = dir / (std::string(page.name) + (format == PlotFormat::kPng ? ".png" : ".svg"));
+      Expected<std::filesystem::path> ok = WriteHeatMaps(path, page.panels, o);
+      if (!ok.ok()) return ok.error();
+    }
+  return true;
+}
+
+Expected<int> WriteRomBoundaryVtp(const std::filesystem::path& dir, const Scene& scene, const RomGrid& grid,
+                                  const std::vector<RomNode>& nodes, const RomRegion& region) {
+  namespace fs = std::filesystem;
+  const fs::path out = dir / "boundary";
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) return Error{out.string(), 0, "", "cannot create the folder: " + ec.message()};
+  const std::vector<const RomNode*> by = NodesByGridIndex(grid, nodes);
+  const BodySurfaces surfaces(scene.fixed, scene.moving, ThesisAreaOptions(scene.spec),
+                              scene.spec.motion.area_over == AreaOver::kMoving);
+  ContactAreaScratch scratch;
+  std::vector<PvdDataSet> datasets;
+  const std::vector<float> none;
+  bool fixed_written = false;
+  int k = 0;
+  for (int g : region.boundary) {
+    const PoseMeasures& m = by[g]->record.measures;
+    const Eigen::Isometry3d motion = PoseToWorldMotion(m.pose, scene.origin_W_mm, scene.R_WN);
+    const std::vector<float> patch = surfaces.PatchScalar(motion, scratch);
+    const bool moving_measured = surfaces.measure_moving();
+    if (!fixed_written || !moving_measured) {
+      // The fixed body carries the patch when it is the measured one: one file per node then.
+      char name[64];
+      std::snprintf(name, sizeof name, moving_measured ? "fixed.vtp" : "fixed_%04d.vtp", k);
+      Expected<VtpResult> r = WriteVtp(out / name, {&surfaces.fixed_G(), surfaces.X_WFixed(), moving_measured ? none : patch});
+      if (!r.ok()) return r.error();
+      fixed_written = true;
+    }
+    char fixed_name[64], moving_name[64];
+    std::snprintf(fixed_name, sizeof fixed_name, moving_measured ? "fixed.vtp" : "fixed_%04d.vtp", k);
+    std::snprintf(moving_name, sizeof moving_name, "moving_%04d.vtp", k);
+    Expected<VtpResult> r =
+        WriteVtp(out / moving_name, {&surfaces.moving_G(), surfaces.X_WMoving(motion), moving_measured ? patch : none});
+    if (!r.ok()) return r.error();
+    datasets.push_back({static_cast<double>(k), 0, scene.fixed.name(), fixed_name});
+    datasets.push_back({static_cast<double>(k), 1, scene.moving.name(), moving_name});
+    ++k;
+  }
+  Expected<fs::path> pvd = WritePvd(out / "boundary.pvd", datasets);
+  if (!pvd.ok()) return pvd.error();
+  return k;
+}
+
+Expected<std::vector<RomNode>> ReadRomForResume(const std::filesystem::path& dir, const Scene& scene,
+                                                const RomGrid& grid) {
+  const auto read = [](const std::filesystem::path& p, std::string* out) {
+    std::ifstream in(p, std::ios::binary);
+    if (!in) return false;
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    *out = ss.str();
+    return true;
+  };
+  std::string scene_text, state;
+  if (!read(dir / "scene.toml", &scene_text) || !read(dir / "state.txt", &state))
+    return Error{(dir / "state.txt").string(), 0, "",
+                 "nothing to resume: the folder holds no state.txt/scene.toml of an earlier map"};
+  if (scene_text != PrintSceneToml(scene.spec))
+    return Error{(dir / "scene.toml").string(), 0, "",
+                 "the map was made from a different scene (or different settings); use another --out "
+                 "folder, or rerun without --resume and with --force"};
+  return ParseRomStateText(state, grid, scene.spec.motion.initial, dir / "state.txt");
+}
+
+}  // namespace jointsynth

@@ -1,0 +1,161 @@
+// jointsynth rom SCENE --grid DOF=FROM:TO:BY --grid DOF=FROM:TO:BY --out DIR
+// A range-of-motion map (issue 17, sim/rom/rom_map.h): two DOFs stepped on a grid, the other free
+// DOFs optimised at every node with the scene's method; writes rom.csv, rom.json, heat maps and the
+// boundary's .vtp series (sim/rom/rom_files.h).
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "sim/rom/rom_files.h"
+#include "sim/run/run_files.h"
+#include "tools/cli_util.h"
+#include "tools/command.h"
+#include "voxel/base/parallel.h"
+
+namespace jointsynth::tools {
+
+int RomMain(int argc, char** argv) {
+  CLI::App app{
+      "Range-of-motion map: step two DOFs on a grid and optimise the other free DOFs at every node with\n"
+      "the scene's method (y solved for V0). Sweep: the node nearest the scanned pose first, then its row\n"
+      "along the first --grid DOF, then every column along the second, each node warm-started (tracked)\n"
+      "from its neighbour one step closer to the scanned pose. Writes rom.csv (one row per node), rom.json\n"
+      "(grid, timings, the feasible region at --threshold), f/feasible/dofs heat maps (PNG, SVG) and\n"
+      "boundary/boundary.pvd (the bodies at the region's boundary nodes, for ParaView).",
+      "jointsynth rom"};
+  std::string scene_file, out_dir, data_dir;
+  std::vector<std::string> grid_args;
+  bool resume = false, force = false, no_cull = false, quiet = false;
+  int threads = DefaultThreadCount(), max_nodes = -1;
+  double threshold = 0.5;
+  app.add_option("SCENE", scene_file, "scene file (TOML)")->required();
+  app.add_option("--grid", grid_args, "DOF=FROM:TO:BY in mm or degrees, exactly twice (e.g. --grid yaw=-10:10:1 "
+                                      "--grid roll=-5:5:1)")
+      ->required()->expected(1);
+  app.add_option("--out", out_dir, "folder for rom.csv, rom.json, heat maps, boundary/")->required();
+  app.add_option("--threshold", threshold, "the region: feasible nodes with f >= THRESHOLD * the best f")
+      ->default_val(threshold)->check(CLI::Range(1e-6, 1.0));
+  app.add_flag("--resume", resume, "continue an interrupted map in --out from its last finished node");
+  app.add_flag("--force", force, "replace an earlier map in --out");
+  app.add_option("--threads", threads, "worker threads (results do not depend on it)")
+      ->default_val(threads)->check(CLI::Range(1, 256));
+  app.add_option("--max-nodes", max_nodes, "stop after this many new nodes (resumable); -1: all")->default_val(-1);
+  app.add_flag("--no-cull", no_cull, "run the plain narrow phase without FCL brick culling");
+  app.add_option("--data", data_dir, "what ${JOINTSYNTH_DATA} expands to in the scene's paths");
+  app.add_flag("--quiet", quiet, "no summary on stdout");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? kExitOk : kExitUsage;
+  }
+  if (grid_args.size() != 2)
+    return ReportError(Error{"--grid", 0, "grid", "expected exactly two --grid options, got " +
+                                                      std::to_string(grid_args.size())});
+  Expected<RomAxis> a0 = ParseRomAxis(grid_args[0]);
+  if (!a0.ok()) return ReportError(a0.error());
+  Expected<RomAxis> a1 = ParseRomAxis(grid_args[1]);
+  if (!a1.ok()) return ReportError(a1.error());
+  Expected<RomGrid> grid = MakeRomGrid(std::move(a0).value(), std::move(a1).value());
+  if (!grid.ok()) return ReportError(grid.error());
+
+  const auto t0 = std::chrono::steady_clock::now();
+  SceneLoadOptions load;
+  if (!data_dir.empty()) load.data_dir = data_dir;
+  Expected<Scene> scene = LoadScene(scene_file, load);
+  if (!scene.ok()) return ReportError(scene.error());
+
+  const std::filesystem::path dir(out_dir);
+  std::vector<RomNode> done;
+  if (resume) {
+    Expected<std::vector<RomNode>> earlier = ReadRomForResume(dir, *scene, *grid);
+    if (!earlier.ok()) return ReportError(earlier.error());
+    done = std::move(earlier).value();
+    std::fprintf(stderr, "jointsynth: resuming %s after %zu finished nodes\n", dir.c_str(), done.size());
+  } else if (std::filesystem::exists(dir / "state.txt") && !force) {
+    return ReportError(Error{(dir / "state.txt").string(), 0, "",
+                             "an earlier map is there; pass --resume to continue it or --force to replace it"});
+  }
+
+  const ContactModel model(*scene);
+  RomInfo info;
+  info.version = JOINTSYNTH_VERSION;
+  info.threads = threads;
+  info.threshold = threshold;
+  ProgressBar progress("rom");
+  std::optional<Error> write_error;
+  RomOptions options;
+  options.threads = threads;
+  options.evaluator.cull = !no_cull;
+  options.max_new_nodes = max_nodes;
+  const auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  options.on_node = [&](const std::vector<RomNode>& nodes, size_t total) {
+    const RomNode& n = nodes.back();
+    std::string detail;
+    for (int a = 0; a < 2; ++a) {
+      const RomAxis& ax = grid->axes[a];
+      detail += std::string(DofName(ax.dof)) + "=" + FormatDouble(DofToFileUnit(ax.dof, ax.values[a ? n.j : n.i])) +
+                " ";
+    }
+    detail += n.record.measures.feasible ? "f=" + FormatDouble(n.record.measures.f) : "infeasible";
+    progress.Update(nodes.size(), total, detail);
+    info.complete = false;  // the region and the plots are written once, at the end
+    info.total_seconds = seconds();
+    if (!write_error) {
+      Expected<bool> ok = WriteRomFolder(dir, *scene, *grid, nodes, nullptr, info);
+      if (!ok.ok()) write_error = ok.error();
+    }
+  };
+  const std::vector<RomNode> nodes = RunRomMap(model, *grid, options, std::move(done));
+  progress.Finish();
+  if (write_error) return ReportError(*write_error);
+  info.complete = static_cast<int>(nodes.size()) == grid->nodes();
+  std::optional<RomRegion> region;
+  int boundary_written = 0;
+  if (info.complete) {
+    region = FindRomRegion(*grid, nodes, threshold);
+    const auto o0 = std::chrono::steady_clock::now();
+    if (Expected<bool> ok = WriteRomPlots(dir, *scene, *grid, nodes, *region); !ok.ok()) return ReportError(ok.error());
+    Expected<int> vtp = WriteRomBoundaryVtp(dir, *scene, *grid, nodes, *region);
+    if (!vtp.ok()) return ReportError(vtp.error());
+    boundary_written = *vtp;
+    info.outputs_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - o0).count();
+  }
+  info.total_seconds = seconds();
+  if (Expected<bool> ok = WriteRomFolder(dir, *scene, *grid, nodes, region ? &*region : nullptr, info); !ok.ok())
+    return ReportError(ok.error());
+
+  if (!quiet) {
+    int feasible = 0;
+    long evaluations = 0;
+    double node_seconds = 0;
+    for (const RomNode& n : nodes) {
+      feasible += n.record.measures.feasible;
+      evaluations += n.record.evaluations;
+      node_seconds += n.record.seconds;
+    }
+    std::printf("rom: %zu of %d nodes (%d feasible), %ld evaluations, %.2f s in nodes, %.2f s in all -> %s\n",
+                nodes.size(), grid->nodes(), feasible, evaluations, node_seconds, info.total_seconds, dir.c_str());
+    if (region && region->any_feasible) {
+      std::printf("region (f >= %g x best f = %g): %d nodes, %d on the boundary;", threshold, region->best_f,
+                  region->inside_count, boundary_written);
+      for (int a = 0; a < 2; ++a) {
+        const RomAxis& ax = grid->axes[a];
+        std::printf(" %s %s..%s %s", std::string(DofName(ax.dof)).c_str(),
+                    FormatDouble(DofToFileUnit(ax.dof, region->min[a])).c_str(),
+                    FormatDouble(DofToFileUnit(ax.dof, region->max[a])).c_str(), std::string(DofUnit(ax.dof)).c_str());
+      }
+      std::printf("\n");
+    } else if (region) {
+      std::printf("region: no feasible node\n");
+    }
+    if (!info.complete) std::printf("incomplete: continue with --resume\n");
+  }
+  return kExitOk;
+}
+
+}  // namespace jointsynth::tools
