@@ -18,6 +18,8 @@ packages=(
   libcpp-httplib-dev
   # the studio's browser test (tests/tools/studio_e2e, Playwright with /usr/bin/chromium)
   chromium
+  # cohort studies (tools/workflow) and the single-node Slurm of the `cluster` test (tests/cluster)
+  snakemake slurm-wlm munge
 )
 
 missing=()
@@ -35,4 +37,12 @@ else
 fi
 echo "install_deps: installing ${missing[*]}"
 $SUDO apt-get update -qq
+# Installing slurm-wlm and munge must not start their system services (the cluster test starts its
+# own daemons on localhost): a policy-rc.d that refuses service starts is put in place for the install
+# when the machine has none.
+policy=/usr/sbin/policy-rc.d
+if [ ! -e "$policy" ]; then
+  printf '#!/bin/sh\nexit 101\n' | $SUDO tee "$policy" >/dev/null && $SUDO chmod 0755 "$policy"
+  trap '$SUDO rm -f "$policy"' EXIT
+fi
 DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

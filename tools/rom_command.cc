@@ -36,7 +36,7 @@ int RomMain(int argc, char** argv) {
   app.add_option("SCENE", scene_file, "scene file (TOML)")->required();
   app.add_option("--grid", grid_args, "DOF=FROM:TO:BY in mm or degrees, exactly twice (e.g. --grid yaw=-10:10:1 "
                                       "--grid roll=-5:5:1)")
-      ->required()->expected(1);
+      ->required()->expected(1)->take_all();
   app.add_option("--out", out_dir, "folder for rom.csv, rom.json, heat maps, boundary/")->required();
   app.add_option("--threshold", threshold, "the region: feasible nodes with f >= THRESHOLD * the best f")
       ->default_val(threshold)->check(CLI::Range(1e-6, 1.0));

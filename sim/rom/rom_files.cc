@@ -33,9 +33,10 @@ double FileValue(const RomAxis& a, int k) { return DofToFileUnit(a.dof, a.values
 std::string RomCsv(const Scene& scene, const RomGrid& grid, const std::vector<RomNode>& nodes,
                    const RomRegion* region) {
   (void)scene;
-  std::string out = "i,j," + AxisColumn(grid.axes[0]) + "," + AxisColumn(grid.axes[1]) +
-                    ",x_mm,y_mm,z_mm,roll_deg,pitch_deg,yaw_deg,volume_mm3,D_mm,area_mm2,f,feasible,inside,"
-                    "iterations,evaluations,stop_reason,decision,seconds,sweep\n";
+  std::string out = "i,j,";
+  out.append(AxisColumn(grid.axes[0])).append(",").append(AxisColumn(grid.axes[1]));
+  out.append(",x_mm,y_mm,z_mm,roll_deg,pitch_deg,yaw_deg,volume_mm3,D_mm,area_mm2,f,feasible,inside,"
+             "iterations,evaluations,stop_reason,decision,seconds,sweep\n");
   const std::vector<const RomNode*> by = NodesByGridIndex(grid, nodes);
   std::vector<int> sweep(by.size(), -1);
   for (size_t k = 0; k < nodes.size(); ++k) sweep[grid.Index(nodes[k].i, nodes[k].j)] = static_cast<int>(k);
@@ -43,21 +44,28 @@ std::string RomCsv(const Scene& scene, const RomGrid& grid, const std::vector<Ro
     const RomNode* n = by[g];
     if (!n) continue;
     const PoseMeasures& m = n->record.measures;
-    out += std::to_string(n->i) + "," + std::to_string(n->j) + "," + FormatDouble(FileValue(grid.axes[0], n->i)) +
-           "," + FormatDouble(FileValue(grid.axes[1], n->j));
+    // Appended piece by piece (GCC 12 warns falsely (-Wrestrict) on "," + std::string temporaries).
+    const auto field = [&out](const std::string& text) { out.append(",").append(text); };
+    out.append(std::to_string(n->i)).append(",").append(std::to_string(n->j));
+    field(FormatDouble(FileValue(grid.axes[0], n->i)));
+    field(FormatDouble(FileValue(grid.axes[1], n->j)));
     if (m.feasible) {
-      for (int d = 0; d < kNumDofs; ++d) out += "," + FormatDouble(DofToFileUnit(Dof(d), m.pose[d]));
-      out += "," + FormatDouble(m.volume_mm3) + "," + FormatDouble(m.D_mm) + "," + FormatDouble(m.area_mm2) + "," +
-             FormatDouble(m.f);
+      for (int d = 0; d < kNumDofs; ++d) field(FormatDouble(DofToFileUnit(Dof(d), m.pose[d])));
+      for (double v : {m.volume_mm3, m.D_mm, m.area_mm2, m.f}) field(FormatDouble(v));
     } else {
-      out += ",,,,,,,,,,";
+      out.append(",,,,,,,,,,");
     }
-    out += m.feasible ? ",1," : ",0,";
-    if (region) out += region->inside[g] ? "1" : "0";
+    field(m.feasible ? "1" : "0");
+    field(region ? (region->inside[g] ? "1" : "0") : "");
     char seconds[32];
     std::snprintf(seconds, sizeof seconds, "%.4f", n->record.seconds);
-    out += "," + std::to_string(n->record.iterations) + "," + std::to_string(n->record.evaluations) + "," +
-           n->record.stop_reason + "," + n->record.decision + "," + seconds + "," + std::to_string(sweep[g]) + "\n";
+    field(std::to_string(n->record.iterations));
+    field(std::to_string(n->record.evaluations));
+    field(n->record.stop_reason);
+    field(n->record.decision);
+    field(seconds);
+    field(std::to_string(sweep[g]));
+    out.append("\n");
   }
   return out;
 }

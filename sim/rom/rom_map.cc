@@ -11,6 +11,16 @@
 namespace jointsynth {
 namespace {
 
+// "'text'" (built by appending: GCC 12 warns falsely (-Wrestrict) on "'" + std::string(...)).
+std::string Quoted(std::string_view text) {
+  std::string out;
+  out.reserve(text.size() + 2);
+  out.push_back('\'');
+  out.append(text);
+  out.push_back('\'');
+  return out;
+}
+
 Expected<double> ParseNumber(std::string_view text, const std::string& source, const std::string& what) {
   double v = 0;
   const char* begin = text.data();
@@ -18,7 +28,7 @@ Expected<double> ParseNumber(std::string_view text, const std::string& source, c
   if (!text.empty() && *begin == '+') ++begin;
   const auto r = std::from_chars(begin, end, v);
   if (text.empty() || r.ec != std::errc() || r.ptr != end || !std::isfinite(v))
-    return Error{source, 0, "grid", "expected a number for " + what + ", got '" + std::string(text) + "'"};
+    return Error{source, 0, "grid", "expected a number for " + what + ", got " + Quoted(text)};
   return v;
 }
 
@@ -42,10 +52,10 @@ Expected<RomAxis> ParseRomAxis(std::string_view text, const std::string& source)
   const std::string usage = " (expected DOF=FROM:TO:BY, e.g. yaw=-10:10:1, in mm or degrees)";
   const size_t eq = text.find('=');
   if (eq == std::string_view::npos)
-    return Error{source, 0, "grid", "'" + std::string(text) + "' has no '='" + usage};
+    return Error{source, 0, "grid", Quoted(text) + " has no '='" + usage};
   const std::string_view name = text.substr(0, eq);
   const std::optional<Dof> dof = ParseDofName(name);
-  if (!dof) return Error{source, 0, "grid", "unknown DOF '" + std::string(name) + "'" + usage};
+  if (!dof) return Error{source, 0, "grid", "unknown DOF " + Quoted(name) + usage};
   if (*dof == Dof::kY)
     return Error{source, 0, "grid", "vertical cannot be stepped: it is solved for V0 at every node"};
   std::string_view rest = text.substr(eq + 1);
@@ -53,7 +63,7 @@ Expected<RomAxis> ParseRomAxis(std::string_view text, const std::string& source)
   for (int k = 0; k < 3; ++k) {
     const size_t colon = rest.find(':');
     if ((colon == std::string_view::npos) != (k == 2))
-      return Error{source, 0, "grid", "'" + std::string(text) + "' does not have three fields" + usage};
+      return Error{source, 0, "grid", Quoted(text) + " does not have three fields" + usage};
     parts[k] = rest.substr(0, colon);
     rest = colon == std::string_view::npos ? std::string_view() : rest.substr(colon + 1);
   }
@@ -64,11 +74,11 @@ Expected<RomAxis> ParseRomAxis(std::string_view text, const std::string& source)
     if (!x.ok()) return x.error();
     v[k] = *x;
   }
-  if (v[2] == 0) return Error{source, 0, "grid", "BY is 0 in '" + std::string(text) + "'"};
+  if (v[2] == 0) return Error{source, 0, "grid", "BY is 0 in " + Quoted(text)};
   if ((v[1] - v[0]) * v[2] < 0)
-    return Error{source, 0, "grid", "BY points away from TO in '" + std::string(text) + "'"};
+    return Error{source, 0, "grid", "BY points away from TO in " + Quoted(text)};
   if (std::abs(v[1] - v[0]) / std::abs(v[2]) > 10000)
-    return Error{source, 0, "grid", "more than 10001 values in '" + std::string(text) + "'"};
+    return Error{source, 0, "grid", "more than 10001 values in " + Quoted(text)};
   RomAxis axis;
   axis.dof = *dof;
   axis.from = DofFromFileUnit(*dof, v[0]);

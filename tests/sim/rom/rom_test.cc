@@ -93,7 +93,9 @@ TEST(RomSweep, EveryNodeOnceSeededByANeighbourOneStepCloserToTheScan) {
     EXPECT_EQ(std::abs(s.i - e.i) + std::abs(s.j - e.j), 1);
     EXPECT_EQ(e.seed_axis, s.i != e.i ? 0 : 1);
     EXPECT_EQ(distance[grid.Index(s.i, s.j)], distance[grid.Index(e.i, e.j)] - 1);
-    if (e.j != plan[0].j) EXPECT_EQ(e.seed_axis, 1) << "off the scanned row, the seed lies towards it";
+    if (e.j != plan[0].j) {
+      EXPECT_EQ(e.seed_axis, 1) << "off the scanned row, the seed lies towards it";
+    }
   }
 }
 
