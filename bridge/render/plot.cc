@@ -273,20 +273,27 @@ void DrawHeatPanel(const HeatMapPanel& panel) {
   // The image's cell (a, b) covers [x_lo + a·dx, …] with a counted from the low end: flip descending axes.
   const bool x_desc = nx > 1 && panel.x.back() < panel.x.front();
   const bool y_desc = ny > 1 && panel.y.back() < panel.y.front();
-  std::vector<PLFLT> storage(static_cast<size_t>(nx) * ny);
-  std::vector<PLFLT*> rows(nx);
+  // plimagefr without a transform treats its nx × ny values as the corners of (nx − 1) × (ny − 1)
+  // cells over [x_lo, x_hi] × [y_lo, y_hi], each cell coloured by its lower-left corner: so pass one
+  // extra row and column (never shown) to get one cell per value.
+  const int cx = nx + 1, cy = ny + 1;
+  std::vector<PLFLT> storage(static_cast<size_t>(cx) * cy);
+  std::vector<PLFLT*> rows(cx);
   const double blank = zr.lo - 1.0 - std::abs(zr.lo);  // outside [lo, hi]: not drawn
-  for (int a = 0; a < nx; ++a) {
-    rows[a] = storage.data() + static_cast<size_t>(a) * ny;
-    for (int b = 0; b < ny; ++b) {
+  for (int a = 0; a < cx; ++a) {
+    rows[a] = storage.data() + static_cast<size_t>(a) * cy;
+    for (int b = 0; b < cy; ++b) {
+      if (a == nx || b == ny) {
+        rows[a][b] = blank;
+        continue;
+      }
       const int i = x_desc ? nx - 1 - a : a, j = y_desc ? ny - 1 - b : b;
       const double z = panel.z[static_cast<size_t>(i) * ny + j];
       rows[a][b] = std::isfinite(z) ? std::clamp(z, zr.lo, zr.hi) : blank;
     }
   }
-  // plimagefr: cells outside [lo, hi] are not drawn; lo..hi spans cmap1 (plimage would scale the
-  // colours to the array's own range, the blank marker included).
-  plimagefr(const_cast<const PLFLT* const*>(rows.data()), nx, ny, x_lo, x_hi, y_lo, y_hi, zr.lo, zr.hi, zr.lo, zr.hi,
+  // Cells outside [lo, hi] are not drawn; lo..hi spans cmap1.
+  plimagefr(const_cast<const PLFLT* const*>(rows.data()), cx, cy, x_lo, x_hi, y_lo, y_hi, zr.lo, zr.hi, zr.lo, zr.hi,
             nullptr, nullptr);
   plcol0(1);
   plwidth(1);
@@ -306,18 +313,18 @@ void DrawHeatPanel(const HeatMapPanel& panel) {
     plcol0(1);
     if (!m.label.empty()) plptex(m.x, m.y + 0.04 * (y_hi - y_lo), 1, 0, 0.5, EscapeText(m.label).c_str());
   }
-  // The colour bar at the right, labelled with the value's name and unit.
-  PLFLT bar_w = 0, bar_h = 0;
-  PLINT label_opts[] = {PL_COLORBAR_LABEL_RIGHT};
-  const char* labels[] = {panel.z_label.c_str()};
-  const char* axis_opts[] = {"bcvtm"};
-  PLFLT ticks[] = {0.0};
-  PLINT sub_ticks[] = {0};
-  PLINT n_values[] = {2};
-  PLFLT value_row[] = {zr.lo, zr.hi};
-  const PLFLT* values[] = {value_row};
-  plcolorbar(&bar_w, &bar_h, PL_COLORBAR_GRADIENT, PL_POSITION_RIGHT | PL_POSITION_OUTSIDE, 0.02, 0.0, 0.04, 0.76,
-             0, 1, 1, 0, 0, 0, 0, 1, label_opts, labels, 1, axis_opts, ticks, sub_ticks, n_values, values);
+  // The colour bar at the right: a one-column image of lo..hi with its own axis and label (drawn by
+  // hand: with several subpages, plcolorbar's gradient is placed off its subpage, even off the page).
+  constexpr int kBarSteps = 128;
+  std::vector<PLFLT> bar(kBarSteps + 1);
+  for (int k = 0; k <= kBarSteps; ++k) bar[k] = zr.lo + (zr.hi - zr.lo) * (k + 0.5) / kBarSteps;
+  const PLFLT* bar_rows[] = {bar.data(), bar.data()};  // two corner rows: one column of cells
+  plvpor(0.81, 0.84, 0.12, 0.88);
+  plwind(0, 1, zr.lo, zr.hi);
+  plimagefr(bar_rows, 2, kBarSteps + 1, 0, 1, zr.lo, zr.hi, zr.lo, zr.hi, zr.lo, zr.hi, nullptr, nullptr);
+  plcol0(1);
+  plbox("bc", 0, 0, "bcmstv", 0, 0);
+  plmtex("r", 5.0, 0.5, 0.5, panel.z_label.c_str());
 }
 
 }  // namespace

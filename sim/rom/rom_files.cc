@@ -250,7 +250,7 @@ Expected<bool> WriteRomPlots(const std::filesystem::path& dir, const Scene& scen
     std::vector<HeatMapPanel> panels;
     int width, height;
   };
-  const Page pages[] = {{"f", {f}, 1000, 800}, {"feasible", {feasible}, 1000, 800}, {"dofs", dofs, 1500, 900}};
+  const Page pages[] = {{"f", {f}, 1000, 800}, {"feasible", {feasible}, 1000, 800}, {"dofs", dofs, 1500, 1150}};
   for (const Page& page : pages)
     for (PlotFormat format : {PlotFormat::kPng, PlotFormat::kSvg}) {
       PlotOptions o;

@@ -54,7 +54,9 @@ cleanup() {
     wait "$pid" 2>/dev/null || true
   done
   if [ $rc -ne 0 ] && [ $rc -ne $SKIP ]; then
-    for log in "$T"/*.log; do [ -f "$log" ] && { echo "--- $log"; tail -20 "$log"; }; done
+    for log in "$T"/*.log "$T"/slurm/.snakemake/slurm-*.out; do
+      [ -f "$log" ] && { echo "--- $log"; grep -v pmix "$log" | tail -20; }
+    done
   fi
   rm -rf "$T"
   exit $rc

@@ -280,10 +280,15 @@ TEST_F(PlotTest, HeatMapCellsShowTheColourMapAndBlankNaN) {
   const auto near = [](std::array<int, 3> c, int r, int g, int b) {
     return std::abs(c[0] - r) < 25 && std::abs(c[1] - g) < 25 && std::abs(c[2] - b) < 25;
   };
-  EXPECT_TRUE(near(pixel(-3, 10), 68, 1, 84)) << "lowest value: the dark end";
-  EXPECT_TRUE(near(pixel(3, 0), 253, 231, 37)) << "highest value: the yellow end";
-  EXPECT_TRUE(near(pixel(-1, 5), 255, 255, 255)) << "NaN: blank";
+  const auto text = [](std::array<int, 3> c) {
+    return std::to_string(c[0]) + "," + std::to_string(c[1]) + "," + std::to_string(c[2]);
+  };
+  EXPECT_TRUE(near(pixel(-3, 10), 68, 1, 84)) << "lowest value: the dark end, got " << text(pixel(-3, 10));
+  EXPECT_TRUE(near(pixel(3, 0), 253, 231, 37)) << "highest value: the yellow end, got " << text(pixel(3, 0));
+  EXPECT_TRUE(near(pixel(-1, 5), 255, 255, 255)) << "NaN: blank, got " << text(pixel(-1, 5));
   EXPECT_FALSE(near(pixel(1, 5), 255, 255, 255)) << "a finite cell is coloured";
+  if (HasFailure()) fs::copy_file(dir_ / "f.png", fs::temp_directory_path() / "jointsynth_heat_map_failed.png",
+                                  fs::copy_options::overwrite_existing);
   ASSERT_TRUE(WriteHeatMaps(dir_ / "f.svg", std::span(&p, 1)).ok());
   const XmlDocument doc = ParseXml(ReadAll(dir_ / "f.svg"));
   ASSERT_TRUE(doc.ok) << doc.error;

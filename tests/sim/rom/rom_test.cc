@@ -244,7 +244,7 @@ TEST(ValidateRom, BarrelRidgeSlopeIsTheAxisRatio) {
   Expected<Scene> scene = LoadScene(dir / "scene.toml");
   ASSERT_TRUE(scene.ok()) << scene.error().ToString();
   const ContactModel model(*scene);
-  const RomGrid grid = Grid("yaw=-6:6:3", "roll=-8:8:1");
+  const RomGrid grid = Grid("yaw=-4:4:2", "roll=-6:6:1");  // ridge roll ≈ ±3.7° at yaw ±4°
   RomOptions options;
   options.threads = 2;
   const std::vector<RomNode> nodes = RunRomMap(model, grid, options);

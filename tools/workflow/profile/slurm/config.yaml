@@ -1,7 +1,8 @@
 # Snakemake 7 profile for Slurm without accounting (no slurmdbd): jobs go through sbatch, their state
 # comes from squeue/scontrol (status.py) instead of sacct. Use: snakemake --profile tools/workflow/profile/slurm
 # Paths here are relative to this folder when the file exists there (Snakemake's profile rule).
-cluster: "sbatch --parsable --job-name=js-{rule}-{wildcards} --cpus-per-task={threads} --output=slurm-logs/%j.out"
+# Job logs: .snakemake/slurm-JOBID.out in the working directory (sbatch needs an existing folder).
+cluster: "sbatch --parsable --job-name=js-{rule}-{wildcards} --cpus-per-task={threads} --output=.snakemake/slurm-%j.out"
 cluster-status: "status.py"
 cluster-cancel: "scancel"
 jobs: 16
