@@ -30,7 +30,7 @@ int RomMain(int argc, char** argv) {
       "jointsynth rom"};
   std::string scene_file, out_dir, data_dir;
   std::vector<std::string> grid_args;
-  bool resume = false, force = false, no_cull = false, quiet = false;
+  bool resume = false, force = false, no_cull = false, quiet = false, no_boundary = false;
   int threads = DefaultThreadCount(), max_nodes = -1;
   double threshold = 0.5;
   app.add_option("SCENE", scene_file, "scene file (TOML)")->required();
@@ -47,6 +47,7 @@ int RomMain(int argc, char** argv) {
   app.add_option("--max-nodes", max_nodes, "stop after this many new nodes (resumable); -1: all")->default_val(-1);
   app.add_flag("--no-cull", no_cull, "run the plain narrow phase without FCL brick culling");
   app.add_option("--data", data_dir, "what ${JOINTSYNTH_DATA} expands to in the scene's paths");
+  app.add_flag("--no-boundary", no_boundary, "skip boundary/ (the .vtp series: a few MB per boundary node on real bones)");
   app.add_flag("--quiet", quiet, "no summary on stdout");
   try {
     app.parse(argc, argv);
@@ -120,9 +121,11 @@ int RomMain(int argc, char** argv) {
     region = FindRomRegion(*grid, nodes, threshold);
     const auto o0 = std::chrono::steady_clock::now();
     if (Expected<bool> ok = WriteRomPlots(dir, *scene, *grid, nodes, *region); !ok.ok()) return ReportError(ok.error());
-    Expected<int> vtp = WriteRomBoundaryVtp(dir, *scene, *grid, nodes, *region);
-    if (!vtp.ok()) return ReportError(vtp.error());
-    boundary_written = *vtp;
+    if (!no_boundary) {
+      Expected<int> vtp = WriteRomBoundaryVtp(dir, *scene, *grid, nodes, *region);
+      if (!vtp.ok()) return ReportError(vtp.error());
+      boundary_written = *vtp;
+    }
     info.outputs_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - o0).count();
   }
   info.total_seconds = seconds();
@@ -141,8 +144,8 @@ int RomMain(int argc, char** argv) {
     std::printf("rom: %zu of %d nodes (%d feasible), %ld evaluations, %.2f s in nodes, %.2f s in all -> %s\n",
                 nodes.size(), grid->nodes(), feasible, evaluations, node_seconds, info.total_seconds, dir.c_str());
     if (region && region->any_feasible) {
-      std::printf("region (f >= %g x best f = %g): %d nodes, %d on the boundary;", threshold, region->best_f,
-                  region->inside_count, boundary_written);
+      std::printf("region (f >= %g x best f = %g): %d nodes, %zu on the boundary (%d exported);", threshold,
+                  region->best_f, region->inside_count, region->boundary.size(), boundary_written);
       for (int a = 0; a < 2; ++a) {
         const RomAxis& ax = grid->axes[a];
         std::printf(" %s %s..%s %s", std::string(DofName(ax.dof)).c_str(),

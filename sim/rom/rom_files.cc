@@ -277,28 +277,22 @@ Expected<int> WriteRomBoundaryVtp(const std::filesystem::path& dir, const Scene&
   ContactAreaScratch scratch;
   std::vector<PvdDataSet> datasets;
   const std::vector<float> none;
-  bool fixed_written = false;
+  // The fixed body once (it does not move; without the per-node patch, which would need a copy of
+  // the whole fixed surface per node), the moving body per boundary node.
+  const bool moving_measured = surfaces.measure_moving();
+  if (Expected<VtpResult> r = WriteVtp(out / "fixed.vtp", {&surfaces.fixed_G(), surfaces.X_WFixed(), none}); !r.ok())
+    return r.error();
   int k = 0;
   for (int g : region.boundary) {
     const PoseMeasures& m = by[g]->record.measures;
     const Eigen::Isometry3d motion = PoseToWorldMotion(m.pose, scene.origin_W_mm, scene.R_WN);
-    const std::vector<float> patch = surfaces.PatchScalar(motion, scratch);
-    const bool moving_measured = surfaces.measure_moving();
-    if (!fixed_written || !moving_measured) {
-      // The fixed body carries the patch when it is the measured one: one file per node then.
-      char name[64];
-      std::snprintf(name, sizeof name, moving_measured ? "fixed.vtp" : "fixed_%04d.vtp", k);
-      Expected<VtpResult> r = WriteVtp(out / name, {&surfaces.fixed_G(), surfaces.X_WFixed(), moving_measured ? none : patch});
-      if (!r.ok()) return r.error();
-      fixed_written = true;
-    }
-    char fixed_name[64], moving_name[64];
-    std::snprintf(fixed_name, sizeof fixed_name, moving_measured ? "fixed.vtp" : "fixed_%04d.vtp", k);
+    const std::vector<float> patch = moving_measured ? surfaces.PatchScalar(motion, scratch) : std::vector<float>{};
+    char moving_name[64];
     std::snprintf(moving_name, sizeof moving_name, "moving_%04d.vtp", k);
     Expected<VtpResult> r =
         WriteVtp(out / moving_name, {&surfaces.moving_G(), surfaces.X_WMoving(motion), moving_measured ? patch : none});
     if (!r.ok()) return r.error();
-    datasets.push_back({static_cast<double>(k), 0, scene.fixed.name(), fixed_name});
+    datasets.push_back({static_cast<double>(k), 0, scene.fixed.name(), "fixed.vtp"});
     datasets.push_back({static_cast<double>(k), 1, scene.moving.name(), moving_name});
     ++k;
   }

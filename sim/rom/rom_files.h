@@ -14,9 +14,9 @@
 //    run-folder format, sim/run/run_files.h), in sweep order, so that --resume continues bit for bit;
 //    scene.toml: the resolved scene (--resume checks it is unchanged).
 //  - when complete: f.png/svg and feasible.png/svg (heat maps over the grid, the scanned pose
-//    marked), dofs.png/svg (one heat map per other DOF: the coupled motion), and boundary/ (the
-//    fixed body and the moving body at each boundary node as .vtp, boundary.pvd a time series
-//    around the boundary).
+//    marked), dofs.png/svg (one heat map per other DOF: the coupled motion), and boundary/ (unless
+//    --no-boundary: the fixed body once and the moving body at each boundary node as .vtp,
+//    boundary.pvd a time series around the boundary; a few MB per node on real bones).
 // Every file is written atomically.
 
 #include <filesystem>
@@ -58,8 +58,9 @@ Expected<bool> WriteRomFolder(const std::filesystem::path& dir, const Scene& sce
 Expected<bool> WriteRomPlots(const std::filesystem::path& dir, const Scene& scene, const RomGrid& grid,
                              const std::vector<RomNode>& nodes, const RomRegion& region);
 
-/// dir/boundary/: fixed.vtp, moving_NNNN.vtp per boundary node, boundary.pvd (timestep = the node's
-/// position along the boundary). Returns the number of boundary nodes written.
+/// dir/boundary/: fixed.vtp (once), moving_NNNN.vtp per boundary node (with the contact patch when
+/// the scene measures the area over the moving body), boundary.pvd (timestep = the node's position
+/// along the boundary, both bodies at every step). Returns the number of boundary nodes written.
 Expected<int> WriteRomBoundaryVtp(const std::filesystem::path& dir, const Scene& scene, const RomGrid& grid,
                                   const std::vector<RomNode>& nodes, const RomRegion& region);
 

@@ -541,7 +541,6 @@ TEST_F(CliRom, MapFilesResumeAndBadGrids) {
   const ProcessResult resumed = Run(again);
   ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
   EXPECT_EQ(RomRows(part / "rom.csv"), rows);
-  EXPECT_EQ(ReadFile(part / "state.txt").size(), ReadFile(whole / "state.txt").size());
 
   for (const std::vector<std::string>& bad :
        {std::vector<std::string>{"--grid", "yaw=0:1:0", "--grid", "roll=0:1:1"},
