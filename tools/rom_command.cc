@@ -80,6 +80,12 @@ int RomMain(int argc, char** argv) {
   } else if (std::filesystem::exists(dir / "state.txt") && !force) {
     return ReportError(Error{(dir / "state.txt").string(), 0, "",
                              "an earlier map is there; pass --resume to continue it or --force to replace it"});
+  } else if (force) {
+    // The earlier map's outputs that this one writes only at its end: none of them may outlive it.
+    std::error_code ec;
+    std::filesystem::remove_all(dir / "boundary", ec);
+    for (const char* name : {"f.png", "f.svg", "feasible.png", "feasible.svg", "dofs.png", "dofs.svg"})
+      std::filesystem::remove(dir / name, ec);
   }
 
   const ContactModel model(*scene);
