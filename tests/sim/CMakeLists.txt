@@ -29,3 +29,7 @@ jointsynth_add_gtest(sim_invivo_tests
     invivo/kinematics_test.cc
     invivo/invivo_test.cc
   LIBS jointsynth::sim::invivo jointsynth::sim::validation)
+jointsynth_add_gtest(sim_rom_tests
+  SOURCES
+    rom/rom_test.cc
+  LIBS jointsynth::sim::rom jointsynth::sim::validation)
