@@ -16,6 +16,7 @@ jointsynth_add_gtest(voxel_contact_tests
   SOURCES
     contact/contact_area_test.cc
     contact/overlap_volume_test.cc
+    contact/smooth_contact_area_test.cc
     contact/smooth_overlap_volume_test.cc
   LIBS jointsynth::voxel::contact)
 jointsynth_add_gtest(voxel_imaging_tests

@@ -74,7 +74,42 @@ SmoothContactSurface SmoothContactSurface::Build(const VoxelBody& measured, cons
   const double ho = other.voxel_mm();
   s.other_lo_G_mm_ = Eigen::Vector3d::Constant(-s.other_field_.pad() * ho);
   s.other_hi_G_mm_ = (s.other_field_.dims().cast<double>().array() - 1 - s.other_field_.pad()) * ho;
+  // The coarse max of φ_O per kBlock³ block of lattice points.
+  const Eigen::Vector3i d = s.other_field_.dims();
+  s.coarse_dims_ = (d.array() + kBlock - 1) / kBlock;
+  s.coarse_max_.assign(static_cast<size_t>(s.coarse_dims_.prod()), 0.0f);
+  const std::span<const float> values = s.other_field_.values();
+  for (int k = 0; k < d.z(); ++k)
+    for (int j = 0; j < d.y(); ++j)
+      for (int i = 0; i < d.x(); ++i) {
+        const float v = values[i + static_cast<int64_t>(d.x()) * (j + static_cast<int64_t>(d.y()) * k)];
+        float& m = s.coarse_max_[(i / kBlock) + s.coarse_dims_.x() * ((j / kBlock) + s.coarse_dims_.y() * (k / kBlock))];
+        m = std::max(m, v);
+      }
   return s;
+}
+
+bool SmoothContactSurface::FarFromOther(const Eigen::Vector3d& centre_O_mm, double radius_mm) const {
+  // Sample(p) reads the lattice points floor(q) … floor(q) + 1 per axis, q = p/h + pad, and is a
+  // convex combination of them (to rounding, ~1e-16; the margin below absorbs it).
+  const double h = other_field_.voxel_mm(), pad = other_field_.pad();
+  const Eigen::Vector3i d = other_field_.dims();
+  int lo[3], hi[3];
+  for (int a = 0; a < 3; ++a) {
+    const double q_lo = std::floor((centre_O_mm[a] - radius_mm) / h + pad);
+    const double q_hi = std::floor((centre_O_mm[a] + radius_mm) / h + pad) + 1;
+    if (!(q_lo == q_lo) || !(q_hi == q_hi)) return false;  // NaN: say nothing
+    if (q_hi < 0 || q_lo > d[a] - 1) return true;          // wholly outside the lattice: φ_O = 0
+    lo[a] = static_cast<int>(std::max(0.0, q_lo)) / kBlock;
+    hi[a] = static_cast<int>(std::min<double>(d[a] - 1, q_hi)) / kBlock;
+  }
+  const float threshold = static_cast<float>(options_.contact_lo - 1e-6);
+  for (int k = lo[2]; k <= hi[2]; ++k)
+    for (int j = lo[1]; j <= hi[1]; ++j)
+      for (int i = lo[0]; i <= hi[0]; ++i)
+        if (coarse_max_[i + coarse_dims_.x() * (j + static_cast<int64_t>(coarse_dims_.y()) * k)] > threshold)
+          return false;
+  return true;
 }
 
 double SmoothContactSurface::Area_mm2(const Eigen::Isometry3d& X_OM) const {
@@ -84,6 +119,7 @@ double SmoothContactSurface::Area_mm2(const Eigen::Isometry3d& X_OM) const {
     if (((c.array() + bin.radius_mm) < other_lo_G_mm_.array()).any() ||
         ((c.array() - bin.radius_mm) > other_hi_G_mm_.array()).any())
       continue;  // the whole bin lies where φ_O = 0: it adds exactly 0
+    if (options_.skip_far_bins && FarFromOther(c, bin.radius_mm)) continue;  // every φ_O ≤ contact_lo: 0
     double bin_sum = 0;
     for (int32_t t = bin.first; t < bin.first + bin.count; ++t) {
       const double phi = other_field_.Sample(X_OM * centroids_G_mm_[t]);

@@ -12,7 +12,9 @@
 // A is then a continuous, piecewise-smooth function of the pose that does not reward lattice alignment.
 //
 // Cost: the per-scene work (two blurs, one marching cubes) happens in Build; an evaluation visits M's
-// triangles in 8³-voxel bins and skips every bin whose bounding sphere lies outside O's field.
+// triangles in 8³-voxel bins and skips every bin whose bounding sphere lies outside O's field, or
+// (skip_far_bins) where a coarse max of φ_O over kBlock³ lattice blocks says φ_O ≤ contact_lo: on real
+// bones the talus lies inside the calcaneus's bounding box, so only the second test skips anything.
 
 #include <cstdint>
 #include <vector>
@@ -28,6 +30,10 @@ struct SmoothContactOptions {
   double sigma_vox = 0.8;     // Gaussian σ of both occupancy fields, voxels (≥ 0.7 for anti-aliasing)
   double contact_lo = 0.02;   // w = 0 at or below this value of φ_O
   double contact_hi = 0.5;    // w = 1 at or above (on or inside O's smoothed surface)
+  /// Skip a bin when a coarse max of φ_O over the lattice points its triangles can read is below
+  /// contact_lo (every triangle there adds exactly 0, so A is bitwise the same). false: only the
+  /// bounding-box test (kept for the tests' comparison).
+  bool skip_far_bins = true;
 };
 
 class SmoothContactSurface {
@@ -51,6 +57,13 @@ class SmoothContactSurface {
   SmoothContactOptions options_;
   SmoothField other_field_;
   Eigen::Vector3d other_lo_G_mm_, other_hi_G_mm_;  // where φ_O can be > contact_lo, O's grid frame
+  // coarse_max_[block]: the largest value of φ_O at the lattice points of the kBlock³ block (padded
+  // lattice indices kBlock·b … kBlock·b + kBlock − 1 per axis); coarse_dims_ blocks per axis.
+  static constexpr int kBlock = 4;
+  Eigen::Vector3i coarse_dims_ = Eigen::Vector3i::Zero();
+  std::vector<float> coarse_max_;
+  // True when every point within radius_mm of centre_O_mm (O's grid frame) reads φ_O ≤ contact_lo.
+  bool FarFromOther(const Eigen::Vector3d& centre_O_mm, double radius_mm) const;
   std::vector<Bin> bins_;
   std::vector<Eigen::Vector3d> centroids_G_mm_;  // M's grid frame
   std::vector<double> areas_;
