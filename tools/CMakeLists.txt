@@ -1,6 +1,7 @@
 # Thin command-line tools: the `jointsynth` executable and its subcommands (tools/<name>_command.cc).
 add_executable(jointsynth
   jointsynth.cc
+  bench_command.cc
   export_command.cc
   plot_command.cc
   render_command.cc

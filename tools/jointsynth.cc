@@ -24,6 +24,7 @@ int SegmentMain(int argc, char** argv);
 int SliceMain(int argc, char** argv);
 int StudioMain(int argc, char** argv);
 int VoxelizeMain(int argc, char** argv);
+int BenchMain(int argc, char** argv);
 int VersionMain(int, char**) {
   std::printf("jointsynth %s\n", JOINTSYNTH_VERSION);
   return kExitOk;
@@ -47,6 +48,7 @@ constexpr Command kCommands[] = {
     {"plot", "plot a run's DOFs and f, A, D against the step (PLplot; --vs overlays a second run)", PlotMain},
     {"export", "export per-step surfaces with the contact patch (vtp + pvd, stl, ply)", ExportMain},
     {"voxelize", "voxelise a closed mesh into a label map (label 1) that overlays it (LPS)", VoxelizeMain},
+    {"bench", "time a scene on this machine: load, one evaluation, N steps, default vs --threads 1 --no-cull", BenchMain},
     {"version", "print the version", VersionMain},
 };
 }  // namespace jointsynth::tools

@@ -43,11 +43,12 @@ struct BulletBody {
   std::unique_ptr<btCollisionObject> object;
 };
 
-void BuildBody(const VoxelBody& body, const Eigen::Isometry3d& X_WG, BulletBody* out) {
+void BuildBody(const VoxelBody& body, const Eigen::Isometry3d& X_WG, bool child_tree, BulletBody* out) {
   out->boxes = MakeBrickBoxes(body);
-  // No dynamic AABB tree inside the compound: the brick-level queries use their own btDbvt trees.
-  out->compound = std::make_unique<btCompoundShape>(/*enableDynamicAabbTree=*/false,
-                                                    static_cast<int>(out->boxes.size()));
+  // The fixed compound keeps its children in a dynamic AABB tree, so that a convex sweep against it
+  // casts only against the children its swept box meets; the moving compound needs none (the
+  // brick-level queries use their own btDbvt trees).
+  out->compound = std::make_unique<btCompoundShape>(child_tree, static_cast<int>(out->boxes.size()));
   out->compound->setMargin(0);
   out->children.reserve(out->boxes.size());
   for (const BrickBox& box : out->boxes) {
@@ -66,6 +67,20 @@ void BuildBody(const VoxelBody& body, const Eigen::Isometry3d& X_WG, BulletBody*
   out->object->setCollisionShape(out->compound.get());
   out->object->setWorldTransform(ToBt(X_WG));
 }
+
+// Does any fixed brick box meet a volume? (btDbvt::collideTV stops being useful after the first.)
+struct AnyHit : btDbvt::ICollide {
+  bool hit = false;
+  void Process(const btDbvtNode*) override { hit = true; }
+};
+
+// Accepts only the fixed body's object.
+struct FixedOnlySweep : btCollisionWorld::ClosestConvexResultCallback {
+  FixedOnlySweep(const btVector3& from, const btVector3& to, const btCollisionObject* fixed_object)
+      : ClosestConvexResultCallback(from, to), fixed(fixed_object) {}
+  bool needsCollision(btBroadphaseProxy* proxy) const override { return proxy->m_clientObject == fixed; }
+  const btCollisionObject* fixed;
+};
 
 struct PairCollector : btDbvt::ICollide {
   std::vector<BrickPair>* pairs = nullptr;
@@ -93,6 +108,7 @@ struct BulletScene::Impl {
   Eigen::Isometry3d X_WF = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d X_WM = Eigen::Isometry3d::Identity();
   double voxel_mm = 1;
+  int last_swept = 0;
 
   ~Impl() {
     if (world) {
@@ -143,8 +159,8 @@ Expected<BulletScene> BulletScene::Create(const VoxelBody& fixed, const VoxelBod
   impl->configuration = std::make_unique<btDefaultCollisionConfiguration>();
   impl->dispatcher = std::make_unique<btCollisionDispatcher>(impl->configuration.get());
   impl->broadphase = std::make_unique<btDbvtBroadphase>();
-  BuildBody(fixed, impl->X_WF, &impl->body(SceneBody::kFixed));
-  BuildBody(moving, impl->X_WM, &impl->body(SceneBody::kMoving));
+  BuildBody(fixed, impl->X_WF, /*child_tree=*/true, &impl->body(SceneBody::kFixed));
+  BuildBody(moving, impl->X_WM, /*child_tree=*/false, &impl->body(SceneBody::kMoving));
   impl->body(SceneBody::kFixed).object->setCollisionFlags(btCollisionObject::CF_STATIC_OBJECT);
   impl->world = std::make_unique<btCollisionWorld>(impl->dispatcher.get(), impl->broadphase.get(),
                                                    impl->configuration.get());
@@ -232,6 +248,46 @@ double BulletScene::AabbGapAlong_mm(const Eigen::Vector3d& direction_W) const {
   interval(WorldAabb(SceneBody::kMoving), &m_lo, &m_hi);
   return m_lo - f_hi;
 }
+
+double BulletScene::FirstBrickContactAlong_mm(const Eigen::Vector3d& direction_W, double margin_mm,
+                                              double max_travel_mm) {
+  const double n = direction_W.norm();
+  JOINTSYNTH_DEMAND(n > 0 && std::isfinite(n) && margin_mm >= 0 && max_travel_mm >= 0);
+  const Eigen::Vector3d d = direction_W / n;
+  const Eigen::Vector3d travel = d * max_travel_mm;
+  const BulletBody& moving = impl_->body(SceneBody::kMoving);
+  const btCollisionObject* fixed_object = impl_->body(SceneBody::kFixed).object.get();
+  double best = max_travel_mm;
+  impl_->last_swept = 0;
+  // Already touching (the brick trees' AABBs, grown by the margin, meet): travel 0. This also keeps
+  // the sweep from starting inside a fixed box, which a convex cast need not report.
+  if (!NearBrickPairs(margin_mm).empty()) return 0.0;
+  for (const BrickBox& box : moving.boxes) {
+    const Aabb start = TransformedAabb(box, impl_->X_WM).Inflated(margin_mm);
+    Aabb swept = start;
+    swept.min_mm = start.min_mm.cwiseMin(start.min_mm + travel);
+    swept.max_mm = start.max_mm.cwiseMax(start.max_mm + travel);
+    AnyHit any;
+    impl_->fixed_tree->collideTV(impl_->fixed_tree->m_root,
+                                 btDbvtVolume::FromMM(ToBt(swept.min_mm), ToBt(swept.max_mm)), any);
+    if (!any.hit) continue;
+    ++impl_->last_swept;
+    btBoxShape grown(ToBt(box.half_extent_mm + Eigen::Vector3d::Constant(margin_mm)));
+    grown.setMargin(0);  // as in BuildBody: exactly the grown half extents
+    Eigen::Isometry3d X_WB = impl_->X_WM;
+    X_WB.translation() = impl_->X_WM * box.centre_G_mm;
+    const btTransform from = ToBt(X_WB);
+    btTransform to = from;
+    to.setOrigin(from.getOrigin() + ToBt(d * best));  // no need to look past the best so far
+    FixedOnlySweep callback(from.getOrigin(), to.getOrigin(), fixed_object);
+    impl_->world->convexSweepTest(&grown, from, to, callback);
+    if (callback.hasHit()) best = std::min(best, callback.m_closestHitFraction * best);
+    if (best <= 0) break;
+  }
+  return std::max(0.0, best);
+}
+
+int BulletScene::last_swept_bricks() const { return impl_->last_swept; }
 
 int BulletScene::brick_count(SceneBody which) const {
   return static_cast<int>(impl_->body(which).boxes.size());

@@ -75,6 +75,19 @@ class BulletScene {
   /// intersection set is empty. gap_mm ≤ 0 says nothing (the AABB projections overlap).
   double AabbGapAlong_mm(const Eigen::Vector3d& direction_W) const;
 
+  /// First brick contact along a world direction d (any length > 0; normalised): every moving brick
+  /// box, grown by margin_mm ≥ 0 on every side and placed at the current pose, is swept by
+  /// Bullet's convex sweep (btCollisionWorld::convexSweepTest) from its place to max_travel_mm
+  /// along d̂ against the fixed compound (whose children sit in a dynamic AABB tree). Only bricks
+  /// whose swept AABB meets some fixed brick box (the brick-level btDbvt) are swept. Returns the
+  /// smallest travel at which a grown moving box touches a fixed box, or max_travel_mm when none
+  /// does within it; 0 when one already touches (the grown brick AABBs of NearBrickPairs meet). For every travel below it the moving body
+  /// translated by s·d̂ keeps each grown brick box apart from every fixed brick box, so a measure
+  /// whose reach is margin_mm (from the moving voxels' cubes to fixed voxel centres) is 0 there.
+  double FirstBrickContactAlong_mm(const Eigen::Vector3d& direction_W, double margin_mm, double max_travel_mm);
+  /// Moving bricks swept by the last FirstBrickContactAlong_mm.
+  int last_swept_bricks() const;
+
   int brick_count(SceneBody body) const;
   double voxel_mm() const;
 

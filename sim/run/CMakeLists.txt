@@ -1,5 +1,6 @@
 # jointsynth::sim::run — run folders (each reader beside its writer), the report, comparisons, VTK export.
 add_library(jointsynth_sim_run
+  bench.cc
   body_surfaces.cc
   method_comparison.cc
   run_files.cc

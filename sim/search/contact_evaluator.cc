@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <utility>
 
 #include "bridge/collision/broad_phase.h"
+#include "bridge/collision/bullet_scene.h"
 #include "voxel/contact/overlap_volume.h"
 
 namespace jointsynth {
@@ -46,22 +48,44 @@ ContactModel::ContactModel(const Scene& s) : scene(s) {
   volume_options.accuracy_mm = spec.contact_volume.accuracy_mm;
   volume_options.noncontact_fraction = spec.contact_volume.noncontact_fraction;
   volume_options.volume_tolerance = spec.contact_volume.volume_tolerance;
+  newton_v0 = spec.contact_volume.model == VolumeModel::kSmooth && volume_options.volume_tolerance > 0 &&
+              volume_options.noncontact_fraction > 0 && volume_options.noncontact_fraction < 1;
 }
 
 struct ContactEvaluator::Impl {
-  Impl(const ContactModel& m, const EvaluatorOptions& options)
+  Impl(const ContactModel& m, const EvaluatorOptions& o)
       : model(m),
+        options(o),
         broad_phase(m.scene.fixed, m.scene.moving,
-                    CullOptions{.enabled = options.cull, .reach_vox = m.reach_vox}) {}
+                    CullOptions{.enabled = o.cull, .reach_vox = m.reach_vox}),
+        bullet(BulletScene::Create(m.scene.fixed, m.scene.moving).value()) {}
 
   const ContactModel& model;
+  EvaluatorOptions options;
   BroadPhase broad_phase;
+  BulletScene bullet;  // the bodies' world poses during a run live here
+  int sweeps = 0;
   ContactAreaScratch scratch;
+  WorkerTeam* team = nullptr;
 
-  // X_WM of the moving grid at `pose`, and the relative transform into the fixed grid frame.
-  Eigen::Isometry3d MovingGridPose(const PoseVector& pose) const {
+  // X_WM of the moving grid at `pose`: placed in the BulletScene, and read back from it.
+  Eigen::Isometry3d MovingGridPose(const PoseVector& pose) {
     const Scene& scene = model.scene;
-    return PoseToWorldMotion(pose, scene.origin_W_mm, scene.R_WN) * scene.moving.grid().X_WG();
+    bullet.SetMovingPose(PoseToWorldMotion(pose, scene.origin_W_mm, scene.R_WN) * scene.moving.grid().X_WG());
+    return bullet.moving_pose();
+  }
+
+  // How far the moving body at `pose` can travel along the press direction with V staying 0: the
+  // first brick contact of Bullet's sweep, the boxes grown by the measures' reach.
+  double ClearTravel(const PoseVector& pose) {
+    const Scene& scene = model.scene;
+    MovingGridPose(pose);
+    const double dir = model.volume_options.step_mm > 0 ? 1.0 : -1.0;
+    const double reach_mm = model.reach_vox * scene.fixed.voxel_mm();
+    ++sweeps;
+    const double travel = bullet.FirstBrickContactAlong_mm(dir * scene.R_WN.col(1), reach_mm,
+                                                           model.volume_options.maximum_mm);
+    return std::max(0.0, travel - 1e-6);  // Bullet's cast is exact to round-off; keep a margin
   }
 
   double Overlap(const PoseVector& pose) {
@@ -70,11 +94,32 @@ struct ContactEvaluator::Impl {
     const CullResult& cull = broad_phase.Update(X_WM);
     if (!cull.near) return 0.0;
     const Eigen::Isometry3d X_FM = scene.fixed.grid().X_WG().inverse() * X_WM;
-    if (scene.spec.contact_volume.model == VolumeModel::kSmooth)
-      return model.smooth_overlap.Volume(X_FM, cull.moving_brick_mask).volume_mm3;
+    if (scene.spec.contact_volume.model == VolumeModel::kSmooth) {
+      SmoothOverlap::Query query;
+      query.moving_brick_mask = cull.moving_brick_mask;
+      query.team = team;
+      return model.smooth_overlap.Evaluate(X_FM, query).volume_mm3;
+    }
     return ComputeOverlapVolume(scene.fixed, scene.moving, X_FM, cull.moving_brick_mask,
                                 model.overlap_options)
         .volume_mm3;
+  }
+
+  // The smooth overlap and its slope dV/dy (y: the motion frame's vertical, world R_WN column 1).
+  VolumeSample OverlapAndSlope(const PoseVector& pose) {
+    const Scene& scene = model.scene;
+    const Eigen::Isometry3d X_WM = MovingGridPose(pose);
+    const CullResult& cull = broad_phase.Update(X_WM);
+    if (!cull.near) return {};
+    const Eigen::Isometry3d X_WF = scene.fixed.grid().X_WG();
+    const Eigen::Isometry3d X_FM = X_WF.inverse() * X_WM;
+    const Eigen::Vector3d vertical_F = X_WF.linear().transpose() * scene.R_WN.col(1);
+    SmoothOverlap::Query query;
+    query.moving_brick_mask = cull.moving_brick_mask;
+    query.slope_direction_F = &vertical_F;
+    query.team = team;
+    const SmoothOverlap::Result r = model.smooth_overlap.Evaluate(X_FM, query);
+    return {r.volume_mm3, r.slope_mm2};
   }
 
   double Area(const PoseVector& pose) {
@@ -110,6 +155,8 @@ Eigen::Isometry3d ContactEvaluator::WorldMotion(const PoseVector& pose) const {
   return PoseToWorldMotion(pose, scene.origin_W_mm, scene.R_WN);
 }
 
+void ContactEvaluator::set_team(WorkerTeam* team) { impl_->team = team; }
+
 double ContactEvaluator::Overlap_mm3(const PoseVector& pose) { return impl_->Overlap(pose); }
 
 double ContactEvaluator::Area_mm2(const PoseVector& pose) { return impl_->Area(pose); }
@@ -131,13 +178,29 @@ PoseMeasures ContactEvaluator::Evaluate(const PoseVector& pose) {
   PoseMeasures m;
   m.pose = pose;
   PoseVector trial = pose;
-  const VolumeConstraintResult v = SolveVolumeConstraint(
-      [&](double y) {
-        trial[1] = y;
-        return impl_->Overlap(trial);
-      },
-      pose[1], impl_->model.volume_options);
+  impl_->sweeps = 0;
+  PoseVector swept = pose;
+  const std::function<double(double)> clear = [&](double y) {
+    swept[1] = y;
+    return impl_->ClearTravel(swept);
+  };
+  const VolumeConstraintResult v =
+      impl_->model.newton_v0
+          ? SolveVolumeConstraintNewton(
+                [&](double y) {
+                  trial[1] = y;
+                  return impl_->OverlapAndSlope(trial);
+                },
+                pose[1], impl_->model.volume_options,
+                impl_->options.bullet_sweep ? clear : std::function<double(double)>())
+          : SolveVolumeConstraint(
+                [&](double y) {
+                  trial[1] = y;
+                  return impl_->Overlap(trial);
+                },
+                pose[1], impl_->model.volume_options);
   m.overlap_evaluations = v.evaluations;
+  m.bullet_sweeps = impl_->sweeps;
   if (!v.feasible) {
     m.reason = v.reason;
     return m;

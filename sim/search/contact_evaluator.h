@@ -6,7 +6,13 @@
 // results are bitwise identical (tests/bridge).
 //
 // Threading: a ContactModel is immutable and shared; each thread owns its own ContactEvaluator
-// (which holds the broad phase's mutable state and scratch buffers).
+// (which holds the broad phase's mutable state and scratch buffers, and a BulletScene).
+//
+// Bullet hosts the bodies (DESIGN §13, issue 14): each evaluator owns a BulletScene; every measure
+// places the moving body there first and reads its world pose back from it. In the robust V0 search,
+// wherever V = 0 Bullet sweeps the moving body's brick boxes (grown by the measures' reach) along
+// the press direction against the fixed compound, and the search jumps to the first brick contact
+// instead of stepping through the gap (EvaluatorOptions::bullet_sweep).
 
 #include <memory>
 #include <optional>
@@ -15,6 +21,7 @@
 #include "sim/scene/pose.h"
 #include "sim/scene/scene.h"
 #include "sim/search/volume_constraint.h"
+#include "voxel/base/parallel.h"
 #include "voxel/contact/contact_area.h"
 #include "voxel/contact/overlap_volume.h"
 #include "voxel/contact/smooth_contact_area.h"
@@ -37,10 +44,17 @@ struct ContactModel {
   SmoothOverlap smooth_overlap;          // smooth volume model (the robust method)
   VolumeConstraintOptions volume_options;
   double reach_vox = 1;                  // what the broad phase must keep: the measures' reach
+  /// The robust V0 search (SolveVolumeConstraintNewton): the smooth volume model with a volume
+  /// tolerance and a non-contact fraction (the robust method). The thesis keeps SolveVolumeConstraint.
+  bool newton_v0 = false;
 };
 
 struct EvaluatorOptions {
   bool cull = true;  // --no-cull: the plain narrow phase, for comparison
+  /// The robust V0 search starts its bracket at the first brick contact found by Bullet's convex
+  /// sweep (BulletScene::FirstBrickContactAlong_mm) wherever V = 0; false: plain steps (the tests
+  /// compare both).
+  bool bullet_sweep = true;
 };
 
 /// The measures at one pose. When !feasible, only `reason` (and the pose as given) mean anything;
@@ -52,6 +66,7 @@ struct PoseMeasures {
   double y_contact_mm = 0, y_noncontact_mm = 0;
   double D_mm = 0, volume_mm3 = 0, area_mm2 = 0, f = 0;
   int overlap_evaluations = 0;           // kernel-overlap calls made by the V0 search
+  int bullet_sweeps = 0;                 // Bullet brick sweeps made by the V0 search
 };
 
 class ContactEvaluator {
@@ -73,6 +88,9 @@ class ContactEvaluator {
   PoseMeasures EvaluateAtFixedY(const PoseVector& pose);
   /// Solves y for V0 starting from pose[1] (DESIGN §6), then measures A, D and f.
   PoseMeasures Evaluate(const PoseVector& pose);
+  /// Helper threads for the smooth overlap's brick loop (nullptr: none). Results are bitwise the
+  /// same with or without; the pool lends its team for a batch of one pose.
+  void set_team(WorkerTeam* team);
 
  private:
   struct Impl;

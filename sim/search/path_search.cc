@@ -14,12 +14,21 @@ EvaluatorPool::EvaluatorPool(const ContactModel& model, int threads, const Evalu
   JOINTSYNTH_DEMAND(threads >= 1);
   evaluators_.reserve(threads);
   for (int t = 0; t < threads; ++t) evaluators_.emplace_back(model, options);
+  if (threads > 1) team_ = std::make_unique<WorkerTeam>(threads);
 }
 
 std::vector<PoseMeasures> EvaluatorPool::Evaluate(const std::vector<PoseVector>& poses) {
+  if (poses.size() == 1 && team_) {  // a line-search trial: one pose, every worker on its bricks
+    evaluators_[0].set_team(team_.get());
+    std::vector<PoseMeasures> out = {evaluators_[0].Evaluate(poses[0])};
+    evaluators_[0].set_team(nullptr);
+    overlap_evaluations_ += out[0].overlap_evaluations;
+    return out;
+  }
   std::vector<PoseMeasures> out(poses.size());
   ParallelFor(static_cast<int64_t>(poses.size()), threads(),
               [&](int worker, int64_t i) { out[i] = evaluators_[worker].Evaluate(poses[i]); });
+  for (const PoseMeasures& m : out) overlap_evaluations_ += m.overlap_evaluations;
   return out;
 }
 
@@ -262,10 +271,12 @@ std::vector<StepRecord> RunPathSearch(const ContactModel& model, const PathSearc
       }
     }
     start[step_dof] = value;
+    const int64_t overlaps_before = pool.overlap_evaluations();
     StepRecord record = !fr       ? RunExhaustiveStep(model, pool, start)
                         : tracking ? RunTrackingStep(model, pool, start)
                                    : RunFletcherReevesStep(model, pool, start);
     record.step_value = value;
+    record.overlap_evaluations = pool.overlap_evaluations() - overlaps_before;
     return record;
   };
 

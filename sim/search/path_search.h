@@ -22,7 +22,9 @@
 // Evaluations within a step are independent and run on `threads` workers, each with its own
 // ContactEvaluator; results do not depend on the thread count.
 
+#include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -36,6 +38,7 @@ struct StepRecord {
   PoseMeasures measures;   // the best pose (y solved) and its V, D, A, f; measures.feasible
   int iterations = 0;      // Fletcher–Reeves line searches (0 for the exhaustive search)
   int evaluations = 0;     // V0-solved contact evaluations this step
+  int64_t overlap_evaluations = 0;  // overlap calls of all their V0 searches (not saved in path.csv)
   std::string stop_reason; // converged | max_iterations | line_search_stalled | infeasible | grid
   /// How the step's pose was chosen: warm_start (thesis FR), polished (tracking: FR improved on the
   /// capture grid's best), capture (the grid's best, FR found nothing better), predicted (the
@@ -55,9 +58,13 @@ class EvaluatorPool {
   /// Evaluate(pose) for each pose (V0 solved from each pose's y); result[i] belongs to poses[i].
   std::vector<PoseMeasures> Evaluate(const std::vector<PoseVector>& poses);
   ContactEvaluator& evaluator(int worker) { return evaluators_[worker]; }
+  /// Overlap calls of every V0 search this pool has run.
+  int64_t overlap_evaluations() const { return overlap_evaluations_; }
 
  private:
+  int64_t overlap_evaluations_ = 0;
   std::vector<ContactEvaluator> evaluators_;
+  std::unique_ptr<WorkerTeam> team_;  // threads > 1: splits a lone pose's overlap across the workers
 };
 
 /// The stepped values from..to by `by`, inclusive to within half a step.

@@ -1,6 +1,8 @@
 #include "sim/search/volume_constraint.h"
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "voxel/base/demand.h"
 
@@ -154,6 +156,135 @@ VolumeConstraintResult SolveVolumeConstraint(const std::function<double(double)>
   result.volume_mm3 = v_c;
   result.y_noncontact_mm = positive;
   result.D_mm = std::abs(y_c - positive);
+  return result;
+}
+
+namespace {
+
+struct Point {
+  double s = 0;  // travel along the press direction from y_start, mm
+  double v = 0;
+  double g = 0;  // dV/ds
+};
+
+enum class LevelStatus { kFound, kBackedOffTooFar, kTooFarAhead };
+
+class NewtonSearch {
+ public:
+  NewtonSearch(const std::function<VolumeSample(double)>& volume, double y_start, const VolumeConstraintOptions& o,
+               const std::function<double(double)>& clear_travel, int* evaluations)
+      : volume_(volume), y_start_(y_start), dir_(o.step_mm > 0 ? 1.0 : -1.0), step_(std::abs(o.step_mm)),
+        maximum_(o.maximum_mm), tolerance_(o.volume_tolerance), clear_travel_(clear_travel),
+        evaluations_(evaluations) {}
+
+  double y(double s) const { return y_start_ + dir_ * s; }
+
+  Point At(double s) {
+    ++*evaluations_;
+    const VolumeSample sample = volume_(y(s));
+    Point p{s, sample.volume_mm3, sample.slope_mm2 * dir_};
+    seen_.push_back(p);
+    if (p.v > 0) any_positive_ = true;
+    return p;
+  }
+
+  // Safeguarded Newton for V(s) = level from `current` (already evaluated).
+  LevelStatus Solve(double level, Point current, Point* found) {
+    const double tol = tolerance_ * level;
+    const double max_jump = 4 * step_;
+    // Plain steps cover at most 2·maximum_mm; Newton and regula falsi converge in a few more.
+    const int max_iterations = 100 + static_cast<int>(2 * maximum_ / step_);
+    for (int it = 0; it < max_iterations; ++it) {
+      if (std::abs(current.v - level) <= tol) {
+        *found = current;
+        return LevelStatus::kFound;
+      }
+      // The bracket from every point met: lo = furthest with V < level, hi = nearest with V ≥ level.
+      const Point* lo = nullptr;
+      const Point* hi = nullptr;
+      for (const Point& p : seen_) {
+        if (p.v < level) {
+          if (!lo || p.s > lo->s) lo = &p;
+        } else if (!hi || p.s < hi->s) {
+          hi = &p;
+        }
+      }
+      if (lo && hi && hi->s - lo->s < 1e-9) {  // y known to 1e-9 mm: the level lies within
+        *found = std::abs(hi->v - level) <= std::abs(lo->v - level) ? *hi : *lo;
+        return LevelStatus::kFound;
+      }
+      double next;
+      bool clear_jump = false;  // a jump within the travel over which V stays 0: no overshoot
+      if (current.g > 0) {
+        next = current.s + (level - current.v) / current.g;
+      } else {
+        next = current.s + (current.v < level ? step_ : -step_);
+        if (current.v < level && current.v == 0 && clear_travel_) {
+          const double clear = clear_travel_(y(current.s));
+          if (clear > step_) next = current.s + clear, clear_jump = true;
+        }
+      }
+      if (!hi && !clear_jump) next = std::min(next, current.s + max_jump);
+      if (!lo) next = std::max(next, current.s - max_jump);
+      if (lo && hi && !(next > lo->s && next < hi->s)) {
+        const double w = hi->s - lo->s;
+        const double rf = lo->s + (level - lo->v) / (hi->v - lo->v) * w;
+        next = std::clamp(rf, lo->s + 0.05 * w, hi->s - 0.05 * w);
+      }
+      if (next < -maximum_) return LevelStatus::kBackedOffTooFar;
+      if (next > maximum_) return LevelStatus::kTooFarAhead;
+      current = At(next);
+    }
+    // Not reached with a monotone V; the closest point met stands.
+    *found = current;
+    return LevelStatus::kFound;
+  }
+
+  bool any_positive() const { return any_positive_; }
+
+ private:
+  const std::function<VolumeSample(double)>& volume_;
+  double y_start_, dir_, step_, maximum_, tolerance_;
+  const std::function<double(double)>& clear_travel_;
+  int* evaluations_;
+  std::vector<Point> seen_;
+  bool any_positive_ = false;
+};
+
+}  // namespace
+
+VolumeConstraintResult SolveVolumeConstraintNewton(const std::function<VolumeSample(double)>& volume,
+                                                   double y_start_mm, const VolumeConstraintOptions& options,
+                                                   const std::function<double(double)>& clear_travel) {
+  JOINTSYNTH_DEMAND(options.step_mm != 0 && options.maximum_mm > 0);
+  JOINTSYNTH_DEMAND(options.v0_mm3 > 0 && options.volume_tolerance > 0);
+  JOINTSYNTH_DEMAND(options.noncontact_fraction > 0 && options.noncontact_fraction < 1);
+  VolumeConstraintResult result;
+  NewtonSearch search(volume, y_start_mm, options, clear_travel, &result.evaluations);
+  const auto infeasible = [&](LevelStatus status) {
+    result.reason = status == LevelStatus::kBackedOffTooFar
+                        ? "the bodies still overlap after backing off maximum_mm from the start"
+                    : search.any_positive() ? "V0 is not reached within maximum_mm (the bodies touch but cannot overlap by V0)"
+                                            : "the bodies never touch within maximum_mm";
+    return result;
+  };
+  Point contact;
+  LevelStatus status = search.Solve(options.v0_mm3, search.At(0), &contact);
+  if (status != LevelStatus::kFound) return infeasible(status);
+  const double level = options.noncontact_fraction * options.v0_mm3;
+  // A quadratic V = a·s² through (contact.s, V0) with slope g there: V = level at s − 2V0/g·(1 − √ε).
+  double back = contact.g > 0 ? 2 * contact.v / contact.g * (1 - std::sqrt(options.noncontact_fraction))
+                              : std::abs(options.step_mm);
+  back = std::min(back, 4 * std::abs(options.step_mm));
+  if (contact.s - back < -options.maximum_mm) return infeasible(LevelStatus::kBackedOffTooFar);
+  Point noncontact;
+  status = search.Solve(level, search.At(contact.s - back), &noncontact);
+  if (status != LevelStatus::kFound) return infeasible(status);
+  result.feasible = true;
+  result.y_contact_mm = search.y(contact.s);
+  result.volume_mm3 = contact.v;
+  result.y_noncontact_mm = search.y(noncontact.s);
+  result.D_mm = std::abs(result.y_contact_mm - result.y_noncontact_mm);
   return result;
 }
 

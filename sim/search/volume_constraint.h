@@ -54,4 +54,28 @@ struct VolumeConstraintResult {
 VolumeConstraintResult SolveVolumeConstraint(const std::function<double(double)>& volume,
                                              double y_start_mm, const VolumeConstraintOptions& options);
 
+/// V and dV/dy at one y (the robust overlap returns both from the same samples).
+struct VolumeSample {
+  double volume_mm3 = 0;
+  double slope_mm2 = 0;  // dV/dy, mm³ per mm of y (signed like y)
+};
+
+/// The robust method's V0 search (issue 14): the same two levels as SolveVolumeConstraint with
+/// noncontact_fraction ε > 0 and volume_tolerance τ > 0 (both demanded), to the same stopping rule
+/// |V − level| ≤ τ·level, found by safeguarded Newton steps on the slope instead of stepping:
+///  1. y_contact: Newton from y_start (usually a neighbouring evaluation's solved y, a fraction of a
+///     voxel away). Where the slope is 0 (no contact), step by |step_mm| towards the level, or jump
+///     by clear_travel(y) when given: a travel along the press direction over which V stays 0
+///     (Bullet's brick sweep, bridge/collision/bullet_scene.h). Before a bracket exists a Newton step
+///     is at most 4·|step_mm|; once the level is bracketed, a step leaving the bracket becomes regula
+///     falsi within it.
+///  2. y_noncontact (V = ε·V0): from y_contact, the estimate of a quadratic V = a·s² through V0 with
+///     the slope there (Δ = 2·V0/slope·(1 − √ε)), then the same safeguarded Newton.
+/// Every point evaluated brackets both levels (V non-decreasing along the press direction).
+/// Infeasible as SolveVolumeConstraint: the overlap does not clear backing off maximum_mm, or the
+/// bodies never touch / V0 is not reached within maximum_mm (travel measured from y_start).
+VolumeConstraintResult SolveVolumeConstraintNewton(const std::function<VolumeSample(double)>& volume,
+                                                   double y_start_mm, const VolumeConstraintOptions& options,
+                                                   const std::function<double(double)>& clear_travel = {});
+
 }  // namespace jointsynth

@@ -37,11 +37,21 @@ class SmoothField {
 
   /// Trilinear value at p_G_mm (the body's grid frame); 0 outside the padded lattice. Inline: it is
   /// the robust overlap's inner loop.
-  double Sample(const Eigen::Vector3d& p_G_mm) const {
+  double Sample(const Eigen::Vector3d& p_G_mm) const { return SampleImpl<false>(p_G_mm, nullptr); }
+  /// The same value (bitwise), and the trilinear gradient ∂φ/∂p in 1/mm (0 outside the lattice).
+  double SampleWithGradient(const Eigen::Vector3d& p_G_mm, Eigen::Vector3d* gradient_per_mm) const {
+    return SampleImpl<true>(p_G_mm, gradient_per_mm);
+  }
+
+ private:
+  template <bool kGradient>
+  double SampleImpl(const Eigen::Vector3d& p_G_mm, Eigen::Vector3d* gradient_per_mm) const {
     const Eigen::Vector3d q = p_G_mm / voxel_mm_ + Eigen::Vector3d::Constant(pad_);
     const double fx = std::floor(q.x()), fy = std::floor(q.y()), fz = std::floor(q.z());
-    if (fx < 0 || fy < 0 || fz < 0 || fx > dims_.x() - 2 || fy > dims_.y() - 2 || fz > dims_.z() - 2)
+    if (fx < 0 || fy < 0 || fz < 0 || fx > dims_.x() - 2 || fy > dims_.y() - 2 || fz > dims_.z() - 2) {
+      if constexpr (kGradient) gradient_per_mm->setZero();
       return 0.0;  // the outermost layer of the padded lattice is zero (pad ≥ radius + 1)
+    }
     const int64_t i = static_cast<int64_t>(fx), j = static_cast<int64_t>(fy), k = static_cast<int64_t>(fz);
     const double tx = q.x() - fx, ty = q.y() - fy, tz = q.z() - fz;
     const int64_t nx = dims_.x(), nxy = static_cast<int64_t>(dims_.x()) * dims_.y();
@@ -52,10 +62,19 @@ class SmoothField {
     const double c11 = v[nxy + nx] + tx * (v[nxy + nx + 1] - v[nxy + nx]);
     const double c0 = c00 + ty * (c10 - c00);
     const double c1 = c01 + ty * (c11 - c01);
+    if constexpr (kGradient) {
+      // d/dtx of c00..c11, interpolated like the value; d/dty and d/dtz from the partial sums.
+      const double d00 = v[1] - v[0], d10 = v[nx + 1] - v[nx];
+      const double d01 = v[nxy + 1] - v[nxy], d11 = v[nxy + nx + 1] - v[nxy + nx];
+      const double d0 = d00 + ty * (d10 - d00), d1 = d01 + ty * (d11 - d01);
+      const double gx = d0 + tz * (d1 - d0);
+      const double gy = (c10 - c00) + tz * ((c11 - c01) - (c10 - c00));
+      const double gz = c1 - c0;
+      *gradient_per_mm = Eigen::Vector3d(gx, gy, gz) / voxel_mm_;
+    }
     return c0 + tz * (c1 - c0);
   }
 
- private:
   Eigen::Vector3i dims_ = Eigen::Vector3i::Zero();
   int pad_ = 0;
   double voxel_mm_ = 1;

@@ -55,15 +55,69 @@ SmoothOverlap SmoothOverlap::Build(const VoxelBody& fixed, const VoxelBody& movi
         }
     a.swap(b);
   }
+  // Chebyshev distance to the nearest near_ cell, by repeated 3×3×3 dilation (separable).
+  s.near_distance_.assign(a.size(), kMaxNearDistance + 1);
+  for (size_t i = 0; i < a.size(); ++i)
+    if (a[i]) s.near_distance_[i] = 0;
+  std::vector<uint8_t> reached = a;
+  for (int t = 1; t <= kMaxNearDistance; ++t) {
+    for (int axis = 0; axis < 3; ++axis) {
+      std::vector<uint8_t> b = reached;
+      const int64_t st = strides[axis];
+      for (int64_t k = 0; k < nz; ++k)
+        for (int64_t j = 0; j < ny; ++j)
+          for (int64_t i = 0; i < nx; ++i) {
+            const int64_t idx = i + nx * (j + ny * k);
+            const int64_t coord = axis == 0 ? i : axis == 1 ? j : k;
+            if (reached[idx]) continue;
+            if ((coord > 0 && reached[idx - st]) || (coord + 1 < extent[axis] && reached[idx + st])) b[idx] = 1;
+          }
+      reached.swap(b);
+    }
+    for (size_t i = 0; i < reached.size(); ++i)
+      if (reached[i] && s.near_distance_[i] > t) s.near_distance_[i] = static_cast<uint8_t>(t);
+  }
   s.near_ = std::move(a);
   for (const Brick& brick : moving.bricks().bricks()) {
     s.brick_first_.push_back(brick.first);
     s.brick_count_.push_back(brick.count);
+    s.brick_slab_first_.push_back(static_cast<int32_t>(s.slabs_.size()));
+    for (int32_t q = brick.first; q < brick.first + brick.count;) {
+      Slab slab;
+      slab.first = q;
+      const int z = voxels[q].z();
+      while (q < brick.first + brick.count && voxels[q].z() == z) ++q;
+      slab.count = q - slab.first;
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      for (int32_t u = slab.first; u < q; ++u) sum += s.centres_G_mm_[u];
+      slab.centre_G_mm = sum / slab.count;
+      double r = 0;
+      for (int32_t u = slab.first; u < q; ++u) r = std::max(r, (s.centres_G_mm_[u] - slab.centre_G_mm).norm());
+      slab.reach_cells = static_cast<int>(std::ceil(r / h + 1e-9));
+      s.slabs_.push_back(slab);
+    }
+    s.brick_slab_count_.push_back(static_cast<int32_t>(s.slabs_.size()) - s.brick_slab_first_.back());
   }
   return s;
 }
 
 OverlapResult SmoothOverlap::Volume(const Eigen::Isometry3d& X_FM, std::span<const uint8_t> moving_brick_mask) const {
+  Query query;
+  query.moving_brick_mask = moving_brick_mask;
+  const Result r = Evaluate(X_FM, query);
+  OverlapResult result;
+  result.volume_mm3 = r.volume_mm3;
+  result.voxels_visited = r.voxels_visited;
+  return result;
+}
+
+SmoothOverlap::Result SmoothOverlap::Evaluate(const Eigen::Isometry3d& X_FM, const Query& query) const {
+  return query.slope_direction_F ? EvaluateImpl<true>(X_FM, query) : EvaluateImpl<false>(X_FM, query);
+}
+
+template <bool kSlope>
+SmoothOverlap::Result SmoothOverlap::EvaluateImpl(const Eigen::Isometry3d& X_FM, const Query& query) const {
+  const std::span<const uint8_t> moving_brick_mask = query.moving_brick_mask;
   JOINTSYNTH_DEMAND(moving_brick_mask.empty() || moving_brick_mask.size() == brick_first_.size());
   const Eigen::Matrix3d R = X_FM.linear();
   const Eigen::Vector3d& t = X_FM.translation();
@@ -71,28 +125,93 @@ OverlapResult SmoothOverlap::Volume(const Eigen::Isometry3d& X_FM, std::span<con
   const double zero = 0.5 - 0.5 / gain_;  // ψ(φ) = 0 for φ ≤ zero
   const Eigen::Vector3i dims = field_.dims();
   const double pad = field_.pad();
-  OverlapResult result;
-  double total = 0;
-  for (size_t b = 0; b < brick_first_.size(); ++b) {
-    if (!moving_brick_mask.empty() && !moving_brick_mask[b]) continue;
-    double brick_sum = 0;
-    for (int32_t q = brick_first_[b]; q < brick_first_[b] + brick_count_[b]; ++q) {
-      // Skip a voxel whose sub-samples all read ψ = 0 (see near_).
-      const Eigen::Vector3d c = (R * centres_G_mm_[q] + t) / voxel_mm_ + Eigen::Vector3d::Constant(pad);
-      const double fx = std::floor(c.x()), fy = std::floor(c.y()), fz = std::floor(c.z());
-      if (fx < 0 || fy < 0 || fz < 0 || fx >= dims.x() || fy >= dims.y() || fz >= dims.z()) continue;
-      if (!near_[static_cast<int64_t>(fx) + dims.x() * (static_cast<int64_t>(fy) + dims.y() * static_cast<int64_t>(fz))])
-        continue;
-      const Eigen::Vector3d* p = samples_G_mm_.data() + static_cast<size_t>(q) * samples_per_voxel_;
-      for (int k = 0; k < samples_per_voxel_; ++k) {
-        const double phi = field_.Sample(R * p[k] + t);
-        if (phi > zero) brick_sum += std::clamp(0.5 + gain_ * (phi - 0.5), 0.0, 1.0);
+  Eigen::Vector3d direction = Eigen::Vector3d::Zero();
+  if constexpr (kSlope) direction = *query.slope_direction_F;
+  const auto cell_index = [&](const Eigen::Vector3d& c, int64_t* index) {
+    const double fx = std::floor(c.x()), fy = std::floor(c.y()), fz = std::floor(c.z());
+    if (fx < 0 || fy < 0 || fz < 0 || fx >= dims.x() || fy >= dims.y() || fz >= dims.z()) return false;
+    *index = static_cast<int64_t>(fx) + dims.x() * (static_cast<int64_t>(fy) + dims.y() * static_cast<int64_t>(fz));
+    return true;
+  };
+  // One brick's sums (and the slabs it skipped), in the brick's own voxel order.
+  const auto brick_sums = [&](size_t b, double* sum_out, double* slope_out, int64_t* skipped_out) {
+    double brick_sum = 0, brick_slope = 0;
+    int64_t skipped = 0;
+    for (int32_t g = brick_slab_first_[b]; g < brick_slab_first_[b] + brick_slab_count_[b]; ++g) {
+      const Slab& slab = slabs_[g];
+      if (query.skip_far_slabs) {
+        // Every voxel centre of the slab lies within reach_cells (Chebyshev, in cells) of the slab
+        // centre's cell; beyond near_distance_ none of their cells has near_ = 1.
+        int64_t cell;
+        const Eigen::Vector3d c = (R * slab.centre_G_mm + t) / voxel_mm_ + Eigen::Vector3d::Constant(pad);
+        if (cell_index(c, &cell) && near_distance_[cell] > slab.reach_cells) {
+          ++skipped;
+          continue;
+        }
+      }
+      for (int32_t q = slab.first; q < slab.first + slab.count; ++q) {
+        // Skip a voxel whose sub-samples all read ψ = 0 (see near_).
+        const Eigen::Vector3d c = (R * centres_G_mm_[q] + t) / voxel_mm_ + Eigen::Vector3d::Constant(pad);
+        int64_t cell;
+        if (!cell_index(c, &cell) || !near_[cell]) continue;
+        const Eigen::Vector3d* p = samples_G_mm_.data() + static_cast<size_t>(q) * samples_per_voxel_;
+        for (int k = 0; k < samples_per_voxel_; ++k) {
+          if constexpr (kSlope) {
+            Eigen::Vector3d gradient;
+            const double phi = field_.SampleWithGradient(R * p[k] + t, &gradient);
+            if (phi > zero) {
+              const double psi = 0.5 + gain_ * (phi - 0.5);
+              brick_sum += std::clamp(psi, 0.0, 1.0);
+              if (psi > 0 && psi < 1) brick_slope += gain_ * gradient.dot(direction);
+            }
+          } else {
+            const double phi = field_.Sample(R * p[k] + t);
+            if (phi > zero) brick_sum += std::clamp(0.5 + gain_ * (phi - 0.5), 0.0, 1.0);
+          }
+        }
       }
     }
-    result.voxels_visited += brick_count_[b];
-    total += brick_sum * weight;
+    *sum_out = brick_sum;
+    *slope_out = brick_slope;
+    *skipped_out = skipped;
+  };
+  const size_t bricks = brick_first_.size();
+  const auto visited = [&](size_t b) { return moving_brick_mask.empty() || moving_brick_mask[b] != 0; };
+  Result result;
+  double total = 0, total_slope = 0;
+  if (query.team && query.team->size() > 1) {
+    // Brick sums in parallel (chunks of consecutive bricks), then added in brick order as below:
+    // bitwise the same V whatever the team's size.
+    std::vector<double> sums(bricks, 0.0), slopes(bricks, 0.0);
+    std::vector<int64_t> skipped(bricks, 0);
+    constexpr int64_t kChunk = 8;
+    query.team->Run((static_cast<int64_t>(bricks) + kChunk - 1) / kChunk, [&](int64_t chunk) {
+      const size_t end = std::min(bricks, static_cast<size_t>((chunk + 1) * kChunk));
+      for (size_t b = static_cast<size_t>(chunk * kChunk); b < end; ++b)
+        if (visited(b)) brick_sums(b, &sums[b], &slopes[b], &skipped[b]);
+    });
+    for (size_t b = 0; b < bricks; ++b) {
+      if (!visited(b)) continue;
+      result.voxels_visited += brick_count_[b];
+      result.slabs_skipped += skipped[b];
+      total += sums[b] * weight;
+      if constexpr (kSlope) total_slope += slopes[b] * weight;
+    }
+  } else {
+    for (size_t b = 0; b < bricks; ++b) {
+      if (!visited(b)) continue;
+      double brick_sum, brick_slope;
+      int64_t skipped;
+      brick_sums(b, &brick_sum, &brick_slope, &skipped);
+      result.voxels_visited += brick_count_[b];
+      result.slabs_skipped += skipped;
+      total += brick_sum * weight;
+      if constexpr (kSlope) total_slope += brick_slope * weight;
+    }
   }
-  result.volume_mm3 = total * voxel_mm_ * voxel_mm_ * voxel_mm_;
+  const double h3 = voxel_mm_ * voxel_mm_ * voxel_mm_;
+  result.volume_mm3 = total * h3;
+  if constexpr (kSlope) result.slope_mm2 = total_slope * h3;
   return result;
 }
 

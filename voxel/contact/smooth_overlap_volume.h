@@ -21,6 +21,16 @@
 //
 // V is exactly 0 once every sub-sample is farther than reach_vox() from F's occupied voxel centres;
 // the broad phase culls with that reach.
+//
+// The slope. With a direction d (F frame, unit), Volume also returns dV/ds for the moving body
+// translated by s·d, from the same samples: h³/n³ Σ gain·∇φ_F(c)·d over the samples on the ramp
+// (0 < ψ < 1), the exact derivative of the piecewise-trilinear V wherever it is differentiable. The
+// robust V0 search (sim/search/volume_constraint.h) uses it for Newton steps.
+//
+// Cost. Voxels are visited in slabs (the voxels of one brick with the same z index, in brick order);
+// a slab whose centre's lattice cell is farther (Chebyshev, in cells) from every near_ cell than its
+// voxels' reach is skipped whole: each of its voxels would have been skipped one by one, so V is
+// bitwise the same (`skip_far_slabs = false` checks it in the tests).
 
 #include <cstdint>
 #include <span>
@@ -29,6 +39,7 @@
 #include <Eigen/Geometry>
 
 #include "voxel/base/body.h"
+#include "voxel/base/parallel.h"
 #include "voxel/contact/overlap_volume.h"
 #include "voxel/contact/smooth_field.h"
 
@@ -45,6 +56,22 @@ class SmoothOverlap {
   /// (see ComputeOverlapVolume) are skipped; sums are taken per brick, then over bricks in order, so
   /// the result is bitwise identical to the unmasked one when the mask drops only bricks beyond reach.
   OverlapResult Volume(const Eigen::Isometry3d& X_FM, std::span<const uint8_t> moving_brick_mask = {}) const;
+
+  struct Query {
+    std::span<const uint8_t> moving_brick_mask;  // as for Volume
+    /// Non-null: also compute dV/ds along this unit direction (F frame) into slope_mm2.
+    const Eigen::Vector3d* slope_direction_F = nullptr;
+    bool skip_far_slabs = true;                  // false: per-voxel tests only (same V, bitwise)
+    /// Non-null: brick sums on the team's threads, added in brick order (V bitwise the same).
+    WorkerTeam* team = nullptr;
+  };
+  struct Result {
+    double volume_mm3 = 0;
+    double slope_mm2 = 0;        // dV/ds, mm³ per mm; 0 unless asked for
+    int64_t voxels_visited = 0;  // moving voxels in visited bricks
+    int64_t slabs_skipped = 0;   // slabs skipped whole
+  };
+  Result Evaluate(const Eigen::Isometry3d& X_FM, const Query& query) const;
 
   /// How far from the fixed body's occupied voxel centres to a moving voxel centre V can be non-zero,
   /// voxels: the field's reach plus a jittered sub-sample's largest offset (½√3).
@@ -66,6 +93,19 @@ class SmoothOverlap {
   // so its trilinear corners are among those points: a voxel whose centre falls in a cell with
   // near_ = 0 contributes exactly 0 and is skipped (the sum is bitwise the same).
   std::vector<uint8_t> near_;
+  // near_distance_[cell]: Chebyshev distance in cells to the nearest cell with near_ = 1, saturated
+  // at kMaxNearDistance + 1.
+  static constexpr int kMaxNearDistance = 8;
+  std::vector<uint8_t> near_distance_;
+  struct Slab {
+    int32_t first = 0, count = 0;
+    Eigen::Vector3d centre_G_mm;  // the mean of its voxel centres
+    int reach_cells = 0;          // ⌈max distance of a voxel centre from centre_G_mm⌉, in cells
+  };
+  std::vector<Slab> slabs_;
+  std::vector<int32_t> brick_slab_first_, brick_slab_count_;
+  template <bool kSlope>
+  Result EvaluateImpl(const Eigen::Isometry3d& X_FM, const Query& query) const;
 };
 
 }  // namespace jointsynth

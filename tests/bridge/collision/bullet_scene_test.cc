@@ -118,6 +118,45 @@ TEST(BulletSceneTest, GapAlongDirectionIsASafeBracketStart) {
   EXPECT_GT(checked, 30);
 }
 
+// The brick sweep: boxes facing each other across a gap g along −y touch after g − margin of travel
+// (exactly, for axis-aligned boxes); after random turns and shifts, translating the moving body by
+// just less than the swept travel leaves every kernel overlap (reach one voxel) at 0, and just past a
+// touch the sweep reports 0.
+TEST(BulletSceneTest, BrickSweepFindsTheFirstBrickContact) {
+  const VoxelBody fixed = Box("f", {16, 6, 16}, 0.5);  // y ∈ [−1.5, 1.5] mm
+  const VoxelBody lifted = Box("m", {6, 6, 6}, 0.5, {0, 7.0, 0});  // y ∈ [5.5, 8.5]: gap 4 mm
+  BulletScene aligned = MakeScene(fixed, lifted);
+  const Eigen::Vector3d down(0, -1, 0);
+  EXPECT_NEAR(aligned.FirstBrickContactAlong_mm(down, 0.0, 20.0), 4.0, 1e-6);
+  EXPECT_NEAR(aligned.FirstBrickContactAlong_mm(down, 0.75, 20.0), 3.25, 1e-6);
+  EXPECT_EQ(aligned.FirstBrickContactAlong_mm(down, 0.0, 2.0), 2.0);                 // not within reach
+  EXPECT_NEAR(aligned.FirstBrickContactAlong_mm(Eigen::Vector3d(0, 1, 0), 0.0, 20.0), 20.0, 1e-9);  // away
+  EXPECT_GT(aligned.last_swept_bricks(), -1);
+
+  std::mt19937_64 rng(5);
+  const VoxelBody fixed2 = Box("f", {16, 6, 16}, 0.5);
+  const VoxelBody moving = bridge_test::Sphere("m", 12, 0.5, {0, 8, 0});
+  BulletScene scene = MakeScene(fixed2, moving);
+  int checked = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const Eigen::Isometry3d X_WM = RandomPose(rng, moving.grid().X_WG(), {0, 8, 0}, 2.0, kPi);
+    scene.SetMovingPose(X_WM);
+    const double h = 0.5;
+    const double travel = scene.FirstBrickContactAlong_mm(down, h, 20.0);
+    Eigen::Isometry3d moved = X_WM;
+    moved.translation() += 0.999 * travel * down;
+    const Eigen::Isometry3d X_FM = fixed2.grid().X_WG().inverse(Eigen::Isometry) * moved;
+    EXPECT_EQ(ComputeOverlapVolume(fixed2, moving, X_FM).volume_mm3, 0.0) << trial;
+    // Pressed 2 mm past the touch of the bare boxes, the sweep starts in contact.
+    Eigen::Isometry3d pressed = X_WM;
+    pressed.translation() += (scene.FirstBrickContactAlong_mm(down, 0.0, 20.0) + 2.0) * down;
+    scene.SetMovingPose(pressed);
+    EXPECT_EQ(scene.FirstBrickContactAlong_mm(down, 0.0, 20.0), 0.0) << trial;
+    checked += travel > 0;
+  }
+  EXPECT_GT(checked, 20);
+}
+
 // Bullet and FCL agree: with the same pose and the same inflation (margin = reach·h on the moving
 // bricks), Bullet's brick trees report exactly the candidate pairs of BroadPhase, so both say the
 // bodies are near at the same poses; and Bullet's coarser body-level test is never "far" when FCL

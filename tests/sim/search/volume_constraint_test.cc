@@ -146,5 +146,78 @@ TEST(VolumeConstraint, RobustLevelsOnASmoothTailMeetTheVolumeTolerance) {
   EXPECT_NEAR(coarse.D_mm, std::log(10.0), 2 * options.accuracy_mm);
 }
 
+// The Newton search (the robust method's) on models with known inverses, pressing along −y:
+//  - a convex power law V = c·(y₀ − y)^p for y < y₀, exactly 0 above (a touch at y₀), p = 1.5 and 2.5;
+//  - the smooth tail exp(−y) above (never 0).
+// Both levels must meet the volume tolerance from every start (far above, near, pressed in deep),
+// D must match the analytic value, and from a start near y_contact it must use fewer evaluations
+// than the stepping search on the same function.
+TEST(VolumeConstraintNewton, MeetsTheToleranceOnAnalyticModelsWithFewerEvaluations) {
+  VolumeConstraintOptions options;
+  options.v0_mm3 = 39.0;
+  options.step_mm = -0.25;
+  options.maximum_mm = 20;
+  options.noncontact_fraction = 0.1;
+  options.volume_tolerance = 1e-5;
+  for (const double p : {1.5, 2.5}) {
+    const double y0 = 1.3, c = 60.0;
+    const auto V = [&](double y) { return y < y0 ? c * std::pow(y0 - y, p) : 0.0; };
+    const auto dV = [&](double y) { return y < y0 ? -c * p * std::pow(y0 - y, p - 1) : 0.0; };
+    const auto sample = [&](double y) { return VolumeSample{V(y), dV(y)}; };
+    const double y_c = y0 - std::pow(39.0 / c, 1 / p), y_n = y0 - std::pow(3.9 / c, 1 / p);
+    for (const double start : {9.0, 2.0, y_c + 0.05, y_c - 0.03, y_c - 1.5}) {
+      const VolumeConstraintResult r = SolveVolumeConstraintNewton(sample, start, options);
+      ASSERT_TRUE(r.feasible) << r.reason << " p " << p << " start " << start;
+      EXPECT_NEAR(V(r.y_contact_mm), 39.0, 1e-5 * 39.0) << p << " " << start;
+      EXPECT_NEAR(V(r.y_noncontact_mm), 3.9, 1e-5 * 3.9) << p << " " << start;
+      EXPECT_NEAR(r.D_mm, y_n - y_c, 1e-5) << p << " " << start;
+      EXPECT_EQ(r.volume_mm3, V(r.y_contact_mm));
+    }
+    const VolumeConstraintResult stepping = SolveVolumeConstraint(V, y_c + 0.05, options);
+    const VolumeConstraintResult newton = SolveVolumeConstraintNewton(sample, y_c + 0.05, options);
+    ASSERT_TRUE(stepping.feasible && newton.feasible);
+    EXPECT_LT(newton.evaluations, stepping.evaluations) << "p " << p;
+    // A clear travel (Bullet's sweep) from a far start jumps over the empty gap: fewer evaluations,
+    // same levels. It promises V = 0 up to y0, never beyond.
+    const auto clear = [&](double y) { return std::max(0.0, y - y0); };
+    const VolumeConstraintResult far = SolveVolumeConstraintNewton(sample, 12.0, options);
+    const VolumeConstraintResult swept = SolveVolumeConstraintNewton(sample, 12.0, options, clear);
+    ASSERT_TRUE(far.feasible && swept.feasible);
+    EXPECT_LT(swept.evaluations + 20, far.evaluations) << "p " << p;
+    EXPECT_NEAR(swept.D_mm, y_n - y_c, 1e-5);
+  }
+  const auto tail = [](double y) { return VolumeSample{std::exp(-y), -std::exp(-y)}; };
+  for (const double start : {-3.0, -0.4, 0.0, 2.7, 6.0}) {
+    const VolumeConstraintResult r = SolveVolumeConstraintNewton(tail, start, options);
+    ASSERT_TRUE(r.feasible) << r.reason << " start " << start;
+    EXPECT_NEAR(std::exp(-r.y_contact_mm), 39.0, 1e-5 * 39.0) << start;
+    EXPECT_NEAR(r.D_mm, std::log(10.0), 1e-5) << start;
+  }
+}
+
+TEST(VolumeConstraintNewton, InfeasibleCasesAreFlaggedResults) {
+  VolumeConstraintOptions options;
+  options.v0_mm3 = 5.0;
+  options.step_mm = -0.5;
+  options.maximum_mm = 6;
+  options.noncontact_fraction = 0.1;
+  options.volume_tolerance = 1e-5;
+  const auto never = [](double) { return VolumeSample{}; };
+  VolumeConstraintResult r = SolveVolumeConstraintNewton(never, 0.0, options);
+  EXPECT_FALSE(r.feasible);
+  EXPECT_NE(r.reason.find("never touch"), std::string::npos) << r.reason;
+  // Touches, but saturates at 2 < V0.
+  const auto shallow = [](double y) {
+    return y < 0 ? VolumeSample{2 * (1 - std::exp(y)), -2 * std::exp(y)} : VolumeSample{};
+  };
+  r = SolveVolumeConstraintNewton(shallow, 1.0, options);
+  EXPECT_FALSE(r.feasible);
+  EXPECT_NE(r.reason.find("V0 is not reached"), std::string::npos) << r.reason;
+  const auto stuck = [](double) { return VolumeSample{100.0, 0.0}; };
+  r = SolveVolumeConstraintNewton(stuck, 0.0, options);
+  EXPECT_FALSE(r.feasible);
+  EXPECT_NE(r.reason.find("still overlap"), std::string::npos) << r.reason;
+}
+
 }  // namespace
 }  // namespace jointsynth

@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include "voxel/base/parallel.h"
 #include "voxel/contact/overlap_volume.h"
 #include "voxel/geometry/shapes.h"
 
@@ -96,6 +97,50 @@ TEST(SmoothOverlap, MaskedBricksBeyondReachLeaveVBitwiseUnchanged) {
   }
   ASSERT_GT(dropped, 0);
   EXPECT_EQ(overlap.Volume(X, mask).volume_mm3, full);
+}
+
+// The slab skip and the helper team change nothing: V bitwise equal with and without either, at
+// poses apart, touching, pressed and rotated; and the slope dV/ds along a direction is the
+// derivative of V (central differences of V itself, h = 1e-4 mm, within 1% where V is smooth).
+TEST(SmoothOverlap, SlabSkipTeamAndSlopeAgreeWithThePlainSum) {
+  const VoxelBody fixed = Box(Eigen::Vector3d(30, 12, 30), Eigen::Vector3d::Zero());
+  ShapeSpec sphere;
+  sphere.kind = ShapeSpec::Kind::kSphere;
+  sphere.size_vox = Eigen::Vector3d::Constant(17);
+  const VoxelBody moving("sphere", MakeShapeGrid(sphere, 1.0, Eigen::Vector3d(0, 15, 0)));
+  const SmoothOverlap overlap = SmoothOverlap::Build(fixed, moving, 0.8, 2);
+  WorkerTeam team(3);
+  const Eigen::Vector3d down(0, -1, 0);
+  int pressed = 0;
+  int64_t skipped = 0;
+  for (int i = 0; i < 16; ++i) {
+    Eigen::Isometry3d motion = Translation({0.31 * i - 2, 1.0 - 0.3 * i, 0.17 * i});
+    motion.linear() = Eigen::AngleAxisd(0.07 * i, Eigen::Vector3d(0.2, 1, -0.4).normalized()).toRotationMatrix();
+    const Eigen::Isometry3d X = Relative(fixed, moving, motion);
+    SmoothOverlap::Query plain;
+    plain.skip_far_slabs = false;
+    const double reference = overlap.Evaluate(X, plain).volume_mm3;
+    SmoothOverlap::Query fast;
+    fast.slope_direction_F = &down;
+    const SmoothOverlap::Result r = overlap.Evaluate(X, fast);
+    fast.team = &team;
+    const SmoothOverlap::Result parallel = overlap.Evaluate(X, fast);
+    EXPECT_EQ(r.volume_mm3, reference) << i;
+    EXPECT_EQ(parallel.volume_mm3, reference) << i;
+    EXPECT_EQ(parallel.slope_mm2, r.slope_mm2) << i;
+    EXPECT_EQ(overlap.Volume(X).volume_mm3, reference) << i;
+    skipped += r.slabs_skipped;
+    if (reference > 1.0) {
+      ++pressed;
+      const double e = 1e-4;
+      const auto at = [&](double s) {
+        return overlap.Volume(Relative(fixed, moving, Translation(s * down) * motion)).volume_mm3;
+      };
+      EXPECT_NEAR(r.slope_mm2, (at(e) - at(-e)) / (2 * e), 0.01 * std::abs(r.slope_mm2) + 1e-6) << i;
+    }
+  }
+  EXPECT_GT(pressed, 5);
+  EXPECT_GT(skipped, 0);
 }
 
 }  // namespace

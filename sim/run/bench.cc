@@ -1,0 +1,110 @@
+#include "sim/run/bench.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+
+#include "sim/scene/scene.h"
+
+namespace jointsynth {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double Since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+std::string Format(const char* format, double v) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, format, v);
+  return buffer;
+}
+
+}  // namespace
+
+Expected<std::vector<BenchCase>> RunBench(const std::filesystem::path& scene_file, const BenchOptions& options) {
+  std::vector<BenchCase> cases;
+  for (const BenchConfig& config : options.configs) {
+    BenchCase c;
+    c.config = config;
+    auto t0 = Clock::now();
+    Expected<Scene> scene = LoadScene(scene_file, options.load);
+    if (!scene.ok()) return scene.error();
+    c.load_s = Since(t0);
+    t0 = Clock::now();
+    const ContactModel model(*scene);
+    c.model_s = Since(t0);
+
+    // One V0-solved evaluation at the initial pose, on the configuration's workers.
+    {
+      EvaluatorPool pool(model, config.threads, EvaluatorOptions{.cull = config.cull});
+      std::vector<double> ms;
+      for (int r = 0; r < std::max(1, options.evaluation_repeats); ++r) {
+        const auto t = Clock::now();
+        const std::vector<PoseMeasures> m = pool.Evaluate({scene->spec.motion.initial});
+        ms.push_back(1e3 * Since(t));
+        c.evaluation_overlaps = m[0].overlap_evaluations;
+      }
+      std::sort(ms.begin(), ms.end());
+      c.evaluation_ms = ms[ms.size() / 2];
+    }
+
+    PathSearchOptions search;
+    search.threads = config.threads;
+    search.evaluator.cull = config.cull;
+    search.max_new_steps = options.steps;
+    t0 = Clock::now();
+    c.records = RunPathSearch(model, search);
+    c.steps_s = Since(t0);
+    c.steps = static_cast<int>(c.records.size());
+    for (const StepRecord& s : c.records) {
+      c.evaluations += s.evaluations;
+      c.overlap_evaluations += s.overlap_evaluations;
+    }
+    if (!cases.empty()) {
+      const std::vector<StepRecord>& first = cases.front().records;
+      c.identical_to_first = first.size() == c.records.size();
+      for (size_t i = 0; c.identical_to_first && i < first.size(); ++i)
+        c.identical_to_first = first[i].measures.feasible == c.records[i].measures.feasible &&
+                               first[i].measures.pose == c.records[i].measures.pose &&
+                               first[i].measures.f == c.records[i].measures.f;
+    }
+    cases.push_back(std::move(c));
+  }
+  return cases;
+}
+
+std::string FormatBenchTable(const std::vector<BenchCase>& cases, const std::string& scene_name) {
+  std::string out = "jointsynth bench " + scene_name + " (wall clock; includes whatever else runs on the machine)\n\n";
+  out += "| |";
+  for (const BenchCase& c : cases) out += " " + c.config.label + " (" + std::to_string(c.config.threads) + " thr) |";
+  if (cases.size() >= 2) out += " last / first |";
+  out += "\n|---|";
+  for (size_t i = 0; i < cases.size() + (cases.size() >= 2); ++i) out += "---|";
+  out += "\n";
+  const auto row = [&](const std::string& name, auto value, const char* format) {
+    out += "| " + name + " |";
+    for (const BenchCase& c : cases) out += " " + Format(format, static_cast<double>(value(c))) + " |";
+    if (cases.size() >= 2) {
+      const double a = static_cast<double>(value(cases.front())), b = static_cast<double>(value(cases.back()));
+      out += " " + (a > 0 ? Format("%.2f×", b / a) : std::string("–")) + " |";
+    }
+    out += "\n";
+  };
+  row("load: scene + voxelise, s", [](const BenchCase& c) { return c.load_s; }, "%.2f");
+  row("contact model (blur, surfaces), s", [](const BenchCase& c) { return c.model_s; }, "%.2f");
+  row("one evaluation at the initial pose, ms", [](const BenchCase& c) { return c.evaluation_ms; }, "%.1f");
+  row("  its overlap evaluations", [](const BenchCase& c) { return c.evaluation_overlaps; }, "%.0f");
+  row("steps", [](const BenchCase& c) { return c.steps; }, "%.0f");
+  row("steps, s", [](const BenchCase& c) { return c.steps_s; }, "%.2f");
+  row("V0-solved evaluations", [](const BenchCase& c) { return c.evaluations; }, "%.0f");
+  row("overlap evaluations", [](const BenchCase& c) { return c.overlap_evaluations; }, "%.0f");
+  row("ms per evaluation (steps)", [](const BenchCase& c) { return c.evaluations ? 1e3 * c.steps_s / c.evaluations : 0.0; }, "%.1f");
+  row("total: load + model + steps, s", [](const BenchCase& c) { return c.load_s + c.model_s + c.steps_s; }, "%.2f");
+  out += "\npaths bitwise identical to the first column: ";
+  bool all = true;
+  for (const BenchCase& c : cases) all = all && c.identical_to_first;
+  out += all ? "yes\n" : "NO\n";
+  out += "(the thesis: about one minute per contact evaluation, a day per simulation)\n";
+  return out;
+}
+
+}  // namespace jointsynth

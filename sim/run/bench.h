@@ -1,0 +1,50 @@
+#pragma once
+// The user-facing benchmark behind `jointsynth bench SCENE` (issue 14): on the user's own scene and
+// machine, it times loading (scene file, voxelisation, the contact model: blur, surfaces), one
+// V0-solved evaluation at the scene's initial pose, and N steps of the path from the scene's `from`
+// at its `by`, in several configurations (threads, culling), and says whether the paths agree bit
+// for bit. Wall-clock figures: they include whatever else the machine is doing.
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "sim/scene/scene_file.h"
+#include "sim/search/path_search.h"
+#include "voxel/base/error.h"
+
+namespace jointsynth {
+
+struct BenchConfig {
+  std::string label;  // e.g. "default", "--threads 1 --no-cull"
+  int threads = 1;
+  bool cull = true;
+};
+
+struct BenchOptions {
+  int steps = -1;                    // steps of the path to time; −1: all of them
+  int evaluation_repeats = 5;        // the one evaluation is timed this often (median)
+  std::vector<BenchConfig> configs;  // in order; the first is the reference for "identical"
+  SceneLoadOptions load;
+};
+
+struct BenchCase {
+  BenchConfig config;
+  double load_s = 0;             // scene file + voxelising both bodies
+  double model_s = 0;            // the contact model (blurred fields, surfaces, masks)
+  double evaluation_ms = 0;      // one V0-solved evaluation at the initial pose (median)
+  int evaluation_overlaps = 0;   // overlap evaluations of that V0 solve
+  double steps_s = 0;            // the N steps
+  int steps = 0;
+  int evaluations = 0;           // V0-solved evaluations in the N steps
+  int64_t overlap_evaluations = 0;  // overlap calls of all the V0 searches in them
+  bool identical_to_first = true;   // every step's pose and f bitwise equal to the first config's
+  std::vector<StepRecord> records;
+};
+
+Expected<std::vector<BenchCase>> RunBench(const std::filesystem::path& scene_file, const BenchOptions& options);
+
+/// The table `jointsynth bench` prints (Markdown).
+std::string FormatBenchTable(const std::vector<BenchCase>& cases, const std::string& scene_name);
+
+}  // namespace jointsynth
