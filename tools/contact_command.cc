@@ -1,4 +1,4 @@
-// jointsynth contact SCENE --pose x,y,z,roll,pitch,yaw [--fixed-y] [--json] [--no-cull]
+// jointsynth contact SCENE --pose x,y,z,roll,pitch,yaw [--fixed-y] [--json] [--no-cull] [--no-sweep]
 // Evaluates one pose of the moving body (DESIGN §3–§7).
 #include <cstdio>
 #include <string>
@@ -19,7 +19,7 @@ int ContactMain(int argc, char** argv) {
                "moving body, in the scene's motion frame; mm and degrees.",
                "jointsynth contact"};
   std::string scene_file, pose_text, data_dir;
-  bool fixed_y = false, json = false, no_cull = false;
+  bool fixed_y = false, json = false, no_cull = false, no_sweep = false;
   app.add_option("SCENE", scene_file, "scene file (TOML)")->required();
   app.add_option("--pose", pose_text,
                  "x,y,z,roll,pitch,yaw in mm and degrees (default: the scene's [motion] initial pose "
@@ -27,6 +27,9 @@ int ContactMain(int argc, char** argv) {
   app.add_flag("--fixed-y", fixed_y, "use the pose's y as is instead of solving y for V0");
   app.add_flag("--json", json, "print one JSON object on stdout (logs go to stderr)");
   app.add_flag("--no-cull", no_cull, "run the plain narrow phase without FCL brick culling");
+  app.add_flag("--no-sweep", no_sweep,
+               "robust V0 search: step through a gap instead of jumping to Bullet's first brick contact "
+               "(to measure what the sweep saves; same levels to the volume tolerance)");
   app.add_option("--data", data_dir, "what ${JOINTSYNTH_DATA} expands to in the scene's paths");
   try {
     app.parse(argc, argv);
@@ -51,7 +54,7 @@ int ContactMain(int argc, char** argv) {
   }
 
   const ContactModel model(*scene);
-  ContactEvaluator evaluator(model, EvaluatorOptions{.cull = !no_cull});
+  ContactEvaluator evaluator(model, EvaluatorOptions{.cull = !no_cull, .bullet_sweep = !no_sweep});
   const PoseMeasures m = fixed_y ? evaluator.EvaluateAtFixedY(pose) : evaluator.Evaluate(pose);
 
   const auto number = [](bool defined, double v) { return defined ? nlohmann::json(v) : nlohmann::json(); };
@@ -74,6 +77,7 @@ int ContactMain(int argc, char** argv) {
       j["D_mm"] = number(m.feasible, m.D_mm);
       j["f"] = number(m.feasible, m.f);
       j["overlap_evaluations"] = m.overlap_evaluations;
+      j["bullet_sweeps"] = m.bullet_sweeps;
       if (!m.feasible) j["reason"] = m.reason;
     }
     std::printf("%s\n", j.dump(2).c_str());

@@ -59,12 +59,13 @@ TEST_P(TruePathContract, RobustFIsSmoothAndDoesNotRewardTheAlignedPose) {
 INSTANTIATE_TEST_SUITE_P(Kinds, TruePathContract, ::testing::Values(ScrewKind::kBarrel, ScrewKind::kTorus),
                          [](const auto& param_info) { return std::string(ScrewKindName(param_info.param)); });
 
-std::vector<StepRecord> RunRobust(const std::filesystem::path& scene_file, int threads) {
+std::vector<StepRecord> RunRobust(const std::filesystem::path& scene_file, int threads, bool cull = true) {
   Expected<Scene> scene = LoadScene(scene_file);
   EXPECT_TRUE(scene.ok());
   const ContactModel model(*scene);
   PathSearchOptions search;
   search.threads = threads;
+  search.evaluator.cull = cull;
   return RunPathSearch(model, search);
 }
 
@@ -77,6 +78,8 @@ TEST(RobustTracking, NeverWorseThanThePredictionAndIndependentOfThreads) {
   const std::filesystem::path dir = WritePhantom(*p, "tracking");
   const std::vector<StepRecord> one = RunRobust(dir / "scene.toml", 1);
   const std::vector<StepRecord> two = RunRobust(dir / "scene.toml", 2);
+  // Two threads (a lone line-search pose spreads its bricks over both) and no culling: bitwise the same.
+  const std::vector<StepRecord> unculled = RunRobust(dir / "scene.toml", 2, /*cull=*/false);
   ASSERT_EQ(one.size(), 5u);
   int checked = 0, moved = 0;
   for (const StepRecord& s : one) {
@@ -91,10 +94,13 @@ TEST(RobustTracking, NeverWorseThanThePredictionAndIndependentOfThreads) {
   EXPECT_EQ(checked, 5);
   EXPECT_GT(moved, 0);
   ASSERT_EQ(two.size(), one.size());
+  ASSERT_EQ(unculled.size(), one.size());
   for (size_t k = 0; k < one.size(); ++k) {
     EXPECT_EQ(one[k].measures.pose, two[k].measures.pose) << "step " << k;
     EXPECT_EQ(one[k].measures.f, two[k].measures.f) << "step " << k;
     EXPECT_EQ(one[k].decision, two[k].decision);
+    EXPECT_EQ(one[k].measures.pose, unculled[k].measures.pose) << "step " << k;
+    EXPECT_EQ(one[k].measures.f, unculled[k].measures.f) << "step " << k;
   }
 }
 
