@@ -494,7 +494,7 @@ class Writer {
 constexpr std::string_view kFrameKeys[] = {"vertical", "horizontal"};
 constexpr std::string_view kAnatomyKeys[] = {"superior", "anterior", "medial"};
 constexpr std::string_view kMotionKeys[] = {"step", "from", "to", "by", "criterion", "area_over", "initial",
-                                            "restraint_mm"};
+                                            "restraint_mm", "held"};
 constexpr std::string_view kContactVolumeKeys[] = {"v0_mm3",     "step_mm",    "maximum_mm",
                                                    "accuracy_mm", "subsamples", "noncontact_fraction",
                                                    "model", "smoothing_vox", "volume_tolerance"};
@@ -560,6 +560,27 @@ void CheckMotionRange(const Reader& r, const MotionSpec& m) {
                         " makes " + FormatDouble(steps) + " steps; expected at most " + std::to_string(kMaxSteps));
 }
 
+/// held = ["horizontal", ...]: free DOFs, each once, at least one DOF left free; not with the thesis method.
+void ReadHeld(const Reader& r, Method method, MotionSpec& m) {
+  const toml::node* node = r.Take("held");
+  if (!node) return;
+  if (method == Method::kThesis)
+    r.FailKey("held", "holding DOFs is not part of the thesis's method; remove it or use method = \"robust\"");
+  const toml::array* list = node->as_array();
+  if (!list) r.FailKey("held", "expected a list of DOF names such as [\"horizontal\", \"depth\"], got " + Describe(*node));
+  for (const toml::node& item : *list) {
+    const std::string& name = ToString(r.ctx(), item, r.Field("held"), "a DOF name");
+    const std::optional<Dof> dof = ParseDofName(name);
+    if (!dof) r.FailKey("held", "expected DOF names (horizontal, depth, roll, pitch, yaw, or x, z, ry, rx, rz), got " + Quote(name));
+    if (const std::string reason = NotFreeReason(*dof, m.step); !reason.empty()) r.FailKey("held", reason);
+    if (std::find(m.held.begin(), m.held.end(), *dof) != m.held.end())
+      r.FailKey("held", Quote(name) + " is listed twice; expected each DOF once");
+    m.held.push_back(*dof);
+  }
+  if (m.held.size() + 2 >= static_cast<size_t>(kNumDofs))
+    r.FailKey("held", "holds every free DOF; expected at least one DOF left to optimise");
+}
+
 template <class IO>
 void MotionSection(IO& io, SceneSpec& s) {
   MotionSpec& m = s.motion;
@@ -584,7 +605,19 @@ void MotionSection(IO& io, SceneSpec& s) {
     for (int d = 0; d < kNumDofs; ++d) initial[std::string(DofName(Dof(d)))] = ToFileUnit(Dof(d), m.initial[d]);
     io.Set("initial", std::move(initial));
   }
-  io.Real("restraint_mm", m.restraint_mm, kNonNegative);
+  // The restraints are printed only when on, so that scenes without them print as before (and run
+  // folders written before them still --resume).
+  if constexpr (IO::kReading) {
+    io.Real("restraint_mm", m.restraint_mm, kNonNegative);
+    ReadHeld(io, s.method, m);
+  } else {
+    if (m.restraint_mm > 0) io.Set("restraint_mm", m.restraint_mm);
+    if (!m.held.empty()) {
+      Json held = Json::array();
+      for (Dof dof : m.held) held.push_back(std::string(DofName(dof)));
+      io.Set("held", std::move(held));
+    }
+  }
 }
 
 template <class IO>

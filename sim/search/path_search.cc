@@ -1,5 +1,6 @@
 #include "sim/search/path_search.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <map>
@@ -44,7 +45,9 @@ std::vector<double> StepValues(const MotionSpec& motion) {
 std::vector<Dof> FreeDofs(const MotionSpec& motion) {
   std::vector<Dof> free;
   for (int d = 0; d < kNumDofs; ++d)
-    if (Dof(d) != motion.step && Dof(d) != Dof::kY) free.push_back(Dof(d));
+    if (Dof(d) != motion.step && Dof(d) != Dof::kY &&
+        std::find(motion.held.begin(), motion.held.end(), Dof(d)) == motion.held.end())
+      free.push_back(Dof(d));
   return free;
 }
 

@@ -69,7 +69,7 @@ class EvaluatorPool {
 
 /// The stepped values from..to by `by`, inclusive to within half a step.
 std::vector<double> StepValues(const MotionSpec& motion);
-/// The free DOFs in pose order: every DOF except motion.step and vertical.
+/// The free DOFs in pose order: every DOF except motion.step, vertical and motion.held.
 std::vector<Dof> FreeDofs(const MotionSpec& motion);
 
 enum class SearchKind { kFletcherReeves, kExhaustive };
