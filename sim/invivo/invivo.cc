@@ -199,6 +199,24 @@ void ComputeBaselines(const Scene& scene, std::vector<InvivoFrame>& frames, Pred
   }
 }
 
+PredictionSummary MeasuredFunctionBound(std::vector<InvivoFrame>& frames, Dof step, double by) {
+  const int si = static_cast<int>(step);
+  const double half = 0.5 * std::abs(by);
+  for (InvivoFrame& frame : frames) {
+    PoseVector sum = PoseVector::Zero();
+    int n = 0;
+    for (const InvivoFrame& other : frames)
+      if (std::abs(other.step_value - frame.step_value) <= half) {
+        sum += other.measured;
+        ++n;
+      }
+    frame.measured_function = FramePrediction{true, sum / n};  // n >= 1: the frame itself
+    frame.measured_function.pose[si] = frame.step_value;
+    frame.measured_function_error = PredictionErrors(frame.measured_function, frame.measured);
+  }
+  return Summarise("measured_function", frames, &InvivoFrame::measured_function_error);
+}
+
 InvivoVerdict JudgeVerdict(const PredictionSummary& model, const PredictionSummary& no_coupling,
                            const PredictionSummary& fixed_axis) {
   InvivoVerdict v;
@@ -278,6 +296,12 @@ InvivoResult RunInvivo(Scene& scene, const std::vector<MeasuredFrame>& measured,
   result.model = Summarise("model", result.frames, &InvivoFrame::model_error);
   ComputeBaselines(scene, result.frames, result.no_coupling, result.fixed_axis, result.fixed_axis_W);
   result.verdict = JudgeVerdict(result.model, result.no_coupling, result.fixed_axis);
+  result.measured_function = MeasuredFunctionBound(result.frames, scene.spec.motion.step, result.path_motion.by);
+  if (result.measured_function.rotation_rmse_deg >
+      result.no_coupling.rotation_rmse_deg - result.verdict.margin_no_coupling_deg)
+    result.verdict.text += "; the no-coupling target lies below the measured-function bound (" +
+                           Fixed(result.measured_function.rotation_rmse_deg, 2) +
+                           " deg): no prediction that is a function of the stepped value can reach it";
 
   // f (V0-solved) at every measured pose.
   EvaluatorPool pool(model, options.threads, options.evaluator);
@@ -368,6 +392,7 @@ std::string InvivoJson(const Scene& scene, const InvivoResult& result, const Inv
   j["fixed_axis"]["axis_W"] = {result.fixed_axis_W.x(), result.fixed_axis_W.y(), result.fixed_axis_W.z()};
   j["fixed_axis"]["inclination_deg"] = kManterInclinationDeg;
   j["fixed_axis"]["deviation_deg"] = kManterDeviationDeg;
+  j["measured_function_bound"] = SummaryJson(result.measured_function);
   nlohmann::ordered_json verdict;
   verdict["beats_no_coupling"] = result.verdict.beats_no_coupling;
   verdict["beats_fixed_axis"] = result.verdict.beats_fixed_axis;
@@ -452,6 +477,11 @@ std::string InvivoMarkdown(const Scene& scene, const InvivoResult& result, const
     for (int i = 0; i < 6; ++i) md << " | " << Fixed(s->dof_rmse[i], 2);
     md << " |\n";
   }
+  md << "\nThe measured-function bound (the binned mean of the measured poses themselves, ±by/2 of each "
+        "frame's stepped value: a floor for any prediction that is a function of the stepped value): rotation "
+        "RMSE "
+     << Fixed(result.measured_function.rotation_rmse_deg, 2) << " deg, translation RMSE "
+     << Fixed(result.measured_function.translation_rmse_mm, 2) << " mm.\n";
   md << "\n" << result.verdict.text << "\n";
   return md.str();
 }

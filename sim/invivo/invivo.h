@@ -93,6 +93,9 @@ struct InvivoFrame {
   double step_value = 0;                // measured[step], internal units
   FramePrediction model, no_coupling, fixed_axis;
   FrameErrors model_error, no_coupling_error, fixed_axis_error;
+  /// The measured-function bound (MeasuredFunctionBound): not a prediction, a floor for any.
+  FramePrediction measured_function;
+  FrameErrors measured_function_error;
   std::optional<double> fixed_axis_theta_rad;  // baseline (b)'s θ (nullopt: refused or no root)
   std::optional<double> synthesised_f;         // interpolated f of the path (nullopt: no prediction)
   std::optional<double> measured_f;            // V0-solved f at the measured pose (nullopt: infeasible)
@@ -122,6 +125,7 @@ struct InvivoResult {
   std::vector<InvivoFrame> frames;
   Eigen::Vector3d fixed_axis_W = Eigen::Vector3d::Zero();
   PredictionSummary model, no_coupling, fixed_axis;
+  PredictionSummary measured_function;  // the bound (MeasuredFunctionBound)
   InvivoVerdict verdict;
   double measured_lo = 0, measured_hi = 0;  // the measured stepped range, internal units
 };
@@ -148,6 +152,15 @@ void ComputeBaselines(const Scene& scene, std::vector<InvivoFrame>& frames, Pred
 /// Summary of one prediction over the frames (`which` selects its errors).
 PredictionSummary Summarise(const std::string& name, const std::vector<InvivoFrame>& frames,
                             FrameErrors InvivoFrame::*which);
+
+/// The measured-function bound: how well ANY prediction that is a single-valued function of the
+/// stepped value could do at the path's resolution. Each frame is "predicted" by the mean measured
+/// pose of the frames whose stepped value lies within ±|by|/2 of its own (itself included), stepped
+/// DOF at its own value; the RMSE of that is a floor for a model (fluoroscopy noise, and motion that
+/// differs between gait phases at the same stepped value, are not functions of the stepped value).
+/// When the verdict's target lies below it, no model of this kind can reach the target.
+/// Fills frames[i].measured_function(_error); returns the summary "measured_function".
+PredictionSummary MeasuredFunctionBound(std::vector<InvivoFrame>& frames, Dof step, double by);
 
 /// The verdict for three summaries (header).
 InvivoVerdict JudgeVerdict(const PredictionSummary& model, const PredictionSummary& no_coupling,

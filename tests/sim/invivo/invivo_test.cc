@@ -278,6 +278,36 @@ TEST(PredictionErrors, NoPredictionIsNinetyDegreesAndCountedNotDropped) {
   EXPECT_NEAR(s.dof_rmse[4], 4, 1e-12);
 }
 
+// The measured-function bound by hand: frames at yaw 0, 0.2 and 3 degrees (by = 1: the first two
+// share a bin, the third is alone). Frames 0 and 1 differ by ±1 mm in x and ±2° in pitch about their
+// bin's mean, so each is 1 mm and 2° from its prediction; frame 2 is its own bin's mean (error 0).
+TEST(MeasuredFunctionBound, BinnedMeansOfTheMeasurementByHand) {
+  PoseVector a = PoseVector::Zero(), b = PoseVector::Zero(), c = PoseVector::Zero();
+  a[5] = 0;
+  b[5] = 0.2 * kDeg;
+  c[5] = 3 * kDeg;
+  a[0] = 1;
+  b[0] = -1;
+  a[4] = 2 * kDeg;
+  b[4] = -2 * kDeg;
+  c[0] = 5;  // alone in its bin: predicted exactly
+  std::vector<InvivoFrame> frames = FramesFromPoses({a, b, c}, Dof::kYaw);
+  const PredictionSummary s = MeasuredFunctionBound(frames, Dof::kYaw, 1 * kDeg);
+  EXPECT_EQ(s.name, "measured_function");
+  EXPECT_NEAR(frames[0].measured_function.pose[0], 0, 1e-12);
+  EXPECT_NEAR(frames[0].measured_function.pose[5], 0, 1e-15);         // its own stepped value
+  EXPECT_NEAR(frames[1].measured_function.pose[5], 0.2 * kDeg, 1e-15);
+  EXPECT_NEAR(frames[2].measured_function_error.rotation_deg, 0, 1e-9);
+  EXPECT_NEAR(frames[2].measured_function_error.translation_mm, 0, 1e-12);
+  EXPECT_NEAR(frames[0].measured_function_error.translation_mm, 1, 1e-12);
+  // Frames 0 and 1: the prediction keeps their own yaw and has pitch 0, so the error is the 2° pitch
+  // seen through the yaw (exactly 2° for frame 0, within 1e-3° for the 0.2° yaw of frame 1).
+  EXPECT_NEAR(frames[0].measured_function_error.rotation_deg, 2, 1e-9);
+  EXPECT_NEAR(frames[1].measured_function_error.rotation_deg, 2, 1e-3);
+  EXPECT_NEAR(s.translation_rmse_mm, std::sqrt(2.0 / 3.0), 1e-12);
+  EXPECT_NEAR(s.rotation_rmse_deg, std::sqrt(8.0 / 3.0), 1e-3);
+}
+
 // Mirrors a JMA series left to right: X' = P·X·P with P = diag(−1, 1, 1).
 std::string MirroredJma(const std::vector<Eigen::Matrix4d>& series) {
   Eigen::Matrix4d P = Eigen::Matrix4d::Identity();
