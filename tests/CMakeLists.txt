@@ -53,3 +53,10 @@ find_package(Python3 COMPONENTS Interpreter REQUIRED)
 add_test(NAME layout COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/layout/check_layout.py ${PROJECT_SOURCE_DIR})
 add_test(NAME layout_self_test COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/layout/check_layout.py --self-test)
 set_tests_properties(layout layout_self_test PROPERTIES LABELS unit)
+# The hostile-input campaign of issue 13 (tests/hostile/campaign.py): one case a line, each a command,
+# its expected exit code and message, and the outputs that must not be left; prints a table
+# category x verdict. Label `hostile` (a few minutes: it simulates a default-method run with its report).
+add_test(NAME hostile_campaign
+         COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/hostile/campaign.py $<TARGET_FILE:jointsynth>
+                 ${PROJECT_SOURCE_DIR}/scenes)
+set_tests_properties(hostile_campaign PROPERTIES LABELS hostile TIMEOUT 1800)

@@ -46,6 +46,27 @@ Expected<LabelImage> ReadStartLabels(const ScalarImage& image, const std::string
   return read;
 }
 
+std::optional<Error> CheckThreads(int threads) {
+  if (threads >= 1 && threads <= kMaxThreads) return std::nullopt;
+  return Error{"", 0, "--threads",
+               "expected 1 … " + std::to_string(kMaxThreads) + " worker threads, got " + std::to_string(threads)};
+}
+
+Expected<ScalarImage> ReadFiniteScalarImage(const std::string& path) {
+  Expected<ScalarImage> image = ReadScalarImage(path);
+  if (!image) return image;
+  const std::vector<float>& data = image->data;
+  for (size_t v = 0; v < data.size(); ++v) {
+    if (std::isfinite(data[v])) continue;
+    const int64_t nx = image->geometry.dims.x(), ny = image->geometry.dims.y(), iv = static_cast<int64_t>(v);
+    std::ostringstream msg;
+    msg << "voxel (" << iv % nx << ", " << (iv / nx) % ny << ", " << iv / (nx * ny) << ") holds " << data[v]
+        << "; expected finite intensities";
+    return Error{path, 0, "", msg.str()};
+  }
+  return image;
+}
+
 int ReportError(const Error& error) {
   std::fprintf(stderr, "jointsynth: %s\n", error.ToString().c_str());
   return kExitBadInput;

@@ -14,6 +14,12 @@ namespace jointsynth::tools {
 /// "x,y,z,roll,pitch,yaw" in mm and degrees → a PoseVector in mm and radians. nullopt if malformed.
 std::optional<PoseVector> ParsePoseArgument(const std::string& text);
 
+/// The --threads range of every command (issue 13: 0, -1 and 100000 must be refused, not crash).
+inline constexpr int kMaxThreads = 256;
+/// nullopt when 1 <= threads <= kMaxThreads; else the Error to report:
+/// "--threads: expected 1 … 256 worker threads, got 0". Every command with --threads calls it.
+std::optional<Error> CheckThreads(int threads);
+
 /// Prints "jointsynth: <error>" as one line on stderr and returns kExitBadInput.
 int ReportError(const Error& error);
 
@@ -21,6 +27,10 @@ int ReportError(const Error& error);
 /// against `image`'s geometry (SegSession::CheckCompatible; a mismatch is reported against
 /// labels_path), or all background on `image`'s geometry when labels_path is empty.
 Expected<LabelImage> ReadStartLabels(const ScalarImage& image, const std::string& labels_path);
+
+/// ReadScalarImage, refusing a volume with a NaN or infinite voxel (named by its index): slice,
+/// segment and the studio would otherwise draw or threshold nonsense without a word.
+Expected<ScalarImage> ReadFiniteScalarImage(const std::string& path);
 
 /// A one-line progress bar on stderr, drawn only when stderr is a terminal.
 class ProgressBar {

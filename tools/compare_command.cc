@@ -27,7 +27,7 @@ int CompareMain(int argc, char** argv) {
   app.add_option("--out", out_dir, "output folder")->required();
   app.add_flag("--force", force, "replace an earlier comparison in --out");
   app.add_option("--threads", threads, "worker threads (results do not depend on it)")
-      ->default_val(threads)->check(CLI::Range(1, 256));
+      ->default_val(threads);
   app.add_flag("--no-cull", no_cull, "run the plain narrow phase without FCL brick culling");
   app.add_option("--data", data_dir, "what ${JOINTSYNTH_DATA} expands to in the scene's paths");
   app.add_flag("--quiet", quiet, "no table on stdout");
@@ -36,6 +36,7 @@ int CompareMain(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? kExitOk : kExitUsage;
   }
+  if (auto bad = CheckThreads(threads)) return ReportError(*bad);
   const std::filesystem::path dir(out_dir);
   if (std::filesystem::exists(dir / "compare.md") && !force)
     return ReportError(Error{(dir / "compare.md").string(), 0, "",

@@ -1,4 +1,5 @@
 // jointsynth: predict a joint's path of motion from one scan. Dispatches to the subcommands.
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <iterator>
@@ -53,6 +54,9 @@ constexpr Command kCommands[] = {
 
 int main(int argc, char** argv) {
   using namespace jointsynth::tools;
+  // A file size limit (`ulimit -f`) must make a write fail with an error we report (exit 1, no
+  // partial file: every writer checks what reached the disk), not kill the process with SIGXFSZ.
+  std::signal(SIGXFSZ, SIG_IGN);
   const auto usage = [](std::FILE* out) {
     std::fprintf(out, "usage: jointsynth COMMAND [options]   (jointsynth COMMAND --help for details)\n\ncommands:\n");
     for (const Command& c : kCommands) std::fprintf(out, "  %-12s %s\n", c.name, c.summary);

@@ -41,8 +41,9 @@ int PhantomJointMain(int argc, char** argv) {
   app.add_option("--lattice-rotation-deg", options.lattice_rotation_deg,
                  "rotate the lattice by this angle about the world direction (1,1,1)/sqrt(3), degrees "
                  "(default 0); changes the voxels, not the truth");
-  app.add_option("--seed", options.seed,
-                 "sub-voxel offset of the lattice origin (default 0: none); each seed is a different "
+  long long seed = 0;
+  app.add_option("--seed", seed,
+                 "integer >= 0: sub-voxel offset of the lattice origin (default 0: none); each seed is a different "
                  "voxelisation of the same joint");
   app.add_option("--out", out, "output folder (created if needed)")->required();
   app.add_flag("--force", force, "overwrite existing outputs");
@@ -52,6 +53,8 @@ int PhantomJointMain(int argc, char** argv) {
     return app.exit(e) == 0 ? kExitOk : kExitUsage;
   }
 
+  if (seed < 0) return ReportError(Error{"", 0, "--seed", "expected an integer >= 0, got " + std::to_string(seed)});
+  options.seed = static_cast<uint64_t>(seed);
   options.kind = kind == "torus" ? ScrewKind::kTorus : ScrewKind::kBarrel;
   Expected<ScrewPhantom> phantom = MakeScrewPhantom(options);
   if (!phantom.ok()) return ReportError(phantom.error());

@@ -33,6 +33,11 @@ int PlotMain(int argc, char** argv) {
   }
   Expected<PlotFormat> format = ParsePlotFormat(format_name);
   if (!format.ok()) return ReportError(format.error());
+  // WritePlot's limits, checked before any output folder is made.
+  if (width < 100 || width > 8000)
+    return ReportError(Error{"", 0, "--width", "expected 100 … 8000, got " + std::to_string(width)});
+  if (height < 100 || height > 8000)
+    return ReportError(Error{"", 0, "--height", "expected 100 … 8000, got " + std::to_string(height)});
   namespace fs = std::filesystem;
   const auto name_of = [](const std::string& dir) {
     const fs::path p = fs::path(dir).lexically_normal();

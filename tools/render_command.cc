@@ -35,7 +35,7 @@ int RenderMain(int argc, char** argv) {
   app.add_option("--format", format_name, "mp4, gif or png (numbered PNGs in a folder)")->default_val(format_name);
   app.add_option("--out", out, "output file (mp4, gif, single png) or folder (png); default in the run folder");
   app.add_option("--pose", pose_text, "scene mode: x,y,z,roll,pitch,yaw (mm, degrees) relative to the placement");
-  app.add_option("--threads", threads, "render threads (frames do not depend on it)")->default_val(threads)->check(CLI::Range(1, 64));
+  app.add_option("--threads", threads, "render threads (frames do not depend on it)")->default_val(threads);
   app.add_option("--fps", fps, "frames per second of the animation")->default_val(fps)->check(CLI::Range(1, 120));
   app.add_option("--msaa", msaa, "anti-aliasing samples per pixel (0: off)")->default_val(msaa)->check(CLI::Range(0, 16));
   app.add_flag("--force", force, "overwrite an existing --out");
@@ -44,12 +44,16 @@ int RenderMain(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? kExitOk : kExitUsage;
   }
+  if (auto bad = CheckThreads(threads)) return ReportError(*bad);
   int width = 0, height = 0;
   char tail = 0;
   if (std::sscanf(size_text.c_str(), "%dx%d%c", &width, &height, &tail) != 2 || width < 1 || height < 1) {
     std::fprintf(stderr, "jointsynth render: --size: expected WxH, e.g. 640x480, got '%s'\n", size_text.c_str());
     return kExitUsage;
   }
+  // The renderer's limit (Renderer::Create), checked before any output folder is made.
+  if (width > 8192 || height > 8192)
+    return ReportError(Error{"", 0, "--size", "expected an image size within 1..8192 x 1..8192, got " + size_text});
   if (Expected<CameraView> view = ParseCameraView(view_name); !view.ok()) return ReportError(view.error());
   Expected<VideoFormat> format = ParseVideoFormat(format_name);
   if (!format.ok()) return ReportError(format.error());

@@ -2,6 +2,7 @@
 // Resamples a volume to cubic voxels (voxel/resample.h): trilinear for scalar images, nearest
 // neighbour for label maps. Exit codes: 0 ok, 1 bad input (one line on stderr), 2 bad usage.
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -68,7 +69,9 @@ int ResampleMain(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? kExitOk : kExitUsage;
   }
-  if (voxel_mm < 0) return ReportError(Error{"", 0, "--voxel-mm", "must be > 0 mm"});
+  // 0 is not "the default": only leaving --voxel-mm out is.
+  if (app.count("--voxel-mm") && !(voxel_mm > 0 && std::isfinite(voxel_mm)))
+    return ReportError(Error{"", 0, "--voxel-mm", "must be a finite number > 0 mm, got " + std::to_string(voxel_mm)});
   std::error_code ec;
   if (!force && std::filesystem::exists(out, ec)) {
     return ReportError(Error{out, 0, "", "exists; pass --force to overwrite it"});

@@ -44,7 +44,7 @@ int SegmentMain(int argc, char** argv) {
 
   Expected<SegScript> script = ReadSegScript(script_path);
   if (!script) return ReportError(script.error());
-  Expected<ScalarImage> image = ReadScalarImage(volume_path);
+  Expected<ScalarImage> image = ReadFiniteScalarImage(volume_path);
   if (!image) return ReportError(image.error());
   Expected<LabelImage> labels = ReadStartLabels(*image, labels_path);
   if (!labels) return ReportError(labels.error());

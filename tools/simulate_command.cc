@@ -33,7 +33,7 @@ int RunSearch(int argc, char** argv, SearchKind kind) {
   app.add_flag("--resume", resume, "continue an interrupted run in --out from its last finished step");
   app.add_flag("--force", force, "replace an earlier run in --out");
   app.add_option("--threads", threads, "worker threads (results do not depend on it)")
-      ->default_val(threads)->check(CLI::Range(1, 256));
+      ->default_val(threads);
   app.add_flag("--no-cull", no_cull, "run the plain narrow phase without FCL brick culling");
   app.add_option("--max-steps", max_steps, "stop after this many new steps (resumable); -1: all")
       ->default_val(-1);
@@ -45,6 +45,10 @@ int RunSearch(int argc, char** argv, SearchKind kind) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? kExitOk : kExitUsage;
   }
+  if (auto bad = CheckThreads(threads)) return ReportError(*bad);
+  if (max_steps < -1)
+    return ReportError(Error{"", 0, "--max-steps", "expected an integer >= 0, or -1 for all steps; got " +
+                                                      std::to_string(max_steps)});
   const auto t0 = std::chrono::steady_clock::now();
   SceneLoadOptions load;
   if (!data_dir.empty()) load.data_dir = data_dir;

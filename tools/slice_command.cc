@@ -107,7 +107,7 @@ int SliceMain(int argc, char** argv) {
   if (!force && std::filesystem::exists(out_path, ec))
     return ReportError(Error{out_path, 0, "", "exists already (pass --force to overwrite it)"});
 
-  Expected<ScalarImage> image = ReadScalarImage(volume_path);
+  Expected<ScalarImage> image = ReadFiniteScalarImage(volume_path);
   if (!image) return ReportError(image.error());
   Expected<LabelImage> labels = LabelImage{};
   if (!labels_path.empty()) {

@@ -69,7 +69,7 @@ int StudioMain(int argc, char** argv) {
     if (!script) return ReportError(script.error());
     structures = script->structures;
   }
-  Expected<ScalarImage> image = ReadScalarImage(volume_path);
+  Expected<ScalarImage> image = ReadFiniteScalarImage(volume_path);
   if (!image) return ReportError(image.error());
   Expected<LabelImage> labels = ReadStartLabels(*image, labels_path);
   if (!labels) return ReportError(labels.error());

@@ -39,6 +39,7 @@ int ValidateMain(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? kExitOk : kExitUsage;
   }
+  if (auto bad = CheckThreads(threads)) return ReportError(*bad);
   if (phantoms) {
     if (out_dir.empty()) {
       std::fprintf(stderr, "jointsynth validate: --phantoms needs --out DIR for the phantoms and runs\n");

@@ -21,6 +21,7 @@
 
 #include "tools/cli_util.h"
 #include "tools/command.h"
+#include "voxel/base/parallel.h"
 #include "voxel/geometry/mesh_io.h"
 #include "voxel/geometry/mesh_voxelize.h"
 #include "voxel/imaging/volume_io.h"
@@ -35,7 +36,7 @@ int VoxelizeMain(int argc, char** argv) {
                "jointsynth voxelize"};
   std::string mesh_path, out, mesh_frame = "lps";
   double voxel_mm = 0, scale = 1.0;
-  int threads = 0;
+  int threads = DefaultThreadCount();
   bool force = false;
   app.add_option("MESH", mesh_path, "closed surface mesh (.stl, .obj, .ply, .vtk, .vtp)")->required();
   app.add_option("OUT", out, "output label map (.nii, .nii.gz, .nrrd, .mha)")->required();
@@ -43,7 +44,7 @@ int VoxelizeMain(int argc, char** argv) {
   app.add_option("--scale", scale, "multiply the mesh's coordinates by this first (default 1)");
   app.add_option("--mesh-frame", mesh_frame, "the frame of the mesh's coordinates: lps (default) or ras")
       ->check(CLI::IsMember({"lps", "ras"}));
-  app.add_option("--threads", threads, "worker threads (default: all cores); the result does not depend on it");
+  app.add_option("--threads", threads, "worker threads (default: all cores); the result does not depend on it")->default_val(threads);
   app.add_flag("--force", force, "overwrite OUT if it exists");
   try {
     app.parse(argc, argv);
@@ -56,7 +57,7 @@ int VoxelizeMain(int argc, char** argv) {
   if (!(scale > 0) || !std::isfinite(scale)) {
     return ReportError(Error{"", 0, "--scale", "expected a finite number > 0, got " + std::to_string(scale)});
   }
-  if (threads < 0) return ReportError(Error{"", 0, "--threads", "expected an integer >= 0"});
+  if (auto bad = CheckThreads(threads)) return ReportError(*bad);
   std::error_code ec;
   if (!force && std::filesystem::exists(out, ec)) {
     return ReportError(Error{out, 0, "", "exists; pass --force to overwrite it"});

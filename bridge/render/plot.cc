@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "voxel/base/atomic_file.h"
+#include "voxel/base/input_file.h"
 
 namespace jointsynth {
 namespace {
@@ -247,6 +248,8 @@ Expected<std::filesystem::path> WritePlot(const std::filesystem::path& path, std
 }
 
 Expected<PathTable> ReadPathCsv(const std::filesystem::path& file, std::string name) {
+  if (std::string problem = InputFileProblem(file, kMaxStateFileBytes, "path.csv file"); !problem.empty())
+    return CsvError(file, 0, "", problem);
   std::ifstream in(file, std::ios::binary);
   if (!in) return CsvError(file, 0, "", "cannot open the file");
   PathTable t;

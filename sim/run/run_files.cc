@@ -5,11 +5,13 @@
 #include <cstdio>
 #include <fstream>
 #include <sstream>
+#include <string_view>
 
 #include <nlohmann/json.hpp>
 
 #include "sim/scene/scene_file.h"
 #include "voxel/base/atomic_file.h"
+#include "voxel/base/input_file.h"
 
 namespace jointsynth {
 
@@ -64,12 +66,31 @@ std::string Hex(double v) {
   std::snprintf(buffer, sizeof buffer, "%a", v);
   return buffer;
 }
+
+constexpr std::string_view kStateHeaderV1 = "# jointsynth run state v1";
+constexpr std::string_view kStateHeader = "# jointsynth run state v2";
+constexpr std::string_view kChecksumPrefix = "# checksum fnv1a64 ";
+
+// FNV-1a, 64 bits: a checksum of the state's content (not a defence against a forger, only against
+// a file cut short, edited, or replaced by other text).
+uint64_t Fnv1a64(std::string_view bytes) {
+  uint64_t h = 0xcbf29ce484222325ull;
+  for (unsigned char c : bytes) h = (h ^ c) * 0x100000001b3ull;
+  return h;
+}
+
+std::string Hex16(uint64_t v) {
+  char buffer[24];
+  std::snprintf(buffer, sizeof buffer, "%016llx", static_cast<unsigned long long>(v));
+  return buffer;
+}
 }  // namespace
 
 std::string StateText(const std::vector<StepRecord>& steps) {
   // 20 fields: step feasible x y z roll pitch yaw y_contact y_noncontact D V A f seconds (hexadecimal
-  // floats), iterations evaluations overlap_evaluations (integers), stop_reason, decision.
-  std::string out = "# jointsynth run state v1\n";
+  // floats), iterations evaluations overlap_evaluations (integers), stop_reason, decision; then a
+  // last line with the FNV-1a checksum of every byte before it.
+  std::string out = std::string(kStateHeader) + "\n";
   for (const StepRecord& s : steps) {
     const PoseMeasures& m = s.measures;
     out.append(Hex(s.step_value)).append(m.feasible ? " 1" : " 0");
@@ -79,17 +100,38 @@ std::string StateText(const std::vector<StepRecord>& steps) {
     for (int v : {s.iterations, s.evaluations, m.overlap_evaluations}) out.append(" ").append(std::to_string(v));
     out.append(" ").append(s.stop_reason).append(" ").append(s.decision).append("\n");
   }
+  out.append(kChecksumPrefix).append(Hex16(Fnv1a64(out))).append("\n");
   return out;
 }
 
 Expected<std::vector<StepRecord>> ParseStateText(const std::string& text, const std::filesystem::path& file) {
+  const auto fail = [&](int line, std::string message) { return Error{file.string(), line, "", std::move(message)}; };
+  const std::string_view all(text);
+  const size_t first_end = all.find('\n');
+  const std::string_view first = all.substr(0, first_end);
+  if (first == kStateHeaderV1)
+    return fail(1, "a run state from an older jointsynth, without a checksum, so it cannot be checked; "
+                   "rerun with --force instead of --resume (the run starts again)");
+  if (first != kStateHeader)
+    return fail(1, "not a jointsynth run state: expected the first line '" + std::string(kStateHeader) + "'");
+  // The last line: "# checksum fnv1a64 <16 hex digits>\n" over every byte before it.
+  if (all.empty() || all.back() != '\n')
+    return fail(0, "cut short (no final newline); rerun with --force instead of --resume");
+  const size_t last_start = all.rfind('\n', all.size() - 2) + 1;
+  const std::string_view last = all.substr(last_start, all.size() - 1 - last_start);
+  if (last_start == 0 || last.substr(0, kChecksumPrefix.size()) != kChecksumPrefix ||
+      last.size() != kChecksumPrefix.size() + 16)
+    return fail(0, "no checksum line at the end (cut short?); rerun with --force instead of --resume");
+  const std::string want(last.substr(kChecksumPrefix.size()));
+  if (want != Hex16(Fnv1a64(all.substr(0, last_start))))
+    return fail(0, "checksum mismatch: the file was changed or cut short; rerun with --force instead of --resume");
+
   std::vector<StepRecord> steps;
-  std::istringstream in(text);
+  std::istringstream in(std::string(all.substr(first_end + 1, last_start - first_end - 1)));
   std::string line;
-  int line_number = 0;
+  int line_number = 1;
   while (std::getline(in, line)) {
     ++line_number;
-    if (line.empty() || line[0] == '#') continue;
     std::istringstream fields(line);
     std::vector<std::string> f;
     for (std::string token; fields >> token;) f.push_back(token);
@@ -100,6 +142,15 @@ Expected<std::vector<StepRecord>> ParseStateText(const std::string& text, const 
       *out = std::strtod(f[i].c_str(), &end);
       return end && *end == '\0' && std::isfinite(*out);
     };
+    const auto count = [&](size_t i, int* out) {
+      const char* b = f[i].data();
+      const char* e = b + f[i].size();
+      const auto r = std::from_chars(b, e, *out);
+      return r.ec == std::errc() && r.ptr == e && *out >= 0;
+    };
+    const auto word = [&](size_t i) {
+      return !f[i].empty() && f[i].find_first_not_of("abcdefghijklmnopqrstuvwxyz_") == std::string::npos;
+    };
     StepRecord s;
     PoseMeasures& m = s.measures;
     bool ok = num(0, &s.step_value) && (f[1] == "0" || f[1] == "1");
@@ -107,12 +158,11 @@ Expected<std::vector<StepRecord>> ParseStateText(const std::string& text, const 
     for (int d = 0; d < kNumDofs && ok; ++d) ok = num(2 + d, &m.pose[d]);
     double* slots[] = {&m.y_contact_mm, &m.y_noncontact_mm, &m.D_mm, &m.volume_mm3, &m.area_mm2, &m.f, &s.seconds};
     for (size_t i = 0; i < 7 && ok; ++i) ok = num(8 + i, slots[i]);
-    double it = 0, ev = 0, ov = 0;
-    ok = ok && num(15, &it) && num(16, &ev) && num(17, &ov);
     if (!ok) return Error{file.string(), line_number, "", "malformed number"};
-    s.iterations = static_cast<int>(it);
-    s.evaluations = static_cast<int>(ev);
-    m.overlap_evaluations = static_cast<int>(ov);
+    if (!count(15, &s.iterations) || !count(16, &s.evaluations) || !count(17, &m.overlap_evaluations))
+      return Error{file.string(), line_number, "", "malformed count (expected an integer >= 0)"};
+    if (!word(18) || !word(19))
+      return Error{file.string(), line_number, "", "malformed stop_reason or decision (expected a word a-z, _)"};
     s.stop_reason = f[18];
     s.decision = f[19];
     steps.push_back(std::move(s));
@@ -217,18 +267,16 @@ Expected<bool> WriteRunFolder(const std::filesystem::path& dir, const Scene& sce
 }
 
 Expected<std::vector<StepRecord>> ReadRunForResume(const std::filesystem::path& dir, const Scene& scene) {
-  const auto read = [](const std::filesystem::path& p, std::string* out) {
-    std::ifstream in(p, std::ios::binary);
-    if (!in) return false;
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    *out = ss.str();
-    return true;
-  };
-  std::string scene_text, state;
-  if (!read(dir / "scene.toml", &scene_text) || !read(dir / "state.txt", &state))
-    return Error{(dir / "state.txt").string(), 0, "",
-                 "nothing to resume: the folder holds no state.txt/scene.toml of an earlier run"};
+  for (const char* name : {"scene.toml", "state.txt"})
+    if (InputFileProblem(dir / name, kMaxStateFileBytes, "run file") == "no such file")
+      return Error{(dir / "state.txt").string(), 0, "",
+                   "nothing to resume: the folder holds no state.txt/scene.toml of an earlier run"};
+  Expected<std::string> scene_read = ReadRegularFile(dir / "scene.toml", kMaxSceneFileBytes, "run's scene.toml");
+  if (!scene_read) return scene_read.error();
+  Expected<std::string> state_read = ReadRegularFile(dir / "state.txt", kMaxStateFileBytes, "run state file");
+  if (!state_read) return state_read.error();
+  const std::string& scene_text = *scene_read;
+  const std::string& state = *state_read;
   if (scene_text != PrintSceneToml(scene.spec))
     return Error{(dir / "scene.toml").string(), 0, "",
                  "the run folder was made from a different scene (or different settings); "

@@ -36,9 +36,12 @@ std::string FormatDouble(double value);
 std::string PathCsv(const MotionSpec& motion, const std::vector<StepRecord>& steps);
 std::string TransformsCsv(const Scene& scene, const std::vector<StepRecord>& steps);
 
-/// Exact state for resuming: one line per step.
+/// Exact state for resuming: a "# jointsynth run state v2" header, one line per step, and a last
+/// line "# checksum fnv1a64 <hex>" over every byte before it.
 std::string StateText(const std::vector<StepRecord>& steps);
-/// Reads StateText back. Errors name the file and line.
+/// Reads StateText back, validated fully: the header, the checksum (a file cut short, edited or
+/// replaced is refused), then every field of every line. A v1 state (no checksum, older
+/// jointsynth) is refused with a message saying to rerun with --force. Errors name the file and line.
 Expected<std::vector<StepRecord>> ParseStateText(const std::string& text, const std::filesystem::path& file);
 
 /// The path's axis (sim/axis_fit.h) in the scene's anatomical frame.

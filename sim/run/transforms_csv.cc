@@ -1,5 +1,6 @@
 // See transforms_csv.h.
 #include "sim/run/transforms_csv.h"
+#include "voxel/base/input_file.h"
 
 #include <algorithm>
 #include <cmath>
@@ -22,6 +23,8 @@ Expected<std::vector<StepTransform>> ReadTransformsCsv(const std::filesystem::pa
   const auto error = [&](int line, const std::string& field, const std::string& message) {
     return Error{file.string(), line, field, message};
   };
+  if (std::string problem = InputFileProblem(file, kMaxStateFileBytes, "transforms.csv file"); !problem.empty())
+    return error(0, "", problem);
   std::ifstream in(file, std::ios::binary);
   if (!in) return error(0, "", "cannot open the file");
   std::string expected = "step";

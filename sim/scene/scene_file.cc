@@ -45,6 +45,8 @@
 #include <nlohmann/json.hpp>
 
 #include "voxel/base/demand.h"
+#include "voxel/base/input_file.h"
+#include "voxel/base/size_limits.h"
 
 namespace jointsynth {
 namespace {
@@ -175,6 +177,15 @@ constexpr IntCheck kSubsamples{[](long long v) { return v >= 1 && v <= 8; }, "an
 constexpr RealCheck kFraction{[](double v) { return v >= 0 && v < 1; }, "a number in [0, 1)"};
 constexpr RealCheck kTolerance{[](double v) { return v >= 0 && v < 0.1; }, "a number in [0, 0.1)"};
 constexpr RealCheck kSmoothing{[](double v) { return v >= 0.5 && v <= 4; }, "a number of voxels in [0.5, 4]"};
+// Bounds against hangs and overflow (issue 13): the V0 search steps at most maximum_mm / |step_mm|
+// times and bisects to accuracy_mm; the optimiser iterates at most max_iterations times.
+constexpr RealCheck kMaximumMm{[](double v) { return v > 0 && v <= 1000; }, "a number of mm in (0, 1000]"};
+constexpr RealCheck kStepMm{[](double v) { return std::abs(v) >= 1e-4 && std::abs(v) <= 1000; },
+                            "a non-zero number of mm with 1e-4 <= |step_mm| <= 1000"};
+constexpr RealCheck kAccuracyMm{[](double v) { return v >= 1e-6 && v <= 10; }, "a number of mm in [1e-6, 10]"};
+constexpr RealCheck kSmallPositive{[](double v) { return v >= 1e-12 && v <= 1e6; }, "a number in [1e-12, 1e6]"};
+constexpr IntCheck kIterations{[](long long v) { return v >= 1 && v <= 100000; }, "an integer from 1 to 100000"};
+constexpr long long kMaxVolumeSteps = 1000000;  // maximum_mm / |step_mm|
 constexpr IntCheck kPerimeter{[](long long v) { return v == 6 || v == 18 || v == 26; }, "6, 18 or 26"};
 
 enum class Need { kOptional, kRequired };
@@ -587,9 +598,18 @@ void MotionSection(IO& io, SceneSpec& s) {
 template <class IO>
 void ContactVolumeSection(IO& io, SceneSpec& s) {
   io.Real("v0_mm3", s.contact_volume.v0_mm3, kPositive);
-  io.OptionalReal("step_mm", s.contact_volume.step_mm, kNonZero, -0.5 * s.bodies.at(0).voxel_mm);
-  io.Real("maximum_mm", s.contact_volume.maximum_mm, kPositive);
-  io.Real("accuracy_mm", s.contact_volume.accuracy_mm, kPositive);
+  io.OptionalReal("step_mm", s.contact_volume.step_mm, kStepMm, -0.5 * s.bodies.at(0).voxel_mm);
+  io.Real("maximum_mm", s.contact_volume.maximum_mm, kMaximumMm);
+  io.Real("accuracy_mm", s.contact_volume.accuracy_mm, kAccuracyMm);
+  if constexpr (IO::kReading) {
+    const double step_mm = s.contact_volume.step_mm ? std::abs(*s.contact_volume.step_mm) : 0.5 * s.bodies.at(0).voxel_mm;
+    const double steps = s.contact_volume.maximum_mm / step_mm;
+    if (steps > static_cast<double>(kMaxVolumeSteps))
+      io.FailKey(s.contact_volume.step_mm ? "step_mm" : "maximum_mm",
+                 "maximum_mm / |step_mm| = " + FormatDouble(s.contact_volume.maximum_mm) + " / " + FormatDouble(step_mm) +
+                     " makes " + FormatDouble(std::floor(steps)) + " V0 search steps; expected at most " +
+                     std::to_string(kMaxVolumeSteps));
+  }
   io.Integer("subsamples", s.contact_volume.subsamples, kSubsamples);
   io.Real("noncontact_fraction", s.contact_volume.noncontact_fraction, kFraction);
   io.Enum("model", s.contact_volume.model, kAreaModelNames);
@@ -634,9 +654,9 @@ void OptimizerSection(IO& io, SceneSpec& s) {
     io.Set("gradient_step", std::move(steps));
   }
   io.Real("line_step", o.line_step, kPositive);
-  io.Real("line_accuracy", o.line_accuracy, kPositive);
-  io.Real("gradient_tol", o.gradient_tol, kPositive);
-  io.Integer("max_iterations", o.max_iterations, kAtLeastOne);
+  io.Real("line_accuracy", o.line_accuracy, kSmallPositive);
+  io.Real("gradient_tol", o.gradient_tol, kSmallPositive);
+  io.Integer("max_iterations", o.max_iterations, kIterations);
   io.Bool("scaled", o.scaled);
   io.Bool("tracking", o.tracking);
   io.Real("capture_scale", o.capture_scale, kPositive);
@@ -666,6 +686,16 @@ void ExhaustiveSection(IO& io, SceneSpec& s) {
                                               " (both ends are sampled; 1 sample needs min = max)");
                    s.exhaustive.ranges[dof] = range;
                  });
+    double nodes = 1;
+    std::string sizes;
+    for (const auto& [dof, range] : s.exhaustive.ranges) {
+      nodes *= range.samples;
+      sizes += (sizes.empty() ? "" : " x ") + std::to_string(range.samples);
+    }
+    if (nodes > kMaxExhaustiveNodes)
+      Fail(io.ctx(), LineOf(*table), "exhaustive",
+           "a grid of " + sizes + " = " + FormatDouble(nodes) + " poses per step is more than the cap of " +
+               FormatDouble(kMaxExhaustiveNodes) + " poses");
   } else {
     for (const auto& [dof, range] : s.exhaustive.ranges) {
       Json entry = Json::object();
@@ -858,6 +888,12 @@ BodySpec ReadBody(const Context& ctx, const toml::table& table, const std::strin
     ShapeSource shape{ReadShape(ctx, source_node, r.Field("shape"))};
     if (const toml::node* n = r.Take("center_mm")) shape.center_mm = ToVec3(ctx, *n, r.Field("center_mm"));
     if (const toml::node* n = r.Take("lattice")) shape.shape.lattice = ToInt3(ctx, *n, r.Field("lattice"), kAtLeastOne);
+    // The grid's size, checked before anything is allocated (computed in double: no overflow).
+    Eigen::Vector3d n_vox = shape.shape.size_vox;
+    if (shape.shape.lattice) n_vox = shape.shape.lattice->cast<double>();
+    else n_vox = n_vox.array().ceil();
+    if (std::string problem = GridSizeProblem(n_vox.x(), n_vox.y(), n_vox.z(), kMaxBodyVoxels); !problem.empty())
+      r.FailKey(shape.shape.lattice ? "lattice" : "shape", problem);
     body.source = shape;
   } else {
     for (const std::string_view key : {"center_mm", "lattice"})
@@ -1116,12 +1152,9 @@ Expected<SceneSpec> ParseSceneString(std::string_view toml_text, const fs::path&
 }
 
 Expected<SceneSpec> LoadSceneFile(const fs::path& file, const SceneLoadOptions& options) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) return Error{file.string(), 0, "", "cannot open the scene file"};
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) return Error{file.string(), 0, "", "cannot read the scene file"};
-  return ParseSceneString(text.str(), file, options);
+  Expected<std::string> text = ReadRegularFile(file, kMaxSceneFileBytes, "scene file");
+  if (!text) return text.error();
+  return ParseSceneString(*text, file, options);
 }
 
 std::string PrintSceneToml(const SceneSpec& scene) { return EmitToml(WriteScene(scene)); }

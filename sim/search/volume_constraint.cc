@@ -57,7 +57,15 @@ VolumeConstraintResult SolveVolumeConstraint(const std::function<double(double)>
   const double step = options.step_mm;
   // Steps are counted, not accumulated, so that positions are exact multiples of the step from
   // their base and do not drift with round-off.
-  const int max_steps = static_cast<int>(std::floor(options.maximum_mm / std::abs(step) + 1e-9));
+  // Checked conversion: the scene reader bounds maximum_mm / |step_mm| (at most 10^6), but a caller
+  // passing options directly must not overflow the int (undefined behaviour) either.
+  const double steps_wanted = std::floor(options.maximum_mm / std::abs(step) + 1e-9);
+  if (!(steps_wanted <= kMaxVolumeSearchSteps)) {
+    result.reason = "maximum_mm / |step_mm| makes more than " + std::to_string(kMaxVolumeSearchSteps) +
+                    " search steps";
+    return result;
+  }
+  const int max_steps = static_cast<int>(steps_wanted);
 
   // 1. Back off until there is no overlap, or (ε > 0) until V is below the level ε·V0: only that
   //    level and V0 need to lie ahead.
@@ -140,8 +148,11 @@ VolumeConstraintResult SolveVolumeConstraint(const std::function<double(double)>
   } else {
     // 4. y_noncontact by bisection between the last V = 0 and the first V > 0 position.
     double zero = y_last_zero;
-    while (std::abs(positive - zero) >= options.accuracy_mm) {
+    // At most 200 halvings (a double interval is exhausted after ~1100 at worst, but a tiny
+    // accuracy_mm would otherwise loop for ever once the midpoint equals an end).
+    for (int it = 0; it < 200 && std::abs(positive - zero) >= options.accuracy_mm; ++it) {
       const double mid = 0.5 * (zero + positive);
+      if (mid == zero || mid == positive) break;
       if (V(mid) > 0)
         positive = mid;
       else

@@ -27,6 +27,10 @@
 
 namespace jointsynth {
 
+/// The most steps the V0 search takes over maximum_mm (a larger maximum_mm / |step_mm| is refused:
+/// the scene reader rejects it, and SolveVolumeConstraint returns an infeasible result for it).
+inline constexpr int kMaxVolumeSearchSteps = 1000000;
+
 struct VolumeConstraintOptions {
   double v0_mm3 = 1.0;       // > 0
   double step_mm = -0.5;     // signed, ≠ 0

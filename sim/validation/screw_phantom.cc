@@ -12,6 +12,7 @@
 #include "sim/search/path_search.h"
 #include "voxel/base/atomic_file.h"
 #include "voxel/base/hash.h"
+#include "voxel/base/size_limits.h"
 #include "voxel/imaging/volume_io.h"
 
 namespace jointsynth {
@@ -496,6 +497,12 @@ Expected<ScrewPhantom> MakeScrewPhantom(const ScrewPhantomOptions& options) {
     const Eigen::Vector3d m = D.transpose() * (L_to_W * l - o) / h;
     mlo = mlo.cwiseMin(m);
     mhi = mhi.cwiseMax(m);
+  }
+  // The label map's size, checked before it is allocated (a tiny voxel_mm made std::bad_alloc).
+  {
+    const Eigen::Vector3d n = mhi.array().ceil() - mlo.array().floor() + 5;
+    if (std::string problem = GridSizeProblem(n.x(), n.y(), n.z(), kMaxBodyVoxels); !problem.empty())
+      return OptionError("voxel_mm", "a voxel of " + Num(h) + " mm makes " + problem);
   }
   const Eigen::Vector3i lo = (mlo.array().floor() - 2).cast<int>();
   const Eigen::Vector3i hi = (mhi.array().ceil() + 2).cast<int>();

@@ -3,6 +3,7 @@ jointsynth_add_gtest(voxel_base_tests
   SOURCES
     base/atomic_file_test.cc
     base/grid_test.cc
+    base/input_file_test.cc
   LIBS jointsynth::voxel::base)
 jointsynth_add_gtest(voxel_geometry_tests
   SOURCES
@@ -23,7 +24,9 @@ jointsynth_add_gtest(voxel_imaging_tests
     imaging/label_body_test.cc
     imaging/reformat_test.cc
     imaging/resample_test.cc
+    imaging/scan_phantom_limits_test.cc
     imaging/scan_phantom_test.cc
+    imaging/volume_io_hostile_test.cc
     imaging/volume_io_test.cc
   LIBS jointsynth::voxel::imaging)
 jointsynth_add_gtest(voxel_segmentation_tests

@@ -2,8 +2,16 @@
 
 #include <httplib.h>
 
+#include <sys/socket.h>
+
 #include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <functional>
 #include <mutex>
+#include <shared_mutex>
+#include <thread>
+#include <vector>
 #include <nlohmann/json.hpp>
 
 #include "tools/studio/studio_assets.h"
@@ -31,14 +39,75 @@ Json StructuresJson(const std::vector<Structure>& structures) {
   return a;
 }
 
+constexpr size_t kStudioWorkers = 8;      // connections served at once
+constexpr size_t kStudioMaxQueued = 64;   // accepted connections waiting for a worker
+
+// A fixed pool of workers with a bounded queue of accepted connections. When the queue is full,
+// enqueue waits (the accept loop stops taking connections; the kernel's backlog holds them), so a
+// flood of slow requests cannot grow memory or threads without bound.
+class BoundedPool : public httplib::TaskQueue {
+ public:
+  BoundedPool(size_t workers, size_t max_queued) : max_queued_(max_queued) {
+    for (size_t i = 0; i < workers; ++i) threads_.emplace_back([this] { Work(); });
+  }
+  ~BoundedPool() override { shutdown(); }
+  void enqueue(std::function<void()> fn) override {
+    std::unique_lock lock(mutex_);
+    space_.wait(lock, [&] { return jobs_.size() < max_queued_ || shutdown_; });
+    if (shutdown_) {
+      lock.unlock();
+      fn();  // the job closes its socket; never drop it
+      return;
+    }
+    jobs_.push_back(std::move(fn));
+    work_.notify_one();
+  }
+  void shutdown() override {
+    {
+      std::lock_guard lock(mutex_);
+      if (shutdown_ && threads_.empty()) return;
+      shutdown_ = true;
+    }
+    work_.notify_all();
+    space_.notify_all();
+    for (std::thread& t : threads_) t.join();
+    threads_.clear();
+  }
+
+ private:
+  void Work() {
+    for (;;) {
+      std::function<void()> fn;
+      {
+        std::unique_lock lock(mutex_);
+        work_.wait(lock, [&] { return !jobs_.empty() || shutdown_; });
+        if (jobs_.empty()) return;  // shut down and drained
+        fn = std::move(jobs_.front());
+        jobs_.pop_front();
+      }
+      space_.notify_one();
+      fn();
+    }
+  }
+  const size_t max_queued_;
+  std::vector<std::thread> threads_;
+  std::deque<std::function<void()>> jobs_;
+  bool shutdown_ = false;
+  std::mutex mutex_;
+  std::condition_variable work_, space_;
+};
+
 }  // namespace
 
 struct StudioServer::Impl {
   SegSession& session;
   StudioOptions options;
   httplib::Server server;
-  std::mutex mutex;  // guards session and display
+  // Guards session and display: shared for the read-only routes (slices render in parallel),
+  // exclusive for the ones that change them.
+  std::shared_mutex mutex;
   DisplaySettings display;
+  std::mutex save_mutex;  // one save at a time
   std::array<double, 2> range{};
   int port = 0;
 
@@ -48,14 +117,15 @@ struct StudioServer::Impl {
 
   bool HostAllowed(const httplib::Request& req) const {
     const std::string host = req.get_header_value("Host");
-    std::string p = ":";
-    p += std::to_string(port);
-    if (host != std::string("127.0.0.1") + p && host != std::string("localhost") + p) return false;
-    if (req.method != "GET" && req.has_header("Origin")) {
-      const std::string origin = req.get_header_value("Origin");
-      if (origin != std::string("http://127.0.0.1") + p && origin != std::string("http://localhost") + p) return false;
-    }
-    return true;
+    const std::string p = ":" + std::to_string(port);
+    return host == "127.0.0.1" + p || host == "localhost" + p;
+  }
+
+  bool OriginAllowed(const httplib::Request& req) const {
+    if (req.method == "GET" || !req.has_header("Origin")) return true;
+    const std::string origin = req.get_header_value("Origin");
+    const std::string p = ":" + std::to_string(port);
+    return origin == "http://127.0.0.1" + p || origin == "http://localhost" + p;
   }
 
   Json Info() {
@@ -84,9 +154,29 @@ struct StudioServer::Impl {
 
   void Routes() {
     server.set_payload_max_length(options.max_body_bytes);
+    // Exclusive bind: SO_REUSEADDR only (a restart may rebind a port in TIME_WAIT), never cpp-httplib's
+    // default SO_REUSEPORT, with which a second studio on the same port also bound and requests
+    // split between the two sessions.
+    server.set_socket_options([](httplib::socket_t sock) {
+      int yes = 1;
+      ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+    });
+    // Bounded timeouts: a half-open or idle connection holds a worker for at most ~2 s.
+    server.set_read_timeout(2, 0);
+    server.set_write_timeout(5, 0);
+    server.set_keep_alive_timeout(1);
+    server.set_keep_alive_max_count(100);
+    server.new_task_queue = [] { return new BoundedPool(kStudioWorkers, kStudioMaxQueued); };
     server.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
       if (!HostAllowed(req)) {
         SendError(res, 403, Error{"", 0, "Host", "only 127.0.0.1 and localhost on this port are served"});
+        return httplib::Server::HandlerResponse::Handled;
+      }
+      if (!OriginAllowed(req)) {
+        std::string origin = req.get_header_value("Origin").substr(0, 200);
+        SendError(res, 403, Error{"", 0, "Origin",
+                                  "a request from the page at '" + origin + "' is refused; only the studio's own page (http://127.0.0.1:" +
+                                      std::to_string(port) + ") may change the session"});
         return httplib::Server::HandlerResponse::Handled;
       }
       if (req.method == "POST" && req.get_header_value("Content-Type").rfind("application/json", 0) != 0) {
@@ -106,11 +196,11 @@ struct StudioServer::Impl {
       });
     }
     server.Get("/api/info", [this](const httplib::Request&, httplib::Response& res) {
-      std::lock_guard lock(mutex);
+      std::shared_lock lock(mutex);
       SendJson(res, Info());
     });
     server.Get("/api/stats", [this](const httplib::Request&, httplib::Response& res) {
-      std::lock_guard lock(mutex);
+      std::shared_lock lock(mutex);
       std::map<int, int64_t> counts;
       for (uint16_t l : session.labels().data) ++counts[l];
       Json j = Json::object();
@@ -119,7 +209,7 @@ struct StudioServer::Impl {
     });
     server.Get("/api/slice", [this](const httplib::Request& req, httplib::Response& res) {
       std::vector<std::pair<std::string, std::string>> params(req.params.begin(), req.params.end());
-      std::lock_guard lock(mutex);
+      std::shared_lock lock(mutex);
       Expected<SliceRequest> q = ParseSliceQuery(params, session.image().geometry);
       if (!q) return SendError(res, 400, q.error());
       SliceRenderOptions o;
@@ -136,6 +226,7 @@ struct StudioServer::Impl {
       o.highlight_gain = display.highlight_gain;
       o.structures = session.structures();
       Expected<RgbImage> img = RenderSlice(session.image(), &session.labels(), o, range);
+      lock.unlock();  // the PNG is encoded outside the lock
       if (!img) return SendError(res, 400, img.error());
       const std::vector<uint8_t> png = EncodePng(*img, 1);
       res.set_content(reinterpret_cast<const char*>(png.data()), png.size(), "image/png");
@@ -173,7 +264,8 @@ struct StudioServer::Impl {
     server.Post("/api/undo", undo_redo(true));
     server.Post("/api/redo", undo_redo(false));
     server.Post("/api/save", [this](const httplib::Request&, httplib::Response& res) {
-      std::lock_guard lock(mutex);
+      std::shared_lock lock(mutex);  // reads the session; saves are serialised by save_mutex
+      std::lock_guard save_lock(save_mutex);
       if (options.save_path.empty()) return SendError(res, 409, Error{"", 0, "", "no --out path was given"});
       const auto start = std::chrono::steady_clock::now();
       Expected<bool> ok = WriteSegmentation(session.labels(), session.structures(), options.save_path);
@@ -213,7 +305,9 @@ Expected<int> StudioServer::Bind() {
     if (impl_->port <= 0) return Error{"", 0, "port", "cannot bind a free port on 127.0.0.1"};
   } else {
     if (!impl_->server.bind_to_port(host, impl_->options.port))
-      return Error{"", 0, "port", std::string("cannot bind 127.0.0.1:") + std::to_string(impl_->options.port) + " (in use?)"};
+      return Error{"", 0, "port", "cannot bind 127.0.0.1:" + std::to_string(impl_->options.port) +
+                                      ": the port is in use (another studio or program listens there); pick another "
+                                      "--port, or 0 for a free one"};
     impl_->port = impl_->options.port;
   }
   return impl_->port;

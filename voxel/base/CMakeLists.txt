@@ -4,6 +4,7 @@ add_library(jointsynth_voxel_base
   body.cc
   error.cc
   grid.cc
+  input_file.cc
   xml_escape.cc
 )
 add_library(jointsynth::voxel::base ALIAS jointsynth_voxel_base)

@@ -94,10 +94,16 @@ std::filesystem::path TemporarySibling(const std::filesystem::path& destination)
 Expected<bool> CommitTemporary(const std::filesystem::path& temporary,
                                const std::filesystem::path& destination) {
   std::error_code ec;
+  if (std::filesystem::is_directory(destination, ec)) {
+    DiscardTemporary(temporary);
+    return Error{destination.string(), 0, "", "is a directory; expected the path of a file to write"};
+  }
   std::filesystem::rename(temporary, destination, ec);
   if (ec) {
     DiscardTemporary(temporary);
-    return Error{destination.string(), 0, "", "cannot write the file: " + ec.message()};
+    const int e = ec.value();
+    return Error{destination.string(), 0, "",
+                 "cannot write the file: " + (e != 0 ? ec.message() : std::string("rename failed"))};
   }
   Forget(temporary);
   return true;

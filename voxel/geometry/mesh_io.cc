@@ -1,4 +1,5 @@
 #include "voxel/geometry/mesh_io.h"
+#include "voxel/base/input_file.h"
 
 #include <algorithm>
 #include <bit>
@@ -1222,13 +1223,11 @@ Expected<TriangleMesh> ReadMesh(const std::filesystem::path& file) {
   const std::string label = file.string();
   const Expected<MeshFormat> format = MeshFormatFromPath(file);
   if (!format) return format.error();
-  std::error_code ec;
-  if (!std::filesystem::exists(file, ec)) return Error{label, 0, "", "file not found"};
-  if (std::filesystem::is_directory(file, ec)) return Error{label, 0, "", "is a directory, not a mesh file"};
-  std::ifstream in(file, std::ios::binary);
-  if (!in) return Error{label, 0, "", "cannot open the file for reading"};
-  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) return Error{label, 0, "", "read error"};
+  if (std::string problem = InputFileProblem(file, kMaxMeshFileBytes, "mesh file"); problem == "no such file")
+    return Error{label, 0, "", "file not found"};
+  Expected<std::string> read = ReadRegularFile(file, kMaxMeshFileBytes, "mesh file");
+  if (!read) return read.error();
+  const std::string& bytes = *read;
   if (bytes.empty()) return Error{label, 0, "", "empty file"};
   return ParseMesh(bytes, *format, label);
 }

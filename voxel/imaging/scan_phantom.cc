@@ -58,7 +58,12 @@ Expected<ScanPhantom> MakeScanPhantom(const PhantomOptions& o) {
     msg << "expected spacings > 0 mm, got " << o.spacing_mm.transpose();
     return bad("spacing_mm", msg.str());
   }
-  if (!(o.noise_sigma >= 0)) return bad("noise_sigma", "expected ≥ 0");
+  // Bounded so that every intensity stays finite in float32 (a sigma of 1e308 wrote ±inf).
+  if (!(o.noise_sigma >= 0 && o.noise_sigma <= 1e6)) {
+    std::ostringstream msg;
+    msg << "expected a sigma 0 … 1e6, got " << o.noise_sigma;
+    return bad("noise_sigma", msg.str());
+  }
   if (!(o.bias_amplitude >= 0 && o.bias_amplitude < 1)) return bad("bias_amplitude", "expected 0 … <1");
 
   ImageGeometry g;

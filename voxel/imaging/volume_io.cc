@@ -79,6 +79,8 @@ std::optional<Error> CheckWritable(const ImageGeometry& g, const std::string& pa
   return std::nullopt;
 }
 
+std::optional<Error> CheckBeforeItk(const std::string& path);
+
 template <class T>
 Expected<bool> WriteAtomic(const Image<T>& image, const std::string& path) {
   JOINTSYNTH_DEMAND(static_cast<int64_t>(image.data.size()) == image.geometry.size());
@@ -102,6 +104,12 @@ Expected<bool> WriteAtomic(const Image<T>& image, const std::string& path) {
   if (!err.empty()) {
     DiscardTemporary(tmp);
     return FileError(path, err);
+  }
+  // ITK's NIfTI and MetaImage writers do not report a short write (a full disk, `ulimit -f`): check
+  // what reached the disk, as a reader would, before it replaces the destination.
+  if (auto bad = CheckBeforeItk(tmp.string())) {
+    DiscardTemporary(tmp);
+    return FileError(path, "write failed (disk full or file size limit?): the written file is incomplete");
   }
   return CommitTemporary(tmp, path);
 }
@@ -250,9 +258,208 @@ std::optional<Error> CheckMetaImageComplete(const std::string& path) {
   return std::nullopt;
 }
 
+Error FieldError(const std::string& path, const std::string& field, const std::string& message) {
+  return Error{path, 0, field, message};
+}
+
+std::string Num(double v) {
+  std::ostringstream out;
+  out << v;
+  return out.str();
+}
+
+// NIfTI-1 single files (.nii, .nii.gz): the header's fields are checked here, so that a bad one is
+// named ("dim", "pixdim", "magic", ...) instead of ITK's generic text, and the data's length is
+// checked against what the header announces (the NIfTI library fills a short file with zeros).
+int NiftiDatatypeBits(int datatype) {
+  switch (datatype) {
+    case 2: case 256: return 8;            // uint8, int8
+    case 4: case 512: return 16;           // int16, uint16
+    case 8: case 16: case 768: return 32;  // int32, float32, uint32
+    case 64: case 1024: case 1280: return 64;  // float64, int64, uint64
+    default: return 0;                     // complex, RGB, ...: ITK decides
+  }
+}
+
+std::optional<Error> CheckNiftiFile(const std::string& path) {
+  const std::string lower = Lower(path);
+  const bool gz = EndsWith(lower, ".nii.gz");
+  if (!gz && !EndsWith(lower, ".nii")) return std::nullopt;
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) return std::nullopt;  // ITK reports it
+  gzFile f = gzopen(path.c_str(), "rb");  // reads plain files too
+  if (!f) return std::nullopt;
+  unsigned char h[352] = {};
+  const int got = gzread(f, h, sizeof h);
+  const auto fail = [&](const std::string& field, const std::string& message) {
+    gzclose(f);
+    return FieldError(path, field, message);
+  };
+  if (got < 348) return fail("sizeof_hdr", "the NIfTI header is cut short: " + std::to_string(std::max(got, 0)) +
+                                               " of 348 bytes");
+  int32_t sizeof_hdr;
+  std::memcpy(&sizeof_hdr, h, 4);
+  const bool swap = sizeof_hdr != 348;
+  if (swap && __builtin_bswap32(static_cast<uint32_t>(sizeof_hdr)) != 348) {
+    if (sizeof_hdr == 540 || __builtin_bswap32(static_cast<uint32_t>(sizeof_hdr)) == 540)
+      return fail("sizeof_hdr", "a NIfTI-2 header (540 bytes); only NIfTI-1 is read");
+    return fail("sizeof_hdr", "expected 348 (a NIfTI-1 header), got " + std::to_string(sizeof_hdr));
+  }
+  const auto i16 = [&](int off) {
+    uint16_t v;
+    std::memcpy(&v, h + off, 2);
+    if (swap) v = static_cast<uint16_t>((v >> 8) | (v << 8));
+    return static_cast<int16_t>(v);
+  };
+  const auto f32 = [&](int off) {
+    uint32_t v;
+    std::memcpy(&v, h + off, 4);
+    if (swap) v = __builtin_bswap32(v);
+    float x;
+    std::memcpy(&x, &v, 4);
+    return x;
+  };
+  if (std::memcmp(h + 344, "n+1", 4) != 0) {
+    std::string found;
+    for (int i = 344; i < 348 && h[i]; ++i) found += std::isprint(h[i]) ? static_cast<char>(h[i]) : '?';
+    return fail("magic", "expected \"n+1\" (a single-file NIfTI-1), got \"" + found + "\"");
+  }
+  const int ndim = i16(40);
+  if (ndim < 1 || ndim > 7) return fail("dim", "dim[0] (the number of dimensions) must be 1 … 7, got " + std::to_string(ndim));
+  uint64_t voxels = 1;
+  for (int d = 1; d <= ndim; ++d) {
+    const int n = i16(40 + 2 * d);
+    if (n < 1) return fail("dim", "dim[" + std::to_string(d) + "] must be >= 1, got " + std::to_string(n));
+    voxels *= static_cast<uint64_t>(n);
+  }
+  const int datatype = i16(70), bitpix = i16(72);
+  const int bits = NiftiDatatypeBits(datatype);
+  if (bits != 0 && bitpix != bits)
+    return fail("bitpix", "datatype " + std::to_string(datatype) + " has " + std::to_string(bits) +
+                              " bits per voxel, the header says " + std::to_string(bitpix));
+  if (bitpix <= 0 || bitpix % 8) return fail("bitpix", "expected a positive multiple of 8, got " + std::to_string(bitpix));
+  for (int d = 1; d <= std::min(ndim, 3); ++d) {
+    const float v = f32(76 + 4 * d);
+    if (!std::isfinite(v) || v == 0)
+      return fail("pixdim", "pixdim[" + std::to_string(d) + "] (the voxel spacing along " + "xyz"[d - 1] +
+                                ") must be a finite non-zero number, got " + Num(v));
+  }
+  const char* names[] = {"quatern_b", "quatern_c", "quatern_d", "qoffset_x", "qoffset_y", "qoffset_z"};
+  for (int i = 0; i < 6; ++i)
+    if (!std::isfinite(f32(256 + 4 * i))) return fail(names[i], "must be finite, got " + Num(f32(256 + 4 * i)));
+  for (int i = 0; i < 12; ++i)
+    if (!std::isfinite(f32(280 + 4 * i)))
+      return fail(std::string("srow_") + "xyz"[i / 4], "must be finite, got " + Num(f32(280 + 4 * i)));
+  const float vox_offset = f32(108);
+  if (!(vox_offset >= 352) || !std::isfinite(vox_offset))
+    return fail("vox_offset", "expected >= 352 in a single-file NIfTI, got " + Num(vox_offset));
+  const uint64_t expected = static_cast<uint64_t>(vox_offset) + voxels * static_cast<uint64_t>(bitpix / 8);
+  uint64_t available = 0;
+  if (!gz) {
+    available = fs::file_size(path, ec);
+  } else {
+    // Fast path: the gzip trailer's ISIZE (length mod 2^32) says exactly the expected length.
+    unsigned char trailer[4] = {0, 0, 0, 0};
+    if (std::FILE* raw = std::fopen(path.c_str(), "rb")) {
+      if (std::fseek(raw, -4, SEEK_END) == 0 && std::fread(trailer, 1, 4, raw) != 4) std::memset(trailer, 0, 4);
+      std::fclose(raw);
+    }
+    const uint32_t isize = trailer[0] | (trailer[1] << 8) | (trailer[2] << 16) | (static_cast<uint32_t>(trailer[3]) << 24);
+    if (isize == static_cast<uint32_t>(expected)) {
+      gzclose(f);
+      return std::nullopt;
+    }
+    available = static_cast<uint64_t>(got);
+    std::vector<char> buffer(1 << 20);
+    for (int n; (n = gzread(f, buffer.data(), static_cast<unsigned>(buffer.size()))) > 0;) available += n;
+  }
+  gzclose(f);
+  if (available < expected)
+    return FieldError(path, "dim", "the data is cut short: the header announces " + std::to_string(expected) +
+                                       " bytes (offset and voxels), the file holds " + std::to_string(available));
+  return std::nullopt;
+}
+
+// NRRD (.nrrd, .nhdr, .seg.nrrd): the header's fields, named, before teem's terse messages.
+std::optional<Error> CheckNrrdHeader(const std::string& path) {
+  const std::string lower = Lower(path);
+  if (!EndsWith(lower, ".nrrd") && !EndsWith(lower, ".nhdr")) return std::nullopt;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return std::nullopt;
+  std::string line;
+  if (!std::getline(in, line) || line.rfind("NRRD000", 0) != 0)
+    return FieldError(path, "magic", "expected a first line NRRD0001 … NRRD0005");
+  int dimension = -1;
+  std::string sizes, type, encoding, data_file;
+  bool sizes_given = false;
+  for (int lines = 0; lines < 10000 && std::getline(in, line); ++lines) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty()) break;
+    if (line[0] == '#') continue;
+    const size_t colon = line.find(": ");
+    if (colon == std::string::npos) continue;  // key:=value pairs and the like: teem decides
+    const std::string key = line.substr(0, colon), value = line.substr(colon + 2);
+    if (key == "dimension") {
+      char* end = nullptr;
+      const long d = std::strtol(value.c_str(), &end, 10);
+      if (value.empty() || *end != '\0' || d < 1 || d > 16)
+        return FieldError(path, "dimension", "expected an integer 1 … 16, got \"" + value + "\"");
+      dimension = static_cast<int>(d);
+    } else if (key == "sizes") {
+      sizes = value;
+      sizes_given = true;
+    } else if (key == "type") {
+      type = value;
+    } else if (key == "encoding") {
+      encoding = value;
+    } else if (key == "space origin" || key == "space directions" || key == "spacings") {
+      const std::string lv = Lower(value);
+      if (lv.find("inf") != std::string::npos || (key == "space origin" && lv.find("nan") != std::string::npos) ||
+          (key == "space directions" && lv.find("nan") != std::string::npos))
+        return FieldError(path, key, "must be finite, got \"" + value + "\"");
+    }
+  }
+  if (dimension < 0) return FieldError(path, "dimension", "missing");
+  if (!sizes_given) return FieldError(path, "sizes", "missing");
+  std::istringstream sz(sizes);
+  int count = 0;
+  for (std::string token; sz >> token; ++count) {
+    char* end = nullptr;
+    const long long n = std::strtoll(token.c_str(), &end, 10);
+    if (*end != '\0' || n < 1)
+      return FieldError(path, "sizes", "expected " + std::to_string(dimension) + " integers >= 1, got \"" + sizes + "\"");
+  }
+  if (count != dimension)
+    return FieldError(path, "sizes", "expected " + std::to_string(dimension) + " sizes (the dimension), got " +
+                                         std::to_string(count));
+  if (type.empty()) return FieldError(path, "type", "missing");
+  if (encoding.empty()) return FieldError(path, "encoding", "missing");
+  static const char* kEncodings[] = {"raw", "gzip", "gz", "bzip2", "bz2", "ascii", "text", "txt", "hex"};
+  bool known = false;
+  for (const char* e : kEncodings) known |= Lower(encoding) == e;
+  if (!known) return FieldError(path, "encoding", "expected raw, gzip, bzip2, ascii or hex, got \"" + encoding + "\"");
+  return std::nullopt;
+}
+
 std::optional<Error> CheckBeforeItk(const std::string& path) {
   if (auto err = CheckGzipIntact(path)) return err;
+  if (auto err = CheckNiftiFile(path)) return err;
+  if (auto err = CheckNrrdHeader(path)) return err;
   return CheckMetaImageComplete(path);
+}
+
+// Spacing, origin and direction as read: a NaN or an infinity would reach VNL and abort there.
+std::optional<Error> CheckGeometry(const std::string& path, const ImageGeometry& g) {
+  for (int a = 0; a < 3; ++a)
+    if (!std::isfinite(g.spacing_mm[a]) || !(g.spacing_mm[a] > 0))
+      return FieldError(path, "spacing", std::string("the voxel spacing along ") + "xyz"[a] +
+                                             " must be a finite number > 0, got " + Num(g.spacing_mm[a]));
+  if (!g.origin_mm.allFinite())
+    return FieldError(path, "origin", "must be finite, got (" + Num(g.origin_mm.x()) + ", " + Num(g.origin_mm.y()) +
+                                          ", " + Num(g.origin_mm.z()) + ")");
+  if (!g.direction.allFinite() || !(std::abs(g.direction.determinant()) > 1e-6))
+    return FieldError(path, "direction", "the direction cosines must be finite and independent");
+  return std::nullopt;
 }
 
 }  // namespace
@@ -265,6 +472,7 @@ Expected<ScalarImage> ReadScalarImage(const std::string& path) {
     return FileError(path, err);
   }
   out.geometry = FromRaw(raw);
+  if (auto err = CheckGeometry(path, out.geometry)) return *err;
   return out;
 }
 
@@ -279,6 +487,7 @@ Expected<LabelImage> ReadLabelImage(const std::string& path) {
   }
   LabelImage out;
   out.geometry = FromRaw(raw);
+  if (auto err = CheckGeometry(path, out.geometry)) return *err;
   out.data.resize(values.size());
   for (size_t v = 0; v < values.size(); ++v) {
     const double x = values[v];

@@ -1,4 +1,5 @@
 #include "voxel/segmentation/seg_script.h"
+#include "voxel/base/input_file.h"
 
 #include <array>
 #include <charconv>
@@ -251,11 +252,9 @@ Expected<SegScript> ParseSegScript(std::string_view text, const std::string& fil
 }
 
 Expected<SegScript> ReadSegScript(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Error{path, 0, "", "cannot open the script"};
-  std::ostringstream text;
-  text << in.rdbuf();
-  return ParseSegScript(text.str(), path);
+  Expected<std::string> text = ReadRegularFile(path, kMaxScriptFileBytes, "segmentation ops script");
+  if (!text) return text.error();
+  return ParseSegScript(*text, path);
 }
 
 std::string FormatStructure(const Structure& s) {
