@@ -100,7 +100,8 @@ std::string StateText(const std::vector<StepRecord>& steps) {
     for (int v : {s.iterations, s.evaluations, m.overlap_evaluations}) out.append(" ").append(std::to_string(v));
     out.append(" ").append(s.stop_reason).append(" ").append(s.decision).append("\n");
   }
-  out.append(kChecksumPrefix).append(Hex16(Fnv1a64(out))).append("\n");
+  const std::string checksum = Hex16(Fnv1a64(out));  // of every byte before the checksum line
+  out.append(kChecksumPrefix).append(checksum).append("\n");
   return out;
 }
 

@@ -607,7 +607,7 @@ void ContactVolumeSection(IO& io, SceneSpec& s) {
     if (steps > static_cast<double>(kMaxVolumeSteps))
       io.FailKey(s.contact_volume.step_mm ? "step_mm" : "maximum_mm",
                  "maximum_mm / |step_mm| = " + FormatDouble(s.contact_volume.maximum_mm) + " / " + FormatDouble(step_mm) +
-                     " makes " + FormatDouble(std::floor(steps)) + " V0 search steps; expected at most " +
+                     " makes " + std::to_string(static_cast<long long>(std::floor(steps))) + " V0 search steps; expected at most " +
                      std::to_string(kMaxVolumeSteps));
   }
   io.Integer("subsamples", s.contact_volume.subsamples, kSubsamples);

@@ -57,13 +57,13 @@ hangs | scene FIFO | {js} scene {w}/fifo.toml | 1 | is not a regular file (a dev
 hangs | scene over 1 MiB | {js} scene {w}/big.toml | 1 | more than the cap of 1 MiB for a scene file |
 hangs | mesh /dev/zero | {js} voxelize {w}/zero.stl {w}/v_dev.nii --voxel-mm 1 | 1 | is not a regular file (a device, FIFO or socket); expected a mesh file | v_dev.nii
 hangs | segment script /dev/zero | {js} segment {w}/ph.nii.gz --script /dev/zero --out {w}/seg_dev.nii | 1 | is not a regular file | seg_dev.nii
-overflow | maximum_mm 1e9 | {js} scene {w}/maximum.toml | 1 | contact_volume.maximum_mm: expected a number of mm in (0, 1000], got 1000000000 |
+overflow | maximum_mm 1e9 | {js} scene {w}/maximum.toml | 1 | contact_volume.maximum_mm: expected a number of mm in (0, 1000], got 1e+09 |
 overflow | step_mm -1e-9 | {js} scene {w}/step.toml | 1 | contact_volume.step_mm: expected a non-zero number of mm with 1e-4 <= |step_mm| <= 1000 |
 overflow | steps over the cap | {js} scene {w}/steps.toml | 1 | makes 10000000 V0 search steps; expected at most 1000000 |
 nan-spacing | resample NaN spacing | {js} resample {w}/nan.nii {w}/nan_out.nii | 1 | pixdim: pixdim[1] (the voxel spacing along x) must be a finite non-zero number, got nan | nan_out.nii
 nan-spacing | reformat NaN spacing | {js} reformat {w}/nan.nii {w}/nan_out.mha --axes y,x,z | 1 | pixdim | nan_out.mha
 nan-spacing | resample inf origin | {js} resample {w}/inf_origin.nii {w}/inf_out.nii | 1 | qoffset_x: must be finite | inf_out.nii
-nan-spacing | resample NaN MetaImage spacing | {js} resample {w}/nan.mhd {w}/nan_mhd_out.nii | 1 | spacing: the voxel spacing along x must be a finite number > 0 | nan_mhd_out.nii
+nan-spacing | resample NaN MetaImage spacing | {js} resample {w}/nan.mhd {w}/nan_mhd_out.nii | 1 | nan.mhd: ElementSpacing: must be finite numbers, got "nan 1 1" | nan_mhd_out.nii
 threads | validate --threads 0 | {js} validate --threads 0 | 1 | --threads: expected 1 … 256 worker threads, got 0 |
 threads | validate --threads -1 | {js} validate --threads -1 | 1 | --threads: expected 1 … 256 worker threads, got -1 |
 threads | validate --threads 100000 | {js} validate --threads 100000 | 1 | --threads: expected 1 … 256 worker threads, got 100000 |
@@ -77,18 +77,18 @@ lying-writes | resample to .nii under ulimit -f | ulimit -f 64; {js} resample {w
 lying-writes | reformat to .mha under ulimit -f | ulimit -f 16; {js} reformat {w}/ph.nii.gz {w}/lw_ref.mha --axes y,x,z | 1 | write failed | lw_ref.mha
 lying-writes | voxelize under ulimit -f | ulimit -f 1; {js} voxelize {w}/cube.stl {w}/lw_vox.nii --voxel-mm 0.05 | 1 | write failed | lw_vox.nii
 lying-writes | segment --out x.nii under ulimit -f | ulimit -f 64; {js} segment {w}/ph.nii.gz --script {w}/ops.toml --out {w}/lw_seg.nii | 1 | write failed | lw_seg.nii
-lying-writes | phantom-joint under ulimit -f | ulimit -f 8; {js} phantom-joint --kind barrel --inclination-deg 40 --deviation-deg 10 --out {w}/lw_pj | 1 | write failed | lw_pj/labels.nii.gz
+lying-writes | phantom-joint under ulimit -f | ulimit -f 1; {js} phantom-joint --kind barrel --inclination-deg 40 --deviation-deg 10 --out {w}/lw_pj | 1 | write failed | lw_pj/labels.nii.gz
 silent-wrong | NIfTI with short data | {js} resample {w}/short.nii {w}/short_out.nii | 1 | dim: the data is cut short: the header announces | short_out.nii
 silent-wrong | NIfTI with corrupt magic | {js} resample {w}/magic.nii {w}/magic_out.nii | 1 | magic: expected "n+1" | magic_out.nii
 silent-wrong | resample --voxel-mm 0 | {js} resample {w}/ph.nii.gz {w}/vox0.nii --voxel-mm 0 | 1 | --voxel-mm: must be a finite number > 0 mm | vox0.nii
 silent-wrong | phantom --noise-sigma 1e308 | {js} phantom {w}/noise.nii --noise-sigma 1e308 | 1 | --noise-sigma: expected a finite sigma 0 … 1e6 | noise.nii
 silent-wrong | slice of an inf volume | {js} slice {w}/inf.nii --plane axial --index 0 --out {w}/inf.png | 1 | holds inf; expected finite intensities | inf.png
-silent-wrong | segment of an inf volume | {js} segment {w}/inf.nii --script {w}/ops.toml --out {w}/inf_seg.nii | 1 | holds inf; expected finite intensities | inf_seg.nii
+silent-wrong | segment of an inf volume | {js} segment {w}/inf.nii --script {w}/ops_small.toml --out {w}/inf_seg.nii | 1 | holds inf; expected finite intensities | inf_seg.nii
 silent-wrong | phantom X --labels-out X | {js} phantom {w}/same.nii --labels-out {w}/same.nii | 1 | --labels-out: is the same file as the volume OUT | same.nii
 silent-wrong | phantom --seed -1 | {js} phantom {w}/seed.nii --seed -1 | 1 | --seed: expected an integer >= 0, got -1 | seed.nii
 silent-wrong | phantom-joint --seed -1 | {js} phantom-joint --kind barrel --inclination-deg 40 --deviation-deg 10 --seed -1 --out {w}/pj_seed | 1 | --seed: expected an integer >= 0, got -1 | pj_seed
 silent-wrong | simulate --max-steps -5 | {js} simulate {w}/default.toml --out {w}/run_ms --max-steps -5 | 1 | --max-steps: expected an integer >= 0, or -1 for all steps | run_ms
-silent-wrong | resume with state cut mid-word | cp -r {w}/run {w}/run_cut && truncate -s -7 {w}/run_cut/state.txt && {js} simulate {w}/default.toml --out {w}/run_cut --resume --no-report | 1 | state.txt: checksum mismatch |
+silent-wrong | resume with state cut mid-word | cp -r {w}/run {w}/run_cut && truncate -s -7 {w}/run_cut/state.txt && {js} simulate {w}/default.toml --out {w}/run_cut --resume --no-report | 1 | state.txt: cut short (no final newline); rerun with --force instead of --resume |
 silent-wrong | resume with arbitrary text | cp -r {w}/run {w}/run_txt && echo hello > {w}/run_txt/state.txt && {js} simulate {w}/default.toml --out {w}/run_txt --resume --no-report | 1 | state.txt:1: not a jointsynth run state |
 silent-wrong | resume with an edited state | cp -r {w}/run {w}/run_ed && sed -i '2s/ 1 / 0 /' {w}/run_ed/state.txt && {js} simulate {w}/default.toml --out {w}/run_ed --resume --no-report | 1 | checksum mismatch |
 silent-wrong | resume with a v1 state says --force | cp -r {w}/run {w}/run_v1 && printf '# jointsynth run state v1\n' > {w}/run_v1/state.txt && {js} simulate {w}/default.toml --out {w}/run_v1 --resume --no-report | 1 | rerun with --force |
@@ -109,14 +109,19 @@ TIMEOUT_S = 120
 
 
 def parse_cases():
+    """Fields are separated by " | "; the command may itself hold " | " (a shell pipe), so the
+    exit code is found as the last field, from the right, that is an integer."""
     cases = []
     for line in CASES.strip().splitlines():
-        parts = [p.strip() for p in line.split(" | ")]
-        while len(parts) < 6:
-            parts.append("")
-        category, name, command, code, fragment, absent = parts[:6]
-        cases.append(dict(category=category, name=name, command=command, code=int(code), fragment=fragment,
-                          absent=[a for a in absent.split(",") if a]))
+        line = line.rstrip()
+        if line.endswith(" |"):
+            line += " "
+        parts = [p.strip() for p in (line + " ").split(" | ")]
+        code_at = max(i for i in range(3, len(parts)) if parts[i].lstrip("-").isdigit())
+        tail = [t.strip().strip("|").strip() for t in parts[code_at + 1:]] + ["", ""]
+        cases.append(dict(category=parts[0], name=parts[1], command=" | ".join(parts[2:code_at]),
+                          code=int(parts[code_at]), fragment=tail[0].strip(),
+                          absent=[a for a in tail[1].split(",") if a.strip()]))
     return cases
 
 
@@ -200,6 +205,7 @@ def make_fixtures(js, w, scenes):
     write("nan.mhd", "ObjectType = Image\nNDims = 3\nBinaryData = True\nBinaryDataByteOrderMSB = False\n"
           "ElementSpacing = nan 1 1\nDimSize = 4 3 2\nElementType = MET_FLOAT\nElementDataFile = v.raw\n")
     write("bad_sizes.nrrd", "NRRD0004\ntype: float\ndimension: 3\nsizes: 4 3\nencoding: raw\n\n" + "\0" * 96)
+    write("ops_small.toml", 'version = 1\n[[op]]\ntool = "paint"\nplane = "axial"\nseed = [1, 1, 0]\nstructure = 1\n')
     write("ops.toml", 'version = 1\n[[op]]\ntool = "paint"\nplane = "axial"\nseed = [60, 60, 20]\nstructure = 1\n')
     # A closed cube mesh (ASCII STL, 12 triangles), 10 mm.
     v = [(x, y, z) for x in (0, 10) for y in (0, 10) for z in (0, 10)]

@@ -143,6 +143,21 @@ TEST_F(StudioServerTest, RejectsWhatItMust) {
   auto origin = client_->Post("/api/undo", httplib::Headers{{"Origin", "http://evil.example"}}, "{}", "application/json");
   ASSERT_TRUE(origin);
   EXPECT_EQ(origin->status, 403);
+  // The message names the Origin (not the Host header, issue 13).
+  EXPECT_NE(origin->body.find("Origin: a request from the page at 'http://evil.example' is refused"), std::string::npos)
+      << origin->body;
+}
+
+TEST_F(StudioServerTest, ASecondServerOnTheSamePortFailsToBind) {
+  Start();
+  SegSession other(SmallImage(), Empty(SmallImage()), DefaultStructures());
+  StudioServer second(other, StudioOptions{port_, ""});
+  Expected<int> bound = second.Bind();
+  ASSERT_FALSE(bound.ok()) << "bound port " << port_ << " a second time (SO_REUSEPORT)";
+  EXPECT_EQ(bound.error().ToString(), "port: cannot bind 127.0.0.1:" + std::to_string(port_) +
+                                          ": the port is in use (another studio or program listens there); pick "
+                                          "another --port, or 0 for a free one");
+  EXPECT_EQ(Get("/api/info"), 200) << "the first server still serves";
 }
 
 // A few seconds: in a Validate suite (STYLE: long tests).

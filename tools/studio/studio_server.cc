@@ -117,15 +117,15 @@ struct StudioServer::Impl {
 
   bool HostAllowed(const httplib::Request& req) const {
     const std::string host = req.get_header_value("Host");
-    const std::string p = ":" + std::to_string(port);
-    return host == "127.0.0.1" + p || host == "localhost" + p;
+    const std::string p = std::string(":") + std::to_string(port);
+    return host == std::string("127.0.0.1") + p || host == std::string("localhost") + p;
   }
 
   bool OriginAllowed(const httplib::Request& req) const {
     if (req.method == "GET" || !req.has_header("Origin")) return true;
     const std::string origin = req.get_header_value("Origin");
-    const std::string p = ":" + std::to_string(port);
-    return origin == "http://127.0.0.1" + p || origin == "http://localhost" + p;
+    const std::string p = std::string(":") + std::to_string(port);
+    return origin == std::string("http://127.0.0.1") + p || origin == std::string("http://localhost") + p;
   }
 
   Json Info() {
@@ -157,7 +157,7 @@ struct StudioServer::Impl {
     // Exclusive bind: SO_REUSEADDR only (a restart may rebind a port in TIME_WAIT), never cpp-httplib's
     // default SO_REUSEPORT, with which a second studio on the same port also bound and requests
     // split between the two sessions.
-    server.set_socket_options([](httplib::socket_t sock) {
+    server.set_socket_options([](socket_t sock) {
       int yes = 1;
       ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
     });

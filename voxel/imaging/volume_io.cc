@@ -79,7 +79,7 @@ std::optional<Error> CheckWritable(const ImageGeometry& g, const std::string& pa
   return std::nullopt;
 }
 
-std::optional<Error> CheckBeforeItk(const std::string& path);
+std::optional<Error> CheckWritten(const std::string& path);
 
 template <class T>
 Expected<bool> WriteAtomic(const Image<T>& image, const std::string& path) {
@@ -107,7 +107,7 @@ Expected<bool> WriteAtomic(const Image<T>& image, const std::string& path) {
   }
   // ITK's NIfTI and MetaImage writers do not report a short write (a full disk, `ulimit -f`): check
   // what reached the disk, as a reader would, before it replaces the destination.
-  if (auto bad = CheckBeforeItk(tmp.string())) {
+  if (auto bad = CheckWritten(tmp.string())) {
     DiscardTemporary(tmp);
     return FileError(path, "write failed (disk full or file size limit?): the written file is incomplete");
   }
@@ -224,6 +224,18 @@ std::optional<Error> CheckMetaImageComplete(const std::string& path) {
     key.erase(key.find_last_not_of(" \t\r") + 1);
     value.erase(0, value.find_first_not_of(" \t"));
     value.erase(value.find_last_not_of(" \t\r") + 1);
+    // Geometry numbers: MetaIO misparses a "nan" (and prints to stderr); name the field instead.
+    for (const char* geometry_key : {"ElementSpacing", "ElementSize", "Offset", "Origin", "Position",
+                                     "TransformMatrix", "Rotation", "Orientation", "CenterOfRotation"}) {
+      if (key != geometry_key) continue;
+      std::istringstream numbers(value);
+      for (std::string token; numbers >> token;) {
+        char* end = nullptr;
+        const double x = std::strtod(token.c_str(), &end);
+        if (*end != '\0' || !std::isfinite(x))
+          return FieldError(path, key, "must be finite numbers, got \"" + value + "\"");
+      }
+    }
     if (key == "CompressedData") compressed = Lower(value) == "true";
     if (key == "CompressedDataSize") compressed_size = std::atoll(value.c_str());
     if (key == "HeaderSize") header_size = std::atoll(value.c_str());
@@ -380,6 +392,74 @@ std::optional<Error> CheckNiftiFile(const std::string& path) {
   return std::nullopt;
 }
 
+// The NIfTI library silently replaces a NaN or infinite float voxel by 0 on reading (so a volume
+// of ±inf read back as zeros). Scan the raw float data of a NIfTI file for them first; `path` has
+// passed CheckNiftiFile. Only float32/float64 files are scanned (integers are always finite).
+std::optional<Error> CheckNiftiFloatsFinite(const std::string& path) {
+  const std::string lower = Lower(path);
+  if (!EndsWith(lower, ".nii") && !EndsWith(lower, ".nii.gz")) return std::nullopt;
+  gzFile f = gzopen(path.c_str(), "rb");
+  if (!f) return std::nullopt;
+  unsigned char h[352] = {};
+  if (gzread(f, h, sizeof h) < 348) {
+    gzclose(f);
+    return std::nullopt;
+  }
+  int32_t sizeof_hdr;
+  std::memcpy(&sizeof_hdr, h, 4);
+  const bool swap = sizeof_hdr != 348;
+  const auto i16 = [&](int off) {
+    uint16_t v;
+    std::memcpy(&v, h + off, 2);
+    if (swap) v = static_cast<uint16_t>((v >> 8) | (v << 8));
+    return static_cast<int16_t>(v);
+  };
+  const int datatype = i16(70);
+  const int bytes = datatype == 16 ? 4 : datatype == 64 ? 8 : 0;
+  float vox_offset_f;
+  {
+    uint32_t v;
+    std::memcpy(&v, h + 108, 4);
+    if (swap) v = __builtin_bswap32(v);
+    std::memcpy(&vox_offset_f, &v, 4);
+  }
+  if (bytes == 0 || gzseek(f, static_cast<z_off_t>(vox_offset_f), SEEK_SET) < 0) {
+    gzclose(f);
+    return std::nullopt;
+  }
+  const int64_t nx = std::max<int16_t>(i16(42), 1), ny = std::max<int16_t>(i16(44), 1);
+  std::vector<unsigned char> buffer(1 << 20);
+  int64_t index = 0;
+  for (int n; (n = gzread(f, buffer.data(), static_cast<unsigned>(buffer.size()))) > 0;) {
+    for (int at = 0; at + bytes <= n; at += bytes, ++index) {
+      // The exponent bits all set: an infinity or a NaN. The exponent is in the value's top bytes.
+      const unsigned char* b = buffer.data() + at;
+      const unsigned hi = swap ? b[0] : b[bytes - 1], next = swap ? b[1] : b[bytes - 2];
+      const bool all_ones = bytes == 4 ? ((hi & 0x7f) == 0x7f && (next & 0x80) == 0x80)
+                                       : ((hi & 0x7f) == 0x7f && (next & 0xf0) == 0xf0);
+      if (!all_ones) continue;
+      double value = 0;
+      unsigned char copy[8];
+      for (int c = 0; c < bytes; ++c) copy[c] = swap ? b[bytes - 1 - c] : b[c];
+      if (bytes == 4) {
+        float x;
+        std::memcpy(&x, copy, 4);
+        value = x;
+      } else {
+        std::memcpy(&value, copy, 8);
+      }
+      gzclose(f);
+      std::ostringstream msg;
+      msg << "voxel (" << index % nx << ", " << (index / nx) % ny << ", " << index / (nx * ny) << ") holds "
+          << value << "; expected finite values";
+      return FileError(path, msg.str());
+    }
+    if (n % bytes) break;  // a partial value at a chunk's end cannot happen with 1 MiB chunks
+  }
+  gzclose(f);
+  return std::nullopt;
+}
+
 // NRRD (.nrrd, .nhdr, .seg.nrrd): the header's fields, named, before teem's terse messages.
 std::optional<Error> CheckNrrdHeader(const std::string& path) {
   const std::string lower = Lower(path);
@@ -442,6 +522,16 @@ std::optional<Error> CheckNrrdHeader(const std::string& path) {
 }
 
 std::optional<Error> CheckBeforeItk(const std::string& path) {
+  if (auto err = CheckGzipIntact(path)) return err;
+  if (auto err = CheckNiftiFile(path)) return err;
+  if (auto err = CheckNiftiFloatsFinite(path)) return err;
+  if (auto err = CheckNrrdHeader(path)) return err;
+  return CheckMetaImageComplete(path);
+}
+
+// What a writer left on disk is whole: the same checks as before reading, except the scan of the
+// values (the image's own values were written).
+std::optional<Error> CheckWritten(const std::string& path) {
   if (auto err = CheckGzipIntact(path)) return err;
   if (auto err = CheckNiftiFile(path)) return err;
   if (auto err = CheckNrrdHeader(path)) return err;

@@ -4,8 +4,13 @@
 // compile definitions stay private to this file.
 #include "voxel/imaging/volume_io_itk.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
+#include <iostream>
 #include <mutex>
 #include <sstream>
 
@@ -58,6 +63,39 @@ void InitialiseItkOnce() {
     gdcm::Trace::DebugOff();
   });
 }
+
+// The NIfTI library and MetaIO print some errors straight to stderr (e.g. "** ERROR: NWAD: wrote
+// only ... bytes", "MetaImage: M_Read: Error parsing file"), bypassing ITK's output window; the
+// failure reaches the user as our one-line Error instead. While an ITK read or write runs, fd 2
+// points at /dev/null (serialised: fd 2 is process-wide).
+class ScopedSilentStderr {
+ public:
+  ScopedSilentStderr() : lock_(Mutex()) {
+    std::fflush(stderr);
+    saved_ = ::dup(STDERR_FILENO);
+    const int null = ::open("/dev/null", O_WRONLY | O_CLOEXEC);
+    if (saved_ >= 0 && null >= 0) ::dup2(null, STDERR_FILENO);
+    if (null >= 0) ::close(null);
+  }
+  ~ScopedSilentStderr() {
+    std::fflush(stderr);
+    std::cerr.flush();
+    if (saved_ >= 0) {
+      ::dup2(saved_, STDERR_FILENO);
+      ::close(saved_);
+    }
+  }
+  ScopedSilentStderr(const ScopedSilentStderr&) = delete;
+  ScopedSilentStderr& operator=(const ScopedSilentStderr&) = delete;
+
+ private:
+  static std::mutex& Mutex() {
+    static std::mutex m;
+    return m;
+  }
+  std::lock_guard<std::mutex> lock_;
+  int saved_ = -1;
+};
 
 constexpr unsigned kDim = 3;
 template <class T>
@@ -207,6 +245,7 @@ std::string ReadDicomFolder(const std::string& folder, typename ItkImage<T>::Poi
 template <class T>
 std::string ReadAny(const std::string& path, RawGeometry* geometry, std::vector<T>* data) {
   InitialiseItkOnce();
+  const ScopedSilentStderr silent;
   std::error_code ec;
   const fs::file_status status = fs::status(path, ec);
   if (ec || !fs::exists(status)) return "no such file or folder";
@@ -230,6 +269,7 @@ std::string ReadAny(const std::string& path, RawGeometry* geometry, std::vector<
 template <class T>
 std::string WriteAny(const RawGeometry& geometry, const T* data, const std::string& path) {
   InitialiseItkOnce();
+  const ScopedSilentStderr silent;
   try {
     auto writer = itk::ImageFileWriter<ItkImage<T>>::New();
     writer->SetInput(ToItk(geometry, data));

@@ -1,6 +1,7 @@
 // Tests voxel/imaging/scan_phantom.h's noise bound (issue 13 §2: a sigma of 1e308 wrote ±inf into
 // every voxel): sigma must lie in [0, 1e6], so every intensity stays finite in float32.
 #include <cmath>
+#include <initializer_list>
 
 #include <gtest/gtest.h>
 
@@ -12,7 +13,7 @@ namespace {
 TEST(ScanPhantomLimits, NoiseSigmaIsBounded) {
   PhantomOptions options;
   options.dims = {16, 16, 8};
-  for (double sigma : {1e308, 1e7, INFINITY, NAN, -1.0}) {
+  for (double sigma : std::initializer_list<double>{1e308, 1e7, INFINITY, NAN, -1.0}) {
     options.noise_sigma = sigma;
     Expected<ScanPhantom> p = MakeScanPhantom(options);
     ASSERT_FALSE(p.ok()) << sigma;

@@ -79,13 +79,13 @@ TEST_F(VolumeIoHostile, NonFiniteSpacingIsRefusedNamingTheField) {
   EXPECT_EQ(ReadScalarImage(Write("srow.nii", bytes)).error().field, "srow_x");
 }
 
-TEST_F(VolumeIoHostile, NonFiniteGeometryInOtherFormatsIsRefusedAfterReading) {
-  // A MetaImage with a NaN spacing and one with an infinite origin: refused by the geometry check.
+TEST_F(VolumeIoHostile, NonFiniteGeometryInMetaImageHeadersIsRefusedNamingTheField) {
+  // A MetaImage with a NaN spacing and one with an infinite origin (MetaIO itself misparses them).
   const std::vector<char> raw(24 * 4, 0);
   Write("v.raw", raw);
   for (const auto& [name, line, field] :
-       {std::tuple{"s.mhd", "ElementSpacing = nan 1 1\nOffset = 0 0 0\n", "spacing"},
-        std::tuple{"o.mhd", "ElementSpacing = 1 1 1\nOffset = 0 inf 0\n", "origin"}}) {
+       {std::tuple{"s.mhd", "ElementSpacing = nan 1 1\nOffset = 0 0 0\n", "ElementSpacing"},
+        std::tuple{"o.mhd", "ElementSpacing = 1 1 1\nOffset = 0 inf 0\n", "Offset"}}) {
     std::ofstream h(Path(name));
     h << "ObjectType = Image\nNDims = 3\nBinaryData = True\nBinaryDataByteOrderMSB = False\n" << line
       << "DimSize = 4 3 2\nElementType = MET_FLOAT\nElementDataFile = v.raw\n";
