@@ -18,6 +18,7 @@
 #include "voxel/base/xml_escape.h"
 #include "sim/search/contact_evaluator.h"
 #include "voxel/base/atomic_file.h"
+#include "voxel/base/input_file.h"
 #include "voxel/base/parallel.h"
 
 namespace jointsynth {
@@ -51,6 +52,8 @@ struct RunSummary {
 };
 
 Expected<RunSummary> ReadRunJson(const fs::path& file) {
+  if (std::string problem = InputFileProblem(file, kMaxStateFileBytes, "run.json file"); !problem.empty())
+    return Error{file.string(), 0, "", problem};
   std::ifstream in(file, std::ios::binary);
   if (!in) return Error{file.string(), 0, "", "cannot read run.json"};
   RunSummary s;

@@ -31,6 +31,10 @@ Error FileError(const std::string& path, const std::string& message) {
   return Error{path, 0, "", message};
 }
 
+Error FieldError(const std::string& path, const std::string& field, const std::string& message) {
+  return Error{path, 0, field, message};
+}
+
 ImageGeometry FromRaw(const RawGeometry& r) {
   ImageGeometry g;
   for (int a = 0; a < 3; ++a) {
@@ -268,10 +272,6 @@ std::optional<Error> CheckMetaImageComplete(const std::string& path) {
     return std::nullopt;
   }
   return std::nullopt;
-}
-
-Error FieldError(const std::string& path, const std::string& field, const std::string& message) {
-  return Error{path, 0, field, message};
 }
 
 std::string Num(double v) {

@@ -64,7 +64,7 @@ TEST(SceneFileLimits, ShapeBombsAreRefusedWithTheSizeAndTheCap) {
   EXPECT_NE(ErrorOf(With("box = [2, 2, 2] }", "sphere = 1e12 }")).find("more than the cap of 65536"),
             std::string::npos);
   EXPECT_NE(ErrorOf(With("center_mm = [0, 3, 0]", "center_mm = [0, 3, 0]\nlattice = [2000000, 2000000, 2000000]"))
-                .find("scenes/x.toml:10: body[1].lattice: a grid of 2e+06 x 2e+06 x 2e+06"),
+                .find("scenes/x.toml:12: body[1].lattice: a grid of 2e+06 x 2e+06 x 2e+06"),
             std::string::npos);
 }
 

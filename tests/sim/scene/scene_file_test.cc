@@ -307,7 +307,7 @@ TEST(SceneFileErrors, PerimeterSeven) {
 
 TEST(SceneFileErrors, IntegersOnlyWhereIntegers) {
   EXPECT_EQ(ErrorOf(Make("", "[optimizer]\nmax_iterations = 50.0\n")),
-            "scenes/x.toml:18: optimizer.max_iterations: expected an integer >= 1, got a float (50.0)");
+            "scenes/x.toml:18: optimizer.max_iterations: expected an integer from 1 to 100000, got a float (50.0)");
   EXPECT_EQ(ErrorOf(Make("", "[contact_area]\nperimeter = 26.0\n")),
             "scenes/x.toml:18: contact_area.perimeter: expected 6, 18 or 26, got a float (26.0)");
 }
@@ -316,7 +316,7 @@ TEST(SceneFileErrors, BadContactVolume) {
   EXPECT_EQ(ErrorOf(Make("", "[contact_volume]\nv0_mm3 = -1\n")),
             "scenes/x.toml:18: contact_volume.v0_mm3: expected a number > 0, got -1");
   EXPECT_EQ(ErrorOf(Make("", "[contact_volume]\nstep_mm = 0.0\n")),
-            "scenes/x.toml:18: contact_volume.step_mm: expected a non-zero number, got 0.0");
+            "scenes/x.toml:18: contact_volume.step_mm: expected a non-zero number of mm with 1e-4 <= |step_mm| <= 1000, got 0.0");
   EXPECT_EQ(ErrorOf(Make("", "[contact_volume]\nv0_mm3 = nan\n")),
             "scenes/x.toml:18: contact_volume.v0_mm3: expected a finite number, got a float (nan)");
   EXPECT_EQ(ErrorOf(Replace(Make(), "version = 1\n", "version = 1\ncontact_volume = 3\n")),
@@ -407,7 +407,7 @@ TEST(SceneFileErrors, InvalidTomlAndMissingFile) {
   EXPECT_EQ(message.rfind("scenes/x.toml:2: invalid TOML: ", 0), 0u) << message;
   const Expected<SceneSpec> missing = LoadSceneFile("no/such/scene.toml");
   ASSERT_FALSE(missing.ok());
-  EXPECT_EQ(missing.error().ToString(), "no/such/scene.toml: cannot open the scene file");
+  EXPECT_EQ(missing.error().ToString(), "no/such/scene.toml: no such file");
 }
 
 // ---------------------------------------------------------------------------------------------------

@@ -47,7 +47,7 @@ TEST(VolumeConstraintLimits, TinyAccuracyTerminates) {
   int calls = 0;
   const VolumeConstraintResult r = SolveVolumeConstraint([&](double y) { ++calls; return TwoCubeOverlap(y); }, 3.0, options);
   ASSERT_TRUE(r.feasible) << r.reason;
-  EXPECT_NEAR(r.y_contact_mm, 1.5, 1e-9);
+  EXPECT_NEAR(r.y_contact_mm, 1.5, 1e-6);  // y_contact stops on |V - V0| <= 1e-9 V0, not on y
   EXPECT_NEAR(r.y_noncontact_mm, 2.0, 1e-12) << "bisected down to adjacent doubles";
   EXPECT_LT(calls, 1000);
 }

@@ -17,9 +17,10 @@ TEST(ScrewPhantomLimits, ATinyVoxelIsRefusedWithTheSizeAndTheCap) {
   ASSERT_FALSE(p.ok());
   EXPECT_EQ(p.error().field, "voxel_mm");
   EXPECT_NE(p.error().message.find("a voxel of 0.001 mm makes a grid of "), std::string::npos) << p.error().message;
-  EXPECT_NE(p.error().message.find("more than the cap of 65536 (2^16) per axis"), std::string::npos)
+  // About 22000 x 24000 x 27000 voxels: within 2^16 per axis, far beyond 2^28 in all.
+  EXPECT_NE(p.error().message.find("voxels is more than the cap of 268435456 (2^28) voxels"), std::string::npos)
       << p.error().message;
-  options.voxel_mm = 0.03;  // ~1000 voxels per axis: within 2^16 per axis, beyond 2^28 in all
+  options.voxel_mm = 0.03;  // ~800 x 900 x 1000 voxels: still beyond 2^28 in all
   p = MakeScrewPhantom(options);
   ASSERT_FALSE(p.ok());
   EXPECT_NE(p.error().message.find("voxels is more than the cap of 268435456 (2^28) voxels"), std::string::npos)
