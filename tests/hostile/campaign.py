@@ -82,8 +82,8 @@ silent-wrong | NIfTI with short data | {js} resample {w}/short.nii {w}/short_out
 silent-wrong | NIfTI with corrupt magic | {js} resample {w}/magic.nii {w}/magic_out.nii | 1 | magic: expected "n+1" | magic_out.nii
 silent-wrong | resample --voxel-mm 0 | {js} resample {w}/ph.nii.gz {w}/vox0.nii --voxel-mm 0 | 1 | --voxel-mm: must be a finite number > 0 mm | vox0.nii
 silent-wrong | phantom --noise-sigma 1e308 | {js} phantom {w}/noise.nii --noise-sigma 1e308 | 1 | --noise-sigma: expected a finite sigma 0 … 1e6 | noise.nii
-silent-wrong | slice of an inf volume | {js} slice {w}/inf.nii --plane axial --index 0 --out {w}/inf.png | 1 | holds inf; expected finite intensities | inf.png
-silent-wrong | segment of an inf volume | {js} segment {w}/inf.nii --script {w}/ops_small.toml --out {w}/inf_seg.nii | 1 | holds inf; expected finite intensities | inf_seg.nii
+silent-wrong | slice of an inf volume | {js} slice {w}/inf.nii --plane axial --index 0 --out {w}/inf.png | 1 | voxel (0, 0, 0) holds inf; expected finite values | inf.png
+silent-wrong | segment of an inf volume | {js} segment {w}/inf.nii --script {w}/ops_small.toml --out {w}/inf_seg.nii | 1 | voxel (0, 0, 0) holds inf; expected finite values | inf_seg.nii
 silent-wrong | phantom X --labels-out X | {js} phantom {w}/same.nii --labels-out {w}/same.nii | 1 | --labels-out: is the same file as the volume OUT | same.nii
 silent-wrong | phantom --seed -1 | {js} phantom {w}/seed.nii --seed -1 | 1 | --seed: expected an integer >= 0, got -1 | seed.nii
 silent-wrong | phantom-joint --seed -1 | {js} phantom-joint --kind barrel --inclination-deg 40 --deviation-deg 10 --seed -1 --out {w}/pj_seed | 1 | --seed: expected an integer >= 0, got -1 | pj_seed
