@@ -92,7 +92,7 @@ Expected<MethodComparison> CompareMethods(const std::filesystem::path& scene_fil
 
   if (Expected<bool> ok = WriteFileAtomic(out_dir / "compare.md", ComparisonMarkdown(c)); !ok.ok())
     return ok.error();
-  if (Expected<bool> ok = WriteFileAtomic(out_dir / "compare.csv", ComparisonCsv(c, robust_scene.spec.motion.step));
+  if (Expected<bool> ok = WriteFileAtomic(out_dir / "compare.csv", ComparisonCsv(c, robust_scene.spec.motion));
       !ok.ok())
     return ok.error();
   std::vector<PathTable> tables;
@@ -161,18 +161,17 @@ std::string ComparisonMarkdown(const MethodComparison& c) {
   return out;
 }
 
-std::string ComparisonCsv(const MethodComparison& c, Dof step_dof) {
-  std::string out = std::string(DofName(step_dof)) + "_" + std::string(DofUnit(step_dof));
+std::string ComparisonCsv(const MethodComparison& c, const MotionSpec& motion) {
+  std::string out = "step";  // path.csv's column names, prefixed by the method
   for (const char* m : {"thesis", "robust"}) {
-    for (int d = 0; d < kNumDofs; ++d)
-      out += std::string(",") + m + "_" + std::string(DofName(Dof(d))) + "_" + std::string(DofUnit(Dof(d)));
-    out += std::string(",") + m + "_f," + m + "_area_mm2," + m + "_D_mm," + m + "_decision";
+    for (const char* column : kPoseColumns) out += Cat({",", m, "_", column});
+    out += Cat({",", m, "_f,", m, "_area_mm2,", m, "_D_mm,", m, "_decision"});
   }
   out += "\n";
   const size_t n = std::max(c.thesis.steps.size(), c.robust.steps.size());
   for (size_t k = 0; k < n; ++k) {
     const StepRecord* any = k < c.robust.steps.size() ? &c.robust.steps[k] : &c.thesis.steps[k];
-    out += FormatDouble(DofToFileUnit(step_dof, any->step_value));
+    out += FormatDouble(motion.StepValueInFileUnit(any->step_value));
     for (const MethodRun* r : {&c.thesis, &c.robust}) {
       if (k >= r->steps.size() || !r->steps[k].measures.feasible) {
         out += std::string(kNumDofs + 3, ',') + "," + (k < r->steps.size() ? r->steps[k].decision : "");

@@ -63,7 +63,8 @@ Expected<MethodComparison> CompareMethods(const std::filesystem::path& scene_fil
 
 /// compare.md's text.
 std::string ComparisonMarkdown(const MethodComparison& comparison);
-/// compare.csv's text (the stepped value in the file's unit, then each method's columns).
-std::string ComparisonCsv(const MethodComparison& comparison, Dof step_dof);
+/// compare.csv's text: `step` (as path.csv prints it), then each method's path.csv columns prefixed
+/// `thesis_` / `robust_` (thesis_x_mm, ..., thesis_f, thesis_area_mm2, thesis_D_mm, thesis_decision).
+std::string ComparisonCsv(const MethodComparison& comparison, const MotionSpec& motion);
 
 }  // namespace jointsynth

@@ -13,18 +13,11 @@
 
 namespace jointsynth {
 
-std::string FormatDouble(double value) {
-  if (value == 0) return "0";  // also for −0
-  char buffer[64];
-  const auto r = std::to_chars(buffer, buffer + sizeof buffer, value);
-  return std::string(buffer, r.ptr);
-}
-
 std::string PathCsv(const MotionSpec& motion, const std::vector<StepRecord>& steps) {
   std::string out = kPathCsvHeader;
   out.append("\n");
   for (const StepRecord& s : steps) {
-    out += FormatDouble(DofToFileUnit(motion.step, s.step_value));
+    out += FormatDouble(motion.StepValueInFileUnit(s.step_value));
     const PoseMeasures& m = s.measures;
     if (m.feasible) {
       for (int d = 0; d < kNumDofs; ++d) out.append(",").append(FormatDouble(DofToFileUnit(Dof(d), m.pose[d])));
@@ -41,6 +34,12 @@ std::string PathCsv(const MotionSpec& motion, const std::vector<StepRecord>& ste
   return out;
 }
 
+std::string StepProgressText(const MotionSpec& motion, const StepRecord& s) {
+  std::string text = std::string(DofName(motion.step)) + "=" + FormatDouble(motion.StepValueInFileUnit(s.step_value)) +
+                     " " + std::string(DofUnit(motion.step));
+  return text + (s.measures.feasible ? "  f=" + FormatShort(s.measures.f, 5) : "  infeasible");
+}
+
 std::string TransformsCsv(const Scene& scene, const std::vector<StepRecord>& steps) {
   std::string out = "step";
   for (int r = 0; r < 4; ++r)
@@ -50,7 +49,7 @@ std::string TransformsCsv(const Scene& scene, const std::vector<StepRecord>& ste
     if (!s.measures.feasible) continue;
     const Eigen::Matrix4d M =
         PoseToWorldMotion(s.measures.pose, scene.origin_W_mm, scene.R_WN).matrix();
-    out += FormatDouble(DofToFileUnit(scene.spec.motion.step, s.step_value));
+    out += FormatDouble(scene.spec.motion.StepValueInFileUnit(s.step_value));
     for (int r = 0; r < 4; ++r)
       for (int c = 0; c < 4; ++c) out.append(",").append(FormatDouble(M(r, c)));
     out += "\n";

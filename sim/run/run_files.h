@@ -2,7 +2,8 @@
 // The files of a run folder (DESIGN §9, §15):
 //  - path.csv: one row per step. Header
 //      step,x_mm,y_mm,z_mm,roll_deg,pitch_deg,yaw_deg,volume_mm3,D_mm,area_mm2,f,iterations,evaluations,stop_reason,seconds
-//    `step` is the stepped DOF's value (mm or degrees); pose columns are relative to the scene's
+//    `step` is the stepped DOF's value (mm or degrees), rounded to the decimals that the scene's
+//    `from` and `by` carry (MotionSpec::StepValueInFileUnit: −7.5, not −7.499999999999999); pose columns are relative to the scene's
 //    placement, in the motion frame; an infeasible step has empty pose and measure fields.
 //    Numbers are printed in the shortest form that reads back to the same double.
 //  - transforms.csv: `step,m00,m01,...,m33`: the rigid motion (row-major 4×4, world mm) applied to the
@@ -23,17 +24,22 @@
 #include "sim/search/axis_fit.h"
 #include "sim/search/path_search.h"
 #include "voxel/base/error.h"
+#include "voxel/base/format.h"  // FormatDouble, for the files' numbers
 
 namespace jointsynth {
+
+/// path.csv's pose columns in pose order, with units; compare.csv uses the same names.
+inline constexpr const char* kPoseColumns[] = {"x_mm", "y_mm", "z_mm", "roll_deg", "pitch_deg", "yaw_deg"};
 
 inline constexpr const char* kPathCsvHeader =
     "step,x_mm,y_mm,z_mm,roll_deg,pitch_deg,yaw_deg,volume_mm3,D_mm,area_mm2,f,iterations,"
     "evaluations,stop_reason,seconds,decision";
 
-/// The shortest decimal text that reads back to exactly `value` (std::to_chars).
-std::string FormatDouble(double value);
-
 std::string PathCsv(const MotionSpec& motion, const std::vector<StepRecord>& steps);
+
+/// The progress text of a finished step: "roll=2.5 deg  f=352.72" (the step as path.csv prints it,
+/// f to 5 significant digits), or "roll=2.5 deg  infeasible".
+std::string StepProgressText(const MotionSpec& motion, const StepRecord& step);
 std::string TransformsCsv(const Scene& scene, const std::vector<StepRecord>& steps);
 
 /// Exact state for resuming: one line per step.

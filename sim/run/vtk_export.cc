@@ -2,7 +2,6 @@
 #include "sim/run/vtk_export.h"
 
 #include <bit>
-#include <charconv>
 #include <cstdint>
 #include <cstring>
 #include <string>
@@ -10,19 +9,17 @@
 
 #include "voxel/base/xml_escape.h"
 #include "voxel/base/atomic_file.h"
+#include "voxel/base/format.h"
 
 namespace jointsynth {
 namespace {
 
 static_assert(std::endian::native == std::endian::little, "the binary .vtp writer assumes a little-endian host");
 
-// Shortest round-trip text for doubles and floats (std::to_chars).
-template <class T>
-void AppendNumber(std::string& out, T v) {
-  char buffer[32];
-  const auto r = std::to_chars(buffer, buffer + sizeof buffer, v);
-  out.append(buffer, r.ptr);
-}
+// Shortest round-trip text (voxel/base/format.h).
+void AppendNumber(std::string& out, double v) { out += FormatDouble(v); }
+void AppendNumber(std::string& out, float v) { out += FormatFloat(v); }
+void AppendNumber(std::string& out, int64_t v) { out += std::to_string(v); }
 
 template <class T>
 void AppendBlock(std::string& appended, const std::vector<T>& values) {

@@ -45,6 +45,7 @@
 #include <nlohmann/json.hpp>
 
 #include "voxel/base/demand.h"
+#include "voxel/base/format.h"
 
 namespace jointsynth {
 namespace {
@@ -76,15 +77,6 @@ struct Context {
 
 int LineOf(const toml::node& node) { return static_cast<int>(node.source().begin.line); }
 int LineOf(const toml::key& key) { return static_cast<int>(key.source().begin.line); }
-
-/// Shortest text that reads back to the same double, always recognisable as a float in TOML.
-std::string FormatDouble(double v) {
-  char buf[64];
-  const auto result = std::to_chars(buf, buf + sizeof buf, v);
-  std::string s(buf, result.ptr);
-  if (s.find_first_of(".en") == std::string::npos) s += ".0";  // 'n': inf, nan
-  return s;
-}
 
 /// Degrees computed from radians carry a few ulps of noise (2.5° → 2.5000000000000004°). Rounding to
 /// 15 significant digits removes it, and makes print → parse → print a fixed point.
@@ -135,7 +127,7 @@ std::string Describe(const toml::node& node) {
   switch (node.type()) {
     case toml::node_type::string: return "a string (" + Quote(node.as_string()->get()) + ")";
     case toml::node_type::integer: return "an integer (" + std::to_string(node.as_integer()->get()) + ")";
-    case toml::node_type::floating_point: return "a float (" + FormatDouble(node.as_floating_point()->get()) + ")";
+    case toml::node_type::floating_point: return "a float (" + FormatTomlFloat(node.as_floating_point()->get()) + ")";
     case toml::node_type::boolean: return node.as_boolean()->get() ? "a boolean (true)" : "a boolean (false)";
     case toml::node_type::array: {
       const size_t n = node.as_array()->size();
@@ -203,7 +195,7 @@ double ToReal(const Context& ctx, const toml::node& node, const std::string& fie
     Fail(ctx, LineOf(node), field, std::string("expected ") + check.expected + ", got " + Describe(node));
   }
   if (!check.ok(v)) {
-    const std::string got = node.is_integer() ? std::to_string(node.as_integer()->get()) : FormatDouble(v);
+    const std::string got = node.is_integer() ? std::to_string(node.as_integer()->get()) : FormatTomlFloat(v);
     Fail(ctx, LineOf(node), field, std::string("expected ") + check.expected + ", got " + got);
   }
   return v;
@@ -547,15 +539,15 @@ void ReadStep(const Reader& r, Dof& step) {
 
 void CheckMotionRange(const Reader& r, const MotionSpec& m) {
   const std::string unit(DofUnit(m.step));
-  const std::string from = FormatDouble(ToFileUnit(m.step, m.from));
-  const std::string to = FormatDouble(ToFileUnit(m.step, m.to));
+  const std::string from = FormatTomlFloat(ToFileUnit(m.step, m.from));
+  const std::string to = FormatTomlFloat(ToFileUnit(m.step, m.to));
   if (m.to != m.from && ((m.to > m.from) != (m.by > 0)))
-    r.FailKey("by", "by = " + FormatDouble(ToFileUnit(m.step, m.by)) + " points away from to (from = " + from +
+    r.FailKey("by", "by = " + FormatTomlFloat(ToFileUnit(m.step, m.by)) + " points away from to (from = " + from +
                         ", to = " + to + "); expected a " + (m.to > m.from ? "positive" : "negative") + " step");
   const double steps = std::floor((m.to - m.from) / m.by + 0.5) + 1;
   if (steps > static_cast<double>(kMaxSteps))
-    r.FailKey("by", "from " + from + " to " + to + " by " + FormatDouble(ToFileUnit(m.step, m.by)) + " " + unit +
-                        " makes " + FormatDouble(steps) + " steps; expected at most " + std::to_string(kMaxSteps));
+    r.FailKey("by", "from " + from + " to " + to + " by " + FormatTomlFloat(ToFileUnit(m.step, m.by)) + " " + unit +
+                        " makes " + FormatTomlFloat(steps) + " steps; expected at most " + std::to_string(kMaxSteps));
 }
 
 template <class IO>
@@ -566,7 +558,11 @@ void MotionSection(IO& io, SceneSpec& s) {
   io.DofReal("from", m.from, m.step, kAnyReal, Need::kRequired);
   io.DofReal("to", m.to, m.step, kAnyReal, Need::kRequired);
   io.DofReal("by", m.by, m.step, kNonZero, Need::kRequired);
-  if constexpr (IO::kReading) CheckMotionRange(io, m);
+  if constexpr (IO::kReading) {
+    CheckMotionRange(io, m);
+    m.value_decimals = -1;
+    m.value_decimals = m.StepDecimals();  // the decimals of from and by as written
+  }
   io.Enum("criterion", m.criterion, kCriterionNames);
   io.Enum("area_over", m.area_over, kAreaOverNames);
   // initial = { dof = value, ... }: any DOF, file units; every DOF when printed.
@@ -658,8 +654,8 @@ void ExhaustiveSection(IO& io, SceneSpec& s) {
                    r.DofReal("min", range.min, dof, kAnyReal, Need::kRequired);
                    r.DofReal("max", range.max, dof, kAnyReal, Need::kRequired);
                    r.Integer("samples", range.samples, kAtLeastOne, Need::kRequired);
-                   const std::string min = FormatDouble(ToFileUnit(dof, range.min));
-                   const std::string max = FormatDouble(ToFileUnit(dof, range.max));
+                   const std::string min = FormatTomlFloat(ToFileUnit(dof, range.min));
+                   const std::string max = FormatTomlFloat(ToFileUnit(dof, range.max));
                    if (range.max < range.min) r.FailKey("max", "expected max >= min = " + min + ", got " + max);
                    if (range.samples == 1 && range.max != range.min)
                      r.FailKey("samples", "expected samples >= 2 to cover " + min + " .. " + max +
@@ -725,18 +721,18 @@ ShapeSpec ReadShape(const Context& ctx, const toml::node& node, const std::strin
     shape.track_length_vox = shape.size_vox.x();  // default: the groove runs the whole block
     t.Real("length", shape.track_length_vox, kPositive);
     if (shape.track_length_vox > shape.size_vox.x())
-      t.FailKey("length", "expected a groove no longer than the block's nx = " + FormatDouble(shape.size_vox.x()) +
-                              ", got " + FormatDouble(shape.track_length_vox));
+      t.FailKey("length", "expected a groove no longer than the block's nx = " + FormatTomlFloat(shape.size_vox.x()) +
+                              ", got " + FormatTomlFloat(shape.track_length_vox));
     // The groove must leave side walls and a floor (DESIGN §10: a cube with a track).
     if (shape.track_width_vox >= shape.size_vox.z())
-      t.FailKey("width", "expected a groove narrower than the block's nz = " + FormatDouble(shape.size_vox.z()) +
-                             ", got " + FormatDouble(shape.track_width_vox));
+      t.FailKey("width", "expected a groove narrower than the block's nz = " + FormatTomlFloat(shape.size_vox.z()) +
+                             ", got " + FormatTomlFloat(shape.track_width_vox));
     if (shape.track_depth_vox >= shape.size_vox.y())
-      t.FailKey("depth", "expected a groove shallower than the block's ny = " + FormatDouble(shape.size_vox.y()) +
-                             ", got " + FormatDouble(shape.track_depth_vox));
+      t.FailKey("depth", "expected a groove shallower than the block's ny = " + FormatTomlFloat(shape.size_vox.y()) +
+                             ", got " + FormatTomlFloat(shape.track_depth_vox));
     if (shape.track_length_vox > shape.size_vox.x())
-      t.FailKey("length", "expected a groove no longer than the block's nx = " + FormatDouble(shape.size_vox.x()) +
-                              ", got " + FormatDouble(shape.track_length_vox));
+      t.FailKey("length", "expected a groove no longer than the block's nx = " + FormatTomlFloat(shape.size_vox.x()) +
+                              ", got " + FormatTomlFloat(shape.track_length_vox));
   }
   return shape;
 }
@@ -789,8 +785,8 @@ Eigen::Matrix4d ReadMatrix(const Context& ctx, const toml::node& node, const std
   const Eigen::RowVector4d last = m.row(3);
   if ((last - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff() > kLastRowTol)
     Fail(ctx, LineOf(rows[3]), Index(field, 3),
-         "expected the last row [0, 0, 0, 1], got [" + FormatDouble(last[0]) + ", " + FormatDouble(last[1]) + ", " +
-             FormatDouble(last[2]) + ", " + FormatDouble(last[3]) + "]");
+         "expected the last row [0, 0, 0, 1], got [" + FormatTomlFloat(last[0]) + ", " + FormatTomlFloat(last[1]) + ", " +
+             FormatTomlFloat(last[2]) + ", " + FormatTomlFloat(last[3]) + "]");
   m.row(3) << 0, 0, 0, 1;
   // The upper-left 3×3 must be s·R with s > 0 and R a rotation: AᵀA = s²·I and det A > 0.
   const Eigen::Matrix3d A = m.topLeftCorner<3, 3>();
@@ -905,7 +901,7 @@ void ReadBodies(const Context& ctx, const Reader& top, SceneSpec& s) {
   if (a.name == b.name) Fail(ctx, line_of(1, "name"), "body[1].name", Quote(b.name) + " is already body[0]'s name; expected unique names");
   if (a.voxel_mm != b.voxel_mm)
     Fail(ctx, line_of(1, "voxel_mm"), "body[1].voxel_mm",
-         "expected the same voxel_mm as body[0] (" + FormatDouble(a.voxel_mm) + "), got " + FormatDouble(b.voxel_mm) +
+         "expected the same voxel_mm as body[0] (" + FormatTomlFloat(a.voxel_mm) + "), got " + FormatTomlFloat(b.voxel_mm) +
              "; both bodies share one voxel size (DESIGN §2)");
 }
 
@@ -1060,7 +1056,7 @@ std::string InlineToml(const Json& v) {
   if (v.is_string()) return Quote(v.get<std::string>());
   if (v.is_boolean()) return v.get<bool>() ? "true" : "false";
   if (v.is_number_integer()) return std::to_string(v.get<long long>());
-  if (v.is_number_float()) return FormatDouble(v.get<double>());
+  if (v.is_number_float()) return FormatTomlFloat(v.get<double>());
   JOINTSYNTH_DEMAND(false);  // null never appears in a scene
   return "";
 }

@@ -1,10 +1,25 @@
 #include "sim/scene/scene_spec.h"
 
+#include <algorithm>
+#include <cstdlib>
+
 #include <Eigen/Geometry>
 
 #include "voxel/base/demand.h"
+#include "voxel/base/format.h"
 
 namespace jointsynth {
+
+int MotionSpec::StepDecimals() const {
+  if (value_decimals >= 0) return value_decimals;
+  // 15 significant digits remove the degree/radian round trip's noise (−0.7° stays −0.7°).
+  const auto file_unit = [&](double v) { return std::strtod(FormatShort(DofToFileUnit(step, v), 15).c_str(), nullptr); };
+  return std::max(DecimalsOf(file_unit(from)), DecimalsOf(file_unit(by)));
+}
+
+double MotionSpec::StepValueInFileUnit(double value) const {
+  return RoundToDecimals(DofToFileUnit(step, value), StepDecimals());
+}
 
 const BodySpec& SceneSpec::FixedBody() const {
   JOINTSYNTH_DEMAND(bodies.size() == 2 && bodies[0].fixed != bodies[1].fixed);

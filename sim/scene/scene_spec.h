@@ -79,6 +79,16 @@ struct MotionSpec {
   Criterion criterion = Criterion::kHamilton;
   AreaOver area_over = AreaOver::kStatic;
   PoseVector initial = PoseVector::Zero();     // internal units; initial.y is the V0 search's start
+  /// The digits after the point that `from` and `by` carry as written in the scene (file units), set
+  /// by the parser; −1 (a spec built in code): taken from the values themselves.
+  int value_decimals = -1;
+
+  /// value_decimals, or the larger count of decimals of `from` and `by` in file units.
+  int StepDecimals() const;
+  /// A stepped value (internal units) in the file's unit, rounded to StepDecimals(): how path.csv,
+  /// transforms.csv, compare.csv and .pvd print the step (−7.5, not −7.499999999999999). Printing
+  /// only: the search uses the exact from + k·by.
+  double StepValueInFileUnit(double value) const;
 };
 
 struct ContactVolumeSpec {

@@ -14,6 +14,7 @@ jointsynth_add_gtest(sim_search_tests
 jointsynth_add_gtest(sim_run_tests
   SOURCES
     run/body_surfaces_test.cc
+    run/run_files_test.cc
     run/run_report_test.cc
     run/vtk_export_test.cc
   LIBS jointsynth::sim::run GIF::GIF)

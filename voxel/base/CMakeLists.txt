@@ -1,8 +1,9 @@
-# jointsynth::voxel::base — errors, demands, parallel loops, hashing, atomic files, the voxel grid and body.
+# jointsynth::voxel::base — errors, number formatting, demands, parallel loops, hashing, atomic files, the voxel grid and body.
 add_library(jointsynth_voxel_base
   atomic_file.cc
   body.cc
   error.cc
+  format.cc
   grid.cc
   xml_escape.cc
 )

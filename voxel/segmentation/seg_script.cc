@@ -10,17 +10,16 @@
 
 #include <toml++/toml.h>
 
+#include "voxel/base/demand.h"
+#include "voxel/base/format.h"
+
 namespace jointsynth {
 namespace {
 
 // Shortest round-trip text of a finite double, always in TOML float syntax ("2.0", "1e-05").
 std::string Float(double x) {
   JOINTSYNTH_DEMAND(std::isfinite(x));
-  std::array<char, 32> buf{};
-  const auto r = std::to_chars(buf.data(), buf.data() + buf.size(), x);
-  std::string s(buf.data(), r.ptr);
-  if (s.find_first_of(".e") == std::string::npos) s += ".0";
-  return s;
+  return FormatTomlFloat(x);
 }
 
 std::string Quote(const std::string& s) {

@@ -11,17 +11,14 @@
 #include <map>
 
 #include "voxel/base/atomic_file.h"
+#include "voxel/base/format.h"
 #include "voxel/imaging/volume_io.h"
 
 namespace jointsynth {
 namespace {
 
 // Shortest text that reads back to the same double (locale-independent).
-std::string Num(double x) {
-  std::array<char, 32> buf{};
-  const auto r = std::to_chars(buf.data(), buf.data() + buf.size(), x);
-  return std::string(buf.data(), r.ptr);
-}
+std::string Num(double x) { return FormatDouble(x); }
 
 bool EndsWith(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;

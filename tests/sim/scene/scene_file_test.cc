@@ -701,5 +701,24 @@ TEST(SceneFile, LoadsFromDisk) {
   std::filesystem::remove_all(dir);
 }
 
+// The decimals of `from` and `by` as written are kept with the parsed motion, so that path.csv,
+// transforms.csv, compare.csv and .pvd print the step values as the scene wrote them.
+TEST(SceneFileMotion, KeepsTheDecimalsOfFromAndBy) {
+  const SceneSpec a = Parse(Make());
+  EXPECT_EQ(a.motion.value_decimals, 0);  // from = -2.0, by = 1.0
+  const SceneSpec b =
+      Parse(Replace(Replace(Make(), "from = -2.0", "from = -0.7"), "by = 1.0", "by = 0.1"));
+  EXPECT_EQ(b.motion.value_decimals, 1);
+  EXPECT_EQ(b.motion.StepValueInFileUnit(b.motion.from + 7 * b.motion.by), 0.0);
+  const SceneSpec c = Parse(Replace(Replace(Replace(Make(), "step = \"horizontal\"", "step = \"roll\""),
+                                            "from = -2.0", "from = -7.5"), "by = 1.0", "by = 2.5"));
+  EXPECT_EQ(c.motion.value_decimals, 1);
+  EXPECT_EQ(c.motion.StepValueInFileUnit(c.motion.from + 1 * c.motion.by), -5.0);
+  EXPECT_EQ(c.motion.StepValueInFileUnit(c.motion.from + 4 * c.motion.by), 2.5);
+  // The printed scene reads back with the same count.
+  const SceneSpec d = Parse(PrintSceneToml(c));
+  EXPECT_EQ(d.motion.value_decimals, 1);
+}
+
 }  // namespace
 }  // namespace jointsynth
