@@ -57,6 +57,17 @@ find_package(GIF QUIET)
 jointsynth_require(GIF_FOUND libgif-dev)
 pkg_check_modules(PLPLOT QUIET IMPORTED_TARGET plplot)
 jointsynth_require(PLPLOT_FOUND "libplplot-dev plplot-driver-cairo")
+# The animation's caption (bridge/render/caption.cc): DejaVu Sans Mono through FreeType.
+find_package(Freetype QUIET)
+jointsynth_require(FREETYPE_FOUND libfreetype-dev)
+set(JOINTSYNTH_CAPTION_FONT "/usr/share/fonts/truetype/dejavu/DejaVuSansMono.ttf" CACHE FILEPATH
+    "The caption font (the JOINTSYNTH_CAPTION_FONT environment variable overrides it at run time)")
+if(EXISTS "${JOINTSYNTH_CAPTION_FONT}")
+  set(_jointsynth_font_found TRUE)
+else()
+  set(_jointsynth_font_found FALSE)
+endif()
+jointsynth_require(_jointsynth_font_found fonts-dejavu-core)
 
 find_package(tomlplusplus QUIET)
 jointsynth_require(tomlplusplus_FOUND libtomlplusplus-dev)

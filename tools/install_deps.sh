@@ -14,6 +14,10 @@ packages=(
   libpng-dev zlib1g-dev libtomlplusplus-dev nlohmann-json3-dev libcli11-dev libinsighttoolkit5-dev
   # animation and plots
   libgif-dev libavcodec-dev libavformat-dev libavutil-dev libswscale-dev libplplot-dev plplot-driver-cairo
+  # the animation's caption: a real font through FreeType (bridge/render)
+  fonts-dejavu-core libfreetype-dev
+  # the export tests read .vtp/.ply with VTK's own readers (tests/sim/run/vtk_reader_check.py)
+  python3-vtk9
   # the segmentation studio
   libcpp-httplib-dev
   # the studio's browser test (tests/tools/studio_e2e, Playwright with /usr/bin/chromium)

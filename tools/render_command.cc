@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -21,107 +22,109 @@
 #include "voxel/base/parallel.h"
 
 namespace jointsynth::tools {
+namespace {
 
-int RenderMain(int argc, char** argv) {
-  CLI::App app{"Render a run folder's path of motion as an animation (MP4, GIF or numbered PNGs), or one pose\n"
-               "of a scene as a PNG. Off-screen (OSMesa): no display needed.",
-               "jointsynth render"};
+namespace fs = std::filesystem;
+
+struct RenderArgs {
   std::string input, view_name = "oblique", size_text = "640x480", format_name = "mp4", out, pose_text;
   int threads = DefaultThreadCount(), fps = 8, msaa = 4;
   bool force = false;
-  app.add_option("RUN_DIR_OR_SCENE", input, "a run folder (from simulate), or a scene file with --pose")->required();
-  app.add_option("--view", view_name, "lateral, medial, anterior, posterior, superior or oblique")->default_val(view_name);
-  app.add_option("--size", size_text, "image size WxH in pixels (MP4 needs even numbers)")->default_val(size_text);
-  app.add_option("--format", format_name, "mp4, gif or png (numbered PNGs in a folder)")->default_val(format_name);
-  app.add_option("--out", out, "output file (mp4, gif, single png) or folder (png); default in the run folder");
-  app.add_option("--pose", pose_text, "scene mode: x,y,z,roll,pitch,yaw (mm, degrees) relative to the placement");
-  app.add_option("--threads", threads, "render threads (frames do not depend on it)")->default_val(threads)->check(CLI::Range(1, 64));
-  app.add_option("--fps", fps, "frames per second of the animation")->default_val(fps)->check(CLI::Range(1, 120));
-  app.add_option("--msaa", msaa, "anti-aliasing samples per pixel (0: off)")->default_val(msaa)->check(CLI::Range(0, 16));
-  app.add_flag("--force", force, "overwrite an existing --out");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? kExitOk : kExitUsage;
-  }
   int width = 0, height = 0;
+  VideoFormat format = VideoFormat::kMp4;
+  bool scene_mode() const { return !pose_text.empty(); }
+};
+
+void AddOptions(CLI::App& app, RenderArgs& a) {
+  app.add_option("RUN_DIR_OR_SCENE", a.input, "a run folder (from simulate), or a scene file with --pose")->required();
+  app.add_option("--view", a.view_name, "lateral, medial, anterior, posterior, superior or oblique")->default_val(a.view_name);
+  app.add_option("--size", a.size_text, "image size WxH in pixels (MP4 needs even numbers)")->default_val(a.size_text);
+  app.add_option("--format", a.format_name, "mp4, gif or png (numbered PNGs in a folder)")->default_val(a.format_name);
+  app.add_option("--out", a.out, "output file (mp4, gif, single png) or folder (png); default in the run folder");
+  app.add_option("--pose", a.pose_text, "scene mode: x,y,z,roll,pitch,yaw (mm, degrees) relative to the placement");
+  app.add_option("--threads", a.threads, "render threads (frames do not depend on it)")->default_val(a.threads)->check(CLI::Range(1, 64));
+  app.add_option("--fps", a.fps, "frames per second of the animation")->default_val(a.fps)->check(CLI::Range(1, 120));
+  app.add_option("--msaa", a.msaa, "anti-aliasing samples per pixel (0: off)")->default_val(a.msaa)->check(CLI::Range(0, 16));
+  app.add_flag("--force", a.force, "overwrite an existing --out");
+}
+
+// The checks that need no file: size, view, format, and run folder vs scene file. An exit code, or
+// nullopt to go on.
+std::optional<int> CheckArgs(RenderArgs& a) {
   char tail = 0;
-  if (std::sscanf(size_text.c_str(), "%dx%d%c", &width, &height, &tail) != 2 || width < 1 || height < 1) {
-    std::fprintf(stderr, "jointsynth render: --size: expected WxH, e.g. 640x480, got '%s'\n", size_text.c_str());
+  if (std::sscanf(a.size_text.c_str(), "%dx%d%c", &a.width, &a.height, &tail) != 2 || a.width < 1 || a.height < 1) {
+    Note("--size: expected WxH, e.g. 640x480, got '%s'", a.size_text.c_str());
     return kExitUsage;
   }
-  if (Expected<CameraView> view = ParseCameraView(view_name); !view.ok()) return ReportError(view.error());
-  Expected<VideoFormat> format = ParseVideoFormat(format_name);
+  if (Expected<CameraView> view = ParseCameraView(a.view_name); !view.ok()) return ReportError(view.error());
+  Expected<VideoFormat> format = ParseVideoFormat(a.format_name);
   if (!format.ok()) return ReportError(format.error());
-
-  const bool scene_mode = !pose_text.empty();
-  namespace fs = std::filesystem;
-  const fs::path in(input);
-  if (scene_mode == fs::is_directory(in)) {
-    std::fprintf(stderr, "jointsynth render: give a run folder, or a scene file with --pose\n");
+  a.format = *format;
+  if (a.scene_mode() == fs::is_directory(a.input)) {
+    Note("give a run folder, or a scene file with --pose");
     return kExitUsage;
   }
-  Expected<Scene> scene = LoadScene(scene_mode ? in : in / "scene.toml");
-  if (!scene.ok()) return ReportError(scene.error());
+  return std::nullopt;
+}
 
-  std::vector<PathFrame> frames;
+// Scene mode: one frame at --pose, into --out (required).
+std::optional<int> PoseFrame(const Scene& scene, RenderArgs& a, std::vector<PathFrame>& frames) {
+  const std::optional<PoseVector> pose = ParsePoseArgument(a.pose_text);
+  if (!pose) {
+    Note("--pose: expected x,y,z,roll,pitch,yaw (mm, degrees), got '%s'", a.pose_text.c_str());
+    return kExitUsage;
+  }
+  PathFrame f;
+  f.motion_W = PoseToWorldMotion(*pose, scene.origin_W_mm, scene.R_WN);
+  f.caption = "pose " + a.pose_text;
+  frames.push_back(f);
+  if (a.out.empty()) {
+    Note("--out f.png is required with --pose");
+    return kExitUsage;
+  }
+  return std::nullopt;
+}
+
+// Run mode: a frame per feasible step, captioned from path.csv; --out defaults into the run folder.
+std::optional<int> RunFrames(const Scene& scene, RenderArgs& a, std::vector<PathFrame>& frames) {
+  const fs::path in(a.input);
   std::optional<PathTable> path;
-  if (scene_mode) {
-    const std::optional<PoseVector> pose = ParsePoseArgument(pose_text);
-    if (!pose) {
-      std::fprintf(stderr, "jointsynth render: --pose: expected x,y,z,roll,pitch,yaw (mm, degrees), got '%s'\n",
-                   pose_text.c_str());
-      return kExitUsage;
-    }
-    PathFrame f;
-    f.motion_W = PoseToWorldMotion(*pose, scene->origin_W_mm, scene->R_WN);
-    f.caption = "pose " + pose_text;
-    frames.push_back(f);
-    if (out.empty()) {
-      std::fprintf(stderr, "jointsynth render: --out f.png is required with --pose\n");
-      return kExitUsage;
-    }
-  } else {
-    Expected<PathTable> table = ReadPathCsv(in / "path.csv");
-    if (table.ok()) path = std::move(table).value();
-    else std::fprintf(stderr, "jointsynth render: warning: captions without measures: %s\n", table.error().ToString().c_str());
-    Expected<std::vector<PathFrame>> read = ReadRunFrames(*scene, in, path ? &*path : nullptr);
-    if (!read.ok()) return ReportError(read.error());
-    if (read->empty()) return ReportError(Error{(in / "transforms.csv").string(), 0, "", "no feasible step to render"});
-    frames = std::move(read).value();
-    if (out.empty()) out = (in / (*format == VideoFormat::kPngSequence ? "frames" : "animation." + format_name)).string();
-    else if (fs::exists(out) && !force)
-      return ReportError(Error{out, 0, "", "exists; pass --force to overwrite it"});
-  }
-  if (scene_mode && fs::exists(out) && !force) return ReportError(Error{out, 0, "", "exists; pass --force to overwrite it"});
+  Expected<PathTable> table = ReadPathCsv(in / "path.csv");
+  if (table.ok()) path = std::move(table).value();
+  else Note("warning: captions without measures: %s", table.error().ToString().c_str());
+  Expected<std::vector<PathFrame>> read = ReadRunFrames(scene, in, path ? &*path : nullptr);
+  if (!read.ok()) return ReportError(read.error());
+  if (read->empty()) return ReportError(Error{(in / "transforms.csv").string(), 0, "", "no feasible step to render"});
+  frames = std::move(read).value();
+  if (a.out.empty())
+    a.out = (in / (a.format == VideoFormat::kPngSequence ? "frames" : "animation." + a.format_name)).string();
+  else if (fs::exists(a.out) && !a.force)
+    return ReportError(Error{a.out, 0, "", "exists; pass --force to overwrite it"});
+  return std::nullopt;
+}
 
-  FrameRenderOptions render_options;
-  render_options.width = width;
-  render_options.height = height;
-  render_options.view = view_name;
-  render_options.threads = threads;
-  render_options.msaa = msaa;
+int RenderPng(const Scene& scene, const std::vector<PathFrame>& frames, const RenderArgs& a,
+              const FrameRenderOptions& options) {
+  Expected<FrameRenderStats> r = RenderPathFrames(scene, frames, options, [&](size_t, const RgbaImage& image) -> Expected<bool> {
+    Expected<fs::path> written = WritePng(a.out, image);
+    if (!written.ok()) return written.error();
+    return true;
+  });
+  if (!r.ok()) return ReportError(r.error());
+  std::printf("%s\n", a.out.c_str());
+  return kExitOk;
+}
 
-  if (scene_mode) {
-    Expected<FrameRenderStats> r = RenderPathFrames(*scene, frames, render_options,
-                                                    [&](size_t, const RgbaImage& image) -> Expected<bool> {
-                                                      Expected<fs::path> written = WritePng(out, image);
-                                                      if (!written.ok()) return written.error();
-                                                      return true;
-                                                    });
-    if (!r.ok()) return ReportError(r.error());
-    std::printf("%s\n", out.c_str());
-    return kExitOk;
-  }
-
+int RenderAnimation(const Scene& scene, const std::vector<PathFrame>& frames, const RenderArgs& a,
+                    const FrameRenderOptions& options) {
   VideoOptions vo;
-  vo.format = *format;
-  vo.fps = fps;
-  Expected<std::unique_ptr<VideoWriter>> writer = VideoWriter::Open(out, width, height, vo);
+  vo.format = a.format;
+  vo.fps = a.fps;
+  Expected<std::unique_ptr<VideoWriter>> writer = VideoWriter::Open(a.out, a.width, a.height, vo);
   if (!writer.ok()) return ReportError(writer.error());
   ProgressBar progress("render");
   Expected<FrameRenderStats> stats =
-      RenderPathFrames(*scene, frames, render_options, [&](size_t index, const RgbaImage& image) -> Expected<bool> {
+      RenderPathFrames(scene, frames, options, [&](size_t index, const RgbaImage& image) -> Expected<bool> {
         Expected<int> added = (*writer)->AddFrame(image);
         if (!added.ok()) return added.error();
         progress.Update(index + 1, frames.size(), frames[index].caption);
@@ -131,10 +134,41 @@ int RenderMain(int argc, char** argv) {
   Expected<VideoResult> done = (*writer)->Finish();
   progress.Finish();
   if (!done.ok()) return ReportError(done.error());
-  std::fprintf(stderr, "jointsynth render: %d frames %dx%d in %.2f s (%.0f ms per frame, %d threads)\n", done->frames,
-               width, height, stats->seconds, 1000 * stats->seconds / done->frames, stats->threads);
+  Note("%d frames %dx%d in %.2f s (%.0f ms per frame, %d threads)", done->frames, a.width, a.height, stats->seconds,
+       1000 * stats->seconds / done->frames, stats->threads);
   std::printf("%s\n", done->path.c_str());
   return kExitOk;
+}
+
+}  // namespace
+
+int RenderMain(int argc, char** argv) {
+  CLI::App app{"Render a run folder's path of motion as an animation (MP4, GIF or numbered PNGs), or one pose\n"
+               "of a scene as a PNG. Off-screen (OSMesa): no display needed.",
+               "jointsynth render"};
+  RenderArgs a;
+  AddOptions(app, a);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return ExitForParse(app, e);
+  }
+  if (std::optional<int> exit = CheckArgs(a)) return *exit;
+  const fs::path in(a.input);
+  Expected<Scene> scene = LoadScene(a.scene_mode() ? in : in / "scene.toml");
+  if (!scene.ok()) return ReportError(scene.error());
+  std::vector<PathFrame> frames;
+  if (std::optional<int> exit = a.scene_mode() ? PoseFrame(*scene, a, frames) : RunFrames(*scene, a, frames)) return *exit;
+  if (a.scene_mode() && fs::exists(a.out) && !a.force)
+    return ReportError(Error{a.out, 0, "", "exists; pass --force to overwrite it"});
+
+  FrameRenderOptions options;
+  options.width = a.width;
+  options.height = a.height;
+  options.view = a.view_name;
+  options.threads = a.threads;
+  options.msaa = a.msaa;
+  return a.scene_mode() ? RenderPng(*scene, frames, a, options) : RenderAnimation(*scene, frames, a, options);
 }
 
 }  // namespace jointsynth::tools

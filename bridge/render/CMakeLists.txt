@@ -1,5 +1,6 @@
-# jointsynth::bridge::render — OSMesa off-screen rendering, MP4/GIF/PNG writers, PLplot plots.
+# jointsynth::bridge::render — OSMesa off-screen rendering, FreeType captions, MP4/GIF/PNG writers, PLplot plots.
 add_library(jointsynth_bridge_render
+  caption.cc
   plot.cc
   renderer.cc
   video_writer.cc
@@ -7,5 +8,7 @@ add_library(jointsynth_bridge_render
 add_library(jointsynth::bridge::render ALIAS jointsynth_bridge_render)
 target_include_directories(jointsynth_bridge_render PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(jointsynth_bridge_render
-  PUBLIC jointsynth::voxel::base jointsynth::voxel::geometry
-  PRIVATE jointsynth_warnings PkgConfig::OSMESA PNG::PNG PkgConfig::LIBAVFORMAT PkgConfig::LIBAVCODEC PkgConfig::LIBSWSCALE PkgConfig::LIBAVUTIL GIF::GIF PkgConfig::PLPLOT)
+  PUBLIC jointsynth::voxel::base jointsynth::voxel::geometry jointsynth::voxel::imaging
+  PRIVATE jointsynth_warnings PkgConfig::OSMESA PkgConfig::LIBAVFORMAT PkgConfig::LIBAVCODEC PkgConfig::LIBSWSCALE PkgConfig::LIBAVUTIL GIF::GIF PkgConfig::PLPLOT Freetype::Freetype)
+target_compile_definitions(jointsynth_bridge_render PRIVATE
+  JOINTSYNTH_DEFAULT_CAPTION_FONT="${JOINTSYNTH_CAPTION_FONT}")

@@ -5,9 +5,11 @@
 //   - Meshes are drawn indexed (shared vertices are shaded once). The highlight is a per-triangle
 //     flag in a texture buffer looked up with gl_PrimitiveID, so it is constant over a triangle
 //     (the patch's per-triangle rule) while normals stay smooth.
-//   - The caption is drawn on the CPU after read-back, so it needs no font library and is
-//     exactly the same on every machine.
+//   - The caption is drawn on the CPU after read-back, with FreeType (bridge/render/caption.h).
 #include "bridge/render/renderer.h"
+#include "voxel/base/format.h"
+
+#include "bridge/render/caption.h"
 
 #define GL_GLEXT_PROTOTYPES 1
 #include <GL/osmesa.h>
@@ -22,105 +24,6 @@
 
 namespace jointsynth {
 namespace {
-
-// 5×7 glyphs for ASCII 32–126: 7 rows, top first; bit 4 is the leftmost column.
-constexpr uint8_t kFont5x7[95][7] = {
-    {0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00},  // space
-    {0x04, 0x04, 0x04, 0x04, 0x04, 0x00, 0x04},  // !
-    {0x0a, 0x0a, 0x0a, 0x00, 0x00, 0x00, 0x00},  // "
-    {0x0a, 0x0a, 0x1f, 0x0a, 0x1f, 0x0a, 0x0a},  // #
-    {0x04, 0x0f, 0x14, 0x0e, 0x05, 0x1e, 0x04},  // $
-    {0x18, 0x19, 0x02, 0x04, 0x08, 0x13, 0x03},  // %
-    {0x0c, 0x12, 0x14, 0x08, 0x15, 0x12, 0x0d},  // &
-    {0x04, 0x04, 0x08, 0x00, 0x00, 0x00, 0x00},  // quote
-    {0x02, 0x04, 0x08, 0x08, 0x08, 0x04, 0x02},  // (
-    {0x08, 0x04, 0x02, 0x02, 0x02, 0x04, 0x08},  // )
-    {0x00, 0x04, 0x15, 0x0e, 0x15, 0x04, 0x00},  // *
-    {0x00, 0x04, 0x04, 0x1f, 0x04, 0x04, 0x00},  // +
-    {0x00, 0x00, 0x00, 0x00, 0x0c, 0x04, 0x08},  // ,
-    {0x00, 0x00, 0x00, 0x1f, 0x00, 0x00, 0x00},  // -
-    {0x00, 0x00, 0x00, 0x00, 0x00, 0x0c, 0x0c},  // .
-    {0x00, 0x01, 0x02, 0x04, 0x08, 0x10, 0x00},  // /
-    {0x0e, 0x11, 0x13, 0x15, 0x19, 0x11, 0x0e},  // 0
-    {0x04, 0x0c, 0x04, 0x04, 0x04, 0x04, 0x0e},  // 1
-    {0x0e, 0x11, 0x01, 0x02, 0x04, 0x08, 0x1f},  // 2
-    {0x1f, 0x02, 0x04, 0x02, 0x01, 0x11, 0x0e},  // 3
-    {0x02, 0x06, 0x0a, 0x12, 0x1f, 0x02, 0x02},  // 4
-    {0x1f, 0x10, 0x1e, 0x01, 0x01, 0x11, 0x0e},  // 5
-    {0x06, 0x08, 0x10, 0x1e, 0x11, 0x11, 0x0e},  // 6
-    {0x1f, 0x01, 0x02, 0x04, 0x08, 0x08, 0x08},  // 7
-    {0x0e, 0x11, 0x11, 0x0e, 0x11, 0x11, 0x0e},  // 8
-    {0x0e, 0x11, 0x11, 0x0f, 0x01, 0x02, 0x0c},  // 9
-    {0x00, 0x0c, 0x0c, 0x00, 0x0c, 0x0c, 0x00},  // :
-    {0x00, 0x0c, 0x0c, 0x00, 0x0c, 0x04, 0x08},  // ;
-    {0x02, 0x04, 0x08, 0x10, 0x08, 0x04, 0x02},  // <
-    {0x00, 0x00, 0x1f, 0x00, 0x1f, 0x00, 0x00},  // =
-    {0x08, 0x04, 0x02, 0x01, 0x02, 0x04, 0x08},  // >
-    {0x0e, 0x11, 0x01, 0x02, 0x04, 0x00, 0x04},  // ?
-    {0x0e, 0x11, 0x01, 0x0d, 0x15, 0x15, 0x0e},  // @
-    {0x0e, 0x11, 0x11, 0x1f, 0x11, 0x11, 0x11},  // A
-    {0x1e, 0x11, 0x11, 0x1e, 0x11, 0x11, 0x1e},  // B
-    {0x0e, 0x11, 0x10, 0x10, 0x10, 0x11, 0x0e},  // C
-    {0x1c, 0x12, 0x11, 0x11, 0x11, 0x12, 0x1c},  // D
-    {0x1f, 0x10, 0x10, 0x1e, 0x10, 0x10, 0x1f},  // E
-    {0x1f, 0x10, 0x10, 0x1e, 0x10, 0x10, 0x10},  // F
-    {0x0e, 0x11, 0x10, 0x17, 0x11, 0x11, 0x0f},  // G
-    {0x11, 0x11, 0x11, 0x1f, 0x11, 0x11, 0x11},  // H
-    {0x0e, 0x04, 0x04, 0x04, 0x04, 0x04, 0x0e},  // I
-    {0x07, 0x02, 0x02, 0x02, 0x02, 0x12, 0x0c},  // J
-    {0x11, 0x12, 0x14, 0x18, 0x14, 0x12, 0x11},  // K
-    {0x10, 0x10, 0x10, 0x10, 0x10, 0x10, 0x1f},  // L
-    {0x11, 0x1b, 0x15, 0x15, 0x11, 0x11, 0x11},  // M
-    {0x11, 0x11, 0x19, 0x15, 0x13, 0x11, 0x11},  // N
-    {0x0e, 0x11, 0x11, 0x11, 0x11, 0x11, 0x0e},  // O
-    {0x1e, 0x11, 0x11, 0x1e, 0x10, 0x10, 0x10},  // P
-    {0x0e, 0x11, 0x11, 0x11, 0x15, 0x12, 0x0d},  // Q
-    {0x1e, 0x11, 0x11, 0x1e, 0x14, 0x12, 0x11},  // R
-    {0x0f, 0x10, 0x10, 0x0e, 0x01, 0x01, 0x1e},  // S
-    {0x1f, 0x04, 0x04, 0x04, 0x04, 0x04, 0x04},  // T
-    {0x11, 0x11, 0x11, 0x11, 0x11, 0x11, 0x0e},  // U
-    {0x11, 0x11, 0x11, 0x11, 0x11, 0x0a, 0x04},  // V
-    {0x11, 0x11, 0x11, 0x15, 0x15, 0x15, 0x0a},  // W
-    {0x11, 0x11, 0x0a, 0x04, 0x0a, 0x11, 0x11},  // X
-    {0x11, 0x11, 0x11, 0x0a, 0x04, 0x04, 0x04},  // Y
-    {0x1f, 0x01, 0x02, 0x04, 0x08, 0x10, 0x1f},  // Z
-    {0x0e, 0x08, 0x08, 0x08, 0x08, 0x08, 0x0e},  // [
-    {0x00, 0x10, 0x08, 0x04, 0x02, 0x01, 0x00},  // backslash
-    {0x0e, 0x02, 0x02, 0x02, 0x02, 0x02, 0x0e},  // ]
-    {0x04, 0x0a, 0x11, 0x00, 0x00, 0x00, 0x00},  // ^
-    {0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x1f},  // _
-    {0x08, 0x04, 0x02, 0x00, 0x00, 0x00, 0x00},  // `
-    {0x00, 0x00, 0x0e, 0x01, 0x0f, 0x11, 0x0f},  // a
-    {0x10, 0x10, 0x16, 0x19, 0x11, 0x11, 0x1e},  // b
-    {0x00, 0x00, 0x0e, 0x10, 0x10, 0x11, 0x0e},  // c
-    {0x01, 0x01, 0x0d, 0x13, 0x11, 0x11, 0x0f},  // d
-    {0x00, 0x00, 0x0e, 0x11, 0x1f, 0x10, 0x0e},  // e
-    {0x06, 0x09, 0x08, 0x1c, 0x08, 0x08, 0x08},  // f
-    {0x00, 0x0f, 0x11, 0x11, 0x0f, 0x01, 0x0e},  // g
-    {0x10, 0x10, 0x16, 0x19, 0x11, 0x11, 0x11},  // h
-    {0x04, 0x00, 0x0c, 0x04, 0x04, 0x04, 0x0e},  // i
-    {0x02, 0x00, 0x06, 0x02, 0x02, 0x12, 0x0c},  // j
-    {0x10, 0x10, 0x12, 0x14, 0x18, 0x14, 0x12},  // k
-    {0x0c, 0x04, 0x04, 0x04, 0x04, 0x04, 0x0e},  // l
-    {0x00, 0x00, 0x1a, 0x15, 0x15, 0x11, 0x11},  // m
-    {0x00, 0x00, 0x16, 0x19, 0x11, 0x11, 0x11},  // n
-    {0x00, 0x00, 0x0e, 0x11, 0x11, 0x11, 0x0e},  // o
-    {0x00, 0x00, 0x1e, 0x11, 0x1e, 0x10, 0x10},  // p
-    {0x00, 0x00, 0x0d, 0x13, 0x0f, 0x01, 0x01},  // q
-    {0x00, 0x00, 0x16, 0x19, 0x10, 0x10, 0x10},  // r
-    {0x00, 0x00, 0x0e, 0x10, 0x0e, 0x01, 0x1e},  // s
-    {0x08, 0x08, 0x1c, 0x08, 0x08, 0x09, 0x06},  // t
-    {0x00, 0x00, 0x11, 0x11, 0x11, 0x13, 0x0d},  // u
-    {0x00, 0x00, 0x11, 0x11, 0x11, 0x0a, 0x04},  // v
-    {0x00, 0x00, 0x11, 0x11, 0x15, 0x15, 0x0a},  // w
-    {0x00, 0x00, 0x11, 0x0a, 0x04, 0x0a, 0x11},  // x
-    {0x00, 0x00, 0x11, 0x11, 0x0f, 0x01, 0x0e},  // y
-    {0x00, 0x00, 0x1f, 0x02, 0x04, 0x08, 0x1f},  // z
-    {0x02, 0x04, 0x04, 0x08, 0x04, 0x04, 0x02},  // {
-    {0x04, 0x04, 0x04, 0x04, 0x04, 0x04, 0x04},  // |
-    {0x08, 0x04, 0x04, 0x02, 0x04, 0x04, 0x08},  // }
-    {0x00, 0x00, 0x08, 0x15, 0x02, 0x00, 0x00},  // ~
-};
 
 constexpr const char* kVertexShader = R"(#version 330 core
 layout(location = 0) in vec3 position_B;
@@ -284,7 +187,7 @@ Expected<Camera> FrameCamera(const Eigen::AlignedBox3d& focus_W, double aspect, 
   JOINTSYNTH_DEMAND(!focus_W.isEmpty() && aspect > 0 && options.margin >= 1);
   if (!(options.fov_y_deg > 0 && options.fov_y_deg < 120))
     return Error{"", 0, "fov_y_deg", "expected a field of view in (0, 120) degrees, got " +
-                                         std::to_string(options.fov_y_deg)};
+                                         FormatDouble(options.fov_y_deg)};
   Expected<Basis> basis = Orthonormalise(options.anatomy);
   if (!basis) return basis.error();
   const Basis& b = *basis;
@@ -355,45 +258,6 @@ std::vector<Eigen::Vector3f> ComputeVertexNormals(const TriangleMesh& mesh) {
   return out;
 }
 
-void DrawCaption(RgbaImage& image, std::string_view text, int x, int y, int scale) {
-  JOINTSYNTH_DEMAND(scale >= 1);
-  if (text.empty()) return;
-  // Layout: 6 font pixels per character (5 + 1 space), 9 per line (7 + 2), 1 font pixel border.
-  int lines = 1, columns = 0, col = 0;
-  for (char c : text) {
-    if (c == '\n') { ++lines; col = 0; continue; }
-    columns = std::max(columns, ++col);
-  }
-  const int box_w = (columns * 6 + 1) * scale, box_h = (lines * 9 - 2 + 2) * scale;
-  const auto inside = [&](int px, int py) { return px >= 0 && py >= 0 && px < image.width && py < image.height; };
-  for (int py = y; py < y + box_h; ++py)
-    for (int px = x; px < x + box_w; ++px) {
-      if (!inside(px, py)) continue;
-      uint8_t* p = &image.rgba[4 * (static_cast<size_t>(py) * image.width + px)];
-      for (int k = 0; k < 3; ++k) p[k] = static_cast<uint8_t>(p[k] * 35 / 100);
-    }
-  int line = 0;
-  col = 0;
-  for (char c : text) {
-    if (c == '\n') { ++line; col = 0; continue; }
-    const int code = static_cast<unsigned char>(c);
-    const uint8_t* glyph = kFont5x7[(code >= 32 && code <= 126) ? code - 32 : '?' - 32];
-    const int gx = x + (1 + 6 * col) * scale, gy = y + (1 + 9 * line) * scale;
-    for (int row = 0; row < 7; ++row)
-      for (int bit = 0; bit < 5; ++bit) {
-        if (!(glyph[row] & (0x10 >> bit))) continue;
-        for (int sy = 0; sy < scale; ++sy)
-          for (int sx = 0; sx < scale; ++sx) {
-            const int px = gx + bit * scale + sx, py = gy + row * scale + sy;
-            if (!inside(px, py)) continue;
-            uint8_t* p = &image.rgba[4 * (static_cast<size_t>(py) * image.width + px)];
-            p[0] = p[1] = p[2] = 255;
-          }
-      }
-    ++col;
-  }
-}
-
 struct Renderer::Impl {
   int width = 0, height = 0, samples = 0;
   OSMesaContext context = nullptr;
@@ -406,7 +270,14 @@ struct Renderer::Impl {
   GLint u_X_EB = -1, u_R_EB = -1, u_projection = -1, u_base = -1, u_highlight = -1, u_lighting = -1,
         u_ortho = -1, u_flags = -1, u_has_highlight = -1;
   MeshArrays scratch;
+  std::vector<GLsizei> index_counts;                // per body slot, of the current frame
   std::vector<uint8_t> readback;
+
+  void BeginFrame(const RenderOptions& options, const Camera& cam);  // clear, program, projection
+  int64_t Upload(std::span<const RenderBody> bodies);                 // returns the triangle count
+  void Draw(const RenderBody& body, size_t slot, const Camera& cam);
+  void DrawAll(std::span<const RenderBody> bodies, const Camera& cam);  // opaque, then transparent
+  Expected<RgbaImage> ReadBack();
 
   bool MakeCurrent() {
     return OSMesaMakeCurrent(context, osmesa_buffer.data(), GL_UNSIGNED_BYTE, width, height);
@@ -502,10 +373,10 @@ Expected<std::unique_ptr<Renderer>> Renderer::Create(int width, int height, int 
   return std::unique_ptr<Renderer>(new Renderer(std::move(impl)));
 }
 
-Expected<RenderResult> Renderer::Render(std::span<const RenderBody> bodies, const RenderOptions& options) {
-  JOINTSYNTH_DEMAND(!bodies.empty() && options.caption_scale >= 1);
-  Impl& im = *impl_;
-  // Validate, and find the world bounds of everything drawn.
+namespace {
+
+// Checks every body and returns the world bounds of all their vertices.
+Expected<Eigen::AlignedBox3d> CheckBodies(std::span<const RenderBody> bodies) {
   Eigen::AlignedBox3d bounds_W;
   for (size_t i = 0; i < bodies.size(); ++i) {
     const RenderBody& b = bodies[i];
@@ -518,53 +389,70 @@ Expected<RenderResult> Renderer::Render(std::span<const RenderBody> bodies, cons
       return Error{"", 0, "rgba", "body " + std::to_string(i) + ": colour components must lie in [0, 1]"};
     for (const Eigen::Vector3d& p : b.mesh_B->vertices) bounds_W.extend(b.X_WB * p);
   }
-  const Eigen::AlignedBox3d focus = options.focus_W ? *options.focus_W : bounds_W;
-  if (focus.isEmpty()) return Error{"", 0, "focus", "nothing to frame: no vertices and no focus box"};
-  Expected<Camera> camera = FrameCamera(focus, static_cast<double>(im.width) / im.height, options.camera);
-  if (!camera) return camera.error();
-  Camera cam = *camera;
-  // Near and far planes: cover every vertex in front of the camera, not just the focus box.
-  if (!bounds_W.isEmpty()) {
-    double zmin = std::numeric_limits<double>::infinity(), zmax = 0;
-    for (int corner = 0; corner < 8; ++corner) {
-      const double z = -(cam.X_EW * bounds_W.corner(static_cast<Eigen::AlignedBox3d::CornerType>(corner))).z();
-      zmin = std::min(zmin, z);
-      zmax = std::max(zmax, z);
-    }
-    cam.far_mm = std::max(cam.far_mm, zmax * 1.01 + 1e-6);
-    cam.near_mm = std::max(std::min(cam.near_mm, zmin * 0.99), cam.far_mm * 1e-5);
-    if (cam.projection == Projection::kOrthographic && zmin < cam.near_mm) cam.near_mm = zmin - 1;
-  }
+  return bounds_W;
+}
 
-  if (!im.MakeCurrent()) return Error{"", 0, "renderer", "OSMesaMakeCurrent failed"};
-  while (im.textures.size() < bodies.size()) {
-    GLuint ids[4], tex = 0;
-    glGenBuffers(4, ids);
-    im.buffers.insert(im.buffers.end(), ids, ids + 4);
-    glGenTextures(1, &tex);
-    im.textures.push_back(tex);
+// Near and far planes: cover every vertex in front of the camera, not just the focus box.
+void CoverBounds(const Eigen::AlignedBox3d& bounds_W, Camera& cam) {
+  if (bounds_W.isEmpty()) return;
+  double zmin = std::numeric_limits<double>::infinity(), zmax = 0;
+  for (int corner = 0; corner < 8; ++corner) {
+    const double z = -(cam.X_EW * bounds_W.corner(static_cast<Eigen::AlignedBox3d::CornerType>(corner))).z();
+    zmin = std::min(zmin, z);
+    zmax = std::max(zmax, z);
   }
+  cam.far_mm = std::max(cam.far_mm, zmax * 1.01 + 1e-6);
+  cam.near_mm = std::max(std::min(cam.near_mm, zmin * 0.99), cam.far_mm * 1e-5);
+  if (cam.projection == Projection::kOrthographic && zmin < cam.near_mm) cam.near_mm = zmin - 1;
+}
 
+// OpenGL's projection matrix of the camera (eye → clip).
+Eigen::Matrix4d ProjectionMatrix(const Camera& cam) {
   Eigen::Matrix4d P = Eigen::Matrix4d::Zero();
   const double n = cam.near_mm, f = cam.far_mm;
+  const double t = cam.half_height, r = t * cam.aspect;  // perspective: at unit depth
+  P(0, 0) = 1 / r;
+  P(1, 1) = 1 / t;
   if (cam.projection == Projection::kPerspective) {
-    const double t = cam.half_height, r = t * cam.aspect;  // at unit depth
-    P(0, 0) = 1 / r;
-    P(1, 1) = 1 / t;
     P(2, 2) = -(f + n) / (f - n);
     P(2, 3) = -2 * f * n / (f - n);
     P(3, 2) = -1;
   } else {
-    const double t = cam.half_height, r = t * cam.aspect;
-    P(0, 0) = 1 / r;
-    P(1, 1) = 1 / t;
     P(2, 2) = -2 / (f - n);
     P(2, 3) = -(f + n) / (f - n);
     P(3, 3) = 1;
   }
+  return P;
+}
 
-  glBindFramebuffer(GL_FRAMEBUFFER, im.samples > 0 ? im.ms_fbo : im.fbo);
-  glViewport(0, 0, im.width, im.height);
+// The order in which to draw: opaque bodies first (in the given order; the depth test makes it
+// irrelevant), then transparent ones back to front (by the eye depth of their bounds' centre; ties by
+// index). `transparent_from` is the index in the result where the transparent ones start.
+std::vector<size_t> DrawOrder(std::span<const RenderBody> bodies, const Camera& cam, size_t& transparent_from) {
+  std::vector<size_t> order, transparent;
+  std::vector<double> depth_of(bodies.size(), 0.0);
+  for (size_t i = 0; i < bodies.size(); ++i) {
+    if (bodies[i].rgba[3] >= 1.0f) {
+      order.push_back(i);
+      continue;
+    }
+    transparent.push_back(i);
+    Eigen::AlignedBox3d box;
+    for (const Eigen::Vector3d& p : bodies[i].mesh_B->vertices) box.extend(bodies[i].X_WB * p);
+    depth_of[i] = box.isEmpty() ? 0.0 : -(cam.X_EW * box.center()).z();
+  }
+  std::stable_sort(transparent.begin(), transparent.end(),
+                   [&](size_t a, size_t b) { return depth_of[a] > depth_of[b]; });
+  transparent_from = order.size();
+  order.insert(order.end(), transparent.begin(), transparent.end());
+  return order;
+}
+
+}  // namespace
+
+void Renderer::Impl::BeginFrame(const RenderOptions& options, const Camera& cam) {
+  glBindFramebuffer(GL_FRAMEBUFFER, samples > 0 ? ms_fbo : fbo);
+  glViewport(0, 0, width, height);
   glClearColor(options.background[0], options.background[1], options.background[2], 1.0f);
   glClearDepth(1.0);
   glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
@@ -572,122 +460,134 @@ Expected<RenderResult> Renderer::Render(std::span<const RenderBody> bodies, cons
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   glEnable(GL_DEPTH_TEST);
   glDisable(GL_CULL_FACE);
-  glUseProgram(im.program);
-  glBindVertexArray(im.vao);
-  const Eigen::Matrix4f Pf = ToFloat(P);
-  glUniformMatrix4fv(im.u_projection, 1, GL_FALSE, Pf.data());  // Eigen is column-major, as GL
-  glUniform1i(im.u_lighting, options.lighting ? 1 : 0);
-  glUniform1i(im.u_ortho, cam.projection == Projection::kOrthographic ? 1 : 0);
-  glUniform1i(im.u_flags, 0);  // texture unit 0
+  glUseProgram(program);
+  glBindVertexArray(vao);
+  const Eigen::Matrix4f Pf = ToFloat(ProjectionMatrix(cam));
+  glUniformMatrix4fv(u_projection, 1, GL_FALSE, Pf.data());  // Eigen is column-major, as GL
+  glUniform1i(u_lighting, options.lighting ? 1 : 0);
+  glUniform1i(u_ortho, cam.projection == Projection::kOrthographic ? 1 : 0);
+  glUniform1i(u_flags, 0);  // texture unit 0
+}
 
-  // Upload every body.
-  std::vector<GLsizei> index_counts(bodies.size());
+int64_t Renderer::Impl::Upload(std::span<const RenderBody> bodies) {
+  while (textures.size() < bodies.size()) {
+    GLuint ids[4], tex = 0;
+    glGenBuffers(4, ids);
+    buffers.insert(buffers.end(), ids, ids + 4);
+    glGenTextures(1, &tex);
+    textures.push_back(tex);
+  }
+  index_counts.assign(bodies.size(), 0);
   int64_t triangles = 0;
   for (size_t i = 0; i < bodies.size(); ++i) {
-    Prepare(*bodies[i].mesh_B, bodies[i].highlight, im.scratch);
-    index_counts[i] = static_cast<GLsizei>(im.scratch.indices.size());
+    Prepare(*bodies[i].mesh_B, bodies[i].highlight, scratch);
+    index_counts[i] = static_cast<GLsizei>(scratch.indices.size());
     triangles += static_cast<int64_t>(bodies[i].mesh_B->triangles.size());
     const auto upload = [&](GLenum target, GLuint id, const auto& v) {
       glBindBuffer(target, id);
       glBufferData(target, static_cast<GLsizeiptr>(v.size() * sizeof(v[0])), v.data(), GL_STREAM_DRAW);
     };
-    upload(GL_ARRAY_BUFFER, im.buffers[4 * i + 0], im.scratch.positions);
-    upload(GL_ARRAY_BUFFER, im.buffers[4 * i + 1], im.scratch.normals);
+    upload(GL_ARRAY_BUFFER, buffers[4 * i + 0], scratch.positions);
+    upload(GL_ARRAY_BUFFER, buffers[4 * i + 1], scratch.normals);
     // The element buffer binding is VAO state; it is re-bound before each draw.
-    upload(GL_ARRAY_BUFFER, im.buffers[4 * i + 2], im.scratch.indices);
-    if (im.scratch.flags.empty()) im.scratch.flags.push_back(0);  // a buffer texture needs ≥ 1 texel
-    upload(GL_TEXTURE_BUFFER, im.buffers[4 * i + 3], im.scratch.flags);
-    glBindTexture(GL_TEXTURE_BUFFER, im.textures[i]);
-    glTexBuffer(GL_TEXTURE_BUFFER, GL_R8, im.buffers[4 * i + 3]);
+    upload(GL_ARRAY_BUFFER, buffers[4 * i + 2], scratch.indices);
+    if (scratch.flags.empty()) scratch.flags.push_back(0);  // a buffer texture needs ≥ 1 texel
+    upload(GL_TEXTURE_BUFFER, buffers[4 * i + 3], scratch.flags);
+    glBindTexture(GL_TEXTURE_BUFFER, textures[i]);
+    glTexBuffer(GL_TEXTURE_BUFFER, GL_R8, buffers[4 * i + 3]);
   }
-  const auto draw = [&](size_t i) {
-    const RenderBody& b = bodies[i];
-    const Eigen::Isometry3d X_EB = cam.X_EW * b.X_WB;
-    const Eigen::Matrix4f M = ToFloat(X_EB.matrix());
-    const Eigen::Matrix3f R = X_EB.linear().cast<float>();
-    glUniformMatrix4fv(im.u_X_EB, 1, GL_FALSE, M.data());
-    glUniformMatrix3fv(im.u_R_EB, 1, GL_FALSE, R.data());
-    glUniform4f(im.u_base, b.rgba[0], b.rgba[1], b.rgba[2], b.rgba[3]);
-    glUniform3f(im.u_highlight, b.highlight_rgba[0], b.highlight_rgba[1], b.highlight_rgba[2]);
-    glUniform1i(im.u_has_highlight, b.highlight.empty() ? 0 : 1);
-    for (GLuint a = 0; a < 2; ++a) {
-      glBindBuffer(GL_ARRAY_BUFFER, im.buffers[4 * i + a]);
-      glEnableVertexAttribArray(a);
-      glVertexAttribPointer(a, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
-    }
-    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, im.buffers[4 * i + 2]);
-    glActiveTexture(GL_TEXTURE0);
-    glBindTexture(GL_TEXTURE_BUFFER, im.textures[i]);
-    glDrawElements(GL_TRIANGLES, index_counts[i], GL_UNSIGNED_INT, nullptr);
-  };
+  return triangles;
+}
 
-  // Opaque bodies first, in the given order (the depth test makes the order irrelevant).
-  std::vector<size_t> transparent;
+void Renderer::Impl::Draw(const RenderBody& b, size_t slot, const Camera& cam) {
+  const Eigen::Isometry3d X_EB = cam.X_EW * b.X_WB;
+  const Eigen::Matrix4f M = ToFloat(X_EB.matrix());
+  const Eigen::Matrix3f R = X_EB.linear().cast<float>();
+  glUniformMatrix4fv(u_X_EB, 1, GL_FALSE, M.data());
+  glUniformMatrix3fv(u_R_EB, 1, GL_FALSE, R.data());
+  glUniform4f(u_base, b.rgba[0], b.rgba[1], b.rgba[2], b.rgba[3]);
+  glUniform3f(u_highlight, b.highlight_rgba[0], b.highlight_rgba[1], b.highlight_rgba[2]);
+  glUniform1i(u_has_highlight, b.highlight.empty() ? 0 : 1);
+  for (GLuint a = 0; a < 2; ++a) {
+    glBindBuffer(GL_ARRAY_BUFFER, buffers[4 * slot + a]);
+    glEnableVertexAttribArray(a);
+    glVertexAttribPointer(a, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
+  }
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, buffers[4 * slot + 2]);
+  glActiveTexture(GL_TEXTURE0);
+  glBindTexture(GL_TEXTURE_BUFFER, textures[slot]);
+  glDrawElements(GL_TRIANGLES, index_counts[slot], GL_UNSIGNED_INT, nullptr);
+}
+
+void Renderer::Impl::DrawAll(std::span<const RenderBody> bodies, const Camera& cam) {
+  size_t transparent_from = 0;
+  const std::vector<size_t> order = DrawOrder(bodies, cam, transparent_from);
   glDisable(GL_BLEND);
   glDepthFunc(GL_LESS);
-  for (size_t i = 0; i < bodies.size(); ++i) {
-    if (bodies[i].rgba[3] < 1.0f) {
-      transparent.push_back(i);
-      continue;
-    }
-    draw(i);
-  }
-  // Transparent bodies back to front (by the eye depth of their bounds' centre; ties by index).
-  std::vector<double> depth_of(bodies.size(), 0.0);
-  for (size_t i : transparent) {
-    Eigen::AlignedBox3d box;
-    for (const Eigen::Vector3d& p : bodies[i].mesh_B->vertices) box.extend(bodies[i].X_WB * p);
-    depth_of[i] = box.isEmpty() ? 0.0 : -(cam.X_EW * box.center()).z();
-  }
-  std::stable_sort(transparent.begin(), transparent.end(),
-                   [&](size_t a, size_t b) { return depth_of[a] > depth_of[b]; });
+  for (size_t k = 0; k < transparent_from; ++k) Draw(bodies[order[k]], order[k], cam);
   glEnable(GL_BLEND);
   glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ZERO, GL_ONE);
-  for (size_t i : transparent) {
+  for (size_t k = transparent_from; k < order.size(); ++k) {
     // Pass 1: depth only, so pass 2 blends only the body's nearest layer, once per pixel.
     glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
     glDepthFunc(GL_LESS);
-    draw(i);
+    Draw(bodies[order[k]], order[k], cam);
     glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
     glDepthFunc(GL_EQUAL);
-    draw(i);
+    Draw(bodies[order[k]], order[k], cam);
   }
   glDisable(GL_BLEND);
   glDepthFunc(GL_LESS);
+}
 
-  if (im.samples > 0) {
-    glBindFramebuffer(GL_READ_FRAMEBUFFER, im.ms_fbo);
-    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, im.fbo);
-    glBlitFramebuffer(0, 0, im.width, im.height, 0, 0, im.width, im.height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+Expected<RgbaImage> Renderer::Impl::ReadBack() {
+  if (samples > 0) {
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, ms_fbo);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, fbo);
+    glBlitFramebuffer(0, 0, width, height, 0, 0, width, height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
   }
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, im.fbo);
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, fbo);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  im.readback.resize(static_cast<size_t>(im.width) * im.height * 4);
-  glReadPixels(0, 0, im.width, im.height, GL_RGBA, GL_UNSIGNED_BYTE, im.readback.data());
+  readback.resize(static_cast<size_t>(width) * height * 4);
+  glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, readback.data());
   if (const GLenum err = glGetError(); err != GL_NO_ERROR)
     return Error{"", 0, "renderer", "OpenGL error " + std::to_string(err) + " while drawing"};
-
-  RenderResult result;
-  result.camera = cam;
-  result.triangles = triangles;
-  RgbaImage& img = result.image;
-  img.width = im.width;
-  img.height = im.height;
-  img.rgba.resize(im.readback.size());
-  const size_t row = static_cast<size_t>(im.width) * 4;
-  for (int y = 0; y < im.height; ++y)  // GL's row 0 is the bottom
-    std::memcpy(&img.rgba[y * row], &im.readback[(im.height - 1 - y) * row], row);
+  RgbaImage img;
+  img.width = width;
+  img.height = height;
+  img.rgba.resize(readback.size());
+  const size_t row = static_cast<size_t>(width) * 4;
+  for (int y = 0; y < height; ++y)  // GL's row 0 is the bottom
+    std::memcpy(&img.rgba[y * row], &readback[(height - 1 - y) * row], row);
   for (size_t p = 3; p < img.rgba.size(); p += 4) img.rgba[p] = 255;
+  return img;
+}
+
+Expected<RenderResult> Renderer::Render(std::span<const RenderBody> bodies, const RenderOptions& options) {
+  JOINTSYNTH_DEMAND(!bodies.empty() && options.caption_px >= 0);
+  Impl& im = *impl_;
+  Expected<Eigen::AlignedBox3d> bounds_W = CheckBodies(bodies);
+  if (!bounds_W) return bounds_W.error();
+  const Eigen::AlignedBox3d focus = options.focus_W ? *options.focus_W : *bounds_W;
+  if (focus.isEmpty()) return Error{"", 0, "focus", "nothing to frame: no vertices and no focus box"};
+  Expected<Camera> camera = FrameCamera(focus, static_cast<double>(im.width) / im.height, options.camera);
+  if (!camera) return camera.error();
+  RenderResult result;
+  result.camera = *camera;
+  CoverBounds(*bounds_W, result.camera);
+
+  if (!im.MakeCurrent()) return Error{"", 0, "renderer", "OSMesaMakeCurrent failed"};
+  im.BeginFrame(options, result.camera);
+  result.triangles = im.Upload(bodies);
+  im.DrawAll(bodies, result.camera);
+  Expected<RgbaImage> image = im.ReadBack();
+  if (!image) return image.error();
+  result.image = std::move(image).value();
   if (!options.caption.empty()) {
-    // Shrink the font (down to 1) until the longest line fits the image width.
-    size_t longest = 0, current = 0;
-    for (char c : options.caption) {
-      current = c == '\n' ? 0 : current + 1;
-      longest = std::max(longest, current);
-    }
-    int scale = options.caption_scale;
-    while (scale > 1 && static_cast<int>(longest * 6 + 1) * scale + 4 > im.width) --scale;
-    DrawCaption(img, options.caption, 4, 4, scale);
+    // One size for every frame (the caller's, or the image height's default): never shrunk per frame.
+    const int px = options.caption_px > 0 ? options.caption_px : DefaultCaptionPixels(im.height);
+    Expected<bool> drawn = DrawCaption(result.image, options.caption, 4, 4, px);
+    if (!drawn) return drawn.error();
   }
   return result;
 }

@@ -12,8 +12,9 @@
 //   - an optional per-vertex highlight scalar (the contact patch, DESIGN §4): a triangle is drawn in
 //     the highlight colour when all three of its vertices have highlight ≥ 0.5. This matches the
 //     patch's own rule (a triangle of the patch has all its vertices in the contact set);
-//   - an optional caption in a small built-in 5×7 bitmap font (ASCII 32–126), drawn on the CPU into
-//     the image's top-left corner (white on a darkened box).
+//   - an optional caption in DejaVu Sans Mono through FreeType (bridge/render/caption.h), drawn on
+//     the CPU into the image's top-left corner (white on a darkened box), at one pixel size that the
+//     caller fixes per animation (it is never shrunk per frame).
 //   - edges are anti-aliased by multisampling (4 samples by default; 0 turns it off).
 //
 // Cameras are named views in an anatomical frame given by the caller (world directions superior,
@@ -119,7 +120,7 @@ struct RenderOptions {
   Eigen::Vector4f background{1.0f, 1.0f, 1.0f, 1.0f};
   bool lighting = true;                         // false: every fragment is its flat colour (tests)
   std::string caption;                          // empty: none; '\n' starts a new line
-  int caption_scale = 2;                        // pixels per font pixel, ≥ 1; smaller if the text is too wide
+  int caption_px = 0;                           // font size in pixels; 0: DefaultCaptionPixels(height)
 };
 
 struct RenderResult {
@@ -156,10 +157,5 @@ class Renderer {
 /// Area-weighted vertex normals of `mesh` (unit length; zero for a vertex used by no triangle of
 /// non-zero area). V entries, in the mesh's frame.
 std::vector<Eigen::Vector3f> ComputeVertexNormals(const TriangleMesh& mesh);
-
-/// Draws `text` into `image` with the built-in 5×7 font at (x, y) = top-left pixel, `scale` pixels
-/// per font pixel, over a darkened box (pixels scaled to 35 %) with a 1-font-pixel border. Characters outside ASCII
-/// 32–126 are drawn as '?'. Clipped at the image border.
-void DrawCaption(RgbaImage& image, std::string_view text, int x, int y, int scale);
 
 }  // namespace jointsynth

@@ -1,9 +1,9 @@
-// PNG, MP4 and GIF writers. See video_writer.h. libav, giflib and libpng stay inside this file.
+// PNG, MP4 and GIF writers. See video_writer.h. libav and giflib stay inside this file; PNGs go
+// through the project's one PNG path (voxel/imaging/png_io.h).
 #include "bridge/render/video_writer.h"
 
 #include "voxel/base/atomic_file.h"
-
-#include <png.h>
+#include "voxel/imaging/png_io.h"
 
 #include <gif_lib.h>
 
@@ -62,36 +62,6 @@ Expected<int64_t> Commit(TempFile& temp, const std::filesystem::path& target) {
   return ec ? int64_t{0} : static_cast<int64_t>(size);
 }
 
-// libpng reports errors through longjmp: keep setjmp in a function with no locals to clobber.
-bool EncodePng(png_structp png, png_infop info, std::FILE* fp, int width, int height, png_bytep* rows) {
-  if (setjmp(png_jmpbuf(png))) return false;
-  png_init_io(png, fp);
-  png_set_IHDR(png, info, width, height, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
-               PNG_FILTER_TYPE_DEFAULT);
-  png_set_compression_level(png, 6);
-  png_write_info(png, info);
-  png_write_image(png, rows);
-  png_write_end(png, nullptr);
-  return true;
-}
-
-Expected<bool> WritePngTo(const std::filesystem::path& file, const RgbaImage& image) {
-  std::FILE* fp = std::fopen(file.c_str(), "wb");
-  if (!fp) return FileError(file, std::string("cannot open for writing: ") + std::strerror(errno));
-  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
-  png_infop info = png ? png_create_info_struct(png) : nullptr;
-  std::vector<uint8_t> rgb(static_cast<size_t>(image.width) * image.height * 3);
-  for (size_t i = 0, n = static_cast<size_t>(image.width) * image.height; i < n; ++i)
-    std::memcpy(&rgb[3 * i], &image.rgba[4 * i], 3);
-  std::vector<png_bytep> rows(image.height);
-  for (int y = 0; y < image.height; ++y) rows[y] = &rgb[static_cast<size_t>(y) * image.width * 3];
-  const bool ok = png && info && EncodePng(png, info, fp, image.width, image.height, rows.data());
-  png_destroy_write_struct(&png, &info);
-  const bool closed = std::fclose(fp) == 0;
-  if (!ok || !closed) return FileError(file, "PNG write failed");
-  return true;
-}
-
 int FrameDelayCentiseconds(int fps) { return std::max(1, static_cast<int>(std::lround(100.0 / fps))); }
 
 }  // namespace
@@ -99,30 +69,18 @@ int FrameDelayCentiseconds(int fps) { return std::max(1, static_cast<int>(std::l
 Expected<std::filesystem::path> WritePng(const std::filesystem::path& path, const RgbaImage& image) {
   JOINTSYNTH_DEMAND(image.width > 0 && image.height > 0 &&
                     image.rgba.size() == static_cast<size_t>(image.width) * image.height * 4);
-  TempFile temp(TemporarySibling(path));
-  Expected<bool> written = WritePngTo(temp.path(), image);
-  if (!written) return FileError(path, written.error().message);
-  Expected<int64_t> committed = Commit(temp, path);
-  if (!committed) return committed.error();
+  Expected<bool> written = WritePngFile(path.string(), image.rgba.data(), image.width, image.height, 4);
+  if (!written) return written.error();
   return path;
 }
 
 Expected<RgbaImage> ReadPng(const std::filesystem::path& path) {
-  png_image img;
-  std::memset(&img, 0, sizeof img);
-  img.version = PNG_IMAGE_VERSION;
-  if (!png_image_begin_read_from_file(&img, path.c_str()))
-    return FileError(path, std::string("cannot read PNG: ") + img.message);
-  img.format = PNG_FORMAT_RGBA;
+  Expected<PngRgba> read = ReadPngRgba(path.string());
+  if (!read) return read.error();
   RgbaImage out;
-  out.width = static_cast<int>(img.width);
-  out.height = static_cast<int>(img.height);
-  out.rgba.resize(PNG_IMAGE_SIZE(img));
-  if (!png_image_finish_read(&img, nullptr, out.rgba.data(), 0, nullptr)) {
-    const std::string message = img.message;
-    png_image_free(&img);
-    return FileError(path, "cannot decode PNG: " + message);
-  }
+  out.width = read->width;
+  out.height = read->height;
+  out.rgba = std::move(read->rgba);
   return out;
 }
 

@@ -10,4 +10,4 @@ add_library(jointsynth::voxel::segmentation ALIAS jointsynth_voxel_segmentation)
 target_include_directories(jointsynth_voxel_segmentation PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(jointsynth_voxel_segmentation
   PUBLIC jointsynth::voxel::imaging
-  PRIVATE jointsynth_warnings PNG::PNG ZLIB::ZLIB tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
+  PRIVATE jointsynth_warnings ZLIB::ZLIB tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)

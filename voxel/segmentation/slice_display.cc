@@ -1,15 +1,13 @@
 #include "voxel/segmentation/slice_display.h"
 
-#include <png.h>
-
 #include <algorithm>
 #include <cmath>
-#include <csetjmp>
 #include <limits>
 #include <stdexcept>
 #include <string>
 
 #include "voxel/base/atomic_file.h"
+#include "voxel/imaging/png_io.h"
 
 namespace jointsynth {
 namespace {
@@ -382,37 +380,13 @@ Expected<RgbImage> RenderSlice(const ScalarImage& image, const LabelImage* label
 std::vector<uint8_t> EncodePng(const RgbImage& image, int compression_level) {
   JOINTSYNTH_DEMAND(image.width > 0 && image.height > 0 &&
                     image.rgb.size() == static_cast<size_t>(image.width) * image.height * 3);
-  std::vector<uint8_t> bytes;
-  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
-  JOINTSYNTH_DEMAND(png != nullptr);
-  png_infop info = png_create_info_struct(png);
-  JOINTSYNTH_DEMAND(info != nullptr);
-  // libpng reports failure by longjmp; writing to memory only fails when out of memory.
-  if (setjmp(png_jmpbuf(png))) {
-    png_destroy_write_struct(&png, &info);
-    JOINTSYNTH_DEMAND(false && "libpng failed while encoding to memory");
-  }
-  png_set_write_fn(
-      png, &bytes,
-      [](png_structp p, png_bytep data, png_size_t n) {
-        auto* out = static_cast<std::vector<uint8_t>*>(png_get_io_ptr(p));
-        out->insert(out->end(), data, data + n);
-      },
-      nullptr);
-  png_set_compression_level(png, std::clamp(compression_level, 0, 9));
-  png_set_IHDR(png, info, image.width, image.height, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
-               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-  png_write_info(png, info);
-  for (int y = 0; y < image.height; ++y)
-    png_write_row(png, const_cast<png_bytep>(&image.rgb[3 * static_cast<size_t>(y) * image.width]));
-  png_write_end(png, nullptr);
-  png_destroy_write_struct(&png, &info);
-  return bytes;
+  return EncodePngRgb(image.rgb.data(), image.width, image.height, 3, compression_level);
 }
 
 Expected<bool> WritePng(const std::string& path, const RgbImage& image) {
-  const std::vector<uint8_t> bytes = EncodePng(image);
-  return WriteFileAtomic(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+  JOINTSYNTH_DEMAND(image.width > 0 && image.height > 0 &&
+                    image.rgb.size() == static_cast<size_t>(image.width) * image.height * 3);
+  return WritePngFile(path, image.rgb.data(), image.width, image.height, 3);
 }
 
 }  // namespace jointsynth

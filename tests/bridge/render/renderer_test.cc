@@ -1,16 +1,23 @@
 // Tests for bridge/renderer.h: silhouettes against analytic projected areas, the contact patch
 // against its projected rectangle, transparency against the blend equation, named views,
-// determinism across threads, and the bitmap caption.
+// determinism across threads, the caption (one size per animation, a real font) and a flat face
+// of a marching-cubes surface against a uniform shade.
 #include "bridge/render/renderer.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <algorithm>
 #include <cstdlib>
+#include <map>
+#include <set>
 #include <numbers>
 #include <thread>
 
+#include "bridge/render/caption.h"
 #include "bridge/render/video_writer.h"
+#include "voxel/geometry/marching_cubes.h"
+#include "voxel/geometry/shapes.h"
 
 namespace jointsynth {
 namespace {
@@ -428,15 +435,106 @@ TEST_F(RendererTest, FramesAreByteIdenticalAcrossRenderersAndThreads) {
   for (int k = 0; k < 4; ++k) EXPECT_EQ(got[k], expected[k]) << "frame " << k;
 }
 
-TEST_F(RendererTest, CaptionUsesTheBuiltInFont) {
-  RgbaImage img{60, 30, std::vector<uint8_t>(60 * 30 * 4, 255)};
-  DrawCaption(img, "--", 0, 0, 2);
-  // '-' is one row of 5 font pixels; at scale 2 that is 2×2 per font pixel.
-  const Counts white = CountPixels(img, [](const uint8_t* p) { return Is(p, 255, 255, 255); });
-  const Counts box = CountPixels(img, [](const uint8_t* p) { return Is(p, 89, 89, 89); });
-  const int box_w = (2 * 6 + 1) * 2, box_h = 9 * 2;  // 2 chars × 6 + 1 border; 7 rows + 2 border
-  EXPECT_EQ(box.n, box_w * box_h - 2 * 5 * 4);
-  EXPECT_EQ(white.n, 60 * 30 - box_w * box_h + 2 * 5 * 4);
+// The caption is one size for every frame of an animation, whatever each frame's text: two frames
+// whose captions differ in length have boxes of the same height (the old renderer halved the font
+// of a frame whose caption was too wide, so the caption flickered between two sizes).
+TEST_F(RendererTest, CaptionKeepsOneSizeAcrossFrames) {
+  auto renderer = MakeRenderer(200, 120);
+  ASSERT_TRUE(renderer);
+  const TriangleMesh box = BoxMesh({-1, -1, -1}, {1, 1, 1}, 1);
+  RenderBody body;
+  body.mesh_B = &box;
+  const auto box_height = [&](const std::string& caption) {
+    RenderOptions opt;
+    opt.background = {1, 1, 1, 1};
+    opt.lighting = false;
+    opt.caption = caption;
+    const RgbaImage img = renderer->Render(std::span(&body, 1), opt).value().image;
+    // Column x = 5 lies in the box's left padding: darkened background (255 · 35 % = 89), no glyph.
+    int rows = 0;
+    for (int y = 0; y < img.height; ++y) rows += Is(img.Pixel(5, y), 89, 89, 89);
+    return rows;
+  };
+  const int short_caption = box_height("roll 2.5 deg");
+  const int long_caption = box_height("horizontal -12.5 mm  f 19.80  A 45.60 mm2  D 0.120 mm");
+  EXPECT_GT(short_caption, 0);
+  EXPECT_EQ(short_caption, long_caption);
+  // And readable: at least 12 px text (a line is taller than its pixel size).
+  EXPECT_GE(short_caption, 12 + 4);
+}
+
+// A real font, anti-aliased: glyph edges blend (grey levels between the box and white), unlike a
+// bitmap font's two levels; and the box width follows the monospaced advance.
+TEST_F(RendererTest, CaptionIsAnAntiAliasedRealFont) {
+  RgbaImage img{200, 40, std::vector<uint8_t>(200 * 40 * 4, 255)};
+  ASSERT_TRUE(DrawCaption(img, "f 352.72 mm", 0, 0, 16).ok());
+  std::set<int> levels;
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) levels.insert(img.Pixel(x, y)[0]);
+  EXPECT_GT(levels.size(), 10u) << "anti-aliased glyphs have many grey levels";
+  const Expected<std::pair<int, int>> one = CaptionBoxSize("0", 16), eleven = CaptionBoxSize("f 352.72 mm", 16);
+  ASSERT_TRUE(one.ok() && eleven.ok());
+  const int pad = (11 * one->first - eleven->first) / 20;  // box = chars·advance + 2·pad
+  EXPECT_GT(pad, 0);
+  EXPECT_EQ(eleven->first - 2 * pad, 11 * (one->first - 2 * pad));
+  // One size for all captions: the largest that fits the widest.
+  const std::vector<std::string> captions = {"x 1 mm", std::string(60, 'x')};
+  const Expected<int> px = CaptionPixelSize(captions, 320, 16);
+  ASSERT_TRUE(px.ok());
+  EXPECT_LT(*px, 16);
+  EXPECT_LE(CaptionBoxSize(captions[1], *px)->first + 8, 320);
+  EXPECT_GT(CaptionBoxSize(captions[1], *px + 1)->first + 8, 320);
+}
+
+// A flat face shades uniformly: the track's top face (marching cubes of its 0/1 field at iso 1, the
+// surface the renderer drew before the display surface moved to the boundary), in the report's
+// oblique view, orthographic so that one normal gives one shade, up to one voxel from its edges.
+TEST_F(RendererTest, AFlatFaceOfAMarchingCubesSurfaceShadesUniformly) {
+  ShapeSpec track;
+  track.kind = ShapeSpec::Kind::kTrack;
+  track.size_vox = {40, 8, 21};
+  track.track_width_vox = 11;
+  track.track_depth_vox = 3;
+  track.track_length_vox = 24;
+  const VoxelGrid grid = MakeShapeGrid(track, 1.0, {0, 0, 0});
+  const TriangleMesh mesh = RunMarchingCubes(grid, MarchingCubesOptions{}).mesh;  // iso 1
+  auto renderer = MakeRenderer(400, 240);
+  ASSERT_TRUE(renderer);
+  RenderBody body;
+  body.mesh_B = &mesh;
+  body.X_WB = grid.X_WG();
+  body.rgba = {0.8f, 0.8f, 0.8f, 1};
+  RenderOptions opt;
+  opt.camera.view = CameraView::kOblique;  // the report's view, where the notch showed
+  opt.camera.projection = Projection::kOrthographic;  // a flat face is then one shade
+  opt.background = {0, 0, 1, 1};
+  Expected<RenderResult> r = renderer->Render(std::span(&body, 1), opt);
+  ASSERT_TRUE(r.ok()) << r.error().ToString();
+  // The top face (y = the top voxel centres) outside the groove, two voxels in from every edge: one
+  // normal (+y) everywhere, so one shade. The reference shade is the face's most common one.
+  Eigen::AlignedBox3d box_W;
+  for (const Eigen::Vector3d& p : mesh.vertices) box_W.extend(grid.X_WG() * p);
+  const double top = box_W.max().y();
+  std::map<int, int> histogram;
+  std::vector<std::pair<Eigen::Vector2i, int>> samples;
+  for (double x = box_W.min().x() + 1; x <= box_W.max().x() - 1; x += 0.25)
+    for (double z = box_W.min().z() + 1; z <= box_W.max().z() - 1; z += 0.25) {
+      if (std::abs(z - box_W.center().z()) < 11.0 / 2 + 1) continue;  // the groove and its rims
+      const Eigen::Vector3d px = r->camera.Project({x, top, z}, 400, 240);
+      const int shade = r->image.Pixel(int(px.x()), int(px.y()))[0];
+      ++histogram[shade];
+      samples.push_back({{int(px.x()), int(px.y())}, shade});
+    }
+  ASSERT_GT(samples.size(), 500u);
+  const int reference = std::max_element(histogram.begin(), histogram.end(),
+                                         [](auto a, auto b) { return a.second < b.second; })->first;
+  int off = 0;
+  for (const auto& [pixel, shade] : samples)
+    if (std::abs(shade - reference) > 2) {
+      if (off < 5) ADD_FAILURE() << "pixel (" << pixel.x() << ", " << pixel.y() << ") shade " << shade << ", face " << reference;
+      ++off;
+    }
+  EXPECT_EQ(off, 0) << "of " << samples.size() << " top-face samples";
 }
 
 TEST_F(RendererTest, BadInputsAreErrors) {
