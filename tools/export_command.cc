@@ -1,7 +1,9 @@
 // jointsynth export RUN_DIR --format vtp|stl|ply [--out DIR] [--ascii]
-// Writes both bodies' surfaces at every feasible step of a run, placed in world mm, with the
-// contact patch as a per-vertex scalar `contact` (VTP, PLY; STL has no per-vertex data). VTP output
-// adds path.pvd, a ParaView time series over the stepped value (bridge/vtk_export.h).
+// Writes both bodies' display surfaces (on the body's boundary, sim/run/body_surfaces.h; welded, no
+// degenerate triangles) at every feasible step of a run, placed in world mm, with the contact patch
+// per vertex: the point array `contact` (VTP), RGB colours and `quality` (PLY); STL has no
+// per-vertex data. VTP output adds path.pvd, a ParaView time series over the stepped value
+// (sim/run/vtk_export.h). An existing output folder needs --force.
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -14,6 +16,8 @@
 #include "sim/search/contact_evaluator.h"
 #include "tools/cli_util.h"
 #include "tools/command.h"
+#include "voxel/base/format.h"
+#include "voxel/geometry/mesh_clean.h"
 #include "voxel/geometry/surface_io.h"
 
 namespace jointsynth::tools {
@@ -23,16 +27,17 @@ int ExportMain(int argc, char** argv) {
                "ParaView and other tools.",
                "jointsynth export"};
   std::string run_dir, out_dir, format = "vtp";
-  bool ascii = false;
+  bool ascii = false, force = false;
   app.add_option("RUN_DIR", run_dir, "run folder (transforms.csv, scene.toml)")->required();
   app.add_option("--format", format, "vtp (with path.pvd), stl or ply")->default_val(format)
       ->check(CLI::IsMember({"vtp", "stl", "ply"}));
   app.add_option("--out", out_dir, "output folder (default: RUN_DIR/export)");
   app.add_flag("--ascii", ascii, "VTP: ASCII data arrays instead of raw binary");
+  app.add_flag("--force", force, "replace the files of an existing output folder");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? kExitOk : kExitUsage;
+    return ExitForParse(app, e);
   }
   namespace fs = std::filesystem;
   const fs::path run(run_dir);
@@ -42,18 +47,23 @@ int ExportMain(int argc, char** argv) {
   if (!steps.ok()) return ReportError(steps.error());
   const fs::path out = out_dir.empty() ? run / "export" : fs::path(out_dir);
   std::error_code ec;
+  if (fs::exists(out) && !(fs::is_directory(out) && fs::is_empty(out)) && !force)
+    return ReportError(Error{out.string(), 0, "", "exists; pass --force to overwrite it"});
   fs::create_directories(out, ec);
   if (ec) return ReportError(Error{out.string(), 0, "", "cannot create the folder: " + ec.message()});
 
   const BodySurfaces surfaces(scene->fixed, scene->moving, ThesisAreaOptions(scene->spec),
                               scene->spec.motion.area_over == AreaOver::kMoving);
+  // Clean meshes for other tools: one point per position, no zero-area triangle.
+  const CleanedMesh clean[2] = {CleanMesh(surfaces.fixed_G()), CleanMesh(surfaces.moving_G())};
+  const int measured = surfaces.measure_moving() ? 1 : 0;
   ContactAreaScratch scratch;
   std::vector<PvdDataSet> datasets;
   ProgressBar progress("export");
   int64_t files = 0, patch_vertices = 0;
   for (size_t k = 0; k < steps->size(); ++k) {
     const StepTransform& s = (*steps)[k];
-    const std::vector<float> patch = surfaces.PatchScalar(s.motion_W, scratch);
+    const std::vector<float> patch = clean[measured].MapScalar(surfaces.PatchScalar(s.motion_W, scratch));
     for (float v : patch) patch_vertices += v != 0;
     const std::vector<float> none;
     struct Part {
@@ -63,10 +73,11 @@ int ExportMain(int argc, char** argv) {
       Eigen::Isometry3d X_WB;
       const std::vector<float>& contact;
     };
-    const bool moving_measured = surfaces.measure_moving();
     const Part parts[2] = {
-        {"fixed", scene->fixed.name(), surfaces.fixed_G(), surfaces.X_WFixed(), moving_measured ? none : patch},
-        {"moving", scene->moving.name(), surfaces.moving_G(), surfaces.X_WMoving(s.motion_W), moving_measured ? patch : none}};
+        {"fixed", scene->fixed.name(), clean[0].mesh, surfaces.X_WFixed(), measured == 0 ? patch : none},
+        {"moving", scene->moving.name(), clean[1].mesh, surfaces.X_WMoving(s.motion_W), measured == 1 ? patch : none}};
+    // ParaView's time: the step as the scene writes it (−7.5, not −7.499999999999999).
+    const double timestep = RoundToDecimals(s.step, scene->spec.motion.StepDecimals());
     for (int p = 0; p < 2; ++p) {
       char name[64];
       std::snprintf(name, sizeof name, "%s_%04zu.%s", parts[p].prefix, k, format.c_str());
@@ -75,7 +86,7 @@ int ExportMain(int argc, char** argv) {
         Expected<VtpResult> r = WriteVtp(file, {&parts[p].mesh, parts[p].X_WB, parts[p].contact},
                                          ascii ? VtpEncoding::kAscii : VtpEncoding::kBinaryAppended);
         if (!r.ok()) return ReportError(r.error());
-        datasets.push_back({s.step, p, parts[p].name, name});
+        datasets.push_back({timestep, p, parts[p].name, name});
       } else {
         TriangleMesh world = parts[p].mesh;
         for (Eigen::Vector3d& v : world.vertices) v = parts[p].X_WB * v;
@@ -94,7 +105,7 @@ int ExportMain(int argc, char** argv) {
     if (!pvd.ok()) return ReportError(pvd.error());
     std::printf("%s\n", pvd->c_str());
   }
-  std::fprintf(stderr, "jointsynth export: %lld files for %zu steps in %s (%lld contact vertices in all)\n",
+  Note("%lld files for %zu steps in %s (%lld contact vertices in all)\n",
                static_cast<long long>(files), steps->size(), out.c_str(), static_cast<long long>(patch_vertices));
   return kExitOk;
 }

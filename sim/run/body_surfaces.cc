@@ -11,8 +11,12 @@ BodySurfaces::BodySurfaces(const VoxelBody& fixed, const VoxelBody& moving, cons
       moving_(&moving),
       measure_moving_(measure_moving),
       surface_(ContactSurface::Build(measure_moving ? moving : fixed, options)) {
+  // The display surface: the occupancy's 0.5 level, i.e. the body's boundary (half-way between an
+  // inside and an outside voxel centre). The thesis's contact-area surface (surface_, at options.iso)
+  // is a measurement and stays as it is; on a 0/1 field both levels cross the same lattice edges, so
+  // the two meshes have the same cells, triangles and vertex order, only the positions differ.
   MarchingCubesOptions mc;
-  mc.iso = options.iso;
+  mc.iso = kDisplayIso;
   MarchingCubesResult f = RunMarchingCubes(fixed.grid(), mc);
   MarchingCubesResult m = RunMarchingCubes(moving.grid(), mc);
   fixed_mesh_ = std::move(f.mesh);

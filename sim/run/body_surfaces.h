@@ -1,8 +1,10 @@
 #pragma once
 // The two bodies' surfaces for rendering and export (render/export commands): each voxel body's
-// marching-cubes surface (voxel/marching_cubes.h, at the contact-area iso) computed once, and the
-// contact patch per pose as a per-vertex scalar on the measured body's surface, computed with the
-// thesis's contact-cell rule (voxel/contact_area.h) without re-running marching cubes.
+// display surface, marching cubes (voxel/marching_cubes.h) of its occupancy at 0.5, i.e. on the
+// body's boundary (the thesis's contact-area surface at iso 1 runs through the boundary voxels'
+// centres, h/2 inside), computed once; and the contact patch per pose as a per-vertex scalar on the
+// measured body's display surface, computed with the thesis's contact-cell rule
+// (voxel/contact_area.h, on its own unchanged surface) without re-running marching cubes.
 //
 // BodySurfaces builds and owns the thesis ContactSurface it needs, whatever area model the scene's
 // method measures with: the robust method's smooth area (voxel/smooth_contact_area.h) has no
@@ -25,6 +27,8 @@ namespace jointsynth {
 
 class BodySurfaces {
  public:
+  static constexpr double kDisplayIso = 0.5;  // the occupancy level of the display surface
+
   /// `options` are the contact-area options of the thesis surface built over the measured body
   /// (fixed unless measure_moving). Both bodies must outlive this object.
   BodySurfaces(const VoxelBody& fixed, const VoxelBody& moving, const ContactAreaOptions& options,

@@ -7,6 +7,7 @@ jointsynth_add_gtest(voxel_base_tests
 jointsynth_add_gtest(voxel_geometry_tests
   SOURCES
     geometry/marching_cubes_test.cc
+    geometry/mesh_clean_test.cc
     geometry/mesh_io_test.cc
     geometry/mesh_voxelize_test.cc
     geometry/shapes_test.cc

@@ -1,6 +1,7 @@
 # jointsynth::voxel::geometry — synthetic shapes, triangle meshes and their IO, voxelisation, marching cubes.
 add_library(jointsynth_voxel_geometry
   marching_cubes.cc
+  mesh_clean.cc
   mesh_io.cc
   mesh_voxelize.cc
   shapes.cc

@@ -1,4 +1,5 @@
 #include "voxel/geometry/mesh_voxelize.h"
+#include "voxel/base/format.h"
 
 #include <algorithm>
 #include <atomic>
@@ -170,7 +171,7 @@ Expected<VoxelGrid> VoxelizeMesh(const TriangleMesh& mesh_W, double voxel_mm,
   const std::string& name = options.mesh_name;
   auto fail = [&](std::string message) { return Error{name, 0, "", std::move(message)}; };
   if (!(voxel_mm > 0) || !std::isfinite(voxel_mm))
-    return fail("voxel size must be a positive finite number of mm, got " + std::to_string(voxel_mm));
+    return fail("voxel size must be a positive finite number of mm, got " + FormatDouble(voxel_mm));
   if (mesh_W.triangles.empty()) return fail("cannot voxelise an empty mesh (no triangles)");
   for (const auto& t : mesh_W.triangles)
     for (int32_t v : t) JOINTSYNTH_DEMAND(v >= 0 && static_cast<size_t>(v) < mesh_W.vertices.size());
@@ -219,7 +220,7 @@ Expected<VoxelGrid> VoxelizeMesh(const TriangleMesh& mesh_W, double voxel_mm,
     origin[c] = i_min - 1;
     const int64_t n = i_max - i_min + 3;
     if (n > options.max_dim) {
-      return fail("the mesh spans " + std::to_string(n) + " voxels of " + std::to_string(voxel_mm) +
+      return fail("the mesh spans " + std::to_string(n) + " voxels of " + FormatDouble(voxel_mm) +
                   " mm along " + "xyz"[c] + ", more than the limit of " +
                   std::to_string(options.max_dim));
     }

@@ -74,12 +74,18 @@ Expected<SurfaceWriteInfo> WritePly(const std::string& path, const TriangleMesh&
   std::string out = "ply\nformat binary_little_endian 1.0\ncomment jointsynth\n";
   out += "element vertex " + std::to_string(mesh.vertices.size()) + "\n";
   out += "property float x\nproperty float y\nproperty float z\n";
+  const bool colours = scalar && options.colours;
+  if (colours) out += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
   if (scalar) out += "property float " + options.scalar_name + "\n";
   out += "element face " + std::to_string(mesh.triangles.size()) + "\n";
   out += "property list uchar int vertex_indices\nend_header\n";
-  out.reserve(out.size() + (scalar ? 16 : 12) * mesh.vertices.size() + 13 * mesh.triangles.size());
+  out.reserve(out.size() + (scalar ? 19 : 12) * mesh.vertices.size() + 13 * mesh.triangles.size());
   for (size_t v = 0; v < mesh.vertices.size(); ++v) {
     PutVec(out, mesh.vertices[v]);
+    if (colours) {
+      const std::array<uint8_t, 3>& rgb = mesh.vertex_scalar[v] >= 0.5f ? options.marked_rgb : options.base_rgb;
+      out.append(reinterpret_cast<const char*>(rgb.data()), 3);
+    }
     if (scalar) PutF32(out, mesh.vertex_scalar[v]);
   }
   for (const auto& t : mesh.triangles) {

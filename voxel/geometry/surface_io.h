@@ -8,6 +8,7 @@
 // (callers that must not overwrite user files check first, STYLE §7). Failures (a missing directory,
 // no permission, a full disk) return an Error naming the file.
 
+#include <array>
 #include <cstdint>
 #include <string>
 
@@ -31,11 +32,19 @@ Expected<SurfaceWriteInfo> WriteStl(const std::string& path, const TriangleMesh&
 struct PlyOptions {
   /// Name of the per-vertex float property written from mesh.vertex_scalar when that is non-empty
   /// (one value per vertex, demanded). An empty vertex_scalar writes positions only.
-  std::string scalar_name = "contact";
+  std::string scalar_name = "quality";
+  /// With a vertex_scalar, also write it as vertex colours (uchar red, green, blue): `marked_rgb`
+  /// where the scalar is ≥ 0.5, `base_rgb` elsewhere. VTK's PLY reader (and so ParaView) reads the
+  /// colours as the point array "RGB" and drops any other vertex property; MeshLab reads both the
+  /// colours and `quality`, its standard per-vertex scalar.
+  bool colours = true;
+  std::array<uint8_t, 3> marked_rgb{230, 38, 26};
+  std::array<uint8_t, 3> base_rgb{217, 209, 184};
 };
 
-/// Binary little-endian PLY: `element vertex` with float x, y, z (and the scalar property), and
-/// `element face` with `property list uchar int vertex_indices`.
+/// Binary little-endian PLY: `element vertex` with float x, y, z (then, with a scalar, uchar red,
+/// green, blue and the float scalar property), and `element face` with
+/// `property list uchar int vertex_indices`.
 Expected<SurfaceWriteInfo> WritePly(const std::string& path, const TriangleMesh& mesh,
                                     const PlyOptions& options = {});
 

@@ -4,9 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 
 #include "sim/run/transforms_csv.h"
+#include "voxel/geometry/mesh_clean.h"
 #include "voxel/geometry/shapes.h"
 
 namespace jointsynth {
@@ -66,8 +68,55 @@ TEST(BodySurfacesTest, WorldBoundsCoverEveryPlacedVertex) {
   for (const Eigen::Vector3d& p : s.fixed_G().vertices) EXPECT_TRUE(box.contains(s.X_WFixed() * p));
   for (const Eigen::Isometry3d& m : motions)
     for (const Eigen::Vector3d& p : s.moving_G().vertices) EXPECT_TRUE(box.contains(s.X_WMoving(m) * p));
-  // The cube's surface runs through its outer voxel centres: ±2 mm.
-  EXPECT_NEAR(box.min().x(), -2, 1e-12);
+  // The cube's display surface lies on its boundary: its outer voxel centres are at ±2 mm, their
+  // faces at ±2.5 mm.
+  EXPECT_NEAR(box.min().x(), -2.5, 1e-12);
+}
+
+// The display (render/export) surface sits on the body's boundary, not h/2 inside it: against the
+// analytic sphere the voxels were made from, the signed distance of its vertices has a median near 0
+// (the thesis's iso-1 surface through the boundary voxels' centres has a median of about −h/2).
+TEST(BodySurfacesTest, DisplaySurfaceLiesOnTheSourceBoundary) {
+  for (double h : {1.0, 0.5}) {
+    ShapeSpec spec;
+    spec.kind = ShapeSpec::Kind::kSphere;
+    spec.size_vox = Eigen::Vector3d::Constant(21);  // diameter 21 voxels
+    const VoxelBody sphere("sphere", MakeShapeGrid(spec, h, {0, 0, 0}));
+    const VoxelBody cube = ShapeBody("cube", ShapeSpec::Kind::kBox, 5, {0, 40, 0});
+    const BodySurfaces s(sphere, cube, ContactSurface::Build(sphere).options(), false);
+    const double r_mm = 10.5 * h;
+    // The sphere's centre in world mm: the mean of its voxel centres' hull (symmetric lattice).
+    Eigen::AlignedBox3d bounds;
+    for (const Eigen::Vector3d& p : s.fixed_G().vertices) bounds.extend(s.X_WFixed() * p);
+    const Eigen::Vector3d centre = bounds.center();
+    std::vector<double> d;
+    for (const Eigen::Vector3d& p : s.fixed_G().vertices) d.push_back(((s.X_WFixed() * p) - centre).norm() - r_mm);
+    ASSERT_GT(d.size(), 100u);
+    std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+    const double median = d[d.size() / 2];
+    EXPECT_LT(std::abs(median), 0.15 * h) << "h = " << h << ": median signed distance " << median << " mm";
+    for (double v : d) EXPECT_LT(std::abs(v), 0.9 * h) << "h = " << h;
+  }
+}
+
+// The display surface is a clean mesh: one vertex per position and no zero-area triangle (the iso-1
+// surface of a 0/1 field has both: many lattice edges end at the same voxel centre).
+TEST(BodySurfacesTest, DisplaySurfaceIsWeldedWithoutDegenerateTriangles) {
+  ShapeSpec track;
+  track.kind = ShapeSpec::Kind::kTrack;
+  track.size_vox = {24, 8, 16};
+  track.track_width_vox = 6;
+  track.track_depth_vox = 3;
+  const VoxelBody fixed("track", MakeShapeGrid(track, 0.5, {0, 0, 0}));
+  const VoxelBody moving = ShapeBody("ellipsoid", ShapeSpec::Kind::kEllipsoid, 7, {0, 8, 0});
+  const BodySurfaces s(fixed, moving, ContactSurface::Build(fixed).options(), false);
+  for (const TriangleMesh* m : {&s.fixed_G(), &s.moving_G()}) {
+    ASSERT_FALSE(m->triangles.empty());
+    const CleanedMesh c = CleanMesh(*m);
+    EXPECT_EQ(c.welded_vertices, 0);
+    EXPECT_EQ(c.dropped_triangles, 0);
+    EXPECT_EQ(c.mesh.vertices.size(), m->vertices.size());
+  }
 }
 
 TEST(TransformsCsvTest, ReadsRowsAndRejectsBadOnes) {

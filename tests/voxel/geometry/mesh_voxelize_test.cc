@@ -428,7 +428,7 @@ TEST(MeshVoxelizeTest, BadArgumentsAreErrors) {
   VoxelizeOptions options;
   options.mesh_name = "b.stl";
   EXPECT_EQ(VoxelizeMesh(box, 0.0, options).error().ToString(),
-            "b.stl: voxel size must be a positive finite number of mm, got 0.000000");
+            "b.stl: voxel size must be a positive finite number of mm, got 0");
   EXPECT_EQ(VoxelizeMesh(box, std::nan(""), options).error().message.substr(0, 30),
             "voxel size must be a positive ");
   EXPECT_EQ(VoxelizeMesh(TriangleMesh{}, 0.5, options).error().ToString(),
@@ -440,7 +440,7 @@ TEST(MeshVoxelizeTest, BadArgumentsAreErrors) {
             "b.stl: vertex 3 has a non-finite coordinate");
   options.max_dim = 100;
   EXPECT_EQ(VoxelizeMesh(box, 0.01, options).error().ToString(),
-            "b.stl: the mesh spans 202 voxels of 0.010000 mm along x, more than the limit of 100");
+            "b.stl: the mesh spans 202 voxels of 0.01 mm along x, more than the limit of 100");
   options.max_dim = 1 << 16;
   options.max_voxels = 1000;
   EXPECT_EQ(VoxelizeMesh(box, 0.1, options).error().ToString(),

@@ -83,14 +83,20 @@ TEST(SurfaceIo, PlyRoundTripWithAndWithoutScalar) {
     EXPECT_EQ(header.rfind("ply\nformat binary_little_endian 1.0\n", 0), 0u);
     EXPECT_NE(header.find("element vertex 4\n"), std::string::npos);
     EXPECT_NE(header.find("element face 4\n"), std::string::npos);
-    EXPECT_EQ(header.find("property float contact\n") != std::string::npos, scalar);
+    // The scalar as RGB vertex colours (what VTK's reader and ParaView keep) and as MeshLab's `quality`.
+    EXPECT_EQ(header.find("property uchar red\nproperty uchar green\nproperty uchar blue\nproperty float quality\n") !=
+                  std::string::npos,
+              scalar);
     size_t at = end + std::strlen("end_header\n");
-    const size_t stride = scalar ? 16 : 12;
+    const size_t stride = scalar ? 19 : 12;
     ASSERT_EQ(s.size(), at + stride * 4 + 13 * 4);
+    const PlyOptions defaults;
     for (int v = 0; v < 4; ++v) {
       for (int a = 0; a < 3; ++a) EXPECT_EQ(F32(s, at + stride * v + 4 * a), mesh.vertices[v][a]);
       if (scalar) {
-        EXPECT_EQ(F32(s, at + stride * v + 12), mesh.vertex_scalar[v]);
+        const auto& rgb = mesh.vertex_scalar[v] >= 0.5f ? defaults.marked_rgb : defaults.base_rgb;
+        for (int k = 0; k < 3; ++k) EXPECT_EQ(static_cast<uint8_t>(s[at + stride * v + 12 + k]), rgb[k]) << v;
+        EXPECT_EQ(F32(s, at + stride * v + 15), mesh.vertex_scalar[v]);
       }
     }
     at += stride * 4;
