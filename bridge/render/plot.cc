@@ -320,9 +320,10 @@ std::vector<PlotPanel> PathDofPanels(std::span<const PathTable> runs, const std:
   return panels;
 }
 
-std::vector<PlotPanel> PathMeasurePanels(std::span<const PathTable> runs, const std::string& step_label) {
+std::vector<PlotPanel> PathMeasurePanels(std::span<const PathTable> runs, const std::string& step_label,
+                                         const std::string& f_label) {
   std::vector<PlotPanel> panels(3);
-  panels[0] = {"criterion f", step_label, "f", {}};
+  panels[0] = {"criterion f", step_label, f_label, {}};
   panels[1] = {"contact area A", step_label, "A (mm#u2#d)", {}};
   panels[2] = {"distance D", step_label, "D (mm)", {}};
   for (const PathTable& run : runs) {

@@ -81,7 +81,9 @@ Expected<PathTable> ReadPathCsv(const std::filesystem::path& file, std::string n
 /// series per run. `step_label` names the x axis, e.g. "roll (deg)".
 std::vector<PlotPanel> PathDofPanels(std::span<const PathTable> runs, const std::string& step_label);
 
-/// Panels for the measures: f, A (mm²) and D (mm) against the step, one series per run.
-std::vector<PlotPanel> PathMeasurePanels(std::span<const PathTable> runs, const std::string& step_label);
+/// Panels for the measures: f, A (mm²) and D (mm) against the step, one series per run. `f_label`
+/// is f's axis label with its unit (PLplot text escapes), e.g. "f = A/D (mm)".
+std::vector<PlotPanel> PathMeasurePanels(std::span<const PathTable> runs, const std::string& step_label,
+                                         const std::string& f_label = "f");
 
 }  // namespace jointsynth

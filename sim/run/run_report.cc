@@ -8,16 +8,19 @@
 #include <memory>
 #include <optional>
 #include <sstream>
+#include <string_view>
 
 #include <nlohmann/json.hpp>
 
 #include "sim/run/body_surfaces.h"
+#include "bridge/render/caption.h"
 #include "bridge/render/renderer.h"
 #include "sim/run/transforms_csv.h"
 #include "bridge/render/video_writer.h"
 #include "voxel/base/xml_escape.h"
 #include "sim/search/contact_evaluator.h"
 #include "voxel/base/atomic_file.h"
+#include "voxel/base/format.h"
 #include "voxel/base/parallel.h"
 
 namespace jointsynth {
@@ -79,7 +82,8 @@ bool Exists(const fs::path& p) {
 
 // index.html. `present(rel)` tells whether run_dir/rel was written.
 std::string IndexHtml(const Scene& scene, const fs::path& run_dir, const RunSummary& run, const PathTable& path,
-                      const std::function<bool(const std::string&)>& present, int frames, bool rendered) {
+                      const std::function<bool(const std::string&)>& present, int frames, bool rendered,
+                      double wall_seconds) {
   const MotionSpec& motion = scene.spec.motion;
   const std::string fixed = scene.fixed.name(), moving = scene.moving.name();
   const bool measure_moving = motion.area_over == AreaOver::kMoving;
@@ -109,8 +113,8 @@ std::string IndexHtml(const Scene& scene, const fs::path& run_dir, const RunSumm
   h << "<p class=\"sub\">Scene <code>" << XmlEscape(run.root.value("scene_file", std::string())) << "</code> &middot; "
     << XmlEscape(run.root.value("command", std::string())) << " (jointsynth " << XmlEscape(run.root.value("version", std::string()))
     << ", method " << XmlEscape(scene.spec.method == Method::kThesis ? "thesis" : "robust") << ") &middot; stepping "
-    << XmlEscape(std::string(DofName(motion.step))) << " from " << Number(DofToFileUnit(motion.step, motion.from), 2)
-    << " to " << Number(DofToFileUnit(motion.step, motion.to), 2) << " by " << Number(DofToFileUnit(motion.step, motion.by), 2)
+    << XmlEscape(std::string(DofName(motion.step))) << " from " << FormatDouble(motion.StepValueInFileUnit(motion.from))
+    << " to " << FormatDouble(motion.StepValueInFileUnit(motion.to)) << " by " << FormatDouble(motion.StepValueInFileUnit(motion.by))
     << " " << XmlEscape(std::string(DofUnit(motion.step)));
   if (!run.root.value("complete", true)) h << " &middot; <b>incomplete run</b> (continue with --resume)";
   h << "</p>\n<div class=\"top\">\n";
@@ -161,21 +165,32 @@ std::string IndexHtml(const Scene& scene, const fs::path& run_dir, const RunSumm
     h << "<tr><td>axis</td><td>undefined</td></tr>\n<tr><td colspan=\"2\" class=\"note\">"
       << XmlEscape(a.is_object() ? a.value("reason", std::string()) : std::string()) << "</td></tr>\n";
   }
-  h << "</table>\n<p class=\"note\">One axis fitted to all steps, pointing anterior. Inclination: its angle above "
-       "the horizontal plane (perpendicular to superior). Deviation: the angle of its horizontal projection from "
-       "anterior, positive towards medial. Dispersion: RMS angle between the step-to-step helical axes and the "
-       "fitted axis.</p>\n";
+  h << "</table>\n";
+  if (a.is_object() && a.contains("direction") && a["direction"].is_array()) {
+    h << "<p class=\"note\">One axis fitted to all steps, pointing anterior. Inclination: its angle above "
+         "the horizontal plane (perpendicular to superior). Deviation: the angle of its horizontal projection from "
+         "anterior, positive towards medial. Dispersion: RMS angle between the step-to-step helical axes and the "
+         "fitted axis.</p>\n";
+    if (!IsAngular(motion.step))
+      h << "<p class=\"note\"><b>Caveat:</b> this run steps a translation (" << XmlEscape(StepAxisLabel(motion))
+        << "), not a rotation. The fitted axis describes only the small rotations the search found along the way; "
+           "it is not the axis of a rotation the run imposed, and its direction can be poorly defined.</p>\n";
+  } else {
+    h << "<p class=\"note\">No axis: it needs at least two feasible steps between which the moving body "
+         "rotates measurably.</p>\n";
+  }
   h << "<h2>Run</h2>\n<table class=\"kv\">\n"
     << "<tr><td>steps (feasible / done / planned)</td><td>" << JsonNumber(t, "feasible_steps", 0) << " / "
     << JsonNumber(t, "steps", 0) << " / " << JsonNumber(t, "steps_planned", 0) << "</td></tr>\n"
     << "<tr><td>contact evaluations</td><td>" << JsonNumber(t, "evaluations", 0) << " ("
     << JsonNumber(t, "evaluations_per_step", 1) << " per step)</td></tr>\n"
-    << "<tr><td>time in steps</td><td>" << JsonNumber(t, "seconds_in_steps", 2, " s") << " ("
-    << JsonNumber(t, "seconds_per_step", 2, " s") << " per step)</td></tr>\n"
-    << "<tr><td>wall time of the run</td><td>" << JsonNumber(t, "seconds_this_invocation", 2, " s") << "</td></tr>\n"
+    << "<tr><td>time in steps</td><td>" << FormatDuration(t.value("seconds_in_steps", 0.0)) << " ("
+    << FormatDuration(t.value("seconds_per_step", 0.0)) << " per step)</td></tr>\n"
+    << "<tr><td>wall time (search and this report)</td><td>" << FormatDuration(wall_seconds) << "</td></tr>\n"
     << "<tr><td>threads</td><td>" << JsonNumber(run.root, "threads", 0) << "</td></tr>\n"
     << "<tr><td>criterion</td><td>"
-    << (motion.criterion == Criterion::kHamilton ? "f = A / D (Hamilton)" : "f = A (contact area)") << "</td></tr>\n"
+    << CriterionLabel(motion, false) << (motion.criterion == Criterion::kHamilton ? " (Hamilton)" : " (contact area)")
+    << "</td></tr>\n"
     << "</table>\n<p class=\"note\">Files: " << link("path.csv", "path.csv") << " &middot; "
     << link("transforms.csv", "transforms.csv") << " &middot; " << link("run.json", "run.json") << " &middot; "
     << link("scene.toml", "scene.toml") << "</p>\n</div>\n</div>\n";
@@ -199,8 +214,8 @@ std::string IndexHtml(const Scene& scene, const fs::path& run_dir, const RunSumm
        "(mm, degrees); V the overlap volume (mm&sup3;), D its depth (mm), A the contact area (mm&sup2;), f the "
        "criterion. Infeasible steps in red.</p>\n<div class=\"scroll\"><table>\n<tr>";
   for (const char* c : {"step", "x (mm)", "y (mm)", "z (mm)", "roll (&deg;)", "pitch (&deg;)", "yaw (&deg;)",
-                        "V (mm&sup3;)", "D (mm)", "A (mm&sup2;)", "f", "iterations", "evaluations", "stop", "s"})
-    h << "<th>" << c << "</th>";
+                        "V (mm&sup3;)", "D (mm)", "A (mm&sup2;)", "f", "iterations", "evaluations", "stop", "time"})
+    h << "<th>" << (std::string_view(c) == "f" ? CriterionLabel(motion, false) : std::string(c)) << "</th>";
   h << "</tr>\n";
   for (size_t i = 0; i < path.rows(); ++i) {
     const bool feasible = std::isfinite(path.f[i]);
@@ -209,9 +224,15 @@ std::string IndexHtml(const Scene& scene, const fs::path& run_dir, const RunSumm
     h << "<td>" << Number(path.volume_mm3[i], 3) << "</td><td>" << Number(path.D_mm[i], 3) << "</td><td>"
       << Number(path.area_mm2[i], 2) << "</td><td>" << Number(path.f[i], 3) << "</td><td>" << path.iterations[i]
       << "</td><td>" << path.evaluations[i] << "</td><td>" << XmlEscape(path.stop_reason[i]) << "</td><td>"
-      << Number(path.seconds[i], 2) << "</td></tr>\n";
+      << FormatDuration(path.seconds[i]) << "</td></tr>\n";
   }
-  h << "</table></div>\n<p class=\"note\">Made by jointsynth from this folder's files; every link is relative, so "
+  h << "</table></div>\n<p class=\"note\" id=\"stop-legend\"><b>stop</b> (stop_reason): "
+       "<code>converged</code> the optimiser met its tolerance; "
+       "<code>max_iterations</code> it used every iteration allowed ([optimizer] max_iterations) and stopped "
+       "there; <code>line_search_stalled</code> no step along the search direction improved f, so the pose is "
+       "the best found; <code>infeasible</code> no pose at this step reaches the contact volume V0 (empty "
+       "measures); <code>grid</code> the exhaustive search's best grid point. Any other value is printed as "
+       "run.json and path.csv give it.</p>\n<p class=\"note\">Made by jointsynth from this folder's files; every link is relative, so "
        "the folder can be moved or shared as a whole.</p>\n</body>\n</html>\n";
   return h.str();
 }
@@ -230,6 +251,20 @@ std::string StepCaption(const Scene& scene, double step, const PathTable* path) 
     break;
   }
   return text;
+}
+
+std::string CriterionLabel(const MotionSpec& motion, bool plplot) {
+  if (motion.criterion == Criterion::kHamilton) return "f = A/D (mm)";
+  return plplot ? "f = A (mm#u2#d)" : "f = A (mm&sup2;)";
+}
+
+std::string FormatDuration(double seconds) {
+  if (!std::isfinite(seconds) || seconds < 0) return "";
+  char buffer[64];
+  if (seconds < 1) std::snprintf(buffer, sizeof buffer, "%.3g ms", 1000 * seconds);
+  else if (seconds < 100) std::snprintf(buffer, sizeof buffer, "%.3g s", seconds);
+  else std::snprintf(buffer, sizeof buffer, "%.0f s", seconds);
+  return buffer;
 }
 
 std::string StepAxisLabel(const MotionSpec& motion) {
@@ -258,6 +293,12 @@ Expected<FrameRenderStats> RenderPathFrames(const Scene& scene, std::span<const 
   render_options.camera.view = *view;
   render_options.camera.anatomy = {scene.spec.anatomy.superior, scene.spec.anatomy.anterior, scene.spec.anatomy.medial};
   render_options.focus_W = surfaces.WorldBounds(motions);  // one camera for every frame
+  // One caption size for every frame: the largest that fits the widest caption.
+  std::vector<std::string> captions;
+  for (const PathFrame& f : frames) captions.push_back(f.caption);
+  Expected<int> caption_px = CaptionPixelSize(captions, options.width, DefaultCaptionPixels(options.height));
+  if (!caption_px.ok()) return caption_px.error();
+  render_options.caption_px = *caption_px;
 
   const int threads = std::clamp<int>(options.threads, 1, static_cast<int>(frames.size()));
   std::vector<std::unique_ptr<Renderer>> renderers;
@@ -299,7 +340,7 @@ Expected<FrameRenderStats> RenderPathFrames(const Scene& scene, std::span<const 
 
 Expected<std::vector<fs::path>> WritePathPlots(std::span<const PathTable> runs, const std::string& step_label,
                                                const fs::path& out_dir, PlotFormat format, int width_px,
-                                               int height_px, const std::string& title) {
+                                               int height_px, const std::string& title, const std::string& f_label) {
   JOINTSYNTH_DEMAND(!runs.empty());
   std::error_code ec;
   fs::create_directories(out_dir, ec);
@@ -308,7 +349,7 @@ Expected<std::vector<fs::path>> WritePathPlots(std::span<const PathTable> runs, 
   const std::string ext = format == PlotFormat::kSvg ? "svg" : "png";
   std::vector<fs::path> written;
   for (const auto& [file, panels] : {std::pair{"dofs." + ext, PathDofPanels(runs, step_label)},
-                                     std::pair{"measures." + ext, PathMeasurePanels(runs, step_label)}}) {
+                                     std::pair{"measures." + ext, PathMeasurePanels(runs, step_label, f_label)}}) {
     Expected<fs::path> w = WritePlot(out_dir / file, panels, options);
     if (!w.ok()) return w.error();
     written.push_back(*w);
@@ -317,6 +358,7 @@ Expected<std::vector<fs::path>> WritePathPlots(std::span<const PathTable> runs, 
 }
 
 Expected<RunReport> WriteRunReport(const Scene& scene, const fs::path& run_dir, const RunReportOptions& options) {
+  const auto report_start = std::chrono::steady_clock::now();
   Expected<PathTable> path = ReadPathCsv(run_dir / "path.csv", RunName(run_dir));
   if (!path.ok()) return path.error();
   Expected<RunSummary> summary = ReadRunJson(run_dir / "run.json");
@@ -375,7 +417,8 @@ Expected<RunReport> WriteRunReport(const Scene& scene, const fs::path& run_dir, 
   const std::string title = scene.moving.name() + " on " + scene.fixed.name() + " (" + RunName(run_dir) + ")";
   for (PlotFormat format : {PlotFormat::kSvg, PlotFormat::kPng}) {
     Expected<std::vector<fs::path>> plots = WritePathPlots(runs, StepAxisLabel(scene.spec.motion), run_dir / "plots",
-                                                           format, options.plot_width, options.plot_height, title);
+                                                           format, options.plot_width, options.plot_height, title,
+                                                           CriterionLabel(scene.spec.motion, true));
     if (!plots.ok()) return plots.error();
     report.files.insert(report.files.end(), plots->begin(), plots->end());
   }
@@ -388,8 +431,12 @@ Expected<RunReport> WriteRunReport(const Scene& scene, const fs::path& run_dir, 
     return rel.find('/') == std::string::npos && rel.rfind("animation", 0) != 0 && rel != "poster.png" && Exists(p);
   };
   report.index_html = run_dir / "index.html";
+  // The wall time includes making this report (measured now: only index.html remains to be written).
+  const double wall_seconds = options.invocation_start
+                                  ? Seconds(*options.invocation_start)
+                                  : summary->totals.value("seconds_this_invocation", 0.0) + Seconds(report_start);
   Expected<bool> ok = WriteFileAtomic(report.index_html, IndexHtml(scene, run_dir, *summary, *path, present,
-                                                                   report.frames, options.render));
+                                                                   report.frames, options.render, wall_seconds));
   if (!ok.ok()) return ok.error();
   report.files.push_back(report.index_html);
   return report;

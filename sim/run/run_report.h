@@ -22,7 +22,9 @@
 // This header does not include bridge/renderer.h (its AnatomicalFrame clashes with sim/axis_fit.h's),
 // so that sim/run_files.h users can include it; images are forward-declared.
 
+#include <chrono>
 #include <filesystem>
+#include <optional>
 #include <functional>
 #include <span>
 #include <string>
@@ -52,6 +54,14 @@ std::string StepCaption(const Scene& scene, double step, const PathTable* path);
 
 /// The stepped DOF as an axis label, e.g. "horizontal (mm)".
 std::string StepAxisLabel(const MotionSpec& motion);
+
+/// f's name with its unit: "f = A/D (mm)" (Hamilton) or "f = A (mm²)" (contact area); `plplot`
+/// spells the superscript for PLplot ("mm#u2#d"), else as HTML ("mm&sup2;").
+std::string CriterionLabel(const MotionSpec& motion, bool plplot);
+
+/// A duration for people: "3.1 ms", "52 ms", "1.25 s", "73.4 s", "412 s" (three significant digits,
+/// in ms below one second).
+std::string FormatDuration(double seconds);
 
 /// The frames of a run folder: one per row of run_dir/transforms.csv (the feasible steps), captioned
 /// with StepCaption(path). Errors: transforms.csv's (missing, malformed).
@@ -88,7 +98,8 @@ Expected<std::vector<std::filesystem::path>> WritePathPlots(std::span<const Path
                                                             const std::string& step_label,
                                                             const std::filesystem::path& out_dir,
                                                             PlotFormat format, int width_px, int height_px,
-                                                            const std::string& title);
+                                                            const std::string& title,
+                                                            const std::string& f_label = "f");
 
 struct RunReportOptions {
   bool render = true;                // false: no animation and no poster (plots and page only)
@@ -96,6 +107,10 @@ struct RunReportOptions {
   FrameRenderOptions frames;         // size, view, threads, msaa
   int fps = 8;                       // animation frames per second
   int plot_width = 1200, plot_height = 900;
+  /// When the invocation that made the run started (simulate's own start): the page's wall time is
+  /// measured from it to the moment index.html is written, so it includes making the report.
+  /// nullopt: from the start of WriteRunReport, added to run.json's seconds_this_invocation.
+  std::optional<std::chrono::steady_clock::time_point> invocation_start;
   /// Progress: called after each rendered frame (done, total). May be empty.
   std::function<void(size_t done, size_t total)> on_frame;
 };

@@ -5,6 +5,7 @@ jointsynth_add_gtest(studio_tests
   LIBS jointsynth_studio PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
   LABELS unit)
 include(studio_e2e/studio_e2e.cmake)
+include(report_e2e/report_e2e.cmake)
 # The `jointsynth` executable end to end (label unit; the long kill-and-resume case is `validate`).
 jointsynth_add_gtest(cli_tests
   SOURCES

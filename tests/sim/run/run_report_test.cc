@@ -188,8 +188,15 @@ TEST_F(RunReportTest, PageShowsRunJsonAxisAndTotals) {
   EXPECT_FALSE(fs::exists(dir_ / "animation.gif"));
   const std::string html = ReadText(dir_ / "index.html");
   for (const char* text : {"(0.6000, 0.0000, 0.8000)", "12.34&deg;", "-36.87&deg;", "0.50&deg;", "41.00&deg;",
-                           "4 / 5 / 5", "1234 (246.8 per step)", "9.88 s", "10.50 s", "(1.00, 2.00, 3.00)"})
+                           "4 / 5 / 5", "1234 (246.8 per step)", "9.88 s (1.98 s per step)", "(1.00, 2.00, 3.00)"})
     EXPECT_NE(html.find(text), std::string::npos) << text;
+  // The wall time includes making the report: run.json's 10.5 s plus this call's own time.
+  const std::string wall = "wall time (search and this report)</td><td>";
+  const size_t at = html.find(wall);
+  ASSERT_NE(at, std::string::npos);
+  const double wall_s = std::stod(html.substr(at + wall.size()));
+  EXPECT_GE(wall_s, 10.5);
+  EXPECT_LT(wall_s, 10.5 + 60);
   EXPECT_EQ(html.find("animation.gif"), std::string::npos);  // nothing rendered: not linked
   EXPECT_NE(html.find("rendering skipped"), std::string::npos);
 }
