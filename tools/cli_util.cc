@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdarg>
 #include <cstdio>
 #include <sstream>
 
@@ -47,8 +48,55 @@ Expected<LabelImage> ReadStartLabels(const ScalarImage& image, const std::string
 }
 
 int ReportError(const Error& error) {
-  std::fprintf(stderr, "jointsynth: %s\n", error.ToString().c_str());
+  std::fprintf(stderr, "%s%s\n", MessagePrefix().c_str(), error.ToString().c_str());
   return kExitBadInput;
+}
+
+Expected<bool> RefuseSegmentationVolume(const std::string& in, const std::string& out, bool labels) {
+  const auto seg = [](const std::string& p) {
+    const std::string suffix = ".seg.nrrd";
+    return p.size() >= suffix.size() && p.compare(p.size() - suffix.size(), suffix.size(), suffix) == 0;
+  };
+  if (seg(out))
+    return Error{out, 0, "OUT",
+                 "cannot write a .seg.nrrd: its 3D Slicer segment keys (names, colours) would be lost; write "
+                 ".nrrd or .nii.gz with --labels, or re-run `jointsynth segment` on the new volume"};
+  if (seg(in) && !labels)
+    return Error{in, 0, "--labels", "a .seg.nrrd is a label map: pass --labels (nearest neighbour, integer labels)"};
+  return true;
+}
+
+namespace {
+std::string& Prefix() {
+  static std::string prefix = "jointsynth: ";
+  return prefix;
+}
+}  // namespace
+
+void SetCommandName(std::string_view name) { Prefix() = "jointsynth " + std::string(name) + ": "; }
+
+const std::string& MessagePrefix() { return Prefix(); }
+
+void Note(const char* format, ...) {
+  char buffer[4096];
+  va_list args;
+  va_start(args, format);
+  std::vsnprintf(buffer, sizeof buffer, format, args);
+  va_end(args);
+  std::string line = MessagePrefix() + buffer;
+  if (line.empty() || line.back() != '\n') line += '\n';
+  std::fputs(line.c_str(), stderr);
+}
+
+int ExitForParse(const CLI::App& app, const CLI::ParseError& e) {
+  if (e.get_exit_code() == 0) {  // --help, --version: CLI11 prints them to stdout
+    app.exit(e);
+    return kExitOk;
+  }
+  std::string what = e.what();
+  while (!what.empty() && (what.back() == '\n' || what.back() == ' ')) what.pop_back();
+  Note("%s (see %s --help)", what.c_str(), app.get_name().c_str());
+  return kExitUsage;
 }
 
 ProgressBar::ProgressBar(std::string label)

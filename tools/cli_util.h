@@ -4,6 +4,9 @@
 #include <chrono>
 #include <optional>
 #include <string>
+#include <string_view>
+
+#include <CLI/CLI.hpp>
 
 #include "sim/scene/pose.h"
 #include "voxel/base/error.h"
@@ -14,7 +17,7 @@ namespace jointsynth::tools {
 /// "x,y,z,roll,pitch,yaw" in mm and degrees → a PoseVector in mm and radians. nullopt if malformed.
 std::optional<PoseVector> ParsePoseArgument(const std::string& text);
 
-/// Prints "jointsynth: <error>" as one line on stderr and returns kExitBadInput.
+/// Prints "jointsynth <command>: <error>" as one line on stderr and returns kExitBadInput.
 int ReportError(const Error& error);
 
 /// The label map a segmentation starts from (segment, studio): read from `labels_path` and checked
@@ -37,5 +40,24 @@ class ProgressBar {
   bool drawn_ = false;
   std::chrono::steady_clock::time_point start_;
 };
+
+// ---------------------------------------------------------------------------------------------------
+// CLI manners, the same in every command: results on stdout; progress, logs, warnings and errors on
+// stderr, each line starting "jointsynth <command>: ".
+
+/// resample and reformat cannot carry a 3D Slicer segmentation's Segment* keys: an OUT ending in
+/// .seg.nrrd is refused (field "OUT"), and so is an IN ending in .seg.nrrd without --labels (its
+/// labels would be interpolated as floats; field "--labels"). One-line errors naming the file.
+Expected<bool> RefuseSegmentationVolume(const std::string& in, const std::string& out, bool labels);
+
+/// Names the running subcommand (main does this before dispatching).
+void SetCommandName(std::string_view name);
+/// "jointsynth <command>: " ("jointsynth: " before a command is known).
+const std::string& MessagePrefix();
+/// One line on stderr: MessagePrefix(), then printf-style text, then '\n' (added if missing).
+void Note(const char* format, ...) __attribute__((format(printf, 1, 2)));
+/// For `catch (const CLI::ParseError& e)`: --help and --version print to stdout and give kExitOk;
+/// a usage error is one prefixed line on stderr and kExitUsage.
+int ExitForParse(const CLI::App& app, const CLI::ParseError& e);
 
 }  // namespace jointsynth::tools

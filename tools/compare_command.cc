@@ -34,7 +34,7 @@ int CompareMain(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? kExitOk : kExitUsage;
+    return ExitForParse(app, e);
   }
   const std::filesystem::path dir(out_dir);
   if (std::filesystem::exists(dir / "compare.md") && !force)

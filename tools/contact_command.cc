@@ -31,7 +31,7 @@ int ContactMain(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? kExitOk : kExitUsage;
+    return ExitForParse(app, e);
   }
 
   SceneLoadOptions load;
@@ -43,7 +43,7 @@ int ContactMain(int argc, char** argv) {
   if (!pose_text.empty()) {
     const std::optional<PoseVector> parsed = ParsePoseArgument(pose_text);
     if (!parsed) {
-      std::fprintf(stderr, "jointsynth contact: --pose: expected 6 comma-separated numbers "
+      Note("--pose: expected 6 comma-separated numbers "
                            "x,y,z,roll,pitch,yaw (mm, degrees), got '%s'\n", pose_text.c_str());
       return kExitUsage;
     }
@@ -89,7 +89,7 @@ int ContactMain(int argc, char** argv) {
     }
   }
   if (solved && !m.feasible) {
-    std::fprintf(stderr, "jointsynth contact: infeasible pose: %s\n", m.reason.c_str());
+    Note("infeasible pose: %s\n", m.reason.c_str());
     return kExitInfeasible;
   }
   return kExitOk;

@@ -3,6 +3,7 @@
 #include <cstring>
 #include <iterator>
 
+#include "tools/cli_util.h"
 #include "tools/command.h"
 
 namespace jointsynth::tools {
@@ -54,7 +55,8 @@ constexpr Command kCommands[] = {
 int main(int argc, char** argv) {
   using namespace jointsynth::tools;
   const auto usage = [](std::FILE* out) {
-    std::fprintf(out, "usage: jointsynth COMMAND [options]   (jointsynth COMMAND --help for details)\n\ncommands:\n");
+    std::fprintf(out, "usage: jointsynth COMMAND [options]   (jointsynth COMMAND --help for details)\n"
+                      "       jointsynth --version | -V\n\ncommands:\n");
     for (const Command& c : kCommands) std::fprintf(out, "  %-12s %s\n", c.name, c.summary);
   };
   if (argc < 2) {
@@ -65,9 +67,13 @@ int main(int argc, char** argv) {
     usage(stdout);
     return kExitOk;
   }
+  if (!std::strcmp(argv[1], "--version") || !std::strcmp(argv[1], "-V")) return VersionMain(argc - 1, argv + 1);
   for (const Command& c : kCommands)
-    if (!std::strcmp(argv[1], c.name)) return c.run(argc - 1, argv + 1);
-  std::fprintf(stderr, "jointsynth: unknown command '%s'\n", argv[1]);
+    if (!std::strcmp(argv[1], c.name)) {
+      SetCommandName(c.name);  // every message of the command starts "jointsynth <command>: "
+      return c.run(argc - 1, argv + 1);
+    }
+  Note("unknown command '%s'", argv[1]);
   usage(stderr);
   return kExitUsage;
 }

@@ -34,7 +34,7 @@ int PhantomMain(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? kExitOk : kExitUsage;
+    return ExitForParse(app, e);
   }
   if (large) options.dims = {256, 256, 86};
   std::error_code ec;

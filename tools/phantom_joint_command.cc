@@ -49,7 +49,7 @@ int PhantomJointMain(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? kExitOk : kExitUsage;
+    return ExitForParse(app, e);
   }
 
   options.kind = kind == "torus" ? ScrewKind::kTorus : ScrewKind::kBarrel;

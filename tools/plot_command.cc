@@ -29,7 +29,7 @@ int PlotMain(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? kExitOk : kExitUsage;
+    return ExitForParse(app, e);
   }
   Expected<PlotFormat> format = ParsePlotFormat(format_name);
   if (!format.ok()) return ReportError(format.error());
@@ -47,7 +47,7 @@ int PlotMain(int argc, char** argv) {
     const std::string label = StepAxisLabel(spec->motion);
     if (step_label.empty()) step_label = label;
     else if (label != step_label)
-      std::fprintf(stderr, "jointsynth plot: warning: the runs step different DOFs (%s, %s)\n", step_label.c_str(),
+      Note("warning: the runs step different DOFs (%s, %s)\n", step_label.c_str(),
                    label.c_str());
     Expected<PathTable> table = ReadPathCsv(fs::path(dir) / "path.csv", name_of(dir));
     if (!table.ok()) return ReportError(table.error());

@@ -57,7 +57,7 @@ int ReformatMain(int argc, char** argv) {
   std::string in, out, axes;
   bool labels = false, force = false;
   app.add_option("IN", in, "input volume (file, or a folder holding one DICOM series)")->required();
-  app.add_option("OUT", out, "output volume (.nii, .nii.gz, .nrrd, .seg.nrrd, .mha)")->required();
+  app.add_option("OUT", out, "output volume (.nii, .nii.gz, .nrrd, .mha; not .seg.nrrd, whose segment keys would be lost)")->required();
   app.add_option("--axes", axes,
                  "new i,j,k axes as old axes, e.g. x,-z,y (new j = old z reversed); or 'lps' to "
                  "align i, j, k with Left, Posterior, Superior (sagittal plane = j-k)")
@@ -67,8 +67,9 @@ int ReformatMain(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? kExitOk : kExitUsage;
+    return ExitForParse(app, e);
   }
+  if (Expected<bool> ok = RefuseSegmentationVolume(in, out, labels); !ok) return ReportError(ok.error());
   std::error_code ec;
   if (!force && std::filesystem::exists(out, ec)) {
     return ReportError(Error{out, 0, "", "exists; pass --force to overwrite it"});

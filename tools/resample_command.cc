@@ -44,7 +44,7 @@ int Run(const std::string& in, const std::string& out, double voxel_mm, Reader r
               b.dims.y(), b.dims.z(), b.spacing_mm.x(), b.dims.x() * b.spacing_mm.x(),
               b.dims.y() * b.spacing_mm.y(), b.dims.z() * b.spacing_mm.z(),
               std::is_same_v<ImageT, LabelImage> ? "nearest neighbour" : "trilinear");
-  std::fprintf(stderr, "read %.0f ms, resample %.0f ms, write %.0f ms\n", ms(t0, t1), ms(t1, t2), ms(t2, t3));
+  Note("read %.0f ms, resample %.0f ms, write %.0f ms\n", ms(t0, t1), ms(t1, t2), ms(t2, t3));
   return kExitOk;
 }
 
@@ -59,16 +59,17 @@ int ResampleMain(int argc, char** argv) {
   double voxel_mm = 0;
   bool labels = false, force = false;
   app.add_option("IN", in, "input volume (file, or a folder holding one DICOM series)")->required();
-  app.add_option("OUT", out, "output volume (.nii, .nii.gz, .nrrd, .seg.nrrd, .mha)")->required();
+  app.add_option("OUT", out, "output volume (.nii, .nii.gz, .nrrd, .mha; not .seg.nrrd, whose segment keys would be lost)")->required();
   app.add_option("--voxel-mm", voxel_mm, "cubic voxel edge h in mm (default: the smallest input spacing)");
   app.add_flag("--labels", labels, "treat the volume as a label map: nearest neighbour, uint16 output");
   app.add_flag("--force", force, "overwrite OUT if it exists");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? kExitOk : kExitUsage;
+    return ExitForParse(app, e);
   }
   if (voxel_mm < 0) return ReportError(Error{"", 0, "--voxel-mm", "must be > 0 mm"});
+  if (Expected<bool> ok = RefuseSegmentationVolume(in, out, labels); !ok) return ReportError(ok.error());
   std::error_code ec;
   if (!force && std::filesystem::exists(out, ec)) {
     return ReportError(Error{out, 0, "", "exists; pass --force to overwrite it"});

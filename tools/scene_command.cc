@@ -27,7 +27,7 @@ int SceneMain(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? kExitOk : kExitUsage;
+    return ExitForParse(app, e);
   }
 
   SceneLoadOptions options;

@@ -11,6 +11,7 @@
 
 #include "tools/cli_util.h"
 #include "tools/command.h"
+#include "voxel/base/format.h"
 #include "voxel/segmentation/seg_script.h"
 #include "voxel/segmentation/seg_session.h"
 #include "voxel/segmentation/segmentation_io.h"
@@ -32,15 +33,17 @@ int SegmentMain(int argc, char** argv) {
                  "ITK-SNAP .label.txt is written alongside")
       ->required();
   app.add_option("--labels", labels_path, "start from this label map (default: all background)");
-  app.add_flag("--force", force, "overwrite --out if it exists");
+  app.add_flag("--force", force, "overwrite --out and its .label.txt if they exist");
+  app.footer(kSegScriptFormatHelp);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? kExitOk : kExitUsage;
+    return ExitForParse(app, e);
   }
   std::error_code ec;
-  if (!force && std::filesystem::exists(out_path, ec))
-    return ReportError(Error{out_path, 0, "", "exists already (pass --force to overwrite it)"});
+  for (const std::string& path : {out_path, LabelDescriptionPath(out_path)})
+    if (!force && std::filesystem::exists(path, ec))
+      return ReportError(Error{path, 0, "", "exists already (pass --force to overwrite it)"});
 
   Expected<SegScript> script = ReadSegScript(script_path);
   if (!script) return ReportError(script.error());
@@ -56,8 +59,8 @@ int SegmentMain(int argc, char** argv) {
     return ReportError(ok.error());
   int64_t marked = 0;
   for (const uint16_t l : session.labels().data) marked += l != 0;
-  std::fprintf(stderr, "segment: %zu entries replayed in %.3f s; %lld labelled voxels\n", script->entries.size(),
-               seconds, static_cast<long long>(marked));
+  Note("%zu entries replayed in %s s; %lld labelled voxels", script->entries.size(), FormatShort(seconds, 3).c_str(),
+       static_cast<long long>(marked));
   std::printf("%s\n%s\n", out_path.c_str(), LabelDescriptionPath(out_path).c_str());
   return kExitOk;
 }

@@ -43,7 +43,7 @@ int RunSearch(int argc, char** argv, SearchKind kind) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? kExitOk : kExitUsage;
+    return ExitForParse(app, e);
   }
   const auto t0 = std::chrono::steady_clock::now();
   SceneLoadOptions load;
@@ -57,7 +57,7 @@ int RunSearch(int argc, char** argv, SearchKind kind) {
     Expected<std::vector<StepRecord>> earlier = ReadRunForResume(dir, *scene);
     if (!earlier.ok()) return ReportError(earlier.error());
     done = std::move(earlier).value();
-    std::fprintf(stderr, "jointsynth: resuming %s after %zu finished steps\n", dir.c_str(), done.size());
+    Note("resuming %s after %zu finished steps\n", dir.c_str(), done.size());
   } else if (std::filesystem::exists(dir / "path.csv") && !force) {
     return ReportError(Error{(dir / "path.csv").string(), 0, "",
                              "an earlier run is there; pass --resume to continue it or --force to replace it"});
@@ -78,10 +78,7 @@ int RunSearch(int argc, char** argv, SearchKind kind) {
   options.max_new_steps = max_steps;
   options.on_step = [&](const std::vector<StepRecord>& steps, size_t total) {
     const StepRecord& s = steps.back();
-    const Dof step = scene->spec.motion.step;
-    std::string detail = std::string(DofName(step)) + "=" +
-                         FormatDouble(DofToFileUnit(step, s.step_value)) + " " + std::string(DofUnit(step));
-    detail += s.measures.feasible ? "  f=" + FormatDouble(s.measures.f) : "  infeasible";
+    const std::string detail = StepProgressText(scene->spec.motion, s);
     progress.Update(steps.size(), total, detail);
     info.complete = steps.size() == total;
     info.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -102,6 +99,7 @@ int RunSearch(int argc, char** argv, SearchKind kind) {
   if (!no_report) {
     RunReportOptions report_options;
     report_options.frames.threads = threads;
+    report_options.invocation_start = t0;  // the page's wall time includes the report
     ProgressBar render_progress("report");
     report_options.on_frame = [&](size_t frames_done, size_t frames_total) {
       render_progress.Update(frames_done, frames_total, "rendering");

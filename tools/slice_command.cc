@@ -66,10 +66,10 @@ int SliceMain(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? kExitOk : kExitUsage;
+    return ExitForParse(app, e);
   }
   const auto usage_error = [](const std::string& message) {
-    std::fprintf(stderr, "jointsynth slice: %s\n", message.c_str());
+    Note("%s\n", message.c_str());
     return kExitUsage;
   };
   SliceRenderOptions o;
@@ -117,7 +117,7 @@ int SliceMain(int argc, char** argv) {
   Expected<RgbImage> rgb = RenderSlice(*image, labels_path.empty() ? nullptr : &*labels, o);
   if (!rgb) return ReportError(rgb.error());
   if (Expected<bool> ok = WritePng(out_path, *rgb); !ok) return ReportError(ok.error());
-  std::fprintf(stderr, "slice: %s %d → %s (%d × %d)\n", plane_name.c_str(), index, out_path.c_str(), rgb->width,
+  Note("%s %d → %s (%d × %d)\n", plane_name.c_str(), index, out_path.c_str(), rgb->width,
                rgb->height);
   return kExitOk;
 }

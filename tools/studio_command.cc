@@ -54,10 +54,10 @@ int StudioMain(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? kExitOk : kExitUsage;
+    return ExitForParse(app, e);
   }
   if (port < 0 || port > 65535) {
-    std::fprintf(stderr, "jointsynth studio: --port: expected 0 … 65535\n");
+    Note("--port: expected 0 … 65535\n");
     return kExitUsage;
   }
   if (out_path.empty()) out_path = labels_path.empty() ? Stem(volume_path) + "_labels.seg.nrrd" : labels_path;
@@ -92,7 +92,7 @@ int StudioMain(int argc, char** argv) {
   });
   std::printf("http://127.0.0.1:%d/\n", *bound);
   std::fflush(stdout);
-  std::fprintf(stderr, "studio: saving to %s, ops log %s; Ctrl-C stops\n", out_path.c_str(), ops_log.c_str());
+  Note("saving to %s, ops log %s; Ctrl-C stops\n", out_path.c_str(), ops_log.c_str());
   server.Run();
   // Wake the waiter if Run ended for another reason.
   pthread_kill(waiter.native_handle(), SIGTERM);

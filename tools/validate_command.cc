@@ -37,11 +37,11 @@ int ValidateMain(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? kExitOk : kExitUsage;
+    return ExitForParse(app, e);
   }
   if (phantoms) {
     if (out_dir.empty()) {
-      std::fprintf(stderr, "jointsynth validate: --phantoms needs --out DIR for the phantoms and runs\n");
+      Note("--phantoms needs --out DIR for the phantoms and runs\n");
       return kExitUsage;
     }
     PhantomValidationOptions po;
@@ -52,7 +52,7 @@ int ValidateMain(int argc, char** argv) {
       if (("," + kinds + ",").find("," + std::string(ScrewKindName(c.kind)) + ",") != std::string::npos)
         selected.push_back(c);
     if (selected.empty()) {
-      std::fprintf(stderr, "jointsynth validate: --kinds: expected barrel and/or torus, got '%s'\n", kinds.c_str());
+      Note("--kinds: expected barrel and/or torus, got '%s'\n", kinds.c_str());
       return kExitUsage;
     }
     po.cases = selected;

@@ -21,6 +21,7 @@
 
 #include "tools/cli_util.h"
 #include "tools/command.h"
+#include "voxel/base/format.h"
 #include "voxel/geometry/mesh_io.h"
 #include "voxel/geometry/mesh_voxelize.h"
 #include "voxel/imaging/volume_io.h"
@@ -48,13 +49,13 @@ int VoxelizeMain(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? kExitOk : kExitUsage;
+    return ExitForParse(app, e);
   }
   if (!(voxel_mm > 0) || !std::isfinite(voxel_mm)) {
-    return ReportError(Error{"", 0, "--voxel-mm", "expected a finite number > 0, got " + std::to_string(voxel_mm)});
+    return ReportError(Error{"", 0, "--voxel-mm", "expected a finite number > 0, got " + FormatDouble(voxel_mm)});
   }
   if (!(scale > 0) || !std::isfinite(scale)) {
-    return ReportError(Error{"", 0, "--scale", "expected a finite number > 0, got " + std::to_string(scale)});
+    return ReportError(Error{"", 0, "--scale", "expected a finite number > 0, got " + FormatDouble(scale)});
   }
   if (threads < 0) return ReportError(Error{"", 0, "--threads", "expected an integer >= 0"});
   std::error_code ec;

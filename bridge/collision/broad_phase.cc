@@ -1,4 +1,5 @@
 #include "bridge/collision/broad_phase.h"
+#include "voxel/base/format.h"
 
 #include <algorithm>
 #include <cmath>
@@ -46,7 +47,7 @@ std::string CheckInputs(const VoxelBody& fixed, const VoxelBody& moving, const C
     return "the bodies' voxel sizes differ (" + std::to_string(fixed.voxel_mm()) + " and " +
            std::to_string(moving.voxel_mm()) + " mm)";
   if (!(o.reach_vox >= 0) || !std::isfinite(o.reach_vox))
-    return "reach_vox must be finite and ≥ 0, got " + std::to_string(o.reach_vox);
+    return "reach_vox must be finite and ≥ 0, got " + FormatDouble(o.reach_vox);
   return "";
 }
 

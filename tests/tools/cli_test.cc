@@ -14,7 +14,11 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <cstdlib>
 #include <fstream>
+#include <map>
+#include <regex>
+#include <set>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -343,7 +347,9 @@ TEST_F(CliSimulate, RunFolderFiles) {
     ASSERT_EQ(f.size(), width) << path[i];
     // The step column is the stepped DOF (horizontal, mm) and, for a horizontal step, equals x.
     EXPECT_NEAR(std::stod(f[0]), 0.8 * static_cast<double>(i - 1), 1e-9);
-    EXPECT_EQ(f[1], f[0]);
+    // x keeps full precision (from + k·by, bitwise as before); the step prints as the scene writes it.
+    EXPECT_NEAR(std::stod(f[1]), std::stod(f[0]), 1e-12);
+    EXPECT_LE(f[0].size(), 4u) << f[0];  // 0, 0.8, ..., 12: one decimal at most
     const std::string& stop = f[13];
     EXPECT_TRUE(stop == "converged" || stop == "max_iterations" || stop == "line_search_stalled" ||
                 stop == "infeasible")
@@ -517,7 +523,7 @@ TEST_F(CliCompare, BothMethodsSideBySideWithOverlaidPlots) {
   // compare.csv: one header and one row per step (16), both methods' columns.
   const std::vector<std::string> csv = Lines(ReadFile(out / "compare.csv"));
   ASSERT_EQ(csv.size(), 17u);
-  EXPECT_EQ(csv[0].rfind("horizontal_mm,thesis_horizontal_mm", 0), 0u) << csv[0];
+  EXPECT_EQ(csv[0].rfind("step,thesis_x_mm,thesis_y_mm,thesis_z_mm,thesis_roll_deg", 0), 0u) << csv[0];
   EXPECT_NE(csv[0].find("robust_decision"), std::string::npos);
   const std::string md = ReadFile(out / "compare.md");
   EXPECT_NE(md.find("| inclination (deg) |"), std::string::npos);
@@ -534,6 +540,60 @@ TEST_F(CliCompare, BothMethodsSideBySideWithOverlaidPlots) {
 // render (run and scene modes), export in every format, plot and compare. The bundled §5.1 scenes name
 // method = "thesis", so each of these would otherwise only ever see the thesis method's surfaces.
 
+// README.md's "### Run folders" section: every file it names (`name.ext`, `folder/`) against the
+// entries of `run`, both ways, and every documented header (`name.csv`: `a,b,c`) against the file's
+// first line. So the README and the run folders cannot drift apart.
+void ExpectReadmeRunFoldersMatch(const fs::path& run) {
+  const std::string readme = ReadFile(kSourceDir / "README.md");
+  const size_t begin = readme.find("### Run folders");
+  ASSERT_NE(begin, std::string::npos) << "README.md has no \"### Run folders\" section";
+  const size_t end = readme.find("\n## ", begin);
+  const std::string section = readme.substr(begin, end - begin);
+  std::set<std::string> documented;
+  std::map<std::string, std::string> headers;
+  const std::regex name(R"(^[a-z_]+\.(csv|json|toml|txt|gif|mp4|png|html)$|^[a-z_]+/$)");
+  for (const std::string& line : Lines(section)) {
+    std::vector<std::string> ticks;
+    for (size_t at = line.find('`'); at != std::string::npos; at = line.find('`', at)) {
+      const size_t close = line.find('`', at + 1);
+      if (close == std::string::npos) break;
+      ticks.push_back(line.substr(at + 1, close - at - 1));
+      at = close + 1;
+    }
+    for (size_t i = 0; i < ticks.size(); ++i) {
+      if (std::regex_match(ticks[i], name)) documented.insert(ticks[i]);
+      // "- `name`: `a,b,c`": a documented header line.
+      if (i + 1 < ticks.size() && line.rfind("- `" + ticks[i] + "`: `" + ticks[i + 1] + "`", 0) == 0 &&
+          ticks[i + 1].find(',') != std::string::npos)
+        headers[ticks[i]] = ticks[i + 1];
+    }
+  }
+  std::set<std::string> written;
+  for (const fs::directory_entry& e : fs::directory_iterator(run))
+    written.insert(e.path().filename().string() + (e.is_directory() ? "/" : ""));
+  EXPECT_EQ(documented, written) << "README.md's Run folders section vs the run folder " << run;
+  EXPECT_TRUE(headers.count("path.csv") && headers.count("transforms.csv")) << headers.size();
+  for (const auto& [file, header] : headers) EXPECT_EQ(Lines(ReadFile(run / file)).at(0), header) << file;
+}
+
+// VTK's own readers (python3-vtk9) on the export: the .vtp's points and `contact` array, and the
+// .ply's RGB colours red exactly on the patch; no duplicated point and no zero-area cell. Skipped
+// when python3-vtk9 is missing, except under CI=true, where it must be there (install_deps.sh).
+void ExpectVtkReadsTheExport(const fs::path& vtp_dir, const fs::path& ply_dir) {
+  const char* ci = std::getenv("CI");
+  const bool in_ci = ci && std::string(ci) == "true";
+  // Debian's python3, where python3-vtk9 installs (a python3 earlier on PATH may be another one).
+  const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+  if (std::system((python + " -c 'import vtkmodules.vtkIOPLY, numpy' >/dev/null 2>&1").c_str()) != 0) {
+    if (in_ci) ADD_FAILURE() << "python3-vtk9 is missing (tools/install_deps.sh installs it)";
+    else std::fprintf(stderr, "[  SKIPPED ] VTK reader checks: python3-vtk9 not installed\n");
+    return;
+  }
+  const std::string command = python + " " + (kSourceDir / "tests" / "tools" / "vtk_read_export.py").string() + " " +
+                              vtp_dir.string() + " " + ply_dir.string();
+  EXPECT_EQ(std::system(command.c_str()), 0) << command;
+}
+
 class CliDefaultMethod : public CliTest {
  protected:
   // cube_over_sphere.toml with its method line removed (so the default applies) and 3 steps.
@@ -543,8 +603,11 @@ class CliDefaultMethod : public CliTest {
     const size_t at = text.find(method);
     EXPECT_NE(at, std::string::npos);
     text.erase(at, method.size());
-    const std::string to = "to = 12.0";
-    text.replace(text.find(to), to.size(), "to = 1.6");
+    // from −0.7 by 0.8: the stepped values −0.7, 0.1, 0.9 are 0.10000000000000009 and
+    // 0.9000000000000001 as from + k·by, which the files must not show.
+    const std::string from = "from = 0.0", to = "to = 12.0";
+    text.replace(text.find(from), from.size(), "from = -0.7");
+    text.replace(text.find(to), to.size(), "to = 0.9");
     const fs::path scene = dir() / "default_method.toml";
     WriteFile(scene, text);
     return scene;
@@ -587,6 +650,34 @@ TEST_F(CliDefaultMethod, SimulateWithReportRenderExportPlotCompare) {
     EXPECT_EQ(e.exit_code, 0) << format << ": " << e.err;
     EXPECT_TRUE(fs::exists(out) && !fs::is_empty(out)) << format;
   }
+  // The stepped values as the scene writes them, in every file that prints them.
+  const std::vector<std::string> steps = {"-0.7", "0.1", "0.9"};
+  const auto first_column = [&](const fs::path& csv) {
+    std::vector<std::string> column;
+    const std::vector<std::string> lines = Lines(ReadFile(csv));
+    for (size_t i = 1; i < lines.size(); ++i) column.push_back(Split(lines[i])[0]);
+    return column;
+  };
+  EXPECT_EQ(first_column(run / "path.csv"), steps);
+  EXPECT_EQ(first_column(run / "transforms.csv"), steps);
+  std::vector<std::string> timesteps;
+  for (const std::string& line : Lines(ReadFile(dir() / "export_vtp" / "path.pvd")))
+    if (const size_t at = line.find("timestep=\""); at != std::string::npos && line.find("part=\"1\"") != std::string::npos)
+      timesteps.push_back(line.substr(at + 10, line.find('"', at + 10) - at - 10));
+  EXPECT_EQ(timesteps, steps);
+  // PLY: the patch as RGB vertex colours plus a scalar (VTK's reader drops any other property).
+  const std::string ply = ReadFile(dir() / "export_ply" / "fixed_0000.ply");
+  EXPECT_NE(ply.find("property uchar red\nproperty uchar green\nproperty uchar blue\n"), std::string::npos);
+  // An existing export needs --force; the error is one line with the command's prefix.
+  const ProcessResult again = Run({"export", run.string(), "--format", "stl", "--out", (dir() / "export_stl").string()});
+  EXPECT_EQ(again.exit_code, 1);
+  EXPECT_EQ(Lines(again.err).size(), 1u) << again.err;
+  EXPECT_EQ(again.err.rfind("jointsynth export: ", 0), 0u) << again.err;
+  EXPECT_EQ(Run({"export", run.string(), "--format", "stl", "--out", (dir() / "export_stl").string(), "--force"}).exit_code, 0);
+  // Third-party readers (VTK's PLY and VTP readers, python3-vtk9): skipped without them, except in CI.
+  ExpectVtkReadsTheExport(dir() / "export_vtp", dir() / "export_ply");
+  // The README's "Run folders" section matches the files this run wrote.
+  ExpectReadmeRunFoldersMatch(run);
 
   // plot, and compare (both methods on the default-method scene).
   const ProcessResult plot = Run({"plot", run.string(), "--out", (dir() / "plots").string()});
@@ -598,6 +689,73 @@ TEST_F(CliDefaultMethod, SimulateWithReportRenderExportPlotCompare) {
   EXPECT_TRUE(fs::exists(dir() / "compare" / "compare.md"));
 
   ExpectNoTemporaries(dir());
+
+  // compare.csv prints the steps as path.csv does.
+  EXPECT_EQ(first_column(dir() / "compare" / "compare.csv"), steps);
+}
+
+// ---------------------------------------------------------------------------------------------------
+// CLI manners: --version, one error prefix, --force, resample/reformat of a .seg.nrrd, the ops-script
+// format in segment --help.
+
+using CliManners = CliTest;
+
+TEST_F(CliManners, VersionFlags) {
+  for (const char* flag : {"--version", "-V"}) {
+    const ProcessResult r = Run({flag});
+    EXPECT_EQ(r.exit_code, 0) << flag << ": " << r.err;
+    EXPECT_EQ(r.out.rfind("jointsynth ", 0), 0u) << r.out;
+    EXPECT_EQ(Lines(r.out).size(), 1u) << r.out;
+    EXPECT_TRUE(r.err.empty()) << r.err;
+  }
+}
+
+TEST_F(CliManners, ErrorsAreOneLineWithTheCommandsPrefix) {
+  const ProcessResult bad_input = Run({"scene", (dir() / "missing.toml").string()});
+  EXPECT_EQ(bad_input.exit_code, 1);
+  EXPECT_EQ(Lines(bad_input.err).size(), 1u) << bad_input.err;
+  EXPECT_EQ(bad_input.err.rfind("jointsynth scene: ", 0), 0u) << bad_input.err;
+  const ProcessResult bad_usage = Run({"render", "--no-such-option"});
+  EXPECT_EQ(bad_usage.exit_code, 2);
+  EXPECT_EQ(Lines(bad_usage.err).size(), 1u) << bad_usage.err;
+  EXPECT_EQ(bad_usage.err.rfind("jointsynth render: ", 0), 0u) << bad_usage.err;
+  EXPECT_TRUE(bad_usage.out.empty()) << bad_usage.out;
+  // A value given in an error is printed as given, not as "%f" would print it.
+  const ProcessResult small = Run({"voxelize", (dir() / "missing.stl").string(), (dir() / "x.nii.gz").string(),
+                                   "--voxel-mm", "-1e-9"});
+  EXPECT_EQ(small.exit_code, 1);
+  EXPECT_NE(small.err.find("got -1e-09"), std::string::npos) << small.err;
+}
+
+TEST_F(CliManners, SegNrrdIsRefusedByResampleAndReformatAndSegmentNeedsForce) {
+  const fs::path volume = dir() / "phantom.nii.gz", labels = dir() / "labels.nii";
+  ASSERT_EQ(Run({"phantom", volume.string(), "--labels-out", labels.string()}).exit_code, 0);
+  // Writing a .seg.nrrd would lose 3D Slicer's Segment* keys: refused, one line naming the file.
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"resample", labels.string(), (dir() / "r.seg.nrrd").string(), "--labels"},
+        std::vector<std::string>{"reformat", labels.string(), (dir() / "f.seg.nrrd").string(), "--axes", "x,-z,y",
+                                 "--labels"}}) {
+    const ProcessResult r = Run(args);
+    EXPECT_EQ(r.exit_code, 1) << args[0] << ": " << r.out;
+    EXPECT_EQ(Lines(r.err).size(), 1u) << r.err;
+    EXPECT_NE(r.err.find(".seg.nrrd"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(args[2])) << args[2];
+  }
+  // segment: the ops-script format is in --help; an existing .label.txt needs --force.
+  const ProcessResult help = Run({"segment", "--help"});
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_NE(help.out.find("tool = \"grow\""), std::string::npos) << help.out;
+  const fs::path script = dir() / "ops.toml", out = dir() / "seg.seg.nrrd", txt = dir() / "seg.label.txt";
+  WriteFile(script, "version = 1\n");
+  ASSERT_EQ(Run({"segment", volume.string(), "--script", script.string(), "--out", out.string()}).exit_code, 0);
+  ASSERT_TRUE(fs::exists(txt));
+  fs::remove(out);
+  WriteFile(txt, "mine\n");
+  const ProcessResult again = Run({"segment", volume.string(), "--script", script.string(), "--out", out.string()});
+  EXPECT_EQ(again.exit_code, 1);
+  EXPECT_NE(again.err.find("seg.label.txt"), std::string::npos) << again.err;
+  EXPECT_EQ(ReadFile(txt), "mine\n");
+  EXPECT_EQ(Run({"segment", volume.string(), "--script", script.string(), "--out", out.string(), "--force"}).exit_code, 0);
 }
 
 }  // namespace

@@ -1,4 +1,5 @@
 #include "voxel/contact/contact_area.h"
+#include "voxel/base/format.h"
 
 #include <algorithm>
 #include <cmath>
@@ -11,9 +12,9 @@ namespace jointsynth {
 
 std::optional<std::string> CheckContactAreaOptions(const ContactAreaOptions& options) {
   if (!(options.iso > 0 && options.iso <= 1))
-    return "iso: expected 0 < iso <= 1 on the 0/1 occupancy field, got " + std::to_string(options.iso);
+    return "iso: expected 0 < iso <= 1 on the 0/1 occupancy field, got " + FormatDouble(options.iso);
   if (!(options.field_vox > 0 && std::isfinite(options.field_vox)))
-    return "field_vox: expected a positive number of voxels, got " + std::to_string(options.field_vox);
+    return "field_vox: expected a positive number of voxels, got " + FormatDouble(options.field_vox);
   if (options.perimeter != 6 && options.perimeter != 18 && options.perimeter != 26)
     return "perimeter: expected 6, 18 or 26, got " + std::to_string(options.perimeter);
   return std::nullopt;

@@ -41,6 +41,33 @@
 
 namespace jointsynth {
 
+/// The format above, as `jointsynth segment --help` prints it (and the README's "Segmentation ops
+/// scripts" section shows).
+inline constexpr const char* kSegScriptFormatHelp =
+    "Ops script format (TOML):\n"
+    "  version = 1\n"
+    "  [[structure]]              # optional; without any, the default structures\n"
+    "  label = 4                  # 1 ... 65535\n"
+    "  name  = \"talus cartilage\"  # one line\n"
+    "  color = [0.3, 0.9, 0.3]    # RGB in [0, 1]\n"
+    "  alpha = 0.5                # blending opacity in [0, 1]\n"
+    "  [[op]]                     # one per tool application, replayed in order\n"
+    "  tool = \"grow\"              # paint | grow | grow_distance | grow_threshold | undo | redo\n"
+    "  plane = \"sagittal\"         # sagittal | coronal | axial | 3d\n"
+    "  slice = 40                 # optional; must equal seed[fixed axis]; not with \"3d\"\n"
+    "  seed = [40, 100, 120]      # voxel index i, j, k\n"
+    "  structure = 4              # a label value, or a structure's name\n"
+    "  deviation = 2.0            # grow, grow_distance\n"
+    "  statistics = \"window\"      # grow, grow_distance: \"window\" or \"marked\"\n"
+    "  window = 2                 # statistics = \"window\": half-width in voxels\n"
+    "  radius_mm = 3.0            # paint, grow_distance\n"
+    "  lower = 100.0              # grow_threshold\n"
+    "  upper = 200.0              # grow_threshold\n"
+    "  overwrite = false          # may relabel other structures\n"
+    "\"undo\" and \"redo\" take no other keys; a key a tool does not use is an error. A later\n"
+    "[[structure]] with the same label replaces the earlier one. A studio session's --ops-log is\n"
+    "such a script.\n";
+
 struct ScriptEntry {
   enum class Kind { kApply, kUndo, kRedo };
   Kind kind = Kind::kApply;

@@ -1,4 +1,5 @@
 #include "voxel/segmentation/segmentation.h"
+#include "voxel/base/format.h"
 
 #include <algorithm>
 #include <cmath>
@@ -153,17 +154,17 @@ Expected<bool> ValidateSegmentationOp(const ScalarImage& image, const LabelImage
   if (op.label == 0) return OpError("structure", "label 0 is the background, expected ≥ 1");
   const bool uses_radius = op.tool == SegTool::kPaint || op.tool == SegTool::kGrowDistance;
   if (uses_radius && !(std::isfinite(op.radius_mm) && op.radius_mm > 0.0))
-    return OpError("radius_mm", "expected a finite number > 0, got " + std::to_string(op.radius_mm));
+    return OpError("radius_mm", "expected a finite number > 0, got " + FormatDouble(op.radius_mm));
   if (op.tool == SegTool::kGrow || op.tool == SegTool::kGrowDistance) {
     if (!(std::isfinite(op.deviation) && op.deviation >= 0.0))
-      return OpError("deviation", "expected a finite number ≥ 0, got " + std::to_string(op.deviation));
+      return OpError("deviation", "expected a finite number ≥ 0, got " + FormatDouble(op.deviation));
     if (op.statistics == GrowStatistics::kWindow && (op.window_vox < 0 || op.window_vox > 1000))
       return OpError("window", "expected 0 … 1000 voxels, got " + std::to_string(op.window_vox));
   }
   if (op.tool == SegTool::kGrowThreshold &&
       !(std::isfinite(op.lower) && std::isfinite(op.upper) && op.lower <= op.upper))
-    return OpError("lower", "expected finite lower ≤ upper, got " + std::to_string(op.lower) + " and " +
-                                std::to_string(op.upper));
+    return OpError("lower", "expected finite lower ≤ upper, got " + FormatDouble(op.lower) + " and " +
+                                FormatDouble(op.upper));
   return true;
 }
 
