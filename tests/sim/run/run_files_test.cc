@@ -71,8 +71,14 @@ TEST(StepValueFormat, BinaryFractionsPrintAsWritten) {
   for (size_t k = 0; k < got.size(); ++k) {
     // The independent number: the k-th decimal −0.7 + k/10, formatted by hand.
     const int tenths = -7 + static_cast<int>(k);
-    std::string want = tenths == 0 ? "0" : (tenths < 0 ? "-" : "") + std::string("0.") + std::to_string(std::abs(tenths));
-    if (std::abs(tenths) == 10) want = tenths < 0 ? "-1" : "1";
+    // Appended, not "literal" + std::string (GCC 12 warns -Wrestrict on that, an error in CI).
+    std::string want;
+    if (tenths == 0) {
+      want = "0";
+    } else {
+      if (tenths < 0) want.append("-");
+      want.append("0.").append(std::to_string(std::abs(tenths)));
+    }
     EXPECT_EQ(got[k], want) << "step " << k;
   }
 }
