@@ -50,7 +50,7 @@ int PhantomJointMain(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? kExitOk : kExitUsage;
+    return ExitForParse(app, e);
   }
 
   if (seed < 0) return ReportError(Error{"", 0, "--seed", "expected an integer >= 0, got " + std::to_string(seed)});

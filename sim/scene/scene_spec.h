@@ -89,6 +89,16 @@ struct MotionSpec {
   /// ankle mortise. Empty (the default): every DOF but the stepped one and vertical is free. The
   /// robust method only: a thesis scene that names it is refused.
   std::vector<Dof> held;
+  /// The digits after the point that `from` and `by` carry as written in the scene (file units), set
+  /// by the parser; −1 (a spec built in code): taken from the values themselves.
+  int value_decimals = -1;
+
+  /// value_decimals, or the larger count of decimals of `from` and `by` in file units.
+  int StepDecimals() const;
+  /// A stepped value (internal units) in the file's unit, rounded to StepDecimals(): how path.csv,
+  /// transforms.csv, compare.csv and .pvd print the step (−7.5, not −7.499999999999999). Printing
+  /// only: the search uses the exact from + k·by.
+  double StepValueInFileUnit(double value) const;
 };
 
 struct ContactVolumeSpec {
