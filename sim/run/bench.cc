@@ -75,17 +75,19 @@ Expected<std::vector<BenchCase>> RunBench(const std::filesystem::path& scene_fil
 std::string FormatBenchTable(const std::vector<BenchCase>& cases, const std::string& scene_name) {
   std::string out = "jointsynth bench " + scene_name + " (wall clock; includes whatever else runs on the machine)\n\n";
   out += "| |";
-  for (const BenchCase& c : cases) out += " " + c.config.label + " (" + std::to_string(c.config.threads) + " thr) |";
+  for (const BenchCase& c : cases)
+    out.append(" ").append(c.config.label).append(" (").append(std::to_string(c.config.threads)).append(" thr) |");
   if (cases.size() >= 2) out += " last / first |";
   out += "\n|---|";
   for (size_t i = 0; i < cases.size() + (cases.size() >= 2); ++i) out += "---|";
   out += "\n";
   const auto row = [&](const std::string& name, auto value, const char* format) {
-    out += "| " + name + " |";
-    for (const BenchCase& c : cases) out += " " + Format(format, static_cast<double>(value(c))) + " |";
+    // Appends only: GCC 12's -Wrestrict misfires on `"literal" + std::string` at -O3.
+    out.append("| ").append(name).append(" |");
+    for (const BenchCase& c : cases) out.append(" ").append(Format(format, static_cast<double>(value(c)))).append(" |");
     if (cases.size() >= 2) {
       const double a = static_cast<double>(value(cases.front())), b = static_cast<double>(value(cases.back()));
-      out += " " + (a > 0 ? Format("%.2f×", b / a) : std::string("–")) + " |";
+      out.append(" ").append(a > 0 ? Format("%.2f×", b / a) : std::string("–")).append(" |");
     }
     out += "\n";
   };

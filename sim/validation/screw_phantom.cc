@@ -500,8 +500,9 @@ Expected<ScrewPhantom> MakeScrewPhantom(const ScrewPhantomOptions& options) {
   }
   // The label map's size, checked before it is allocated (a tiny voxel_mm made std::bad_alloc).
   {
-    const Eigen::Vector3d n = mhi.array().ceil() - mlo.array().floor() + 5;
-    if (std::string problem = GridSizeProblem(n.x(), n.y(), n.z(), kMaxBodyVoxels); !problem.empty())
+    const Eigen::Vector3d size_vox = mhi.array().ceil() - mlo.array().floor() + 5;
+    if (std::string problem = GridSizeProblem(size_vox.x(), size_vox.y(), size_vox.z(), kMaxBodyVoxels);
+        !problem.empty())
       return OptionError("voxel_mm", "a voxel of " + Num(h) + " mm makes " + problem);
   }
   const Eigen::Vector3i lo = (mlo.array().floor() - 2).cast<int>();

@@ -125,26 +125,35 @@ Expected<bool> WriteAtomic(const Image<T>& image, const std::string& path) {
 //    bytes, which match with probability 2⁻³²);
 //  - otherwise decompress the whole stream once and require it to end properly (zlib checks the
 //    trailer's CRC and length): slower, but exact, and it accepts unusual but intact files.
+// Reads the NIfTI-1 header's fields at byte offsets, in the file's byte order (`swap`: the other one).
+struct NiftiFieldReader {
+  const unsigned char* h;
+  bool swap;
+  int16_t I16(int off) const {
+    uint16_t v;
+    std::memcpy(&v, h + off, 2);
+    if (swap) v = static_cast<uint16_t>((v >> 8) | (v << 8));
+    return static_cast<int16_t>(v);
+  }
+  float F32(int off) const {
+    uint32_t v;
+    std::memcpy(&v, h + off, 4);
+    if (swap) v = __builtin_bswap32(v);
+    float x;
+    std::memcpy(&x, &v, 4);
+    return x;
+  }
+};
+
 std::optional<uint64_t> NiftiStreamLength(gzFile gz) {
   unsigned char h[352];
   if (gzread(gz, h, sizeof h) != static_cast<int>(sizeof h)) return std::nullopt;
   int32_t sizeof_hdr;
   std::memcpy(&sizeof_hdr, h, 4);
   const bool swap = sizeof_hdr != 348;
-  const auto i16 = [&](int off) {
-    uint16_t v;
-    std::memcpy(&v, h + off, 2);
-    if (swap) v = static_cast<uint16_t>((v >> 8) | (v << 8));
-    return static_cast<int16_t>(v);
-  };
-  const auto f32 = [&](int off) {
-    uint32_t v;
-    std::memcpy(&v, h + off, 4);
-    if (swap) v = __builtin_bswap32(v);
-    float f;
-    std::memcpy(&f, &v, 4);
-    return f;
-  };
+  const NiftiFieldReader field{h, swap};
+  const auto i16 = [&](int off) { return field.I16(off); };
+  const auto f32 = [&](int off) { return field.F32(off); };
   if (swap && __builtin_bswap32(static_cast<uint32_t>(sizeof_hdr)) != 348) return std::nullopt;
   if (std::memcmp(h + 344, "n+1", 4) != 0) return std::nullopt;  // only single-file NIfTI-1
   const int ndim = i16(40);
@@ -317,20 +326,9 @@ std::optional<Error> CheckNiftiFile(const std::string& path) {
       return fail("sizeof_hdr", "a NIfTI-2 header (540 bytes); only NIfTI-1 is read");
     return fail("sizeof_hdr", "expected 348 (a NIfTI-1 header), got " + std::to_string(sizeof_hdr));
   }
-  const auto i16 = [&](int off) {
-    uint16_t v;
-    std::memcpy(&v, h + off, 2);
-    if (swap) v = static_cast<uint16_t>((v >> 8) | (v << 8));
-    return static_cast<int16_t>(v);
-  };
-  const auto f32 = [&](int off) {
-    uint32_t v;
-    std::memcpy(&v, h + off, 4);
-    if (swap) v = __builtin_bswap32(v);
-    float x;
-    std::memcpy(&x, &v, 4);
-    return x;
-  };
+  const NiftiFieldReader field{h, swap};
+  const auto i16 = [&](int off) { return field.I16(off); };
+  const auto f32 = [&](int off) { return field.F32(off); };
   if (std::memcmp(h + 344, "n+1", 4) != 0) {
     std::string found;
     for (int i = 344; i < 348 && h[i]; ++i) found += std::isprint(h[i]) ? static_cast<char>(h[i]) : '?';
