@@ -39,6 +39,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "voxel/base/anatomical_frame.h"
 #include "voxel/base/error.h"
 #include "voxel/geometry/triangle_mesh.h"
 
@@ -66,13 +67,6 @@ enum class CameraView { kLateral, kMedial, kAnterior, kPosterior, kSuperior, kOb
 Expected<CameraView> ParseCameraView(std::string_view name);
 std::string_view CameraViewName(CameraView view);
 
-/// World directions of the anatomy (scene `[anatomy]`, DESIGN §15). Need not be unit or exactly
-/// orthogonal; they must not be (nearly) parallel.
-struct AnatomicalFrame {
-  Eigen::Vector3d superior_W = Eigen::Vector3d::UnitY();
-  Eigen::Vector3d anterior_W = Eigen::Vector3d::UnitZ();
-  Eigen::Vector3d medial_W = -Eigen::Vector3d::UnitX();
-};
 
 enum class Projection { kPerspective, kOrthographic };
 

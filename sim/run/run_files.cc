@@ -121,11 +121,7 @@ Expected<std::vector<StepRecord>> ParseStateText(const std::string& text, const 
 }
 
 AxisFit FitPathAxis(const Scene& scene, const std::vector<StepRecord>& steps) {
-  AnatomicalFrame frame;
-  frame.superior = scene.spec.anatomy.superior;
-  frame.anterior = scene.spec.anatomy.anterior;
-  frame.medial = scene.spec.anatomy.medial;
-  return FitAxis(FeasibleWorldMotions(scene, steps), scene.origin_W_mm, frame);
+  return FitAxis(FeasibleWorldMotions(scene, steps), scene.origin_W_mm, scene.spec.anatomy);
 }
 
 namespace {

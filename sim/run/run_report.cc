@@ -256,7 +256,7 @@ Expected<FrameRenderStats> RenderPathFrames(const Scene& scene, std::span<const 
   for (const PathFrame& f : frames) motions.push_back(f.motion_W);
   RenderOptions render_options;
   render_options.camera.view = *view;
-  render_options.camera.anatomy = {scene.spec.anatomy.superior, scene.spec.anatomy.anterior, scene.spec.anatomy.medial};
+  render_options.camera.anatomy = scene.spec.anatomy;
   render_options.focus_W = surfaces.WorldBounds(motions);  // one camera for every frame
 
   const int threads = std::clamp<int>(options.threads, 1, static_cast<int>(frames.size()));

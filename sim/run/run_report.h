@@ -19,8 +19,8 @@
 // Every file appears atomically (temp + rename); a failure leaves the files written before it and
 // no temporary file. Frames and files do not depend on the thread count.
 //
-// This header does not include bridge/renderer.h (its AnatomicalFrame clashes with sim/axis_fit.h's),
-// so that sim/run_files.h users can include it; images are forward-declared.
+// This header does not include bridge/render/renderer.h (OSMesa stays behind sim/run); images are
+// forward-declared.
 
 #include <filesystem>
 #include <functional>

@@ -522,13 +522,13 @@ void FrameSection(IO& io, SceneSpec& s) {
 
 template <class IO>
 void AnatomySection(IO& io, SceneSpec& s) {
-  io.Direction("superior", s.anatomy.superior);
-  io.Direction("anterior", s.anatomy.anterior);
-  io.Direction("medial", s.anatomy.medial);
+  io.Direction("superior", s.anatomy.superior_W);
+  io.Direction("anterior", s.anatomy.anterior_W);
+  io.Direction("medial", s.anatomy.medial_W);
   if constexpr (IO::kReading) {
-    CheckOrthogonal(io, "superior", s.anatomy.superior, "anterior", s.anatomy.anterior);
-    CheckOrthogonal(io, "superior", s.anatomy.superior, "medial", s.anatomy.medial);
-    CheckOrthogonal(io, "anterior", s.anatomy.anterior, "medial", s.anatomy.medial);
+    CheckOrthogonal(io, "superior", s.anatomy.superior_W, "anterior", s.anatomy.anterior_W);
+    CheckOrthogonal(io, "superior", s.anatomy.superior_W, "medial", s.anatomy.medial_W);
+    CheckOrthogonal(io, "anterior", s.anatomy.anterior_W, "medial", s.anatomy.medial_W);
   }
 }
 

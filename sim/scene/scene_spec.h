@@ -13,6 +13,7 @@
 #include <Eigen/Core>
 
 #include "sim/scene/pose.h"
+#include "voxel/base/anatomical_frame.h"
 #include "voxel/geometry/shapes.h"
 
 namespace jointsynth {
@@ -54,12 +55,6 @@ struct FrameSpec {
   Eigen::Vector3d horizontal = Eigen::Vector3d::UnitX();
 };
 
-/// Anatomical directions for reporting axes (DESIGN §11), in world coordinates.
-struct AnatomySpec {
-  Eigen::Vector3d superior = Eigen::Vector3d::UnitY();
-  Eigen::Vector3d anterior = Eigen::Vector3d::UnitZ();
-  Eigen::Vector3d medial = -Eigen::Vector3d::UnitX();
-};
 
 enum class Criterion { kHamilton, kContactArea };  // f = A/D, or f = A
 enum class AreaOver { kStatic, kMoving };
@@ -147,7 +142,7 @@ struct SceneSpec {
   Method method = Method::kRobust;
   std::vector<BodySpec> bodies;  // exactly two; use FixedBody()/MovingBody()
   FrameSpec frame;
-  AnatomySpec anatomy;
+  AnatomicalFrame anatomy;  // voxel/base/anatomical_frame.h
   MotionSpec motion;
   ContactVolumeSpec contact_volume;
   ContactAreaSpec contact_area;

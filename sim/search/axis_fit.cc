@@ -71,9 +71,9 @@ HelicalAxis FiniteHelicalAxis(const Eigen::Isometry3d& from_W, const Eigen::Isom
 }
 
 Eigen::Vector3d OrientAnatomically(const Eigen::Vector3d& direction_W, const AnatomicalFrame& frame) {
-  const double a = direction_W.dot(frame.anterior);
-  const double s = direction_W.dot(frame.superior);
-  const double m = direction_W.dot(frame.medial);
+  const double a = direction_W.dot(frame.anterior_W);
+  const double s = direction_W.dot(frame.superior_W);
+  const double m = direction_W.dot(frame.medial_W);
   const bool flip = a < 0 || (a == 0 && (s < 0 || (s == 0 && m < 0)));
   return flip ? Eigen::Vector3d(-direction_W) : direction_W;
 }
@@ -83,15 +83,15 @@ void InclinationDeviation(const Eigen::Vector3d& direction_W, const AnatomicalFr
   JOINTSYNTH_DEMAND(inclination_deg != nullptr && deviation_deg != nullptr);
   JOINTSYNTH_DEMAND(direction_W.allFinite() && direction_W.norm() > 0);
   constexpr double kTol = 1e-6;
-  JOINTSYNTH_DEMAND(std::abs(frame.superior.norm() - 1) < kTol && std::abs(frame.anterior.norm() - 1) < kTol &&
-                    std::abs(frame.medial.norm() - 1) < kTol);
-  JOINTSYNTH_DEMAND(std::abs(frame.superior.dot(frame.anterior)) < kTol &&
-                    std::abs(frame.superior.dot(frame.medial)) < kTol &&
-                    std::abs(frame.anterior.dot(frame.medial)) < kTol);
+  JOINTSYNTH_DEMAND(std::abs(frame.superior_W.norm() - 1) < kTol && std::abs(frame.anterior_W.norm() - 1) < kTol &&
+                    std::abs(frame.medial_W.norm() - 1) < kTol);
+  JOINTSYNTH_DEMAND(std::abs(frame.superior_W.dot(frame.anterior_W)) < kTol &&
+                    std::abs(frame.superior_W.dot(frame.medial_W)) < kTol &&
+                    std::abs(frame.anterior_W.dot(frame.medial_W)) < kTol);
   const Eigen::Vector3d d = OrientAnatomically(direction_W.normalized(), frame);
-  const double s = d.dot(frame.superior);
-  const double a = d.dot(frame.anterior);
-  const double m = d.dot(frame.medial);
+  const double s = d.dot(frame.superior_W);
+  const double a = d.dot(frame.anterior_W);
+  const double m = d.dot(frame.medial_W);
   *inclination_deg = std::atan2(s, std::hypot(a, m)) * kRadToDeg;
   *deviation_deg = std::atan2(m, a) * kRadToDeg;
 }

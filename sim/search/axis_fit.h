@@ -34,6 +34,8 @@
 
 #include <Eigen/Geometry>
 
+#include "voxel/base/anatomical_frame.h"
+
 namespace jointsynth {
 
 /// Rotations smaller than this (radians) have no helical axis.
@@ -54,12 +56,6 @@ HelicalAxis FiniteHelicalAxis(const Eigen::Isometry3d& from_W, const Eigen::Isom
                               const Eigen::Vector3d& reference_W_mm,
                               double min_angle_rad = kDefaultMinHelicalAngleRad);
 
-/// Superior, anterior and medial unit vectors in world coordinates (orthonormal).
-struct AnatomicalFrame {
-  Eigen::Vector3d superior = Eigen::Vector3d::UnitY();
-  Eigen::Vector3d anterior = Eigen::Vector3d::UnitZ();
-  Eigen::Vector3d medial = Eigen::Vector3d::UnitX();
-};
 
 /// An axis as a line, oriented by the rule above, with its anatomical angles.
 struct AxisLine {

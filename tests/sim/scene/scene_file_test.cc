@@ -375,7 +375,7 @@ TEST(SceneFileErrors, NonOrthogonalFrame) {
 TEST(SceneFileErrors, NonOrthogonalAnatomy) {
   // medial along the default superior (+y).
   EXPECT_EQ(ErrorOf(Make("", "[anatomy]\nmedial = [0, -2, 0]\n")),
-            "scenes/x.toml:18: anatomy.medial: not orthogonal to anatomy.superior (cosine -1); expected directions at "
+            "scenes/x.toml:18: anatomy.medial_W: not orthogonal to anatomy.superior_W (cosine -1); expected directions at "
             "90 degrees (|cosine| <= 1e-6)");
 }
 
@@ -434,9 +434,9 @@ TEST(SceneFile, DefaultsAreSceneSpecs) {
   EXPECT_EQ(s.frame.vertical, Eigen::Vector3d::UnitY());
   EXPECT_EQ(s.frame.horizontal, Eigen::Vector3d::UnitX());
   EXPECT_EQ(s.R_WN(), Eigen::Matrix3d::Identity());
-  EXPECT_EQ(s.anatomy.superior, Eigen::Vector3d(0, 1, 0));
-  EXPECT_EQ(s.anatomy.anterior, Eigen::Vector3d(0, 0, 1));
-  EXPECT_EQ(s.anatomy.medial, Eigen::Vector3d(-1, 0, 0));
+  EXPECT_EQ(s.anatomy.superior_W, Eigen::Vector3d(0, 1, 0));
+  EXPECT_EQ(s.anatomy.anterior_W, Eigen::Vector3d(0, 0, 1));
+  EXPECT_EQ(s.anatomy.medial_W, Eigen::Vector3d(-1, 0, 0));
 
   EXPECT_EQ(s.motion.step, Dof::kX);
   EXPECT_EQ(s.motion.from, -2.0);

@@ -115,7 +115,7 @@ TEST(AxisAngles, PhantomConvention) {
   // a left-side frame (medial = −x) mirrors the deviation.
   std::mt19937 rng(11);
   const Eigen::Matrix3d Q = Eigen::AngleAxisd(1.1, RandomUnit(rng)).toRotationMatrix();
-  const AnatomicalFrame turned{Q * frame.superior, Q * frame.anterior, Q * frame.medial};
+  const AnatomicalFrame turned{Q * frame.superior_W, Q * frame.anterior_W, Q * frame.medial_W};
   const Eigen::Vector3d d(std::cos(42 * kDeg) * std::sin(16 * kDeg), std::sin(42 * kDeg),
                           std::cos(42 * kDeg) * std::cos(16 * kDeg));
   double inclination = 0, deviation = 0;
@@ -155,7 +155,7 @@ SyntheticPath MakePath(std::mt19937& rng, const Eigen::Vector3d& n) {
 
 TEST(AxisFit, ExactPathIsRecovered) {
   std::mt19937 rng(2024);
-  const AnatomicalFrame frame;  // superior +y, anterior +z, medial +x
+  const AnatomicalFrame frame{Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitX()};
   for (int trial = 0; trial < 5; ++trial) {
     const SyntheticPath path = MakePath(rng, RandomUnit(rng));
     const AxisFit fit = FitAxis(path.motions, path.origin, frame);
@@ -168,7 +168,7 @@ TEST(AxisFit, ExactPathIsRecovered) {
     EXPECT_LT((fit.point_W_mm - closest).norm(), 1e-9);
     EXPECT_LT(fit.dispersion_deg, 1e-7);
     EXPECT_NEAR(fit.total_rotation_deg, 20.0, 1e-9);
-    EXPECT_GE(fit.direction_W.dot(frame.anterior), 0.0);
+    EXPECT_GE(fit.direction_W.dot(frame.anterior_W), 0.0);
     // The reported angles, computed here from the true axis by the definition.
     const Eigen::Vector3d d = path.n.z() >= 0 ? path.n : Eigen::Vector3d(-path.n);
     EXPECT_NEAR(fit.inclination_deg, std::asin(d.y()) / kDeg, 1e-7);
@@ -184,6 +184,19 @@ TEST(AxisFit, ExactPathIsRecovered) {
     EXPECT_LT(LineAngle(fit.mean_of_steps.direction_W, path.n), 1e-9);
     EXPECT_LT((fit.mean_of_steps.point_W_mm - closest).norm(), 1e-9);
   }
+}
+
+TEST(AxisFit, DefaultFrameIsDesignSection15) {
+  // One AnatomicalFrame for the scene, the axis fit and the renderer: superior +y, anterior +z,
+  // medial −x (DESIGN §15's default [anatomy]). An axis tilted towards +x then deviates laterally.
+  const AnatomicalFrame frame;
+  EXPECT_EQ(frame.superior_W, Eigen::Vector3d(0, 1, 0));
+  EXPECT_EQ(frame.anterior_W, Eigen::Vector3d(0, 0, 1));
+  EXPECT_EQ(frame.medial_W, Eigen::Vector3d(-1, 0, 0));
+  double inclination = 0, deviation = 0;
+  InclinationDeviation(Eigen::Vector3d(std::sin(16 * kDeg), 0, std::cos(16 * kDeg)), frame, &inclination, &deviation);
+  EXPECT_NEAR(inclination, 0.0, 1e-12);
+  EXPECT_NEAR(deviation, -16.0, 1e-12);
 }
 
 TEST(AxisFit, PhantomAxisReportsItsAngles) {

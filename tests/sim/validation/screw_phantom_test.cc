@@ -40,9 +40,9 @@ double LineAngleDeg(const Eigen::Vector3d& x, const Eigen::Vector3d& y) {
 
 AnatomicalFrame PhantomAnatomy() {
   AnatomicalFrame f;
-  f.superior = Eigen::Vector3d::UnitY();
-  f.anterior = Eigen::Vector3d::UnitZ();
-  f.medial = Eigen::Vector3d::UnitX();
+  f.superior_W = Eigen::Vector3d::UnitY();
+  f.anterior_W = Eigen::Vector3d::UnitZ();
+  f.medial_W = Eigen::Vector3d::UnitX();
   return f;
 }
 
@@ -179,7 +179,7 @@ TEST_P(ScrewPhantomScene, LoadsAsTwoDisjointBodiesWithTheAnalyticGroove) {
   EXPECT_NEAR(spec.motion.from, -10 * kDeg, 1e-15);
   EXPECT_NEAR(spec.motion.to, 10 * kDeg, 1e-15);
   EXPECT_NEAR(spec.motion.by, 2.5 * kDeg, 1e-15);
-  EXPECT_EQ(spec.anatomy.medial, Eigen::Vector3d::UnitX());
+  EXPECT_EQ(spec.anatomy.medial_W, Eigen::Vector3d::UnitX());
   EXPECT_EQ(spec.R_WN(), Eigen::Matrix3d::Identity());
   EXPECT_NEAR(spec.contact_volume.v0_mm3, p.v0_mm3, 1e-6 * p.v0_mm3);
   EXPECT_GT(spec.contact_volume.v0_mm3, 0);
