@@ -606,11 +606,6 @@ void ContactAreaSection(IO& io, SceneSpec& s) {
   io.Real("smoothing_vox", s.contact_area.smoothing_vox, kSmoothing);
 }
 
-double DefaultGradientStep(Dof dof) {
-  return IsAngular(dof) ? DofFromFileUnit(dof, OptimizerSpec::kDefaultGradientStepDeg)
-                        : OptimizerSpec::kDefaultGradientStepMm;
-}
-
 template <class IO>
 void OptimizerSection(IO& io, SceneSpec& s) {
   OptimizerSpec& o = s.optimizer;
@@ -628,8 +623,7 @@ void OptimizerSection(IO& io, SceneSpec& s) {
     for (int d = 0; d < kNumDofs; ++d) {
       const Dof dof = Dof(d);
       if (!NotFreeReason(dof, step).empty()) continue;
-      const auto it = o.gradient_step.find(dof);
-      steps[std::string(DofName(dof))] = ToFileUnit(dof, it != o.gradient_step.end() ? it->second : DefaultGradientStep(dof));
+      steps[std::string(DofName(dof))] = ToFileUnit(dof, o.GradientStep(dof));
     }
     io.Set("gradient_step", std::move(steps));
   }

@@ -6,6 +6,15 @@
 
 namespace jointsynth {
 
+double OptimizerSpec::DefaultGradientStep(Dof dof) {
+  return DofFromFileUnit(dof, IsAngular(dof) ? kDefaultGradientStepDeg : kDefaultGradientStepMm);
+}
+
+double OptimizerSpec::GradientStep(Dof dof) const {
+  const auto it = gradient_step.find(dof);
+  return it != gradient_step.end() ? it->second : DefaultGradientStep(dof);
+}
+
 const BodySpec& SceneSpec::FixedBody() const {
   JOINTSYNTH_DEMAND(bodies.size() == 2 && bodies[0].fixed != bodies[1].fixed);
   return bodies[0].fixed ? bodies[0] : bodies[1];

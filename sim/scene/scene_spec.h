@@ -98,10 +98,14 @@ struct ContactAreaSpec {
 
 struct OptimizerSpec {
   /// Central-difference interval s_i per free DOF (internal units). Missing DOFs use
-  /// kDefaultGradientStepMm / kDefaultGradientStepDeg.
+  /// DefaultGradientStep; read it through GradientStep, the one place that applies the default.
   std::map<Dof, double> gradient_step;
   static constexpr double kDefaultGradientStepMm = 0.5;
   static constexpr double kDefaultGradientStepDeg = 1.0;
+  /// kDefaultGradientStepMm, or kDefaultGradientStepDeg in radians for an angular DOF.
+  static double DefaultGradientStep(Dof dof);
+  /// s_i for `dof` (internal units): its gradient_step entry, else DefaultGradientStep(dof).
+  double GradientStep(Dof dof) const;
   double line_step = 1.0;        // scaled units
   double line_accuracy = 0.01;   // scaled units
   double gradient_tol = 1.0e-3;  // |∇f| in scaled units

@@ -52,15 +52,8 @@ PoseVector ComposePose(const PoseVector& base, const std::vector<Dof>& free, con
 FletcherReevesOptions OptimizerOptions(const SceneSpec& spec, const std::vector<Dof>& free) {
   FletcherReevesOptions options;
   options.gradient_step.resize(static_cast<Eigen::Index>(free.size()));
-  for (size_t i = 0; i < free.size(); ++i) {
-    const Dof dof = free[i];
-    const auto it = spec.optimizer.gradient_step.find(dof);
-    options.gradient_step[static_cast<Eigen::Index>(i)] =
-        it != spec.optimizer.gradient_step.end()
-            ? it->second
-            : DofFromFileUnit(dof, IsAngular(dof) ? OptimizerSpec::kDefaultGradientStepDeg
-                                                  : OptimizerSpec::kDefaultGradientStepMm);
-  }
+  for (size_t i = 0; i < free.size(); ++i)
+    options.gradient_step[static_cast<Eigen::Index>(i)] = spec.optimizer.GradientStep(free[i]);
   options.line_step = spec.optimizer.line_step;
   options.line_accuracy = spec.optimizer.line_accuracy;
   options.gradient_tol = spec.optimizer.gradient_tol;

@@ -16,7 +16,6 @@
 #include <cstdlib>
 #include <map>
 #include <memory>
-#include <numbers>
 #include <string>
 #include <utility>
 #include <vector>
@@ -124,9 +123,7 @@ void BM_Gradient(benchmark::State& state) {
   const SceneSpec& spec = c.scene->spec;
   std::vector<PoseVector> poses;
   for (Dof d : FreeDofs(spec.motion)) {
-    double s = static_cast<int>(d) >= static_cast<int>(Dof::kRoll) ? OptimizerSpec::kDefaultGradientStepDeg * std::numbers::pi / 180
-                             : OptimizerSpec::kDefaultGradientStepMm;
-    if (auto it = spec.optimizer.gradient_step.find(d); it != spec.optimizer.gradient_step.end()) s = it->second;
+    const double s = spec.optimizer.GradientStep(d);
     for (double sign : {+1.0, -1.0}) {
       PoseVector p = c.solved;
       p[static_cast<int>(d)] += sign * s;

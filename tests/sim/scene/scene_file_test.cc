@@ -455,6 +455,9 @@ TEST(SceneFile, DefaultsAreSceneSpecs) {
   EXPECT_EQ(s.contact_area.field_vox, 1.0);
   EXPECT_EQ(s.contact_area.perimeter, 26);
   EXPECT_TRUE(s.optimizer.gradient_step.empty());
+  // The one default (scenes/README.md): 0.5 mm, and 1° in radians for an angle.
+  EXPECT_EQ(s.optimizer.GradientStep(Dof::kZ), 0.5);
+  EXPECT_EQ(s.optimizer.GradientStep(Dof::kPitch), M_PI / 180);
   EXPECT_EQ(s.optimizer.line_step, 1.0);
   EXPECT_EQ(s.optimizer.line_accuracy, 0.01);
   EXPECT_EQ(s.optimizer.gradient_tol, 1e-3);
@@ -488,6 +491,8 @@ TEST(SceneFile, AliasesAndDegrees) {
   ASSERT_EQ(s.optimizer.gradient_step.size(), 2u);
   EXPECT_EQ(s.optimizer.gradient_step.at(Dof::kX), 0.25);
   EXPECT_DOUBLE_EQ(s.optimizer.gradient_step.at(Dof::kYaw), 2 * kDeg);
+  EXPECT_EQ(s.optimizer.GradientStep(Dof::kX), 0.25);                 // given
+  EXPECT_DOUBLE_EQ(s.optimizer.GradientStep(Dof::kPitch), 1 * kDeg);  // the default
   ASSERT_EQ(s.exhaustive.ranges.count(Dof::kYaw), 1u);
   EXPECT_DOUBLE_EQ(s.exhaustive.ranges.at(Dof::kYaw).min, -70 * kDeg);
   EXPECT_EQ(s.exhaustive.ranges.at(Dof::kYaw).max, 0.0);
