@@ -175,13 +175,13 @@ std::string ComparisonCsv(const MethodComparison& c, Dof step_dof) {
     out += FormatDouble(DofToFileUnit(step_dof, any->step_value));
     for (const MethodRun* r : {&c.thesis, &c.robust}) {
       if (k >= r->steps.size() || !r->steps[k].measures.feasible) {
-        out += std::string(kNumDofs + 3, ',') + "," + (k < r->steps.size() ? r->steps[k].decision : "");
+        out += std::string(kNumDofs + 3, ',') + "," + (k < r->steps.size() ? std::string(StepDecisionName(r->steps[k].decision)) : "");
         continue;
       }
       const PoseMeasures& m = r->steps[k].measures;
       for (int d = 0; d < kNumDofs; ++d) out += Cat({",", FormatDouble(DofToFileUnit(Dof(d), m.pose[d]))});
       out += Cat({",", FormatDouble(m.f), ",", FormatDouble(m.area_mm2), ",", FormatDouble(m.D_mm), ",",
-                  r->steps[k].decision});
+                  StepDecisionName(r->steps[k].decision)});
     }
     out += "\n";
   }

@@ -10,6 +10,7 @@
 
 #include "sim/scene/scene_file.h"
 #include "voxel/base/atomic_file.h"
+#include "voxel/base/demand.h"
 
 namespace jointsynth {
 
@@ -19,6 +20,37 @@ std::string FormatDouble(double value) {
   const auto r = std::to_chars(buffer, buffer + sizeof buffer, value);
   return std::string(buffer, r.ptr);
 }
+
+namespace {
+constexpr std::pair<StepStop, std::string_view> kStepStopNames[] = {
+    {StepStop::kConverged, "converged"},   {StepStop::kMaxIterations, "max_iterations"},
+    {StepStop::kLineSearchStalled, "line_search_stalled"}, {StepStop::kInfeasible, "infeasible"},
+    {StepStop::kGrid, "grid"},             {StepStop::kPolishFailed, "polish_failed"}};
+constexpr std::pair<StepDecision, std::string_view> kStepDecisionNames[] = {
+    {StepDecision::kWarmStart, "warm_start"}, {StepDecision::kPolished, "polished"},
+    {StepDecision::kCapture, "capture"},      {StepDecision::kPredicted, "predicted"},
+    {StepDecision::kGrid, "grid"},            {StepDecision::kNone, "none"}};
+
+template <class E, size_t N>
+std::string_view NameOf(const std::pair<E, std::string_view> (&names)[N], E value) {
+  for (const auto& [e, name] : names)
+    if (e == value) return name;
+  JOINTSYNTH_DEMAND(false);
+  return "";
+}
+
+template <class E, size_t N>
+std::optional<E> ValueOf(const std::pair<E, std::string_view> (&names)[N], std::string_view text) {
+  for (const auto& [e, name] : names)
+    if (name == text) return e;
+  return std::nullopt;
+}
+}  // namespace
+
+std::string_view StepStopName(StepStop stop) { return NameOf(kStepStopNames, stop); }
+std::string_view StepDecisionName(StepDecision decision) { return NameOf(kStepDecisionNames, decision); }
+std::optional<StepStop> ParseStepStop(std::string_view name) { return ValueOf(kStepStopNames, name); }
+std::optional<StepDecision> ParseStepDecision(std::string_view name) { return ValueOf(kStepDecisionNames, name); }
 
 std::string PathCsv(const MotionSpec& motion, const std::vector<StepRecord>& steps) {
   std::string out = kPathCsvHeader;
@@ -36,7 +68,8 @@ std::string PathCsv(const MotionSpec& motion, const std::vector<StepRecord>& ste
     char seconds[32];
     std::snprintf(seconds, sizeof seconds, "%.4f", s.seconds);
     out.append(",").append(std::to_string(s.iterations)).append(",").append(std::to_string(s.evaluations));
-    out.append(",").append(s.stop_reason).append(",").append(seconds).append(",").append(s.decision).append("\n");
+    out.append(",").append(StepStopName(s.stop_reason)).append(",").append(seconds).append(",");
+    out.append(StepDecisionName(s.decision)).append("\n");
   }
   return out;
 }
@@ -77,7 +110,7 @@ std::string StateText(const std::vector<StepRecord>& steps) {
     for (double v : {m.y_contact_mm, m.y_noncontact_mm, m.D_mm, m.volume_mm3, m.area_mm2, m.f, s.seconds})
       out.append(" ").append(Hex(v));
     for (int v : {s.iterations, s.evaluations, m.overlap_evaluations}) out.append(" ").append(std::to_string(v));
-    out.append(" ").append(s.stop_reason).append(" ").append(s.decision).append("\n");
+    out.append(" ").append(StepStopName(s.stop_reason)).append(" ").append(StepDecisionName(s.decision)).append("\n");
   }
   return out;
 }
@@ -113,8 +146,12 @@ Expected<std::vector<StepRecord>> ParseStateText(const std::string& text, const 
     s.iterations = static_cast<int>(it);
     s.evaluations = static_cast<int>(ev);
     m.overlap_evaluations = static_cast<int>(ov);
-    s.stop_reason = f[18];
-    s.decision = f[19];
+    const std::optional<StepStop> stop = ParseStepStop(f[18]);
+    if (!stop) return Error{file.string(), line_number, "stop_reason", "unknown value '" + f[18] + "'"};
+    const std::optional<StepDecision> decision = ParseStepDecision(f[19]);
+    if (!decision) return Error{file.string(), line_number, "decision", "unknown value '" + f[19] + "'"};
+    s.stop_reason = *stop;
+    s.decision = *decision;
     steps.push_back(std::move(s));
   }
   return steps;

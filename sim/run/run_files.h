@@ -1,9 +1,10 @@
 #pragma once
 // The files of a run folder (DESIGN §9, §15):
 //  - path.csv: one row per step. Header
-//      step,x_mm,y_mm,z_mm,roll_deg,pitch_deg,yaw_deg,volume_mm3,D_mm,area_mm2,f,iterations,evaluations,stop_reason,seconds
+//      step,x_mm,y_mm,z_mm,roll_deg,pitch_deg,yaw_deg,volume_mm3,D_mm,area_mm2,f,iterations,evaluations,stop_reason,seconds,decision
 //    `step` is the stepped DOF's value (mm or degrees); pose columns are relative to the scene's
 //    placement, in the motion frame; an infeasible step has empty pose and measure fields.
+//    stop_reason and decision are StepStopName / StepDecisionName (the only place they become text).
 //    Numbers are printed in the shortest form that reads back to the same double.
 //  - transforms.csv: `step,m00,m01,...,m33`: the rigid motion (row-major 4×4, world mm) applied to the
 //    moving body's placed geometry at each feasible step, for ParaView, OpenSim or MATLAB.
@@ -17,7 +18,9 @@
 // consistent folder that `--resume` continues.
 
 #include <filesystem>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "sim/search/axis_fit.h"
@@ -32,6 +35,14 @@ inline constexpr const char* kPathCsvHeader =
 
 /// The shortest decimal text that reads back to exactly `value` (std::to_chars).
 std::string FormatDouble(double value);
+
+/// converged | max_iterations | line_search_stalled | infeasible | grid | polish_failed
+std::string_view StepStopName(StepStop stop);
+/// warm_start | polished | capture | predicted | grid | none
+std::string_view StepDecisionName(StepDecision decision);
+/// The inverses (for state.txt); nullopt for any other text.
+std::optional<StepStop> ParseStepStop(std::string_view name);
+std::optional<StepDecision> ParseStepDecision(std::string_view name);
 
 std::string PathCsv(const MotionSpec& motion, const std::vector<StepRecord>& steps);
 std::string TransformsCsv(const Scene& scene, const std::vector<StepRecord>& steps);

@@ -197,7 +197,9 @@ std::string IndexHtml(const Scene& scene, const fs::path& run_dir, const RunSumm
   // The path table.
   h << "<h2>Path (path.csv)</h2>\n<p class=\"note\">Pose relative to the scene's placement, in the motion frame "
        "(mm, degrees); V the overlap volume (mm&sup3;), D its depth (mm), A the contact area (mm&sup2;), f the "
-       "criterion. Infeasible steps in red.</p>\n<div class=\"scroll\"><table>\n<tr>";
+       "criterion. stop: converged, max_iterations, line_search_stalled, grid (exhaustive), infeasible, or "
+       "polish_failed (tracking: the polish ended infeasible and the step kept the capture cross's best). "
+       "Infeasible steps in red.</p>\n<div class=\"scroll\"><table>\n<tr>";
   for (const char* c : {"step", "x (mm)", "y (mm)", "z (mm)", "roll (&deg;)", "pitch (&deg;)", "yaw (&deg;)",
                         "V (mm&sup3;)", "D (mm)", "A (mm&sup2;)", "f", "iterations", "evaluations", "stop", "s"})
     h << "<th>" << c << "</th>";

@@ -41,6 +41,17 @@ std::vector<Dof> FreeDofs(const MotionSpec& motion) {
 
 namespace {
 
+StepStop ToStepStop(StopReason reason) {
+  switch (reason) {
+    case StopReason::kConverged: return StepStop::kConverged;
+    case StopReason::kMaxIterations: return StepStop::kMaxIterations;
+    case StopReason::kLineSearchStalled: return StepStop::kLineSearchStalled;
+    case StopReason::kInfeasible: return StepStop::kInfeasible;
+  }
+  JOINTSYNTH_DEMAND(false);
+  return StepStop::kInfeasible;
+}
+
 using Clock = std::chrono::steady_clock;
 
 PoseVector ComposePose(const PoseVector& base, const std::vector<Dof>& free, const Eigen::VectorXd& x) {
@@ -99,14 +110,14 @@ StepRecord RunFletcherReevesStep(const ContactModel& model, EvaluatorPool& pool,
   StepRecord record;
   record.iterations = r.iterations;
   record.evaluations = r.evaluations;
-  record.stop_reason = std::string(StopReasonName(r.stop_reason));
+  record.stop_reason = ToStepStop(r.stop_reason);
   const auto it = seen.find(std::vector<double>(r.x.data(), r.x.data() + n));
   JOINTSYNTH_DEMAND(it != seen.end());
   record.measures = it->second;
-  record.decision = "warm_start";
+  record.decision = StepDecision::kWarmStart;
   if (!record.measures.feasible) {
-    record.stop_reason = "infeasible";
-    record.decision = "none";
+    record.stop_reason = StepStop::kInfeasible;
+    record.decision = StepDecision::kNone;
   }
   return record;
 }
@@ -139,8 +150,8 @@ StepRecord RunTrackingStep(const ContactModel& model, EvaluatorPool& pool, const
     record.measures = measures.front();
     record.measures.pose = prediction;
     record.evaluations = static_cast<int>(poses.size());
-    record.stop_reason = "infeasible";
-    record.decision = "none";
+    record.stop_reason = StepStop::kInfeasible;
+    record.decision = StepDecision::kNone;
     return record;
   }
   // Polish from the best grid point; its V0 search starts at that point's solved y.
@@ -152,16 +163,17 @@ StepRecord RunTrackingStep(const ContactModel& model, EvaluatorPool& pool, const
   record.evaluations += static_cast<int>(poses.size());
   const PoseMeasures& grid_best = measures[best];
   const PoseMeasures& predicted = measures[0];
+  // A polish that ends infeasible keeps the cross's best, and says so.
+  if (!record.measures.feasible) record.stop_reason = StepStop::kPolishFailed;
   if (!record.measures.feasible || record.measures.f < grid_best.f) {
     record.measures = grid_best;  // cannot happen with a monotone polisher; kept as a guard
   }
-  record.decision = record.measures.f > grid_best.f ? "polished" : "capture";
+  record.decision = record.measures.f > grid_best.f ? StepDecision::kPolished : StepDecision::kCapture;
   if (predicted.feasible) record.predicted_f = predicted.f;
   if (predicted.feasible && predicted.f >= record.measures.f) {
     record.measures = predicted;
-    record.decision = "predicted";
+    record.decision = StepDecision::kPredicted;
   }
-  if (record.stop_reason == "infeasible") record.stop_reason = "converged";
   return record;
 }
 
@@ -207,12 +219,12 @@ StepRecord RunExhaustiveStep(const ContactModel& model, EvaluatorPool& pool, con
   if (best < 0) {
     record.measures = measures.empty() ? PoseMeasures{} : measures.front();
     record.measures.pose = base;
-    record.stop_reason = "infeasible";
-    record.decision = "none";
+    record.stop_reason = StepStop::kInfeasible;
+    record.decision = StepDecision::kNone;
   } else {
     record.measures = measures[best];
-    record.stop_reason = "grid";
-    record.decision = "grid";
+    record.stop_reason = StepStop::kGrid;
+    record.decision = StepDecision::kGrid;
   }
   return record;
 }

@@ -11,12 +11,13 @@
 //    capture_samples points along each free DOF spanning ±capture_scale·gradient_step around the
 //    prediction (one parallel batch), polish the best point with Fletcher–Reeves within twice that
 //    region (a trust region: the path is continuous), and keep the prediction if it
-//    is better than the result (never worse than the prediction). `decision` records which won.
+//    is better than the result (never worse than the prediction). `decision` records which won; a
+//    polish that ends infeasible leaves the cross's best and says so (stop_reason kPolishFailed).
 //    When the first stepped value is far from the stepped DOF's initial value, the tracker first
 //    walks there from the initial (scanned) pose by |by| (a lead-in that is not part of the path);
 //  - or the exhaustive baseline: every free DOF sampled on [min, max] × samples ([exhaustive]; a DOF
 //    without a range is held at its initial value), keeping the best f (the first in sample order
-//    on ties). Its stop_reason is "grid".
+//    on ties). Its stop_reason is kGrid.
 // A step where nothing is feasible is recorded as infeasible with empty measures, and the loop goes on.
 //
 // Evaluations within a step are independent and run on `threads` workers, each with its own
@@ -31,16 +32,33 @@
 
 namespace jointsynth {
 
+/// Why a step's search stopped. Text only where files are written (sim/run/run_files.h: StepStopName).
+enum class StepStop {
+  kConverged,          // Fletcher–Reeves: |∇f| below gradient_tol
+  kMaxIterations,      // Fletcher–Reeves: max_iterations line searches
+  kLineSearchStalled,  // Fletcher–Reeves: a line search (after a restart) found nothing better
+  kInfeasible,         // nothing feasible at this step: empty measures
+  kGrid,               // the exhaustive search (it always evaluates its whole grid)
+  kPolishFailed,       // tracking: the polish ended infeasible; the step keeps the capture cross's best
+};
+
+/// How the step's pose was chosen. Text only where files are written (StepDecisionName).
+enum class StepDecision {
+  kWarmStart,  // thesis FR from the previous step's pose
+  kPolished,   // tracking: FR improved on the capture cross's best
+  kCapture,    // tracking: the cross's best (FR found nothing better, or failed)
+  kPredicted,  // tracking: the prediction itself
+  kGrid,       // exhaustive
+  kNone,       // infeasible
+};
+
 struct StepRecord {
   double step_value = 0;   // the stepped DOF's value, internal units (mm or rad)
   PoseMeasures measures;   // the best pose (y solved) and its V, D, A, f; measures.feasible
   int iterations = 0;      // Fletcher–Reeves line searches (0 for the exhaustive search)
   int evaluations = 0;     // V0-solved contact evaluations this step
-  std::string stop_reason; // converged | max_iterations | line_search_stalled | infeasible | grid
-  /// How the step's pose was chosen: warm_start (thesis FR), polished (tracking: FR improved on the
-  /// capture grid's best), capture (the grid's best, FR found nothing better), predicted (the
-  /// prediction itself), grid (exhaustive), none (infeasible).
-  std::string decision;
+  StepStop stop_reason = StepStop::kInfeasible;
+  StepDecision decision = StepDecision::kNone;
   double seconds = 0;      // wall time of this step
   /// Tracking only: f at the step's prediction (nullopt when the prediction was infeasible, or for
   /// the other searches). The tracker never returns a step with measures.f below it.

@@ -18,6 +18,7 @@
 
 #include <gtest/gtest.h>
 
+#include "sim/run/run_files.h"
 #include "sim/search/path_search.h"
 #include "sim/scene/scene.h"
 #include "sim/scene/scene_file.h"
@@ -85,8 +86,10 @@ TEST(RobustTracking, NeverWorseThanThePredictionAndIndependentOfThreads) {
       ++checked;
       EXPECT_GE(s.measures.f, *s.predicted_f) << "step " << s.step_value;
     }
-    moved += s.decision != "predicted";
-    EXPECT_TRUE(s.decision == "predicted" || s.decision == "capture" || s.decision == "polished") << s.decision;
+    moved += s.decision != StepDecision::kPredicted;
+    EXPECT_TRUE(s.decision == StepDecision::kPredicted || s.decision == StepDecision::kCapture ||
+                s.decision == StepDecision::kPolished)
+        << StepDecisionName(s.decision);
   }
   EXPECT_EQ(checked, 5);
   EXPECT_GT(moved, 0);
