@@ -133,16 +133,6 @@ Expected<VideoFormat> ParseVideoFormat(std::string_view name) {
   return Error{"", 0, "format", "unknown format '" + std::string(name) + "'; expected mp4, gif or png"};
 }
 
-std::string_view VideoFormatName(VideoFormat format) {
-  switch (format) {
-    case VideoFormat::kMp4: return "mp4";
-    case VideoFormat::kGif: return "gif";
-    case VideoFormat::kPngSequence: return "png";
-  }
-  JOINTSYNTH_DEMAND(false);
-  return {};
-}
-
 struct VideoWriter::Impl {
   std::filesystem::path path;
   int width = 0, height = 0;

@@ -34,7 +34,6 @@ enum class VideoFormat { kMp4, kGif, kPngSequence };
 
 /// "mp4", "gif" or "png" (a numbered PNG sequence). Error (field "format") otherwise.
 Expected<VideoFormat> ParseVideoFormat(std::string_view name);
-std::string_view VideoFormatName(VideoFormat format);
 
 struct VideoOptions {
   VideoFormat format = VideoFormat::kMp4;

@@ -105,11 +105,6 @@ ContactEvaluator::ContactEvaluator(const ContactModel& model, const EvaluatorOpt
 ContactEvaluator::~ContactEvaluator() = default;
 ContactEvaluator::ContactEvaluator(ContactEvaluator&&) noexcept = default;
 
-Eigen::Isometry3d ContactEvaluator::WorldMotion(const PoseVector& pose) const {
-  const Scene& scene = impl_->model.scene;
-  return PoseToWorldMotion(pose, scene.origin_W_mm, scene.R_WN);
-}
-
 double ContactEvaluator::Overlap_mm3(const PoseVector& pose) { return impl_->Overlap(pose); }
 
 double ContactEvaluator::Area_mm2(const PoseVector& pose) { return impl_->Area(pose); }

@@ -61,8 +61,6 @@ class ContactEvaluator {
   ContactEvaluator(ContactEvaluator&&) noexcept;
   ContactEvaluator& operator=(ContactEvaluator&&) = delete;
 
-  /// The moving body's world motion for `pose` (about the scene's origin, in its motion frame).
-  Eigen::Isometry3d WorldMotion(const PoseVector& pose) const;
   /// Kernel overlap at exactly `pose`.
   double Overlap_mm3(const PoseVector& pose);
   /// Contact area at exactly `pose` (over the body chosen by motion.area_over), by the scene's
