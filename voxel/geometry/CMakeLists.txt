@@ -2,6 +2,12 @@
 add_library(jointsynth_voxel_geometry
   marching_cubes.cc
   mesh_io.cc
+  mesh_io_common.cc
+  mesh_io_obj.cc
+  mesh_io_ply.cc
+  mesh_io_stl.cc
+  mesh_io_vtk.cc
+  mesh_io_vtp.cc
   mesh_voxelize.cc
   shapes.cc
   surface_io.cc
