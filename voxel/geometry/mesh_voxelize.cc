@@ -5,6 +5,8 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
+#include <optional>
+#include <string>
 #include <thread>
 #include <unordered_map>
 #include <vector>
@@ -164,9 +166,16 @@ TriangleMesh TransformMesh(const TriangleMesh& mesh_F, const Eigen::Matrix4d& X_
   return mesh_W;
 }
 
-Expected<VoxelGrid> VoxelizeMesh(const TriangleMesh& mesh_W, double voxel_mm,
-                                 const VoxelizeOptions& options) {
-  JOINTSYNTH_DEMAND(options.max_dim >= 1 && options.max_dim <= (1 << 16));  // exactness bound
+namespace {
+
+// Fixed-point vertices of the used vertices (world voxel units × kScale) and their bounds.
+struct SnappedVertices {
+  std::vector<Vec3i64> snapped;
+  int64_t lo[3] = {INT64_MAX, INT64_MAX, INT64_MAX}, hi[3] = {INT64_MIN, INT64_MIN, INT64_MIN};
+};
+
+// The input checks (an Error for bad input; demands for our own invariants).
+std::optional<Error> CheckVoxelizeInput(const TriangleMesh& mesh_W, double voxel_mm, const VoxelizeOptions& options) {
   const std::string& name = options.mesh_name;
   auto fail = [&](std::string message) { return Error{name, 0, "", std::move(message)}; };
   if (!(voxel_mm > 0) || !std::isfinite(voxel_mm))
@@ -185,13 +194,20 @@ Expected<VoxelGrid> VoxelizeMesh(const TriangleMesh& mesh_W, double voxel_mm,
                   "closed surface");
     }
   }
+  return std::nullopt;
+}
 
-  // Snap the used vertices to the fixed-point lattice, 2^20 steps per voxel, in world voxel units.
+// Snaps the used vertices to the fixed-point lattice, 2^20 steps per voxel, in world voxel units.
+Expected<SnappedVertices> SnapVertices(const TriangleMesh& mesh_W, double voxel_mm, const std::string& name) {
+  auto fail = [&](std::string message) { return Error{name, 0, "", std::move(message)}; };
+  SnappedVertices out;
+  std::vector<Vec3i64>& snapped = out.snapped;
+  int64_t* lo = out.lo;
+  int64_t* hi = out.hi;
   std::vector<uint8_t> used(mesh_W.vertices.size(), 0);
   for (const auto& t : mesh_W.triangles)
     for (int32_t v : t) used[v] = 1;
-  std::vector<Vec3i64> snapped(mesh_W.vertices.size(), Vec3i64{{0, 0, 0}});
-  int64_t lo[3] = {INT64_MAX, INT64_MAX, INT64_MAX}, hi[3] = {INT64_MIN, INT64_MIN, INT64_MIN};
+  snapped.assign(mesh_W.vertices.size(), Vec3i64{{0, 0, 0}});
   for (size_t v = 0; v < mesh_W.vertices.size(); ++v) {
     if (!used[v]) continue;
     for (int c = 0; c < 3; ++c) {
@@ -207,11 +223,24 @@ Expected<VoxelGrid> VoxelizeMesh(const TriangleMesh& mesh_W, double voxel_mm,
       hi[c] = std::max(hi[c], f);
     }
   }
+  return out;
+}
 
-  // Centres that can be inside: i·S in [lo, hi) (half-open, see the header); plus one voxel of
-  // margin each side.
+// The grid's size and lattice origin (voxel index of its first voxel), within the options' limits.
+struct GridPlan {
   Eigen::Vector3i dims;
   int64_t origin[3];
+};
+
+Expected<GridPlan> PlanGrid(const SnappedVertices& v, double voxel_mm, const VoxelizeOptions& options) {
+  auto fail = [&](std::string message) { return Error{options.mesh_name, 0, "", std::move(message)}; };
+  const int64_t* lo = v.lo;
+  const int64_t* hi = v.hi;
+  GridPlan plan;
+  Eigen::Vector3i& dims = plan.dims;
+  int64_t* origin = plan.origin;
+  // Centres that can be inside: i·S in [lo, hi) (half-open, see the header); plus one voxel of
+  // margin each side.
   int64_t total = 1;
   for (int c = 0; c < 3; ++c) {
     const int64_t i_min = CeilDiv(lo[c], kScale);
@@ -231,10 +260,21 @@ Expected<VoxelGrid> VoxelizeMesh(const TriangleMesh& mesh_W, double voxel_mm,
                 "x" + std::to_string(dims.z()) + " = " + std::to_string(total) +
                 " voxels, more than the limit of " + std::to_string(options.max_voxels));
   }
-  const int nx = dims.x(), ny = dims.y(), nz = dims.z();
+  return plan;
+}
 
-  // Triangles with a non-degenerate (y, z) projection, binned by the z rows they can cover.
+// Triangles with a non-degenerate (y, z) projection, binned by the z rows (slabs) they can cover.
+struct SlabBins {
   std::vector<Triangle> triangles;
+  std::vector<int64_t> slab_start;       // slab k's triangles: slab_triangles[slab_start[k] .. slab_start[k + 1])
+  std::vector<int32_t> slab_triangles;
+};
+
+SlabBins BinTriangles(const TriangleMesh& mesh_W, const std::vector<Vec3i64>& snapped, const GridPlan& plan) {
+  const int64_t* origin = plan.origin;
+  const int ny = plan.dims.y(), nz = plan.dims.z();
+  SlabBins out;
+  std::vector<Triangle>& triangles = out.triangles;
   triangles.reserve(mesh_W.triangles.size());
   std::vector<int32_t> slab_count(nz + 1, 0);
   std::vector<std::pair<int32_t, int32_t>> k_range;
@@ -262,70 +302,93 @@ Expected<VoxelGrid> VoxelizeMesh(const TriangleMesh& mesh_W, double voxel_mm,
     k_range.emplace_back(static_cast<int32_t>(klo), static_cast<int32_t>(khi));
     for (int64_t k = klo; k <= khi; ++k) ++slab_count[k + 1];
   }
-  std::vector<int64_t> slab_start(nz + 1, 0);
+  std::vector<int64_t>& slab_start = out.slab_start;
+  slab_start.assign(nz + 1, 0);
   for (int k = 0; k < nz; ++k) slab_start[k + 1] = slab_start[k] + slab_count[k + 1];
-  std::vector<int32_t> slab_triangles(slab_start[nz]);
+  std::vector<int32_t>& slab_triangles = out.slab_triangles;
+  slab_triangles.resize(slab_start[nz]);
   {
     std::vector<int64_t> fill(slab_start.begin(), slab_start.end() - 1);
     for (size_t t = 0; t < triangles.size(); ++t)
       for (int k = k_range[t].first; k <= k_range[t].second; ++k) slab_triangles[fill[k]++] = static_cast<int32_t>(t);
   }
+  return out;
+}
 
-  Eigen::Isometry3d X_WG = Eigen::Isometry3d::Identity();
-  X_WG.translation() = Eigen::Vector3d(static_cast<double>(origin[0]), static_cast<double>(origin[1]),
-                                       static_cast<double>(origin[2])) * voxel_mm;
-  VoxelGrid grid(dims, voxel_mm, X_WG);
-  uint8_t* occupancy = grid.mutable_occupancy().data();
-  const bool even_odd = options.fill_rule == FillRule::kEvenOdd;
+// One z slab: signed crossings are added at the first voxel behind each crossing, then a prefix
+// sum along each row gives the winding number of every centre. Slabs write disjoint memory and
+// integer sums are order-independent, so the result does not depend on the threads.
+void FillSlab(int k, std::vector<int32_t>& diff, const SlabBins& bins, bool even_odd, VoxelGrid& grid) {
+  const int nx = grid.dims().x(), ny = grid.dims().y();
   const int64_t row_stride = nx + 1;
+  const std::vector<Triangle>& triangles = bins.triangles;
+  const std::vector<int64_t>& slab_start = bins.slab_start;
+  const std::vector<int32_t>& slab_triangles = bins.slab_triangles;
+  uint8_t* occupancy = grid.mutable_occupancy().data();
+  std::fill(diff.begin(), diff.end(), 0);
+  const int64_t qz = static_cast<int64_t>(k) * kScale;
+  bool any = false;
+  for (int64_t s = slab_start[k]; s < slab_start[k + 1]; ++s) {
+    const Triangle& tri = triangles[slab_triangles[s]];
+    const Vec3i64& a = tri.p[0];
+    const Vec3i64& b = tri.p[1];
+    const Vec3i64& c = tri.p[2];
+    for (int j = tri.jlo; j <= tri.jhi; ++j) {
+      const int64_t qy = static_cast<int64_t>(j) * kScale;
+      Int128 wa, wb, wc;
+      const int sa = EdgeSign(b.v[1], b.v[2], c.v[1], c.v[2], qy, qz, &wa);
+      const int sb = EdgeSign(c.v[1], c.v[2], a.v[1], a.v[2], qy, qz, &wb);
+      if (sa != sb || sa == 0) continue;
+      const int sc = EdgeSign(a.v[1], a.v[2], b.v[1], b.v[2], qy, qz, &wc);
+      if (sc != sa) continue;
+      // The crossing's x is Σ w·x / W (barycentric, exact at q itself). Centre i counts it when
+      // x_hit ≤ i·S: the centre, moved by ε₁ ≫ ε₂, ε₃ along x, lies beyond the crossing.
+      Int128 num = wa * a.v[0] + wb * b.v[0] + wc * c.v[0];
+      Int128 den = wa + wb + wc;
+      if (den < 0) {
+        num = -num;
+        den = -den;
+      }
+      const Int128 first = CeilDiv128(num, den * kScale);
+      if (first >= nx) continue;
+      const int64_t i = first < 0 ? 0 : static_cast<int64_t>(first);
+      // Entering the body (outward normal along −x) adds +1.
+      diff[j * row_stride + i] += -tri.sign_nx;
+      any = true;
+    }
+  }
+  if (!any) return;
+  for (int j = 0; j < ny; ++j) {
+    const int32_t* d = diff.data() + j * row_stride;
+    uint8_t* out = occupancy + grid.LinearIndex(0, j, k);
+    int32_t winding = 0;
+    for (int i = 0; i < nx; ++i) {
+      winding += d[i];
+      out[i] = even_odd ? static_cast<uint8_t>(winding & 1) : static_cast<uint8_t>(winding != 0);
+    }
+  }
+}
 
-  // One z slab: signed crossings are added at the first voxel behind each crossing, then a prefix
-  // sum along each row gives the winding number of every centre. Slabs write disjoint memory and
-  // integer sums are order-independent, so the result does not depend on the threads.
-  auto run_slab = [&](int k, std::vector<int32_t>& diff) {
-    std::fill(diff.begin(), diff.end(), 0);
-    const int64_t qz = static_cast<int64_t>(k) * kScale;
-    bool any = false;
-    for (int64_t s = slab_start[k]; s < slab_start[k + 1]; ++s) {
-      const Triangle& tri = triangles[slab_triangles[s]];
-      const Vec3i64& a = tri.p[0];
-      const Vec3i64& b = tri.p[1];
-      const Vec3i64& c = tri.p[2];
-      for (int j = tri.jlo; j <= tri.jhi; ++j) {
-        const int64_t qy = static_cast<int64_t>(j) * kScale;
-        Int128 wa, wb, wc;
-        const int sa = EdgeSign(b.v[1], b.v[2], c.v[1], c.v[2], qy, qz, &wa);
-        const int sb = EdgeSign(c.v[1], c.v[2], a.v[1], a.v[2], qy, qz, &wb);
-        if (sa != sb || sa == 0) continue;
-        const int sc = EdgeSign(a.v[1], a.v[2], b.v[1], b.v[2], qy, qz, &wc);
-        if (sc != sa) continue;
-        // The crossing's x is Σ w·x / W (barycentric, exact at q itself). Centre i counts it when
-        // x_hit ≤ i·S: the centre, moved by ε₁ ≫ ε₂, ε₃ along x, lies beyond the crossing.
-        Int128 num = wa * a.v[0] + wb * b.v[0] + wc * c.v[0];
-        Int128 den = wa + wb + wc;
-        if (den < 0) {
-          num = -num;
-          den = -den;
-        }
-        const Int128 first = CeilDiv128(num, den * kScale);
-        if (first >= nx) continue;
-        const int64_t i = first < 0 ? 0 : static_cast<int64_t>(first);
-        // Entering the body (outward normal along −x) adds +1.
-        diff[j * row_stride + i] += -tri.sign_nx;
-        any = true;
-      }
-    }
-    if (!any) return;
-    for (int j = 0; j < ny; ++j) {
-      const int32_t* d = diff.data() + j * row_stride;
-      uint8_t* out = occupancy + grid.LinearIndex(0, j, k);
-      int32_t winding = 0;
-      for (int i = 0; i < nx; ++i) {
-        winding += d[i];
-        out[i] = even_odd ? static_cast<uint8_t>(winding & 1) : static_cast<uint8_t>(winding != 0);
-      }
-    }
-  };
+}  // namespace
+
+Expected<VoxelGrid> VoxelizeMesh(const TriangleMesh& mesh_W, double voxel_mm,
+                                 const VoxelizeOptions& options) {
+  JOINTSYNTH_DEMAND(options.max_dim >= 1 && options.max_dim <= (1 << 16));  // exactness bound
+  if (std::optional<Error> bad = CheckVoxelizeInput(mesh_W, voxel_mm, options)) return *bad;
+  const Expected<SnappedVertices> snapped = SnapVertices(mesh_W, voxel_mm, options.mesh_name);
+  if (!snapped) return snapped.error();
+  const Expected<GridPlan> plan = PlanGrid(*snapped, voxel_mm, options);
+  if (!plan) return plan.error();
+  const SlabBins bins = BinTriangles(mesh_W, snapped->snapped, *plan);
+
+  const Eigen::Vector3i& dims = plan->dims;
+  const int ny = dims.y(), nz = dims.z();
+  Eigen::Isometry3d X_WG = Eigen::Isometry3d::Identity();
+  X_WG.translation() = Eigen::Vector3d(static_cast<double>(plan->origin[0]), static_cast<double>(plan->origin[1]),
+                                       static_cast<double>(plan->origin[2])) * voxel_mm;
+  VoxelGrid grid(dims, voxel_mm, X_WG);
+  const bool even_odd = options.fill_rule == FillRule::kEvenOdd;
+  const int64_t row_stride = dims.x() + 1;
 
   int threads = options.num_threads > 0 ? options.num_threads
                                         : static_cast<int>(std::thread::hardware_concurrency());
@@ -333,7 +396,7 @@ Expected<VoxelGrid> VoxelizeMesh(const TriangleMesh& mesh_W, double voxel_mm,
   std::atomic<int> next_slab{0};
   auto worker = [&]() {
     std::vector<int32_t> diff(static_cast<size_t>(ny) * row_stride);
-    for (int k = next_slab++; k < nz; k = next_slab++) run_slab(k, diff);
+    for (int k = next_slab++; k < nz; k = next_slab++) FillSlab(k, diff, bins, even_odd, grid);
   };
   if (threads == 1) {
     worker();
