@@ -1,9 +1,14 @@
 include(GoogleTest)
+# The warning guard (tests/support/warning_guard.h): an object library, so that its self-registering
+# listener is linked into every gtest binary even though nothing references it.
+add_library(jointsynth_test_warning_guard OBJECT support/warning_guard.cc)
+target_include_directories(jointsynth_test_warning_guard PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(jointsynth_test_warning_guard PUBLIC jointsynth::voxel::base GTest::gtest PRIVATE jointsynth_warnings)
 # JOINTSYNTH_DATA points the `real` tests at ../shared/data; they skip cleanly without it.
 function(jointsynth_add_gtest target)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${target} ${ARG_SOURCES})
-  target_link_libraries(${target} PRIVATE ${ARG_LIBS} GTest::gtest_main jointsynth_warnings)
+  target_link_libraries(${target} PRIVATE ${ARG_LIBS} jointsynth_test_warning_guard GTest::gtest_main jointsynth_warnings)
   target_compile_definitions(${target} PRIVATE
     JOINTSYNTH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     JOINTSYNTH_BINARY_DIR="${PROJECT_BINARY_DIR}")
@@ -47,6 +52,12 @@ set_tests_properties(validate_synthetic PROPERTIES LABELS validate)
 add_test(NAME validate_phantoms
          COMMAND jointsynth validate --phantoms --out ${PROJECT_BINARY_DIR}/validate_phantoms_out --threads 2)
 set_tests_properties(validate_phantoms PROPERTIES LABELS validate RUN_SERIAL TRUE TIMEOUT 1200)
+# The warning guard fails a test that raises an undeclared warning (tests/support/warning_guard.h).
+add_test(NAME warning_guard_fails_undeclared
+         COMMAND voxel_base_tests --gtest_filter=WarningGuardSelfTest.RaisesUndeclared)
+set_tests_properties(warning_guard_fails_undeclared PROPERTIES LABELS unit
+                     PASS_REGULAR_EXPRESSION "unexpected warning trust_region[^\n]*raised 1 times.*FAILED  \\] WarningGuardSelfTest.RaisesUndeclared"
+                     ENVIRONMENT "JOINTSYNTH_WARNING_GUARD_SELF_TEST=1")
 # The layout contract: every file keeps to its room's README (uses rooms, may use), and the checker
 # itself catches planted violations.
 find_package(Python3 COMPONENTS Interpreter REQUIRED)

@@ -18,16 +18,22 @@
 namespace jointsynth::tools {
 namespace {
 
-int RunSearch(int argc, char** argv, SearchKind kind) {
+struct SearchArgs {
+  std::string scene_file, out_dir, data_dir;
+  bool resume = false, force = false, no_cull = false, quiet = false, no_report = false;
+  int threads = DefaultThreadCount(), max_steps = -1;
+};
+
+// Parses the command line; nullopt and *exit_code set when the command ends here (--help, bad usage).
+std::optional<SearchArgs> ParseSearchArgs(int argc, char** argv, SearchKind kind, int* exit_code) {
   const bool fr = kind == SearchKind::kFletcherReeves;
+  SearchArgs a;
+  auto& [scene_file, out_dir, data_dir, resume, force, no_cull, quiet, no_report, threads, max_steps] = a;
   CLI::App app{fr ? "Synthesise the path of motion: step one DOF and optimise the others with "
                     "Fletcher–Reeves at each step (DESIGN §9)."
                   : "The exhaustive baseline: at each step, sample every free DOF on the scene's "
                     "[exhaustive] grid and keep the best f (thesis §5.1).",
                fr ? "jointsynth simulate" : "jointsynth exhaustive"};
-  std::string scene_file, out_dir, data_dir;
-  bool resume = false, force = false, no_cull = false, quiet = false, no_report = false;
-  int threads = DefaultThreadCount(), max_steps = -1;
   app.add_option("SCENE", scene_file, "scene file (TOML)")->required();
   app.add_option("--out", out_dir, "run folder for path.csv, transforms.csv, run.json, ...")->required();
   app.add_flag("--resume", resume, "continue an interrupted run in --out from its last finished step");
@@ -43,8 +49,57 @@ int RunSearch(int argc, char** argv, SearchKind kind) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? kExitOk : kExitUsage;
+    *exit_code = app.exit(e) == 0 ? kExitOk : kExitUsage;
+    return std::nullopt;
   }
+  return a;
+}
+
+// The summary on stdout: steps, evaluations, the axis, and where the report is.
+void PrintSummary(const Scene& scene, const std::vector<StepRecord>& steps, const RunInfo& info,
+                  const std::filesystem::path& dir, const std::optional<RunReport>& report) {
+  int feasible = 0, evaluations = 0;
+  double seconds = 0;
+  for (const StepRecord& s : steps) {
+    feasible += s.measures.feasible;
+    evaluations += s.evaluations;
+    seconds += s.seconds;
+  }
+  std::printf("%s: %zu steps (%d feasible), %d evaluations, %.2f s in steps -> %s\n", info.command.c_str(),
+              steps.size(), feasible, evaluations, seconds, dir.c_str());
+  const AxisFit axis = FitPathAxis(scene, steps);
+  if (axis.valid)
+    std::printf("axis: direction (%.4f, %.4f, %.4f), inclination %.2f deg, deviation %.2f deg, "
+                "dispersion %.2f deg\n",
+                axis.direction_W.x(), axis.direction_W.y(), axis.direction_W.z(), axis.inclination_deg,
+                axis.deviation_deg, axis.dispersion_deg);
+  else
+    std::printf("axis: undefined (fewer than two feasible steps with a measurable rotation)\n");
+  if (!info.complete) std::printf("incomplete: continue with --resume\n");
+  if (report)
+    std::printf("report: %s (%d frames rendered in %.2f s, plots in %.2f s)\n", report->index_html.c_str(),
+                report->frames, report->render_seconds, report->plot_seconds);
+}
+
+// The animation, plots and index.html, with a progress bar.
+Expected<RunReport> WriteReport(const Scene& scene, const std::filesystem::path& dir, int threads) {
+  RunReportOptions report_options;
+  report_options.frames.threads = threads;
+  ProgressBar render_progress("report");
+  report_options.on_frame = [&](size_t frames_done, size_t frames_total) {
+    render_progress.Update(frames_done, frames_total, "rendering");
+  };
+  Expected<RunReport> written = WriteRunReport(scene, dir, report_options);
+  render_progress.Finish();
+  return written;
+}
+
+int RunSearch(int argc, char** argv, SearchKind kind) {
+  const bool fr = kind == SearchKind::kFletcherReeves;
+  int exit_code = kExitOk;
+  const std::optional<SearchArgs> args = ParseSearchArgs(argc, argv, kind, &exit_code);
+  if (!args) return exit_code;
+  const auto& [scene_file, out_dir, data_dir, resume, force, no_cull, quiet, no_report, threads, max_steps] = *args;
   const auto t0 = std::chrono::steady_clock::now();
   SceneLoadOptions load;
   if (!data_dir.empty()) load.data_dir = data_dir;
@@ -97,44 +152,16 @@ int RunSearch(int argc, char** argv, SearchKind kind) {
   info.complete = steps.size() == StepValues(scene->spec.motion).size();
   info.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (Expected<bool> ok = WriteRunFolder(dir, *scene, steps, info); !ok.ok()) return ReportError(ok.error());
+  if (const std::string summary = WarningSummary(steps); !summary.empty()) std::fprintf(stderr, "%s\n", summary.c_str());
 
   std::optional<RunReport> report;
   if (!no_report) {
-    RunReportOptions report_options;
-    report_options.frames.threads = threads;
-    ProgressBar render_progress("report");
-    report_options.on_frame = [&](size_t frames_done, size_t frames_total) {
-      render_progress.Update(frames_done, frames_total, "rendering");
-    };
-    Expected<RunReport> written = WriteRunReport(*scene, dir, report_options);
-    render_progress.Finish();
+    Expected<RunReport> written = WriteReport(*scene, dir, threads);
     if (!written.ok()) return ReportError(written.error());
     report = std::move(written).value();
   }
 
-  if (!quiet) {
-    int feasible = 0, evaluations = 0;
-    double seconds = 0;
-    for (const StepRecord& s : steps) {
-      feasible += s.measures.feasible;
-      evaluations += s.evaluations;
-      seconds += s.seconds;
-    }
-    std::printf("%s: %zu steps (%d feasible), %d evaluations, %.2f s in steps -> %s\n", info.command.c_str(),
-                steps.size(), feasible, evaluations, seconds, dir.c_str());
-    const AxisFit axis = FitPathAxis(*scene, steps);
-    if (axis.valid)
-      std::printf("axis: direction (%.4f, %.4f, %.4f), inclination %.2f deg, deviation %.2f deg, "
-                  "dispersion %.2f deg\n",
-                  axis.direction_W.x(), axis.direction_W.y(), axis.direction_W.z(), axis.inclination_deg,
-                  axis.deviation_deg, axis.dispersion_deg);
-    else
-      std::printf("axis: undefined (fewer than two feasible steps with a measurable rotation)\n");
-    if (!info.complete) std::printf("incomplete: continue with --resume\n");
-    if (report)
-      std::printf("report: %s (%d frames rendered in %.2f s, plots in %.2f s)\n", report->index_html.c_str(),
-                  report->frames, report->render_seconds, report->plot_seconds);
-  }
+  if (!quiet) PrintSummary(*scene, steps, info, dir, report);
   return kExitOk;
 }
 

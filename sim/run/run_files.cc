@@ -100,8 +100,9 @@ std::string Hex(double v) {
 }  // namespace
 
 std::string StateText(const std::vector<StepRecord>& steps) {
-  // 20 fields: step feasible x y z roll pitch yaw y_contact y_noncontact D V A f seconds (hexadecimal
-  // floats), iterations evaluations overlap_evaluations (integers), stop_reason, decision.
+  // 21 fields: step feasible x y z roll pitch yaw y_contact y_noncontact D V A f seconds (hexadecimal
+  // floats), iterations evaluations overlap_evaluations (integers), stop_reason, decision, and the
+  // warning counts as w=d_floor:trust_region:non_finite (a state.txt without it reads as no warnings).
   std::string out = "# jointsynth run state v1\n";
   for (const StepRecord& s : steps) {
     const PoseMeasures& m = s.measures;
@@ -110,7 +111,10 @@ std::string StateText(const std::vector<StepRecord>& steps) {
     for (double v : {m.y_contact_mm, m.y_noncontact_mm, m.D_mm, m.volume_mm3, m.area_mm2, m.f, s.seconds})
       out.append(" ").append(Hex(v));
     for (int v : {s.iterations, s.evaluations, m.overlap_evaluations}) out.append(" ").append(std::to_string(v));
-    out.append(" ").append(StepStopName(s.stop_reason)).append(" ").append(StepDecisionName(s.decision)).append("\n");
+    out.append(" ").append(StepStopName(s.stop_reason)).append(" ").append(StepDecisionName(s.decision));
+    out.append(" w=");
+    for (int w = 0; w < kNumWarnings; ++w) out.append(w ? ":" : "").append(std::to_string(s.warnings.count[w]));
+    out.append("\n");
   }
   return out;
 }
@@ -126,8 +130,8 @@ Expected<std::vector<StepRecord>> ParseStateText(const std::string& text, const 
     std::istringstream fields(line);
     std::vector<std::string> f;
     for (std::string token; fields >> token;) f.push_back(token);
-    if (f.size() != 20)
-      return Error{file.string(), line_number, "", "expected 20 fields, got " + std::to_string(f.size())};
+    if (f.size() != 20 && f.size() != 21)
+      return Error{file.string(), line_number, "", "expected 21 fields, got " + std::to_string(f.size())};
     const auto num = [&](size_t i, double* out) {
       char* end = nullptr;
       *out = std::strtod(f[i].c_str(), &end);
@@ -152,6 +156,18 @@ Expected<std::vector<StepRecord>> ParseStateText(const std::string& text, const 
     if (!decision) return Error{file.string(), line_number, "decision", "unknown value '" + f[19] + "'"};
     s.stop_reason = *stop;
     s.decision = *decision;
+    if (f.size() == 21) {
+      std::istringstream w(f[20].rfind("w=", 0) == 0 ? f[20].substr(2) : std::string());
+      bool good = f[20].rfind("w=", 0) == 0;
+      for (int k = 0; k < kNumWarnings && good; ++k) {
+        long long n = -1;
+        char colon = ':';
+        good = (k == 0 || (w >> colon && colon == ':')) && w >> n && n >= 0;
+        s.warnings.count[k] = n;
+      }
+      if (!good || w.peek() != EOF)
+        return Error{file.string(), line_number, "warnings", "expected w=N:N:N, got '" + f[20] + "'"};
+    }
     steps.push_back(std::move(s));
   }
   return steps;
@@ -226,6 +242,21 @@ std::string RunJson(const Scene& scene, const std::vector<StepRecord>& steps, co
   }
   a["per_step"] = per;
   j["axis"] = a;
+  // Warnings as data (voxel/base/warnings.h): totals, and one entry per step that raised any.
+  WarningCounts total;
+  nlohmann::ordered_json warned = nlohmann::ordered_json::array();
+  for (const StepRecord& s : steps) {
+    total += s.warnings;
+    if (s.warnings.total() == 0) continue;
+    nlohmann::ordered_json e;
+    e["step"] = DofToFileUnit(scene.spec.motion.step, s.step_value);
+    for (int w = 0; w < kNumWarnings; ++w) e[std::string(WarningName(Warning(w)))] = s.warnings.count[w];
+    warned.push_back(e);
+  }
+  nlohmann::ordered_json warnings;
+  for (int w = 0; w < kNumWarnings; ++w) warnings[std::string(WarningName(Warning(w)))] = total.count[w];
+  warnings["per_step"] = warned;
+  j["warnings"] = warnings;
   return j.dump(2) + "\n";
 }
 
@@ -247,6 +278,26 @@ Expected<bool> WriteRunFolder(const std::filesystem::path& dir, const Scene& sce
     if (!ok.ok()) return ok.error();
   }
   return true;
+}
+
+std::string WarningSummary(const std::vector<StepRecord>& steps) {
+  WarningCounts total;
+  int warned = 0;
+  for (const StepRecord& s : steps) {
+    total += s.warnings;
+    warned += s.warnings.total() > 0;
+  }
+  if (total.total() == 0) return "";
+  std::string out = "jointsynth: warnings:";
+  const char* sep = " ";
+  for (int w = 0; w < kNumWarnings; ++w) {
+    if (total.count[w] == 0) continue;
+    out.append(sep).append(std::to_string(total.count[w])).append(" x ").append(WarningDescription(Warning(w)));
+    sep = "; ";
+  }
+  out.append(" (in ").append(std::to_string(warned)).append(" of ").append(std::to_string(steps.size()));
+  out.append(" steps; per step in run.json)");
+  return out;
 }
 
 Expected<std::vector<StepRecord>> ReadRunForResume(const std::filesystem::path& dir, const Scene& scene) {

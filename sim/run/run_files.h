@@ -9,7 +9,8 @@
 //  - transforms.csv: `step,m00,m01,...,m33`: the rigid motion (row-major 4×4, world mm) applied to the
 //    moving body's placed geometry at each feasible step, for ParaView, OpenSim or MATLAB.
 //  - run.json: the resolved scene, the tool version, the search, totals and timings, and the axis:
-//    "axis": {"direction": [..], "point_mm": [..], "inclination_deg": .., "deviation_deg": .., ...}.
+//    "axis": {"direction": [..], "point_mm": [..], "inclination_deg": .., "deviation_deg": .., ...},
+//    "warnings": {"d_floor": N, "trust_region": N, "non_finite": N, "per_step": [{"step": .., ...}]}.
 //  - scene.toml: the fully resolved scene (absolute paths), so that `render`/`plot`/`export` can
 //    rebuild the bodies, and `--resume` can check that the scene has not changed.
 //  - state.txt: every step's full pose and measures as exact hexadecimal floats, so that `--resume`
@@ -74,6 +75,10 @@ Expected<bool> WriteRunFolder(const std::filesystem::path& dir, const Scene& sce
 
 /// For --resume: reads `dir`'s state.txt after checking that dir/scene.toml equals the scene's
 /// resolved text (a different scene is an error naming the file).
+/// One line for stderr summarising the steps' warnings ("" when there are none), e.g.
+/// "jointsynth: warnings: 3 D below the V0 search's accuracy, ... (in 2 of 9 steps; per step in run.json)".
+std::string WarningSummary(const std::vector<StepRecord>& steps);
+
 Expected<std::vector<StepRecord>> ReadRunForResume(const std::filesystem::path& dir, const Scene& scene);
 
 }  // namespace jointsynth

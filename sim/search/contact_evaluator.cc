@@ -2,9 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <utility>
 
 #include "bridge/collision/broad_phase.h"
+#include "sim/scene/scene_file.h"
+#include "voxel/base/hash.h"
 #include "voxel/contact/overlap_volume.h"
 
 namespace jointsynth {
@@ -46,6 +49,7 @@ ContactModel::ContactModel(const Scene& s) : scene(s) {
   volume_options.accuracy_mm = spec.contact_volume.accuracy_mm;
   volume_options.noncontact_fraction = spec.contact_volume.noncontact_fraction;
   volume_options.volume_tolerance = spec.contact_volume.volume_tolerance;
+  scene_hash = Fnv1a64(PrintSceneToml(spec));
 }
 
 struct ContactEvaluator::Impl {
@@ -57,6 +61,7 @@ struct ContactEvaluator::Impl {
   const ContactModel& model;
   BroadPhase broad_phase;
   ContactAreaScratch scratch;
+  WarningCounts warnings;
 
   // X_WM of the moving grid at `pose`, and the relative transform into the fixed grid frame.
   Eigen::Isometry3d MovingGridPose(const PoseVector& pose) const {
@@ -122,7 +127,34 @@ PoseMeasures ContactEvaluator::EvaluateAtFixedY(const PoseVector& pose) {
   return m;
 }
 
+namespace {
+// What an internal error during an evaluation prints: enough to rerun exactly this evaluation.
+struct EvaluationContext {
+  const ContactModel* model;
+  const PoseVector* pose;
+};
+
+void PrintEvaluationContext(const void* data, std::FILE* out) {
+  const EvaluationContext& c = *static_cast<const EvaluationContext*>(data);
+  const SceneSpec& spec = c.model->scene.spec;
+  const PoseVector& p = *c.pose;
+  std::fprintf(out, "  while evaluating scene %s (resolved-scene hash %016llx) at the pose\n", spec.file.c_str(),
+               static_cast<unsigned long long>(c.model->scene_hash));
+  std::fprintf(out, "    internal units (mm, rad), exact: %a %a %a %a %a %a\n", p[0], p[1], p[2], p[3], p[4], p[5]);
+  std::fprintf(out, "  reproduce: jointsynth contact %s --pose %.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
+               spec.file.c_str(), DofToFileUnit(Dof(0), p[0]), DofToFileUnit(Dof(1), p[1]),
+               DofToFileUnit(Dof(2), p[2]), DofToFileUnit(Dof(3), p[3]), DofToFileUnit(Dof(4), p[4]),
+               DofToFileUnit(Dof(5), p[5]));
+}
+}  // namespace
+
+const WarningCounts& ContactEvaluator::warnings() const { return impl_->warnings; }
+
+WarningCounts ContactEvaluator::TakeWarnings() { return std::exchange(impl_->warnings, WarningCounts{}); }
+
 PoseMeasures ContactEvaluator::Evaluate(const PoseVector& pose) {
+  const EvaluationContext context{&impl_->model, &pose};
+  const internal::ScopedDemandContext scoped(&PrintEvaluationContext, &context);
   PoseMeasures m;
   m.pose = pose;
   PoseVector trial = pose;
@@ -145,9 +177,16 @@ PoseMeasures ContactEvaluator::Evaluate(const PoseVector& pose) {
   m.D_mm = v.D_mm;
   m.area_mm2 = impl_->Area(m.pose);
   // D is only known to the search's accuracy; dividing by at least that keeps f = A/D finite.
-  const double D_floor_mm = std::max(v.D_mm, impl_->model.volume_options.accuracy_mm);
-  m.f = impl_->model.scene.spec.motion.criterion == Criterion::kHamilton ? m.area_mm2 / D_floor_mm
-                                                                        : m.area_mm2;
+  const bool hamilton = impl_->model.scene.spec.motion.criterion == Criterion::kHamilton;
+  const double accuracy_mm = impl_->model.volume_options.accuracy_mm;
+  if (hamilton && v.D_mm < accuracy_mm) impl_->warnings.Add(Warning::kDFloor);
+  const double D_floor_mm = std::max(v.D_mm, accuracy_mm);
+  m.f = hamilton ? m.area_mm2 / D_floor_mm : m.area_mm2;
+  if (!std::isfinite(m.f) || !std::isfinite(m.area_mm2) || !std::isfinite(m.volume_mm3) || !std::isfinite(m.D_mm)) {
+    impl_->warnings.Add(Warning::kNonFinite);
+    m.feasible = false;
+    m.reason = "a measure is not finite (A, V, D or f)";
+  }
   return m;
 }
 

@@ -18,6 +18,7 @@
 #include "voxel/contact/contact_area.h"
 #include "voxel/contact/overlap_volume.h"
 #include "voxel/contact/smooth_contact_area.h"
+#include "voxel/base/warnings.h"
 #include "voxel/contact/smooth_overlap_volume.h"
 
 namespace jointsynth {
@@ -37,6 +38,8 @@ struct ContactModel {
   SmoothOverlap smooth_overlap;          // smooth volume model (the robust method)
   VolumeConstraintOptions volume_options;
   double reach_vox = 1;                  // what the broad phase must keep: the measures' reach
+  /// FNV-1a of the resolved scene text (PrintSceneToml): names the scene in internal-error reports.
+  uint64_t scene_hash = 0;
 };
 
 struct EvaluatorOptions {
@@ -69,8 +72,14 @@ class ContactEvaluator {
   /// Measures at exactly `pose`; D and f are undefined (feasible = true only means V > 0 here;
   /// `f` is then A, `D_mm` 0).
   PoseMeasures EvaluateAtFixedY(const PoseVector& pose);
-  /// Solves y for V0 starting from pose[1] (DESIGN §6), then measures A, D and f.
+  /// Solves y for V0 starting from pose[1] (DESIGN §6), then measures A, D and f. Counts a D-floor
+  /// clamp (D < the V0 search's accuracy) and non-finite measures (the pose is then infeasible) in
+  /// warnings(). While it runs, an internal error (JOINTSYNTH_DEMAND) prints the pose and scene hash.
   PoseMeasures Evaluate(const PoseVector& pose);
+
+  /// Warnings counted by the evaluations since the last TakeWarnings().
+  const WarningCounts& warnings() const;
+  WarningCounts TakeWarnings();
 
  private:
   struct Impl;

@@ -23,6 +23,12 @@ std::vector<PoseMeasures> EvaluatorPool::Evaluate(const std::vector<PoseVector>&
   return out;
 }
 
+WarningCounts EvaluatorPool::TakeWarnings() {
+  WarningCounts sum;
+  for (ContactEvaluator& e : evaluators_) sum += e.TakeWarnings();
+  return sum;
+}
+
 std::vector<double> StepValues(const MotionSpec& motion) {
   JOINTSYNTH_DEMAND(motion.by != 0);
   std::vector<double> values;
@@ -37,6 +43,32 @@ std::vector<Dof> FreeDofs(const MotionSpec& motion) {
   for (int d = 0; d < kNumDofs; ++d)
     if (Dof(d) != motion.step && Dof(d) != Dof::kY) free.push_back(Dof(d));
   return free;
+}
+
+std::vector<double> LeadInValues(const MotionSpec& motion) {
+  std::vector<double> values;
+  const std::vector<double> stepped = StepValues(motion);
+  const double from = stepped.front(), initial = motion.initial[static_cast<int>(motion.step)];
+  const double stride = std::abs(motion.by);
+  const double direction = from > initial ? 1.0 : -1.0;
+  for (int k = 1; std::abs(from - initial) > 0.5 * stride && k * stride < std::abs(from - initial) - 0.5 * stride; ++k)
+    values.push_back(initial + direction * k * stride);
+  return values;
+}
+
+std::vector<PoseVector> CaptureCross(const SceneSpec& spec, const PoseVector& prediction) {
+  const std::vector<Dof> free = FreeDofs(spec.motion);
+  const int samples = spec.optimizer.capture_samples;
+  std::vector<PoseVector> poses = {prediction};
+  for (size_t d = 0; d < free.size(); ++d)
+    for (int i = 0; i < samples; ++i) {
+      const double t = samples == 1 ? 0.0 : -1.0 + 2.0 * i / (samples - 1);  // in [−1, 1]
+      if (t == 0.0) continue;
+      PoseVector pose = prediction;
+      pose[static_cast<int>(free[d])] += t * spec.optimizer.capture_scale * spec.optimizer.GradientStep(free[d]);
+      poses.push_back(pose);
+    }
+  return poses;
 }
 
 namespace {
@@ -86,6 +118,7 @@ StepRecord RunFletcherReevesStep(const ContactModel& model, EvaluatorPool& pool,
 
   // Every evaluated point's measures, so the best one needs no re-evaluation.
   std::map<std::vector<double>, PoseMeasures> seen;
+  WarningCounts rejections;
   const BatchObjective objective = [&](const std::vector<Eigen::VectorXd>& xs) {
     std::vector<PoseVector> poses;
     poses.reserve(xs.size());
@@ -98,6 +131,7 @@ StepRecord RunFletcherReevesStep(const ContactModel& model, EvaluatorPool& pool,
         for (Eigen::Index d = 0; d < n; ++d)
           inside = inside && std::abs(xs[i][d] - (*trust_centre)[static_cast<int>(free[d])]) <= (*trust_half_width)[d];
       if (!inside) {
+        rejections.Add(Warning::kTrustRegion);
         measures[i].feasible = false;
         measures[i].reason = "outside the tracking region around the prediction";
       }
@@ -110,6 +144,7 @@ StepRecord RunFletcherReevesStep(const ContactModel& model, EvaluatorPool& pool,
   StepRecord record;
   record.iterations = r.iterations;
   record.evaluations = r.evaluations;
+  record.warnings = rejections;
   record.stop_reason = ToStepStop(r.stop_reason);
   const auto it = seen.find(std::vector<double>(r.x.data(), r.x.data() + n));
   JOINTSYNTH_DEMAND(it != seen.end());
@@ -127,20 +162,8 @@ StepRecord RunTrackingStep(const ContactModel& model, EvaluatorPool& pool, const
   const SceneSpec& spec = model.scene.spec;
   const std::vector<Dof> free = FreeDofs(spec.motion);
   const FletcherReevesOptions fr = OptimizerOptions(spec, free);
-  const int samples = spec.optimizer.capture_samples;
-  // The prediction first, then a cross of capture_samples points along each free DOF spanning
-  // ±capture_scale·gradient_step (the prediction's own point is not repeated): 2n·(m − 1)/… points,
-  // one parallel batch.
-  std::vector<PoseVector> poses = {prediction};
-  for (size_t d = 0; d < free.size(); ++d)
-    for (int i = 0; i < samples; ++i) {
-      const double t = samples == 1 ? 0.0 : -1.0 + 2.0 * i / (samples - 1);  // in [−1, 1]
-      if (t == 0.0) continue;
-      PoseVector pose = prediction;
-      pose[static_cast<int>(free[d])] +=
-          t * spec.optimizer.capture_scale * fr.gradient_step[static_cast<Eigen::Index>(d)];
-      poses.push_back(pose);
-    }
+  // The capture cross, one parallel batch.
+  const std::vector<PoseVector> poses = CaptureCross(spec, prediction);
   const std::vector<PoseMeasures> measures = pool.Evaluate(poses);
   int best = -1;
   for (size_t i = 0; i < measures.size(); ++i)
@@ -271,6 +294,7 @@ std::vector<StepRecord> RunPathSearch(const ContactModel& model, const PathSearc
                         : tracking ? RunTrackingStep(model, pool, start)
                                    : RunFletcherReevesStep(model, pool, start);
     record.step_value = value;
+    record.warnings += pool.TakeWarnings();
     return record;
   };
 
@@ -280,14 +304,8 @@ std::vector<StepRecord> RunPathSearch(const ContactModel& model, const PathSearc
   // history for the predictor, not part of the path. They are recomputed on --resume too
   // (deterministically), so a resumed run predicts exactly as an uninterrupted one.
   std::vector<StepRecord> history;
-  if (tracking && !values.empty()) {
-    const double from = values.front(), initial = spec.motion.initial[step_dof];
-    const double stride = std::abs(spec.motion.by);
-    const double direction = from > initial ? 1.0 : -1.0;
-    for (int k = 1; std::abs(from - initial) > 0.5 * stride && k * stride < std::abs(from - initial) - 0.5 * stride;
-         ++k)
-      history.push_back(run_step(history, initial + direction * k * stride));
-  }
+  if (tracking && !values.empty())
+    for (const double value : LeadInValues(spec.motion)) history.push_back(run_step(history, value));
   history.insert(history.end(), done.begin(), done.end());
 
   int new_steps = 0;

@@ -60,6 +60,9 @@ struct StepRecord {
   StepStop stop_reason = StepStop::kInfeasible;
   StepDecision decision = StepDecision::kNone;
   double seconds = 0;      // wall time of this step
+  /// What this step's evaluations clamped, rejected or could not compute (voxel/base/warnings.h);
+  /// the lead-in's steps keep their own (they are not part of the path).
+  WarningCounts warnings;
   /// Tracking only: f at the step's prediction (nullopt when the prediction was infeasible, or for
   /// the other searches). The tracker never returns a step with measures.f below it.
   std::optional<double> predicted_f;
@@ -73,6 +76,8 @@ class EvaluatorPool {
   /// Evaluate(pose) for each pose (V0 solved from each pose's y); result[i] belongs to poses[i].
   std::vector<PoseMeasures> Evaluate(const std::vector<PoseVector>& poses);
   ContactEvaluator& evaluator(int worker) { return evaluators_[worker]; }
+  /// The warnings of every worker's evaluations since the last call (a sum: thread-count independent).
+  WarningCounts TakeWarnings();
 
  private:
   std::vector<ContactEvaluator> evaluators_;
@@ -82,6 +87,14 @@ class EvaluatorPool {
 std::vector<double> StepValues(const MotionSpec& motion);
 /// The free DOFs in pose order: every DOF except motion.step and vertical.
 std::vector<Dof> FreeDofs(const MotionSpec& motion);
+/// The tracker's lead-in (tracking only): when the first stepped value is more than half a step from
+/// the stepped DOF's initial value, the values initial ± k·|by| (k = 1, 2, …, towards `from`) that
+/// are more than half a step short of it. Empty otherwise.
+std::vector<double> LeadInValues(const MotionSpec& motion);
+/// The tracker's capture cross: the prediction first, then capture_samples points along each free
+/// DOF (pose order) at prediction + t·capture_scale·GradientStep, t evenly spaced on [−1, 1], leaving
+/// out t = 0 (the prediction itself).
+std::vector<PoseVector> CaptureCross(const SceneSpec& spec, const PoseVector& prediction);
 
 enum class SearchKind { kFletcherReeves, kExhaustive };
 

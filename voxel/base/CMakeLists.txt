@@ -1,9 +1,10 @@
-# jointsynth::voxel::base — errors, demands, parallel loops, hashing, atomic files, the voxel grid and body.
+# jointsynth::voxel::base — errors, demands, parallel loops, hashing, atomic files, warnings as data, the voxel grid and body.
 add_library(jointsynth_voxel_base
   atomic_file.cc
   body.cc
   error.cc
   grid.cc
+  warnings.cc
   xml_escape.cc
 )
 add_library(jointsynth::voxel::base ALIAS jointsynth_voxel_base)

@@ -3,6 +3,7 @@
 // the same input gives the same bits on every machine and thread count.
 
 #include <cstdint>
+#include <string_view>
 
 namespace jointsynth {
 
@@ -12,6 +13,13 @@ inline uint64_t SplitMix64(uint64_t x) {
   x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
   x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
   return x ^ (x >> 31);
+}
+
+/// 64-bit FNV-1a of a byte string (e.g. a resolved scene's text, to name it in error reports).
+inline uint64_t Fnv1a64(std::string_view bytes) {
+  uint64_t h = 0xcbf29ce484222325ull;
+  for (const char c : bytes) h = (h ^ static_cast<unsigned char>(c)) * 0x100000001b3ull;
+  return h;
 }
 
 /// A number in [0, 1) from 53 bits of SplitMix64(x).

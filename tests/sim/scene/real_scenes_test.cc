@@ -29,6 +29,7 @@
 #include "sim/search/path_search.h"
 #include "sim/run/run_files.h"
 #include "sim/scene/scene.h"
+#include "tests/support/warning_guard.h"
 #include "voxel/geometry/mesh_io.h"
 #include "voxel/geometry/mesh_voxelize.h"
 #include "voxel/imaging/volume_io.h"
@@ -126,6 +127,9 @@ TEST(RealScenes, EverySceneLoadsWithDisjointBonesAndMatchingVolumes) {
 class RealSimulation : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(RealSimulation, ThreeRollStepsOfNorm01AreFeasibleWithFiniteAxis) {
+  // Real bones do warn: the robust polish probes past its region, and a shallow V0 can put D under
+  // the search's accuracy.
+  JOINTSYNTH_ALLOW_WARNINGS(Warning::kTrustRegion, Warning::kDFloor);
   REQUIRE_DATA();
   SceneLoadOptions options;
   options.data_dir = *data;

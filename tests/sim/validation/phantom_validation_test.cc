@@ -22,6 +22,7 @@
 #include "sim/search/path_search.h"
 #include "sim/scene/scene.h"
 #include "sim/scene/scene_file.h"
+#include "tests/support/warning_guard.h"
 
 namespace jointsynth {
 namespace {
@@ -70,6 +71,7 @@ std::vector<StepRecord> RunRobust(const std::filesystem::path& scene_file, int t
 }
 
 TEST(RobustTracking, NeverWorseThanThePredictionAndIndependentOfThreads) {
+  JOINTSYNTH_ALLOW_WARNINGS(Warning::kTrustRegion);  // the polish's line searches probe past the region
   ScrewPhantomOptions o;
   o.voxel_mm = 1.0;  // coarse: a quick run; the property does not depend on h
   o.roll_by_deg = 5.0;
