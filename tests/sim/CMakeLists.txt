@@ -8,7 +8,9 @@ jointsynth_add_gtest(sim_scene_tests
 jointsynth_add_gtest(sim_search_tests
   SOURCES
     search/axis_fit_test.cc
+    search/contact_evaluator_test.cc
     search/fletcher_reeves_test.cc
+    search/path_search_test.cc
     search/volume_constraint_test.cc
   LIBS jointsynth::sim::search)
 jointsynth_add_gtest(sim_run_tests

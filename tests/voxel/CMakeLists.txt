@@ -3,6 +3,7 @@ jointsynth_add_gtest(voxel_base_tests
   SOURCES
     base/atomic_file_test.cc
     base/grid_test.cc
+    base/warnings_test.cc
   LIBS jointsynth::voxel::base)
 jointsynth_add_gtest(voxel_geometry_tests
   SOURCES
@@ -16,6 +17,8 @@ jointsynth_add_gtest(voxel_contact_tests
   SOURCES
     contact/contact_area_test.cc
     contact/overlap_volume_test.cc
+    contact/smooth_contact_area_test.cc
+    contact/smooth_field_test.cc
     contact/smooth_overlap_volume_test.cc
   LIBS jointsynth::voxel::contact)
 jointsynth_add_gtest(voxel_imaging_tests
