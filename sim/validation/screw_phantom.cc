@@ -385,39 +385,10 @@ PoseVector TruePoseForRoll(const Eigen::Vector3d& axis_direction_W, const Eigen:
   return pose;
 }
 
-Expected<ScrewPhantom> MakeScrewPhantom(const ScrewPhantomOptions& options) {
-  if (Expected<bool> ok = CheckOptions(options); !ok.ok()) return ok.error();
-  ScrewPhantom p;
-  p.options = options;
+// The gap rule (header): clear the lift's brush with the groove by a quarter more than its bound.
+// An Error when that gap leaves no moving body.
+Expected<double> ScrewGap_mm(const ScrewPhantomOptions& options, double theta_max) {
   const double h = options.voxel_mm;
-
-  // Axis and the local frame.
-  const Eigen::Vector3d a = ScrewAxisDirection(options.inclination_deg * kDeg, options.deviation_deg * kDeg);
-  const Eigen::Vector3d n = (Eigen::Vector3d::UnitY() - a.y() * a).normalized();
-  p.axis_direction_W = a;
-  p.axis_point_W_mm = options.axis_point_W_mm;
-  p.face_normal_W = n;
-
-  // The roll sweep's rotations about the axis (the same step values as the simulation's).
-  MotionSpec motion;
-  motion.step = Dof::kRoll;
-  motion.from = DofFromFileUnit(Dof::kRoll, options.roll_from_deg);
-  motion.to = DofFromFileUnit(Dof::kRoll, options.roll_to_deg);
-  motion.by = DofFromFileUnit(Dof::kRoll, options.roll_by_deg);
-  const std::vector<double> rolls = StepValues(motion);
-  std::vector<double> thetas;
-  double theta_max = 0;
-  for (double roll : rolls) {
-    const std::optional<double> theta = SolveAxisAngle(a, roll);
-    if (!theta) {
-      return OptionError("roll_from_deg", "no rotation about the axis has roll " + Num(roll / kDeg) +
-                                              " degrees (inclination " + Num(options.inclination_deg) + ")");
-    }
-    thetas.push_back(*theta);
-    theta_max = std::max(theta_max, std::abs(*theta));
-  }
-
-  // The gap rule (header): clear the lift's brush with the groove by a quarter more than its bound.
   const double tan_a = std::tan(options.inclination_deg * kDeg);
   double brush_mm = 0;
   if (options.kind == ScrewKind::kBarrel && options.barrel_closed_upper_end) {
@@ -431,8 +402,7 @@ Expected<ScrewPhantom> MakeScrewPhantom(const ScrewPhantomOptions& options) {
                                             : M_PI / 2 - options.inclination_deg * kDeg;
     brush_mm = options.torus_tube_radius_mm * delta * delta / 4;
   }
-  p.gap_mm = std::max(options.gap_vox * h, 0.25 * h + 1.25 * brush_mm);
-  const double g = p.gap_mm;
+  const double g = std::max(options.gap_vox * h, 0.25 * h + 1.25 * brush_mm);
   if (options.kind == ScrewKind::kBarrel) {
     const double k = (options.barrel_radius_mm - options.barrel_end_radius_mm) / std::pow(options.barrel_length_mm / 2, 2);
     const double end_slope = k * options.barrel_length_mm;
@@ -443,34 +413,15 @@ Expected<ScrewPhantom> MakeScrewPhantom(const ScrewPhantomOptions& options) {
   } else if (!(options.torus_tube_radius_mm - g > h)) {
     return OptionError("gap_vox", "a gap of " + Num(g) + " mm leaves no moving arc");
   }
+  return g;
+}
 
-  Geometry geo;
-  geo.kind = options.kind;
-  geo.c = options.axis_point_W_mm;
-  geo.a = a;
-  geo.n = n;
-  geo.b = a.cross(n);
-  geo.g = g;
-  geo.w = options.wall_mm;
-  geo.rho0 = options.barrel_radius_mm;
-  geo.half_length = options.barrel_length_mm / 2;
-  geo.closed_upper = options.barrel_closed_upper_end;
-  geo.k = (options.barrel_radius_mm - options.barrel_end_radius_mm) / (geo.half_length * geo.half_length);
-  geo.ring = options.torus_ring_radius_mm;
-  geo.tube = options.torus_tube_radius_mm;
-  geo.arc_half_rad = options.torus_arc_deg / 2 * kDeg;
-  geo.groove_half_rad = geo.arc_half_rad + theta_max + 10 * kDeg;
-  geo.cone_slope = tan_a;
-  if (options.kind == ScrewKind::kTorus) {
-    p.groove_half_angle_deg = geo.groove_half_rad / kDeg;
-    if (p.groove_half_angle_deg > kMaxGrooveHalfAngleDeg) {
-      return OptionError("torus_arc_deg", "the groove would span " + Num(2 * p.groove_half_angle_deg) +
-                                              " degrees about the axis (the arc plus the roll sweep's " +
-                                              Num(2 * theta_max / kDeg) + " degrees); at most " +
-                                              Num(2 * kMaxGrooveHalfAngleDeg));
-    }
-  }
-
+// The lattice p(m) = c + o + D·h·m around both solids, and the labels: 1 static, 2 moving (voxel
+// centre inside the solid), the moving body's centre of mass and largest radius about it.
+Expected<bool> LabelPhantom(const ScrewPhantomOptions& options, const Geometry& geo, ScrewPhantom& p) {
+  const double h = options.voxel_mm;
+  const Eigen::Vector3d& a = geo.a;
+  const Eigen::Vector3d& n = geo.n;
   // The lattice: p(m) = c + o + D·h·m.
   const Eigen::Matrix3d D =
       Eigen::AngleAxisd(options.lattice_rotation_deg * kDeg, options.lattice_rotation_axis_W.normalized())
@@ -537,6 +488,75 @@ Expected<ScrewPhantom> MakeScrewPhantom(const ScrewPhantomOptions& options) {
           const double r = (ig.IndexToWorld_mm(Eigen::Vector3d(ii, jj, kk)) - p.origin_W_mm).norm();
           p.moving_max_radius_mm = std::max(p.moving_max_radius_mm, r);
         }
+  return true;
+}
+
+Expected<ScrewPhantom> MakeScrewPhantom(const ScrewPhantomOptions& options) {
+  if (Expected<bool> ok = CheckOptions(options); !ok.ok()) return ok.error();
+  ScrewPhantom p;
+  p.options = options;
+  const double h = options.voxel_mm;
+
+  // Axis and the local frame.
+  const Eigen::Vector3d a = ScrewAxisDirection(options.inclination_deg * kDeg, options.deviation_deg * kDeg);
+  const Eigen::Vector3d n = (Eigen::Vector3d::UnitY() - a.y() * a).normalized();
+  p.axis_direction_W = a;
+  p.axis_point_W_mm = options.axis_point_W_mm;
+  p.face_normal_W = n;
+
+  // The roll sweep's rotations about the axis (the same step values as the simulation's).
+  MotionSpec motion;
+  motion.step = Dof::kRoll;
+  motion.from = DofFromFileUnit(Dof::kRoll, options.roll_from_deg);
+  motion.to = DofFromFileUnit(Dof::kRoll, options.roll_to_deg);
+  motion.by = DofFromFileUnit(Dof::kRoll, options.roll_by_deg);
+  const std::vector<double> rolls = StepValues(motion);
+  std::vector<double> thetas;
+  double theta_max = 0;
+  for (double roll : rolls) {
+    const std::optional<double> theta = SolveAxisAngle(a, roll);
+    if (!theta) {
+      return OptionError("roll_from_deg", "no rotation about the axis has roll " + Num(roll / kDeg) +
+                                              " degrees (inclination " + Num(options.inclination_deg) + ")");
+    }
+    thetas.push_back(*theta);
+    theta_max = std::max(theta_max, std::abs(*theta));
+  }
+
+  const double tan_a = std::tan(options.inclination_deg * kDeg);
+  const Expected<double> gap = ScrewGap_mm(options, theta_max);
+  if (!gap) return gap.error();
+  p.gap_mm = *gap;
+  const double g = p.gap_mm;
+
+  Geometry geo;
+  geo.kind = options.kind;
+  geo.c = options.axis_point_W_mm;
+  geo.a = a;
+  geo.n = n;
+  geo.b = a.cross(n);
+  geo.g = g;
+  geo.w = options.wall_mm;
+  geo.rho0 = options.barrel_radius_mm;
+  geo.half_length = options.barrel_length_mm / 2;
+  geo.closed_upper = options.barrel_closed_upper_end;
+  geo.k = (options.barrel_radius_mm - options.barrel_end_radius_mm) / (geo.half_length * geo.half_length);
+  geo.ring = options.torus_ring_radius_mm;
+  geo.tube = options.torus_tube_radius_mm;
+  geo.arc_half_rad = options.torus_arc_deg / 2 * kDeg;
+  geo.groove_half_rad = geo.arc_half_rad + theta_max + 10 * kDeg;
+  geo.cone_slope = tan_a;
+  if (options.kind == ScrewKind::kTorus) {
+    p.groove_half_angle_deg = geo.groove_half_rad / kDeg;
+    if (p.groove_half_angle_deg > kMaxGrooveHalfAngleDeg) {
+      return OptionError("torus_arc_deg", "the groove would span " + Num(2 * p.groove_half_angle_deg) +
+                                              " degrees about the axis (the arc plus the roll sweep's " +
+                                              Num(2 * theta_max / kDeg) + " degrees); at most " +
+                                              Num(2 * kMaxGrooveHalfAngleDeg));
+    }
+  }
+
+  if (Expected<bool> ok = LabelPhantom(options, geo, p); !ok.ok()) return ok.error();
 
   // Truth: the rotation about the axis of every roll step, as a pose about the centre of mass.
   for (size_t i = 0; i < rolls.size(); ++i) {
