@@ -383,6 +383,15 @@ TEST_F(CliSimulate, RunFolderFiles) {
   const Eigen::Vector3d d(axis["direction"][0].get<double>(), axis["direction"][1].get<double>(),
                           axis["direction"][2].get<double>());
   EXPECT_NEAR(d.norm(), 1.0, 1e-9);
+  // run.json: the warnings (README "Warnings as data"): every total is the sum of its per-step entries.
+  ASSERT_TRUE(j.contains("warnings")) << j.dump();
+  const nlohmann::json& warnings = j["warnings"];
+  for (const char* key : {"d_floor", "trust_region", "non_finite"}) {
+    ASSERT_TRUE(warnings[key].is_number_integer()) << warnings.dump();
+    long sum = 0;
+    for (const nlohmann::json& step : warnings["per_step"]) sum += step[key].get<long>();
+    EXPECT_EQ(warnings[key].get<long>(), sum) << key;
+  }
 
   // Nothing else, in particular no temporary (".name.tmp-pid-n") files.
   for (const fs::directory_entry& e : fs::directory_iterator(run)) {

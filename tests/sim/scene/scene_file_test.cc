@@ -375,7 +375,7 @@ TEST(SceneFileErrors, NonOrthogonalFrame) {
 TEST(SceneFileErrors, NonOrthogonalAnatomy) {
   // medial along the default superior (+y).
   EXPECT_EQ(ErrorOf(Make("", "[anatomy]\nmedial = [0, -2, 0]\n")),
-            "scenes/x.toml:18: anatomy.medial_W: not orthogonal to anatomy.superior_W (cosine -1); expected directions at "
+            "scenes/x.toml:18: anatomy.medial: not orthogonal to anatomy.superior (cosine -1); expected directions at "
             "90 degrees (|cosine| <= 1e-6)");
 }
 
