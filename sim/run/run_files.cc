@@ -11,9 +11,41 @@
 
 #include "sim/scene/scene_file.h"
 #include "voxel/base/atomic_file.h"
+#include "voxel/base/demand.h"
 #include "voxel/base/input_file.h"
 
 namespace jointsynth {
+
+namespace {
+constexpr std::pair<StepStop, std::string_view> kStepStopNames[] = {
+    {StepStop::kConverged, "converged"},   {StepStop::kMaxIterations, "max_iterations"},
+    {StepStop::kLineSearchStalled, "line_search_stalled"}, {StepStop::kInfeasible, "infeasible"},
+    {StepStop::kGrid, "grid"},             {StepStop::kPolishFailed, "polish_failed"}};
+constexpr std::pair<StepDecision, std::string_view> kStepDecisionNames[] = {
+    {StepDecision::kWarmStart, "warm_start"}, {StepDecision::kPolished, "polished"},
+    {StepDecision::kCapture, "capture"},      {StepDecision::kPredicted, "predicted"},
+    {StepDecision::kGrid, "grid"},            {StepDecision::kNone, "none"}};
+
+template <class E, size_t N>
+std::string_view NameOf(const std::pair<E, std::string_view> (&names)[N], E value) {
+  for (const auto& [e, name] : names)
+    if (e == value) return name;
+  JOINTSYNTH_DEMAND(false);
+  return "";
+}
+
+template <class E, size_t N>
+std::optional<E> ValueOf(const std::pair<E, std::string_view> (&names)[N], std::string_view text) {
+  for (const auto& [e, name] : names)
+    if (name == text) return e;
+  return std::nullopt;
+}
+}  // namespace
+
+std::string_view StepStopName(StepStop stop) { return NameOf(kStepStopNames, stop); }
+std::string_view StepDecisionName(StepDecision decision) { return NameOf(kStepDecisionNames, decision); }
+std::optional<StepStop> ParseStepStop(std::string_view name) { return ValueOf(kStepStopNames, name); }
+std::optional<StepDecision> ParseStepDecision(std::string_view name) { return ValueOf(kStepDecisionNames, name); }
 
 std::string PathCsv(const MotionSpec& motion, const std::vector<StepRecord>& steps) {
   std::string out = kPathCsvHeader;
@@ -31,7 +63,8 @@ std::string PathCsv(const MotionSpec& motion, const std::vector<StepRecord>& ste
     char seconds[32];
     std::snprintf(seconds, sizeof seconds, "%.4f", s.seconds);
     out.append(",").append(std::to_string(s.iterations)).append(",").append(std::to_string(s.evaluations));
-    out.append(",").append(s.stop_reason).append(",").append(seconds).append(",").append(s.decision).append("\n");
+    out.append(",").append(StepStopName(s.stop_reason)).append(",").append(seconds).append(",");
+    out.append(StepDecisionName(s.decision)).append("\n");
   }
   return out;
 }
@@ -86,10 +119,12 @@ std::string Hex16(uint64_t v) {
 }  // namespace
 
 std::string StateText(const std::vector<StepRecord>& steps) {
-  // 20 fields: step feasible x y z roll pitch yaw y_contact y_noncontact D V A f seconds (hexadecimal
-  // floats), iterations evaluations overlap_evaluations (integers), stop_reason, decision; then a
-  // last line with the FNV-1a checksum of every byte before it.
-  std::string out = std::string(kStateHeader) + "\n";
+  // 21 fields: step feasible x y z roll pitch yaw y_contact y_noncontact D V A f seconds (hexadecimal
+  // floats), iterations evaluations overlap_evaluations (integers), stop_reason, decision, and the
+  // warning counts as w=d_floor:trust_region:non_finite; then a last line with the FNV-1a checksum of
+  // every byte before it.
+  std::string out = std::string(kStateHeader) + "
+";
   for (const StepRecord& s : steps) {
     const PoseMeasures& m = s.measures;
     out.append(Hex(s.step_value)).append(m.feasible ? " 1" : " 0");
@@ -97,7 +132,10 @@ std::string StateText(const std::vector<StepRecord>& steps) {
     for (double v : {m.y_contact_mm, m.y_noncontact_mm, m.D_mm, m.volume_mm3, m.area_mm2, m.f, s.seconds})
       out.append(" ").append(Hex(v));
     for (int v : {s.iterations, s.evaluations, m.overlap_evaluations}) out.append(" ").append(std::to_string(v));
-    out.append(" ").append(s.stop_reason).append(" ").append(s.decision).append("\n");
+    out.append(" ").append(StepStopName(s.stop_reason)).append(" ").append(StepDecisionName(s.decision));
+    out.append(" w=");
+    for (int w = 0; w < kNumWarnings; ++w) out.append(w ? ":" : "").append(std::to_string(s.warnings.count[w]));
+    out.append("\n");
   }
   const std::string checksum = Hex16(Fnv1a64(out));  // of every byte before the checksum line
   out.append(kChecksumPrefix).append(checksum).append("\n");
@@ -135,8 +173,8 @@ Expected<std::vector<StepRecord>> ParseStateText(const std::string& text, const 
     std::istringstream fields(line);
     std::vector<std::string> f;
     for (std::string token; fields >> token;) f.push_back(token);
-    if (f.size() != 20)
-      return Error{file.string(), line_number, "", "expected 20 fields, got " + std::to_string(f.size())};
+    if (f.size() != 20 && f.size() != 21)
+      return Error{file.string(), line_number, "", "expected 21 fields, got " + std::to_string(f.size())};
     const auto num = [&](size_t i, double* out) {
       char* end = nullptr;
       *out = std::strtod(f[i].c_str(), &end);
@@ -148,9 +186,6 @@ Expected<std::vector<StepRecord>> ParseStateText(const std::string& text, const 
       const auto r = std::from_chars(b, e, *out);
       return r.ec == std::errc() && r.ptr == e && *out >= 0;
     };
-    const auto word = [&](size_t i) {
-      return !f[i].empty() && f[i].find_first_not_of("abcdefghijklmnopqrstuvwxyz_") == std::string::npos;
-    };
     StepRecord s;
     PoseMeasures& m = s.measures;
     bool ok = num(0, &s.step_value) && (f[1] == "0" || f[1] == "1");
@@ -161,21 +196,31 @@ Expected<std::vector<StepRecord>> ParseStateText(const std::string& text, const 
     if (!ok) return Error{file.string(), line_number, "", "malformed number"};
     if (!count(15, &s.iterations) || !count(16, &s.evaluations) || !count(17, &m.overlap_evaluations))
       return Error{file.string(), line_number, "", "malformed count (expected an integer >= 0)"};
-    if (!word(18) || !word(19))
-      return Error{file.string(), line_number, "", "malformed stop_reason or decision (expected a word a-z, _)"};
-    s.stop_reason = f[18];
-    s.decision = f[19];
+    const std::optional<StepStop> stop = ParseStepStop(f[18]);
+    if (!stop) return Error{file.string(), line_number, "stop_reason", "unknown value '" + f[18] + "'"};
+    const std::optional<StepDecision> decision = ParseStepDecision(f[19]);
+    if (!decision) return Error{file.string(), line_number, "decision", "unknown value '" + f[19] + "'"};
+    s.stop_reason = *stop;
+    s.decision = *decision;
+    if (f.size() == 21) {
+      std::istringstream w(f[20].rfind("w=", 0) == 0 ? f[20].substr(2) : std::string());
+      bool good = f[20].rfind("w=", 0) == 0;
+      for (int k = 0; k < kNumWarnings && good; ++k) {
+        long long n = -1;
+        char colon = ':';
+        good = (k == 0 || (w >> colon && colon == ':')) && w >> n && n >= 0;
+        s.warnings.count[k] = n;
+      }
+      if (!good || w.peek() != EOF)
+        return Error{file.string(), line_number, "warnings", "expected w=N:N:N, got '" + f[20] + "'"};
+    }
     steps.push_back(std::move(s));
   }
   return steps;
 }
 
 AxisFit FitPathAxis(const Scene& scene, const std::vector<StepRecord>& steps) {
-  AnatomicalFrame frame;
-  frame.superior = scene.spec.anatomy.superior;
-  frame.anterior = scene.spec.anatomy.anterior;
-  frame.medial = scene.spec.anatomy.medial;
-  return FitAxis(FeasibleWorldMotions(scene, steps), scene.origin_W_mm, frame);
+  return FitAxis(FeasibleWorldMotions(scene, steps), scene.origin_W_mm, scene.spec.anatomy);
 }
 
 namespace {
@@ -243,6 +288,21 @@ std::string RunJson(const Scene& scene, const std::vector<StepRecord>& steps, co
   }
   a["per_step"] = per;
   j["axis"] = a;
+  // Warnings as data (voxel/base/warnings.h): totals, and one entry per step that raised any.
+  WarningCounts total;
+  nlohmann::ordered_json warned = nlohmann::ordered_json::array();
+  for (const StepRecord& s : steps) {
+    total += s.warnings;
+    if (s.warnings.total() == 0) continue;
+    nlohmann::ordered_json e;
+    e["step"] = DofToFileUnit(scene.spec.motion.step, s.step_value);
+    for (int w = 0; w < kNumWarnings; ++w) e[std::string(WarningName(Warning(w)))] = s.warnings.count[w];
+    warned.push_back(e);
+  }
+  nlohmann::ordered_json warnings;
+  for (int w = 0; w < kNumWarnings; ++w) warnings[std::string(WarningName(Warning(w)))] = total.count[w];
+  warnings["per_step"] = warned;
+  j["warnings"] = warnings;
   return j.dump(2) + "\n";
 }
 
@@ -264,6 +324,26 @@ Expected<bool> WriteRunFolder(const std::filesystem::path& dir, const Scene& sce
     if (!ok.ok()) return ok.error();
   }
   return true;
+}
+
+std::string WarningSummary(const std::vector<StepRecord>& steps) {
+  WarningCounts total;
+  int warned = 0;
+  for (const StepRecord& s : steps) {
+    total += s.warnings;
+    warned += s.warnings.total() > 0;
+  }
+  if (total.total() == 0) return "";
+  std::string out = "jointsynth: warnings:";
+  const char* sep = " ";
+  for (int w = 0; w < kNumWarnings; ++w) {
+    if (total.count[w] == 0) continue;
+    out.append(sep).append(std::to_string(total.count[w])).append(" x ").append(WarningDescription(Warning(w)));
+    sep = "; ";
+  }
+  out.append(" (in ").append(std::to_string(warned)).append(" of ").append(std::to_string(steps.size()));
+  out.append(" steps; per step in run.json)");
+  return out;
 }
 
 Expected<std::vector<StepRecord>> ReadRunForResume(const std::filesystem::path& dir, const Scene& scene) {

@@ -1,15 +1,17 @@
 #pragma once
 // The files of a run folder (DESIGN §9, §15):
 //  - path.csv: one row per step. Header
-//      step,x_mm,y_mm,z_mm,roll_deg,pitch_deg,yaw_deg,volume_mm3,D_mm,area_mm2,f,iterations,evaluations,stop_reason,seconds
+//      step,x_mm,y_mm,z_mm,roll_deg,pitch_deg,yaw_deg,volume_mm3,D_mm,area_mm2,f,iterations,evaluations,stop_reason,seconds,decision
 //    `step` is the stepped DOF's value (mm or degrees), rounded to the decimals that the scene's
 //    `from` and `by` carry (MotionSpec::StepValueInFileUnit: −7.5, not −7.499999999999999); pose columns are relative to the scene's
 //    placement, in the motion frame; an infeasible step has empty pose and measure fields.
+//    stop_reason and decision are StepStopName / StepDecisionName (the only place they become text).
 //    Numbers are printed in the shortest form that reads back to the same double.
 //  - transforms.csv: `step,m00,m01,...,m33`: the rigid motion (row-major 4×4, world mm) applied to the
 //    moving body's placed geometry at each feasible step, for ParaView, OpenSim or MATLAB.
 //  - run.json: the resolved scene, the tool version, the search, totals and timings, and the axis:
-//    "axis": {"direction": [..], "point_mm": [..], "inclination_deg": .., "deviation_deg": .., ...}.
+//    "axis": {"direction": [..], "point_mm": [..], "inclination_deg": .., "deviation_deg": .., ...},
+//    "warnings": {"d_floor": N, "trust_region": N, "non_finite": N, "per_step": [{"step": .., ...}]}.
 //  - scene.toml: the fully resolved scene (absolute paths), so that `render`/`plot`/`export` can
 //    rebuild the bodies, and `--resume` can check that the scene has not changed.
 //  - state.txt: every step's full pose and measures as exact hexadecimal floats, so that `--resume`
@@ -18,7 +20,9 @@
 // consistent folder that `--resume` continues.
 
 #include <filesystem>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "sim/search/axis_fit.h"
@@ -34,6 +38,14 @@ inline constexpr const char* kPoseColumns[] = {"x_mm", "y_mm", "z_mm", "roll_deg
 inline constexpr const char* kPathCsvHeader =
     "step,x_mm,y_mm,z_mm,roll_deg,pitch_deg,yaw_deg,volume_mm3,D_mm,area_mm2,f,iterations,"
     "evaluations,stop_reason,seconds,decision";
+
+/// converged | max_iterations | line_search_stalled | infeasible | grid | polish_failed
+std::string_view StepStopName(StepStop stop);
+/// warm_start | polished | capture | predicted | grid | none
+std::string_view StepDecisionName(StepDecision decision);
+/// The inverses (for state.txt); nullopt for any other text.
+std::optional<StepStop> ParseStepStop(std::string_view name);
+std::optional<StepDecision> ParseStepDecision(std::string_view name);
 
 std::string PathCsv(const MotionSpec& motion, const std::vector<StepRecord>& steps);
 
@@ -72,6 +84,10 @@ Expected<bool> WriteRunFolder(const std::filesystem::path& dir, const Scene& sce
 
 /// For --resume: reads `dir`'s state.txt after checking that dir/scene.toml equals the scene's
 /// resolved text (a different scene is an error naming the file).
+/// One line for stderr summarising the steps' warnings ("" when there are none), e.g.
+/// "jointsynth: warnings: 3 D below the V0 search's accuracy, ... (in 2 of 9 steps; per step in run.json)".
+std::string WarningSummary(const std::vector<StepRecord>& steps);
+
 Expected<std::vector<StepRecord>> ReadRunForResume(const std::filesystem::path& dir, const Scene& scene);
 
 }  // namespace jointsynth

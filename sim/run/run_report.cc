@@ -215,7 +215,9 @@ std::string IndexHtml(const Scene& scene, const fs::path& run_dir, const RunSumm
   // The path table.
   h << "<h2>Path (path.csv)</h2>\n<p class=\"note\">Pose relative to the scene's placement, in the motion frame "
        "(mm, degrees); V the overlap volume (mm&sup3;), D its depth (mm), A the contact area (mm&sup2;), f the "
-       "criterion. Infeasible steps in red.</p>\n<div class=\"scroll\"><table>\n<tr>";
+       "criterion. stop: converged, max_iterations, line_search_stalled, grid (exhaustive), infeasible, or "
+       "polish_failed (tracking: the polish ended infeasible and the step kept the capture cross's best). "
+       "Infeasible steps in red.</p>\n<div class=\"scroll\"><table>\n<tr>";
   for (const char* c : {"step", "x (mm)", "y (mm)", "z (mm)", "roll (&deg;)", "pitch (&deg;)", "yaw (&deg;)",
                         "V (mm&sup3;)", "D (mm)", "A (mm&sup2;)", "f", "iterations", "evaluations", "stop", "time"})
     h << "<th>" << (std::string_view(c) == "f" ? CriterionLabel(motion, false) : std::string(c)) << "</th>";
@@ -294,7 +296,7 @@ Expected<FrameRenderStats> RenderPathFrames(const Scene& scene, std::span<const 
   for (const PathFrame& f : frames) motions.push_back(f.motion_W);
   RenderOptions render_options;
   render_options.camera.view = *view;
-  render_options.camera.anatomy = {scene.spec.anatomy.superior, scene.spec.anatomy.anterior, scene.spec.anatomy.medial};
+  render_options.camera.anatomy = scene.spec.anatomy;
   render_options.focus_W = surfaces.WorldBounds(motions);  // one camera for every frame
   // One caption size for every frame: the largest that fits the widest caption.
   std::vector<std::string> captions;

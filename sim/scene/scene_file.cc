@@ -527,13 +527,13 @@ void FrameSection(IO& io, SceneSpec& s) {
 
 template <class IO>
 void AnatomySection(IO& io, SceneSpec& s) {
-  io.Direction("superior", s.anatomy.superior);
-  io.Direction("anterior", s.anatomy.anterior);
-  io.Direction("medial", s.anatomy.medial);
+  io.Direction("superior", s.anatomy.superior_W);
+  io.Direction("anterior", s.anatomy.anterior_W);
+  io.Direction("medial", s.anatomy.medial_W);
   if constexpr (IO::kReading) {
-    CheckOrthogonal(io, "superior", s.anatomy.superior, "anterior", s.anatomy.anterior);
-    CheckOrthogonal(io, "superior", s.anatomy.superior, "medial", s.anatomy.medial);
-    CheckOrthogonal(io, "anterior", s.anatomy.anterior, "medial", s.anatomy.medial);
+    CheckOrthogonal(io, "superior", s.anatomy.superior_W, "anterior", s.anatomy.anterior_W);
+    CheckOrthogonal(io, "superior", s.anatomy.superior_W, "medial", s.anatomy.medial_W);
+    CheckOrthogonal(io, "anterior", s.anatomy.anterior_W, "medial", s.anatomy.medial_W);
   }
 }
 
@@ -658,11 +658,6 @@ void ContactAreaSection(IO& io, SceneSpec& s) {
   io.Real("smoothing_vox", s.contact_area.smoothing_vox, kSmoothing);
 }
 
-double DefaultGradientStep(Dof dof) {
-  return IsAngular(dof) ? DofFromFileUnit(dof, OptimizerSpec::kDefaultGradientStepDeg)
-                        : OptimizerSpec::kDefaultGradientStepMm;
-}
-
 template <class IO>
 void OptimizerSection(IO& io, SceneSpec& s) {
   OptimizerSpec& o = s.optimizer;
@@ -680,8 +675,7 @@ void OptimizerSection(IO& io, SceneSpec& s) {
     for (int d = 0; d < kNumDofs; ++d) {
       const Dof dof = Dof(d);
       if (!NotFreeReason(dof, step).empty()) continue;
-      const auto it = o.gradient_step.find(dof);
-      steps[std::string(DofName(dof))] = ToFileUnit(dof, it != o.gradient_step.end() ? it->second : DefaultGradientStep(dof));
+      steps[std::string(DofName(dof))] = ToFileUnit(dof, o.GradientStep(dof));
     }
     io.Set("gradient_step", std::move(steps));
   }

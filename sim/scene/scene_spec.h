@@ -13,6 +13,7 @@
 #include <Eigen/Core>
 
 #include "sim/scene/pose.h"
+#include "voxel/base/anatomical_frame.h"
 #include "voxel/geometry/shapes.h"
 
 namespace jointsynth {
@@ -54,12 +55,6 @@ struct FrameSpec {
   Eigen::Vector3d horizontal = Eigen::Vector3d::UnitX();
 };
 
-/// Anatomical directions for reporting axes (DESIGN §11), in world coordinates.
-struct AnatomySpec {
-  Eigen::Vector3d superior = Eigen::Vector3d::UnitY();
-  Eigen::Vector3d anterior = Eigen::Vector3d::UnitZ();
-  Eigen::Vector3d medial = -Eigen::Vector3d::UnitX();
-};
 
 enum class Criterion { kHamilton, kContactArea };  // f = A/D, or f = A
 enum class AreaOver { kStatic, kMoving };
@@ -123,10 +118,14 @@ struct ContactAreaSpec {
 
 struct OptimizerSpec {
   /// Central-difference interval s_i per free DOF (internal units). Missing DOFs use
-  /// kDefaultGradientStepMm / kDefaultGradientStepDeg.
+  /// DefaultGradientStep; read it through GradientStep, the one place that applies the default.
   std::map<Dof, double> gradient_step;
   static constexpr double kDefaultGradientStepMm = 0.5;
   static constexpr double kDefaultGradientStepDeg = 1.0;
+  /// kDefaultGradientStepMm, or kDefaultGradientStepDeg in radians for an angular DOF.
+  static double DefaultGradientStep(Dof dof);
+  /// s_i for `dof` (internal units): its gradient_step entry, else DefaultGradientStep(dof).
+  double GradientStep(Dof dof) const;
   double line_step = 1.0;        // scaled units
   double line_accuracy = 0.01;   // scaled units
   double gradient_tol = 1.0e-3;  // |∇f| in scaled units
@@ -167,7 +166,7 @@ struct SceneSpec {
   Method method = Method::kRobust;
   std::vector<BodySpec> bodies;  // exactly two; use FixedBody()/MovingBody()
   FrameSpec frame;
-  AnatomySpec anatomy;
+  AnatomicalFrame anatomy;  // voxel/base/anatomical_frame.h
   MotionSpec motion;
   ContactVolumeSpec contact_volume;
   ContactAreaSpec contact_area;

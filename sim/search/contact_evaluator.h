@@ -25,6 +25,7 @@
 #include "voxel/contact/contact_area.h"
 #include "voxel/contact/overlap_volume.h"
 #include "voxel/contact/smooth_contact_area.h"
+#include "voxel/base/warnings.h"
 #include "voxel/contact/smooth_overlap_volume.h"
 
 namespace jointsynth {
@@ -47,6 +48,8 @@ struct ContactModel {
   /// The robust V0 search (SolveVolumeConstraintNewton): the smooth volume model with a volume
   /// tolerance and a non-contact fraction (the robust method). The thesis keeps SolveVolumeConstraint.
   bool newton_v0 = false;
+  /// FNV-1a of the resolved scene text (PrintSceneToml): names the scene in internal-error reports.
+  uint64_t scene_hash = 0;
 };
 
 struct EvaluatorOptions {
@@ -76,8 +79,6 @@ class ContactEvaluator {
   ContactEvaluator(ContactEvaluator&&) noexcept;
   ContactEvaluator& operator=(ContactEvaluator&&) = delete;
 
-  /// The moving body's world motion for `pose` (about the scene's origin, in its motion frame).
-  Eigen::Isometry3d WorldMotion(const PoseVector& pose) const;
   /// Kernel overlap at exactly `pose`.
   double Overlap_mm3(const PoseVector& pose);
   /// Contact area at exactly `pose` (over the body chosen by motion.area_over), by the scene's
@@ -86,11 +87,17 @@ class ContactEvaluator {
   /// Measures at exactly `pose`; D and f are undefined (feasible = true only means V > 0 here;
   /// `f` is then A, `D_mm` 0).
   PoseMeasures EvaluateAtFixedY(const PoseVector& pose);
-  /// Solves y for V0 starting from pose[1] (DESIGN §6), then measures A, D and f.
+  /// Solves y for V0 starting from pose[1] (DESIGN §6), then measures A, D and f. Counts a D-floor
+  /// clamp (D < the V0 search's accuracy) and non-finite measures (the pose is then infeasible) in
+  /// warnings(). While it runs, an internal error (JOINTSYNTH_DEMAND) prints the pose and scene hash.
   PoseMeasures Evaluate(const PoseVector& pose);
   /// Helper threads for the smooth overlap's brick loop (nullptr: none). Results are bitwise the
   /// same with or without; the pool lends its team for a batch of one pose.
   void set_team(WorkerTeam* team);
+
+  /// Warnings counted by the evaluations since the last TakeWarnings().
+  const WarningCounts& warnings() const;
+  WarningCounts TakeWarnings();
 
  private:
   struct Impl;

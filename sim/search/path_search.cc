@@ -33,6 +33,12 @@ std::vector<PoseMeasures> EvaluatorPool::Evaluate(const std::vector<PoseVector>&
   return out;
 }
 
+WarningCounts EvaluatorPool::TakeWarnings() {
+  WarningCounts sum;
+  for (ContactEvaluator& e : evaluators_) sum += e.TakeWarnings();
+  return sum;
+}
+
 std::vector<double> StepValues(const MotionSpec& motion) {
   JOINTSYNTH_DEMAND(motion.by != 0);
   std::vector<double> values;
@@ -51,7 +57,44 @@ std::vector<Dof> FreeDofs(const MotionSpec& motion) {
   return free;
 }
 
+std::vector<double> LeadInValues(const MotionSpec& motion) {
+  std::vector<double> values;
+  const std::vector<double> stepped = StepValues(motion);
+  const double from = stepped.front(), initial = motion.initial[static_cast<int>(motion.step)];
+  const double stride = std::abs(motion.by);
+  const double direction = from > initial ? 1.0 : -1.0;
+  for (int k = 1; std::abs(from - initial) > 0.5 * stride && k * stride < std::abs(from - initial) - 0.5 * stride; ++k)
+    values.push_back(initial + direction * k * stride);
+  return values;
+}
+
+std::vector<PoseVector> CaptureCross(const SceneSpec& spec, const PoseVector& prediction) {
+  const std::vector<Dof> free = FreeDofs(spec.motion);
+  const int samples = spec.optimizer.capture_samples;
+  std::vector<PoseVector> poses = {prediction};
+  for (size_t d = 0; d < free.size(); ++d)
+    for (int i = 0; i < samples; ++i) {
+      const double t = samples == 1 ? 0.0 : -1.0 + 2.0 * i / (samples - 1);  // in [−1, 1]
+      if (t == 0.0) continue;
+      PoseVector pose = prediction;
+      pose[static_cast<int>(free[d])] += t * spec.optimizer.capture_scale * spec.optimizer.GradientStep(free[d]);
+      poses.push_back(pose);
+    }
+  return poses;
+}
+
 namespace {
+
+StepStop ToStepStop(StopReason reason) {
+  switch (reason) {
+    case StopReason::kConverged: return StepStop::kConverged;
+    case StopReason::kMaxIterations: return StepStop::kMaxIterations;
+    case StopReason::kLineSearchStalled: return StepStop::kLineSearchStalled;
+    case StopReason::kInfeasible: return StepStop::kInfeasible;
+  }
+  JOINTSYNTH_DEMAND(false);
+  return StepStop::kInfeasible;
+}
 
 using Clock = std::chrono::steady_clock;
 
@@ -64,15 +107,8 @@ PoseVector ComposePose(const PoseVector& base, const std::vector<Dof>& free, con
 FletcherReevesOptions OptimizerOptions(const SceneSpec& spec, const std::vector<Dof>& free) {
   FletcherReevesOptions options;
   options.gradient_step.resize(static_cast<Eigen::Index>(free.size()));
-  for (size_t i = 0; i < free.size(); ++i) {
-    const Dof dof = free[i];
-    const auto it = spec.optimizer.gradient_step.find(dof);
-    options.gradient_step[static_cast<Eigen::Index>(i)] =
-        it != spec.optimizer.gradient_step.end()
-            ? it->second
-            : DofFromFileUnit(dof, IsAngular(dof) ? OptimizerSpec::kDefaultGradientStepDeg
-                                                  : OptimizerSpec::kDefaultGradientStepMm);
-  }
+  for (size_t i = 0; i < free.size(); ++i)
+    options.gradient_step[static_cast<Eigen::Index>(i)] = spec.optimizer.GradientStep(free[i]);
   options.line_step = spec.optimizer.line_step;
   options.line_accuracy = spec.optimizer.line_accuracy;
   options.gradient_tol = spec.optimizer.gradient_tol;
@@ -94,6 +130,7 @@ StepRecord RunFletcherReevesStep(const ContactModel& model, EvaluatorPool& pool,
 
   // Every evaluated point's measures, so the best one needs no re-evaluation.
   std::map<std::vector<double>, PoseMeasures> seen;
+  WarningCounts rejections;
   const BatchObjective objective = [&](const std::vector<Eigen::VectorXd>& xs) {
     std::vector<PoseVector> poses;
     poses.reserve(xs.size());
@@ -106,6 +143,7 @@ StepRecord RunFletcherReevesStep(const ContactModel& model, EvaluatorPool& pool,
         for (Eigen::Index d = 0; d < n; ++d)
           inside = inside && std::abs(xs[i][d] - (*trust_centre)[static_cast<int>(free[d])]) <= (*trust_half_width)[d];
       if (!inside) {
+        rejections.Add(Warning::kTrustRegion);
         measures[i].feasible = false;
         measures[i].reason = "outside the tracking region around the prediction";
       }
@@ -118,14 +156,15 @@ StepRecord RunFletcherReevesStep(const ContactModel& model, EvaluatorPool& pool,
   StepRecord record;
   record.iterations = r.iterations;
   record.evaluations = r.evaluations;
-  record.stop_reason = std::string(StopReasonName(r.stop_reason));
+  record.warnings = rejections;
+  record.stop_reason = ToStepStop(r.stop_reason);
   const auto it = seen.find(std::vector<double>(r.x.data(), r.x.data() + n));
   JOINTSYNTH_DEMAND(it != seen.end());
   record.measures = it->second;
-  record.decision = "warm_start";
+  record.decision = StepDecision::kWarmStart;
   if (!record.measures.feasible) {
-    record.stop_reason = "infeasible";
-    record.decision = "none";
+    record.stop_reason = StepStop::kInfeasible;
+    record.decision = StepDecision::kNone;
   }
   return record;
 }
@@ -135,20 +174,8 @@ StepRecord RunTrackingStep(const ContactModel& model, EvaluatorPool& pool, const
                            const PoseVector& prediction) {
   const SceneSpec& spec = model.scene.spec;
   const FletcherReevesOptions fr = OptimizerOptions(spec, free);
-  const int samples = spec.optimizer.capture_samples;
-  // The prediction first, then a cross of capture_samples points along each free DOF spanning
-  // ±capture_scale·gradient_step (the prediction's own point is not repeated): 2n·(m − 1)/… points,
-  // one parallel batch.
-  std::vector<PoseVector> poses = {prediction};
-  for (size_t d = 0; d < free.size(); ++d)
-    for (int i = 0; i < samples; ++i) {
-      const double t = samples == 1 ? 0.0 : -1.0 + 2.0 * i / (samples - 1);  // in [−1, 1]
-      if (t == 0.0) continue;
-      PoseVector pose = prediction;
-      pose[static_cast<int>(free[d])] +=
-          t * spec.optimizer.capture_scale * fr.gradient_step[static_cast<Eigen::Index>(d)];
-      poses.push_back(pose);
-    }
+  // The capture cross, one parallel batch.
+  const std::vector<PoseVector> poses = CaptureCross(spec, prediction);
   const std::vector<PoseMeasures> measures = pool.Evaluate(poses);
   int best = -1;
   for (size_t i = 0; i < measures.size(); ++i)
@@ -158,8 +185,8 @@ StepRecord RunTrackingStep(const ContactModel& model, EvaluatorPool& pool, const
     record.measures = measures.front();
     record.measures.pose = prediction;
     record.evaluations = static_cast<int>(poses.size());
-    record.stop_reason = "infeasible";
-    record.decision = "none";
+    record.stop_reason = StepStop::kInfeasible;
+    record.decision = StepDecision::kNone;
     return record;
   }
   // Polish from the best grid point; its V0 search starts at that point's solved y.
@@ -171,16 +198,17 @@ StepRecord RunTrackingStep(const ContactModel& model, EvaluatorPool& pool, const
   record.evaluations += static_cast<int>(poses.size());
   const PoseMeasures& grid_best = measures[best];
   const PoseMeasures& predicted = measures[0];
+  // A polish that ends infeasible keeps the cross's best, and says so.
+  if (!record.measures.feasible) record.stop_reason = StepStop::kPolishFailed;
   if (!record.measures.feasible || record.measures.f < grid_best.f) {
     record.measures = grid_best;  // cannot happen with a monotone polisher; kept as a guard
   }
-  record.decision = record.measures.f > grid_best.f ? "polished" : "capture";
+  record.decision = record.measures.f > grid_best.f ? StepDecision::kPolished : StepDecision::kCapture;
   if (predicted.feasible) record.predicted_f = predicted.f;
   if (predicted.feasible && predicted.f >= record.measures.f) {
     record.measures = predicted;
-    record.decision = "predicted";
+    record.decision = StepDecision::kPredicted;
   }
-  if (record.stop_reason == "infeasible") record.stop_reason = "converged";
   return record;
 }
 
@@ -226,12 +254,12 @@ StepRecord RunExhaustiveStep(const ContactModel& model, EvaluatorPool& pool, con
   if (best < 0) {
     record.measures = measures.empty() ? PoseMeasures{} : measures.front();
     record.measures.pose = base;
-    record.stop_reason = "infeasible";
-    record.decision = "none";
+    record.stop_reason = StepStop::kInfeasible;
+    record.decision = StepDecision::kNone;
   } else {
     record.measures = measures[best];
-    record.stop_reason = "grid";
-    record.decision = "grid";
+    record.stop_reason = StepStop::kGrid;
+    record.decision = StepDecision::kGrid;
   }
   return record;
 }
@@ -286,6 +314,7 @@ std::vector<StepRecord> RunPathSearch(const ContactModel& model, const PathSearc
     StepRecord record = OptimizeStep(model, pool, options.kind, free, start);
     record.step_value = value;
     record.overlap_evaluations = pool.overlap_evaluations() - overlaps_before;
+    record.warnings += pool.TakeWarnings();
     return record;
   };
 
@@ -295,14 +324,8 @@ std::vector<StepRecord> RunPathSearch(const ContactModel& model, const PathSearc
   // history for the predictor, not part of the path. They are recomputed on --resume too
   // (deterministically), so a resumed run predicts exactly as an uninterrupted one.
   std::vector<StepRecord> history;
-  if (tracking && !values.empty()) {
-    const double from = values.front(), initial = spec.motion.initial[step_dof];
-    const double stride = std::abs(spec.motion.by);
-    const double direction = from > initial ? 1.0 : -1.0;
-    for (int k = 1; std::abs(from - initial) > 0.5 * stride && k * stride < std::abs(from - initial) - 0.5 * stride;
-         ++k)
-      history.push_back(run_step(history, initial + direction * k * stride));
-  }
+  if (tracking && !values.empty())
+    for (const double value : LeadInValues(spec.motion)) history.push_back(run_step(history, value));
   history.insert(history.end(), done.begin(), done.end());
 
   int new_steps = 0;

@@ -11,12 +11,13 @@
 //    capture_samples points along each free DOF spanning ±capture_scale·gradient_step around the
 //    prediction (one parallel batch), polish the best point with Fletcher–Reeves within twice that
 //    region (a trust region: the path is continuous), and keep the prediction if it
-//    is better than the result (never worse than the prediction). `decision` records which won.
+//    is better than the result (never worse than the prediction). `decision` records which won; a
+//    polish that ends infeasible leaves the cross's best and says so (stop_reason kPolishFailed).
 //    When the first stepped value is far from the stepped DOF's initial value, the tracker first
 //    walks there from the initial (scanned) pose by |by| (a lead-in that is not part of the path);
 //  - or the exhaustive baseline: every free DOF sampled on [min, max] × samples ([exhaustive]; a DOF
 //    without a range is held at its initial value), keeping the best f (the first in sample order
-//    on ties). Its stop_reason is "grid".
+//    on ties). Its stop_reason is kGrid.
 // A step where nothing is feasible is recorded as infeasible with empty measures, and the loop goes on.
 //
 // Evaluations within a step are independent and run on `threads` workers, each with its own
@@ -33,18 +34,38 @@
 
 namespace jointsynth {
 
+/// Why a step's search stopped. Text only where files are written (sim/run/run_files.h: StepStopName).
+enum class StepStop {
+  kConverged,          // Fletcher–Reeves: |∇f| below gradient_tol
+  kMaxIterations,      // Fletcher–Reeves: max_iterations line searches
+  kLineSearchStalled,  // Fletcher–Reeves: a line search (after a restart) found nothing better
+  kInfeasible,         // nothing feasible at this step: empty measures
+  kGrid,               // the exhaustive search (it always evaluates its whole grid)
+  kPolishFailed,       // tracking: the polish ended infeasible; the step keeps the capture cross's best
+};
+
+/// How the step's pose was chosen. Text only where files are written (StepDecisionName).
+enum class StepDecision {
+  kWarmStart,  // thesis FR from the previous step's pose
+  kPolished,   // tracking: FR improved on the capture cross's best
+  kCapture,    // tracking: the cross's best (FR found nothing better, or failed)
+  kPredicted,  // tracking: the prediction itself
+  kGrid,       // exhaustive
+  kNone,       // infeasible
+};
+
 struct StepRecord {
   double step_value = 0;   // the stepped DOF's value, internal units (mm or rad)
   PoseMeasures measures;   // the best pose (y solved) and its V, D, A, f; measures.feasible
   int iterations = 0;      // Fletcher–Reeves line searches (0 for the exhaustive search)
   int evaluations = 0;     // V0-solved contact evaluations this step
   int64_t overlap_evaluations = 0;  // overlap calls of all their V0 searches (not saved in path.csv)
-  std::string stop_reason; // converged | max_iterations | line_search_stalled | infeasible | grid
-  /// How the step's pose was chosen: warm_start (thesis FR), polished (tracking: FR improved on the
-  /// capture grid's best), capture (the grid's best, FR found nothing better), predicted (the
-  /// prediction itself), grid (exhaustive), none (infeasible).
-  std::string decision;
+  StepStop stop_reason = StepStop::kInfeasible;
+  StepDecision decision = StepDecision::kNone;
   double seconds = 0;      // wall time of this step
+  /// What this step's evaluations clamped, rejected or could not compute (voxel/base/warnings.h);
+  /// the lead-in's steps keep their own (they are not part of the path).
+  WarningCounts warnings;
   /// Tracking only: f at the step's prediction (nullopt when the prediction was infeasible, or for
   /// the other searches). The tracker never returns a step with measures.f below it.
   std::optional<double> predicted_f;
@@ -60,6 +81,8 @@ class EvaluatorPool {
   ContactEvaluator& evaluator(int worker) { return evaluators_[worker]; }
   /// Overlap calls of every V0 search this pool has run.
   int64_t overlap_evaluations() const { return overlap_evaluations_; }
+  /// The warnings of every worker's evaluations since the last call (a sum: thread-count independent).
+  WarningCounts TakeWarnings();
 
  private:
   int64_t overlap_evaluations_ = 0;
@@ -71,6 +94,14 @@ class EvaluatorPool {
 std::vector<double> StepValues(const MotionSpec& motion);
 /// The free DOFs in pose order: every DOF except motion.step, vertical and motion.held.
 std::vector<Dof> FreeDofs(const MotionSpec& motion);
+/// The tracker's lead-in (tracking only): when the first stepped value is more than half a step from
+/// the stepped DOF's initial value, the values initial ± k·|by| (k = 1, 2, …, towards `from`) that
+/// are more than half a step short of it. Empty otherwise.
+std::vector<double> LeadInValues(const MotionSpec& motion);
+/// The tracker's capture cross: the prediction first, then capture_samples points along each free
+/// DOF (pose order) at prediction + t·capture_scale·GradientStep, t evenly spaced on [−1, 1], leaving
+/// out t = 0 (the prediction itself).
+std::vector<PoseVector> CaptureCross(const SceneSpec& spec, const PoseVector& prediction);
 
 enum class SearchKind { kFletcherReeves, kExhaustive };
 

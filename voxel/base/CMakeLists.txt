@@ -1,4 +1,4 @@
-# jointsynth::voxel::base — errors, number formatting, demands, parallel loops, hashing, atomic files, the voxel grid and body.
+# jointsynth::voxel::base — errors, number formatting, input limits, demands, parallel loops, hashing, atomic files, warnings as data, the voxel grid and body.
 add_library(jointsynth_voxel_base
   atomic_file.cc
   body.cc
@@ -6,6 +6,7 @@ add_library(jointsynth_voxel_base
   format.cc
   grid.cc
   input_file.cc
+  warnings.cc
   xml_escape.cc
 )
 add_library(jointsynth::voxel::base ALIAS jointsynth_voxel_base)

@@ -18,9 +18,11 @@
 
 #include <gtest/gtest.h>
 
+#include "sim/run/run_files.h"
 #include "sim/search/path_search.h"
 #include "sim/scene/scene.h"
 #include "sim/scene/scene_file.h"
+#include "tests/support/warning_guard.h"
 
 namespace jointsynth {
 namespace {
@@ -70,6 +72,7 @@ std::vector<StepRecord> RunRobust(const std::filesystem::path& scene_file, int t
 }
 
 TEST(RobustTracking, NeverWorseThanThePredictionAndIndependentOfThreads) {
+  JOINTSYNTH_ALLOW_WARNINGS(Warning::kTrustRegion);  // the polish's line searches probe past the region
   ScrewPhantomOptions o;
   o.voxel_mm = 1.0;  // coarse: a quick run; the property does not depend on h
   o.roll_by_deg = 5.0;
@@ -88,8 +91,10 @@ TEST(RobustTracking, NeverWorseThanThePredictionAndIndependentOfThreads) {
       ++checked;
       EXPECT_GE(s.measures.f, *s.predicted_f) << "step " << s.step_value;
     }
-    moved += s.decision != "predicted";
-    EXPECT_TRUE(s.decision == "predicted" || s.decision == "capture" || s.decision == "polished") << s.decision;
+    moved += s.decision != StepDecision::kPredicted;
+    EXPECT_TRUE(s.decision == StepDecision::kPredicted || s.decision == StepDecision::kCapture ||
+                s.decision == StepDecision::kPolished)
+        << StepDecisionName(s.decision);
   }
   EXPECT_EQ(checked, 5);
   EXPECT_GT(moved, 0);
