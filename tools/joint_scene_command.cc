@@ -108,10 +108,10 @@ int JointSceneMain(int argc, char** argv) {
   if (!scene.ok()) return ReportError(scene.error());
   const Expected<bool> written = WriteFileAtomic(out, scene->toml);
   if (!written.ok()) return ReportError(written.error());
-  const AnatomySpec& a = scene->spec.anatomy;
+  const AnatomicalFrame& a = scene->spec.anatomy;
   std::printf("wrote %s\n  anterior (%.4f, %.4f, %.4f)  medial (%.4f, %.4f, %.4f)\n"
               "  first overlap d0 = %.3f mm, V0 = %g mm3 (overlap at d0 + %g mm)\n",
-              out.c_str(), a.anterior.x(), a.anterior.y(), a.anterior.z(), a.medial.x(), a.medial.y(), a.medial.z(),
+              out.c_str(), a.anterior_W.x(), a.anterior_W.y(), a.anterior_W.z(), a.medial_W.x(), a.medial_W.y(), a.medial_W.z(),
               scene->press.first_overlap_mm, scene->spec.contact_volume.v0_mm3, o.press_past_contact_mm);
   return kExitOk;
 }

@@ -50,11 +50,11 @@ constexpr const char* kDofColumn[6] = {"x_mm", "y_mm", "z_mm", "roll_deg", "pitc
 
 }  // namespace
 
-Eigen::Vector3d ManterAxis_W(const AnatomySpec& anatomy) {
+Eigen::Vector3d ManterAxis_W(const AnatomicalFrame& anatomy) {
   const double inc = kManterInclinationDeg * kDeg, dev = kManterDeviationDeg * kDeg;
-  const Eigen::Vector3d d = std::sin(inc) * anatomy.superior.normalized() +
-                            std::cos(inc) * (std::cos(dev) * anatomy.anterior.normalized() +
-                                             std::sin(dev) * anatomy.medial.normalized());
+  const Eigen::Vector3d d = std::sin(inc) * anatomy.superior_W.normalized() +
+                            std::cos(inc) * (std::cos(dev) * anatomy.anterior_W.normalized() +
+                                             std::sin(dev) * anatomy.medial_W.normalized());
   return d.normalized();
 }
 

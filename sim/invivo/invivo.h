@@ -63,7 +63,7 @@ inline constexpr double kFixedAxisMinAlignment = 0.2;
 inline constexpr double kNoPredictionRotationDeg = 90.0;
 
 /// d (unit, world) from the scene's anatomy (header).
-Eigen::Vector3d ManterAxis_W(const AnatomySpec& anatomy);
+Eigen::Vector3d ManterAxis_W(const AnatomicalFrame& anatomy);
 
 /// The stepped DOF's axis in world: the motion frame's vertical (roll), horizontal (pitch) or depth
 /// (yaw) column, or the translation's direction for x/z.

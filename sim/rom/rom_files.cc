@@ -61,8 +61,8 @@ std::string RomCsv(const Scene& scene, const RomGrid& grid, const std::vector<Ro
     std::snprintf(seconds, sizeof seconds, "%.4f", n->record.seconds);
     field(std::to_string(n->record.iterations));
     field(std::to_string(n->record.evaluations));
-    field(n->record.stop_reason);
-    field(n->record.decision);
+    field(std::string(StepStopName(n->record.stop_reason)));
+    field(std::string(StepDecisionName(n->record.decision)));
     field(seconds);
     field(std::to_string(sweep[g]));
     out.append("\n");

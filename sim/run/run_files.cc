@@ -123,8 +123,7 @@ std::string StateText(const std::vector<StepRecord>& steps) {
   // floats), iterations evaluations overlap_evaluations (integers), stop_reason, decision, and the
   // warning counts as w=d_floor:trust_region:non_finite; then a last line with the FNV-1a checksum of
   // every byte before it.
-  std::string out = std::string(kStateHeader) + "
-";
+  std::string out = std::string(kStateHeader) + "\n";
   for (const StepRecord& s : steps) {
     const PoseMeasures& m = s.measures;
     out.append(Hex(s.step_value)).append(m.feasible ? " 1" : " 0");

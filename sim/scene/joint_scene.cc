@@ -203,10 +203,10 @@ Expected<JointAxes> DeriveJointAxes(const BodyMoments& fixed, const BodyMoments&
   a.long_axis_sd_mm = fixed.sd_mm[0];
   a.long_axis_pitch_deg = Deg(std::asin(std::clamp(a.long_axis_W.dot(S), -1.0, 1.0)));
   const Eigen::Vector3d M = side == FootSide::kRight ? S.cross(A) : A.cross(S);
-  a.anatomy = AnatomySpec{S, A, M.normalized()};
+  a.anatomy = AnatomicalFrame{S, A, M.normalized()};
   a.frame.vertical = S;
   if (frame == FrameChoice::kAnatomy) {
-    a.frame.horizontal = a.anatomy.medial;
+    a.frame.horizontal = a.anatomy.medial_W;
   } else {
     int best = 0;
     for (int i = 1; i < 3; ++i)
@@ -283,8 +283,8 @@ Expected<JointScene> MakeJointScene(const JointSceneOptions& o, const V0Rule& ru
   if (!axes.ok()) return axes.error();
   out.axes = *axes;
   // The scene holds what the file will say (rounded), so that V0 is measured on the scene as loaded.
-  scene.spec.anatomy = AnatomySpec{Round7(out.axes.anatomy.superior), Round7(out.axes.anatomy.anterior),
-                                   Round7(out.axes.anatomy.medial)};
+  scene.spec.anatomy = AnatomicalFrame{Round7(out.axes.anatomy.superior_W), Round7(out.axes.anatomy.anterior_W),
+                                   Round7(out.axes.anatomy.medial_W)};
   scene.spec.frame = FrameSpec{Round7(out.axes.frame.vertical), Round7(out.axes.frame.horizontal)};
   scene.R_WN = scene.spec.R_WN();
 

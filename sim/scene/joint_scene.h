@@ -90,7 +90,7 @@ BodyMoments VoxelMoments(const VoxelGrid& grid);
 
 /// [anatomy] and [frame] from the two bones' moments, and what they were derived from.
 struct JointAxes {
-  AnatomySpec anatomy;
+  AnatomicalFrame anatomy;
   FrameSpec frame;
   Eigen::Vector3d long_axis_W = Eigen::Vector3d::Zero();  // the fixed bone's 1st principal axis, signed anterior
   double long_axis_sd_mm = 0;

@@ -78,10 +78,10 @@ TEST(InvivoPathMotion, RoundsTheMeasuredRangeOutwardsToMultiplesOfByAnchoredAtZe
 TEST(FixedAxis, ManterAxisIsTheScrewPhantomsAxisAt42And16) {
   // The phantom's convention (superior +y, anterior +z, medial +x) is an independent formula for the
   // same axis: a = (cos A sin B, sin A, cos A cos B).
-  AnatomySpec anatomy;
-  anatomy.superior = {0, 1, 0};
-  anatomy.anterior = {0, 0, 1};
-  anatomy.medial = {1, 0, 0};
+  AnatomicalFrame anatomy;
+  anatomy.superior_W = {0, 1, 0};
+  anatomy.anterior_W = {0, 0, 1};
+  anatomy.medial_W = {1, 0, 0};
   const Eigen::Vector3d expected = ScrewAxisDirection(42 * kDeg, 16 * kDeg);
   EXPECT_NEAR((ManterAxis_W(anatomy) - expected).norm(), 0, 1e-15);
 }
@@ -220,10 +220,10 @@ TEST(Baselines, RefusesATranslationStepAndAnIllPosedAxis) {
   EXPECT_NE(fixed.refusal.find("is a translation"), std::string::npos) << fixed.refusal;
   EXPECT_FALSE(frames[0].fixed_axis.available);
   // Pitch about a horizontal axis perpendicular to Manter's: |d · axis| = 0.
-  AnatomySpec anatomy;
-  anatomy.superior = {0, 0, 1};
-  anatomy.anterior = {-0.2420, -0.9703, 0};
-  anatomy.medial = {0.9703, -0.2420, 0};
+  AnatomicalFrame anatomy;
+  anatomy.superior_W = {0, 0, 1};
+  anatomy.anterior_W = {-0.2420, -0.9703, 0};
+  anatomy.medial_W = {0.9703, -0.2420, 0};
   const Eigen::Vector3d h = ManterAxis_W(anatomy).cross(Eigen::Vector3d::UnitZ()).normalized();
   char frame[256];
   std::snprintf(frame, sizeof frame, "[frame]\nvertical = [0.0, 0.0, 1.0]\nhorizontal = [%.17g, %.17g, 0.0]", h.x(),

@@ -152,8 +152,8 @@ TEST(RomState, RoundTripsExactlyAndRejectsAnotherGrid) {
     RomNode n = FakeNode(plan[k].i, plan[k].j, k != 2, 1.0 / 3.0 + k);
     n.record.step_value = grid.axes[1].values[n.j];
     n.record.measures.pose << 0.1 / 3, 0.2, 0.3, 1e-17, -0.5, std::sqrt(2.0);
-    n.record.stop_reason = "converged";
-    n.record.decision = "polished";
+    n.record.stop_reason = StepStop::kConverged;
+    n.record.decision = StepDecision::kPolished;
     nodes.push_back(n);
   }
   const std::string text = RomStateText(grid, nodes);

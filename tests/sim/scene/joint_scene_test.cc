@@ -107,17 +107,17 @@ TEST_F(JointSceneTest, DerivedAxesMatchTheAnalyticBoxAxes) {
     o.frame = frame;
     const Expected<JointScene> js = MakeJointScene(o, &MeasurePressV0);
     ASSERT_TRUE(js.ok()) << js.error().ToString();
-    const AnatomySpec& a = js->spec.anatomy;
+    const AnatomicalFrame& a = js->spec.anatomy;
     const Eigen::Vector3d A = AnalyticAnterior(), S = Eigen::Vector3d::UnitZ(), M = S.cross(A);
-    EXPECT_NEAR(a.superior.dot(S), 1.0, 1e-12);
+    EXPECT_NEAR(a.superior_W.dot(S), 1.0, 1e-12);
     // The voxelised box's principal axis is its long edge to a fraction of a degree.
-    EXPECT_GT(a.anterior.normalized().dot(A), std::cos(0.5 * M_PI / 180)) << a.anterior.transpose();
-    EXPECT_GT(a.medial.normalized().dot(M), std::cos(0.5 * M_PI / 180)) << a.medial.transpose();
+    EXPECT_GT(a.anterior_W.normalized().dot(A), std::cos(0.5 * M_PI / 180)) << a.anterior_W.transpose();
+    EXPECT_GT(a.medial_W.normalized().dot(M), std::cos(0.5 * M_PI / 180)) << a.medial_W.transpose();
     EXPECT_NEAR(js->axes.long_axis_pitch_deg, kPitchDeg, 0.5);
     EXPECT_NEAR(js->axes.long_axis_sd_mm, 60 / std::sqrt(12.0), 0.1);  // a uniform 60 mm edge
     EXPECT_NEAR(js->spec.frame.vertical.dot(S), 1.0, 1e-12);
     if (frame == FrameChoice::kAnatomy) {
-      EXPECT_LT((js->spec.frame.horizontal - a.medial).norm(), 1e-12);
+      EXPECT_LT((js->spec.frame.horizontal - a.medial_W).norm(), 1e-12);
       // Depth = horizontal × vertical = anterior for a right foot: yaw turns about anterior.
       EXPECT_GT(js->spec.R_WN().col(2).dot(A), std::cos(0.5 * M_PI / 180));
     } else {
@@ -145,9 +145,9 @@ TEST_F(JointSceneTest, SuperiorAlongYGivesTheOpenSimAxes) {
   o.superior = Eigen::Vector3d(0, 2, 0);  // any length
   const Expected<JointScene> js = MakeJointScene(o, &MeasurePressV0);
   ASSERT_TRUE(js.ok()) << js.error().ToString();
-  EXPECT_LT((js->spec.anatomy.superior - Eigen::Vector3d::UnitY()).norm(), 1e-12);
-  EXPECT_LT((js->spec.anatomy.anterior - Eigen::Vector3d::UnitX()).norm(), 1e-6);
-  EXPECT_LT((js->spec.anatomy.medial - Eigen::Vector3d(0, 0, -1)).norm(), 1e-6);  // y × x = −z
+  EXPECT_LT((js->spec.anatomy.superior_W - Eigen::Vector3d::UnitY()).norm(), 1e-12);
+  EXPECT_LT((js->spec.anatomy.anterior_W - Eigen::Vector3d::UnitX()).norm(), 1e-6);
+  EXPECT_LT((js->spec.anatomy.medial_W - Eigen::Vector3d(0, 0, -1)).norm(), 1e-6);  // y × x = −z
   EXPECT_LT((js->spec.frame.vertical - Eigen::Vector3d::UnitY()).norm(), 1e-12);
   EXPECT_LT((js->spec.frame.horizontal - Eigen::Vector3d::UnitZ()).norm(), 1e-12);  // the positive axis nearest medial
   // The talus box's bottom (y = 12) is 4 mm above the calcaneus's top (y = 8): pressed along −y.
@@ -167,16 +167,16 @@ TEST_F(JointSceneTest, LeftFootIsTheMirroredRightFoot) {
   ASSERT_TRUE(right.ok()) << right.error().ToString();
   ASSERT_TRUE(left.ok()) << left.error().ToString();
   const Eigen::Vector3d P(-1, 1, 1);  // the mirror x → −x
-  EXPECT_LT((left->spec.anatomy.anterior - P.cwiseProduct(right->spec.anatomy.anterior)).norm(), 1e-3);
-  EXPECT_LT((left->spec.anatomy.medial - P.cwiseProduct(right->spec.anatomy.medial)).norm(), 1e-3);
+  EXPECT_LT((left->spec.anatomy.anterior_W - P.cwiseProduct(right->spec.anatomy.anterior_W)).norm(), 1e-3);
+  EXPECT_LT((left->spec.anatomy.medial_W - P.cwiseProduct(right->spec.anatomy.medial_W)).norm(), 1e-3);
   // Medial points the other way in the world, but is medial for each foot: towards the talus's
   // medial side, which for these boxes is the same side of the long axis mirrored.
-  EXPECT_LT(left->spec.anatomy.medial.dot(right->spec.anatomy.medial), 0.0);
-  EXPECT_LT((left->spec.frame.horizontal - left->spec.anatomy.medial).norm(), 1e-12);
+  EXPECT_LT(left->spec.anatomy.medial_W.dot(right->spec.anatomy.medial_W), 0.0);
+  EXPECT_LT((left->spec.frame.horizontal - left->spec.anatomy.medial_W).norm(), 1e-12);
   // --frame anatomy: depth = horizontal × vertical is anterior for the right foot, posterior for the
   // left, so that a positive yaw is the same anatomical rotation on both sides (mirror images).
-  EXPECT_GT(right->spec.R_WN().col(2).dot(right->spec.anatomy.anterior), 0.999);
-  EXPECT_LT(left->spec.R_WN().col(2).dot(left->spec.anatomy.anterior), -0.999);
+  EXPECT_GT(right->spec.R_WN().col(2).dot(right->spec.anatomy.anterior_W), 0.999);
+  EXPECT_LT(left->spec.R_WN().col(2).dot(left->spec.anatomy.anterior_W), -0.999);
   // The press is a property of the shapes, which are mirror images (the voxel lattice is not
   // mirrored exactly: the 1 mm voxels sample the two boxes differently, hence 0.15 voxel).
   EXPECT_NEAR(left->press.first_overlap_mm, right->press.first_overlap_mm, 0.15);
@@ -245,8 +245,8 @@ TEST_F(JointSceneTest, WrittenFileLoadsReproducesItsV0AndPrintsToAFixedPoint) {
   const SceneSpec& s = scene->spec;
   EXPECT_EQ(s.method, Method::kRobust);
   EXPECT_EQ(s.contact_volume.v0_mm3, js->spec.contact_volume.v0_mm3);
-  EXPECT_LT((s.anatomy.anterior - js->axes.anatomy.anterior).norm(), 1e-6);
-  EXPECT_LT((s.anatomy.medial - js->axes.anatomy.medial).norm(), 1e-6);
+  EXPECT_LT((s.anatomy.anterior_W - js->axes.anatomy.anterior_W).norm(), 1e-6);
+  EXPECT_LT((s.anatomy.medial_W - js->axes.anatomy.medial_W).norm(), 1e-6);
   EXPECT_LT((s.frame.horizontal - js->axes.frame.horizontal).norm(), 1e-6);
   EXPECT_EQ(s.motion.step, Dof::kYaw);
   EXPECT_DOUBLE_EQ(s.motion.by, js->spec.motion.by);
@@ -307,8 +307,8 @@ TEST_F(JointSceneTest, LabelMapBonesGiveTheAxesOfTheirVoxels) {
   const Expected<JointScene> js = MakeJointScene(o, &MeasurePressV0);
   ASSERT_TRUE(js.ok()) << js.error().ToString();
   // Long axis y, the talus at lower j = −y: anterior −y; left foot: medial = anterior × superior = −x.
-  EXPECT_LT((js->spec.anatomy.anterior - Eigen::Vector3d(0, -1, 0)).norm(), 1e-6);
-  EXPECT_LT((js->spec.anatomy.medial - Eigen::Vector3d(-1, 0, 0)).norm(), 1e-6);
+  EXPECT_LT((js->spec.anatomy.anterior_W - Eigen::Vector3d(0, -1, 0)).norm(), 1e-6);
+  EXPECT_LT((js->spec.anatomy.medial_W - Eigen::Vector3d(-1, 0, 0)).norm(), 1e-6);
   // The gap is 3 voxel layers (k = 20, 21, 22): the thesis kernel touches once centres are within a
   // voxel, the smooth V once the talus reaches half a voxel outside the calcaneus's smooth surface.
   EXPECT_GT(js->press.first_overlap_mm, 1.0);
