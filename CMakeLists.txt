@@ -20,6 +20,19 @@ option(JOINTSYNTH_WERROR "Treat warnings as errors (ON in CI)" ${_jointsynth_wer
 option(JOINTSYNTH_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(JOINTSYNTH_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
 set(JOINTSYNTH_SANITIZE "" CACHE STRING "Sanitizers to instrument everything with, e.g. address,undefined")
+# libFuzzer targets (tests/fuzz): clang only; everything is built with coverage instrumentation and
+# AddressSanitizer + UndefinedBehaviorSanitizer (unless JOINTSYNTH_SANITIZE names others). Off by
+# default: the normal build does not change.
+option(JOINTSYNTH_FUZZ "Build the libFuzzer targets in tests/fuzz (needs CMAKE_CXX_COMPILER=clang++)" OFF)
+if(JOINTSYNTH_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "JOINTSYNTH_FUZZ=ON needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang")
+  endif()
+  if(NOT JOINTSYNTH_SANITIZE)
+    set(JOINTSYNTH_SANITIZE address,undefined)
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 # Warnings for our own code only (linked PRIVATE).
 add_library(jointsynth_warnings INTERFACE)
@@ -42,4 +55,7 @@ add_subdirectory(tools)
 if(JOINTSYNTH_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(JOINTSYNTH_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

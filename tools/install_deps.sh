@@ -1,11 +1,16 @@
 #!/usr/bin/env bash
-# Installs every Debian package jointsynth needs to build, test and render. Idempotent; run as root
-# on Debian 12 (bookworm). Nothing is downloaded from anywhere but Debian's archive.
+# Installs everything jointsynth needs to build, test and render, so that no test skips. Idempotent;
+# run as root on Debian 12 (bookworm). Debian packages come from Debian's archive; the browser test's
+# one npm package (tests/tools/studio_e2e/package-lock.json) comes from the npm registry (`npm ci`).
 set -euo pipefail
 
 packages=(
   # toolchain
   build-essential cmake ninja-build pkg-config git python3
+  # the fuzz targets (tests/fuzz: libFuzzer, AddressSanitizer, UBSan)
+  clang libclang-rt-dev
+  # Python packages the tests use (reading our VTK exports back)
+  python3-vtk9
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
   # the design card: Bullet (double build), Eigen, FCL, libccd, OSMesa
@@ -24,15 +29,36 @@ missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
+# Node.js for the browser test: Debian's nodejs and npm unless a node (e.g. NodeSource's, which
+# bundles npm and conflicts with Debian's npm package) is already there.
+command -v node >/dev/null 2>&1 || missing+=(nodejs)
+command -v npm >/dev/null 2>&1 || missing+=(npm)
 if [ ${#missing[@]} -eq 0 ]; then
   echo "install_deps: all ${#packages[@]} packages already installed"
-  exit 0
-fi
-if [ "$(id -u)" -ne 0 ]; then
-  SUDO=sudo
 else
-  SUDO=
+  if [ "$(id -u)" -ne 0 ]; then
+    SUDO=sudo
+  else
+    SUDO=
+  fi
+  echo "install_deps: installing ${missing[*]}"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
-echo "install_deps: installing ${missing[*]}"
-$SUDO apt-get update -qq
-DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+
+# The browser test's npm package (playwright-core, locked), into the npm cache and
+# tests/tools/studio_e2e/node_modules; run_e2e.sh installs it from that cache without the network.
+# Without the registry this is a warning, but under CI=true (where the test must not skip) an error.
+e2e_dir="$(cd "$(dirname "$0")/../tests/tools/studio_e2e" && pwd)"
+node_major=$(node -p 'process.versions.node.split(".")[0]' 2>/dev/null || echo 0)
+if [ "$node_major" -lt 20 ]; then
+  echo "install_deps: warning: node $(node --version 2>/dev/null || echo '<none>') is older than playwright-core's node >= 20"
+fi
+if (cd "$e2e_dir" && npm ci --no-audit --no-fund --loglevel=error); then
+  echo "install_deps: npm ci in tests/tools/studio_e2e: playwright-core $(node -p 'require("'"$e2e_dir"'/node_modules/playwright-core/package.json").version')"
+elif [ "${CI:-}" = "true" ]; then
+  echo "install_deps: npm ci in $e2e_dir failed (the npm registry is needed once)" >&2
+  exit 1
+else
+  echo "install_deps: warning: npm ci in $e2e_dir failed; the browser test (ctest -L e2e) will skip"
+fi

@@ -29,6 +29,7 @@
 #include "sim/search/path_search.h"
 #include "sim/run/run_files.h"
 #include "sim/scene/scene.h"
+#include "tests/real_data.h"
 #include "voxel/geometry/mesh_io.h"
 #include "voxel/geometry/mesh_voxelize.h"
 #include "voxel/imaging/volume_io.h"
@@ -46,9 +47,9 @@ std::optional<std::filesystem::path> DataDir() {
 
 std::filesystem::path SceneDir() { return std::filesystem::path(JOINTSYNTH_SOURCE_DIR) / "scenes" / "real"; }
 
-#define REQUIRE_DATA()                                                           \
-  const std::optional<std::filesystem::path> data = DataDir();                   \
-  if (!data) GTEST_SKIP() << "JOINTSYNTH_DATA is not set: skipping real-data test"
+#define REQUIRE_DATA()  /* skips without JOINTSYNTH_DATA; fails under CI=true (tests/real_data.h) */ \
+  JOINTSYNTH_REQUIRE_DATA();                                                   \
+  const std::optional<std::filesystem::path> data = DataDir()
 
 struct BoneCase {
   const char* file;         // relative to the data folder

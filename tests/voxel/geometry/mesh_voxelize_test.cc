@@ -18,6 +18,7 @@
 #include <Eigen/Geometry>
 
 #include "voxel/geometry/mesh_io.h"
+#include "tests/real_data.h"
 #include "tests/voxel/geometry/mesh_fixtures.h"
 
 namespace jointsynth {
@@ -487,7 +488,7 @@ Eigen::Matrix4d Scale(double s, const Eigen::Vector3d& translate_mm = Eigen::Vec
 }
 
 TEST(RealMeshTest, AllMeshesLoadAndClosedOnesVoxelizeToTheirVolume) {
-  if (DataDir() == nullptr) GTEST_SKIP() << "JOINTSYNTH_DATA is not set";
+  JOINTSYNTH_REQUIRE_DATA();  // skips without JOINTSYNTH_DATA; fails under CI=true
   const double h = 0.5;
   for (const RealMesh& real : kRealMeshes) {
     SCOPED_TRACE(real.path);
@@ -531,7 +532,7 @@ TEST(RealMeshTest, BonesInOneFrameShareNoVoxel) {
   // SOURCE.md: in each data set the talus and calcaneus do not overlap (closest vertices 0.64 mm,
   // 1.01 mm, 1.21 mm and 3.7 mm apart). Voxelised separately on the shared world lattice, no voxel
   // centre can be inside both, and the two grids must still come close (the joint).
-  if (DataDir() == nullptr) GTEST_SKIP() << "JOINTSYNTH_DATA is not set";
+  JOINTSYNTH_REQUIRE_DATA();  // skips without JOINTSYNTH_DATA; fails under CI=true
   const double s = 1.0082668143607483;  // OpenSim <scale_factors>, SOURCE.md
   struct Pair {
     const char* talus;
