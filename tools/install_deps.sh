@@ -42,8 +42,10 @@ else
     SUDO=
   fi
   echo "install_deps: installing ${missing[*]}"
-  $SUDO apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+  # A fresh machine's unattended upgrades may hold the dpkg lock for a while: wait for it.
+  lock_wait=(-o DPkg::Lock::Timeout=900)
+  $SUDO apt-get "${lock_wait[@]}" update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get "${lock_wait[@]}" install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
 # The browser test's npm package (playwright-core, locked), into the npm cache and
