@@ -5,7 +5,6 @@ add_library(jointsynth_voxel_imaging
   resample.cc
   scan_phantom.cc
   volume_io.cc
-  volume_io_itk.cc
 )
 add_library(jointsynth::voxel::imaging ALIAS jointsynth_voxel_imaging)
 target_include_directories(jointsynth_voxel_imaging PUBLIC ${PROJECT_SOURCE_DIR})
@@ -21,7 +20,25 @@ foreach(dir IN LISTS ITK_INCLUDE_DIRS)
     list(APPEND jointsynth_itk_isystem -isystem "${dir}")
   endif()
 endforeach()
-set_source_files_properties(volume_io_itk.cc PROPERTIES COMPILE_OPTIONS "${jointsynth_itk_isystem}")
+if(NOT JOINTSYNTH_FUZZ)
+  target_sources(jointsynth_voxel_imaging PRIVATE volume_io_itk.cc)
+  set_source_files_properties(volume_io_itk.cc PROPERTIES COMPILE_OPTIONS "${jointsynth_itk_isystem}")
+else()
+  # The fuzz build (clang): Debian's ITK 5.2 headers accept only the compiler ITK was built with
+  # (itk_compiler_detection.h: "Unsupported compiler"), so this one file is compiled by g++,
+  # uninstrumented; it includes only ITK and the standard library (volume_io_itk.h).
+  find_program(JOINTSYNTH_ITK_GXX NAMES g++ g++-12 REQUIRED)
+  set(itk_object "${CMAKE_CURRENT_BINARY_DIR}/volume_io_itk_gxx.o")
+  add_custom_command(OUTPUT "${itk_object}"
+    COMMAND "${JOINTSYNTH_ITK_GXX}" -std=c++20 -O1 -g1 -fPIC -I "${PROJECT_SOURCE_DIR}" ${jointsynth_itk_isystem}
+            -MD -MF "${itk_object}.d" -c "${CMAKE_CURRENT_SOURCE_DIR}/volume_io_itk.cc" -o "${itk_object}"
+    DEPENDS volume_io_itk.cc volume_io_itk.h
+    DEPFILE "${itk_object}.d"
+    COMMENT "Building volume_io_itk.cc with g++ (ITK's headers reject clang)"
+    VERBATIM)
+  target_sources(jointsynth_voxel_imaging PRIVATE "${itk_object}")
+  set_source_files_properties("${itk_object}" PROPERTIES EXTERNAL_OBJECT TRUE GENERATED TRUE)
+endif()
 foreach(lib IN LISTS ITK_LIBRARIES)  # LINK_ONLY (CMP0131): link, without ITK's include directories
   target_link_libraries(jointsynth_voxel_imaging PRIVATE "$<LINK_ONLY:${lib}>")
 endforeach()
