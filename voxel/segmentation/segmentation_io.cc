@@ -73,8 +73,9 @@ std::string FormatSegNrrd(const LabelImage& labels, const std::vector<Structure>
       }
   std::vector<Structure> segments = SortedStructures(structures);
   for (const auto& [label, e] : extent) {
+    // label by value: clang < 16 cannot capture a structured binding (the fuzz build uses clang 14).
     const bool listed = std::any_of(segments.begin(), segments.end(),
-                                    [&](const Structure& s) { return s.label == label; });
+                                    [wanted = label](const Structure& s) { return s.label == wanted; });
     if (!listed) segments.push_back({label, std::string("label ") + std::to_string(label), {0.5, 0.5, 0.5}, 0.5});
   }
   std::sort(segments.begin(), segments.end(),
