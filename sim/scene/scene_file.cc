@@ -45,6 +45,7 @@
 #include <nlohmann/json.hpp>
 
 #include "voxel/base/demand.h"
+#include "voxel/base/toml_precheck.h"
 
 namespace jointsynth {
 namespace {
@@ -1105,6 +1106,8 @@ Expected<SceneSpec> ParseSceneString(std::string_view toml_text, const fs::path&
   const fs::path folder = file_for_messages.parent_path();
   ctx.base_dir = fs::absolute(folder.empty() ? fs::path(".") : folder, ec).lexically_normal();
   if (ec) return Error{ctx.file, 0, "", "cannot resolve the scene file's folder: " + ec.message()};
+  // toml++ 3.3.0 has undefined behaviour on some non-ASCII text outside strings (voxel/base/toml_precheck.h).
+  if (Expected<bool> ok = PrecheckTomlText(toml_text, ctx.file); !ok) return ok.error();
   try {
     toml::table root = toml::parse(toml_text, std::string_view(ctx.file));
     return ReadScene(ctx, root);

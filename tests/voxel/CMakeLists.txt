@@ -3,6 +3,7 @@ jointsynth_add_gtest(voxel_base_tests
   SOURCES
     base/atomic_file_test.cc
     base/grid_test.cc
+    base/toml_precheck_test.cc
   LIBS jointsynth::voxel::base)
 jointsynth_add_gtest(voxel_geometry_tests
   SOURCES

@@ -1,6 +1,7 @@
 # jointsynth::voxel::base — errors, demands, parallel loops, hashing, atomic files, the voxel grid and body.
 add_library(jointsynth_voxel_base
   atomic_file.cc
+  toml_precheck.cc
   body.cc
   error.cc
   grid.cc

@@ -10,6 +10,8 @@
 
 #include <toml++/toml.h>
 
+#include "voxel/base/toml_precheck.h"
+
 namespace jointsynth {
 namespace {
 
@@ -206,6 +208,8 @@ Expected<bool> ValidateStructure(const Structure& s) {
 }
 
 Expected<SegScript> ParseSegScript(std::string_view text, const std::string& file) {
+  // toml++ 3.3.0 has undefined behaviour on some non-ASCII text outside strings (voxel/base/toml_precheck.h).
+  if (Expected<bool> ok = PrecheckTomlText(text, file); !ok) return ok.error();
   toml::table root;
   try {
     root = toml::parse(text, file);

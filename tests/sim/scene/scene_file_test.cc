@@ -701,5 +701,24 @@ TEST(SceneFile, LoadsFromDisk) {
   std::filesystem::remove_all(dir);
 }
 
+// Found by tests/fuzz (fuzz_scene): toml++ 3.3.0 reaches __builtin_unreachable() on a code point in
+// U+00A1…U+0499 or U+2DFE…U+31F7 outside a string (voxel/base/toml_precheck.h). Such a file is an
+// error naming its line; the same characters inside strings and comments stay accepted.
+TEST(SceneFile, NonAsciiOutsideStringsIsALineErrorFoundByFuzzing) {
+  for (const char* bad : {"\xc2\xa7", "\xc3\xa9", "\xe3\x80\x81", "\xd0\x96"}) {  // § é 、 Ж
+    const Expected<SceneSpec> s =
+        ParseSceneString(Make("", std::string("[optimizer]\nmax_iterations = 5") + bad + "\n"), "scenes/x.toml");
+    ASSERT_FALSE(s.ok()) << bad;
+    EXPECT_EQ(s.error().file, "scenes/x.toml");
+    EXPECT_EQ(s.error().line, 18) << s.error().ToString();
+    EXPECT_NE(s.error().message.find("non-ASCII"), std::string::npos) << s.error().ToString();
+  }
+  const Expected<SceneSpec> ok = ParseSceneString(
+      Replace(Make("# a 2\xc3\x97" "2\xc3\x97" "2 cube, \xe3\x80\x81\n"), "name = \"cube\"", "name = \"cube \xc2\xa7 \xe3\x80\x81\""),
+      "scenes/x.toml");
+  ASSERT_TRUE(ok.ok()) << ok.error().ToString();
+  EXPECT_EQ(ok->MovingBody().name, "cube \xc2\xa7 \xe3\x80\x81");
+}
+
 }  // namespace
 }  // namespace jointsynth

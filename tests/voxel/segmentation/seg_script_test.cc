@@ -139,5 +139,20 @@ TEST(SegScriptTest, MissingFileIsAnError) {
   EXPECT_EQ(s.error().file, "/nonexistent/ops.toml");
 }
 
+// Found by tests/fuzz (the scene reader's twin, fuzz_scene): toml++ 3.3.0's undefined behaviour on
+// some non-ASCII code points outside strings (voxel/base/toml_precheck.h); the ops script shares it.
+TEST(SegScriptTest, NonAsciiOutsideStringsIsALineErrorFoundByFuzzing) {
+  const Expected<SegScript> bad = ParseSegScript("version = 1\n[[structure]]\nlabel = 7\xe3\x80\x81\n", "ops.toml");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.error().line, 3) << bad.error().ToString();
+  EXPECT_NE(bad.error().message.find("non-ASCII"), std::string::npos) << bad.error().ToString();
+  const Expected<SegScript> ok = ParseSegScript(
+      "version = 1  # \xc2\xa7\n[[structure]]\nlabel = 7\nname = \"cartilage \xc3\xa9\xe3\x80\x81\"\n", "ops.toml");
+  ASSERT_TRUE(ok.ok()) << ok.error().ToString();
+  bool found = false;
+  for (const Structure& s : ok->structures) found = found || (s.label == 7 && s.name == "cartilage \xc3\xa9\xe3\x80\x81");
+  EXPECT_TRUE(found);
+}
+
 }  // namespace
 }  // namespace jointsynth
