@@ -67,15 +67,20 @@ run_one() {
   mkdir -p "$out/$t/corpus"
   local start=$SECONDS
   # The first corpus folder receives new inputs; the seed folder is only read.
-  "$build/tests/fuzz/fuzz_$t" -runs="$n" -seed="$seed" -max_len=8192 -timeout=20 -rss_limit_mb=2048 \
+  # CPU seconds (user + system) as well as wall time: on a shared machine only the first is a measure.
+  local TIMEFORMAT='%U %S'
+  { time "$build/tests/fuzz/fuzz_$t" -runs="$n" -seed="$seed" -max_len=8192 -timeout=20 -rss_limit_mb=2048 \
     -max_total_time="$cap" -print_final_stats=1 -artifact_prefix="$out/$t/" \
-    "$out/$t/corpus" "$here/corpus/$t" >"$out/$t/log" 2>&1
+    "$out/$t/corpus" "$here/corpus/$t" >"$out/$t/log" 2>&1; } 2>"$out/$t/cpu"
   local rc=$?
+  local cpu
+  cpu=$(awk 'NF == 2 { printf "%.1f", $1 + $2 }' "$out/$t/cpu")
   local done_line cov
   done_line=$(grep -a -m1 '^Done ' "$out/$t/log" || true)
   cov=$(grep -a -E '^#[0-9]+.*(DONE|INITED)' "$out/$t/log" | tail -1 | grep -o -E 'cov: [0-9]+ ft: [0-9]+' || true)
   echo "$rc" >"$out/$t/rc"
-  printf 'fuzz_%-15s exit %3d  %4d s  %s  %s\n' "$t" "$rc" $((SECONDS - start)) "${done_line:-no 'Done' line}" "$cov" \
+  printf 'fuzz_%-15s exit %3d  %4d s wall  %6s s CPU  %s  %s\n' "$t" "$rc" $((SECONDS - start)) "${cpu:-?}" \
+    "${done_line:-no 'Done' line}" "$cov" \
     >"$out/$t/summary"
 }
 
@@ -109,5 +114,6 @@ for t in "${order[@]}"; do
     echo "----"
   fi
 done
-echo "run_fuzzers: $((${#order[@]} - failed)) of ${#order[@]} targets clean in $((SECONDS - total_start)) s"
+cpu_total=$(for t in "${order[@]}"; do cat "$out/$t/cpu"; done | awk 'NF == 2 { s += $1 + $2 } END { printf "%.0f", s }')
+echo "run_fuzzers: $((${#order[@]} - failed)) of ${#order[@]} targets clean in $((SECONDS - total_start)) s wall, ${cpu_total} s CPU"
 [ "$failed" -eq 0 ]
