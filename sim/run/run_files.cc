@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -108,7 +109,10 @@ Expected<std::vector<StepRecord>> ParseStateText(const std::string& text, const 
     double* slots[] = {&m.y_contact_mm, &m.y_noncontact_mm, &m.D_mm, &m.volume_mm3, &m.area_mm2, &m.f, &s.seconds};
     for (size_t i = 0; i < 7 && ok; ++i) ok = num(8 + i, slots[i]);
     double it = 0, ev = 0, ov = 0;
-    ok = ok && num(15, &it) && num(16, &ev) && num(17, &ov);
+    // The three counts are whole numbers in [0, INT_MAX]: anything else is malformed (and its cast
+    // to int would be undefined behaviour).
+    const auto count = [](double v) { return v >= 0 && v <= std::numeric_limits<int>::max() && v == std::floor(v); };
+    ok = ok && num(15, &it) && num(16, &ev) && num(17, &ov) && count(it) && count(ev) && count(ov);
     if (!ok) return Error{file.string(), line_number, "", "malformed number"};
     s.iterations = static_cast<int>(it);
     s.evaluations = static_cast<int>(ev);

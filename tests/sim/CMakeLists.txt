@@ -15,6 +15,7 @@ jointsynth_add_gtest(sim_run_tests
   SOURCES
     run/body_surfaces_test.cc
     run/run_report_test.cc
+    run/state_text_test.cc
     run/vtk_export_test.cc
   LIBS jointsynth::sim::run GIF::GIF)
 jointsynth_add_gtest(sim_validation_tests
