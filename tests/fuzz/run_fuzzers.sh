@@ -9,6 +9,7 @@
 #   FUZZ_RUNS_SCALE  multiplies every target's run count (default 1; 0.1 for a quick look)
 #   FUZZ_JOBS        targets run at once (default 2)
 #   FUZZ_SEED        libFuzzer's -seed (default 1: CI explores the same inputs every time)
+#   FUZZ_MAX_SECONDS a safety net: no target runs longer (default 60 s; it then stops early, not failing)
 #   FUZZ_OUT         where logs, new corpus entries and findings go (default BUILD_DIR/fuzz-runs)
 # A finding (crash, sanitizer report, leak, timeout, out-of-memory, failed property check) leaves
 # its input in FUZZ_OUT/<target>/ and prints the command that reproduces it; turn it into a unit
@@ -23,18 +24,19 @@ shift
 here=$(cd "$(dirname "$0")" && pwd)
 source_dir=$(cd "$here/../.." && pwd)
 
-# Runs per target, sized so that all of them take about 3 minutes on 2 cores (measured rates in
-# tests/fuzz/README.md). The order runs the slowest first.
+# Runs per target, sized so that all of them take about 3 minutes on 2 cores: each about 28 CPU
+# seconds at the rate measured at 1/8 of these counts (tests/fuzz/README.md; a target slows as its
+# corpus grows). The order runs the slowest first.
 declare -A runs=(
-  [scene]=40000
-  [studio_request]=40000
-  [seg_script]=40000
-  [state]=60000
-  [mesh_stl]=60000
-  [mesh_obj]=60000
-  [mesh_ply]=60000
-  [mesh_vtk]=60000
-  [mesh_vtp]=60000
+  [scene]=90000
+  [studio_request]=170000
+  [seg_script]=330000
+  [state]=480000
+  [mesh_stl]=600000
+  [mesh_obj]=550000
+  [mesh_ply]=450000
+  [mesh_vtk]=580000
+  [mesh_vtp]=360000
 )
 order=(scene studio_request seg_script state mesh_stl mesh_obj mesh_ply mesh_vtk mesh_vtp)
 if [ $# -gt 0 ]; then order=("$@"); fi
@@ -44,7 +46,7 @@ jobs=${FUZZ_JOBS:-2}
 seed=${FUZZ_SEED:-1}
 out=${FUZZ_OUT:-$build/fuzz-runs}
 # A safety net, not the measure: no target may take more than this many seconds.
-cap=${FUZZ_MAX_SECONDS:-150}
+cap=${FUZZ_MAX_SECONDS:-60}
 
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1}
 export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$source_dir/tests/lsan.supp}
