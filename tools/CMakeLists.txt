@@ -1,6 +1,7 @@
 # Thin command-line tools: the `jointsynth` executable and its subcommands (tools/<name>_command.cc).
 add_executable(jointsynth
   jointsynth.cc
+  bench_command.cc
   export_command.cc
   plot_command.cc
   render_command.cc
@@ -14,10 +15,13 @@ add_executable(jointsynth
   cli_util.cc
   contact_command.cc
   simulate_command.cc
+  rom_command.cc
   validate_command.cc
   compare_command.cc
   scene_command.cc
+  joint_scene_command.cc
   voxelize_command.cc
+  invivo_command.cc
 )
 target_include_directories(jointsynth PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(jointsynth PRIVATE JOINTSYNTH_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")

@@ -1,4 +1,5 @@
 // jointsynth: predict a joint's path of motion from one scan. Dispatches to the subcommands.
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <iterator>
@@ -13,6 +14,7 @@ int ExhaustiveMain(int argc, char** argv);
 int ValidateMain(int argc, char** argv);
 int CompareMain(int argc, char** argv);
 int SceneMain(int argc, char** argv);
+int JointSceneMain(int argc, char** argv);
 int ReformatMain(int argc, char** argv);
 int ResampleMain(int argc, char** argv);
 int PhantomMain(int argc, char** argv);
@@ -24,6 +26,9 @@ int SegmentMain(int argc, char** argv);
 int SliceMain(int argc, char** argv);
 int StudioMain(int argc, char** argv);
 int VoxelizeMain(int argc, char** argv);
+int InvivoMain(int argc, char** argv);
+int RomMain(int argc, char** argv);
+int BenchMain(int argc, char** argv);
 int VersionMain(int, char**) {
   std::printf("jointsynth %s\n", JOINTSYNTH_VERSION);
   return kExitOk;
@@ -32,10 +37,13 @@ int VersionMain(int, char**) {
 constexpr Command kCommands[] = {
     {"contact", "evaluate one pose: overlap volume, contact area, V0-solved y, D and f", ContactMain},
     {"simulate", "synthesise the path of motion (stepped Fletcher-Reeves) into a run folder", SimulateMain},
+    {"invivo", "score a synthesised path against measured kinematics, beside two baselines", InvivoMain},
+    {"rom", "range-of-motion map: two DOFs on a grid, the others optimised per node (heat maps, region)", RomMain},
     {"exhaustive", "the exhaustive baseline over the scene's [exhaustive] grid", ExhaustiveMain},
     {"validate", "run the thesis's synthetic validation cases and check the expected behaviour", ValidateMain},
     {"compare", "run a scene with both methods (thesis, robust): side-by-side table and overlaid plots", CompareMain},
     {"scene", "check a scene file and print it fully resolved (--print, --json)", SceneMain},
+    {"joint-scene", "write a complete subtalar scene from two bones: frame, anatomy and V0 derived, commented", JointSceneMain},
     {"reformat", "permute/flip a volume's axes, keeping every voxel's world position", ReformatMain},
     {"resample", "resample a volume to cubic voxels (trilinear; --labels: nearest)", ResampleMain},
     {"phantom", "write a scan-like two-bone MR phantom and its label map", PhantomMain},
@@ -47,12 +55,16 @@ constexpr Command kCommands[] = {
     {"plot", "plot a run's DOFs and f, A, D against the step (PLplot; --vs overlays a second run)", PlotMain},
     {"export", "export per-step surfaces with the contact patch (vtp + pvd, stl, ply)", ExportMain},
     {"voxelize", "voxelise a closed mesh into a label map (label 1) that overlays it (LPS)", VoxelizeMain},
+    {"bench", "time a scene on this machine: load, one evaluation, N steps, default vs --threads 1 --no-cull", BenchMain},
     {"version", "print the version", VersionMain},
 };
 }  // namespace jointsynth::tools
 
 int main(int argc, char** argv) {
   using namespace jointsynth::tools;
+  // A file size limit (`ulimit -f`) must make a write fail with an error we report (exit 1, no
+  // partial file: every writer checks what reached the disk), not kill the process with SIGXFSZ.
+  std::signal(SIGXFSZ, SIG_IGN);
   const auto usage = [](std::FILE* out) {
     std::fprintf(out, "usage: jointsynth COMMAND [options]   (jointsynth COMMAND --help for details)\n\ncommands:\n");
     for (const Command& c : kCommands) std::fprintf(out, "  %-12s %s\n", c.name, c.summary);

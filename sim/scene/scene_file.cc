@@ -46,6 +46,8 @@
 
 #include "voxel/base/demand.h"
 #include "voxel/base/toml_precheck.h"
+#include "voxel/base/input_file.h"
+#include "voxel/base/size_limits.h"
 
 namespace jointsynth {
 namespace {
@@ -173,9 +175,19 @@ constexpr RealCheck kPositive{[](double v) { return v > 0; }, "a number > 0"};
 constexpr RealCheck kNonZero{[](double v) { return v != 0; }, "a non-zero number"};
 constexpr IntCheck kAtLeastOne{[](long long v) { return v >= 1; }, "an integer >= 1"};
 constexpr IntCheck kSubsamples{[](long long v) { return v >= 1 && v <= 8; }, "an integer from 1 to 8"};
+constexpr RealCheck kNonNegative{[](double v) { return v >= 0; }, "a number >= 0 (0: off)"};
 constexpr RealCheck kFraction{[](double v) { return v >= 0 && v < 1; }, "a number in [0, 1)"};
 constexpr RealCheck kTolerance{[](double v) { return v >= 0 && v < 0.1; }, "a number in [0, 0.1)"};
 constexpr RealCheck kSmoothing{[](double v) { return v >= 0.5 && v <= 4; }, "a number of voxels in [0.5, 4]"};
+// Bounds against hangs and overflow (issue 13): the V0 search steps at most maximum_mm / |step_mm|
+// times and bisects to accuracy_mm; the optimiser iterates at most max_iterations times.
+constexpr RealCheck kMaximumMm{[](double v) { return v > 0 && v <= 1000; }, "a number of mm in (0, 1000]"};
+constexpr RealCheck kStepMm{[](double v) { return std::abs(v) >= 1e-4 && std::abs(v) <= 1000; },
+                            "a non-zero number of mm with 1e-4 <= |step_mm| <= 1000"};
+constexpr RealCheck kAccuracyMm{[](double v) { return v >= 1e-6 && v <= 10; }, "a number of mm in [1e-6, 10]"};
+constexpr RealCheck kSmallPositive{[](double v) { return v >= 1e-12 && v <= 1e6; }, "a number in [1e-12, 1e6]"};
+constexpr IntCheck kIterations{[](long long v) { return v >= 1 && v <= 100000; }, "an integer from 1 to 100000"};
+constexpr long long kMaxVolumeSteps = 1000000;  // maximum_mm / |step_mm|
 constexpr IntCheck kPerimeter{[](long long v) { return v == 6 || v == 18 || v == 26; }, "6, 18 or 26"};
 
 enum class Need { kOptional, kRequired };
@@ -493,7 +505,8 @@ class Writer {
 
 constexpr std::string_view kFrameKeys[] = {"vertical", "horizontal"};
 constexpr std::string_view kAnatomyKeys[] = {"superior", "anterior", "medial"};
-constexpr std::string_view kMotionKeys[] = {"step", "from", "to", "by", "criterion", "area_over", "initial"};
+constexpr std::string_view kMotionKeys[] = {"step", "from", "to", "by", "criterion", "area_over", "initial",
+                                            "restraint_mm", "held"};
 constexpr std::string_view kContactVolumeKeys[] = {"v0_mm3",     "step_mm",    "maximum_mm",
                                                    "accuracy_mm", "subsamples", "noncontact_fraction",
                                                    "model", "smoothing_vox", "volume_tolerance"};
@@ -559,6 +572,27 @@ void CheckMotionRange(const Reader& r, const MotionSpec& m) {
                         " makes " + FormatDouble(steps) + " steps; expected at most " + std::to_string(kMaxSteps));
 }
 
+/// held = ["horizontal", ...]: free DOFs, each once, at least one DOF left free; not with the thesis method.
+void ReadHeld(const Reader& r, Method method, MotionSpec& m) {
+  const toml::node* node = r.Take("held");
+  if (!node) return;
+  if (method == Method::kThesis)
+    r.FailKey("held", "holding DOFs is not part of the thesis's method; remove it or use method = \"robust\"");
+  const toml::array* list = node->as_array();
+  if (!list) r.FailKey("held", "expected a list of DOF names such as [\"horizontal\", \"depth\"], got " + Describe(*node));
+  for (const toml::node& item : *list) {
+    const std::string& name = ToString(r.ctx(), item, r.Field("held"), "a DOF name");
+    const std::optional<Dof> dof = ParseDofName(name);
+    if (!dof) r.FailKey("held", "expected DOF names (horizontal, depth, roll, pitch, yaw, or x, z, ry, rx, rz), got " + Quote(name));
+    if (const std::string reason = NotFreeReason(*dof, m.step); !reason.empty()) r.FailKey("held", reason);
+    if (std::find(m.held.begin(), m.held.end(), *dof) != m.held.end())
+      r.FailKey("held", Quote(name) + " is listed twice; expected each DOF once");
+    m.held.push_back(*dof);
+  }
+  if (m.held.size() + 2 >= static_cast<size_t>(kNumDofs))
+    r.FailKey("held", "holds every free DOF; expected at least one DOF left to optimise");
+}
+
 template <class IO>
 void MotionSection(IO& io, SceneSpec& s) {
   MotionSpec& m = s.motion;
@@ -583,14 +617,36 @@ void MotionSection(IO& io, SceneSpec& s) {
     for (int d = 0; d < kNumDofs; ++d) initial[std::string(DofName(Dof(d)))] = ToFileUnit(Dof(d), m.initial[d]);
     io.Set("initial", std::move(initial));
   }
+  // The restraints are printed only when on, so that scenes without them print as before (and run
+  // folders written before them still --resume).
+  if constexpr (IO::kReading) {
+    io.Real("restraint_mm", m.restraint_mm, kNonNegative);
+    ReadHeld(io, s.method, m);
+  } else {
+    if (m.restraint_mm > 0) io.Set("restraint_mm", m.restraint_mm);
+    if (!m.held.empty()) {
+      Json held = Json::array();
+      for (Dof dof : m.held) held.push_back(std::string(DofName(dof)));
+      io.Set("held", std::move(held));
+    }
+  }
 }
 
 template <class IO>
 void ContactVolumeSection(IO& io, SceneSpec& s) {
   io.Real("v0_mm3", s.contact_volume.v0_mm3, kPositive);
-  io.OptionalReal("step_mm", s.contact_volume.step_mm, kNonZero, -0.5 * s.bodies.at(0).voxel_mm);
-  io.Real("maximum_mm", s.contact_volume.maximum_mm, kPositive);
-  io.Real("accuracy_mm", s.contact_volume.accuracy_mm, kPositive);
+  io.OptionalReal("step_mm", s.contact_volume.step_mm, kStepMm, -0.5 * s.bodies.at(0).voxel_mm);
+  io.Real("maximum_mm", s.contact_volume.maximum_mm, kMaximumMm);
+  io.Real("accuracy_mm", s.contact_volume.accuracy_mm, kAccuracyMm);
+  if constexpr (IO::kReading) {
+    const double step_mm = s.contact_volume.step_mm ? std::abs(*s.contact_volume.step_mm) : 0.5 * s.bodies.at(0).voxel_mm;
+    const double steps = s.contact_volume.maximum_mm / step_mm;
+    if (steps > static_cast<double>(kMaxVolumeSteps))
+      io.FailKey(s.contact_volume.step_mm ? "step_mm" : "maximum_mm",
+                 "maximum_mm / |step_mm| = " + FormatDouble(s.contact_volume.maximum_mm) + " / " + FormatDouble(step_mm) +
+                     " makes " + std::to_string(static_cast<long long>(std::floor(steps))) + " V0 search steps; expected at most " +
+                     std::to_string(kMaxVolumeSteps));
+  }
   io.Integer("subsamples", s.contact_volume.subsamples, kSubsamples);
   io.Real("noncontact_fraction", s.contact_volume.noncontact_fraction, kFraction);
   io.Enum("model", s.contact_volume.model, kAreaModelNames);
@@ -635,9 +691,9 @@ void OptimizerSection(IO& io, SceneSpec& s) {
     io.Set("gradient_step", std::move(steps));
   }
   io.Real("line_step", o.line_step, kPositive);
-  io.Real("line_accuracy", o.line_accuracy, kPositive);
-  io.Real("gradient_tol", o.gradient_tol, kPositive);
-  io.Integer("max_iterations", o.max_iterations, kAtLeastOne);
+  io.Real("line_accuracy", o.line_accuracy, kSmallPositive);
+  io.Real("gradient_tol", o.gradient_tol, kSmallPositive);
+  io.Integer("max_iterations", o.max_iterations, kIterations);
   io.Bool("scaled", o.scaled);
   io.Bool("tracking", o.tracking);
   io.Real("capture_scale", o.capture_scale, kPositive);
@@ -667,6 +723,16 @@ void ExhaustiveSection(IO& io, SceneSpec& s) {
                                               " (both ends are sampled; 1 sample needs min = max)");
                    s.exhaustive.ranges[dof] = range;
                  });
+    double nodes = 1;
+    std::string sizes;
+    for (const auto& [dof, range] : s.exhaustive.ranges) {
+      nodes *= range.samples;
+      sizes += (sizes.empty() ? "" : " x ") + std::to_string(range.samples);
+    }
+    if (nodes > kMaxExhaustiveNodes)
+      Fail(io.ctx(), LineOf(*table), "exhaustive",
+           "a grid of " + sizes + " = " + FormatDouble(nodes) + " poses per step is more than the cap of " +
+               FormatDouble(kMaxExhaustiveNodes) + " poses");
   } else {
     for (const auto& [dof, range] : s.exhaustive.ranges) {
       Json entry = Json::object();
@@ -859,6 +925,12 @@ BodySpec ReadBody(const Context& ctx, const toml::table& table, const std::strin
     ShapeSource shape{ReadShape(ctx, source_node, r.Field("shape"))};
     if (const toml::node* n = r.Take("center_mm")) shape.center_mm = ToVec3(ctx, *n, r.Field("center_mm"));
     if (const toml::node* n = r.Take("lattice")) shape.shape.lattice = ToInt3(ctx, *n, r.Field("lattice"), kAtLeastOne);
+    // The grid's size, checked before anything is allocated (computed in double: no overflow).
+    Eigen::Vector3d n_vox = shape.shape.size_vox;
+    if (shape.shape.lattice) n_vox = shape.shape.lattice->cast<double>();
+    else n_vox = n_vox.array().ceil();
+    if (std::string problem = GridSizeProblem(n_vox.x(), n_vox.y(), n_vox.z(), kMaxBodyVoxels); !problem.empty())
+      r.FailKey(shape.shape.lattice ? "lattice" : "shape", problem);
     body.source = shape;
   } else {
     for (const std::string_view key : {"center_mm", "lattice"})
@@ -1070,25 +1142,87 @@ bool IsTableArray(const Json& v) {
   return v.is_array() && !v.empty() && std::all_of(v.begin(), v.end(), [](const Json& e) { return e.is_object(); });
 }
 
-std::string EmitToml(const Json& root) {
+/// Whether `path` (dotted, without indices) or a table above it is among `keys`.
+bool Selected(const std::string& path, const std::vector<std::string>& keys) {
+  for (const std::string& k : keys)
+    if (path == k || (path.size() > k.size() && path.compare(0, k.size(), k) == 0 && path[k.size()] == '.')) return true;
+  return false;
+}
+
+/// `v` (at `path`) keeping only the selected keys; null when nothing in it is selected.
+Json Prune(const Json& v, const std::string& path, const std::vector<std::string>& keys) {
+  if (!path.empty() && Selected(path, keys)) return v;
+  if (v.is_object()) {
+    Json out = Json::object();
+    for (const auto& [key, value] : v.items()) {
+      Json child = Prune(value, path.empty() ? key : path + "." + key, keys);
+      if (!child.is_null()) out[key] = std::move(child);
+    }
+    return out.empty() ? Json() : out;
+  }
+  if (IsTableArray(v)) {
+    Json out = Json::array();
+    bool any = false;
+    for (const Json& element : v) {
+      Json child = Prune(element, path, keys);
+      any = any || !child.is_null();
+      out.push_back(child.is_null() ? Json::object() : std::move(child));
+    }
+    return any ? out : Json();
+  }
+  return Json();
+}
+
+void MakePathsPortable(Json& root, const fs::path& data_dir) {
+  if (!root.contains("body")) return;
+  for (Json& body : root["body"])
+    for (const char* source : {"mesh", "labels"})
+      if (body.contains(source) && body[source].contains("file"))
+        body[source]["file"] = PortableScenePath(body[source]["file"].get<std::string>(), data_dir);
+}
+
+void AppendCommentLines(std::string& out, const std::string& text) {
+  std::string line;
+  std::istringstream lines(text);
+  while (std::getline(lines, line)) out += line.empty() ? "#\n" : "# " + line + "\n";
+}
+
+std::string EmitToml(const Json& root, const ScenePrintOptions& options = {}) {
   // The text depends on the scene's content only (not on how its path was spelled), so that a run
   // folder's scene.toml can be compared with a fresh print.
-  std::string out =
-      "# A jointsynth scene, fully resolved: every key, defaults included; absolute paths.\n"
-      "# Lengths mm, angles degrees; [motion] from/to/by, initial and the DOF tables use each DOF's unit.\n";
+  std::string out;
+  if (options.header.empty()) {
+    out = "# A jointsynth scene, fully resolved: every key, defaults included; absolute paths.\n"
+          "# Lengths mm, angles degrees; [motion] from/to/by, initial and the DOF tables use each DOF's unit.\n";
+  } else {
+    for (const std::string& line : options.header) AppendCommentLines(out, line.empty() ? std::string("\n") : line);
+  }
+  const auto line = [&](const std::string& path, const std::string& key, const Json& value) {
+    out += key + " = " + InlineToml(value);
+    if (const auto it = options.comments.find(path); it != options.comments.end()) out += "  # " + it->second;
+    out += "\n";
+  };
+  const auto section_comment = [&](const std::string& path) {
+    if (const auto it = options.comments.find(path); it != options.comments.end()) AppendCommentLines(out, it->second);
+  };
   for (const auto& [key, value] : root.items())
-    if (!value.is_object() && !IsTableArray(value)) out += key + " = " + InlineToml(value) + "\n";
-  const auto members = [&out](const Json& table) {
-    for (const auto& [key, value] : table.items()) out += key + " = " + InlineToml(value) + "\n";
+    if (!value.is_object() && !IsTableArray(value)) line(key, key, value);
+  const auto members = [&](const std::string& path, const Json& table) {
+    for (const auto& [key, value] : table.items()) line(path + "." + key, key, value);
   };
   for (const auto& [key, value] : root.items()) {
     if (value.is_object()) {
-      out += "\n[" + key + "]\n";
-      members(value);
+      out += "\n";
+      section_comment(key);
+      out += "[" + key + "]\n";
+      members(key, value);
     } else if (IsTableArray(value)) {
-      for (const Json& element : value) {
-        out += "\n[[" + key + "]]\n";
-        members(element);
+      for (size_t i = 0; i < value.size(); ++i) {
+        const std::string path = Index(key, i);
+        out += "\n";
+        section_comment(path);
+        out += "[[" + key + "]]\n";
+        members(path, value[i]);
       }
     }
   }
@@ -1096,6 +1230,24 @@ std::string EmitToml(const Json& root) {
 }
 
 }  // namespace
+
+std::string PortableScenePath(const fs::path& file, const fs::path& data_dir) {
+  std::error_code ec;
+  const auto under = [](const fs::path& f, const fs::path& d) -> std::optional<fs::path> {
+    const fs::path rel = f.lexically_relative(d);
+    if (rel.empty() || *rel.begin() == "..") return std::nullopt;
+    return rel;
+  };
+  const fs::path f = fs::absolute(file, ec).lexically_normal();
+  const fs::path d = fs::absolute(data_dir, ec).lexically_normal();
+  std::optional<fs::path> rel = under(f, d);
+  if (!rel) {  // the same folder reached through a link
+    const fs::path fc = fs::weakly_canonical(f, ec), dc = fs::weakly_canonical(d, ec);
+    if (!ec) rel = under(fc, dc);
+  }
+  if (!rel || *rel == ".") return file.string();
+  return std::string(kDataVariable) + "/" + rel->generic_string();
+}
 
 Expected<SceneSpec> ParseSceneString(std::string_view toml_text, const fs::path& file_for_messages,
                                      const SceneLoadOptions& options) {
@@ -1119,15 +1271,22 @@ Expected<SceneSpec> ParseSceneString(std::string_view toml_text, const fs::path&
 }
 
 Expected<SceneSpec> LoadSceneFile(const fs::path& file, const SceneLoadOptions& options) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) return Error{file.string(), 0, "", "cannot open the scene file"};
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) return Error{file.string(), 0, "", "cannot read the scene file"};
-  return ParseSceneString(text.str(), file, options);
+  Expected<std::string> text = ReadRegularFile(file, kMaxSceneFileBytes, "scene file");
+  if (!text) return text.error();
+  return ParseSceneString(*text, file, options);
 }
 
 std::string PrintSceneToml(const SceneSpec& scene) { return EmitToml(WriteScene(scene)); }
+
+std::string PrintSceneToml(const SceneSpec& scene, const ScenePrintOptions& options) {
+  Json root = WriteScene(scene);
+  if (options.data_dir) MakePathsPortable(root, *options.data_dir);
+  if (!options.keys.empty()) {
+    root = Prune(root, "", options.keys);
+    if (root.is_null()) root = Json::object();
+  }
+  return EmitToml(root, options);
+}
 
 std::string SceneToJson(const SceneSpec& scene) { return WriteScene(scene).dump(2) + "\n"; }
 

@@ -4,6 +4,7 @@ jointsynth_add_gtest(voxel_base_tests
     base/atomic_file_test.cc
     base/grid_test.cc
     base/toml_precheck_test.cc
+    base/input_file_test.cc
   LIBS jointsynth::voxel::base)
 jointsynth_add_gtest(voxel_geometry_tests
   SOURCES
@@ -17,6 +18,7 @@ jointsynth_add_gtest(voxel_contact_tests
   SOURCES
     contact/contact_area_test.cc
     contact/overlap_volume_test.cc
+    contact/smooth_contact_area_test.cc
     contact/smooth_overlap_volume_test.cc
   LIBS jointsynth::voxel::contact)
 jointsynth_add_gtest(voxel_imaging_tests
@@ -24,7 +26,9 @@ jointsynth_add_gtest(voxel_imaging_tests
     imaging/label_body_test.cc
     imaging/reformat_test.cc
     imaging/resample_test.cc
+    imaging/scan_phantom_limits_test.cc
     imaging/scan_phantom_test.cc
+    imaging/volume_io_hostile_test.cc
     imaging/volume_io_test.cc
   LIBS jointsynth::voxel::imaging)
 jointsynth_add_gtest(voxel_segmentation_tests
