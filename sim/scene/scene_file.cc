@@ -1260,6 +1260,15 @@ Expected<SceneSpec> ParseSceneString(std::string_view toml_text, const fs::path&
   if (ec) return Error{ctx.file, 0, "", "cannot resolve the scene file's folder: " + ec.message()};
   // toml++ 3.3.0 has undefined behaviour on some non-ASCII text outside strings (voxel/base/toml_precheck.h).
   if (Expected<bool> ok = PrecheckTomlText(toml_text, ctx.file); !ok) return ok.error();
+  if (HasNonAscii(toml_text)) {
+    try {
+      (void)toml::parse(TomlAsciiStandIn(toml_text), std::string_view(ctx.file));
+    } catch (const toml::parse_error& e) {
+      const int line = static_cast<int>(e.source().begin.line);
+      const std::string message = TomlStandInMessage(toml_text, line, e.description());
+      return Error{ctx.file, line, "", message.rfind("non-ASCII", 0) == 0 ? message : "invalid TOML: " + message};
+    }
+  }
   try {
     toml::table root = toml::parse(toml_text, std::string_view(ctx.file));
     return ReadScene(ctx, root);

@@ -211,6 +211,14 @@ Expected<bool> ValidateStructure(const Structure& s) {
 Expected<SegScript> ParseSegScript(std::string_view text, const std::string& file) {
   // toml++ 3.3.0 has undefined behaviour on some non-ASCII text outside strings (voxel/base/toml_precheck.h).
   if (Expected<bool> ok = PrecheckTomlText(text, file); !ok) return ok.error();
+  if (HasNonAscii(text)) {
+    try {
+      (void)toml::parse(TomlAsciiStandIn(text), file);
+    } catch (const toml::parse_error& e) {
+      const int line = static_cast<int>(e.source().begin.line);
+      return Error{file, line, "", TomlStandInMessage(text, line, e.description())};
+    }
+  }
   toml::table root;
   try {
     root = toml::parse(text, file);

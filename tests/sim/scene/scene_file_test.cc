@@ -713,6 +713,12 @@ TEST(SceneFile, NonAsciiOutsideStringsIsALineErrorFoundByFuzzing) {
     EXPECT_EQ(s.error().line, 18) << s.error().ToString();
     EXPECT_NE(s.error().message.find("non-ASCII"), std::string::npos) << s.error().ToString();
   }
+  // The second finding: inside a malformed bare value toml++ tests every character, quotes included.
+  const Expected<SceneSpec> value =
+      ParseSceneString(Make("", "[optimizer]\nmax_iterations = 005/x\"${JOINTSYNTH_DATA\xc3\x97\n"), "scenes/x.toml");
+  ASSERT_FALSE(value.ok());
+  EXPECT_EQ(value.error().line, 18) << value.error().ToString();
+  EXPECT_NE(value.error().message.find("non-ASCII"), std::string::npos) << value.error().ToString();
   const Expected<SceneSpec> ok = ParseSceneString(
       Replace(Make("# a 2\xc3\x97" "2\xc3\x97" "2 cube, \xe3\x80\x81\n"), "name = \"cube\"", "name = \"cube \xc2\xa7 \xe3\x80\x81\""),
       "scenes/x.toml");

@@ -17,28 +17,27 @@ int ErrorLine(const std::string& text) {
   return r.error().line;
 }
 
-// The cases of toml_precheck.h, each with its expected line (0: accepted).
-TEST(TomlPrecheck, NonAsciiOnlyInsideStringsAndComments) {
+// The line-ending backslash case of toml_precheck.h, with its expected line (0: accepted).
+TEST(TomlPrecheck, NonAsciiRightAfterALineEndingBackslashIsRefused) {
   const std::string e = "\xc3\xa9";  // é, U+00E9: one of the code points toml++ 3.3.0 mishandles
-  EXPECT_EQ(ErrorLine("a = 1\n"), 0);
   EXPECT_EQ(ErrorLine("a = 1 # " + e + "\n"), 0);
-  EXPECT_EQ(ErrorLine("# " + e + "\na = 1\n"), 0);
-  EXPECT_EQ(ErrorLine("a = \"" + e + "\"\n"), 0);
-  EXPECT_EQ(ErrorLine("a = '" + e + "'\n"), 0);
-  EXPECT_EQ(ErrorLine("\"" + e + "\" = 1\n"), 0);                          // a quoted key
-  EXPECT_EQ(ErrorLine("a = \"q\\\"" + e + "\"\n"), 0);                     // after an escaped quote
-  EXPECT_EQ(ErrorLine("a = \"\"\"\n" + e + "\n\"\"\"\n"), 0);              // multi-line basic
-  EXPECT_EQ(ErrorLine("a = '''\n" + e + "\n'''\n"), 0);                    // multi-line literal
-  EXPECT_EQ(ErrorLine("a = 1" + e + "\n"), 1);
-  EXPECT_EQ(ErrorLine("a = 1\nb = [1, " + e + "]\n"), 2);
-  EXPECT_EQ(ErrorLine(e + " = 1\n"), 1);                                   // a bare key
-  EXPECT_EQ(ErrorLine("a = \"x\"" + e + "\n"), 1);                         // right after a string
-  EXPECT_EQ(ErrorLine("a = \"\"\"x\"\"\"\"\"" + e + "\n"), 1);             // """x""""" is `x""`
-  EXPECT_EQ(ErrorLine("a = '''x'''''" + e + "\n"), 1);
-  EXPECT_EQ(ErrorLine("a = \"\"\"x\\\n  \n  " + e + "\"\"\"\n"), 3);       // after a line-ending backslash
-  EXPECT_EQ(ErrorLine("a = \"\"\"x\\\n  y" + e + "\"\"\"\n"), 0);          // not right after it
-  EXPECT_EQ(ErrorLine("a = \"x\n" + e + "\n"), 2);                         // an unterminated string ends at its line
-  EXPECT_EQ(ErrorLine("a = \"\"\"never closed " + e), 0);                  // toml++ reports it
+  EXPECT_EQ(ErrorLine("a = \"\"\"\n" + e + "\n\"\"\"\n"), 0);
+  EXPECT_EQ(ErrorLine("a = \"\"\"x\\\n  \n  " + e + "\"\"\"\n"), 3);
+  EXPECT_EQ(ErrorLine("a = \"\"\"x\\  \r\n" + e + "\"\"\"\n"), 2);
+  EXPECT_EQ(ErrorLine("a = \"\"\"x\\\n  y" + e + "\"\"\"\n"), 0);  // not right after it
+  EXPECT_EQ(ErrorLine("a = \"x\\" + e + "\"\n"), 0);                  // a backslash not at a line's end
+}
+
+TEST(TomlPrecheck, StandInReplacesEveryNonAsciiByteAndKeepsTheLines) {
+  const std::string text = "a = \"\xc3\xa9\xe3\x80\x81\"\n# \xc2\xa7\nb = 1\n";
+  EXPECT_TRUE(HasNonAscii(text));
+  EXPECT_FALSE(HasNonAscii("a = 1\n# plain\n"));
+  EXPECT_EQ(TomlAsciiStandIn(text), "a = \"!!!!!\"\n# !!\nb = 1\n");
+  EXPECT_FALSE(HasNonAscii(TomlAsciiStandIn(text)));
+  // The message names the non-ASCII character when the failing line holds one.
+  EXPECT_EQ(TomlStandInMessage(text, 2, "expected x"), "non-ASCII character outside a string or a comment");
+  EXPECT_EQ(TomlStandInMessage(text, 3, "expected x"), "expected x");
+  EXPECT_EQ(TomlStandInMessage(text, 9, "expected x"), "expected x");
 }
 
 // The check rejects nothing valid: every scene file in the repository passes.
