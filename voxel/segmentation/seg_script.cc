@@ -1,6 +1,7 @@
 #include "voxel/segmentation/seg_script.h"
 #include "voxel/base/input_file.h"
 
+#include <algorithm>
 #include <array>
 #include <charconv>
 #include <cmath>
@@ -200,8 +201,12 @@ class Reader {
 
 Expected<bool> ValidateStructure(const Structure& s) {
   if (s.label == 0) return Error{"", 0, "label", "expected 1 … 65535 (0 is the background)"};
-  if (s.name.empty() || s.name.find_first_of("\n\r") != std::string::npos || s.name.size() > 200)
-    return Error{"", 0, "name", "expected a non-empty single-line name of at most 200 characters"};
+  // No control characters (found by fuzz_seg_script: a "\b" escape gave a name whose formatted
+  // script did not read back).
+  const bool control = std::any_of(s.name.begin(), s.name.end(),
+                                   [](char c) { return static_cast<unsigned char>(c) < 0x20 || c == 0x7f; });
+  if (s.name.empty() || control || s.name.size() > 200)
+    return Error{"", 0, "name", "expected a non-empty single-line name of at most 200 characters, without control characters"};
   for (const double c : s.color_rgb)
     if (!(c >= 0.0 && c <= 1.0)) return Error{"", 0, "color", "expected 3 numbers in [0, 1]"};
   if (!(s.alpha >= 0.0 && s.alpha <= 1.0)) return Error{"", 0, "alpha", "expected a number in [0, 1]"};

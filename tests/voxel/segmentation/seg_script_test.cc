@@ -154,5 +154,20 @@ TEST(SegScriptTest, NonAsciiOutsideStringsIsALineErrorFoundByFuzzing) {
   EXPECT_TRUE(found);
 }
 
+// Found by fuzz_seg_script: a name with a control character ("\b", a TOML escape) was accepted,
+// and the formatted script did not read back. Now the name is an error naming its line and field.
+TEST(SegScriptTest, ControlCharactersInANameAreAnErrorFoundByFuzzing) {
+  for (const char* name : {"a\\bb", "tab\\there", "x\\u007f"}) {
+    const Expected<SegScript> s =
+        ParseSegScript(std::string("version = 1\n[[structure]]\nlabel = 6\nname = \"") + name + "\"\n", "ops.toml");
+    ASSERT_FALSE(s.ok()) << name;
+    EXPECT_EQ(s.error().field, "structure[0].name") << s.error().ToString();
+  }
+  Structure ok{6, "talus \xc3\xa9 2", {0.5, 0.5, 0.5}, 0.5};
+  EXPECT_TRUE(ValidateStructure(ok).ok());
+  const Expected<SegScript> round = ParseSegScript(FormatScriptHeader({ok}), "ops.toml");
+  ASSERT_TRUE(round.ok()) << round.error().ToString();
+}
+
 }  // namespace
 }  // namespace jointsynth
