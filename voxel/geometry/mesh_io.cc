@@ -594,6 +594,13 @@ TriangleMesh ParsePly(std::string_view bytes, const std::string& file) {
     } else if (keyword == "element") {
       PlyElement element;
       element.name = std::string(tokens.Next("an element name"));
+      // A second `vertex` or `face` element (found by fuzz_mesh_ply) would be read into the same mesh
+      // with the indices checked against the other one: refuse it.
+      if (element.name == "vertex" || element.name == "face")
+        for (const PlyElement& earlier : elements)
+          if (earlier.name == element.name)
+            Fail(file, line, "a second 'element " + element.name + "' (the first is on line " +
+                                 std::to_string(earlier.line) + ")");
       element.count = tokens.NextCount("element count");
       element.line = line;
       elements.push_back(std::move(element));

@@ -538,5 +538,23 @@ TEST(MeshIoTest, FuzzedFilesNeverCrash) {
   EXPECT_GT(rejected, 0);
 }
 
+// Found by fuzz_mesh_ply: a header with a second `element vertex` (after the faces) was read, and
+// the faces' indices, checked against one vertex count, reached an internal check (abort).
+TEST(MeshIoTest, PlyWithASecondVertexOrFaceElementIsAnErrorFoundByFuzzing) {
+  const std::string head =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+      "element face 1\nproperty list uchar int vertex_indices\n";
+  EXPECT_EQ(ParseError(head + "element vertex 4\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", MeshFormat::kPly, "p.ply"),
+            "p.ply:9: a second 'element vertex' (the first is on line 3)");
+  EXPECT_EQ(ParseError(head + "element face 1\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", MeshFormat::kPly, "p.ply"),
+            "p.ply:9: a second 'element face' (the first is on line 7)");
+  // Other repeated elements are still skipped as before.
+  const Expected<TriangleMesh> ok = ParseMesh(
+      head + "element edge 1\nproperty int a\nelement edge 1\nproperty int a\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n5\n6\n",
+      MeshFormat::kPly, "p.ply");
+  ASSERT_TRUE(ok.ok()) << ok.error().ToString();
+  EXPECT_EQ(ok->triangles.size(), 1u);
+}
+
 }  // namespace
 }  // namespace jointsynth
