@@ -45,6 +45,7 @@
 #include <nlohmann/json.hpp>
 
 #include "voxel/base/demand.h"
+#include "voxel/base/toml_precheck.h"
 #include "voxel/base/input_file.h"
 #include "voxel/base/size_limits.h"
 #include "voxel/base/format.h"
@@ -1247,6 +1248,17 @@ Expected<SceneSpec> ParseSceneString(std::string_view toml_text, const fs::path&
   const fs::path folder = file_for_messages.parent_path();
   ctx.base_dir = fs::absolute(folder.empty() ? fs::path(".") : folder, ec).lexically_normal();
   if (ec) return Error{ctx.file, 0, "", "cannot resolve the scene file's folder: " + ec.message()};
+  // toml++ 3.3.0 has undefined behaviour on some non-ASCII text outside strings (voxel/base/toml_precheck.h).
+  if (Expected<bool> ok = PrecheckTomlText(toml_text, ctx.file); !ok) return ok.error();
+  if (HasNonAscii(toml_text)) {
+    try {
+      (void)toml::parse(TomlAsciiStandIn(toml_text), std::string_view(ctx.file));
+    } catch (const toml::parse_error& e) {
+      const int line = static_cast<int>(e.source().begin.line);
+      const std::string message = TomlStandInMessage(toml_text, line, e.description());
+      return Error{ctx.file, line, "", message.rfind("non-ASCII", 0) == 0 ? message : "invalid TOML: " + message};
+    }
+  }
   try {
     toml::table root = toml::parse(toml_text, std::string_view(ctx.file));
     return ReadScene(ctx, root);

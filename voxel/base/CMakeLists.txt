@@ -1,6 +1,7 @@
 # jointsynth::voxel::base — errors, number formatting, input limits, demands, parallel loops, hashing, atomic files, warnings as data, the voxel grid and body.
 add_library(jointsynth_voxel_base
   atomic_file.cc
+  toml_precheck.cc
   body.cc
   error.cc
   format.cc

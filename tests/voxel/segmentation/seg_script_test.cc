@@ -139,5 +139,35 @@ TEST(SegScriptTest, MissingFileIsAnError) {
   EXPECT_EQ(s.error().file, "/nonexistent/ops.toml");
 }
 
+// Found by tests/fuzz (the scene reader's twin, fuzz_scene): toml++ 3.3.0's undefined behaviour on
+// some non-ASCII code points outside strings (voxel/base/toml_precheck.h); the ops script shares it.
+TEST(SegScriptTest, NonAsciiOutsideStringsIsALineErrorFoundByFuzzing) {
+  const Expected<SegScript> bad = ParseSegScript("version = 1\n[[structure]]\nlabel = 7\xe3\x80\x81\n", "ops.toml");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.error().line, 3) << bad.error().ToString();
+  EXPECT_NE(bad.error().message.find("non-ASCII"), std::string::npos) << bad.error().ToString();
+  const Expected<SegScript> ok = ParseSegScript(
+      "version = 1  # \xc2\xa7\n[[structure]]\nlabel = 7\nname = \"cartilage \xc3\xa9\xe3\x80\x81\"\n", "ops.toml");
+  ASSERT_TRUE(ok.ok()) << ok.error().ToString();
+  bool found = false;
+  for (const Structure& s : ok->structures) found = found || (s.label == 7 && s.name == "cartilage \xc3\xa9\xe3\x80\x81");
+  EXPECT_TRUE(found);
+}
+
+// Found by fuzz_seg_script: a name with a control character ("\b", a TOML escape) was accepted,
+// and the formatted script did not read back. Now the name is an error naming its line and field.
+TEST(SegScriptTest, ControlCharactersInANameAreAnErrorFoundByFuzzing) {
+  for (const char* name : {"a\\bb", "tab\\there", "x\\u007f"}) {
+    const Expected<SegScript> s =
+        ParseSegScript(std::string("version = 1\n[[structure]]\nlabel = 6\nname = \"") + name + "\"\n", "ops.toml");
+    ASSERT_FALSE(s.ok()) << name;
+    EXPECT_EQ(s.error().field, "structure[0].name") << s.error().ToString();
+  }
+  Structure ok{6, "talus \xc3\xa9 2", {0.5, 0.5, 0.5}, 0.5};
+  EXPECT_TRUE(ValidateStructure(ok).ok());
+  const Expected<SegScript> round = ParseSegScript(FormatScriptHeader({ok}), "ops.toml");
+  ASSERT_TRUE(round.ok()) << round.error().ToString();
+}
+
 }  // namespace
 }  // namespace jointsynth
