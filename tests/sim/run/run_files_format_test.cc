@@ -38,8 +38,8 @@ std::vector<StepRecord> Steps(const MotionSpec& motion) {
   for (double v : StepValues(motion)) {
     StepRecord s;
     s.step_value = v;
-    s.stop_reason = "infeasible";
-    s.decision = "none";
+    s.stop_reason = StepStop::kInfeasible;
+    s.decision = StepDecision::kNone;
     steps.push_back(s);
   }
   return steps;

@@ -4,6 +4,10 @@
 // refused with the advice to rerun with --force.
 #include "sim/run/run_files.h"
 
+#include <cstdio>
+
+#include "voxel/base/hash.h"
+
 #include <cmath>
 #include <string>
 #include <vector>
@@ -30,8 +34,8 @@ std::vector<StepRecord> Steps() {
     s.seconds = 0.01;
     s.iterations = k;
     s.evaluations = 10 * k;
-    s.stop_reason = k == 1 ? "infeasible" : "converged";
-    s.decision = k == 1 ? "none" : "warm_start";
+    s.stop_reason = k == 1 ? StepStop::kInfeasible : StepStop::kConverged;
+    s.decision = k == 1 ? StepDecision::kNone : StepDecision::kWarmStart;
     steps.push_back(s);
   }
   return steps;
@@ -96,11 +100,17 @@ TEST(RunState, OldStatesWithoutAChecksumSayToRerunWithForce) {
 
 TEST(RunState, FieldsAreValidatedEvenWithAGoodChecksum) {
   // A well-formed file whose checksum matches its (bad) content: the fields are still checked.
-  // Build one by taking StateText of a record with a bad word, which StateText writes verbatim.
+  // An unknown stop_reason word, with the checksum recomputed over the edited text.
   std::vector<StepRecord> steps = Steps();
-  steps[0].stop_reason = "Converged!";
-  EXPECT_EQ(ErrorOf(StateText(steps)),
-            "run/state.txt:2: malformed stop_reason or decision (expected a word a-z, _)");
+  std::string text = StateText(steps);
+  const size_t word = text.find(" converged ");
+  ASSERT_NE(word, std::string::npos);
+  text.replace(word, 11, " Converged! ");
+  const size_t last = text.rfind('\n', text.size() - 2) + 1;
+  char checksum[24];
+  std::snprintf(checksum, sizeof checksum, "%016llx", static_cast<unsigned long long>(Fnv1a64(text.substr(0, last))));
+  text = text.substr(0, last) + "# checksum fnv1a64 " + checksum + "\n";
+  EXPECT_EQ(ErrorOf(text), "run/state.txt:2: stop_reason: unknown value 'Converged!'");
   steps = Steps();
   steps[2].evaluations = -3;
   EXPECT_EQ(ErrorOf(StateText(steps)), "run/state.txt:4: malformed count (expected an integer >= 0)");
