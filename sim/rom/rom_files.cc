@@ -168,7 +168,10 @@ Expected<std::vector<RomNode>> ParseRomStateText(const std::string& text, const 
   if (first != GridLine(grid))
     return Error{file.string(), 1, "grid", "the map in this folder has another grid ('" + first.substr(0, 200) +
                                                "'); use another --out folder, or --force"};
-  Expected<std::vector<StepRecord>> records = ParseStateText(text, file);
+  // The run-state text follows the grid line (RomStateText).
+  const size_t first_end = text.find('\n');
+  Expected<std::vector<StepRecord>> records =
+      ParseStateText(first_end == std::string::npos ? std::string() : text.substr(first_end + 1), file);
   if (!records.ok()) return records.error();
   const std::vector<RomPlanEntry> plan = PlanSweep(grid, initial);
   if (records->size() > plan.size()) return Error{file.string(), 0, "", "more nodes than the grid has"};

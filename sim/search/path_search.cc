@@ -69,7 +69,11 @@ std::vector<double> LeadInValues(const MotionSpec& motion) {
 }
 
 std::vector<PoseVector> CaptureCross(const SceneSpec& spec, const PoseVector& prediction) {
-  const std::vector<Dof> free = FreeDofs(spec.motion);
+  return CaptureCross(spec, FreeDofs(spec.motion), prediction);
+}
+
+std::vector<PoseVector> CaptureCross(const SceneSpec& spec, const std::vector<Dof>& free,
+                                     const PoseVector& prediction) {
   const int samples = spec.optimizer.capture_samples;
   std::vector<PoseVector> poses = {prediction};
   for (size_t d = 0; d < free.size(); ++d)
@@ -175,7 +179,7 @@ StepRecord RunTrackingStep(const ContactModel& model, EvaluatorPool& pool, const
   const SceneSpec& spec = model.scene.spec;
   const FletcherReevesOptions fr = OptimizerOptions(spec, free);
   // The capture cross, one parallel batch.
-  const std::vector<PoseVector> poses = CaptureCross(spec, prediction);
+  const std::vector<PoseVector> poses = CaptureCross(spec, free, prediction);
   const std::vector<PoseMeasures> measures = pool.Evaluate(poses);
   int best = -1;
   for (size_t i = 0; i < measures.size(); ++i)

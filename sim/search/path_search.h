@@ -102,6 +102,9 @@ std::vector<double> LeadInValues(const MotionSpec& motion);
 /// DOF (pose order) at prediction + t·capture_scale·GradientStep, t evenly spaced on [−1, 1], leaving
 /// out t = 0 (the prediction itself).
 std::vector<PoseVector> CaptureCross(const SceneSpec& spec, const PoseVector& prediction);
+/// The same over an explicit list of free DOFs (a range-of-motion map steps two DOFs).
+std::vector<PoseVector> CaptureCross(const SceneSpec& spec, const std::vector<Dof>& free,
+                                     const PoseVector& prediction);
 
 enum class SearchKind { kFletcherReeves, kExhaustive };
 

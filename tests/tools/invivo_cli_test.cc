@@ -113,14 +113,14 @@ TEST_F(InvivoCli, BadKinematicsAreOneLineErrorsExitOneAndWriteNothing) {
   Outcome r = Run({"invivo", kTwoCubes.string(), "--fixed-kinematics", good.string(), "--moving-kinematics",
                    bad.string(), "--out", out.string()});
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_EQ(r.err, "jointsynth: " + bad.string() +
+  EXPECT_EQ(r.err, "jointsynth invivo: " + bad.string() +
                        ":2: columns: expected 16 comma-separated values (a row-major 4x4), got 15\n");
   EXPECT_FALSE(fs::exists(out));
   const fs::path short_file = Write("s.txt", Translation(0.1, 0, 0));
   r = Run({"invivo", kTwoCubes.string(), "--fixed-kinematics", good.string(), "--moving-kinematics",
            short_file.string(), "--out", out.string()});
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_EQ(r.err, "jointsynth: " + short_file.string() + ":1: frames: 1 frames, but the fixed body's " +
+  EXPECT_EQ(r.err, "jointsynth invivo: " + short_file.string() + ":1: frames: 1 frames, but the fixed body's " +
                        good.string() + " has 2; expected one pose per frame in each\n");
   const fs::path skew = Write("k.txt", "1.02,0,0,0,0,1,0,0,0,0,1,0,0,0,0,1\n" + Translation(0, 0, 0));
   r = Run({"invivo", kTwoCubes.string(), "--fixed-kinematics", skew.string(), "--moving-kinematics", good.string(),

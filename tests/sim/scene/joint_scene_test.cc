@@ -21,6 +21,7 @@
 #include <gtest/gtest.h>
 
 #include "sim/scene/joint_scene.h"
+#include "tests/support/warning_guard.h"
 #include "sim/scene/scene.h"
 #include "sim/scene/scene_file.h"
 #include "sim/search/contact_evaluator.h"
@@ -79,6 +80,9 @@ const Eigen::Vector3d kTalusCentre(0, -8, 40);  // its bottom, z = 32, clears th
 class JointSceneTest : public ::testing::Test {
  protected:
   void SetUp() override {
+    // The press rule's first touch is a V0 search with a vanishing V0 (sim/search/press_v0.h), whose D
+    // is below the search's accuracy by construction; its f is never used.
+    JOINTSYNTH_ALLOW_WARNINGS(Warning::kDFloor);
     dir_ = fs::temp_directory_path() / ("joint_scene_test_" + std::to_string(::getpid()));
     fs::create_directories(dir_);
     WriteBoxObj(dir_ / "calc.obj", Eigen::Vector3d::Zero(), CalcRotation(), kCalcHalf);
@@ -386,6 +390,7 @@ class RealJointScene : public ::testing::TestWithParam<RealCase> {};
 
 // Each scene's header holds the command that made it; these are those commands' options.
 TEST_P(RealJointScene, GeneratedSceneEqualsTheCommittedOne) {
+  JOINTSYNTH_ALLOW_WARNINGS(Warning::kDFloor);  // the press rule's first touch (see the fixture above)
   const char* data = std::getenv("JOINTSYNTH_DATA");
   if (data == nullptr || *data == '\0') GTEST_SKIP() << "JOINTSYNTH_DATA is not set: skipping real-data test";
   const RealCase& c = GetParam();

@@ -97,7 +97,7 @@ TEST(SceneFileLimits, VolumeSearchKeysAreBounded) {
             "1000, got -1e-09");
   // Each key within its bounds, but 1000 / 1e-4 = 10^7 steps: the pair is refused.
   EXPECT_EQ(ErrorOf(std::string(kScene) + "[contact_volume]\nstep_mm = -1e-4\nmaximum_mm = 1000\n"),
-            "scenes/x.toml:18: contact_volume.step_mm: maximum_mm / |step_mm| = 1000.0 / 1e-04 makes 10000000 V0 "
+            "scenes/x.toml:18: contact_volume.step_mm: maximum_mm / |step_mm| = 1000 / 1e-04 makes 10000000 V0 "
             "search steps; expected at most 1000000");
   EXPECT_EQ(ErrorOf(std::string(kScene) + "[optimizer]\nmax_iterations = 1000000000\n"),
             "scenes/x.toml:18: optimizer.max_iterations: expected an integer from 1 to 100000, got 1000000000");  // integers print whole
