@@ -2,9 +2,10 @@
 //   - A 3.3 core context renders into our own framebuffer objects (multisampled colour + depth,
 //     resolved into a single-sample FBO, then read back with glReadPixels); OSMesa's own buffer is
 //     only there to make the context current.
-//   - Meshes are drawn indexed (shared vertices are shaded once). The highlight is a per-triangle
-//     flag in a texture buffer looked up with gl_PrimitiveID, so it is constant over a triangle
-//     (the patch's per-triangle rule) while normals stay smooth.
+//   - Meshes are drawn indexed (shared vertices are shaded once), with vertices split at creases
+//     sharper than 60° (ShadingNormals), so that flat faces shade flat up to their edges. The
+//     highlight is a per-triangle flag in a texture buffer looked up with gl_PrimitiveID, so it is
+//     constant over a triangle (the patch's per-triangle rule) while normals stay smooth.
 //   - The caption is drawn on the CPU after read-back, with FreeType (bridge/render/caption.h).
 #include "bridge/render/renderer.h"
 #include "voxel/base/format.h"
@@ -122,25 +123,21 @@ struct MeshArrays {
 };
 
 void Prepare(const TriangleMesh& mesh, std::span<const float> highlight, MeshArrays& out) {
-  const std::vector<Eigen::Vector3f> normals = ComputeVertexNormals(mesh);
-  const size_t v = mesh.vertices.size(), f = mesh.triangles.size();
+  const ShadingMesh shading = ShadingNormals(mesh);
+  const size_t v = shading.positions.size(), f = mesh.triangles.size();
   out.positions.resize(3 * v);
   out.normals.resize(3 * v);
   for (size_t i = 0; i < v; ++i)
     for (int k = 0; k < 3; ++k) {
-      out.positions[3 * i + k] = static_cast<float>(mesh.vertices[i][k]);
-      out.normals[3 * i + k] = normals[i][k];
+      out.positions[3 * i + k] = shading.positions[i][k];
+      out.normals[3 * i + k] = shading.normals[i][k];
     }
-  out.indices.resize(3 * f);
+  out.indices = shading.indices;
   out.flags.assign(f, 0);
-  for (size_t t = 0; t < f; ++t) {
-    bool lit = !highlight.empty();
-    for (int c = 0; c < 3; ++c) {
-      const int32_t idx = mesh.triangles[t][c];
-      JOINTSYNTH_DEMAND(idx >= 0 && static_cast<size_t>(idx) < v);
-      out.indices[3 * t + c] = static_cast<uint32_t>(idx);
-      if (lit && !(highlight[idx] >= 0.5f)) lit = false;
-    }
+  for (size_t t = 0; t < f && !highlight.empty(); ++t) {
+    bool lit = true;
+    for (int c = 0; c < 3; ++c)
+      if (!(highlight[mesh.triangles[t][c]] >= 0.5f)) lit = false;
     out.flags[t] = lit ? 255 : 0;
   }
 }
@@ -243,17 +240,86 @@ Expected<Camera> FrameCamera(const Eigen::AlignedBox3d& focus_W, double aspect, 
   return cam;
 }
 
-std::vector<Eigen::Vector3f> ComputeVertexNormals(const TriangleMesh& mesh) {
-  std::vector<Eigen::Vector3d> sum(mesh.vertices.size(), Eigen::Vector3d::Zero());
-  for (const auto& t : mesh.triangles) {
-    // The cross product's length is twice the area: area weighting for free.
-    const Eigen::Vector3d n = (mesh.vertices[t[1]] - mesh.vertices[t[0]]).cross(mesh.vertices[t[2]] - mesh.vertices[t[0]]);
-    for (int c = 0; c < 3; ++c) sum[t[c]] += n;
+ShadingMesh ShadingNormals(const TriangleMesh& mesh, double crease_deg) {
+  const size_t nv = mesh.vertices.size(), nf = mesh.triangles.size();
+  // Face normals; the cross product's length is twice the area (area weighting for free).
+  std::vector<Eigen::Vector3d> area_normal(nf);
+  std::vector<Eigen::Vector3d> unit(nf, Eigen::Vector3d::Zero());
+  for (size_t t = 0; t < nf; ++t) {
+    const auto& tri = mesh.triangles[t];
+    for (int c = 0; c < 3; ++c) JOINTSYNTH_DEMAND(tri[c] >= 0 && static_cast<size_t>(tri[c]) < nv);
+    area_normal[t] = (mesh.vertices[tri[1]] - mesh.vertices[tri[0]]).cross(mesh.vertices[tri[2]] - mesh.vertices[tri[0]]);
+    const double len = area_normal[t].norm();
+    if (len > 0 && std::isfinite(len)) unit[t] = area_normal[t] / len;
+    else area_normal[t].setZero();
   }
-  std::vector<Eigen::Vector3f> out(sum.size());
-  for (size_t i = 0; i < sum.size(); ++i) {
-    const double len = sum[i].norm();
-    out[i] = len > 0 ? Eigen::Vector3f((sum[i] / len).cast<float>()) : Eigen::Vector3f::Zero();
+  // Positions: vertices at the same position form one group (sorted by position, so deterministic).
+  std::vector<int32_t> order(nv);
+  for (size_t i = 0; i < nv; ++i) order[i] = static_cast<int32_t>(i);
+  const auto less = [&](int32_t a, int32_t b) {
+    const Eigen::Vector3d &p = mesh.vertices[a], &q = mesh.vertices[b];
+    if (p.x() != q.x()) return p.x() < q.x();
+    if (p.y() != q.y()) return p.y() < q.y();
+    if (p.z() != q.z()) return p.z() < q.z();
+    return a < b;
+  };
+  std::sort(order.begin(), order.end(), less);
+  std::vector<int32_t> group(nv);
+  int32_t groups = 0;
+  for (size_t k = 0; k < nv; ++k) {
+    if (k > 0 && mesh.vertices[order[k]] != mesh.vertices[order[k - 1]]) ++groups;
+    group[order[k]] = groups;
+  }
+  if (nv > 0) ++groups;
+  // The corners around each position (compressed rows: corner = 3·t + c).
+  std::vector<int32_t> first(static_cast<size_t>(groups) + 1, 0);
+  for (const auto& tri : mesh.triangles)
+    for (int c = 0; c < 3; ++c) ++first[group[tri[c]] + 1];
+  for (int32_t g = 0; g < groups; ++g) first[g + 1] += first[g];
+  std::vector<int32_t> corners(3 * nf), fill(first.begin(), first.end() - 1);
+  for (size_t t = 0; t < nf; ++t)
+    for (int c = 0; c < 3; ++c) corners[fill[group[mesh.triangles[t][c]]]++] = static_cast<int32_t>(3 * t + c);
+  const double cos_crease = std::cos(crease_deg * std::numbers::pi / 180.0);
+  ShadingMesh out;
+  out.indices.assign(3 * nf, 0);
+  out.positions.reserve(nv);
+  out.normals.reserve(nv);
+  out.source_vertex.reserve(nv);
+  std::vector<std::pair<int32_t, Eigen::Vector3f>> made;  // (source vertex, normal) → shading vertex, per group
+  std::vector<uint32_t> made_index;
+  for (int32_t g = 0; g < groups; ++g) {
+    made.clear();
+    made_index.clear();
+    for (int32_t k = first[g]; k < first[g + 1]; ++k) {
+      const int32_t corner = corners[k], t = corner / 3;
+      const int32_t v = mesh.triangles[t][corner % 3];
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      const bool flat = unit[t].squaredNorm() == 0;
+      for (int32_t q = first[g]; q < first[g + 1]; ++q) {
+        const int32_t f = corners[q] / 3;
+        // A face with two corners here (possible only at zero area) contributes nothing anyway.
+        if (flat || unit[f].dot(unit[t]) >= cos_crease) sum += area_normal[f];
+      }
+      // Each face at most once: a face of non-zero area has one corner per position.
+      const double len = sum.norm();
+      const Eigen::Vector3f n = len > 0 ? Eigen::Vector3f((sum / len).cast<float>()) : Eigen::Vector3f::Zero();
+      uint32_t index = 0;
+      bool found = false;
+      for (size_t m = 0; m < made.size() && !found; ++m)
+        if (made[m].first == v && made[m].second == n) {
+          index = made_index[m];
+          found = true;
+        }
+      if (!found) {
+        index = static_cast<uint32_t>(out.positions.size());
+        out.positions.push_back(mesh.vertices[v].cast<float>());
+        out.normals.push_back(n);
+        out.source_vertex.push_back(v);
+        made.emplace_back(v, n);
+        made_index.push_back(index);
+      }
+      out.indices[corner] = index;
+    }
   }
   return out;
 }

@@ -148,8 +148,25 @@ class Renderer {
   std::unique_ptr<Impl> impl_;
 };
 
-/// Area-weighted vertex normals of `mesh` (unit length; zero for a vertex used by no triangle of
-/// non-zero area). V entries, in the mesh's frame.
-std::vector<Eigen::Vector3f> ComputeVertexNormals(const TriangleMesh& mesh);
+/// What the renderer draws of a mesh: vertices split where the surface has a crease, so that a
+/// flat face is shaded with its own normal up to its edges.
+struct ShadingMesh {
+  std::vector<Eigen::Vector3f> positions;  // in the mesh's frame
+  std::vector<Eigen::Vector3f> normals;    // unit length; zero only where no face of non-zero area meets
+  std::vector<uint32_t> indices;           // 3 per triangle, the mesh's triangles in the mesh's order
+  std::vector<int32_t> source_vertex;      // the mesh vertex each shading vertex came from
+};
+
+/// The default crease angle of ShadingNormals: faces meeting at more than 60° are shaded apart.
+inline constexpr double kCreaseAngleDeg = 60.0;
+
+/// Per-corner normals with creases. A triangle's corner gets the area-weighted mean normal of the
+/// faces of non-zero area around that corner's position (vertices at the same position count as one,
+/// so an unwelded mesh is smoothed across its duplicates) whose normal is within `crease_deg` of the
+/// triangle's own; a zero-area triangle's corners take the mean of all faces there. Corners with the
+/// same normal at the same vertex share one shading vertex. Without creases a flat face next to a
+/// 90° edge is shaded with the edge's blended normal: the dark "notch" a concave corner of a
+/// marching-cubes surface showed (issue 16). Pre: indices in range.
+ShadingMesh ShadingNormals(const TriangleMesh& mesh, double crease_deg = kCreaseAngleDeg);
 
 }  // namespace jointsynth

@@ -488,8 +488,11 @@ TEST_F(RendererTest, CaptionIsAnAntiAliasedRealFont) {
 
 // A flat face shades uniformly: the track's top face (marching cubes of its 0/1 field at iso 1, the
 // surface the renderer drew before the display surface moved to the boundary), in the report's
-// oblique view, orthographic so that one normal gives one shade, up to one voxel from its edges.
-TEST_F(RendererTest, AFlatFaceOfAMarchingCubesSurfaceShadesUniformly) {
+// oblique view, orthographic so that one normal gives one shade. Every triangle of the top face is
+// sampled, up to its edges: at its centroid and half way from there to each corner. With vertex
+// normals smoothed across the 90° edges, the triangles along the rim and the one cut across the
+// groove's concave corner were shaded with the walls' normals (the dark notch of issue 16).
+TEST_F(RendererTest, EveryTriangleOfAFlatFaceShadesLikeTheFace) {
   ShapeSpec track;
   track.kind = ShapeSpec::Kind::kTrack;
   track.size_vox = {40, 8, 21};
@@ -510,31 +513,83 @@ TEST_F(RendererTest, AFlatFaceOfAMarchingCubesSurfaceShadesUniformly) {
   opt.background = {0, 0, 1, 1};
   Expected<RenderResult> r = renderer->Render(std::span(&body, 1), opt);
   ASSERT_TRUE(r.ok()) << r.error().ToString();
-  // The top face (y = the top voxel centres) outside the groove, two voxels in from every edge: one
-  // normal (+y) everywhere, so one shade. The reference shade is the face's most common one.
-  Eigen::AlignedBox3d box_W;
-  for (const Eigen::Vector3d& p : mesh.vertices) box_W.extend(grid.X_WG() * p);
-  const double top = box_W.max().y();
+  double top = -1e300;
+  for (const Eigen::Vector3d& p : mesh.vertices) top = std::max(top, p.y());
   std::map<int, int> histogram;
-  std::vector<std::pair<Eigen::Vector2i, int>> samples;
-  for (double x = box_W.min().x() + 1; x <= box_W.max().x() - 1; x += 0.25)
-    for (double z = box_W.min().z() + 1; z <= box_W.max().z() - 1; z += 0.25) {
-      if (std::abs(z - box_W.center().z()) < 11.0 / 2 + 1) continue;  // the groove and its rims
-      const Eigen::Vector3d px = r->camera.Project({x, top, z}, 400, 240);
+  std::vector<std::pair<Eigen::Vector3d, int>> samples;  // (grid point, shade)
+  int triangles = 0;
+  bool corner_sampled = false;  // the triangle across the groove end's concave corner
+  for (const auto& t : mesh.triangles) {
+    const Eigen::Vector3d a = mesh.vertices[t[0]], b = mesh.vertices[t[1]], c = mesh.vertices[t[2]];
+    const Eigen::Vector3d n = (b - a).cross(c - a);
+    if (a.y() != top || b.y() != top || c.y() != top || n.norm() < 1e-9) continue;
+    ++triangles;
+    const Eigen::Vector3d centroid = (a + b + c) / 3;
+    if ((centroid - Eigen::Vector3d(23.67, top, 15.67)).norm() < 0.1) corner_sampled = true;
+    for (const Eigen::Vector3d& p : std::array<Eigen::Vector3d, 4>{centroid, (centroid + a) / 2, (centroid + b) / 2, (centroid + c) / 2}) {
+      const Eigen::Vector3d px = r->camera.Project(grid.X_WG() * p, 400, 240);
       const int shade = r->image.Pixel(int(px.x()), int(px.y()))[0];
       ++histogram[shade];
-      samples.push_back({{int(px.x()), int(px.y())}, shade});
+      samples.push_back({p, shade});
     }
-  ASSERT_GT(samples.size(), 500u);
+  }
+  ASSERT_GT(triangles, 500);
+  EXPECT_TRUE(corner_sampled) << "the groove end's corner triangle (24,7,15)-(23,7,16)-(24,7,16)";
   const int reference = std::max_element(histogram.begin(), histogram.end(),
-                                         [](auto a, auto b) { return a.second < b.second; })->first;
+                                         [](auto x, auto y) { return x.second < y.second; })->first;
   int off = 0;
-  for (const auto& [pixel, shade] : samples)
+  for (const auto& [p, shade] : samples)
     if (std::abs(shade - reference) > 2) {
-      if (off < 5) ADD_FAILURE() << "pixel (" << pixel.x() << ", " << pixel.y() << ") shade " << shade << ", face " << reference;
+      if (off < 5)
+        ADD_FAILURE() << "grid point (" << p.x() << ", " << p.y() << ", " << p.z() << ") shade " << shade << ", face "
+                      << reference;
       ++off;
     }
   EXPECT_EQ(off, 0) << "of " << samples.size() << " top-face samples";
+}
+
+// ShadingNormals against analytic normals: a box's corners take their own face's normal (90° edges
+// are creases), a fine sphere's are radial, and an unwelded copy of a vertex is smoothed across.
+TEST(ShadingNormals, BoxCornersAreFaceNormalsAndSphereNormalsAreRadial) {
+  const TriangleMesh box = BoxMesh({0, 0, 0}, {2, 3, 4}, 1);
+  const ShadingMesh s = ShadingNormals(box);
+  ASSERT_EQ(s.indices.size(), 3 * box.triangles.size());
+  for (size_t t = 0; t < box.triangles.size(); ++t) {
+    const auto& tri = box.triangles[t];
+    const Eigen::Vector3d n = (box.vertices[tri[1]] - box.vertices[tri[0]])
+                                  .cross(box.vertices[tri[2]] - box.vertices[tri[0]]).normalized();
+    for (int c = 0; c < 3; ++c) {
+      const uint32_t v = s.indices[3 * t + c];
+      EXPECT_LT((s.normals[v].cast<double>() - n).norm(), 1e-6);
+      EXPECT_EQ(s.positions[v], box.vertices[tri[c]].cast<float>());
+      EXPECT_EQ(s.source_vertex[v], tri[c]);
+    }
+  }
+  EXPECT_EQ(s.positions.size(), 24u) << "a box has 8 corners, each split into its 3 faces";
+
+  // A UV sphere of radius 10 with 64 × 32 quads: every shading normal within 3° of radial.
+  TriangleMesh sphere;
+  const int nu = 64, nv = 32;
+  for (int j = 0; j <= nv; ++j)
+    for (int i = 0; i < nu; ++i) {
+      const double th = std::numbers::pi * j / nv, ph = 2 * std::numbers::pi * i / nu;
+      sphere.vertices.push_back(10.0 * Eigen::Vector3d(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th)));
+    }
+  const auto id = [&](int i, int j) { return j * nu + (i % nu); };
+  for (int j = 0; j < nv; ++j)
+    for (int i = 0; i < nu; ++i) {
+      // Counter-clockwise seen from outside (θ̂ × φ̂ = r̂); the triangles with two pole corners are left out.
+      if (j > 0) sphere.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i + 1, j)});
+      if (j < nv - 1) sphere.triangles.push_back({id(i, j), id(i, j + 1), id(i + 1, j + 1)});
+    }
+  // The poles are nu copies of one point: smoothed across as one vertex.
+  const ShadingMesh ss = ShadingNormals(sphere);
+  for (size_t v = 0; v < ss.positions.size(); ++v) {
+    const Eigen::Vector3d radial = ss.positions[v].cast<double>().normalized();
+    EXPECT_LT(std::acos(std::min(1.0, radial.dot(ss.normals[v].cast<double>()))), 3.0 * std::numbers::pi / 180)
+        << "vertex " << v;
+  }
+  EXPECT_EQ(ss.positions.size(), sphere.vertices.size()) << "no crease on a fine sphere: no vertex split";
 }
 
 TEST_F(RendererTest, BadInputsAreErrors) {
