@@ -13,6 +13,7 @@
 #include "sim/scene/scene_file.h"
 #include "voxel/base/atomic_file.h"
 #include "voxel/base/demand.h"
+#include "voxel/base/hash.h"
 #include "voxel/base/input_file.h"
 
 namespace jointsynth {
@@ -101,17 +102,11 @@ std::string Hex(double v) {
 }
 
 constexpr std::string_view kStateHeaderV1 = "# jointsynth run state v1";
-constexpr std::string_view kStateHeader = "# jointsynth run state v2";
+constexpr std::string_view kStateHeader = kStateHeaderLine;
 constexpr std::string_view kChecksumPrefix = "# checksum fnv1a64 ";
 
-// FNV-1a, 64 bits: a checksum of the state's content (not a defence against a forger, only against
-// a file cut short, edited, or replaced by other text).
-uint64_t Fnv1a64(std::string_view bytes) {
-  uint64_t h = 0xcbf29ce484222325ull;
-  for (unsigned char c : bytes) h = (h ^ c) * 0x100000001b3ull;
-  return h;
-}
-
+// The checksum is FNV-1a, 64 bits (voxel/base/hash.h): not a defence against a forger, only against
+// a file cut short, edited, or replaced by other text.
 std::string Hex16(uint64_t v) {
   char buffer[24];
   std::snprintf(buffer, sizeof buffer, "%016llx", static_cast<unsigned long long>(v));
@@ -137,9 +132,13 @@ std::string StateText(const std::vector<StepRecord>& steps) {
     for (int w = 0; w < kNumWarnings; ++w) out.append(w ? ":" : "").append(std::to_string(s.warnings.count[w]));
     out.append("\n");
   }
-  const std::string checksum = Hex16(Fnv1a64(out));  // of every byte before the checksum line
-  out.append(kChecksumPrefix).append(checksum).append("\n");
-  return out;
+  return SealStateText(std::move(out));
+}
+
+std::string SealStateText(std::string content) {
+  const std::string checksum = Hex16(Fnv1a64(content));  // of every byte before the checksum line
+  content.append(kChecksumPrefix).append(checksum).append("\n");
+  return content;
 }
 
 Expected<std::vector<StepRecord>> ParseStateText(const std::string& text, const std::filesystem::path& file) {

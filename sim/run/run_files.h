@@ -54,9 +54,15 @@ std::string PathCsv(const MotionSpec& motion, const std::vector<StepRecord>& ste
 std::string StepProgressText(const MotionSpec& motion, const StepRecord& step);
 std::string TransformsCsv(const Scene& scene, const std::vector<StepRecord>& steps);
 
+/// The first line of a run state (format v2).
+inline constexpr std::string_view kStateHeaderLine = "# jointsynth run state v2";
+
 /// Exact state for resuming: a "# jointsynth run state v2" header, one line per step, and a last
 /// line "# checksum fnv1a64 <hex>" over every byte before it.
 std::string StateText(const std::vector<StepRecord>& steps);
+/// `content` followed by its checksum line (how StateText ends a state). Used by StateText, and by the
+/// state fuzzer to reach the line parser behind the checksum with arbitrary lines.
+std::string SealStateText(std::string content);
 /// Reads StateText back, validated fully: the header, the checksum (a file cut short, edited or
 /// replaced is refused), then every field of every line. A v1 state (no checksum, older
 /// jointsynth) is refused with a message saying to rerun with --force. Errors name the file and line.

@@ -119,5 +119,21 @@ TEST(RunState, FieldsAreValidatedEvenWithAGoodChecksum) {
   EXPECT_EQ(ErrorOf(StateText(steps)), "run/state.txt:3: malformed number");
 }
 
+TEST(RunState, SealAppendsTheFnv1aChecksumLine) {
+  // FNV-1a 64 test vectors (Fowler, Noll, Vo): "" -> cbf29ce484222325, "a" -> af63dc4c8601ec8c.
+  EXPECT_EQ(SealStateText(""), "# checksum fnv1a64 cbf29ce484222325\n");
+  EXPECT_EQ(SealStateText("a"), "a# checksum fnv1a64 af63dc4c8601ec8c\n");
+  // StateText is the header and the lines, sealed.
+  const std::string text = StateText(Steps());
+  const size_t last = text.rfind('\n', text.size() - 2) + 1;
+  EXPECT_EQ(SealStateText(text.substr(0, last)), text);
+  EXPECT_EQ(text.substr(0, text.find('\n')), kStateHeaderLine);
+  // A sealed header with no lines is an empty state.
+  const Expected<std::vector<StepRecord>> empty =
+      ParseStateText(SealStateText(std::string(kStateHeaderLine) + "\n"), "run/state.txt");
+  ASSERT_TRUE(empty.ok()) << empty.error().ToString();
+  EXPECT_TRUE(empty->empty());
+}
+
 }  // namespace
 }  // namespace jointsynth
