@@ -2,15 +2,17 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
+#include <cstdlib>
+#include <map>
 #include <optional>
-#include <sstream>
 #include <system_error>
 
 #include <nlohmann/json.hpp>
 
+#include "sim/scene/scene_file.h"
 #include "sim/search/path_search.h"
 #include "voxel/base/atomic_file.h"
+#include "voxel/base/format.h"
 #include "voxel/base/hash.h"
 #include "voxel/base/size_limits.h"
 #include "voxel/imaging/volume_io.h"
@@ -24,22 +26,6 @@ constexpr double kMaxGrooveHalfAngleDeg = 175.0;
 
 Error OptionError(const char* field, const std::string& message) {
   return Error{kErrorFile, 0, field, message};
-}
-
-// A short number for comments.
-std::string Short(double v) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.4g", v);
-  return buffer;
-}
-
-std::string Num(double v) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.10g", v);
-  std::string s = buffer;
-  // TOML floats: keep a decimal point so that the value reads as a float.
-  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
-  return s;
 }
 
 // splitmix64: a fixed, platform-independent sequence per seed.
@@ -193,29 +179,30 @@ nlohmann::ordered_json Vec(const Eigen::Vector3d& v) { return nlohmann::ordered_
 Expected<bool> CheckOptions(const ScrewPhantomOptions& o) {
   const auto finite_positive = [](double v) { return std::isfinite(v) && v > 0; };
   if (!std::isfinite(o.inclination_deg) || o.inclination_deg < 10 || o.inclination_deg > 80) {
-    return OptionError("inclination_deg", "must be in [10, 80] degrees, got " + Num(o.inclination_deg));
+    return OptionError("inclination_deg", "must be in [10, 80] degrees, got " + FormatShort(o.inclination_deg, 10));
   }
   if (!std::isfinite(o.deviation_deg) || std::abs(o.deviation_deg) > 80) {
-    return OptionError("deviation_deg", "must be in [-80, 80] degrees, got " + Num(o.deviation_deg));
+    return OptionError("deviation_deg", "must be in [-80, 80] degrees, got " + FormatShort(o.deviation_deg, 10));
   }
-  if (!finite_positive(o.voxel_mm)) return OptionError("voxel_mm", "must be > 0 mm, got " + Num(o.voxel_mm));
+  if (!finite_positive(o.voxel_mm))
+    return OptionError("voxel_mm", "must be > 0 mm, got " + FormatShort(o.voxel_mm, 10));
   if (!std::isfinite(o.lattice_rotation_deg)) return OptionError("lattice_rotation_deg", "must be finite");
   if (!o.lattice_rotation_axis_W.allFinite() || !(o.lattice_rotation_axis_W.norm() > 0)) {
     return OptionError("lattice_rotation_axis_W", "must be a non-zero direction");
   }
   if (!o.axis_point_W_mm.allFinite()) return OptionError("axis_point_W_mm", "must be finite");
   if (!std::isfinite(o.gap_vox) || o.gap_vox < 0 || o.gap_vox > 4) {
-    return OptionError("gap_vox", "must be in [0, 4] voxels, got " + Num(o.gap_vox));
+    return OptionError("gap_vox", "must be in [0, 4] voxels, got " + FormatShort(o.gap_vox, 10));
   }
-  if (!finite_positive(o.wall_mm)) return OptionError("wall_mm", "must be > 0 mm, got " + Num(o.wall_mm));
+  if (!finite_positive(o.wall_mm)) return OptionError("wall_mm", "must be > 0 mm, got " + FormatShort(o.wall_mm, 10));
   double feature = o.wall_mm;
   if (o.kind == ScrewKind::kBarrel) {
     if (!finite_positive(o.barrel_length_mm)) return OptionError("barrel_length_mm", "must be > 0 mm");
     if (!finite_positive(o.barrel_end_radius_mm) || !std::isfinite(o.barrel_radius_mm) ||
         o.barrel_end_radius_mm > o.barrel_radius_mm) {
       return OptionError("barrel_end_radius_mm", "must be > 0 and ≤ barrel_radius_mm (" +
-                                                     Num(o.barrel_radius_mm) + " mm), got " +
-                                                     Num(o.barrel_end_radius_mm));
+                                                     FormatShort(o.barrel_radius_mm, 10) + " mm), got " +
+                                                     FormatShort(o.barrel_end_radius_mm, 10));
     }
     feature = std::min(feature, o.barrel_end_radius_mm);
   } else {
@@ -223,17 +210,17 @@ Expected<bool> CheckOptions(const ScrewPhantomOptions& o) {
     if (!std::isfinite(o.torus_ring_radius_mm) ||
         !(o.torus_ring_radius_mm > o.torus_tube_radius_mm + o.wall_mm)) {
       return OptionError("torus_ring_radius_mm", "must be > torus_tube_radius_mm + wall_mm (" +
-                                                     Num(o.torus_tube_radius_mm + o.wall_mm) + " mm), got " +
-                                                     Num(o.torus_ring_radius_mm));
+                                                     FormatShort(o.torus_tube_radius_mm + o.wall_mm, 10) +
+                                                     " mm), got " + FormatShort(o.torus_ring_radius_mm, 10));
     }
     if (!std::isfinite(o.torus_arc_deg) || !(o.torus_arc_deg > 0) || !(o.torus_arc_deg < 180)) {
-      return OptionError("torus_arc_deg", "must be in (0, 180) degrees, got " + Num(o.torus_arc_deg));
+      return OptionError("torus_arc_deg", "must be in (0, 180) degrees, got " + FormatShort(o.torus_arc_deg, 10));
     }
     feature = std::min(feature, o.torus_tube_radius_mm);
   }
   if (o.voxel_mm > feature / 2) {
-    return OptionError("voxel_mm", "must be at most half the smallest feature (" + Num(feature) +
-                                       " mm), got " + Num(o.voxel_mm));
+    return OptionError("voxel_mm", "must be at most half the smallest feature (" + FormatShort(feature, 10) +
+                                       " mm), got " + FormatShort(o.voxel_mm, 10));
   }
   if (!std::isfinite(o.roll_from_deg) || !std::isfinite(o.roll_to_deg) || !std::isfinite(o.roll_by_deg) ||
       o.roll_by_deg == 0 || (o.roll_to_deg - o.roll_from_deg) * o.roll_by_deg < 0 ||
@@ -242,62 +229,100 @@ Expected<bool> CheckOptions(const ScrewPhantomOptions& o) {
                                       "in at most 1000 non-zero steps");
   }
   if (!finite_positive(o.v0_shell_fraction) || o.v0_shell_fraction > 1) {
-    return OptionError("v0_shell_fraction", "must be in (0, 1], got " + Num(o.v0_shell_fraction));
+    return OptionError("v0_shell_fraction", "must be in (0, 1], got " + FormatShort(o.v0_shell_fraction, 10));
   }
   return true;
 }
 
+// A value as the scene file has always carried it: "%.10g" read back. The phantom's scenes were first
+// written with 10 significant digits, and the spec holds exactly those values, so that the printed
+// file parses to the same doubles and every phantom result stays as it was. An angle goes in as the
+// radians of its rounded degrees; the writer's degrees (15 significant digits) give back those 10.
+// tests/sim/validation/screw_phantom_test.cc checks the equality against the former emitter.
+double TenDigits(double v) { return std::strtod(FormatShort(v, 10).c_str(), nullptr); }
+
+// DIR/scene.toml: the SceneSpec of the header's "The scene" paragraph, printed by the one scene
+// writer (sim/scene/scene_file.h) with its keys chosen and each value's reason as a comment.
 std::string SceneToml(const ScrewPhantom& p) {
   const ScrewPhantomOptions& o = p.options;
   const double h = o.voxel_mm, g = p.gap_mm;
   const double step_mm = -h / 4, accuracy_mm = h / 100, maximum_mm = 4 + 4 * g;
   const double angle_step_deg = h / 4 / p.moving_max_radius_mm / kDeg;
-  std::ostringstream t;
-  t << "# Screw-joint phantom (jointsynth phantom-joint; sim/screw_phantom.h): " << ScrewKindName(o.kind)
-    << ", inclination " << Num(o.inclination_deg) << " deg, deviation " << Num(o.deviation_deg)
-    << " deg,\n# h = " << Num(h) << " mm, lattice rotated " << Num(o.lattice_rotation_deg)
-    << " deg about (" << Short(o.lattice_rotation_axis_W.normalized().x()) << ", "
-    << Short(o.lattice_rotation_axis_W.normalized().y()) << ", " << Short(o.lattice_rotation_axis_W.normalized().z())
-    << "), seed " << o.seed << ".\n"
-    << "# Rotation about the known axis is the true path; truth.json holds the axis and the true pose of\n"
-    << "# every roll step (about the moving body's centre of mass, at its scanned seat, y as placed: a\n"
-    << "# pressed path sits a roughly constant distance lower, which shifts the axis point, not its\n"
-    << "# direction). No `method` key: the default method.\n"
-    << "version = 1\n\n"
-    << "[[body]]\nname = \"block\"\nfixed = true\nvoxel_mm = " << Num(h) << "\n"
-    << "labels = { file = \"labels.nii.gz\", label = 1 }\n\n"
-    << "[[body]]\nname = \"" << (o.kind == ScrewKind::kBarrel ? "barrel" : "arc") << "\"\nvoxel_mm = " << Num(h)
-    << "\nlabels = { file = \"labels.nii.gz\", label = 2 }\norigin = \"centre_of_mass\"\n\n"
-    << "[frame]                        # the motion frame is the world frame; +y is vertical (superior)\n"
-    << "vertical = [0.0, 1.0, 0.0]\nhorizontal = [1.0, 0.0, 0.0]\n\n"
-    << "[anatomy]                      # the phantom's convention: a perfect path reports exactly A and B\n"
-    << "superior = [0.0, 1.0, 0.0]\nanterior = [0.0, 0.0, 1.0]\nmedial = [1.0, 0.0, 0.0]\n\n"
-    << "[motion]\nstep = \"roll\"\nfrom = " << Num(o.roll_from_deg) << "\nto = " << Num(o.roll_to_deg)
-    << "\nby = " << Num(o.roll_by_deg) << "\ncriterion = \"hamilton\"\n"
-    << "# The V0 search starts one gap (" << Short(g) << " mm) above the seat, clear of contact; the free DOFs\n"
-    << "# start at the scanned pose (the first step's true pose is in truth.json).\n"
-    << "initial = { vertical = " << Num(g) << " }\n\n"
-    << "[contact_volume]\n"
-    << "# V0 = " << Num(o.v0_shell_fraction) << " x the contact shell volume, the groove's surface ("
-    << Short(p.shell_area_mm2) << " mm2) times h:\n"
-    << "# small, so that the pressed pose stays within a fraction of a voxel of the true seat, yet\n"
-    << "# " << Short(p.v0_mm3 / (h * h * h)) << " voxel volumes, so that the contact is not a single voxel pair.\n"
-    << "v0_mm3 = " << Num(p.v0_mm3) << "\n"
-    << "# A quarter-voxel bracket step, so the regula falsi converges in a few steps; y to 1/100 voxel.\n"
-    << "step_mm = " << Num(step_mm) << "\n"
-    << "# V0 is met within about two gaps of the start; the slack covers the optimiser's excursions.\n"
-    << "maximum_mm = " << Num(maximum_mm) << "\naccuracy_mm = " << Num(accuracy_mm) << "\n\n"
-    << "[optimizer]\n"
-    << "# Central differences that move every voxel by at most a quarter voxel: h/4 for the\n"
-    << "# translations, h / (4 r_max) for the angles, r_max = " << Short(p.moving_max_radius_mm)
-    << " mm being the moving body's farthest voxel\n# from its origin. The robust measures are smooth "
-       "at that scale, and the true peak of f is only\n# about a voxel wide, so wider differences straddle it.\n"
-    << "gradient_step = { horizontal = " << Num(h / 4) << ", depth = " << Num(h / 4) << ", pitch = " << Num(angle_step_deg)
-    << ", yaw = " << Num(angle_step_deg) << " }\n"
-    << "# The tracker's capture cross spans +-8 difference intervals (+-2 voxels at the far end) around\n"
-    << "# its prediction; the polish stays within twice that.\n"
-    << "capture_scale = 8.0\n";
-  return t.str();
+
+  SceneSpec spec;  // method: the default (robust); the validation overrides it per run
+  spec.ApplyMethodDefaults();
+  const auto body = [&](const char* name, bool fixed, int label) {
+    BodySpec b;
+    b.name = name;
+    b.fixed = fixed;
+    b.voxel_mm = TenDigits(h);
+    b.source = LabelsSource{"labels.nii.gz", {label}};  // relative: the folder moves as a unit
+    return b;  // origin: the centre of mass
+  };
+  spec.bodies = {body("block", true, 1), body(o.kind == ScrewKind::kBarrel ? "barrel" : "arc", false, 2)};
+  spec.frame = FrameSpec{Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitX()};
+  spec.anatomy = AnatomicalFrame{Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitX()};
+  MotionSpec& m = spec.motion;
+  m.step = Dof::kRoll;
+  m.from = DofFromFileUnit(Dof::kRoll, TenDigits(o.roll_from_deg));
+  m.to = DofFromFileUnit(Dof::kRoll, TenDigits(o.roll_to_deg));
+  m.by = DofFromFileUnit(Dof::kRoll, TenDigits(o.roll_by_deg));
+  m.criterion = Criterion::kHamilton;
+  m.initial[static_cast<int>(Dof::kY)] = TenDigits(g);
+  spec.contact_volume.v0_mm3 = TenDigits(p.v0_mm3);
+  spec.contact_volume.step_mm = TenDigits(step_mm);
+  spec.contact_volume.maximum_mm = TenDigits(maximum_mm);
+  spec.contact_volume.accuracy_mm = TenDigits(accuracy_mm);
+  for (const Dof dof : {Dof::kX, Dof::kZ}) spec.optimizer.gradient_step[dof] = TenDigits(h / 4);
+  for (const Dof dof : {Dof::kPitch, Dof::kYaw})
+    spec.optimizer.gradient_step[dof] = DofFromFileUnit(dof, TenDigits(angle_step_deg));
+  spec.optimizer.capture_scale = 8.0;
+
+  ScenePrintOptions print;
+  const Eigen::Vector3d r = o.lattice_rotation_axis_W.normalized();
+  print.header = {
+      "Screw-joint phantom (jointsynth phantom-joint; sim/validation/screw_phantom.h): " +
+          std::string(ScrewKindName(o.kind)) + ", inclination " + FormatShort(o.inclination_deg, 10) +
+          " deg, deviation " + FormatShort(o.deviation_deg, 10) + " deg,",
+      "h = " + FormatShort(h, 10) + " mm, lattice rotated " + FormatShort(o.lattice_rotation_deg, 10) + " deg about (" +
+          FormatShort(r.x(), 4) + ", " + FormatShort(r.y(), 4) + ", " + FormatShort(r.z(), 4) + "), seed " +
+          std::to_string(o.seed) + ".",
+      "Rotation about the known axis is the true path; truth.json holds the axis and the true pose of",
+      "every roll step (about the moving body's centre of mass, at its scanned seat, y as placed: a",
+      "pressed path sits a roughly constant distance lower, which shifts the axis point, not its",
+      "direction). No `method` key: the default method.",
+  };
+  print.keys = {"version", "body.name", "body.fixed", "body.voxel_mm", "body.labels", "body.origin", "frame",
+                "anatomy", "motion.step", "motion.from", "motion.to", "motion.by", "motion.criterion",
+                "motion.initial.vertical", "contact_volume.v0_mm3", "contact_volume.step_mm",
+                "contact_volume.maximum_mm", "contact_volume.accuracy_mm", "optimizer.gradient_step",
+                "optimizer.capture_scale"};
+  std::map<std::string, std::string>& c = print.comments;
+  c["body[0].labels"] = "relative to this file: the phantom's folder moves as a unit";
+  c["frame"] = "The motion frame is the world frame; +y is vertical (superior).";
+  c["anatomy"] = "The phantom's convention: a perfect path reports exactly A and B.";
+  c["motion.initial"] = "the V0 search starts one gap (" + FormatShort(g, 4) +
+                        " mm) above the seat, clear of contact; the free DOFs start at the scanned pose "
+                        "(the first step's true pose is in truth.json)";
+  c["contact_volume"] = "V0 = " + FormatShort(o.v0_shell_fraction, 10) +
+                        " x the contact shell volume, the groove's surface (" + FormatShort(p.shell_area_mm2, 4) +
+                        " mm2) times h:\nsmall, so that the pressed pose stays within a fraction of a voxel of the "
+                        "true seat, yet\n" +
+                        FormatShort(p.v0_mm3 / (h * h * h), 4) +
+                        " voxel volumes, so that the contact is not a single voxel pair.";
+  c["contact_volume.step_mm"] = "a quarter-voxel bracket step, so the regula falsi converges in a few steps";
+  c["contact_volume.maximum_mm"] =
+      "V0 is met within about two gaps of the start; the slack covers the optimiser's excursions";
+  c["contact_volume.accuracy_mm"] = "y to 1/100 voxel";
+  c["optimizer"] = "Central differences that move every voxel by at most a quarter voxel: h/4 for the\n"
+                   "translations, h / (4 r_max) for the angles, r_max = " +
+                   FormatShort(p.moving_max_radius_mm, 4) +
+                   " mm being the moving body's farthest voxel\nfrom its origin. The robust measures are smooth "
+                   "at that scale, and the true peak of f is only\nabout a voxel wide, so wider differences "
+                   "straddle it.";
+  c["optimizer.capture_scale"] = "the tracker's capture cross spans +-8 difference intervals (+-2 voxels at the far "
+                                 "end) around its prediction; the polish stays within twice that";
+  return PrintSceneToml(spec, print);
 }
 
 std::string TruthJson(const ScrewPhantom& p) {
@@ -409,10 +434,10 @@ Expected<double> ScrewGap_mm(const ScrewPhantomOptions& options, double theta_ma
     const double end_slope = k * options.barrel_length_mm;
     if (!(options.barrel_length_mm / 2 > g) ||
         !(options.barrel_end_radius_mm - g * std::sqrt(1 + end_slope * end_slope) > h)) {
-      return OptionError("gap_vox", "a gap of " + Num(g) + " mm leaves no moving barrel");
+      return OptionError("gap_vox", "a gap of " + FormatShort(g, 10) + " mm leaves no moving barrel");
     }
   } else if (!(options.torus_tube_radius_mm - g > h)) {
-    return OptionError("gap_vox", "a gap of " + Num(g) + " mm leaves no moving arc");
+    return OptionError("gap_vox", "a gap of " + FormatShort(g, 10) + " mm leaves no moving arc");
   }
   return g;
 }
@@ -454,7 +479,7 @@ Expected<bool> LabelPhantom(const ScrewPhantomOptions& options, const Geometry& 
     const Eigen::Vector3d size_vox = mhi.array().ceil() - mlo.array().floor() + 5;
     if (std::string problem = GridSizeProblem(size_vox.x(), size_vox.y(), size_vox.z(), kMaxBodyVoxels);
         !problem.empty())
-      return OptionError("voxel_mm", "a voxel of " + Num(h) + " mm makes " + problem);
+      return OptionError("voxel_mm", "a voxel of " + FormatShort(h, 10) + " mm makes " + problem);
   }
   const Eigen::Vector3i lo = (mlo.array().floor() - 2).cast<int>();
   const Eigen::Vector3i hi = (mhi.array().ceil() + 2).cast<int>();
@@ -486,7 +511,7 @@ Expected<bool> LabelPhantom(const ScrewPhantomOptions& options, const Geometry& 
         }
       }
   if (p.static_voxels == 0 || p.moving_voxels == 0) {
-    return OptionError("voxel_mm", "a voxel of " + Num(h) + " mm leaves a body without voxels");
+    return OptionError("voxel_mm", "a voxel of " + FormatShort(h, 10) + " mm leaves a body without voxels");
   }
   p.origin_W_mm = com_sum / static_cast<double>(p.moving_voxels);
   for (int kk = 0; kk < ig.dims.z(); ++kk)
@@ -524,8 +549,9 @@ Expected<ScrewPhantom> MakeScrewPhantom(const ScrewPhantomOptions& options) {
   for (double roll : rolls) {
     const std::optional<double> theta = SolveAxisAngle(a, roll);
     if (!theta) {
-      return OptionError("roll_from_deg", "no rotation about the axis has roll " + Num(roll / kDeg) +
-                                              " degrees (inclination " + Num(options.inclination_deg) + ")");
+      return OptionError("roll_from_deg", "no rotation about the axis has roll " + FormatShort(roll / kDeg, 10) +
+                                              " degrees (inclination " + FormatShort(options.inclination_deg, 10) +
+                                              ")");
     }
     thetas.push_back(*theta);
     theta_max = std::max(theta_max, std::abs(*theta));
@@ -557,10 +583,10 @@ Expected<ScrewPhantom> MakeScrewPhantom(const ScrewPhantomOptions& options) {
   if (options.kind == ScrewKind::kTorus) {
     p.groove_half_angle_deg = geo.groove_half_rad / kDeg;
     if (p.groove_half_angle_deg > kMaxGrooveHalfAngleDeg) {
-      return OptionError("torus_arc_deg", "the groove would span " + Num(2 * p.groove_half_angle_deg) +
+      return OptionError("torus_arc_deg", "the groove would span " + FormatShort(2 * p.groove_half_angle_deg, 10) +
                                               " degrees about the axis (the arc plus the roll sweep's " +
-                                              Num(2 * theta_max / kDeg) + " degrees); at most " +
-                                              Num(2 * kMaxGrooveHalfAngleDeg));
+                                              FormatShort(2 * theta_max / kDeg, 10) + " degrees); at most " +
+                                              FormatShort(2 * kMaxGrooveHalfAngleDeg, 10));
     }
   }
 

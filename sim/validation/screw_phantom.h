@@ -92,8 +92,12 @@
 // The scene (ScrewPhantom::scene_toml, written as DIR/scene.toml): a roll-step simulation from
 // roll_from_deg to roll_to_deg by roll_by_deg, both bodies from DIR/labels.nii.gz, the moving origin
 // at its centre of mass, [frame] vertical +y, horizontal +x, [anatomy] superior +y, anterior +z,
-// medial +x (so a perfect result reports exactly A and B); no `method` key (the default method).
-// Its parameters, and why:
+// medial +x (so a perfect result reports exactly A and B); no `method` key (the default method). It is
+// a SceneSpec printed by the one scene writer, PrintSceneToml (sim/scene/scene_file.h), with the keys
+// below and each one's reason as a comment; the label map is named relatively (labels.nii.gz), so the
+// folder can be moved or copied as a unit. Every value is rounded to 10 significant digits (file
+// units) before it goes into the spec: the precision these scenes have always had, so that their
+// results do not change. Its parameters, and why:
 //  - v0_mm3 = v0_shell_fraction (0.05) × the contact shell volume, the groove's surface area (analytic:
 //    the half barrel's lateral area π∫ρ√(1 + ρ'²)ds plus the half-disc end wall πρ_e²/2; the half
 //    tube's area r_t·(π·R_t + 2·r_t·cos A) per radian over the moving arc's angle) times h. A small fraction, so that the pressed pose stays within a fraction

@@ -1,11 +1,13 @@
-// Tests sim/screw_phantom.h: the phantom's truth (the true roll sweep fitted by FitAxis gives the
+// Tests sim/validation/screw_phantom.h: the phantom's truth (the true roll sweep fitted by FitAxis gives the
 // axis and A, B; each true pose has the stepped roll and fixes the axis), the written scene (it loads,
 // two disjoint bodies, a groove that is the documented surface of revolution), lattice rotation and
-// seeds (voxels change, truth does not), and bad options. The geometry is re-derived here from the
-// header's formulas, independently of the generator's code.
+// seeds (voxels change, truth does not), bad options, and that the scene text, now printed by the one
+// scene writer (PrintSceneToml), parses to bitwise the same scene as the former hand-written emitter's.
+// The geometry is re-derived here from the header's formulas, independently of the generator's code.
 #include "sim/validation/screw_phantom.h"
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <numeric>
@@ -22,6 +24,7 @@
 #include "sim/search/axis_fit.h"
 #include "sim/scene/pose.h"
 #include "sim/scene/scene.h"
+#include "sim/scene/scene_file.h"
 
 namespace jointsynth {
 namespace {
@@ -79,6 +82,130 @@ ScrewPhantom Make(const ScrewPhantomOptions& options) {
   Expected<ScrewPhantom> p = MakeScrewPhantom(options);
   EXPECT_TRUE(p.ok()) << (p.ok() ? "" : p.error().ToString());
   return std::move(p).value();
+}
+
+// ---------------------------------------------------------------------------------------------------
+// The reference: the phantom's hand-written scene emitter as it was before the scene went through
+// PrintSceneToml (issue 15), copied verbatim. The phantom results recorded so far ran these scenes, so
+// the new text must parse to bitwise the same values.
+
+std::string ReferenceShort(double v) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.4g", v);
+  return buffer;
+}
+
+std::string ReferenceNum(double v) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.10g", v);
+  std::string s = buffer;
+  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
+  return s;
+}
+
+std::string ReferenceSceneToml(const ScrewPhantom& p) {
+  const auto Num = ReferenceNum;
+  const auto Short = ReferenceShort;
+  const ScrewPhantomOptions& o = p.options;
+  const double h = o.voxel_mm, g = p.gap_mm;
+  const double step_mm = -h / 4, accuracy_mm = h / 100, maximum_mm = 4 + 4 * g;
+  const double angle_step_deg = h / 4 / p.moving_max_radius_mm / kDeg;
+  std::ostringstream t;
+  t << "# Screw-joint phantom (jointsynth phantom-joint; sim/screw_phantom.h): " << ScrewKindName(o.kind)
+    << ", inclination " << Num(o.inclination_deg) << " deg, deviation " << Num(o.deviation_deg)
+    << " deg,\n# h = " << Num(h) << " mm, lattice rotated " << Num(o.lattice_rotation_deg)
+    << " deg about (" << Short(o.lattice_rotation_axis_W.normalized().x()) << ", "
+    << Short(o.lattice_rotation_axis_W.normalized().y()) << ", " << Short(o.lattice_rotation_axis_W.normalized().z())
+    << "), seed " << o.seed << ".\n"
+    << "# Rotation about the known axis is the true path; truth.json holds the axis and the true pose of\n"
+    << "# every roll step (about the moving body's centre of mass, at its scanned seat, y as placed: a\n"
+    << "# pressed path sits a roughly constant distance lower, which shifts the axis point, not its\n"
+    << "# direction). No `method` key: the default method.\n"
+    << "version = 1\n\n"
+    << "[[body]]\nname = \"block\"\nfixed = true\nvoxel_mm = " << Num(h) << "\n"
+    << "labels = { file = \"labels.nii.gz\", label = 1 }\n\n"
+    << "[[body]]\nname = \"" << (o.kind == ScrewKind::kBarrel ? "barrel" : "arc") << "\"\nvoxel_mm = " << Num(h)
+    << "\nlabels = { file = \"labels.nii.gz\", label = 2 }\norigin = \"centre_of_mass\"\n\n"
+    << "[frame]                        # the motion frame is the world frame; +y is vertical (superior)\n"
+    << "vertical = [0.0, 1.0, 0.0]\nhorizontal = [1.0, 0.0, 0.0]\n\n"
+    << "[anatomy]                      # the phantom's convention: a perfect path reports exactly A and B\n"
+    << "superior = [0.0, 1.0, 0.0]\nanterior = [0.0, 0.0, 1.0]\nmedial = [1.0, 0.0, 0.0]\n\n"
+    << "[motion]\nstep = \"roll\"\nfrom = " << Num(o.roll_from_deg) << "\nto = " << Num(o.roll_to_deg)
+    << "\nby = " << Num(o.roll_by_deg) << "\ncriterion = \"hamilton\"\n"
+    << "# The V0 search starts one gap (" << Short(g) << " mm) above the seat, clear of contact; the free DOFs\n"
+    << "# start at the scanned pose (the first step's true pose is in truth.json).\n"
+    << "initial = { vertical = " << Num(g) << " }\n\n"
+    << "[contact_volume]\n"
+    << "# V0 = " << Num(o.v0_shell_fraction) << " x the contact shell volume, the groove's surface ("
+    << Short(p.shell_area_mm2) << " mm2) times h:\n"
+    << "# small, so that the pressed pose stays within a fraction of a voxel of the true seat, yet\n"
+    << "# " << Short(p.v0_mm3 / (h * h * h)) << " voxel volumes, so that the contact is not a single voxel pair.\n"
+    << "v0_mm3 = " << Num(p.v0_mm3) << "\n"
+    << "# A quarter-voxel bracket step, so the regula falsi converges in a few steps; y to 1/100 voxel.\n"
+    << "step_mm = " << Num(step_mm) << "\n"
+    << "# V0 is met within about two gaps of the start; the slack covers the optimiser's excursions.\n"
+    << "maximum_mm = " << Num(maximum_mm) << "\naccuracy_mm = " << Num(accuracy_mm) << "\n\n"
+    << "[optimizer]\n"
+    << "# Central differences that move every voxel by at most a quarter voxel: h/4 for the\n"
+    << "# translations, h / (4 r_max) for the angles, r_max = " << Short(p.moving_max_radius_mm)
+    << " mm being the moving body's farthest voxel\n# from its origin. The robust measures are smooth "
+       "at that scale, and the true peak of f is only\n# about a voxel wide, so wider differences straddle it.\n"
+    << "gradient_step = { horizontal = " << Num(h / 4) << ", depth = " << Num(h / 4) << ", pitch = " << Num(angle_step_deg)
+    << ", yaw = " << Num(angle_step_deg) << " }\n"
+    << "# The tracker's capture cross spans +-8 difference intervals (+-2 voxels at the far end) around\n"
+    << "# its prediction; the polish stays within twice that.\n"
+    << "capture_scale = 8.0\n";
+  return t.str();
+}
+
+// The scene text through PrintSceneToml parses to exactly the reference emitter's scene: the full
+// print (every key at full precision) of both parses is the same text, so every value is bitwise the
+// same, and so is the step's printed precision (value_decimals, which the full print leaves out).
+TEST(ScrewPhantomSceneFile, ParsesToTheReferenceEmittersScene) {
+  struct Case {
+    ScrewKind kind;
+    double inclination_deg, deviation_deg, voxel_mm, lattice_rotation_deg;
+    uint64_t seed;
+    double roll_by_deg;
+  };
+  const Case cases[] = {
+      {ScrewKind::kBarrel, 42, 16, 0.5, 0, 0, 2.5},  {ScrewKind::kBarrel, 25, 5, 0.5, 0, 0, 2.5},
+      {ScrewKind::kBarrel, 60, 30, 0.7, 23, 9, 2.5}, {ScrewKind::kBarrel, 37.3, -12.7, 0.7, 0, 3, 1.7},
+      {ScrewKind::kTorus, 42, 16, 0.5, 0, 0, 2.5},   {ScrewKind::kTorus, 30, 25, 0.7, 0, 0, 2.5},
+      {ScrewKind::kTorus, 55, 10, 0.5, 23, 5, 2.5},  {ScrewKind::kTorus, 48.5, -20, 0.7, 17, 0, 1.25},
+  };
+  const std::filesystem::path file = "/phantoms/case/scene.toml";
+  for (const Case& k : cases) {
+    ScrewPhantomOptions o;
+    o.kind = k.kind;
+    o.inclination_deg = k.inclination_deg;
+    o.deviation_deg = k.deviation_deg;
+    o.voxel_mm = k.voxel_mm;
+    o.lattice_rotation_deg = k.lattice_rotation_deg;
+    o.seed = k.seed;
+    o.roll_by_deg = k.roll_by_deg;
+    o.axis_point_W_mm = Eigen::Vector3d(1.5, -2.0, 3.25);
+    SCOPED_TRACE(std::string(ScrewKindName(k.kind)) + " A" + std::to_string(k.inclination_deg) + " B" +
+                 std::to_string(k.deviation_deg) + " h" + std::to_string(k.voxel_mm));
+    const ScrewPhantom p = Make(o);
+    const Expected<SceneSpec> reference = ParseSceneString(ReferenceSceneToml(p), file);
+    ASSERT_TRUE(reference.ok()) << reference.error().ToString();
+    const Expected<SceneSpec> scene = ParseSceneString(p.scene_toml, file);
+    ASSERT_TRUE(scene.ok()) << scene.error().ToString() << "\n" << p.scene_toml;
+    EXPECT_EQ(PrintSceneToml(*scene), PrintSceneToml(*reference)) << p.scene_toml;
+    EXPECT_EQ(scene->motion.value_decimals, reference->motion.value_decimals);
+    EXPECT_EQ(scene->method, Method::kRobust);
+
+    // The label map is named relatively, so the folder can be moved as a unit.
+    for (const BodySpec& body : scene->bodies)
+      EXPECT_EQ(std::get<LabelsSource>(body.source).file, std::filesystem::path("/phantoms/case/labels.nii.gz"));
+    size_t relative = 0;
+    for (size_t at = 0; (at = p.scene_toml.find("file = \"labels.nii.gz\"", at)) != std::string::npos; ++at) ++relative;
+    EXPECT_EQ(relative, 2u) << p.scene_toml;
+    // No `method` key (the validation picks the method per run): no line starts with it.
+    EXPECT_NE(p.scene_toml.rfind("method", 0), 0u);
+    EXPECT_EQ(p.scene_toml.find("\nmethod"), std::string::npos) << p.scene_toml;
+  }
 }
 
 TEST(ScrewPhantomTruth, TrueRollSweepFitsTheAxis) {
