@@ -19,4 +19,5 @@ foreach(format IN ITEMS Stl Obj Ply Vtk Vtp)  # MeshFormat::k<format>; STL binar
 endforeach()
 jointsynth_add_fuzzer(fuzz_seg_script seg_script_fuzzer.cc LIBS jointsynth::voxel::segmentation)
 jointsynth_add_fuzzer(fuzz_state state_fuzzer.cc LIBS jointsynth::sim::run)
+jointsynth_add_fuzzer(fuzz_kinematics kinematics_fuzzer.cc LIBS jointsynth::sim::invivo)
 jointsynth_add_fuzzer(fuzz_studio_request studio_request_fuzzer.cc LIBS jointsynth::voxel::segmentation)

@@ -24,21 +24,22 @@ shift
 here=$(cd "$(dirname "$0")" && pwd)
 source_dir=$(cd "$here/../.." && pwd)
 
-# Runs per target, sized so that all of them take about 3 minutes on 2 cores: each about 28 CPU
+# Runs per target, sized so that all of them take about 3 minutes on 2 cores: each about 25 CPU
 # seconds at the rate measured at 1/8 of these counts (tests/fuzz/README.md; a target slows as its
 # corpus grows). The order runs the slowest first.
 declare -A runs=(
-  [scene]=90000
-  [studio_request]=170000
-  [seg_script]=330000
-  [state]=480000
-  [mesh_stl]=600000
-  [mesh_obj]=550000
-  [mesh_ply]=450000
-  [mesh_vtk]=580000
-  [mesh_vtp]=360000
+  [scene]=80000
+  [studio_request]=150000
+  [seg_script]=300000
+  [state]=225000
+  [kinematics]=140000
+  [mesh_stl]=540000
+  [mesh_obj]=500000
+  [mesh_ply]=400000
+  [mesh_vtk]=520000
+  [mesh_vtp]=320000
 )
-order=(scene studio_request seg_script state mesh_stl mesh_obj mesh_ply mesh_vtk mesh_vtp)
+order=(scene studio_request seg_script state kinematics mesh_stl mesh_obj mesh_ply mesh_vtk mesh_vtp)
 if [ $# -gt 0 ]; then order=("$@"); fi
 
 scale=${FUZZ_RUNS_SCALE:-1}
