@@ -20,6 +20,10 @@ option(JOINTSYNTH_WERROR "Treat warnings as errors (ON in CI)" ${_jointsynth_wer
 option(JOINTSYNTH_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(JOINTSYNTH_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
 set(JOINTSYNTH_SANITIZE "" CACHE STRING "Sanitizers to instrument everything with, e.g. address,undefined")
+# The test code itself (tests/, the gtest binaries' own files) is compiled without the sanitizers
+# unless this is ON: the sanitizers are there to check the libraries and tools, which stay
+# instrumented, and the test files are most of the build (UBSan triples their compile time).
+option(JOINTSYNTH_SANITIZE_TEST_CODE "With JOINTSYNTH_SANITIZE: instrument the test files too" OFF)
 # libFuzzer targets (tests/fuzz): clang only; everything is built with coverage instrumentation and
 # AddressSanitizer + UndefinedBehaviorSanitizer (unless JOINTSYNTH_SANITIZE names others). Off by
 # default: the normal build does not change.

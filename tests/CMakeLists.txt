@@ -4,11 +4,28 @@ include(GoogleTest)
 add_library(jointsynth_test_warning_guard OBJECT support/warning_guard.cc)
 target_include_directories(jointsynth_test_warning_guard PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(jointsynth_test_warning_guard PUBLIC jointsynth::voxel::base GTest::gtest PRIVATE jointsynth_warnings)
+if(JOINTSYNTH_SANITIZE AND NOT JOINTSYNTH_SANITIZE_TEST_CODE)
+  target_compile_options(jointsynth_test_warning_guard PRIVATE -fno-sanitize=all)
+endif()
+# A precompiled header per test binary: GoogleTest, Eigen and the standard headers most test files
+# include are about a third of a test file's parse time (gtest + Eigen alone: 3.8 s of CPU per file).
+option(JOINTSYNTH_TEST_PCH "Precompile GoogleTest, Eigen and common standard headers for the tests" ON)
+set(jointsynth_test_pch_headers
+  <gtest/gtest.h> <Eigen/Core> <Eigen/Geometry>
+  <algorithm> <cmath> <cstdint> <cstdio> <cstdlib> <filesystem> <fstream> <map> <random> <set>
+  <sstream> <string> <vector>)
 # JOINTSYNTH_DATA points the `real` tests at ../shared/data; they skip cleanly without it.
 function(jointsynth_add_gtest target)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${target} ${ARG_SOURCES})
   target_link_libraries(${target} PRIVATE ${ARG_LIBS} jointsynth_test_warning_guard GTest::gtest_main jointsynth_warnings)
+  if(JOINTSYNTH_SANITIZE AND NOT JOINTSYNTH_SANITIZE_TEST_CODE)
+    # The libraries under test stay instrumented; the binary still links the sanitizer runtimes.
+    target_compile_options(${target} PRIVATE -fno-sanitize=all)
+  endif()
+  if(JOINTSYNTH_TEST_PCH)
+    target_precompile_headers(${target} PRIVATE ${jointsynth_test_pch_headers})
+  endif()
   target_compile_definitions(${target} PRIVATE
     JOINTSYNTH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     JOINTSYNTH_BINARY_DIR="${PROJECT_BINARY_DIR}")
