@@ -20,10 +20,6 @@ option(JOINTSYNTH_WERROR "Treat warnings as errors (ON in CI)" ${_jointsynth_wer
 option(JOINTSYNTH_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(JOINTSYNTH_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
 set(JOINTSYNTH_SANITIZE "" CACHE STRING "Sanitizers to instrument everything with, e.g. address,undefined")
-# The test code itself (tests/, the gtest binaries' own files) is compiled without the sanitizers
-# unless this is ON: the sanitizers are there to check the libraries and tools, which stay
-# instrumented, and the test files are most of the build (UBSan triples their compile time).
-option(JOINTSYNTH_SANITIZE_TEST_CODE "With JOINTSYNTH_SANITIZE: instrument the test files too" OFF)
 # libFuzzer targets (tests/fuzz): clang only; everything is built with coverage instrumentation and
 # AddressSanitizer + UndefinedBehaviorSanitizer (unless JOINTSYNTH_SANITIZE names others). Off by
 # default: the normal build does not change.
@@ -36,6 +32,23 @@ if(JOINTSYNTH_FUZZ)
     set(JOINTSYNTH_SANITIZE address,undefined)
   endif()
   add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+# What JOINTSYNTH_SANITIZE instruments. "libraries" (the default): the libraries (voxel/, bridge/,
+# sim/, the studio) with every sanitizer named; the command-line front ends (tools/*_command.cc:
+# CLI11 parsing) and the test files without UndefinedBehaviorSanitizer (they keep the others, so
+# that every file sees the same __SANITIZE_ADDRESS__: Eigen allocates differently under ASan, and a
+# test file without it freed the libraries' Eigen vectors wrongly). UBSan's checks double a
+# template-heavy file's compile time (a test file at -O1 -g1: 19.6 s of CPU plain, 34.4 s with ASan,
+# 65.9 s with ASan + UBSan), and the front ends and tests were two thirds of that build. "all":
+# every file with every sanitizer named.
+set(JOINTSYNTH_SANITIZE_SCOPE "libraries" CACHE STRING "With JOINTSYNTH_SANITIZE: libraries or all")
+set_property(CACHE JOINTSYNTH_SANITIZE_SCOPE PROPERTY STRINGS libraries all)
+if(NOT JOINTSYNTH_SANITIZE_SCOPE MATCHES "^(libraries|all)$")
+  message(FATAL_ERROR "JOINTSYNTH_SANITIZE_SCOPE must be libraries or all, not '${JOINTSYNTH_SANITIZE_SCOPE}'")
+endif()
+set(jointsynth_sanitize_narrow OFF)
+if(JOINTSYNTH_SANITIZE MATCHES "undefined" AND JOINTSYNTH_SANITIZE_SCOPE STREQUAL "libraries")
+  set(jointsynth_sanitize_narrow ON)
 endif()
 
 # Warnings for our own code only (linked PRIVATE).

@@ -26,6 +26,16 @@ add_executable(jointsynth
 target_include_directories(jointsynth PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(jointsynth PRIVATE JOINTSYNTH_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
 target_link_libraries(jointsynth PRIVATE jointsynth::sim jointsynth_warnings CLI11::CLI11 nlohmann_json::nlohmann_json)
+if(jointsynth_sanitize_narrow)
+  # The front ends keep ASan; UBSan checks the libraries they call (JOINTSYNTH_SANITIZE_SCOPE).
+  target_compile_options(jointsynth PRIVATE -fno-sanitize=undefined)
+endif()
+# CLI11 and nlohmann/json are most of a command file's parse time: precompiled once for all of them.
+option(JOINTSYNTH_TOOLS_PCH "Precompile CLI11, nlohmann/json and common headers for tools/" ON)
+if(JOINTSYNTH_TOOLS_PCH)
+  target_precompile_headers(jointsynth PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp> <Eigen/Core> <Eigen/Geometry>
+    <filesystem> <string> <vector>)
+endif()
 # The segmentation studio (DESIGN §12): its HTTP layer (cpp-httplib) and the page, embedded at build
 # time, as a library so that tests can run the server in-process.
 pkg_check_modules(HTTPLIB QUIET IMPORTED_TARGET GLOBAL cpp-httplib)
