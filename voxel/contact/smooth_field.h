@@ -37,44 +37,76 @@ class SmoothField {
 
   /// Trilinear value at p_G_mm (the body's grid frame); 0 outside the padded lattice. Inline: it is
   /// the robust overlap's inner loop.
-  double Sample(const Eigen::Vector3d& p_G_mm) const { return SampleImpl<false>(p_G_mm, nullptr); }
+  double Sample(const Eigen::Vector3d& p_G_mm) const {
+    Location at;
+    return Locate(p_G_mm, &at) ? Interpolate(at) : 0.0;
+  }
   /// The same value (bitwise), and the trilinear gradient ∂φ/∂p in 1/mm (0 outside the lattice).
   double SampleWithGradient(const Eigen::Vector3d& p_G_mm, Eigen::Vector3d* gradient_per_mm) const {
-    return SampleImpl<true>(p_G_mm, gradient_per_mm);
+    Location at;
+    if (!Locate(p_G_mm, &at)) {
+      gradient_per_mm->setZero();
+      return 0.0;
+    }
+    *gradient_per_mm = InterpolateGradient(at);
+    return Interpolate(at);
   }
 
- private:
-  template <bool kGradient>
-  double SampleImpl(const Eigen::Vector3d& p_G_mm, Eigen::Vector3d* gradient_per_mm) const {
+  /// Where a point falls on the lattice: the index of its cell's lower corner in values() and its
+  /// fractions within the cell (each in [0, 1)). Sample = Locate, then Interpolate (bitwise).
+  struct Location {
+    int64_t corner = 0;
+    double tx = 0, ty = 0, tz = 0;
+  };
+  /// False where Sample reads 0 without interpolating: the cell (or its upper corners) lies outside
+  /// the padded lattice, whose outermost layer is zero (pad ≥ radius + 1).
+  bool Locate(const Eigen::Vector3d& p_G_mm, Location* at) const {
     const Eigen::Vector3d q = p_G_mm / voxel_mm_ + Eigen::Vector3d::Constant(pad_);
     const double fx = std::floor(q.x()), fy = std::floor(q.y()), fz = std::floor(q.z());
-    if (fx < 0 || fy < 0 || fz < 0 || fx > dims_.x() - 2 || fy > dims_.y() - 2 || fz > dims_.z() - 2) {
-      if constexpr (kGradient) gradient_per_mm->setZero();
-      return 0.0;  // the outermost layer of the padded lattice is zero (pad ≥ radius + 1)
-    }
+    if (fx < 0 || fy < 0 || fz < 0 || fx > dims_.x() - 2 || fy > dims_.y() - 2 || fz > dims_.z() - 2) return false;
     const int64_t i = static_cast<int64_t>(fx), j = static_cast<int64_t>(fy), k = static_cast<int64_t>(fz);
-    const double tx = q.x() - fx, ty = q.y() - fy, tz = q.z() - fz;
+    at->corner = i + dims_.x() * (j + static_cast<int64_t>(dims_.y()) * k);
+    at->tx = q.x() - fx;
+    at->ty = q.y() - fy;
+    at->tz = q.z() - fz;
+    return true;
+  }
+  /// The trilinear value at a located point; it lies between the least and the greatest of the
+  /// cell's 8 corner values (each lerp of rounded operations stays between its two ends).
+  double Interpolate(const Location& at) const {
     const int64_t nx = dims_.x(), nxy = static_cast<int64_t>(dims_.x()) * dims_.y();
-    const float* v = values_.data() + i + nx * j + nxy * k;
+    const float* v = values_.data() + at.corner;
+    const double tx = at.tx, ty = at.ty, tz = at.tz;
     const double c00 = v[0] + tx * (v[1] - v[0]);
     const double c10 = v[nx] + tx * (v[nx + 1] - v[nx]);
     const double c01 = v[nxy] + tx * (v[nxy + 1] - v[nxy]);
     const double c11 = v[nxy + nx] + tx * (v[nxy + nx + 1] - v[nxy + nx]);
     const double c0 = c00 + ty * (c10 - c00);
     const double c1 = c01 + ty * (c11 - c01);
-    if constexpr (kGradient) {
-      // d/dtx of c00..c11, interpolated like the value; d/dty and d/dtz from the partial sums.
-      const double d00 = v[1] - v[0], d10 = v[nx + 1] - v[nx];
-      const double d01 = v[nxy + 1] - v[nxy], d11 = v[nxy + nx + 1] - v[nxy + nx];
-      const double d0 = d00 + ty * (d10 - d00), d1 = d01 + ty * (d11 - d01);
-      const double gx = d0 + tz * (d1 - d0);
-      const double gy = (c10 - c00) + tz * ((c11 - c01) - (c10 - c00));
-      const double gz = c1 - c0;
-      *gradient_per_mm = Eigen::Vector3d(gx, gy, gz) / voxel_mm_;
-    }
     return c0 + tz * (c1 - c0);
   }
+  /// The trilinear gradient ∂φ/∂p at a located point, 1/mm.
+  Eigen::Vector3d InterpolateGradient(const Location& at) const {
+    const int64_t nx = dims_.x(), nxy = static_cast<int64_t>(dims_.x()) * dims_.y();
+    const float* v = values_.data() + at.corner;
+    const double tx = at.tx, ty = at.ty, tz = at.tz;
+    const double c00 = v[0] + tx * (v[1] - v[0]);
+    const double c10 = v[nx] + tx * (v[nx + 1] - v[nx]);
+    const double c01 = v[nxy] + tx * (v[nxy + 1] - v[nxy]);
+    const double c11 = v[nxy + nx] + tx * (v[nxy + nx + 1] - v[nxy + nx]);
+    const double c0 = c00 + ty * (c10 - c00);
+    const double c1 = c01 + ty * (c11 - c01);
+    // d/dtx of c00..c11, interpolated like the value; d/dty and d/dtz from the partial sums.
+    const double d00 = v[1] - v[0], d10 = v[nx + 1] - v[nx];
+    const double d01 = v[nxy + 1] - v[nxy], d11 = v[nxy + nx + 1] - v[nxy + nx];
+    const double d0 = d00 + ty * (d10 - d00), d1 = d01 + ty * (d11 - d01);
+    const double gx = d0 + tz * (d1 - d0);
+    const double gy = (c10 - c00) + tz * ((c11 - c01) - (c10 - c00));
+    const double gz = c1 - c0;
+    return Eigen::Vector3d(gx, gy, gz) / voxel_mm_;
+  }
 
+ private:
   Eigen::Vector3i dims_ = Eigen::Vector3i::Zero();
   int pad_ = 0;
   double voxel_mm_ = 1;

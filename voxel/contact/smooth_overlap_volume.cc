@@ -33,29 +33,62 @@ SmoothOverlap SmoothOverlap::Build(const VoxelBody& fixed, const VoxelBody& movi
         }
   }
   for (const Eigen::Vector3i& v : voxels) s.centres_G_mm_.push_back(v.cast<double>() * h);
-  // The near mask: threshold, then a separable max over the window [−1, +2] along each axis.
+  s.voxels_ = voxels;
+  // The per-cell flags (see cell_flags_ in the header): thresholds at the lattice points, then separable
+  // windows along each axis. Out of the lattice a point counts as neither above zero nor sure.
   const Eigen::Vector3i d = s.field_.dims();
   const int64_t nx = d.x(), ny = d.y(), nz = d.z();
   const double zero = 0.5 - 0.5 / s.gain_;
-  std::vector<uint8_t> a(static_cast<size_t>(nx * ny * nz));
+  const size_t points = static_cast<size_t>(nx * ny * nz);
+  // The trilinear value lies between its corners' least and greatest up to a few ulps of rounding;
+  // the per-cell tests keep a margin of 1e-9 beyond that (the voxel-level kNear test was exact before
+  // them and stays so, so that the skipped voxels stay the same).
+  constexpr double kMargin = 1e-9;
+  std::vector<uint8_t> above_zero(points), maybe_above_zero(points), surely_one(points);
   const std::span<const float> values = s.field_.values();
-  for (size_t i = 0; i < a.size(); ++i) a[i] = values[i] > zero;
-  const int64_t strides[3] = {1, nx, nx * ny}, extent[3] = {nx, ny, nz};
-  for (int axis = 0; axis < 3; ++axis) {
-    std::vector<uint8_t> b(a.size(), 0);
-    for (int64_t k = 0; k < nz; ++k)
-      for (int64_t j = 0; j < ny; ++j)
-        for (int64_t i = 0; i < nx; ++i) {
-          const int64_t idx = i + nx * (j + ny * k);
-          const int64_t coord = axis == 0 ? i : axis == 1 ? j : k;
-          uint8_t m = 0;
-          for (int r = -1; r <= 2; ++r)
-            if (coord + r >= 0 && coord + r < extent[axis]) m |= a[idx + r * strides[axis]];
-          b[idx] = m;
-        }
-    a.swap(b);
+  for (size_t i = 0; i < points; ++i) {
+    const double phi = values[i];
+    above_zero[i] = phi > zero;
+    maybe_above_zero[i] = phi > zero - kMargin;
+    surely_one[i] = 0.5 + s.gain_ * ((phi - kMargin) - 0.5) >= 1.0;  // ψ's own arithmetic, before the clamp
   }
-  // Chebyshev distance to the nearest near_ cell, by repeated 3×3×3 dilation (separable).
+  const int64_t strides[3] = {1, nx, nx * ny}, extent[3] = {nx, ny, nz};
+  // out[p] = OR (any) or AND (all) of in[p + r] over r in [lo, hi] along every axis.
+  const auto window = [&](const std::vector<uint8_t>& in, int lo, int hi, bool all) {
+    std::vector<uint8_t> cur = in;
+    for (int axis = 0; axis < 3; ++axis) {
+      std::vector<uint8_t> next(points, 0);
+      for (int64_t k = 0; k < nz; ++k)
+        for (int64_t j = 0; j < ny; ++j)
+          for (int64_t i = 0; i < nx; ++i) {
+            const int64_t idx = i + nx * (j + ny * k);
+            const int64_t coord = axis == 0 ? i : axis == 1 ? j : k;
+            uint8_t m = all ? 1 : 0;
+            for (int r = lo; r <= hi; ++r) {
+              const bool inside = coord + r >= 0 && coord + r < extent[axis];
+              const uint8_t x = inside ? cur[idx + r * strides[axis]] : 0;
+              m = all ? (m & x) : (m | x);
+            }
+            next[idx] = m;
+          }
+      cur.swap(next);
+    }
+    return cur;
+  };
+  const std::vector<uint8_t> a = window(above_zero, -1, 2, false);
+  const std::vector<uint8_t> voxel_one = window(surely_one, -1, 2, true);
+  const std::vector<uint8_t> cell_any = window(maybe_above_zero, 0, 1, false);
+  const std::vector<uint8_t> cell_one = window(surely_one, 0, 1, true);
+  s.cell_flags_.assign(points, 0);
+  for (size_t i = 0; i < points; ++i) {
+    uint8_t f = 0;
+    if (a[i]) f |= kNear;
+    if (voxel_one[i]) f |= kVoxelSurelyOne;
+    if (cell_one[i]) f |= kCellSurelyOne;
+    else if (cell_any[i]) f |= kCellMixed;
+    s.cell_flags_[i] = f;
+  }
+  // Chebyshev distance to the nearest kNear cell, by repeated 3×3×3 dilation (separable).
   s.near_distance_.assign(a.size(), kMaxNearDistance + 1);
   for (size_t i = 0; i < a.size(); ++i)
     if (a[i]) s.near_distance_[i] = 0;
@@ -77,7 +110,6 @@ SmoothOverlap SmoothOverlap::Build(const VoxelBody& fixed, const VoxelBody& movi
     for (size_t i = 0; i < reached.size(); ++i)
       if (reached[i] && s.near_distance_[i] > t) s.near_distance_[i] = static_cast<uint8_t>(t);
   }
-  s.near_ = std::move(a);
   for (const Brick& brick : moving.bricks().bricks()) {
     s.brick_first_.push_back(brick.first);
     s.brick_count_.push_back(brick.count);
@@ -134,14 +166,22 @@ SmoothOverlap::Result SmoothOverlap::EvaluateImpl(const Eigen::Isometry3d& X_FM,
     return true;
   };
   // One brick's sums (and the slabs it skipped), in the brick's own voxel order.
-  const auto brick_sums = [&](size_t b, double* sum_out, double* slope_out, int64_t* skipped_out) {
+  const auto brick_sums = [&](size_t b, double* sum_out, double* slope_out, int64_t* skipped_out,
+                               int64_t* interpolated_out) {
     double brick_sum = 0, brick_slope = 0;
-    int64_t skipped = 0;
+    int64_t skipped = 0, interpolated = 0;
+    // A voxel found beyond kNear at Chebyshev distance d (near_distance_, in cells) vouches for the
+    // voxels after it that lie closer than d − 1 voxels to it: a displacement w (moving voxels) moves
+    // the mapped centre by at most |w| cells along each fixed axis, so their cells lie within
+    // Chebyshev d − 1 of its cell, none of them kNear. Integer |w|² < (d − 1)² keeps |w| at least
+    // 1/16 cell short of d − 1, far beyond the rounding of the mapped centres.
+    int32_t far_anchor = -1;
+    int far_radius2 = 0;
     for (int32_t g = brick_slab_first_[b]; g < brick_slab_first_[b] + brick_slab_count_[b]; ++g) {
       const Slab& slab = slabs_[g];
       if (query.skip_far_slabs) {
         // Every voxel centre of the slab lies within reach_cells (Chebyshev, in cells) of the slab
-        // centre's cell; beyond near_distance_ none of their cells has near_ = 1.
+        // centre's cell; beyond near_distance_ none of their cells has kNear.
         int64_t cell;
         const Eigen::Vector3d c = (R * slab.centre_G_mm + t) / voxel_mm_ + Eigen::Vector3d::Constant(pad);
         if (cell_index(c, &cell) && near_distance_[cell] > slab.reach_cells) {
@@ -150,23 +190,44 @@ SmoothOverlap::Result SmoothOverlap::EvaluateImpl(const Eigen::Isometry3d& X_FM,
         }
       }
       for (int32_t q = slab.first; q < slab.first + slab.count; ++q) {
-        // Skip a voxel whose sub-samples all read ψ = 0 (see near_).
+        if (far_anchor >= 0) {
+          if ((voxels_[q] - voxels_[far_anchor]).squaredNorm() < far_radius2) continue;
+          far_anchor = -1;
+        }
+        // Skip a voxel whose sub-samples all read ψ = 0, and count 1 for each sub-sample of a voxel
+        // whose sub-samples all read ψ = 1 (see cell_flags_): the sum is bitwise the same.
         const Eigen::Vector3d c = (R * centres_G_mm_[q] + t) / voxel_mm_ + Eigen::Vector3d::Constant(pad);
         int64_t cell;
-        if (!cell_index(c, &cell) || !near_[cell]) continue;
+        if (!cell_index(c, &cell)) continue;
+        const uint8_t voxel_flags = cell_flags_[cell];
+        if (!(voxel_flags & kNear)) {
+          if (query.skip_far_slabs && near_distance_[cell] >= 2) {
+            far_anchor = q;
+            far_radius2 = (near_distance_[cell] - 1) * (near_distance_[cell] - 1);
+          }
+          continue;
+        }
+        if (voxel_flags & kVoxelSurelyOne) {
+          for (int k = 0; k < samples_per_voxel_; ++k) brick_sum += 1.0;
+          continue;
+        }
         const Eigen::Vector3d* p = samples_G_mm_.data() + static_cast<size_t>(q) * samples_per_voxel_;
         for (int k = 0; k < samples_per_voxel_; ++k) {
+          SmoothField::Location at;
+          if (!field_.Locate(R * p[k] + t, &at)) continue;  // φ = 0
+          const uint8_t flags = cell_flags_[at.corner];
+          if (flags & kCellSurelyOne) {
+            brick_sum += 1.0;
+            continue;
+          }
+          if (!(flags & kCellMixed)) continue;  // every corner ≤ zero: φ ≤ zero, ψ = 0
+          ++interpolated;
+          const double phi = field_.Interpolate(at);
+          if (phi <= zero) continue;
+          const double psi = 0.5 + gain_ * (phi - 0.5);
+          brick_sum += std::clamp(psi, 0.0, 1.0);
           if constexpr (kSlope) {
-            Eigen::Vector3d gradient;
-            const double phi = field_.SampleWithGradient(R * p[k] + t, &gradient);
-            if (phi > zero) {
-              const double psi = 0.5 + gain_ * (phi - 0.5);
-              brick_sum += std::clamp(psi, 0.0, 1.0);
-              if (psi > 0 && psi < 1) brick_slope += gain_ * gradient.dot(direction);
-            }
-          } else {
-            const double phi = field_.Sample(R * p[k] + t);
-            if (phi > zero) brick_sum += std::clamp(0.5 + gain_ * (phi - 0.5), 0.0, 1.0);
+            if (psi > 0 && psi < 1) brick_slope += gain_ * field_.InterpolateGradient(at).dot(direction);
           }
         }
       }
@@ -174,6 +235,7 @@ SmoothOverlap::Result SmoothOverlap::EvaluateImpl(const Eigen::Isometry3d& X_FM,
     *sum_out = brick_sum;
     *slope_out = brick_slope;
     *skipped_out = skipped;
+    *interpolated_out = interpolated;
   };
   const size_t bricks = brick_first_.size();
   const auto visited = [&](size_t b) { return moving_brick_mask.empty() || moving_brick_mask[b] != 0; };
@@ -183,17 +245,18 @@ SmoothOverlap::Result SmoothOverlap::EvaluateImpl(const Eigen::Isometry3d& X_FM,
     // Brick sums in parallel (chunks of consecutive bricks), then added in brick order as below:
     // bitwise the same V whatever the team's size.
     std::vector<double> sums(bricks, 0.0), slopes(bricks, 0.0);
-    std::vector<int64_t> skipped(bricks, 0);
+    std::vector<int64_t> skipped(bricks, 0), interpolated(bricks, 0);
     constexpr int64_t kChunk = 8;
     query.team->Run((static_cast<int64_t>(bricks) + kChunk - 1) / kChunk, [&](int64_t chunk) {
       const size_t end = std::min(bricks, static_cast<size_t>((chunk + 1) * kChunk));
       for (size_t b = static_cast<size_t>(chunk * kChunk); b < end; ++b)
-        if (visited(b)) brick_sums(b, &sums[b], &slopes[b], &skipped[b]);
+        if (visited(b)) brick_sums(b, &sums[b], &slopes[b], &skipped[b], &interpolated[b]);
     });
     for (size_t b = 0; b < bricks; ++b) {
       if (!visited(b)) continue;
       result.voxels_visited += brick_count_[b];
       result.slabs_skipped += skipped[b];
+      result.samples_interpolated += interpolated[b];
       total += sums[b] * weight;
       if constexpr (kSlope) total_slope += slopes[b] * weight;
     }
@@ -201,10 +264,11 @@ SmoothOverlap::Result SmoothOverlap::EvaluateImpl(const Eigen::Isometry3d& X_FM,
     for (size_t b = 0; b < bricks; ++b) {
       if (!visited(b)) continue;
       double brick_sum, brick_slope;
-      int64_t skipped;
-      brick_sums(b, &brick_sum, &brick_slope, &skipped);
+      int64_t skipped, interpolated;
+      brick_sums(b, &brick_sum, &brick_slope, &skipped, &interpolated);
       result.voxels_visited += brick_count_[b];
       result.slabs_skipped += skipped;
+      result.samples_interpolated += interpolated;
       total += brick_sum * weight;
       if constexpr (kSlope) total_slope += brick_slope * weight;
     }

@@ -28,9 +28,14 @@
 // robust V0 search (sim/search/volume_constraint.h) uses it for Newton steps.
 //
 // Cost. Voxels are visited in slabs (the voxels of one brick with the same z index, in brick order);
-// a slab whose centre's lattice cell is farther (Chebyshev, in cells) from every near_ cell than its
+// a slab whose centre's lattice cell is farther (Chebyshev, in cells) from every kNear cell than its
 // voxels' reach is skipped whole: each of its voxels would have been skipped one by one, so V is
-// bitwise the same (`skip_far_slabs = false` checks it in the tests).
+// bitwise the same (`skip_far_slabs = false` checks it in the tests). Within a slab, a voxel found
+// far from the field vouches for the next voxels near it (a run skip, same argument). A voxel whose
+// sub-samples' trilinear corners all give ψ = 1 adds 1 per sub-sample without reading the field, and
+// each sub-sample is first looked up in a byte of per-cell flags, so that only the cells on the ramp
+// are interpolated (cell_flags_ below; bitwise the same V and dV/ds, checked against a brute-force
+// sum in the tests).
 
 #include <cstdint>
 #include <span>
@@ -61,7 +66,9 @@ class SmoothOverlap {
     std::span<const uint8_t> moving_brick_mask;  // as for Volume
     /// Non-null: also compute dV/ds along this unit direction (F frame) into slope_mm2.
     const Eigen::Vector3d* slope_direction_F = nullptr;
-    bool skip_far_slabs = true;                  // false: per-voxel tests only (same V, bitwise)
+    /// false: per-voxel tests only (same V, bitwise); true also skips whole slabs, and runs of voxels
+  /// near one found far from the field (near_distance_).
+  bool skip_far_slabs = true;
     /// Non-null: brick sums on the team's threads, added in brick order (V bitwise the same).
     WorkerTeam* team = nullptr;
   };
@@ -70,6 +77,7 @@ class SmoothOverlap {
     double slope_mm2 = 0;        // dV/ds, mm³ per mm; 0 unless asked for
     int64_t voxels_visited = 0;  // moving voxels in visited bricks
     int64_t slabs_skipped = 0;   // slabs skipped whole
+    int64_t samples_interpolated = 0;  // sub-samples read trilinearly (the rest decided by cell_flags_)
   };
   Result Evaluate(const Eigen::Isometry3d& X_FM, const Query& query) const;
 
@@ -87,13 +95,20 @@ class SmoothOverlap {
   // order of moving.bricks().voxels(); brick_first_/brick_count_ copy the brick index.
   std::vector<Eigen::Vector3d> samples_G_mm_;
   std::vector<Eigen::Vector3d> centres_G_mm_;  // one per moving voxel, same order
+  std::vector<Eigen::Vector3i> voxels_;        // their grid indices, same order
   std::vector<int32_t> brick_first_, brick_count_;
-  // near_[cell] = 1 when some field value at the lattice points cell − 1 … cell + 2 (per axis) exceeds
-  // the ramp's zero, ½ − ½/gain. A jittered sub-sample lies within ½√3 < 1 voxel of its voxel centre,
-  // so its trilinear corners are among those points: a voxel whose centre falls in a cell with
-  // near_ = 0 contributes exactly 0 and is skipped (the sum is bitwise the same).
-  std::vector<uint8_t> near_;
-  // near_distance_[cell]: Chebyshev distance in cells to the nearest cell with near_ = 1, saturated
+  // cell_flags_[cell], one byte per lattice point (the cell whose lower corner it is):
+  // - kNear: some field value at the lattice points cell − 1 … cell + 2 (per axis) exceeds the ramp's
+  //   zero, ½ − ½/gain. A jittered sub-sample lies within ½√3 < 1 voxel of its voxel centre, so its
+  //   trilinear corners are among those points: a voxel whose centre falls in a cell without kNear
+  //   contributes exactly 0 and is skipped (the sum is bitwise the same).
+  // - kVoxelSurelyOne: every field value at cell − 1 … cell + 2 gives ψ ≥ 1 (with a margin): each
+  //   sub-sample of a voxel whose centre falls here reads ψ = 1 exactly, and adds 1 without a read.
+  // - kCellSurelyOne / kCellMixed: the same two tests on the cell's own 8 corners, per sub-sample;
+  //   a cell with neither has every corner at or below zero (ψ = 0). Only kCellMixed is interpolated.
+  static constexpr uint8_t kNear = 1, kVoxelSurelyOne = 2, kCellSurelyOne = 4, kCellMixed = 8;
+  std::vector<uint8_t> cell_flags_;
+  // near_distance_[cell]: Chebyshev distance in cells to the nearest cell with kNear, saturated
   // at kMaxNearDistance + 1.
   static constexpr int kMaxNearDistance = 8;
   std::vector<uint8_t> near_distance_;

@@ -4,11 +4,13 @@
 // broad phase's mask contract (masked bricks beyond reach leave V bitwise unchanged).
 #include "voxel/contact/smooth_overlap_volume.h"
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
 #include <gtest/gtest.h>
 
+#include "voxel/base/hash.h"
 #include "voxel/base/parallel.h"
 #include "voxel/contact/overlap_volume.h"
 #include "voxel/geometry/shapes.h"
@@ -141,6 +143,78 @@ TEST(SmoothOverlap, SlabSkipTeamAndSlopeAgreeWithThePlainSum) {
   }
   EXPECT_GT(pressed, 5);
   EXPECT_GT(skipped, 0);
+}
+
+// The formula of the header summed by brute force: every sub-sample of every moving voxel read
+// trilinearly (no near mask, no slab or run skip, no cell flags), per brick in voxel order, then over
+// bricks, as the fast path adds them, so that the two agree bitwise.
+SmoothOverlap::Result BruteForce(const VoxelBody& fixed, const VoxelBody& moving, double sigma_vox, int n,
+                                 const Eigen::Isometry3d& X_FM, const Eigen::Vector3d& direction_F) {
+  const SmoothField field(fixed.grid(), sigma_vox);
+  const double gain = sigma_vox * std::sqrt(2.0 * M_PI), zero = 0.5 - 0.5 / gain, h = moving.voxel_mm();
+  const double weight = 1.0 / (n * n * n);
+  const auto& voxels = moving.bricks().voxels();
+  double total = 0, total_slope = 0;
+  for (const Brick& brick : moving.bricks().bricks()) {
+    double sum = 0, slope = 0;
+    for (int32_t q = brick.first; q < brick.first + brick.count; ++q) {
+      const Eigen::Vector3i& v = voxels[q];
+      uint32_t k = 0;
+      for (int a = 0; a < n; ++a)
+        for (int b = 0; b < n; ++b)
+          for (int c = 0; c < n; ++c, ++k) {
+            const uint64_t key = HashIndex(v.x(), v.y(), v.z(), k);
+            const Eigen::Vector3d o((a + UnitFromHash(key)) / n - 0.5, (b + UnitFromHash(key + 1)) / n - 0.5,
+                                    (c + UnitFromHash(key + 2)) / n - 0.5);
+            const Eigen::Vector3d p_M_mm = (v.cast<double>() + o) * h;
+            Eigen::Vector3d gradient;
+            const double phi = field.SampleWithGradient(X_FM.linear() * p_M_mm + X_FM.translation(), &gradient);
+            if (phi <= zero) continue;
+            const double psi = 0.5 + gain * (phi - 0.5);
+            sum += std::clamp(psi, 0.0, 1.0);
+            if (psi > 0 && psi < 1) slope += gain * gradient.dot(direction_F);
+          }
+    }
+    total += sum * weight;
+    total_slope += slope * weight;
+  }
+  SmoothOverlap::Result r;
+  r.volume_mm3 = total * h * h * h;
+  r.slope_mm2 = total_slope * h * h * h;
+  return r;
+}
+
+// The fast path's shortcuts (voxels and sub-samples decided as ψ = 0 or ψ = 1 from the cell flags,
+// runs of voxels skipped near a far one, slabs skipped whole) leave V and dV/ds bitwise those of the
+// brute-force sum, from apart to pressed deep enough that whole voxels sit where ψ = 1; and the
+// shortcuts do decide most sub-samples there.
+TEST(SmoothOverlap, ShortcutsAgreeBitwiseWithABruteForceSum) {
+  const VoxelBody fixed = Box(Eigen::Vector3d(30, 16, 30), Eigen::Vector3d::Zero(), 0.5);
+  ShapeSpec sphere;
+  sphere.kind = ShapeSpec::Kind::kSphere;
+  sphere.size_vox = Eigen::Vector3d::Constant(21);
+  const VoxelBody moving("sphere", MakeShapeGrid(sphere, 0.5, Eigen::Vector3d(0, 9.5, 0)));
+  const double sigma = 1.0;
+  const SmoothOverlap overlap = SmoothOverlap::Build(fixed, moving, sigma, 2);
+  const Eigen::Vector3d down(0, -1, 0);
+  int deep = 0;
+  for (int i = 0; i < 12; ++i) {
+    Eigen::Isometry3d motion = Translation({0.23 * i - 1.1, 0.5 - 0.55 * i, 0.13 * i});
+    motion.linear() = Eigen::AngleAxisd(0.11 * i, Eigen::Vector3d(0.5, 1, -0.3).normalized()).toRotationMatrix();
+    const Eigen::Isometry3d X = Relative(fixed, moving, motion);
+    const SmoothOverlap::Result reference = BruteForce(fixed, moving, sigma, 2, X, down);
+    SmoothOverlap::Query query;
+    query.slope_direction_F = &down;
+    const SmoothOverlap::Result r = overlap.Evaluate(X, query);
+    EXPECT_EQ(r.volume_mm3, reference.volume_mm3) << i;
+    EXPECT_EQ(r.slope_mm2, reference.slope_mm2) << i;
+    EXPECT_EQ(overlap.Volume(X).volume_mm3, reference.volume_mm3) << i;
+    if (reference.volume_mm3 > 200) {
+      ++deep;
+      EXPECT_LT(r.samples_interpolated, 8 * moving.voxel_count() / 2) << i;
+    }
+  }
+  EXPECT_GT(deep, 3);
 }
 
 }  // namespace
