@@ -9,6 +9,9 @@ namespace jointsynth {
 SmoothField::SmoothField(const VoxelGrid& grid, double sigma_vox)
     : voxel_mm_(grid.voxel_mm()), sigma_vox_(sigma_vox) {
   JOINTSYNTH_DEMAND(sigma_vox >= 0);
+  int exponent = 0;
+  inverse_voxel_is_exact_ = std::frexp(voxel_mm_, &exponent) == 0.5;
+  inverse_voxel_per_mm_ = 1.0 / voxel_mm_;
   const int radius = sigma_vox > 0 ? static_cast<int>(std::ceil(3 * sigma_vox)) : 0;
   pad_ = radius + 1;
   dims_ = grid.dims().array() + 2 * pad_;

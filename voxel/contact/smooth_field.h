@@ -61,15 +61,25 @@ class SmoothField {
   /// False where Sample reads 0 without interpolating: the cell (or its upper corners) lies outside
   /// the padded lattice, whose outermost layer is zero (pad ≥ radius + 1).
   bool Locate(const Eigen::Vector3d& p_G_mm, Location* at) const {
-    const Eigen::Vector3d q = p_G_mm / voxel_mm_ + Eigen::Vector3d::Constant(pad_);
-    const double fx = std::floor(q.x()), fy = std::floor(q.y()), fz = std::floor(q.z());
-    if (fx < 0 || fy < 0 || fz < 0 || fx > dims_.x() - 2 || fy > dims_.y() - 2 || fz > dims_.z() - 2) return false;
-    const int64_t i = static_cast<int64_t>(fx), j = static_cast<int64_t>(fy), k = static_cast<int64_t>(fz);
+    const Eigen::Vector3d q = ToLattice(p_G_mm);
+    // floor(q) < 0 or > dims − 2, i.e. q outside [0, dims − 1) (NaN too); inside, floor(q) is the
+    // truncation, so the cell and the fractions are those of std::floor, bitwise.
+    if (!(q.x() >= 0 && q.y() >= 0 && q.z() >= 0 && q.x() < dims_.x() - 1 && q.y() < dims_.y() - 1 &&
+          q.z() < dims_.z() - 1))
+      return false;
+    const int64_t i = static_cast<int64_t>(q.x()), j = static_cast<int64_t>(q.y()), k = static_cast<int64_t>(q.z());
     at->corner = i + dims_.x() * (j + static_cast<int64_t>(dims_.y()) * k);
-    at->tx = q.x() - fx;
-    at->ty = q.y() - fy;
-    at->tz = q.z() - fz;
+    at->tx = q.x() - static_cast<double>(i);
+    at->ty = q.y() - static_cast<double>(j);
+    at->tz = q.z() - static_cast<double>(k);
     return true;
+  }
+  /// p_G_mm in lattice units: p_G_mm / voxel_mm + pad. Where the voxel edge is a power of two (0.5 mm,
+  /// 1 mm) the division is a multiplication by its exact reciprocal: the same correctly rounded
+  /// quotient, bitwise, for a fraction of the cost.
+  Eigen::Vector3d ToLattice(const Eigen::Vector3d& p_G_mm) const {
+    if (inverse_voxel_is_exact_) return p_G_mm * inverse_voxel_per_mm_ + Eigen::Vector3d::Constant(pad_);
+    return p_G_mm / voxel_mm_ + Eigen::Vector3d::Constant(pad_);
   }
   /// The trilinear value at a located point; it lies between the least and the greatest of the
   /// cell's 8 corner values (each lerp of rounded operations stays between its two ends).
@@ -110,6 +120,8 @@ class SmoothField {
   Eigen::Vector3i dims_ = Eigen::Vector3i::Zero();
   int pad_ = 0;
   double voxel_mm_ = 1;
+  double inverse_voxel_per_mm_ = 1;     // 1 / voxel_mm_
+  bool inverse_voxel_is_exact_ = true;  // voxel_mm_ is a power of two
   double sigma_vox_ = 0;
   std::vector<float> values_;
 };

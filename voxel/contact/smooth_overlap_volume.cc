@@ -156,13 +156,13 @@ SmoothOverlap::Result SmoothOverlap::EvaluateImpl(const Eigen::Isometry3d& X_FM,
   const double weight = 1.0 / samples_per_voxel_;
   const double zero = 0.5 - 0.5 / gain_;  // ψ(φ) = 0 for φ ≤ zero
   const Eigen::Vector3i dims = field_.dims();
-  const double pad = field_.pad();
   Eigen::Vector3d direction = Eigen::Vector3d::Zero();
   if constexpr (kSlope) direction = *query.slope_direction_F;
+  // The lattice cell of c (lattice units): floor(c) inside [0, dims), by truncation (c ≥ 0 there).
   const auto cell_index = [&](const Eigen::Vector3d& c, int64_t* index) {
-    const double fx = std::floor(c.x()), fy = std::floor(c.y()), fz = std::floor(c.z());
-    if (fx < 0 || fy < 0 || fz < 0 || fx >= dims.x() || fy >= dims.y() || fz >= dims.z()) return false;
-    *index = static_cast<int64_t>(fx) + dims.x() * (static_cast<int64_t>(fy) + dims.y() * static_cast<int64_t>(fz));
+    if (!(c.x() >= 0 && c.y() >= 0 && c.z() >= 0 && c.x() < dims.x() && c.y() < dims.y() && c.z() < dims.z()))
+      return false;
+    *index = static_cast<int64_t>(c.x()) + dims.x() * (static_cast<int64_t>(c.y()) + dims.y() * static_cast<int64_t>(c.z()));
     return true;
   };
   // One brick's sums (and the slabs it skipped), in the brick's own voxel order.
@@ -183,7 +183,7 @@ SmoothOverlap::Result SmoothOverlap::EvaluateImpl(const Eigen::Isometry3d& X_FM,
         // Every voxel centre of the slab lies within reach_cells (Chebyshev, in cells) of the slab
         // centre's cell; beyond near_distance_ none of their cells has kNear.
         int64_t cell;
-        const Eigen::Vector3d c = (R * slab.centre_G_mm + t) / voxel_mm_ + Eigen::Vector3d::Constant(pad);
+        const Eigen::Vector3d c = field_.ToLattice(R * slab.centre_G_mm + t);
         if (cell_index(c, &cell) && near_distance_[cell] > slab.reach_cells) {
           ++skipped;
           continue;
@@ -196,7 +196,7 @@ SmoothOverlap::Result SmoothOverlap::EvaluateImpl(const Eigen::Isometry3d& X_FM,
         }
         // Skip a voxel whose sub-samples all read ψ = 0, and count 1 for each sub-sample of a voxel
         // whose sub-samples all read ψ = 1 (see cell_flags_): the sum is bitwise the same.
-        const Eigen::Vector3d c = (R * centres_G_mm_[q] + t) / voxel_mm_ + Eigen::Vector3d::Constant(pad);
+        const Eigen::Vector3d c = field_.ToLattice(R * centres_G_mm_[q] + t);
         int64_t cell;
         if (!cell_index(c, &cell)) continue;
         const uint8_t voxel_flags = cell_flags_[cell];
