@@ -66,6 +66,23 @@ struct BroadPhase::Impl {
   std::vector<std::unique_ptr<BrickObject>> fixed_objects, moving_objects;
   std::unique_ptr<fcl::DynamicAABBTreeCollisionManagerd> fixed_manager, moving_manager;
   CullResult result;
+  // The pose of the last FCL pass when results are reused (CullOptions::reuse_within_mm).
+  bool have_reusable = false;
+  Eigen::Isometry3d X_FM_culled = Eigen::Isometry3d::Identity();
+
+  bool Reuses() const { return options.reuse_within_mm > 0 && !options.collect_pairs; }
+
+  // The farthest any point of the moving bounding box moves from X_FM_culled to X_FM (F frame, mm):
+  // the displacement is affine in the point, so its norm peaks at a corner.
+  double LargestMove_mm(const Eigen::Isometry3d& X_FM) const {
+    double largest = 0;
+    for (int corner = 0; corner < 8; ++corner) {
+      const Eigen::Vector3d sign((corner & 1) ? 1.0 : -1.0, (corner & 2) ? 1.0 : -1.0, (corner & 4) ? 1.0 : -1.0);
+      const Eigen::Vector3d p_M = moving_bounds_M.centre_G_mm + sign.cwiseProduct(moving_bounds_M.half_extent_mm);
+      largest = std::max(largest, (X_FM * p_M - X_FM_culled * p_M).norm());
+    }
+    return largest;
+  }
 
   bool Bypasses() const {
     return !options.enabled ||
@@ -130,11 +147,12 @@ struct BroadPhase::Impl {
 
   const CullResult& Update(const Eigen::Isometry3d& X_WM) {
     CullResult& r = result;
-    r.pairs.clear();
-    r.candidate_pairs = 0;
     // A non-finite pose is the caller's numerical trouble to report; culling must not turn it into
     // a clean zero, so it returns "every brick" and the narrow phase sees what it would unculled.
     if (Bypasses() || !X_WM.matrix().allFinite()) {
+      have_reusable = false;
+      r.pairs.clear();
+      r.candidate_pairs = 0;
       r.moving_brick_mask.clear();
       r.fixed_brick_mask.clear();
       r.moving_voxels_kept = moving->voxel_count();
@@ -142,16 +160,26 @@ struct BroadPhase::Impl {
       r.bypassed = true;
       return r;
     }
+    const Eigen::Isometry3d X_FM = X_FW * X_WM;
+    const double margin_mm = Reuses() ? options.reuse_within_mm : 0.0;
+    if (Reuses()) {
+      // 1e-9·h absorbs the rounding of the two transforms, as the exact cull's tolerance does.
+      if (have_reusable && LargestMove_mm(X_FM) + 1e-9 * fixed->voxel_mm() <= margin_mm) return r;
+      have_reusable = true;
+      X_FM_culled = X_FM;
+    }
+    const double grown_pad_mm = pad_mm + margin_mm;
+    r.pairs.clear();
+    r.candidate_pairs = 0;
     r.bypassed = false;
     r.moving_brick_mask.assign(moving_boxes.size(), 0);
     r.fixed_brick_mask.assign(fixed_boxes.size(), 0);
     r.moving_voxels_kept = 0;
-    const Eigen::Isometry3d X_FM = X_FW * X_WM;
 
     // Whole-body test first (O(1)): every brick AABB lies inside the body AABB, so a miss here is a
     // miss for every pair and FCL has nothing to add. The moving trees are then left stale; they
     // are refitted in full at the next pose that needs them.
-    if (!TransformedAabb(moving_bounds_M, X_FM).Inflated(pad_mm).Overlaps(fixed_bounds_F)) {
+    if (!TransformedAabb(moving_bounds_M, X_FM).Inflated(grown_pad_mm).Overlaps(fixed_bounds_F)) {
       r.near = false;
       return r;
     }
@@ -160,7 +188,7 @@ struct BroadPhase::Impl {
       BrickObject& o = *moving_objects[i];
       const BrickBox& box = moving_boxes[i];
       o.setTransform(R, X_FM * box.centre_G_mm);
-      o.SetAabb(TransformedAabb(box, X_FM).Inflated(pad_mm));
+      o.SetAabb(TransformedAabb(box, X_FM).Inflated(grown_pad_mm));
     }
     moving_manager->update();  // refit (and rebalance when needed), not a rebuild
     fixed_manager->collide(moving_manager.get(), this, &Impl::Collect);

@@ -65,6 +65,12 @@ struct CullOptions {
   /// and a d = 7 sphere) have 1 moving brick each and are bypassed.
   int min_bricks_to_cull = 8;
   bool collect_pairs = false;  // fill CullResult::pairs (sorted); costs a sort per Update
+  /// > 0 (mm): cull with the reach grown by this margin and return that same result again while no
+  /// point of the moving body's bounding box has moved more than the margin since (a search's
+  /// nearby poses share one FCL pass). Each such mask keeps every brick the exact cull would keep
+  /// (the moved brick lies within its grown box), so the measures stay bitwise the same; only
+  /// candidate_pairs and moving_voxels_kept count the grown cull. Ignored with collect_pairs.
+  double reuse_within_mm = 0;
 };
 
 struct CullResult {

@@ -56,12 +56,21 @@ ContactModel::ContactModel(const Scene& s) : scene(s) {
   scene_hash = Fnv1a64(PrintSceneToml(spec));
 }
 
+// One FCL pass serves the poses within this many voxels of it (CullOptions::reuse_within_mm): a V0
+// search's steps, a gradient's probes and a line search's trial points lie that close to each other.
+// Measured on scenes/bench/jma_norm01_roll16.toml (whole process, user CPU): 16.2 s exact every time,
+// 15.9 s at 1 voxel, 13.9 s at 2, 12.1–12.5 s at 4, 12.2 s at 8 (more bricks kept for the slab skip
+// to drop); the results are bitwise the same at any margin.
+constexpr double kCullReuseVox = 4.0;
+
 struct ContactEvaluator::Impl {
   Impl(const ContactModel& m, const EvaluatorOptions& o)
       : model(m),
         options(o),
         broad_phase(m.scene.fixed, m.scene.moving,
-                    CullOptions{.enabled = o.cull, .reach_vox = m.reach_vox}),
+                    CullOptions{.enabled = o.cull,
+                                .reach_vox = m.reach_vox,
+                                .reuse_within_mm = kCullReuseVox * m.scene.fixed.voxel_mm()}),
         bullet(BulletScene::Create(m.scene.fixed, m.scene.moving).value()) {}
 
   const ContactModel& model;

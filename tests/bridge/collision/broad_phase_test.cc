@@ -141,6 +141,50 @@ TEST(BroadPhaseTest, CulledBricksReachNothingBruteForce) {
   }
 }
 
+// Reuse (CullOptions::reuse_within_mm): along a walk of small steps, each returned mask keeps every
+// brick the exact cull keeps at that pose, the brute-force check finds no culled voxel within reach,
+// and the overlap is bitwise the unculled one; and the walk does reuse (fewer FCL passes than steps).
+TEST(BroadPhaseTest, ReusedCullKeepsEveryExactBrickAlongAWalk) {
+  std::mt19937_64 rng(31);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (const CullScene& scene : Scenes()) {
+    if (!scene.expect_partial_culling) continue;
+    SCOPED_TRACE(scene.name);
+    const double h = scene.fixed.voxel_mm();
+    CullOptions exact_options = AlwaysCull();
+    exact_options.collect_pairs = false;
+    CullOptions reuse_options = exact_options;
+    reuse_options.reuse_within_mm = 2 * h;
+    BroadPhase exact(scene.fixed, scene.moving, exact_options), reused(scene.fixed, scene.moving, reuse_options);
+    Eigen::Isometry3d X_WM = scene.moving.grid().X_WG();
+    int same_as_before = 0;
+    std::vector<uint8_t> previous;
+    for (int step = 0; step < 60; ++step) {
+      // A step of up to 0.3 voxel and 0.01 rad about the pivot.
+      Eigen::Isometry3d move = Eigen::Isometry3d::Identity();
+      move.linear() = Eigen::AngleAxisd(0.01 * u(rng), Eigen::Vector3d(u(rng), 1, u(rng)).normalized()).toRotationMatrix();
+      move.translation() = scene.pivot_W_mm - move.linear() * scene.pivot_W_mm + 0.3 * h * Eigen::Vector3d(u(rng), u(rng), u(rng));
+      X_WM = move * X_WM;
+      const std::vector<uint8_t> exact_mask = exact.Update(X_WM).moving_brick_mask;
+      const CullResult& r = reused.Update(X_WM);
+      ASSERT_EQ(r.moving_brick_mask.size(), exact_mask.size());
+      for (size_t b = 0; b < exact_mask.size(); ++b) ASSERT_GE(r.moving_brick_mask[b], exact_mask[b]) << step;
+      const Eigen::Isometry3d X_FM = FixedFromMoving(scene.fixed, X_WM);
+      EXPECT_EQ(ViolationsInCulledBricks(scene.moving, r.moving_brick_mask, scene.fixed, X_FM, 1.0), 0) << step;
+      EXPECT_EQ(ViolationsInCulledBricks(scene.fixed, r.fixed_brick_mask, scene.moving,
+                                         X_FM.inverse(Eigen::Isometry), 1.0),
+                0)
+          << step;
+      const double all = ComputeOverlapVolume(scene.fixed, scene.moving, X_FM).volume_mm3;
+      const double culled = ComputeOverlapVolume(scene.fixed, scene.moving, X_FM, r.moving_brick_mask).volume_mm3;
+      ASSERT_EQ(std::bit_cast<uint64_t>(all), std::bit_cast<uint64_t>(culled)) << step;
+      if (r.moving_brick_mask == previous) ++same_as_before;
+      previous = r.moving_brick_mask;
+    }
+    EXPECT_GT(same_as_before, 20);
+  }
+}
+
 // The masks and pair list agree with an O(n·m) scan over all brick pairs with the same boxes
 // (independent of FCL's trees), and the incremental refit gives what a fresh BroadPhase gives.
 TEST(BroadPhaseTest, PairsMatchAllPairsScanAndFreshBuild) {
