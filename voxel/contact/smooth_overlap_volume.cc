@@ -129,6 +129,18 @@ SmoothOverlap SmoothOverlap::Build(const VoxelBody& fixed, const VoxelBody& movi
       s.slabs_.push_back(slab);
     }
     s.brick_slab_count_.push_back(static_cast<int32_t>(s.slabs_.size()) - s.brick_slab_first_.back());
+    // The brick as a whole, the same way as a slab.
+    Slab whole;
+    whole.first = brick.first;
+    whole.count = brick.count;
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (int32_t u = brick.first; u < brick.first + brick.count; ++u) sum += s.centres_G_mm_[u];
+    whole.centre_G_mm = sum / brick.count;
+    double r = 0;
+    for (int32_t u = brick.first; u < brick.first + brick.count; ++u)
+      r = std::max(r, (s.centres_G_mm_[u] - whole.centre_G_mm).norm());
+    whole.reach_cells = static_cast<int>(std::ceil(r / h + 1e-9));
+    s.brick_wholes_.push_back(whole);
   }
   return s;
 }
@@ -177,6 +189,18 @@ SmoothOverlap::Result SmoothOverlap::EvaluateImpl(const Eigen::Isometry3d& X_FM,
     // 1/16 cell short of d − 1, far beyond the rounding of the mapped centres.
     int32_t far_anchor = -1;
     int far_radius2 = 0;
+    if (query.skip_far_slabs) {
+      // The whole brick first, by the slabs' argument below.
+      const Slab& whole = brick_wholes_[b];
+      int64_t cell;
+      if (cell_index(field_.ToLattice(R * whole.centre_G_mm + t), &cell) && near_distance_[cell] > whole.reach_cells) {
+        *sum_out = 0;
+        *slope_out = 0;
+        *skipped_out = brick_slab_count_[b];
+        *interpolated_out = 0;
+        return;
+      }
+    }
     for (int32_t g = brick_slab_first_[b]; g < brick_slab_first_[b] + brick_slab_count_[b]; ++g) {
       const Slab& slab = slabs_[g];
       if (query.skip_far_slabs) {

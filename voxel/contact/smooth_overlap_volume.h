@@ -27,7 +27,8 @@
 // (0 < ψ < 1), the exact derivative of the piecewise-trilinear V wherever it is differentiable. The
 // robust V0 search (sim/search/volume_constraint.h) uses it for Newton steps.
 //
-// Cost. Voxels are visited in slabs (the voxels of one brick with the same z index, in brick order);
+// Cost. Voxels are visited in slabs (the voxels of one brick with the same z index, in brick order;
+// a brick is first tested whole the same way);
 // a slab whose centre's lattice cell is farther (Chebyshev, in cells) from every kNear cell than its
 // voxels' reach is skipped whole: each of its voxels would have been skipped one by one, so V is
 // bitwise the same (`skip_far_slabs = false` checks it in the tests). Within a slab, a voxel found
@@ -119,6 +120,7 @@ class SmoothOverlap {
   };
   std::vector<Slab> slabs_;
   std::vector<int32_t> brick_slab_first_, brick_slab_count_;
+  std::vector<Slab> brick_wholes_;  // each brick as one slab, skipped whole by the same test
   template <bool kSlope>
   Result EvaluateImpl(const Eigen::Isometry3d& X_FM, const Query& query) const;
 };
