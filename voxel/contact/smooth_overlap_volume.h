@@ -111,7 +111,7 @@ class SmoothOverlap {
   std::vector<uint8_t> cell_flags_;
   // near_distance_[cell]: Chebyshev distance in cells to the nearest cell with kNear, saturated
   // at kMaxNearDistance + 1.
-  static constexpr int kMaxNearDistance = 8;
+  static constexpr int kMaxNearDistance = 15;
   std::vector<uint8_t> near_distance_;
   struct Slab {
     int32_t first = 0, count = 0;
