@@ -9,7 +9,10 @@ if(jointsynth_sanitize_narrow)
 endif()
 # A precompiled header per test binary: GoogleTest, Eigen and the standard headers most test files
 # include are about a third of a test file's parse time (gtest + Eigen alone: 3.8 s of CPU per file).
-option(JOINTSYNTH_TEST_PCH "Precompile GoogleTest, Eigen and common standard headers for the tests" ON)
+# Off by default: at -O3 with the header precompiled, GCC 12 reports a false -Warray-bounds inside
+# std::string in two segmentation tests, which -Werror turns into errors. `.ci/run` turns it on for
+# the sanitizer build (-O1, warnings not errors).
+option(JOINTSYNTH_TEST_PCH "Precompile GoogleTest, Eigen and common standard headers for the tests" OFF)
 set(jointsynth_test_pch_headers
   <gtest/gtest.h> <Eigen/Core> <Eigen/Geometry>
   <algorithm> <cmath> <cstdint> <cstdio> <cstdlib> <filesystem> <fstream> <map> <random> <set>
