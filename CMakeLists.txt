@@ -46,9 +46,15 @@ set_property(CACHE JOINTSYNTH_SANITIZE_SCOPE PROPERTY STRINGS libraries all)
 if(NOT JOINTSYNTH_SANITIZE_SCOPE MATCHES "^(libraries|all)$")
   message(FATAL_ERROR "JOINTSYNTH_SANITIZE_SCOPE must be libraries or all, not '${JOINTSYNTH_SANITIZE_SCOPE}'")
 endif()
-set(jointsynth_sanitize_narrow OFF)
+# jointsynth_front_end_options: what the front ends and the test files leave out. The libraries keep
+# it all; in a fuzz build (one clang build serves the sanitizer tests and the fuzz targets, see
+# .ci/run) only the libraries and the fuzz targets carry libFuzzer's coverage instrumentation.
+set(jointsynth_front_end_options "")
 if(JOINTSYNTH_SANITIZE MATCHES "undefined" AND JOINTSYNTH_SANITIZE_SCOPE STREQUAL "libraries")
-  set(jointsynth_sanitize_narrow ON)
+  list(APPEND jointsynth_front_end_options -fno-sanitize=undefined)
+endif()
+if(JOINTSYNTH_FUZZ)
+  list(APPEND jointsynth_front_end_options -fno-sanitize=fuzzer-no-link)
 endif()
 
 # Warnings for our own code only (linked PRIVATE).
@@ -75,4 +81,13 @@ if(JOINTSYNTH_BUILD_TESTS)
 endif()
 if(JOINTSYNTH_FUZZ)
   add_subdirectory(tests/fuzz)
+  # Coverage instrumentation only where a fuzz target reads its input (the scene, mesh, script, state,
+  # kinematics and request readers, and voxel/base under them): the numeric libraries below are not
+  # reached by any target, and comparison tracing in their inner loops slowed the instrumented unit
+  # tests of the same build (.ci/run's asan-test) by about 60%.
+  foreach(numeric IN ITEMS jointsynth_voxel_contact jointsynth_voxel_imaging jointsynth_bridge_collision
+                           jointsynth_bridge_render jointsynth_sim_search jointsynth_sim_validation
+                           jointsynth_sim_rom)
+    target_compile_options(${numeric} PRIVATE -fno-sanitize=fuzzer-no-link)
+  endforeach()
 endif()

@@ -4,9 +4,7 @@ include(GoogleTest)
 add_library(jointsynth_test_warning_guard OBJECT support/warning_guard.cc)
 target_include_directories(jointsynth_test_warning_guard PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(jointsynth_test_warning_guard PUBLIC jointsynth::voxel::base GTest::gtest PRIVATE jointsynth_warnings)
-if(jointsynth_sanitize_narrow)
-  target_compile_options(jointsynth_test_warning_guard PRIVATE -fno-sanitize=undefined)
-endif()
+target_compile_options(jointsynth_test_warning_guard PRIVATE ${jointsynth_front_end_options})
 # A precompiled header per test binary: GoogleTest, Eigen and the standard headers most test files
 # include are about a third of a test file's parse time (gtest + Eigen alone: 3.8 s of CPU per file).
 # Off by default: at -O3 with the header precompiled, GCC 12 reports a false -Warray-bounds inside
@@ -22,10 +20,8 @@ function(jointsynth_add_gtest target)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${target} ${ARG_SOURCES})
   target_link_libraries(${target} PRIVATE ${ARG_LIBS} jointsynth_test_warning_guard GTest::gtest_main jointsynth_warnings)
-  if(jointsynth_sanitize_narrow)
-    # ASan stays (one __SANITIZE_ADDRESS__ for all files); UBSan checks the libraries under test.
-    target_compile_options(${target} PRIVATE -fno-sanitize=undefined)
-  endif()
+  # ASan stays (one __SANITIZE_ADDRESS__ for all files); UBSan checks the libraries under test.
+  target_compile_options(${target} PRIVATE ${jointsynth_front_end_options})
   if(JOINTSYNTH_TEST_PCH)
     target_precompile_headers(${target} PRIVATE ${jointsynth_test_pch_headers})
   endif()

@@ -26,10 +26,8 @@ add_executable(jointsynth
 target_include_directories(jointsynth PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(jointsynth PRIVATE JOINTSYNTH_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
 target_link_libraries(jointsynth PRIVATE jointsynth::sim jointsynth_warnings CLI11::CLI11 nlohmann_json::nlohmann_json)
-if(jointsynth_sanitize_narrow)
-  # The front ends keep ASan; UBSan checks the libraries they call (JOINTSYNTH_SANITIZE_SCOPE).
-  target_compile_options(jointsynth PRIVATE -fno-sanitize=undefined)
-endif()
+# The front ends keep ASan; UBSan checks the libraries they call (JOINTSYNTH_SANITIZE_SCOPE).
+target_compile_options(jointsynth PRIVATE ${jointsynth_front_end_options})
 # CLI11 and nlohmann/json are most of a command file's parse time: precompiled once for all of them.
 option(JOINTSYNTH_TOOLS_PCH "Precompile CLI11, nlohmann/json and common headers for tools/" ON)
 if(JOINTSYNTH_TOOLS_PCH)

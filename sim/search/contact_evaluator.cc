@@ -143,8 +143,8 @@ struct ContactEvaluator::Impl {
     const bool over_static = scene.spec.motion.area_over == AreaOver::kStatic;
     if (scene.spec.contact_area.model == AreaModel::kSmooth) {
       // X_OM: measured grid frame → other grid frame.
-      return over_static ? model.smooth_surface.Area_mm2(X_WM.inverse() * X_WF)
-                         : model.smooth_surface.Area_mm2(X_WF.inverse() * X_WM);
+      return over_static ? model.smooth_surface.Area_mm2(X_WM.inverse() * X_WF, team)
+                         : model.smooth_surface.Area_mm2(X_WF.inverse() * X_WM, team);
     }
     const CullResult& cull = broad_phase.Update(X_WM);
     if (!cull.near) return 0.0;

@@ -19,16 +19,21 @@ EvaluatorPool::EvaluatorPool(const ContactModel& model, int threads, const Evalu
 }
 
 std::vector<PoseMeasures> EvaluatorPool::Evaluate(const std::vector<PoseVector>& poses) {
-  if (poses.size() == 1 && team_) {  // a line-search trial: one pose, every worker on its bricks
-    evaluators_[0].set_team(team_.get());
-    std::vector<PoseMeasures> out = {evaluators_[0].Evaluate(poses[0])};
-    evaluators_[0].set_team(nullptr);
-    overlap_evaluations_ += out[0].overlap_evaluations;
-    return out;
-  }
   std::vector<PoseMeasures> out(poses.size());
-  ParallelFor(static_cast<int64_t>(poses.size()), threads(),
-              [&](int worker, int64_t i) { out[i] = evaluators_[worker].Evaluate(poses[i]); });
+  if (!team_) {
+    for (size_t i = 0; i < poses.size(); ++i) out[i] = evaluators_[0].Evaluate(poses[i]);
+  } else {
+    // Whole poses on the workers, as many as divide evenly among them; the rest (a line-search
+    // trial, the odd pose of a capture cross) one at a time with every worker on its bricks and bins,
+    // so that no worker waits for the last pose. An evaluation's result does not depend on its
+    // worker, its team or what that worker evaluated before, so neither does `out`.
+    const int64_t n = static_cast<int64_t>(poses.size());
+    const int64_t whole = n - n % threads();
+    team_->RunOnWorkers(whole, [&](int worker, int64_t i) { out[i] = evaluators_[worker].Evaluate(poses[i]); });
+    evaluators_[0].set_team(team_.get());
+    for (int64_t i = whole; i < n; ++i) out[i] = evaluators_[0].Evaluate(poses[i]);
+    evaluators_[0].set_team(nullptr);
+  }
   for (const PoseMeasures& m : out) overlap_evaluations_ += m.overlap_evaluations;
   return out;
 }

@@ -87,7 +87,7 @@ class EvaluatorPool {
  private:
   int64_t overlap_evaluations_ = 0;
   std::vector<ContactEvaluator> evaluators_;
-  std::unique_ptr<WorkerTeam> team_;  // threads > 1: splits a lone pose's overlap across the workers
+  std::unique_ptr<WorkerTeam> team_;  // threads > 1: the workers of a batch, or of one pose's bricks and bins
 };
 
 /// The stepped values from..to by `by`, inclusive to within half a step.

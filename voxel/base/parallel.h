@@ -47,7 +47,7 @@ void ParallelFor(int64_t n, int threads, Body&& body) {
 class WorkerTeam {
  public:
   explicit WorkerTeam(int size) {
-    for (int w = 1; w < std::max(1, size); ++w) helpers_.emplace_back([this] { HelperLoop(); });
+    for (int w = 1; w < std::max(1, size); ++w) helpers_.emplace_back([this, w] { HelperLoop(w); });
   }
   ~WorkerTeam() {
     {
@@ -63,8 +63,14 @@ class WorkerTeam {
   int size() const { return static_cast<int>(helpers_.size()) + 1; }
 
   void Run(int64_t n, const std::function<void(int64_t)>& body) {
+    RunOnWorkers(n, [&body](int, int64_t i) { body(i); });
+  }
+
+  /// As Run, with body(worker, i): worker in [0, size()) names the thread (0: the caller), so that
+  /// body may use state owned by that worker (ParallelFor's contract, without starting threads).
+  void RunOnWorkers(int64_t n, const std::function<void(int, int64_t)>& body) {
     if (helpers_.empty() || n <= 1) {
-      for (int64_t i = 0; i < n; ++i) body(i);
+      for (int64_t i = 0; i < n; ++i) body(0, i);
       return;
     }
     {
@@ -76,20 +82,20 @@ class WorkerTeam {
       ++generation_;
     }
     wake_.notify_all();
-    Work(body, n);
+    Work(body, 0, n);
     std::unique_lock<std::mutex> lock(mutex_);
     done_.wait(lock, [this] { return busy_ == 0; });
     body_ = nullptr;
   }
 
  private:
-  void Work(const std::function<void(int64_t)>& body, int64_t n) {
-    for (int64_t i = next_.fetch_add(1); i < n; i = next_.fetch_add(1)) body(i);
+  void Work(const std::function<void(int, int64_t)>& body, int worker, int64_t n) {
+    for (int64_t i = next_.fetch_add(1); i < n; i = next_.fetch_add(1)) body(worker, i);
   }
-  void HelperLoop() {
+  void HelperLoop(int worker) {
     uint64_t seen = 0;
     for (;;) {
-      const std::function<void(int64_t)>* body;
+      const std::function<void(int, int64_t)>* body;
       int64_t n;
       {
         std::unique_lock<std::mutex> lock(mutex_);
@@ -99,7 +105,7 @@ class WorkerTeam {
         body = body_;
         n = n_;
       }
-      Work(*body, n);
+      Work(*body, worker, n);
       {
         std::lock_guard<std::mutex> lock(mutex_);
         if (--busy_ == 0) done_.notify_one();
@@ -110,7 +116,7 @@ class WorkerTeam {
   std::vector<std::thread> helpers_;
   std::mutex mutex_;
   std::condition_variable wake_, done_;
-  const std::function<void(int64_t)>* body_ = nullptr;
+  const std::function<void(int, int64_t)>* body_ = nullptr;
   int64_t n_ = 0;
   std::atomic<int64_t> next_{0};
   int busy_ = 0;

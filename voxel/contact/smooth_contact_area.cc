@@ -112,21 +112,42 @@ bool SmoothContactSurface::FarFromOther(const Eigen::Vector3d& centre_O_mm, doub
   return true;
 }
 
-double SmoothContactSurface::Area_mm2(const Eigen::Isometry3d& X_OM) const {
+bool SmoothContactSurface::BinSum(size_t b, const Eigen::Isometry3d& X_OM, double* sum) const {
+  const Bin& bin = bins_[b];
+  const Eigen::Vector3d c = X_OM * bin.centre_G_mm;
+  if (((c.array() + bin.radius_mm) < other_lo_G_mm_.array()).any() ||
+      ((c.array() - bin.radius_mm) > other_hi_G_mm_.array()).any())
+    return false;  // the whole bin lies where φ_O = 0: it adds exactly 0
+  if (options_.skip_far_bins && FarFromOther(c, bin.radius_mm)) return false;  // every φ_O ≤ contact_lo: 0
+  double bin_sum = 0;
+  for (int32_t t = bin.first; t < bin.first + bin.count; ++t) {
+    const double phi = other_field_.Sample(X_OM * centroids_G_mm_[t]);
+    if (phi <= options_.contact_lo) continue;
+    bin_sum += areas_[t] * Ramp(phi, options_.contact_lo, options_.contact_hi);
+  }
+  *sum = bin_sum;
+  return true;
+}
+
+double SmoothContactSurface::Area_mm2(const Eigen::Isometry3d& X_OM, WorkerTeam* team) const {
   double total = 0;
-  for (const Bin& bin : bins_) {
-    const Eigen::Vector3d c = X_OM * bin.centre_G_mm;
-    if (((c.array() + bin.radius_mm) < other_lo_G_mm_.array()).any() ||
-        ((c.array() - bin.radius_mm) > other_hi_G_mm_.array()).any())
-      continue;  // the whole bin lies where φ_O = 0: it adds exactly 0
-    if (options_.skip_far_bins && FarFromOther(c, bin.radius_mm)) continue;  // every φ_O ≤ contact_lo: 0
-    double bin_sum = 0;
-    for (int32_t t = bin.first; t < bin.first + bin.count; ++t) {
-      const double phi = other_field_.Sample(X_OM * centroids_G_mm_[t]);
-      if (phi <= options_.contact_lo) continue;
-      bin_sum += areas_[t] * Ramp(phi, options_.contact_lo, options_.contact_hi);
-    }
-    total += bin_sum;
+  if (team && team->size() > 1) {
+    // Chunks of consecutive bins on the team; the sums are then added in bin order, as below.
+    std::vector<double> sums(bins_.size(), 0.0);
+    std::vector<uint8_t> used(bins_.size(), 0);
+    constexpr int64_t kChunk = 16;
+    const int64_t bins = static_cast<int64_t>(bins_.size());
+    team->Run((bins + kChunk - 1) / kChunk, [&](int64_t chunk) {
+      for (int64_t b = chunk * kChunk; b < std::min(bins, (chunk + 1) * kChunk); ++b)
+        used[b] = BinSum(static_cast<size_t>(b), X_OM, &sums[b]);
+    });
+    for (size_t b = 0; b < bins_.size(); ++b)
+      if (used[b]) total += sums[b];
+    return total;
+  }
+  for (size_t b = 0; b < bins_.size(); ++b) {
+    double bin_sum;
+    if (BinSum(b, X_OM, &bin_sum)) total += bin_sum;
   }
   return total;
 }

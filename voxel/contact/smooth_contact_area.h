@@ -22,6 +22,7 @@
 #include <Eigen/Geometry>
 
 #include "voxel/base/body.h"
+#include "voxel/base/parallel.h"
 #include "voxel/contact/smooth_field.h"
 
 namespace jointsynth {
@@ -42,8 +43,10 @@ class SmoothContactSurface {
   static SmoothContactSurface Build(const VoxelBody& measured, const VoxelBody& other,
                                     const SmoothContactOptions& options = {});
 
-  /// A in mm² with O placed by X_OM (M's grid frame mm → O's grid frame mm).
-  double Area_mm2(const Eigen::Isometry3d& X_OM) const;
+  /// A in mm² with O placed by X_OM (M's grid frame mm → O's grid frame mm). With a team of more
+  /// than one thread the bins are summed in parallel and their sums added in bin order, as on one
+  /// thread: bitwise the same A whatever the team's size.
+  double Area_mm2(const Eigen::Isometry3d& X_OM, WorkerTeam* team = nullptr) const;
   /// The whole smoothed surface of M (grid frame mm) with vertex_scalar = w at each vertex, for display.
   double surface_area_mm2() const { return surface_area_mm2_; }
   int64_t triangle_count() const { return static_cast<int64_t>(areas_.size()); }
@@ -64,6 +67,8 @@ class SmoothContactSurface {
   std::vector<float> coarse_max_;
   // True when every point within radius_mm of centre_O_mm (O's grid frame) reads φ_O ≤ contact_lo.
   bool FarFromOther(const Eigen::Vector3d& centre_O_mm, double radius_mm) const;
+  // Bin `b`'s sum, or false when the bin is skipped whole (it adds nothing).
+  bool BinSum(size_t b, const Eigen::Isometry3d& X_OM, double* sum) const;
   std::vector<Bin> bins_;
   std::vector<Eigen::Vector3d> centroids_G_mm_;  // M's grid frame
   std::vector<double> areas_;

@@ -378,6 +378,7 @@ TEST(SegmentationTest, TooLargeDeviationSpillsAndTheDistanceLimitContainsIt) {
     bone += p.truth.data[v] == kBone;
     background += p.truth.data[v] == 0;
   }
+  ASSERT_GT(cartilage_true, 0) << "the seed's slice holds no cartilage: the Dice below would say nothing";
   EXPECT_GT(bone, 100) << "expected a spill into the bone";
   EXPECT_GT(background, 500) << "expected a spill into the background";
   EXPECT_LT(DiceCoefficient(spilled, kCartilage, truth, kCartilage), 0.6);
