@@ -7,10 +7,10 @@ target_link_libraries(jointsynth_test_warning_guard PUBLIC jointsynth::voxel::ba
 target_compile_options(jointsynth_test_warning_guard PRIVATE ${jointsynth_front_end_options})
 # A precompiled header per test binary: GoogleTest, Eigen and the standard headers most test files
 # include are about a third of a test file's parse time (gtest + Eigen alone: 3.8 s of CPU per file).
-# Off by default: at -O3 with the header precompiled, GCC 12 reports a false -Warray-bounds inside
-# std::string in two segmentation tests, which -Werror turns into errors. `.ci/run` turns it on for
-# the sanitizer build (-O1, warnings not errors).
-option(JOINTSYNTH_TEST_PCH "Precompile GoogleTest, Eigen and common standard headers for the tests" OFF)
+# GCC 12 at -O3 reported a false -Warray-bounds inside std::string for `std::string(MACRO) + "..."`
+# in three test files once the header was precompiled (an error under -Werror); they build their paths
+# with std::filesystem::path instead.
+option(JOINTSYNTH_TEST_PCH "Precompile GoogleTest, Eigen and common standard headers for the tests" ON)
 set(jointsynth_test_pch_headers
   <gtest/gtest.h> <Eigen/Core> <Eigen/Geometry>
   <algorithm> <cmath> <cstdint> <cstdio> <cstdlib> <filesystem> <fstream> <map> <random> <set>

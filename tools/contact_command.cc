@@ -53,7 +53,7 @@ int ContactMain(int argc, char** argv) {
     pose = *parsed;
   }
 
-  const ContactModel model(*scene);
+  const ContactModel model(*scene, DefaultThreadCount());  // bitwise the same at any count
   ContactEvaluator evaluator(model, EvaluatorOptions{.cull = !no_cull, .bullet_sweep = !no_sweep});
   const PoseMeasures m = fixed_y ? evaluator.EvaluateAtFixedY(pose) : evaluator.Evaluate(pose);
 

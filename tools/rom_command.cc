@@ -88,7 +88,7 @@ int RomMain(int argc, char** argv) {
       std::filesystem::remove(dir / name, ec);
   }
 
-  const ContactModel model(*scene);
+  const ContactModel model(*scene, threads);
   RomInfo info;
   info.version = JOINTSYNTH_VERSION;
   info.threads = threads;

@@ -129,7 +129,7 @@ int RunSearch(int argc, char** argv, SearchKind kind) {
                              "an earlier run is there; pass --resume to continue it or --force to replace it"});
   }
 
-  const ContactModel model(*scene);
+  const ContactModel model(*scene, threads);
   RunInfo info;
   info.command = fr ? "simulate" : "exhaustive";
   info.version = JOINTSYNTH_VERSION;

@@ -261,7 +261,7 @@ InvivoResult RunInvivo(Scene& scene, const std::vector<MeasuredFrame>& measured,
   result.path_motion = InvivoPathMotion(scene.spec.motion, stepped);
   scene.spec.motion = result.path_motion;
 
-  const ContactModel model(scene);
+  const ContactModel model(scene, options.threads);
   PathSearchOptions search;
   search.threads = options.threads;
   search.evaluator = options.evaluator;

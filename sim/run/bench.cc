@@ -30,7 +30,7 @@ Expected<std::vector<BenchCase>> RunBench(const std::filesystem::path& scene_fil
     if (!scene.ok()) return scene.error();
     c.load_s = Since(t0);
     t0 = Clock::now();
-    const ContactModel model(*scene);
+    const ContactModel model(*scene, config.threads);
     c.model_s = Since(t0);
 
     // One V0-solved evaluation at the initial pose, on the configuration's workers.

@@ -44,7 +44,7 @@ std::string Fixed(double v, int digits) {
 
 Expected<MethodRun> RunMethodToFolder(const Scene& scene, const std::filesystem::path& run_dir, int threads,
                                       bool cull, const std::function<void(size_t done, size_t total)>& on_step) {
-  const ContactModel model(scene);
+  const ContactModel model(scene, threads);
   MethodRun run;
   run.method = scene.spec.method;
   RunInfo info;

@@ -22,7 +22,7 @@ ContactAreaOptions ThesisAreaOptions(const SceneSpec& spec) {
   return options;
 }
 
-ContactModel::ContactModel(const Scene& s) : scene(s) {
+ContactModel::ContactModel(const Scene& s, int threads) : scene(s) {
   const SceneSpec& spec = scene.spec;
   area_options = ThesisAreaOptions(spec);
   const bool over_static = spec.motion.area_over == AreaOver::kStatic;
@@ -33,7 +33,7 @@ ContactModel::ContactModel(const Scene& s) : scene(s) {
   } else {
     SmoothContactOptions smooth;
     smooth.sigma_vox = spec.contact_area.smoothing_vox;
-    smooth_surface = SmoothContactSurface::Build(measured, other, smooth);
+    smooth_surface = SmoothContactSurface::Build(measured, other, smooth, threads);
   }
   overlap_options.subsamples = spec.contact_volume.subsamples;
   // A sub-sample lies up to (n − 1)/(2n)·√3 voxel from its voxel's centre, and the kernel reaches one
@@ -41,7 +41,7 @@ ContactModel::ContactModel(const Scene& s) : scene(s) {
   const int n = spec.contact_volume.subsamples;
   double volume_reach_vox = 1.0 + std::sqrt(3.0) * (n - 1) / (2.0 * n);
   if (spec.contact_volume.model == VolumeModel::kSmooth) {
-    smooth_overlap = SmoothOverlap::Build(scene.fixed, scene.moving, spec.contact_volume.smoothing_vox, n);
+    smooth_overlap = SmoothOverlap::Build(scene.fixed, scene.moving, spec.contact_volume.smoothing_vox, n, threads);
     volume_reach_vox = smooth_overlap.reach_vox();
   }
   reach_vox = std::max(area_options.field_vox, volume_reach_vox);

@@ -36,7 +36,9 @@ ContactAreaOptions ThesisAreaOptions(const SceneSpec& spec);
 
 /// What the measures need beyond the Scene, computed once per scene.
 struct ContactModel {
-  explicit ContactModel(const Scene& scene);
+  /// The per-scene work (blurs, sub-samples, flags, surfaces) on `threads` workers; the model is
+  /// bitwise the same whatever the count.
+  explicit ContactModel(const Scene& scene, int threads = 1);
   const Scene& scene;
   ContactAreaOptions area_options;
   ContactSurface surface;                // thesis area model: over the body chosen by motion.area_over

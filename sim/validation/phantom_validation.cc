@@ -58,7 +58,7 @@ Expected<TruePathProfile> MeasureTruePath(const ScrewPhantom& phantom, const std
   JOINTSYNTH_DEMAND(by_deg > 0);
   Expected<Scene> scene = LoadWithMethod(scene_file, method);
   if (!scene.ok()) return scene.error();
-  const ContactModel model(*scene);
+  const ContactModel model(*scene, threads);
   TruePathProfile profile;
   const double from = phantom.options.roll_from_deg, to = phantom.options.roll_to_deg;
   // Samples at integer multiples of by_deg, so that roll 0 is one of them.

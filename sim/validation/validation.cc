@@ -121,7 +121,7 @@ Expected<std::vector<ValidationCase>> RunSyntheticValidation(const ValidationOpt
   for (const char* name : {"cube_over_sphere", "ellipsoid_in_track"}) {
     Expected<Scene> scene = LoadScene(options.scenes_dir / (std::string(name) + ".toml"));
     if (!scene.ok()) return scene.error();
-    const ContactModel model(*scene);
+    const ContactModel model(*scene, options.threads);
     ValidationCase c;
     c.name = name;
     for (SearchKind kind : {SearchKind::kFletcherReeves, SearchKind::kExhaustive}) {

@@ -65,7 +65,7 @@ class StudioServerTest : public ::testing::Test {
     if (thread_.joinable()) thread_.join();
   }
   static std::string Dir() {
-    const std::string dir = std::string(JOINTSYNTH_BINARY_DIR) + "/test_out/studio_server";
+    const std::string dir = (std::filesystem::path(JOINTSYNTH_BINARY_DIR) / "test_out" / "studio_server").string();
     std::filesystem::create_directories(dir);
     return dir;
   }

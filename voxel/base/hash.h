@@ -25,12 +25,17 @@ inline uint64_t Fnv1a64(std::string_view bytes) {
 /// A number in [0, 1) from 53 bits of SplitMix64(x).
 inline double UnitFromHash(uint64_t x) { return static_cast<double>(SplitMix64(x) >> 11) * 0x1.0p-53; }
 
-/// Hash of a lattice index and a small tag (e.g. a sub-sample number), for per-voxel jitter.
-inline uint64_t HashIndex(int32_t i, int32_t j, int32_t k, uint32_t tag) {
+/// Hash of a lattice index (HashIndex's first part, shared by a voxel's tags).
+inline uint64_t HashLattice(int32_t i, int32_t j, int32_t k) {
   uint64_t h = SplitMix64(static_cast<uint32_t>(i));
   h = SplitMix64(h ^ static_cast<uint32_t>(j));
-  h = SplitMix64(h ^ static_cast<uint32_t>(k));
-  return SplitMix64(h ^ tag);
+  return SplitMix64(h ^ static_cast<uint32_t>(k));
 }
+
+/// HashIndex(i, j, k, tag) from HashLattice(i, j, k).
+inline uint64_t HashTag(uint64_t lattice_hash, uint32_t tag) { return SplitMix64(lattice_hash ^ tag); }
+
+/// Hash of a lattice index and a small tag (e.g. a sub-sample number), for per-voxel jitter.
+inline uint64_t HashIndex(int32_t i, int32_t j, int32_t k, uint32_t tag) { return HashTag(HashLattice(i, j, k), tag); }
 
 }  // namespace jointsynth

@@ -21,12 +21,12 @@ double Ramp(double v, double lo, double hi) {
 }  // namespace
 
 SmoothContactSurface SmoothContactSurface::Build(const VoxelBody& measured, const VoxelBody& other,
-                                                 const SmoothContactOptions& options) {
+                                                 const SmoothContactOptions& options, int threads) {
   JOINTSYNTH_DEMAND(options.contact_hi > options.contact_lo && options.contact_lo >= 0);
   SmoothContactSurface s;
   s.options_ = options;
   const double h = measured.voxel_mm();
-  const SmoothField field(measured.grid(), options.sigma_vox);
+  const SmoothField field(measured.grid(), options.sigma_vox, threads);
   MarchingCubesOptions mc;
   mc.iso = 0.5;
   const MarchingCubesResult surface = RunMarchingCubes(field.dims(), field.values(), h, mc);
@@ -70,7 +70,7 @@ SmoothContactSurface SmoothContactSurface::Build(const VoxelBody& measured, cons
     bin.radius_mm = 0.5 * (hi - lo).norm();
     s.bins_.push_back(bin);
   }
-  s.other_field_ = SmoothField(other.grid(), options.sigma_vox);
+  s.other_field_ = SmoothField(other.grid(), options.sigma_vox, threads);
   const double ho = other.voxel_mm();
   s.other_lo_G_mm_ = Eigen::Vector3d::Constant(-s.other_field_.pad() * ho);
   s.other_hi_G_mm_ = (s.other_field_.dims().cast<double>().array() - 1 - s.other_field_.pad()) * ho;

@@ -40,8 +40,9 @@ struct SmoothContactOptions {
 class SmoothContactSurface {
  public:
   SmoothContactSurface() = default;
+  /// The blurs run on `threads` workers (bitwise the same surface and field whatever the count).
   static SmoothContactSurface Build(const VoxelBody& measured, const VoxelBody& other,
-                                    const SmoothContactOptions& options = {});
+                                    const SmoothContactOptions& options = {}, int threads = 1);
 
   /// A in mm² with O placed by X_OM (M's grid frame mm → O's grid frame mm). With a team of more
   /// than one thread the bins are summed in parallel and their sums added in bin order, as on one

@@ -23,8 +23,9 @@ class SmoothField {
  public:
   SmoothField() = default;
   /// Blurs grid's occupancy with a Gaussian of σ = sigma_vox voxels (truncated at 3σ). sigma_vox = 0
-  /// keeps the 0/1 values. Pre: sigma_vox ≥ 0.
-  SmoothField(const VoxelGrid& grid, double sigma_vox);
+  /// keeps the 0/1 values. The passes run on `threads` workers, each writing its own rows: the values
+  /// are bitwise the same whatever the count. Pre: sigma_vox ≥ 0, threads ≥ 1.
+  SmoothField(const VoxelGrid& grid, double sigma_vox, int threads = 1);
 
   const Eigen::Vector3i& dims() const { return dims_; }
   int pad() const { return pad_; }

@@ -7,31 +7,101 @@
 #include "voxel/base/hash.h"
 
 namespace jointsynth {
+namespace {
+
+// out[p] = OR (kAll false) or AND (kAll true) of in[p + r·e_axis] over r in [lo, hi], a point outside
+// the lattice reading 0. Every loop runs over long contiguous runs (a whole slab, or a slab's block of
+// rows) so that it vectorises; along x, the runs are a slab's rows end to end, and the few points of
+// each row whose window leaves the row are then recomputed one by one.
+template <bool kAll>
+void WindowAlongAxis(const std::vector<uint8_t>& in, std::vector<uint8_t>& out, const int64_t extent[3], int axis,
+                     int lo, int hi, int threads) {
+  const int64_t nx = extent[0], ny = extent[1], nz = extent[2], slab = nx * ny;
+  const auto combine = [](uint8_t m, uint8_t x) -> uint8_t { return kAll ? (m & x) : (m | x); };
+  const uint8_t init = kAll ? 1 : 0;
+  ParallelFor(nz, threads, [&](int, int64_t k) {
+    uint8_t* __restrict b = out.data() + k * slab;
+    std::fill(b, b + slab, init);
+    for (int r = lo; r <= hi; ++r) {
+      // The output run [first, end) of this slab and the input it reads, r·stride further on.
+      int64_t first = 0, end = slab, offset = 0;
+      if (axis == 0) {
+        first = std::max(0, -r), end = slab - std::max(0, r), offset = r;
+      } else if (axis == 1) {
+        first = std::max(0, -r) * nx, end = (ny - std::max(0, r)) * nx, offset = r * nx;
+      } else if (k + r < 0 || k + r >= nz) {
+        first = end = 0;
+      } else {
+        offset = r * slab;
+      }
+      if (end > first) {
+        const uint8_t* __restrict a = in.data() + (k * slab + first + offset);
+        uint8_t* __restrict d = b + first;
+        for (int64_t q = 0; q < end - first; ++q) d[q] = combine(d[q], a[q]);
+      }
+      if (kAll) {  // the points whose tap r leaves the lattice read 0
+        std::fill(b, b + std::clamp<int64_t>(first, 0, slab), uint8_t{0});
+        std::fill(b + std::clamp<int64_t>(end, 0, slab), b + slab, uint8_t{0});
+      }
+    }
+    if (axis == 0) {
+      const uint8_t* a = in.data() + k * slab;
+      for (int64_t j = 0; j < ny; ++j)
+        for (int64_t i = 0; i < nx; ++i) {
+          if (i == std::max<int64_t>(0, -lo) && nx - std::max(0, hi) > i) i = nx - std::max(0, hi);  // interior
+          const int64_t p = j * nx + i;
+          uint8_t m = init;
+          for (int r = lo; r <= hi; ++r) m = combine(m, i + r >= 0 && i + r < nx ? a[p + r] : uint8_t{0});
+          b[p] = m;
+        }
+    }
+  });
+}
+
+// The window along the three axes in turn (scratch: a buffer of in's size).
+template <bool kAll>
+std::vector<uint8_t> Window(const std::vector<uint8_t>& in, const int64_t extent[3], int lo, int hi, int threads) {
+  std::vector<uint8_t> cur(in.size()), next(in.size());
+  WindowAlongAxis<kAll>(in, cur, extent, 0, lo, hi, threads);
+  WindowAlongAxis<kAll>(cur, next, extent, 1, lo, hi, threads);
+  WindowAlongAxis<kAll>(next, cur, extent, 2, lo, hi, threads);
+  return cur;
+}
+
+}  // namespace
 
 SmoothOverlap SmoothOverlap::Build(const VoxelBody& fixed, const VoxelBody& moving, double sigma_vox,
-                                   int subsamples) {
+                                   int subsamples, int threads) {
   const double h = moving.voxel_mm();
   JOINTSYNTH_DEMAND(std::abs(fixed.voxel_mm() - h) <= 1e-12 * h);
   JOINTSYNTH_DEMAND(sigma_vox >= 0.5 && subsamples >= 1 && subsamples <= 8);
   SmoothOverlap s;
-  s.field_ = SmoothField(fixed.grid(), sigma_vox);
+  s.field_ = SmoothField(fixed.grid(), sigma_vox, threads);
   s.gain_ = sigma_vox * std::sqrt(2.0 * M_PI);
   s.voxel_mm_ = h;
   const int n = subsamples;
   s.samples_per_voxel_ = n * n * n;
   const auto& voxels = moving.bricks().voxels();
-  s.samples_G_mm_.reserve(voxels.size() * s.samples_per_voxel_);
-  for (const Eigen::Vector3i& v : voxels) {
-    uint32_t k = 0;
-    for (int a = 0; a < n; ++a)
-      for (int b = 0; b < n; ++b)
-        for (int c = 0; c < n; ++c, ++k) {
-          const uint64_t key = HashIndex(v.x(), v.y(), v.z(), k);
-          const Eigen::Vector3d o((a + UnitFromHash(key)) / n - 0.5, (b + UnitFromHash(key + 1)) / n - 0.5,
-                                  (c + UnitFromHash(key + 2)) / n - 0.5);
-          s.samples_G_mm_.push_back((v.cast<double>() + o) * h);
-        }
-  }
+  // Each voxel's sub-samples in their own slots, chunks of voxels on the workers.
+  s.samples_G_mm_.resize(voxels.size() * s.samples_per_voxel_);
+  constexpr int64_t kVoxelChunk = 4096;
+  const int64_t voxel_count = static_cast<int64_t>(voxels.size());
+  ParallelFor((voxel_count + kVoxelChunk - 1) / kVoxelChunk, threads, [&](int, int64_t chunk) {
+    for (int64_t q = chunk * kVoxelChunk; q < std::min(voxel_count, (chunk + 1) * kVoxelChunk); ++q) {
+      const Eigen::Vector3i& v = voxels[q];
+      Eigen::Vector3d* out = s.samples_G_mm_.data() + q * s.samples_per_voxel_;
+      const uint64_t voxel_hash = HashLattice(v.x(), v.y(), v.z());
+      uint32_t k = 0;
+      for (int a = 0; a < n; ++a)
+        for (int b = 0; b < n; ++b)
+          for (int c = 0; c < n; ++c, ++k) {
+            const uint64_t key = HashTag(voxel_hash, k);  // HashIndex(v, k)
+            const Eigen::Vector3d o((a + UnitFromHash(key)) / n - 0.5, (b + UnitFromHash(key + 1)) / n - 0.5,
+                                    (c + UnitFromHash(key + 2)) / n - 0.5);
+            out[k] = (v.cast<double>() + o) * h;
+          }
+    }
+  });
   for (const Eigen::Vector3i& v : voxels) s.centres_G_mm_.push_back(v.cast<double>() * h);
   s.voxels_ = voxels;
   // The per-cell flags (see cell_flags_ in the header): thresholds at the lattice points, then separable
@@ -52,33 +122,11 @@ SmoothOverlap SmoothOverlap::Build(const VoxelBody& fixed, const VoxelBody& movi
     maybe_above_zero[i] = phi > zero - kMargin;
     surely_one[i] = 0.5 + s.gain_ * ((phi - kMargin) - 0.5) >= 1.0;  // ψ's own arithmetic, before the clamp
   }
-  const int64_t strides[3] = {1, nx, nx * ny}, extent[3] = {nx, ny, nz};
-  // out[p] = OR (any) or AND (all) of in[p + r] over r in [lo, hi] along every axis.
-  const auto window = [&](const std::vector<uint8_t>& in, int lo, int hi, bool all) {
-    std::vector<uint8_t> cur = in;
-    for (int axis = 0; axis < 3; ++axis) {
-      std::vector<uint8_t> next(points, 0);
-      for (int64_t k = 0; k < nz; ++k)
-        for (int64_t j = 0; j < ny; ++j)
-          for (int64_t i = 0; i < nx; ++i) {
-            const int64_t idx = i + nx * (j + ny * k);
-            const int64_t coord = axis == 0 ? i : axis == 1 ? j : k;
-            uint8_t m = all ? 1 : 0;
-            for (int r = lo; r <= hi; ++r) {
-              const bool inside = coord + r >= 0 && coord + r < extent[axis];
-              const uint8_t x = inside ? cur[idx + r * strides[axis]] : 0;
-              m = all ? (m & x) : (m | x);
-            }
-            next[idx] = m;
-          }
-      cur.swap(next);
-    }
-    return cur;
-  };
-  const std::vector<uint8_t> a = window(above_zero, -1, 2, false);
-  const std::vector<uint8_t> voxel_one = window(surely_one, -1, 2, true);
-  const std::vector<uint8_t> cell_any = window(maybe_above_zero, 0, 1, false);
-  const std::vector<uint8_t> cell_one = window(surely_one, 0, 1, true);
+  const int64_t extent[3] = {nx, ny, nz};
+  const std::vector<uint8_t> a = Window<false>(above_zero, extent, -1, 2, threads);
+  const std::vector<uint8_t> voxel_one = Window<true>(surely_one, extent, -1, 2, threads);
+  const std::vector<uint8_t> cell_any = Window<false>(maybe_above_zero, extent, 0, 1, threads);
+  const std::vector<uint8_t> cell_one = Window<true>(surely_one, extent, 0, 1, threads);
   s.cell_flags_.assign(points, 0);
   for (size_t i = 0; i < points; ++i) {
     uint8_t f = 0;
@@ -88,27 +136,20 @@ SmoothOverlap SmoothOverlap::Build(const VoxelBody& fixed, const VoxelBody& movi
     else if (cell_any[i]) f |= kCellMixed;
     s.cell_flags_[i] = f;
   }
-  // Chebyshev distance to the nearest kNear cell, by repeated 3×3×3 dilation (separable).
+  // Chebyshev distance to the nearest kNear cell, by repeated 3×3×3 dilation (separable): after t
+  // dilations `reached` holds the cells within distance t.
   s.near_distance_.assign(a.size(), kMaxNearDistance + 1);
   for (size_t i = 0; i < a.size(); ++i)
     if (a[i]) s.near_distance_[i] = 0;
-  std::vector<uint8_t> reached = a;
+  std::vector<uint8_t> reached = a, scratch(a.size());
   for (int t = 1; t <= kMaxNearDistance; ++t) {
-    for (int axis = 0; axis < 3; ++axis) {
-      std::vector<uint8_t> b = reached;
-      const int64_t st = strides[axis];
-      for (int64_t k = 0; k < nz; ++k)
-        for (int64_t j = 0; j < ny; ++j)
-          for (int64_t i = 0; i < nx; ++i) {
-            const int64_t idx = i + nx * (j + ny * k);
-            const int64_t coord = axis == 0 ? i : axis == 1 ? j : k;
-            if (reached[idx]) continue;
-            if ((coord > 0 && reached[idx - st]) || (coord + 1 < extent[axis] && reached[idx + st])) b[idx] = 1;
-          }
-      reached.swap(b);
-    }
+    WindowAlongAxis<false>(reached, scratch, extent, 0, -1, 1, threads);
+    WindowAlongAxis<false>(scratch, reached, extent, 1, -1, 1, threads);
+    WindowAlongAxis<false>(reached, scratch, extent, 2, -1, 1, threads);
+    reached.swap(scratch);
+    const uint8_t tt = static_cast<uint8_t>(t);
     for (size_t i = 0; i < reached.size(); ++i)
-      if (reached[i] && s.near_distance_[i] > t) s.near_distance_[i] = static_cast<uint8_t>(t);
+      s.near_distance_[i] = reached[i] && s.near_distance_[i] > tt ? tt : s.near_distance_[i];
   }
   for (const Brick& brick : moving.bricks().bricks()) {
     s.brick_first_.push_back(brick.first);

@@ -54,9 +54,10 @@ namespace jointsynth {
 class SmoothOverlap {
  public:
   SmoothOverlap() = default;
-  /// Blurs `fixed` (σ = sigma_vox) and draws `moving`'s sub-samples. Pre: equal voxel edges,
-  /// sigma_vox ≥ 0.5, 1 ≤ subsamples ≤ 8.
-  static SmoothOverlap Build(const VoxelBody& fixed, const VoxelBody& moving, double sigma_vox, int subsamples);
+  /// Blurs `fixed` (σ = sigma_vox) and draws `moving`'s sub-samples, on `threads` workers (bitwise the
+  /// same whatever the count). Pre: equal voxel edges, sigma_vox ≥ 0.5, 1 ≤ subsamples ≤ 8.
+  static SmoothOverlap Build(const VoxelBody& fixed, const VoxelBody& moving, double sigma_vox, int subsamples,
+                             int threads = 1);
 
   /// V in mm³ with the moving grid placed in the fixed grid frame by X_FM (mm → mm). Masked bricks
   /// (see ComputeOverlapVolume) are skipped; sums are taken per brick, then over bricks in order, so
@@ -86,6 +87,12 @@ class SmoothOverlap {
   /// voxels: the field's reach plus a jittered sub-sample's largest offset (½√3).
   double reach_vox() const { return field_.reach_vox() + 0.5 * std::sqrt(3.0); }
   const SmoothField& field() const { return field_; }
+  /// The per-cell flags and Chebyshev near distances below, one per lattice point of field() (for
+  /// the tests, which check them against their definitions).
+  static constexpr uint8_t kNear = 1, kVoxelSurelyOne = 2, kCellSurelyOne = 4, kCellMixed = 8;
+  static constexpr int kMaxNearDistance = 15;
+  std::span<const uint8_t> cell_flags() const { return cell_flags_; }
+  std::span<const uint8_t> near_distance() const { return near_distance_; }
 
  private:
   SmoothField field_;
@@ -107,11 +114,9 @@ class SmoothOverlap {
   //   sub-sample of a voxel whose centre falls here reads ψ = 1 exactly, and adds 1 without a read.
   // - kCellSurelyOne / kCellMixed: the same two tests on the cell's own 8 corners, per sub-sample;
   //   a cell with neither has every corner at or below zero (ψ = 0). Only kCellMixed is interpolated.
-  static constexpr uint8_t kNear = 1, kVoxelSurelyOne = 2, kCellSurelyOne = 4, kCellMixed = 8;
   std::vector<uint8_t> cell_flags_;
   // near_distance_[cell]: Chebyshev distance in cells to the nearest cell with kNear, saturated
   // at kMaxNearDistance + 1.
-  static constexpr int kMaxNearDistance = 15;
   std::vector<uint8_t> near_distance_;
   struct Slab {
     int32_t first = 0, count = 0;

@@ -61,6 +61,51 @@ TEST(SmoothField, LatticeValuesMatchTheBruteForceGaussian) {
   }
 }
 
+// The separable passes in their plainest form: for every lattice point, the taps r = −R … R of one
+// axis added in that order in double (a tap outside the lattice skipped), x then y then z. The
+// field's row-at-a-time passes must give these values bit for bit, whatever they do for speed.
+std::vector<float> PlainSeparableBlur(const VoxelGrid& grid, double sigma, int pad) {
+  const int R = static_cast<int>(std::ceil(3 * sigma));
+  std::vector<double> kernel(2 * R + 1);
+  double norm = 0;
+  for (int r = -R; r <= R; ++r) norm += kernel[r + R] = std::exp(-0.5 * r * r / (sigma * sigma));
+  for (double& w : kernel) w /= norm;
+  const Eigen::Vector3i n = grid.dims() + Eigen::Vector3i::Constant(2 * pad);
+  const auto at = [&](int i, int j, int k) { return i + n.x() * (j + static_cast<int64_t>(n.y()) * k); };
+  std::vector<float> a(static_cast<size_t>(n.prod()), 0.0f), b(a.size());
+  for (int k = 0; k < grid.dims().z(); ++k)
+    for (int j = 0; j < grid.dims().y(); ++j)
+      for (int i = 0; i < grid.dims().x(); ++i)
+        if (grid.occupied(i, j, k)) a[at(i + pad, j + pad, k + pad)] = 1.0f;
+  for (int axis = 0; axis < 3; ++axis) {
+    for (int k = 0; k < n.z(); ++k)
+      for (int j = 0; j < n.y(); ++j)
+        for (int i = 0; i < n.x(); ++i) {
+          Eigen::Vector3i p(i, j, k);
+          double v = 0;
+          for (int r = -R; r <= R; ++r) {
+            Eigen::Vector3i q = p;
+            q[axis] += r;
+            if (q[axis] < 0 || q[axis] >= n[axis]) continue;
+            v += kernel[r + R] * a[at(q.x(), q.y(), q.z())];
+          }
+          b[at(i, j, k)] = static_cast<float>(v);
+        }
+    std::swap(a, b);
+  }
+  return a;
+}
+
+TEST(SmoothField, LatticeValuesEqualThePlainSeparableSumBitwise) {
+  for (const double sigma : {0.5, 0.8, 1.3}) {
+    const VoxelGrid grid = Speckle(0.5);
+    const SmoothField field(grid, sigma);
+    const std::vector<float> reference = PlainSeparableBlur(grid, sigma, field.pad());
+    ASSERT_EQ(field.values().size(), reference.size());
+    for (size_t i = 0; i < reference.size(); ++i) ASSERT_EQ(field.values()[i], reference[i]) << "sigma " << sigma << " point " << i;
+  }
+}
+
 TEST(SmoothField, BlurKeepsTheMassAndZeroSigmaKeepsTheVoxels) {
   const VoxelGrid grid = Speckle(1.0);
   const SmoothField blurred(grid, 0.8);

@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include "voxel/base/grid.h"
 #include "voxel/base/hash.h"
 #include "voxel/base/parallel.h"
 #include "voxel/contact/overlap_volume.h"
@@ -215,6 +216,78 @@ TEST(SmoothOverlap, ShortcutsAgreeBitwiseWithABruteForceSum) {
     }
   }
   EXPECT_GT(deep, 3);
+}
+
+// The per-cell flags and near distances that drive the shortcuts, against their definitions
+// (smooth_overlap_volume.h), computed point by point: the windows of lattice values around each cell,
+// and the Chebyshev distance to the nearest kNear cell by a search over all of them.
+TEST(SmoothOverlap, CellFlagsAndNearDistancesMatchTheirDefinitions) {
+  // A ball of radius 4.5 voxels at one end of a 40 × 12 × 13 grid: the other end lies beyond the
+  // near distances' saturation.
+  VoxelGrid grid(Eigen::Vector3i(40, 12, 13), 0.5);
+  for (int k = 0; k < 13; ++k)
+    for (int j = 0; j < 12; ++j)
+      for (int i = 0; i < 40; ++i)
+        if (Eigen::Vector3d(i - 6.2, j - 5.6, k - 6.1).norm() <= 4.5) grid.Set({i, j, k}, true);
+  const VoxelBody fixed("ball", grid);
+  const VoxelBody moving = Box(Eigen::Vector3d(4, 4, 4), Eigen::Vector3d(0, 4, 0), 0.5);
+  const double sigma = 0.8;
+  const SmoothOverlap overlap = SmoothOverlap::Build(fixed, moving, sigma, 2);
+  const SmoothField& field = overlap.field();
+  const Eigen::Vector3i d = field.dims();
+  const std::span<const float> values = field.values();
+  ASSERT_EQ(overlap.cell_flags().size(), values.size());
+  ASSERT_EQ(overlap.near_distance().size(), values.size());
+  const double gain = sigma * std::sqrt(2.0 * M_PI), zero = 0.5 - 0.5 / gain, margin = 1e-9;
+  const auto inside = [&](int i, int j, int k) {
+    return i >= 0 && j >= 0 && k >= 0 && i < d.x() && j < d.y() && k < d.z();
+  };
+  const auto value = [&](int i, int j, int k) -> double {
+    return values[i + d.x() * (j + static_cast<int64_t>(d.y()) * k)];
+  };
+  const auto surely_one = [&](double phi) { return 0.5 + gain * ((phi - margin) - 0.5) >= 1.0; };
+  // any / all of a test over the points cell + lo … cell + hi per axis; a point outside the lattice
+  // fails the test.
+  const auto over = [&](int i, int j, int k, int lo, int hi, bool all, auto test) {
+    bool any_true = false, all_true = true;
+    for (int c = lo; c <= hi; ++c)
+      for (int b = lo; b <= hi; ++b)
+        for (int a = lo; a <= hi; ++a) {
+          const bool t = inside(i + a, j + b, k + c) && test(value(i + a, j + b, k + c));
+          any_true = any_true || t;
+          all_true = all_true && t;
+        }
+    return all ? all_true : any_true;
+  };
+  std::vector<Eigen::Vector3i> near_cells;
+  int counts[4] = {0, 0, 0, 0};
+  for (int k = 0; k < d.z(); ++k)
+    for (int j = 0; j < d.y(); ++j)
+      for (int i = 0; i < d.x(); ++i) {
+        uint8_t expected = 0;
+        if (over(i, j, k, -1, 2, false, [&](double phi) { return phi > zero; })) expected |= SmoothOverlap::kNear;
+        if (over(i, j, k, -1, 2, true, surely_one)) expected |= SmoothOverlap::kVoxelSurelyOne;
+        if (over(i, j, k, 0, 1, true, surely_one)) expected |= SmoothOverlap::kCellSurelyOne;
+        else if (over(i, j, k, 0, 1, false, [&](double phi) { return phi > zero - margin; }))
+          expected |= SmoothOverlap::kCellMixed;
+        const int64_t index = i + d.x() * (j + static_cast<int64_t>(d.y()) * k);
+        ASSERT_EQ(overlap.cell_flags()[index], expected) << i << " " << j << " " << k;
+        if (expected & SmoothOverlap::kNear) near_cells.push_back({i, j, k});
+        for (int f = 0; f < 4; ++f) counts[f] += (expected >> f) & 1;
+      }
+  for (int f = 0; f < 4; ++f) EXPECT_GT(counts[f], 0) << "flag " << (1 << f) << " never set: the test says little";
+  int saturated = 0;
+  for (int k = 0; k < d.z(); ++k)
+    for (int j = 0; j < d.y(); ++j)
+      for (int i = 0; i < d.x(); ++i) {
+        int nearest = SmoothOverlap::kMaxNearDistance + 1;
+        for (const Eigen::Vector3i& c : near_cells)
+          nearest = std::min(nearest, (c - Eigen::Vector3i(i, j, k)).cwiseAbs().maxCoeff());
+        saturated += nearest == SmoothOverlap::kMaxNearDistance + 1;
+        ASSERT_EQ(overlap.near_distance()[i + d.x() * (j + static_cast<int64_t>(d.y()) * k)], nearest)
+            << i << " " << j << " " << k;
+      }
+  EXPECT_GT(saturated, 0);  // the lattice reaches beyond the saturation distance somewhere
 }
 
 }  // namespace

@@ -102,7 +102,7 @@ TEST(SegSessionTest, UndoAndRedoRestoreEveryState) {
 }
 
 TEST(SegSessionTest, ScriptedReplayEqualsTheInteractiveSessionByteForByte) {
-  const std::string dir = std::string(JOINTSYNTH_BINARY_DIR) + "/test_out/seg_session";
+  const std::string dir = (std::filesystem::path(JOINTSYNTH_BINARY_DIR) / "test_out" / "seg_session").string();
   std::filesystem::create_directories(dir);
   const std::string log = dir + "/ops.toml";
   for (uint32_t seed : {1u, 2u, 3u}) {

@@ -32,7 +32,7 @@ std::string Slurp(const std::string& path) {
 }
 
 std::string Dir() {
-  const std::string dir = std::string(JOINTSYNTH_BINARY_DIR) + "/test_out/segmentation_io";
+  const std::string dir = (std::filesystem::path(JOINTSYNTH_BINARY_DIR) / "test_out" / "segmentation_io").string();
   std::filesystem::create_directories(dir);
   return dir;
 }
