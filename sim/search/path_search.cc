@@ -24,15 +24,16 @@ std::vector<PoseMeasures> EvaluatorPool::Evaluate(const std::vector<PoseVector>&
     for (size_t i = 0; i < poses.size(); ++i) out[i] = evaluators_[0].Evaluate(poses[i]);
   } else {
     // Whole poses on the workers, as many as divide evenly among them; the rest (a line-search
-    // trial, the odd pose of a capture cross) one at a time with every worker on its bricks and bins,
-    // so that no worker waits for the last pose. An evaluation's result does not depend on its
+    // trial, the odd pose of a capture cross) one at a time with every worker on its bricks and bins. An evaluation's result does not depend on its
     // worker, its team or what that worker evaluated before, so neither does `out`.
+    // A worker out of poses lends itself to the bricks and bins of the others' (WorkerTeam::Run
+    // inside a job shares with the idle workers).
     const int64_t n = static_cast<int64_t>(poses.size());
     const int64_t whole = n - n % threads();
+    for (ContactEvaluator& e : evaluators_) e.set_team(team_.get());
     team_->RunOnWorkers(whole, [&](int worker, int64_t i) { out[i] = evaluators_[worker].Evaluate(poses[i]); });
-    evaluators_[0].set_team(team_.get());
     for (int64_t i = whole; i < n; ++i) out[i] = evaluators_[0].Evaluate(poses[i]);
-    evaluators_[0].set_team(nullptr);
+    for (ContactEvaluator& e : evaluators_) e.set_team(nullptr);
   }
   for (const PoseMeasures& m : out) overlap_evaluations_ += m.overlap_evaluations;
   return out;

@@ -6,6 +6,7 @@ jointsynth_add_gtest(voxel_base_tests
     base/toml_precheck_test.cc
     base/input_file_test.cc
     base/warnings_test.cc
+    base/parallel_test.cc
   LIBS jointsynth::voxel::base)
 jointsynth_add_gtest(voxel_geometry_tests
   SOURCES
