@@ -297,6 +297,11 @@ fs::path ToPath(const Context& ctx, const toml::node& node, const std::string& f
     std::string rest = text.substr(kDataVariable.size());
     if (!rest.empty() && rest.front() != '/')
       Fail(ctx, LineOf(node), field, "expected ${JOINTSYNTH_DATA} to be followed by '/' or nothing, got " + Quote(text));
+    // Found by fuzz_scene: a second variable after the leading one was kept as text, so the printed
+    // scene (the path expanded) no longer parsed.
+    if (rest.find("${") != std::string::npos)
+      Fail(ctx, LineOf(node), field,
+           "unknown variable in " + Quote(text) + "; only a leading ${JOINTSYNTH_DATA} is expanded");
     while (!rest.empty() && rest.front() == '/') rest.erase(0, 1);
     path = fs::absolute(data) / rest;
   } else if (text.find("${") != std::string::npos) {

@@ -364,6 +364,16 @@ TEST(SceneFileErrors, UnsetDataVariable) {
             "${JOINTSYNTH_DATA} is expanded");
 }
 
+// Found by fuzz_scene: a variable after the leading ${JOINTSYNTH_DATA} was kept as text, so the printed
+// scene (with the path expanded) failed to parse again. It is refused like any other unknown variable.
+TEST(SceneFileErrors, AVariableAfterTheLeadingDataVariableIsRefusedFoundByFuzzing) {
+  const ScopedEnv env("JOINTSYNTH_DATA", "/data");
+  EXPECT_EQ(ErrorOf(Replace(Make(), "shape = { box = [2, 2, 2] }\ncenter_mm = [0, 3, 0]",
+                            "mesh = { file = \"${JOINTSYNTH_DATA}/Tal${JOINTSYNTH_DATA}us.stl\" }")),
+            "scenes/x.toml:10: body[1].mesh.file: unknown variable in \"${JOINTSYNTH_DATA}/Tal${JOINTSYNTH_DATA}us.stl\"; "
+            "only a leading ${JOINTSYNTH_DATA} is expanded");
+}
+
 TEST(SceneFileErrors, NonOrthogonalFrame) {
   EXPECT_EQ(ErrorOf(Make("", "[frame]\nvertical = [0, 0, 1]\nhorizontal = [0, 3, 4]\n")),
             "scenes/x.toml:19: frame.horizontal: not orthogonal to frame.vertical (cosine 0.8); expected directions at "
