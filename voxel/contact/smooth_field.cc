@@ -19,7 +19,7 @@ SmoothField::SmoothField(const VoxelGrid& grid, double sigma_vox, int threads)
   dims_ = grid.dims().array() + 2 * pad_;
   const int64_t nx = dims_.x(), ny = dims_.y(), nz = dims_.z();
   const int64_t slab = nx * ny, points = slab * nz;
-  std::vector<float> a(static_cast<size_t>(points), 0.0f);
+  HugePageVector<float> a(static_cast<size_t>(points), 0.0f);
   const Eigen::Vector3i& g = grid.dims();
   const std::vector<uint8_t>& occupancy = grid.occupancy();  // LinearIndex order
   for (int k = 0; k < g.z(); ++k)
@@ -33,7 +33,7 @@ SmoothField::SmoothField(const VoxelGrid& grid, double sigma_vox, int threads)
     double sum = 0;
     for (int r = -radius; r <= radius; ++r) sum += kernel[r + radius] = std::exp(-0.5 * r * r / (sigma_vox * sigma_vox));
     for (double& w : kernel) w /= sum;
-    std::vector<float> b(a.size());
+    HugePageVector<float> b(a.size());
     // Three separable passes (x, y, z). Each output adds its taps r = −radius … radius in that order,
     // in double, skipping the taps outside the lattice: deterministic to the bit. The array is swept
     // flat, a slab at a time, so that every loop is long and vectorises: a tap that leaves its row (x

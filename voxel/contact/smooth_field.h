@@ -16,6 +16,7 @@
 #include <Eigen/Core>
 
 #include "voxel/base/grid.h"
+#include "voxel/base/huge_pages.h"
 
 namespace jointsynth {
 
@@ -124,7 +125,7 @@ class SmoothField {
   double inverse_voxel_per_mm_ = 1;     // 1 / voxel_mm_
   bool inverse_voxel_is_exact_ = true;  // voxel_mm_ is a power of two
   double sigma_vox_ = 0;
-  std::vector<float> values_;
+  HugePageVector<float> values_;
 };
 
 }  // namespace jointsynth

@@ -45,6 +45,7 @@
 #include <Eigen/Geometry>
 
 #include "voxel/base/body.h"
+#include "voxel/base/huge_pages.h"
 #include "voxel/base/parallel.h"
 #include "voxel/contact/overlap_volume.h"
 #include "voxel/contact/smooth_field.h"
@@ -101,8 +102,8 @@ class SmoothOverlap {
   int samples_per_voxel_ = 1;
   // The moving body's sub-samples in its grid frame (mm), samples_per_voxel_ per voxel, in the
   // order of moving.bricks().voxels(); brick_first_/brick_count_ copy the brick index.
-  std::vector<Eigen::Vector3d> samples_G_mm_;
-  std::vector<Eigen::Vector3d> centres_G_mm_;  // one per moving voxel, same order
+  HugePageVector<Eigen::Vector3d> samples_G_mm_;
+  HugePageVector<Eigen::Vector3d> centres_G_mm_;  // one per moving voxel, same order
   std::vector<Eigen::Vector3i> voxels_;        // their grid indices, same order
   std::vector<int32_t> brick_first_, brick_count_;
   // cell_flags_[cell], one byte per lattice point (the cell whose lower corner it is):
@@ -114,10 +115,10 @@ class SmoothOverlap {
   //   sub-sample of a voxel whose centre falls here reads ψ = 1 exactly, and adds 1 without a read.
   // - kCellSurelyOne / kCellMixed: the same two tests on the cell's own 8 corners, per sub-sample;
   //   a cell with neither has every corner at or below zero (ψ = 0). Only kCellMixed is interpolated.
-  std::vector<uint8_t> cell_flags_;
+  HugePageVector<uint8_t> cell_flags_;
   // near_distance_[cell]: Chebyshev distance in cells to the nearest cell with kNear, saturated
   // at kMaxNearDistance + 1.
-  std::vector<uint8_t> near_distance_;
+  HugePageVector<uint8_t> near_distance_;
   struct Slab {
     int32_t first = 0, count = 0;
     Eigen::Vector3d centre_G_mm;  // the mean of its voxel centres
