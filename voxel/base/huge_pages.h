@@ -5,7 +5,8 @@
 // default) backs it with 2 MiB pages: one page fault instead of 512, and far fewer TLB misses in the
 // overlap's inner loop. Measured on scenes/bench/jma_norm01_roll16.toml before this allocator, with
 // glibc asked for huge pages everywhere (GLIBC_TUNABLES=glibc.malloc.hugetlb=1): 5.05 → 4.78 s on 2
-// threads, 8.90 → 8.43 s on 1. The advice is a hint: where huge pages are off nothing changes. The
+// threads, 8.90 → 8.43 s on 1; with this allocator, 5.08 → 4.88 s and 9.00 → 8.77 s (paired medians
+// of 5). The advice is a hint: where huge pages are off nothing changes. The
 // arithmetic never depends on where memory lies.
 
 #include <cstddef>
