@@ -282,8 +282,14 @@ Eigen::Vector3d ToDirection(const Context& ctx, const toml::node& node, const st
 fs::path ToPath(const Context& ctx, const toml::node& node, const std::string& field) {
   const std::string& text = ToString(ctx, node, field, "a file path (a string)");
   if (text.empty()) Fail(ctx, LineOf(node), field, "expected a file path, got an empty string");
+  // Any `${` but a leading ${JOINTSYNTH_DATA} is refused (fuzz_scene found a second variable after
+  // the leading one kept as text: the printed scene, its path expanded, no longer parsed).
+  const bool leading = text.starts_with(kDataVariable);
+  if (text.find("${", leading ? kDataVariable.size() : 0) != std::string::npos)
+    Fail(ctx, LineOf(node), field,
+         "unknown variable in " + Quote(text) + "; only a leading ${JOINTSYNTH_DATA} is expanded");
   fs::path path;
-  if (text.starts_with(kDataVariable)) {
+  if (leading) {
     fs::path data;
     if (ctx.options.data_dir) {
       data = *ctx.options.data_dir;
@@ -297,16 +303,8 @@ fs::path ToPath(const Context& ctx, const toml::node& node, const std::string& f
     std::string rest = text.substr(kDataVariable.size());
     if (!rest.empty() && rest.front() != '/')
       Fail(ctx, LineOf(node), field, "expected ${JOINTSYNTH_DATA} to be followed by '/' or nothing, got " + Quote(text));
-    // Found by fuzz_scene: a second variable after the leading one was kept as text, so the printed
-    // scene (the path expanded) no longer parsed.
-    if (rest.find("${") != std::string::npos)
-      Fail(ctx, LineOf(node), field,
-           "unknown variable in " + Quote(text) + "; only a leading ${JOINTSYNTH_DATA} is expanded");
     while (!rest.empty() && rest.front() == '/') rest.erase(0, 1);
     path = fs::absolute(data) / rest;
-  } else if (text.find("${") != std::string::npos) {
-    Fail(ctx, LineOf(node), field,
-         "unknown variable in " + Quote(text) + "; only a leading ${JOINTSYNTH_DATA} is expanded");
   } else {
     path = text;
     if (path.is_relative()) path = ctx.base_dir / path;

@@ -23,11 +23,11 @@ std::vector<PoseMeasures> EvaluatorPool::Evaluate(const std::vector<PoseVector>&
   if (!team_) {
     for (size_t i = 0; i < poses.size(); ++i) out[i] = evaluators_[0].Evaluate(poses[i]);
   } else {
-    // Whole poses on the workers, as many as divide evenly among them; the rest (a line-search
-    // trial, the odd pose of a capture cross) one at a time with every worker on its bricks and bins. An evaluation's result does not depend on its
-    // worker, its team or what that worker evaluated before, so neither does `out`.
-    // A worker out of poses lends itself to the bricks and bins of the others' (WorkerTeam::Run
-    // inside a job shares with the idle workers).
+    // Whole poses on the workers, as many as divide evenly among them (a worker out of poses lends
+    // itself to the others' brick and bin loops: WorkerTeam::Run inside a job); the rest (a
+    // line-search trial, the odd pose of a capture cross) one at a time with every worker on its
+    // bricks and bins. An evaluation's result does not depend on its worker, its team or what that
+    // worker evaluated before, so neither does `out`.
     const int64_t n = static_cast<int64_t>(poses.size());
     const int64_t whole = n - n % threads();
     for (ContactEvaluator& e : evaluators_) e.set_team(team_.get());

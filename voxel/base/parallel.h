@@ -113,15 +113,20 @@ class WorkerTeam {
  private:
   static constexpr std::chrono::microseconds kSpin{50};
 
+  // One turn of a spin loop: the CPU's pause hint where it has one.
+  static void CpuRelax() {
+#if defined(__x86_64__) || defined(__i386__)
+    __builtin_ia32_pause();
+#endif
+  }
+
   // Spins (with a pause) until done() or kSpin has passed; true when done().
   template <class Done>
   static bool SpinUntil(Done done) {
     const auto start = std::chrono::steady_clock::now();
     for (int i = 0;; ++i) {
       if (done()) return true;
-#if defined(__x86_64__) || defined(__i386__)
-      __builtin_ia32_pause();
-#endif
+      CpuRelax();
       if ((i & 63) == 63 && std::chrono::steady_clock::now() - start > kSpin) return done();
     }
   }
@@ -150,9 +155,7 @@ class WorkerTeam {
         last = g;
         continue;
       }
-#if defined(__x86_64__) || defined(__i386__)
-      __builtin_ia32_pause();
-#endif
+      CpuRelax();
       if ((i & 1023) == 1023) std::this_thread::yield();
     }
     idle_.fetch_sub(1);
@@ -172,9 +175,7 @@ class WorkerTeam {
     for (int64_t j = share_next_.fetch_add(1); j < n; j = share_next_.fetch_add(1)) body(j);
     share_generation_.fetch_add(1);  // even: closed
     while (share_joined_.load() > 0) {
-#if defined(__x86_64__) || defined(__i386__)
-      __builtin_ia32_pause();
-#endif
+      CpuRelax();
     }
     share_claimed_.store(false);
   }

@@ -132,17 +132,16 @@ bool SmoothContactSurface::BinSum(size_t b, const Eigen::Isometry3d& X_OM, doubl
 double SmoothContactSurface::Area_mm2(const Eigen::Isometry3d& X_OM, WorkerTeam* team) const {
   double total = 0;
   if (team && team->size() > 1) {
-    // Chunks of consecutive bins on the team; the sums are then added in bin order, as below.
+    // Chunks of consecutive bins on the team; the sums are then added in bin order, as below. A
+    // skipped bin keeps its +0, and adding +0 to the (non-negative) total changes no bit.
     std::vector<double> sums(bins_.size(), 0.0);
-    std::vector<uint8_t> used(bins_.size(), 0);
     constexpr int64_t kChunk = 16;
     const int64_t bins = static_cast<int64_t>(bins_.size());
     team->Run((bins + kChunk - 1) / kChunk, [&](int64_t chunk) {
       for (int64_t b = chunk * kChunk; b < std::min(bins, (chunk + 1) * kChunk); ++b)
-        used[b] = BinSum(static_cast<size_t>(b), X_OM, &sums[b]);
+        BinSum(static_cast<size_t>(b), X_OM, &sums[b]);
     });
-    for (size_t b = 0; b < bins_.size(); ++b)
-      if (used[b]) total += sums[b];
+    for (const double sum : sums) total += sum;
     return total;
   }
   for (size_t b = 0; b < bins_.size(); ++b) {

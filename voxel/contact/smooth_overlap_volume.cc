@@ -45,27 +45,41 @@ void WindowAlongAxis(const std::vector<uint8_t>& in, std::vector<uint8_t>& out, 
       }
     }
     if (axis == 0) {
+      // The points i < −lo and i ≥ nx − hi of each row, whose window leaves the row.
       const uint8_t* a = in.data() + k * slab;
-      for (int64_t j = 0; j < ny; ++j)
-        for (int64_t i = 0; i < nx; ++i) {
-          if (i == std::max<int64_t>(0, -lo) && nx - std::max(0, hi) > i) i = nx - std::max(0, hi);  // interior
-          const int64_t p = j * nx + i;
-          uint8_t m = init;
-          for (int r = lo; r <= hi; ++r) m = combine(m, i + r >= 0 && i + r < nx ? a[p + r] : uint8_t{0});
-          b[p] = m;
-        }
+      const int64_t head = std::min<int64_t>(nx, std::max(0, -lo));
+      const int64_t tail = std::max<int64_t>(head, nx - std::max(0, hi));
+      const auto exact = [&](int64_t row, int64_t i) {
+        uint8_t m = init;
+        for (int r = lo; r <= hi; ++r) m = combine(m, i + r >= 0 && i + r < nx ? a[row + i + r] : uint8_t{0});
+        b[row + i] = m;
+      };
+      for (int64_t row = 0; row < slab; row += nx) {
+        for (int64_t i = 0; i < head; ++i) exact(row, i);
+        for (int64_t i = tail; i < nx; ++i) exact(row, i);
+      }
     }
   });
 }
 
-// The window along the three axes in turn (scratch: a buffer of in's size).
+// The window along the three axes in turn, into `out` (which may be `in`: only the first pass reads
+// it); `scratch` is a buffer of in's size.
+template <bool kAll>
+void Window(const std::vector<uint8_t>& in, std::vector<uint8_t>& out, std::vector<uint8_t>& scratch,
+            const int64_t extent[3], int lo, int hi, int threads) {
+  out.resize(in.size());
+  scratch.resize(in.size());
+  WindowAlongAxis<kAll>(in, scratch, extent, 0, lo, hi, threads);
+  WindowAlongAxis<kAll>(scratch, out, extent, 1, lo, hi, threads);
+  WindowAlongAxis<kAll>(out, scratch, extent, 2, lo, hi, threads);
+  out.swap(scratch);
+}
+
 template <bool kAll>
 std::vector<uint8_t> Window(const std::vector<uint8_t>& in, const int64_t extent[3], int lo, int hi, int threads) {
-  std::vector<uint8_t> cur(in.size()), next(in.size());
-  WindowAlongAxis<kAll>(in, cur, extent, 0, lo, hi, threads);
-  WindowAlongAxis<kAll>(cur, next, extent, 1, lo, hi, threads);
-  WindowAlongAxis<kAll>(next, cur, extent, 2, lo, hi, threads);
-  return cur;
+  std::vector<uint8_t> out, scratch;
+  Window<kAll>(in, out, scratch, extent, lo, hi, threads);
+  return out;
 }
 
 }  // namespace
@@ -143,10 +157,7 @@ SmoothOverlap SmoothOverlap::Build(const VoxelBody& fixed, const VoxelBody& movi
     if (a[i]) s.near_distance_[i] = 0;
   std::vector<uint8_t> reached = a, scratch(a.size());
   for (int t = 1; t <= kMaxNearDistance; ++t) {
-    WindowAlongAxis<false>(reached, scratch, extent, 0, -1, 1, threads);
-    WindowAlongAxis<false>(scratch, reached, extent, 1, -1, 1, threads);
-    WindowAlongAxis<false>(reached, scratch, extent, 2, -1, 1, threads);
-    reached.swap(scratch);
+    Window<false>(reached, reached, scratch, extent, -1, 1, threads);
     const uint8_t tt = static_cast<uint8_t>(t);
     for (size_t i = 0; i < reached.size(); ++i)
       s.near_distance_[i] = reached[i] && s.near_distance_[i] > tt ? tt : s.near_distance_[i];
