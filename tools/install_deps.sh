@@ -9,8 +9,9 @@ packages=(
   build-essential cmake ninja-build pkg-config git python3
   # the fuzz targets (tests/fuzz: libFuzzer, AddressSanitizer, UBSan)
   clang libclang-rt-dev
-  # Python packages the tests use (reading our VTK exports back)
-  python3-vtk9
+  # Python packages the tests use (reading our VTK exports back: VTK's readers, and numpy, which
+  # tests/tools/vtk_read_export.py imports and python3-vtk9 only recommends)
+  python3-vtk9 python3-numpy
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
   # the design card: Bullet (double build), Eigen, FCL, libccd, OSMesa

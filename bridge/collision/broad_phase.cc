@@ -48,6 +48,10 @@ std::string CheckInputs(const VoxelBody& fixed, const VoxelBody& moving, const C
            std::to_string(moving.voxel_mm()) + " mm)";
   if (!(o.reach_vox >= 0) || !std::isfinite(o.reach_vox))
     return "reach_vox must be finite and ≥ 0, got " + FormatDouble(o.reach_vox);
+  if (!(o.reuse_along_mm >= 0) || !std::isfinite(o.reuse_along_mm))
+    return "reuse_along_mm must be finite and ≥ 0, got " + FormatDouble(o.reuse_along_mm);
+  if (o.reuse_along_mm > 0 && !(std::abs(o.reuse_along_F.norm() - 1) <= 1e-9))
+    return "reuse_along_F must be a unit vector when reuse_along_mm > 0";
   return "";
 }
 
@@ -72,16 +76,31 @@ struct BroadPhase::Impl {
 
   bool Reuses() const { return options.reuse_within_mm > 0 && !options.collect_pairs; }
 
-  // The farthest any point of the moving bounding box moves from X_FM_culled to X_FM (F frame, mm):
-  // the displacement is affine in the point, so its norm peaks at a corner.
+  // The farthest any point of the moving bounding box moves from X_FM_culled to X_FM (F frame, mm),
+  // less the part along the reuse segment ±reuse_along_mm·d (CullOptions::reuse_along_F): the
+  // distance from each corner's displacement to that segment. The displacement is affine in the
+  // point and the segment grown by a ball is convex, so a bound that holds at the 8 corners holds
+  // for every point of the box.
   double LargestMove_mm(const Eigen::Isometry3d& X_FM) const {
+    const Eigen::Vector3d& d = options.reuse_along_F;
+    const double along = options.reuse_along_mm;
     double largest = 0;
     for (int corner = 0; corner < 8; ++corner) {
       const Eigen::Vector3d sign((corner & 1) ? 1.0 : -1.0, (corner & 2) ? 1.0 : -1.0, (corner & 4) ? 1.0 : -1.0);
       const Eigen::Vector3d p_M = moving_bounds_M.centre_G_mm + sign.cwiseProduct(moving_bounds_M.half_extent_mm);
-      largest = std::max(largest, (X_FM * p_M - X_FM_culled * p_M).norm());
+      const Eigen::Vector3d move = X_FM * p_M - X_FM_culled * p_M;
+      const double a = std::clamp(move.dot(d), -along, along);  // the nearest point of the segment
+      largest = std::max(largest, (move - a * d).norm());
     }
     return largest;
+  }
+
+  // An F-frame box grown by the pad on every side and, along the reuse direction, by the segment
+  // ±reuse_along_mm·d (per axis |d_i|·reuse_along_mm: the box of the Minkowski sum).
+  Aabb Grown(const Aabb& box, double grown_pad_mm) const {
+    const double along = Reuses() ? options.reuse_along_mm : 0.0;
+    const Eigen::Array3d grow = grown_pad_mm + along * options.reuse_along_F.array().abs();
+    return {(box.min_mm.array() - grow).matrix(), (box.max_mm.array() + grow).matrix()};
   }
 
   bool Bypasses() const {
@@ -179,7 +198,7 @@ struct BroadPhase::Impl {
     // Whole-body test first (O(1)): every brick AABB lies inside the body AABB, so a miss here is a
     // miss for every pair and FCL has nothing to add. The moving trees are then left stale; they
     // are refitted in full at the next pose that needs them.
-    if (!TransformedAabb(moving_bounds_M, X_FM).Inflated(grown_pad_mm).Overlaps(fixed_bounds_F)) {
+    if (!Grown(TransformedAabb(moving_bounds_M, X_FM), grown_pad_mm).Overlaps(fixed_bounds_F)) {
       r.near = false;
       return r;
     }
@@ -188,7 +207,7 @@ struct BroadPhase::Impl {
       BrickObject& o = *moving_objects[i];
       const BrickBox& box = moving_boxes[i];
       o.setTransform(R, X_FM * box.centre_G_mm);
-      o.SetAabb(TransformedAabb(box, X_FM).Inflated(grown_pad_mm));
+      o.SetAabb(Grown(TransformedAabb(box, X_FM), grown_pad_mm));
     }
     moving_manager->update();  // refit (and rebalance when needed), not a rebuild
     fixed_manager->collide(moving_manager.get(), this, &Impl::Collect);

@@ -71,6 +71,13 @@ struct CullOptions {
   /// (the moved brick lies within its grown box), so the measures stay bitwise the same; only
   /// candidate_pairs and moving_voxels_kept count the grown cull. Ignored with collect_pairs.
   double reuse_within_mm = 0;
+  /// With reuse_within_mm > 0: a unit direction (F frame) along which the reuse reaches farther, by
+  /// reuse_along_mm each way (a V0 search presses the moving body along one direction: one FCL pass
+  /// serves its whole travel). The grown boxes also cover the segment ±reuse_along_mm·d, and a
+  /// result is reused while every point of the moving bounding box has moved by at most
+  /// reuse_within_mm from some point of that segment about where it was culled. Zero: no direction.
+  Eigen::Vector3d reuse_along_F = Eigen::Vector3d::Zero();
+  double reuse_along_mm = 0;
 };
 
 struct CullResult {

@@ -62,6 +62,16 @@ ContactModel::ContactModel(const Scene& s, int threads) : scene(s) {
 // 15.9 s at 1 voxel, 13.9 s at 2, 12.1–12.5 s at 4, 12.2 s at 8 (more bricks kept for the slab skip
 // to drop); the results are bitwise the same at any margin.
 constexpr double kCullReuseVox = 4.0;
+// Along the press direction that pass serves this many voxels each way (CullOptions::reuse_along_F):
+// a V0 search from a neighbouring pose's y travels about D (0.6–4 mm on Norm_01) along it. Measured
+// on the same scene (whole process, 2 threads, paired medians of 5): 4.13 s without, 4.09 s at 4
+// voxels, 4.07 s at 8, and noisy at 16; bitwise the same results at any reach.
+constexpr double kCullAlongVox = 8.0;
+
+// The press direction (the motion frame's vertical, world R_WN column 1) in the fixed grid frame.
+Eigen::Vector3d PressDirection_F(const Scene& scene) {
+  return (scene.fixed.grid().X_WG().linear().transpose() * scene.R_WN.col(1)).normalized();
+}
 
 struct ContactEvaluator::Impl {
   Impl(const ContactModel& m, const EvaluatorOptions& o)
@@ -70,7 +80,9 @@ struct ContactEvaluator::Impl {
         broad_phase(m.scene.fixed, m.scene.moving,
                     CullOptions{.enabled = o.cull,
                                 .reach_vox = m.reach_vox,
-                                .reuse_within_mm = kCullReuseVox * m.scene.fixed.voxel_mm()}),
+                                .reuse_within_mm = kCullReuseVox * m.scene.fixed.voxel_mm(),
+                                .reuse_along_F = PressDirection_F(m.scene),
+                                .reuse_along_mm = kCullAlongVox * m.scene.fixed.voxel_mm()}),
         bullet(BulletScene::Create(m.scene.fixed, m.scene.moving).value()) {}
 
   const ContactModel& model;

@@ -235,14 +235,20 @@ class NewtonSearch {
           if (clear > step_) next = current.s + clear, clear_jump = true;
         }
       }
+      // Ahead (towards more overlap) a Newton step is at most max_jump until the level is bracketed:
+      // on a thin slope (the first touch, a smoothed tail) it would leap far past the level.
+      // Backing off (V above the level) it is taken whole: V is non-decreasing, so wherever it
+      // lands it either stays above the level or brackets it; it is only held to maximum_mm.
       if (!hi && !clear_jump) next = std::min(next, current.s + max_jump);
-      if (!lo) next = std::max(next, current.s - max_jump);
       if (lo && hi && !(next > lo->s && next < hi->s)) {
         const double w = hi->s - lo->s;
         const double rf = lo->s + (level - lo->v) / (hi->v - lo->v) * w;
         next = std::clamp(rf, lo->s + 0.05 * w, hi->s - 0.05 * w);
       }
-      if (next < -maximum_) return LevelStatus::kBackedOffTooFar;
+      if (next < -maximum_) {
+        if (current.s <= -maximum_) return LevelStatus::kBackedOffTooFar;
+        next = -maximum_;  // still above the level there: backed off too far
+      }
       if (next > maximum_) return LevelStatus::kTooFarAhead;
       current = At(next);
     }
@@ -284,10 +290,10 @@ VolumeConstraintResult SolveVolumeConstraintNewton(const std::function<VolumeSam
   if (status != LevelStatus::kFound) return infeasible(status);
   const double level = options.noncontact_fraction * options.v0_mm3;
   // A quadratic V = a·s² through (contact.s, V0) with slope g there: V = level at s − 2V0/g·(1 − √ε).
+  // Taken whole (backing off, as in Solve), held to maximum_mm from the start.
   double back = contact.g > 0 ? 2 * contact.v / contact.g * (1 - std::sqrt(options.noncontact_fraction))
                               : std::abs(options.step_mm);
-  back = std::min(back, 4 * std::abs(options.step_mm));
-  if (contact.s - back < -options.maximum_mm) return infeasible(LevelStatus::kBackedOffTooFar);
+  back = std::min(back, contact.s + options.maximum_mm);
   Point noncontact;
   status = search.Solve(level, search.At(contact.s - back), &noncontact);
   if (status != LevelStatus::kFound) return infeasible(status);

@@ -71,10 +71,13 @@ struct VolumeSample {
 ///     voxel away). Where the slope is 0 (no contact), step by |step_mm| towards the level, or jump
 ///     by clear_travel(y) when given: a travel along the press direction over which V stays 0
 ///     (Bullet's brick sweep, bridge/collision/bullet_scene.h). Before a bracket exists a Newton step
-///     is at most 4·|step_mm|; once the level is bracketed, a step leaving the bracket becomes regula
-///     falsi within it.
+///     ahead (towards more overlap) is at most 4·|step_mm|, since a thin slope at first touch would
+///     send it far past the level; a step backing off (V above the level) is taken whole, since a
+///     non-decreasing V either stays above the level where it lands or brackets it. Once the level
+///     is bracketed, a step leaving the bracket becomes regula falsi within it. Every step stays
+///     within maximum_mm of y_start.
 ///  2. y_noncontact (V = ε·V0): from y_contact, the estimate of a quadratic V = a·s² through V0 with
-///     the slope there (Δ = 2·V0/slope·(1 − √ε)), then the same safeguarded Newton.
+///     the slope there (Δ = 2·V0/slope·(1 − √ε)), taken whole, then the same safeguarded Newton.
 /// Every point evaluated brackets both levels (V non-decreasing along the press direction).
 /// Infeasible as SolveVolumeConstraint: the overlap does not clear backing off maximum_mm, or the
 /// bodies never touch / V0 is not reached within maximum_mm (travel measured from y_start).

@@ -6,6 +6,11 @@
 // Single thread (the pool runs inline), FCL culling on, as `simulate --threads 1` runs.
 //
 // Arguments: scene (0 cube_over_sphere, 1 ellipsoid_in_track), method (0 thesis, 1 robust).
+//
+// Real bones: with JOINTSYNTH_DATA set (the data folder), BM_Real* time the same pieces on
+// scenes/bench/jma_norm01_roll16.toml (Norm_01, robust) at 1 and 2 threads, as `simulate --threads T`
+// runs a lone evaluation: the pool's team on the evaluator's bricks and bins. Without it they are
+// not registered.
 // The pose for Area/Overlap/gradient is the first step's initial pose with y solved for V0; the
 // Evaluate benchmark starts the V0 search at the scene's initial y, as the first step does.
 //
@@ -163,6 +168,63 @@ void Args(benchmark::internal::Benchmark* b) {
   b->Unit(benchmark::kMillisecond);
 }
 
+// The real-bone case: the first step's pose at the scanned y, and with y solved for V0.
+Case& GetRealCase() {
+  static Case c = [] {
+    const std::string file = std::string(JOINTSYNTH_SOURCE_DIR) + "/scenes/bench/jma_norm01_roll16.toml";
+    Expected<Scene> loaded = LoadScene(file);
+    if (!loaded.ok()) {
+      std::fprintf(stderr, "sim_bench: %s\n", loaded.error().ToString().c_str());
+      std::abort();
+    }
+    Case r;
+    r.scene = std::make_unique<Scene>(std::move(loaded).value());
+    r.model = std::make_unique<ContactModel>(*r.scene, 2);
+    const MotionSpec& motion = r.scene->spec.motion;
+    r.start = motion.initial;
+    r.start[static_cast<int>(motion.step)] = motion.from;
+    ContactEvaluator evaluator(*r.model);
+    const PoseMeasures m = evaluator.Evaluate(r.start);
+    if (!m.feasible) {
+      std::fprintf(stderr, "sim_bench: %s: the first step's initial pose is infeasible: %s\n", file.c_str(),
+                   m.reason.c_str());
+      std::abort();
+    }
+    r.solved = m.pose;
+    return r;
+  }();
+  return c;
+}
+
+// One V0-solved evaluation from the scanned y (a batch of one pose: every worker on its bricks).
+void BM_RealEvaluate(benchmark::State& state) {
+  Case& c = GetRealCase();
+  EvaluatorPool pool(*c.model, static_cast<int>(state.range(0)));
+  int overlaps = 0;
+  for (auto _ : state) {
+    const std::vector<PoseMeasures> m = pool.Evaluate({c.start});
+    overlaps = m[0].overlap_evaluations;
+    benchmark::DoNotOptimize(m.data());
+  }
+  state.counters["overlaps"] = overlaps;
+}
+
+// The pieces of that evaluation at the solved pose, on the pool's team.
+template <bool kArea>
+void BM_RealPiece(benchmark::State& state) {
+  Case& c = GetRealCase();
+  const int threads = static_cast<int>(state.range(0));
+  ContactEvaluator evaluator(*c.model);
+  std::unique_ptr<WorkerTeam> team = threads > 1 ? std::make_unique<WorkerTeam>(threads) : nullptr;
+  evaluator.set_team(team.get());
+  double value = 0;
+  for (auto _ : state) {
+    value = kArea ? evaluator.Area_mm2(c.solved) : evaluator.Overlap_mm3(c.solved);
+    benchmark::DoNotOptimize(value);
+  }
+  state.counters[kArea ? "area_mm2" : "volume_mm3"] = value;
+}
+
 BENCHMARK(BM_Evaluate)->Apply(Args);
 BENCHMARK(BM_Area)->Apply(Args);
 BENCHMARK(BM_Overlap)->Apply(Args);
@@ -172,4 +234,18 @@ BENCHMARK(BM_PathStep)->Apply(Args);
 }  // namespace
 }  // namespace jointsynth
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  if (std::getenv("JOINTSYNTH_DATA")) {
+    using namespace jointsynth;
+    for (int threads : {1, 2}) {
+      benchmark::RegisterBenchmark("BM_RealEvaluate", BM_RealEvaluate)->Arg(threads)->Unit(benchmark::kMillisecond);
+      benchmark::RegisterBenchmark("BM_RealOverlap", BM_RealPiece<false>)->Arg(threads)->Unit(benchmark::kMillisecond);
+      benchmark::RegisterBenchmark("BM_RealArea", BM_RealPiece<true>)->Arg(threads)->Unit(benchmark::kMillisecond);
+    }
+  }
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

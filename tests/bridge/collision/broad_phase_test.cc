@@ -185,6 +185,70 @@ TEST(BroadPhaseTest, ReusedCullKeepsEveryExactBrickAlongAWalk) {
   }
 }
 
+// Reuse along a direction (CullOptions::reuse_along_F, as a V0 search presses): a walk of presses of
+// up to ±1.5 voxels along an oblique direction d, each with a lateral jitter of up to 0.2 voxel and
+// 0.005 rad. With reuse_within_mm = h and reuse_along_mm = 6h every returned mask keeps every brick
+// the exact cull keeps, the brute-force check finds no culled voxel within reach, the overlap is
+// bitwise the unculled one, and the walk reuses more often than with the isotropic margin alone.
+TEST(BroadPhaseTest, CullReusedAlongThePressDirectionKeepsEveryExactBrick) {
+  std::mt19937_64 rng(47);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (const CullScene& scene : Scenes()) {
+    if (!scene.expect_partial_culling) continue;
+    SCOPED_TRACE(scene.name);
+    const double h = scene.fixed.voxel_mm();
+    const Eigen::Vector3d d_W = Eigen::Vector3d(0.3, -1.0, 0.2).normalized();
+    CullOptions exact_options = AlwaysCull();
+    exact_options.collect_pairs = false;
+    CullOptions isotropic_options = exact_options;
+    isotropic_options.reuse_within_mm = h;
+    CullOptions along_options = isotropic_options;
+    along_options.reuse_along_F = scene.fixed.grid().X_WG().linear().transpose() * d_W;
+    along_options.reuse_along_mm = 6 * h;
+    BroadPhase exact(scene.fixed, scene.moving, exact_options);
+    BroadPhase isotropic(scene.fixed, scene.moving, isotropic_options);
+    BroadPhase along(scene.fixed, scene.moving, along_options);
+    Eigen::Isometry3d X_WM = scene.moving.grid().X_WG();
+    int reused_along = 0, reused_isotropic = 0;
+    std::vector<uint8_t> previous_along, previous_isotropic;
+    for (int step = 0; step < 60; ++step) {
+      Eigen::Isometry3d move = Eigen::Isometry3d::Identity();
+      move.linear() = Eigen::AngleAxisd(0.005 * u(rng), Eigen::Vector3d(u(rng), 1, u(rng)).normalized()).toRotationMatrix();
+      move.translation() = scene.pivot_W_mm - move.linear() * scene.pivot_W_mm + 1.5 * h * u(rng) * d_W +
+                           0.2 * h * Eigen::Vector3d(u(rng), u(rng), u(rng));
+      X_WM = move * X_WM;
+      const std::vector<uint8_t> exact_mask = exact.Update(X_WM).moving_brick_mask;
+      const CullResult& r = along.Update(X_WM);
+      ASSERT_EQ(r.moving_brick_mask.size(), exact_mask.size());
+      for (size_t b = 0; b < exact_mask.size(); ++b) ASSERT_GE(r.moving_brick_mask[b], exact_mask[b]) << step;
+      const Eigen::Isometry3d X_FM = FixedFromMoving(scene.fixed, X_WM);
+      EXPECT_EQ(ViolationsInCulledBricks(scene.moving, r.moving_brick_mask, scene.fixed, X_FM, 1.0), 0) << step;
+      const double all = ComputeOverlapVolume(scene.fixed, scene.moving, X_FM).volume_mm3;
+      const double culled = ComputeOverlapVolume(scene.fixed, scene.moving, X_FM, r.moving_brick_mask).volume_mm3;
+      ASSERT_EQ(std::bit_cast<uint64_t>(all), std::bit_cast<uint64_t>(culled)) << step;
+      if (r.moving_brick_mask == previous_along) ++reused_along;
+      previous_along = r.moving_brick_mask;
+      const std::vector<uint8_t>& iso_mask = isotropic.Update(X_WM).moving_brick_mask;
+      if (iso_mask == previous_isotropic) ++reused_isotropic;
+      previous_isotropic = iso_mask;
+    }
+    EXPECT_GT(reused_along, reused_isotropic);
+  }
+}
+
+// The direction must be a unit vector when the reach along it is used.
+TEST(BroadPhaseTest, CullReuseAlongANonUnitDirectionIsAnError) {
+  const CullScene& scene = Scenes().front();
+  CullOptions options = AlwaysCull();
+  options.reuse_within_mm = 1;
+  options.reuse_along_mm = 2;
+  options.reuse_along_F = Eigen::Vector3d(0, 2, 0);
+  const Expected<BroadPhase> made = BroadPhase::Create(scene.fixed, scene.moving, options);
+  ASSERT_FALSE(made.ok());
+  EXPECT_NE(made.error().ToString().find("reuse_along_F must be a unit vector"), std::string::npos)
+      << made.error().ToString();
+}
+
 // The masks and pair list agree with an O(n·m) scan over all brick pairs with the same boxes
 // (independent of FCL's trees), and the incremental refit gives what a fresh BroadPhase gives.
 TEST(BroadPhaseTest, PairsMatchAllPairsScanAndFreshBuild) {

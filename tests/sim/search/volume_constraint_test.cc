@@ -2,7 +2,9 @@
 // Table 2 kernel, DESIGN §3) and on the worked example of DESIGN §6.
 #include "sim/search/volume_constraint.h"
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -193,6 +195,38 @@ TEST(VolumeConstraintNewton, MeetsTheToleranceOnAnalyticModelsWithFewerEvaluatio
     EXPECT_NEAR(std::exp(-r.y_contact_mm), 39.0, 1e-5 * 39.0) << start;
     EXPECT_NEAR(r.D_mm, std::log(10.0), 1e-5) << start;
   }
+}
+
+// Backing off, a Newton step is taken whole (V is non-decreasing, so it cannot skip a level it has
+// not bracketed): from 6 mm past contact on V = c·(y₀ − y)² the contact level is met in fewer than the
+// 6 evaluations that steps of at most 4·|step_mm| = 1 mm would need to travel back, and the
+// noncontact level 3 mm above it (more than 1 mm) by the quadratic estimate alone, at its first
+// evaluation.
+TEST(VolumeConstraintNewton, BacksOffByWholeNewtonStepsFromADeepStart) {
+  VolumeConstraintOptions options;
+  options.v0_mm3 = 39.0;
+  options.step_mm = -0.25;
+  options.maximum_mm = 20;
+  options.noncontact_fraction = 0.1;
+  options.volume_tolerance = 1e-5;
+  const double y0 = 1.3, c = 2.0;
+  const auto V = [&](double y) { return y < y0 ? c * (y0 - y) * (y0 - y) : 0.0; };
+  std::vector<double> ys;
+  const auto sample = [&](double y) {
+    ys.push_back(y);
+    return VolumeSample{V(y), y < y0 ? -2 * c * (y0 - y) : 0.0};
+  };
+  const double y_c = y0 - std::sqrt(39.0 / c), y_n = y0 - std::sqrt(3.9 / c);
+  ASSERT_GT(y_n - y_c, 4 * std::abs(options.step_mm));
+  const VolumeConstraintResult r = SolveVolumeConstraintNewton(sample, y_c - 6.0, options);
+  ASSERT_TRUE(r.feasible) << r.reason;
+  EXPECT_NEAR(r.D_mm, y_n - y_c, 1e-5);
+  const auto contact = std::find_if(ys.begin(), ys.end(), [&](double y) { return std::abs(V(y) - 39.0) <= 39e-5; });
+  ASSERT_NE(contact, ys.end());
+  EXPECT_LT(contact - ys.begin() + 1, 6);
+  ASSERT_NE(contact + 1, ys.end());
+  EXPECT_NEAR(V(*(contact + 1)), 3.9, 3.9e-5);
+  EXPECT_EQ(*(contact + 1), r.y_noncontact_mm);
 }
 
 TEST(VolumeConstraintNewton, InfeasibleCasesAreFlaggedResults) {
