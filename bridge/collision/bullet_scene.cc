@@ -232,6 +232,32 @@ std::vector<BrickPair> BulletScene::NearBrickPairs(double margin_mm) {
   return pairs;
 }
 
+bool BulletScene::AnyNearBrickPair(double margin_mm) {
+  JOINTSYNTH_DEMAND(margin_mm >= 0);
+  impl_->RefreshMovingTree(margin_mm);
+  const btDbvtNode* fixed_root = impl_->fixed_tree->m_root;
+  const btDbvtNode* moving_root = impl_->moving_tree->m_root;
+  if (!fixed_root || !moving_root) return false;
+  // btDbvt::collideTT's descent (both children of an internal node against the other side), with
+  // a stack of node pairs, returning at the first overlapping leaf pair.
+  std::vector<std::pair<const btDbvtNode*, const btDbvtNode*>> stack{{fixed_root, moving_root}};
+  while (!stack.empty()) {
+    const auto [a, b] = stack.back();
+    stack.pop_back();
+    if (!Intersect(a->volume, b->volume)) continue;
+    if (a->isleaf() && b->isleaf()) return true;
+    if (a->isinternal() && b->isinternal()) {
+      for (const btDbvtNode* ca : a->childs)
+        for (const btDbvtNode* cb : b->childs) stack.push_back({ca, cb});
+    } else if (a->isinternal()) {
+      for (const btDbvtNode* ca : a->childs) stack.push_back({ca, b});
+    } else {
+      for (const btDbvtNode* cb : b->childs) stack.push_back({a, cb});
+    }
+  }
+  return false;
+}
+
 double BulletScene::AabbGapAlong_mm(const Eigen::Vector3d& direction_W) const {
   const double n = direction_W.norm();
   JOINTSYNTH_DEMAND(n > 0 && std::isfinite(n));
@@ -261,7 +287,7 @@ double BulletScene::FirstBrickContactAlong_mm(const Eigen::Vector3d& direction_W
   impl_->last_swept = 0;
   // Already touching (the brick trees' AABBs, grown by the margin, meet): travel 0. This also keeps
   // the sweep from starting inside a fixed box, which a convex cast need not report.
-  if (!NearBrickPairs(margin_mm).empty()) return 0.0;
+  if (AnyNearBrickPair(margin_mm)) return 0.0;
   for (const BrickBox& box : moving.boxes) {
     const Aabb start = TransformedAabb(box, impl_->X_WM).Inflated(margin_mm);
     Aabb swept = start;

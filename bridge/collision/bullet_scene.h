@@ -66,6 +66,10 @@ class BulletScene {
   /// tree. Sorted by (fixed_brick, moving_brick). With margin_mm = reach_vox·h and a fixed grid
   /// whose X_WG is a pure translation, this is the same set as BroadPhase's candidate pairs.
   std::vector<BrickPair> NearBrickPairs(double margin_mm);
+  /// !NearBrickPairs(margin_mm).empty(), without listing the pairs: the same tree-against-tree
+  /// descent, stopped at the first overlapping leaf pair (a leaf pair overlaps only where all its
+  /// ancestors' volumes do, since each contains its children, so the answer is the same).
+  bool AnyNearBrickPair(double margin_mm);
 
   /// Separation hint for the contact search's bracket, along a world direction d (any length > 0;
   /// it is normalised): gap_mm = min over the moving AABB of d̂·p − max over the fixed AABB of d̂·p.
@@ -81,8 +85,9 @@ class BulletScene {
   /// along d̂ against the fixed compound (whose children sit in a dynamic AABB tree). Only bricks
   /// whose swept AABB meets some fixed brick box (the brick-level btDbvt) are swept. Returns the
   /// smallest travel at which a grown moving box touches a fixed box, or max_travel_mm when none
-  /// does within it; 0 when one already touches (the grown brick AABBs of NearBrickPairs meet). For every travel below it the moving body
-  /// translated by s·d̂ keeps each grown brick box apart from every fixed brick box, so a measure
+  /// does within it; 0 when one already touches (the grown brick AABBs of NearBrickPairs meet:
+  /// AnyNearBrickPair). For every travel below it the moving body translated by s·d̂ keeps each
+  /// grown brick box apart from every fixed brick box, so a measure
   /// whose reach is margin_mm (from the moving voxels' cubes to fixed voxel centres) is 0 there.
   double FirstBrickContactAlong_mm(const Eigen::Vector3d& direction_W, double margin_mm, double max_travel_mm);
   /// Moving bricks swept by the last FirstBrickContactAlong_mm.

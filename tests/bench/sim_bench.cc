@@ -11,6 +11,8 @@
 // scenes/bench/jma_norm01_roll16.toml (Norm_01, robust) at 1 and 2 threads, as `simulate --threads T`
 // runs a lone evaluation: the pool's team on the evaluator's bricks and bins. Without it they are
 // not registered.
+//
+//   JOINTSYNTH_DATA=../shared/data build/tests/bench/sim_bench --benchmark_filter=Real
 // The pose for Area/Overlap/gradient is the first step's initial pose with y solved for V0; the
 // Evaluate benchmark starts the V0 search at the scene's initial y, as the first step does.
 //
@@ -196,13 +198,18 @@ Case& GetRealCase() {
   return c;
 }
 
-// One V0-solved evaluation from the scanned y (a batch of one pose: every worker on its bricks).
+// One V0-solved evaluation (a batch of one pose: every worker on its bricks), from the first step's
+// pose at the scanned y (kFirstStep) or from the scene's initial pose (kInitial, as `jointsynth bench`
+// times it: the bodies apart there, so the search presses from V = 0).
+enum RealStart { kFirstStep, kInitial };
+template <RealStart kStart>
 void BM_RealEvaluate(benchmark::State& state) {
   Case& c = GetRealCase();
   EvaluatorPool pool(*c.model, static_cast<int>(state.range(0)));
+  const PoseVector start = kStart == kFirstStep ? c.start : c.scene->spec.motion.initial;
   int overlaps = 0;
   for (auto _ : state) {
-    const std::vector<PoseMeasures> m = pool.Evaluate({c.start});
+    const std::vector<PoseMeasures> m = pool.Evaluate({start});
     overlaps = m[0].overlap_evaluations;
     benchmark::DoNotOptimize(m.data());
   }
@@ -238,7 +245,10 @@ int main(int argc, char** argv) {
   if (std::getenv("JOINTSYNTH_DATA")) {
     using namespace jointsynth;
     for (int threads : {1, 2}) {
-      benchmark::RegisterBenchmark("BM_RealEvaluate", BM_RealEvaluate)->Arg(threads)->Unit(benchmark::kMillisecond);
+      benchmark::RegisterBenchmark("BM_RealEvaluate", BM_RealEvaluate<kFirstStep>)->Arg(threads)->Unit(benchmark::kMillisecond);
+      benchmark::RegisterBenchmark("BM_RealEvaluateFromInitial", BM_RealEvaluate<kInitial>)
+          ->Arg(threads)
+          ->Unit(benchmark::kMillisecond);
       benchmark::RegisterBenchmark("BM_RealOverlap", BM_RealPiece<false>)->Arg(threads)->Unit(benchmark::kMillisecond);
       benchmark::RegisterBenchmark("BM_RealArea", BM_RealPiece<true>)->Arg(threads)->Unit(benchmark::kMillisecond);
     }

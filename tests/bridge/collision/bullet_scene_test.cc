@@ -158,7 +158,8 @@ TEST(BulletSceneTest, BrickSweepFindsTheFirstBrickContact) {
 }
 
 // Bullet and FCL agree: with the same pose and the same inflation (margin = reach·h on the moving
-// bricks), Bullet's brick trees report exactly the candidate pairs of BroadPhase, so both say the
+// bricks), Bullet's brick trees report exactly the candidate pairs of BroadPhase (and
+// AnyNearBrickPair says whether there is one), so both say the
 // bodies are near at the same poses; and Bullet's coarser body-level test is never "far" when FCL
 // says "near" (brick boxes lie inside the body boxes). The fixed grids here are translated only, so
 // world and fixed-frame AABBs are the same boxes.
@@ -183,6 +184,7 @@ TEST(BulletSceneTest, BulletAndFclAgreeOnNearPairs) {
         const CullResult& r = fcl.Update(X_WM);
         const std::vector<BrickPair> bullet_pairs = bullet.NearBrickPairs(margin_mm);
         EXPECT_EQ(bullet_pairs, r.pairs) << "trial " << trial;
+        EXPECT_EQ(bullet.AnyNearBrickPair(margin_mm), !bullet_pairs.empty()) << "trial " << trial;
         EXPECT_EQ(!bullet_pairs.empty(), r.near);
         if (r.near) {
           EXPECT_TRUE(bullet.BodiesNear(margin_mm));
