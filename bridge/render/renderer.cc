@@ -23,8 +23,105 @@
 #include <limits>
 #include <numbers>
 
+#include "bridge/render/shared_library.h"
+
 namespace jointsynth {
 namespace {
+
+// OSMesa and the OpenGL entry points this file calls, resolved from libOSMesa on the first
+// Renderer::Create (bridge/render/shared_library.h: linked normally, OSMesa and the LLVM it pulls in
+// cost every process 52 ms at start-up, rendering or not). The drawing code calls them as
+// osmesa->glClear(…): the header's declarations are only used for their types.
+#define JOINTSYNTH_OSMESA_FUNCTIONS(X) \
+  X(OSMesaCreateContextAttribs) \
+  X(OSMesaDestroyContext) \
+  X(OSMesaMakeCurrent) \
+  X(glActiveTexture) \
+  X(glAttachShader) \
+  X(glBindBuffer) \
+  X(glBindFramebuffer) \
+  X(glBindRenderbuffer) \
+  X(glBindTexture) \
+  X(glBindVertexArray) \
+  X(glBlendFuncSeparate) \
+  X(glBlitFramebuffer) \
+  X(glBufferData) \
+  X(glCheckFramebufferStatus) \
+  X(glClear) \
+  X(glClearColor) \
+  X(glClearDepth) \
+  X(glColorMask) \
+  X(glCompileShader) \
+  X(glCreateProgram) \
+  X(glCreateShader) \
+  X(glDeleteBuffers) \
+  X(glDeleteFramebuffers) \
+  X(glDeleteProgram) \
+  X(glDeleteRenderbuffers) \
+  X(glDeleteShader) \
+  X(glDeleteTextures) \
+  X(glDeleteVertexArrays) \
+  X(glDepthFunc) \
+  X(glDepthMask) \
+  X(glDisable) \
+  X(glDrawElements) \
+  X(glEnable) \
+  X(glEnableVertexAttribArray) \
+  X(glFramebufferRenderbuffer) \
+  X(glGenBuffers) \
+  X(glGenFramebuffers) \
+  X(glGenRenderbuffers) \
+  X(glGenTextures) \
+  X(glGenVertexArrays) \
+  X(glGetError) \
+  X(glGetIntegerv) \
+  X(glGetProgramiv) \
+  X(glGetShaderInfoLog) \
+  X(glGetShaderiv) \
+  X(glGetUniformLocation) \
+  X(glLinkProgram) \
+  X(glPixelStorei) \
+  X(glReadPixels) \
+  X(glRenderbufferStorageMultisample) \
+  X(glShaderSource) \
+  X(glTexBuffer) \
+  X(glUniform1i) \
+  X(glUniform3f) \
+  X(glUniform4f) \
+  X(glUniformMatrix3fv) \
+  X(glUniformMatrix4fv) \
+  X(glUseProgram) \
+  X(glVertexAttribPointer) \
+  X(glViewport)
+
+struct OsmesaApi {
+#define JOINTSYNTH_DECLARE(f) decltype(&::f) f = nullptr;
+  JOINTSYNTH_OSMESA_FUNCTIONS(JOINTSYNTH_DECLARE)
+#undef JOINTSYNTH_DECLARE
+};
+
+const OsmesaApi* osmesa = nullptr;  // set once, by LoadOsmesa, before any call through it
+
+// Loads libOSMesa and every entry point once per process (thread-safe: a function-local static).
+Expected<const OsmesaApi*> LoadOsmesa() {
+  static const Expected<const OsmesaApi*> loaded = []() -> Expected<const OsmesaApi*> {
+    static OsmesaApi api;
+    Expected<void*> handle = OpenSharedLibrary(JOINTSYNTH_OSMESA_SONAME, "the renderer (OSMesa)");
+    if (!handle.ok()) return handle.error();
+#define JOINTSYNTH_RESOLVE(f)                                                        \
+  {                                                                                  \
+    Expected<void*> symbol = FindSymbol(*handle, #f, JOINTSYNTH_OSMESA_SONAME);      \
+    if (!symbol.ok()) return symbol.error();                                         \
+    api.f = reinterpret_cast<decltype(&::f)>(*symbol);                               \
+  }
+    JOINTSYNTH_OSMESA_FUNCTIONS(JOINTSYNTH_RESOLVE)
+#undef JOINTSYNTH_RESOLVE
+    osmesa = &api;
+    return &api;
+  }();
+  return loaded;
+}
+
 
 constexpr const char* kVertexShader = R"(#version 330 core
 layout(location = 0) in vec3 position_B;
@@ -97,14 +194,14 @@ Expected<Basis> Orthonormalise(const AnatomicalFrame& frame) {
 Eigen::Matrix4f ToFloat(const Eigen::Matrix4d& m) { return m.cast<float>(); }
 
 GLuint CompileShader(GLenum type, const char* source, std::string& log) {
-  const GLuint shader = glCreateShader(type);
-  glShaderSource(shader, 1, &source, nullptr);
-  glCompileShader(shader);
+  const GLuint shader = osmesa->glCreateShader(type);
+  osmesa->glShaderSource(shader, 1, &source, nullptr);
+  osmesa->glCompileShader(shader);
   GLint ok = 0;
-  glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
+  osmesa->glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
   if (!ok) {
     char buffer[2048] = {};
-    glGetShaderInfoLog(shader, sizeof buffer, nullptr, buffer);
+    osmesa->glGetShaderInfoLog(shader, sizeof buffer, nullptr, buffer);
     log = buffer;
   }
   return ok ? shader : 0;
@@ -346,25 +443,25 @@ struct Renderer::Impl {
   Expected<RgbaImage> ReadBack();
 
   bool MakeCurrent() {
-    return OSMesaMakeCurrent(context, osmesa_buffer.data(), GL_UNSIGNED_BYTE, width, height);
+    return osmesa->OSMesaMakeCurrent(context, osmesa_buffer.data(), GL_UNSIGNED_BYTE, width, height);
   }
   ~Impl() {
     if (!context) return;
     if (MakeCurrent()) {
-      if (!buffers.empty()) glDeleteBuffers(static_cast<GLsizei>(buffers.size()), buffers.data());
-      if (!textures.empty()) glDeleteTextures(static_cast<GLsizei>(textures.size()), textures.data());
-      glDeleteVertexArrays(1, &vao);
-      glDeleteProgram(program);
-      glDeleteFramebuffers(1, &fbo);
-      glDeleteRenderbuffers(1, &colour);
-      glDeleteRenderbuffers(1, &depth);
+      if (!buffers.empty()) osmesa->glDeleteBuffers(static_cast<GLsizei>(buffers.size()), buffers.data());
+      if (!textures.empty()) osmesa->glDeleteTextures(static_cast<GLsizei>(textures.size()), textures.data());
+      osmesa->glDeleteVertexArrays(1, &vao);
+      osmesa->glDeleteProgram(program);
+      osmesa->glDeleteFramebuffers(1, &fbo);
+      osmesa->glDeleteRenderbuffers(1, &colour);
+      osmesa->glDeleteRenderbuffers(1, &depth);
       if (ms_fbo) {
-        glDeleteFramebuffers(1, &ms_fbo);
-        glDeleteRenderbuffers(1, &ms_colour);
-        glDeleteRenderbuffers(1, &ms_depth);
+        osmesa->glDeleteFramebuffers(1, &ms_fbo);
+        osmesa->glDeleteRenderbuffers(1, &ms_colour);
+        osmesa->glDeleteRenderbuffers(1, &ms_depth);
       }
     }
-    OSMesaDestroyContext(context);
+    osmesa->OSMesaDestroyContext(context);
   }
 };
 
@@ -378,15 +475,16 @@ Expected<std::unique_ptr<Renderer>> Renderer::Create(int width, int height, int 
     return Error{"", 0, "size", "expected an image size within 1..8192 × 1..8192, got " + std::to_string(width) +
                                     "x" + std::to_string(height)};
   JOINTSYNTH_DEMAND(msaa_samples >= 0);
+  if (Expected<const OsmesaApi*> api = LoadOsmesa(); !api.ok()) return api.error();
   auto impl = std::make_unique<Impl>();
   impl->width = width;
   impl->height = height;
   const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 24, OSMESA_STENCIL_BITS, 0,
                          OSMESA_PROFILE, OSMESA_CORE_PROFILE, OSMESA_CONTEXT_MAJOR_VERSION, 3,
                          OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
-  impl->context = OSMesaCreateContextAttribs(attribs, nullptr);
+  impl->context = osmesa->OSMesaCreateContextAttribs(attribs, nullptr);
   if (!impl->context)
-    return Error{"", 0, "renderer", "OSMesa could not create an OpenGL 3.3 core context (is libOSMesa linked before any libGL?)"};
+    return Error{"", 0, "renderer", "OSMesa could not create an OpenGL 3.3 core context"};
   impl->osmesa_buffer.assign(static_cast<size_t>(width) * height * 4, 0);
   if (!impl->MakeCurrent()) return Error{"", 0, "renderer", "OSMesaMakeCurrent failed"};
 
@@ -394,48 +492,48 @@ Expected<std::unique_ptr<Renderer>> Renderer::Create(int width, int height, int 
   const GLuint vs = CompileShader(GL_VERTEX_SHADER, kVertexShader, log);
   const GLuint fs = vs ? CompileShader(GL_FRAGMENT_SHADER, kFragmentShader, log) : 0;
   if (!vs || !fs) return Error{"", 0, "renderer", "shader compilation failed: " + log};
-  impl->program = glCreateProgram();
-  glAttachShader(impl->program, vs);
-  glAttachShader(impl->program, fs);
-  glLinkProgram(impl->program);
-  glDeleteShader(vs);
-  glDeleteShader(fs);
+  impl->program = osmesa->glCreateProgram();
+  osmesa->glAttachShader(impl->program, vs);
+  osmesa->glAttachShader(impl->program, fs);
+  osmesa->glLinkProgram(impl->program);
+  osmesa->glDeleteShader(vs);
+  osmesa->glDeleteShader(fs);
   GLint linked = 0;
-  glGetProgramiv(impl->program, GL_LINK_STATUS, &linked);
+  osmesa->glGetProgramiv(impl->program, GL_LINK_STATUS, &linked);
   if (!linked) return Error{"", 0, "renderer", "shader link failed"};
   const GLuint prog = impl->program;
-  impl->u_X_EB = glGetUniformLocation(prog, "X_EB");
-  impl->u_R_EB = glGetUniformLocation(prog, "R_EB");
-  impl->u_projection = glGetUniformLocation(prog, "projection");
-  impl->u_base = glGetUniformLocation(prog, "base_rgba");
-  impl->u_highlight = glGetUniformLocation(prog, "highlight_rgb");
-  impl->u_lighting = glGetUniformLocation(prog, "lighting");
-  impl->u_ortho = glGetUniformLocation(prog, "orthographic");
-  impl->u_flags = glGetUniformLocation(prog, "highlight_flags");
-  impl->u_has_highlight = glGetUniformLocation(prog, "has_highlight");
-  glGenVertexArrays(1, &impl->vao);
+  impl->u_X_EB = osmesa->glGetUniformLocation(prog, "X_EB");
+  impl->u_R_EB = osmesa->glGetUniformLocation(prog, "R_EB");
+  impl->u_projection = osmesa->glGetUniformLocation(prog, "projection");
+  impl->u_base = osmesa->glGetUniformLocation(prog, "base_rgba");
+  impl->u_highlight = osmesa->glGetUniformLocation(prog, "highlight_rgb");
+  impl->u_lighting = osmesa->glGetUniformLocation(prog, "lighting");
+  impl->u_ortho = osmesa->glGetUniformLocation(prog, "orthographic");
+  impl->u_flags = osmesa->glGetUniformLocation(prog, "highlight_flags");
+  impl->u_has_highlight = osmesa->glGetUniformLocation(prog, "has_highlight");
+  osmesa->glGenVertexArrays(1, &impl->vao);
 
   GLint max_samples = 0;
-  glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
+  osmesa->glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
   impl->samples = std::min(msaa_samples, static_cast<int>(max_samples));
   const auto make_target = [&](GLuint& fbo, GLuint& colour, GLuint& depth, int samples) {
-    glGenFramebuffers(1, &fbo);
-    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
-    glGenRenderbuffers(1, &colour);
-    glBindRenderbuffer(GL_RENDERBUFFER, colour);
-    glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, GL_RGBA8, width, height);
-    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, colour);
-    glGenRenderbuffers(1, &depth);
-    glBindRenderbuffer(GL_RENDERBUFFER, depth);
-    glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, GL_DEPTH_COMPONENT24, width, height);
-    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
-    return glCheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE;
+    osmesa->glGenFramebuffers(1, &fbo);
+    osmesa->glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+    osmesa->glGenRenderbuffers(1, &colour);
+    osmesa->glBindRenderbuffer(GL_RENDERBUFFER, colour);
+    osmesa->glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, GL_RGBA8, width, height);
+    osmesa->glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, colour);
+    osmesa->glGenRenderbuffers(1, &depth);
+    osmesa->glBindRenderbuffer(GL_RENDERBUFFER, depth);
+    osmesa->glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, GL_DEPTH_COMPONENT24, width, height);
+    osmesa->glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
+    return osmesa->glCheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE;
   };
   if (!make_target(impl->fbo, impl->colour, impl->depth, 0))
     return Error{"", 0, "renderer", "could not create a framebuffer of that size"};
   if (impl->samples > 0 && !make_target(impl->ms_fbo, impl->ms_colour, impl->ms_depth, impl->samples))
     return Error{"", 0, "renderer", "could not create a multisampled framebuffer"};
-  if (glGetError() != GL_NO_ERROR) return Error{"", 0, "renderer", "OpenGL error while setting up"};
+  if (osmesa->glGetError() != GL_NO_ERROR) return Error{"", 0, "renderer", "OpenGL error while setting up"};
   return std::unique_ptr<Renderer>(new Renderer(std::move(impl)));
 }
 
@@ -517,30 +615,30 @@ std::vector<size_t> DrawOrder(std::span<const RenderBody> bodies, const Camera& 
 }  // namespace
 
 void Renderer::Impl::BeginFrame(const RenderOptions& options, const Camera& cam) {
-  glBindFramebuffer(GL_FRAMEBUFFER, samples > 0 ? ms_fbo : fbo);
-  glViewport(0, 0, width, height);
-  glClearColor(options.background[0], options.background[1], options.background[2], 1.0f);
-  glClearDepth(1.0);
-  glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
-  glDepthMask(GL_TRUE);
-  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-  glEnable(GL_DEPTH_TEST);
-  glDisable(GL_CULL_FACE);
-  glUseProgram(program);
-  glBindVertexArray(vao);
+  osmesa->glBindFramebuffer(GL_FRAMEBUFFER, samples > 0 ? ms_fbo : fbo);
+  osmesa->glViewport(0, 0, width, height);
+  osmesa->glClearColor(options.background[0], options.background[1], options.background[2], 1.0f);
+  osmesa->glClearDepth(1.0);
+  osmesa->glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+  osmesa->glDepthMask(GL_TRUE);
+  osmesa->glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  osmesa->glEnable(GL_DEPTH_TEST);
+  osmesa->glDisable(GL_CULL_FACE);
+  osmesa->glUseProgram(program);
+  osmesa->glBindVertexArray(vao);
   const Eigen::Matrix4f Pf = ToFloat(ProjectionMatrix(cam));
-  glUniformMatrix4fv(u_projection, 1, GL_FALSE, Pf.data());  // Eigen is column-major, as GL
-  glUniform1i(u_lighting, options.lighting ? 1 : 0);
-  glUniform1i(u_ortho, cam.projection == Projection::kOrthographic ? 1 : 0);
-  glUniform1i(u_flags, 0);  // texture unit 0
+  osmesa->glUniformMatrix4fv(u_projection, 1, GL_FALSE, Pf.data());  // Eigen is column-major, as GL
+  osmesa->glUniform1i(u_lighting, options.lighting ? 1 : 0);
+  osmesa->glUniform1i(u_ortho, cam.projection == Projection::kOrthographic ? 1 : 0);
+  osmesa->glUniform1i(u_flags, 0);  // texture unit 0
 }
 
 int64_t Renderer::Impl::Upload(std::span<const RenderBody> bodies) {
   while (textures.size() < bodies.size()) {
     GLuint ids[4], tex = 0;
-    glGenBuffers(4, ids);
+    osmesa->glGenBuffers(4, ids);
     buffers.insert(buffers.end(), ids, ids + 4);
-    glGenTextures(1, &tex);
+    osmesa->glGenTextures(1, &tex);
     textures.push_back(tex);
   }
   index_counts.assign(bodies.size(), 0);
@@ -550,8 +648,8 @@ int64_t Renderer::Impl::Upload(std::span<const RenderBody> bodies) {
     index_counts[i] = static_cast<GLsizei>(scratch.indices.size());
     triangles += static_cast<int64_t>(bodies[i].mesh_B->triangles.size());
     const auto upload = [&](GLenum target, GLuint id, const auto& v) {
-      glBindBuffer(target, id);
-      glBufferData(target, static_cast<GLsizeiptr>(v.size() * sizeof(v[0])), v.data(), GL_STREAM_DRAW);
+      osmesa->glBindBuffer(target, id);
+      osmesa->glBufferData(target, static_cast<GLsizeiptr>(v.size() * sizeof(v[0])), v.data(), GL_STREAM_DRAW);
     };
     upload(GL_ARRAY_BUFFER, buffers[4 * i + 0], scratch.positions);
     upload(GL_ARRAY_BUFFER, buffers[4 * i + 1], scratch.normals);
@@ -559,8 +657,8 @@ int64_t Renderer::Impl::Upload(std::span<const RenderBody> bodies) {
     upload(GL_ARRAY_BUFFER, buffers[4 * i + 2], scratch.indices);
     if (scratch.flags.empty()) scratch.flags.push_back(0);  // a buffer texture needs ≥ 1 texel
     upload(GL_TEXTURE_BUFFER, buffers[4 * i + 3], scratch.flags);
-    glBindTexture(GL_TEXTURE_BUFFER, textures[i]);
-    glTexBuffer(GL_TEXTURE_BUFFER, GL_R8, buffers[4 * i + 3]);
+    osmesa->glBindTexture(GL_TEXTURE_BUFFER, textures[i]);
+    osmesa->glTexBuffer(GL_TEXTURE_BUFFER, GL_R8, buffers[4 * i + 3]);
   }
   return triangles;
 }
@@ -569,54 +667,54 @@ void Renderer::Impl::Draw(const RenderBody& b, size_t slot, const Camera& cam) {
   const Eigen::Isometry3d X_EB = cam.X_EW * b.X_WB;
   const Eigen::Matrix4f M = ToFloat(X_EB.matrix());
   const Eigen::Matrix3f R = X_EB.linear().cast<float>();
-  glUniformMatrix4fv(u_X_EB, 1, GL_FALSE, M.data());
-  glUniformMatrix3fv(u_R_EB, 1, GL_FALSE, R.data());
-  glUniform4f(u_base, b.rgba[0], b.rgba[1], b.rgba[2], b.rgba[3]);
-  glUniform3f(u_highlight, b.highlight_rgba[0], b.highlight_rgba[1], b.highlight_rgba[2]);
-  glUniform1i(u_has_highlight, b.highlight.empty() ? 0 : 1);
+  osmesa->glUniformMatrix4fv(u_X_EB, 1, GL_FALSE, M.data());
+  osmesa->glUniformMatrix3fv(u_R_EB, 1, GL_FALSE, R.data());
+  osmesa->glUniform4f(u_base, b.rgba[0], b.rgba[1], b.rgba[2], b.rgba[3]);
+  osmesa->glUniform3f(u_highlight, b.highlight_rgba[0], b.highlight_rgba[1], b.highlight_rgba[2]);
+  osmesa->glUniform1i(u_has_highlight, b.highlight.empty() ? 0 : 1);
   for (GLuint a = 0; a < 2; ++a) {
-    glBindBuffer(GL_ARRAY_BUFFER, buffers[4 * slot + a]);
-    glEnableVertexAttribArray(a);
-    glVertexAttribPointer(a, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
+    osmesa->glBindBuffer(GL_ARRAY_BUFFER, buffers[4 * slot + a]);
+    osmesa->glEnableVertexAttribArray(a);
+    osmesa->glVertexAttribPointer(a, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
   }
-  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, buffers[4 * slot + 2]);
-  glActiveTexture(GL_TEXTURE0);
-  glBindTexture(GL_TEXTURE_BUFFER, textures[slot]);
-  glDrawElements(GL_TRIANGLES, index_counts[slot], GL_UNSIGNED_INT, nullptr);
+  osmesa->glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, buffers[4 * slot + 2]);
+  osmesa->glActiveTexture(GL_TEXTURE0);
+  osmesa->glBindTexture(GL_TEXTURE_BUFFER, textures[slot]);
+  osmesa->glDrawElements(GL_TRIANGLES, index_counts[slot], GL_UNSIGNED_INT, nullptr);
 }
 
 void Renderer::Impl::DrawAll(std::span<const RenderBody> bodies, const Camera& cam) {
   size_t transparent_from = 0;
   const std::vector<size_t> order = DrawOrder(bodies, cam, transparent_from);
-  glDisable(GL_BLEND);
-  glDepthFunc(GL_LESS);
+  osmesa->glDisable(GL_BLEND);
+  osmesa->glDepthFunc(GL_LESS);
   for (size_t k = 0; k < transparent_from; ++k) Draw(bodies[order[k]], order[k], cam);
-  glEnable(GL_BLEND);
-  glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ZERO, GL_ONE);
+  osmesa->glEnable(GL_BLEND);
+  osmesa->glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ZERO, GL_ONE);
   for (size_t k = transparent_from; k < order.size(); ++k) {
     // Pass 1: depth only, so pass 2 blends only the body's nearest layer, once per pixel.
-    glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
-    glDepthFunc(GL_LESS);
+    osmesa->glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+    osmesa->glDepthFunc(GL_LESS);
     Draw(bodies[order[k]], order[k], cam);
-    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
-    glDepthFunc(GL_EQUAL);
+    osmesa->glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+    osmesa->glDepthFunc(GL_EQUAL);
     Draw(bodies[order[k]], order[k], cam);
   }
-  glDisable(GL_BLEND);
-  glDepthFunc(GL_LESS);
+  osmesa->glDisable(GL_BLEND);
+  osmesa->glDepthFunc(GL_LESS);
 }
 
 Expected<RgbaImage> Renderer::Impl::ReadBack() {
   if (samples > 0) {
-    glBindFramebuffer(GL_READ_FRAMEBUFFER, ms_fbo);
-    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, fbo);
-    glBlitFramebuffer(0, 0, width, height, 0, 0, width, height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    osmesa->glBindFramebuffer(GL_READ_FRAMEBUFFER, ms_fbo);
+    osmesa->glBindFramebuffer(GL_DRAW_FRAMEBUFFER, fbo);
+    osmesa->glBlitFramebuffer(0, 0, width, height, 0, 0, width, height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
   }
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, fbo);
-  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  osmesa->glBindFramebuffer(GL_READ_FRAMEBUFFER, fbo);
+  osmesa->glPixelStorei(GL_PACK_ALIGNMENT, 1);
   readback.resize(static_cast<size_t>(width) * height * 4);
-  glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, readback.data());
-  if (const GLenum err = glGetError(); err != GL_NO_ERROR)
+  osmesa->glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, readback.data());
+  if (const GLenum err = osmesa->glGetError(); err != GL_NO_ERROR)
     return Error{"", 0, "renderer", "OpenGL error " + std::to_string(err) + " while drawing"};
   RgbaImage img;
   img.width = width;

@@ -24,8 +24,86 @@ extern "C" {
 #include <system_error>
 #include <vector>
 
+#include "bridge/render/shared_library.h"
+
 namespace jointsynth {
 namespace {
+
+// The FFmpeg entry points this file calls, resolved from its four libraries on the first MP4
+// (bridge/render/shared_library.h: linked normally, FFmpeg and its codecs cost every process 52 ms at
+// start-up), and called as ffmpeg->avcodec_open2(…) as in renderer.cc. GIF and PNG output never
+// load them.
+#define JOINTSYNTH_FFMPEG_FUNCTIONS(X) \
+  X(av_frame_alloc) \
+  X(av_frame_free) \
+  X(av_frame_get_buffer) \
+  X(av_frame_make_writable) \
+  X(av_interleaved_write_frame) \
+  X(av_log_set_level) \
+  X(av_opt_set) \
+  X(av_packet_alloc) \
+  X(av_packet_free) \
+  X(av_packet_rescale_ts) \
+  X(av_packet_unref) \
+  X(av_strerror) \
+  X(av_write_trailer) \
+  X(avcodec_alloc_context3) \
+  X(avcodec_find_encoder_by_name) \
+  X(avcodec_free_context) \
+  X(avcodec_open2) \
+  X(avcodec_parameters_from_context) \
+  X(avcodec_receive_packet) \
+  X(avcodec_send_frame) \
+  X(avformat_alloc_output_context2) \
+  X(avformat_free_context) \
+  X(avformat_new_stream) \
+  X(avformat_write_header) \
+  X(avio_closep) \
+  X(avio_open) \
+  X(sws_freeContext) \
+  X(sws_getContext) \
+  X(sws_scale)
+
+struct FfmpegApi {
+#define JOINTSYNTH_DECLARE(f) decltype(&::f) f = nullptr;
+  JOINTSYNTH_FFMPEG_FUNCTIONS(JOINTSYNTH_DECLARE)
+#undef JOINTSYNTH_DECLARE
+};
+
+const FfmpegApi* ffmpeg = nullptr;  // set once, by LoadFfmpeg, before any call through it
+
+// Loads the four libraries and every entry point once per process (a function-local static). Each
+// symbol is looked up in the libraries in turn; FFmpeg's names are unique across them.
+Expected<const FfmpegApi*> LoadFfmpeg() {
+  static const Expected<const FfmpegApi*> loaded = []() -> Expected<const FfmpegApi*> {
+    static FfmpegApi api;
+    const char* const sonames[] = {JOINTSYNTH_AVFORMAT_SONAME, JOINTSYNTH_AVCODEC_SONAME, JOINTSYNTH_SWSCALE_SONAME,
+                                   JOINTSYNTH_AVUTIL_SONAME};
+    void* handles[4] = {};
+    for (int i = 0; i < 4; ++i) {
+      Expected<void*> handle = OpenSharedLibrary(sonames[i], "MP4 encoding (FFmpeg)");
+      if (!handle.ok()) return handle.error();
+      handles[i] = *handle;
+    }
+    const auto find = [&](const char* name) -> Expected<void*> {
+      for (int i = 0; i < 4; ++i)
+        if (Expected<void*> symbol = FindSymbol(handles[i], name, sonames[i]); symbol.ok()) return symbol;
+      return Error{JOINTSYNTH_AVFORMAT_SONAME, 0, name, "symbol not found in FFmpeg's libraries"};
+    };
+#define JOINTSYNTH_RESOLVE(f)                          \
+  {                                                    \
+    Expected<void*> symbol = find(#f);                 \
+    if (!symbol.ok()) return symbol.error();           \
+    api.f = reinterpret_cast<decltype(&::f)>(*symbol); \
+  }
+    JOINTSYNTH_FFMPEG_FUNCTIONS(JOINTSYNTH_RESOLVE)
+#undef JOINTSYNTH_RESOLVE
+    ffmpeg = &api;
+    return &api;
+  }();
+  return loaded;
+}
+
 
 Error FileError(const std::filesystem::path& path, const std::string& message) {
   return Error{path.string(), 0, "", message};
@@ -33,7 +111,7 @@ Error FileError(const std::filesystem::path& path, const std::string& message) {
 
 std::string AvError(int code) {
   char buffer[AV_ERROR_MAX_STRING_SIZE] = {};
-  av_strerror(code, buffer, sizeof buffer);
+  ffmpeg->av_strerror(code, buffer, sizeof buffer);
   return buffer;
 }
 
@@ -121,45 +199,48 @@ struct VideoWriter::Impl {
       int err = 0;
       EGifCloseFile(gif, &err);
     }
-    if (format) {
-      if (format->pb) avio_closep(&format->pb);
-      avformat_free_context(format);
+    if (ffmpeg) {  // FFmpeg's objects exist only once it is loaded (an MP4 was opened)
+      if (format) {
+        if (format->pb) ffmpeg->avio_closep(&format->pb);
+        ffmpeg->avformat_free_context(format);
+      }
+      format = nullptr;
+      ffmpeg->avcodec_free_context(&codec);
+      ffmpeg->sws_freeContext(sws);
+      sws = nullptr;
+      ffmpeg->av_frame_free(&yuv);
+      ffmpeg->av_packet_free(&packet);
     }
-    format = nullptr;
-    avcodec_free_context(&codec);
-    sws_freeContext(sws);
-    sws = nullptr;
-    av_frame_free(&yuv);
-    av_packet_free(&packet);
     gif = nullptr;
     temp.reset();  // removes the file unless it was committed
   }
 
   Expected<bool> DrainPackets() {
     for (;;) {
-      const int r = avcodec_receive_packet(codec, packet);
+      const int r = ffmpeg->avcodec_receive_packet(codec, packet);
       if (r == AVERROR(EAGAIN) || r == AVERROR_EOF) return true;
       if (r < 0) return FileError(path, "H.264 encoding failed: " + AvError(r));
       // One frame each: without a duration the MP4 edit list ends at the last frame's start, and
       // demuxers drop that frame.
       if (packet->duration == 0) packet->duration = 1;
-      av_packet_rescale_ts(packet, codec->time_base, stream->time_base);
+      ffmpeg->av_packet_rescale_ts(packet, codec->time_base, stream->time_base);
       packet->stream_index = stream->index;
-      const int w = av_interleaved_write_frame(format, packet);
-      av_packet_unref(packet);
+      const int w = ffmpeg->av_interleaved_write_frame(format, packet);
+      ffmpeg->av_packet_unref(packet);
       if (w < 0) return FileError(path, "MP4 write failed: " + AvError(w));
     }
   }
 
   Expected<bool> OpenMp4() {
-    av_log_set_level(AV_LOG_ERROR);
-    const AVCodec* encoder = avcodec_find_encoder_by_name("libx264");
+    if (Expected<const FfmpegApi*> api = LoadFfmpeg(); !api.ok()) return api.error();
+    ffmpeg->av_log_set_level(AV_LOG_ERROR);
+    const AVCodec* encoder = ffmpeg->avcodec_find_encoder_by_name("libx264");
     if (!encoder) return FileError(path, "libavcodec has no libx264 encoder (install libavcodec-extra or a build with x264)");
-    if (avformat_alloc_output_context2(&format, nullptr, "mp4", nullptr) < 0 || !format)
+    if (ffmpeg->avformat_alloc_output_context2(&format, nullptr, "mp4", nullptr) < 0 || !format)
       return FileError(path, "libavformat has no mp4 muxer");
     format->flags |= AVFMT_FLAG_BITEXACT;
-    stream = avformat_new_stream(format, nullptr);
-    codec = avcodec_alloc_context3(encoder);
+    stream = ffmpeg->avformat_new_stream(format, nullptr);
+    codec = ffmpeg->avcodec_alloc_context3(encoder);
     if (!stream || !codec) return FileError(path, "out of memory setting up the encoder");
     codec->width = width;
     codec->height = height;
@@ -170,46 +251,46 @@ struct VideoWriter::Impl {
     codec->thread_count = 1;  // x264's output depends on its thread count
     codec->flags |= AV_CODEC_FLAG_BITEXACT;
     if (format->oformat->flags & AVFMT_GLOBALHEADER) codec->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
-    av_opt_set(codec->priv_data, "preset", "medium", 0);
-    av_opt_set(codec->priv_data, "crf", std::to_string(options.crf).c_str(), 0);
-    if (const int r = avcodec_open2(codec, encoder, nullptr); r < 0)
+    ffmpeg->av_opt_set(codec->priv_data, "preset", "medium", 0);
+    ffmpeg->av_opt_set(codec->priv_data, "crf", std::to_string(options.crf).c_str(), 0);
+    if (const int r = ffmpeg->avcodec_open2(codec, encoder, nullptr); r < 0)
       return FileError(path, "cannot open the H.264 encoder: " + AvError(r));
-    if (avcodec_parameters_from_context(stream->codecpar, codec) < 0)
+    if (ffmpeg->avcodec_parameters_from_context(stream->codecpar, codec) < 0)
       return FileError(path, "cannot set the stream parameters");
     stream->time_base = codec->time_base;
-    if (const int r = avio_open(&format->pb, temp->path().c_str(), AVIO_FLAG_WRITE); r < 0)
+    if (const int r = ffmpeg->avio_open(&format->pb, temp->path().c_str(), AVIO_FLAG_WRITE); r < 0)
       return FileError(path, "cannot open for writing: " + AvError(r));
-    if (const int r = avformat_write_header(format, nullptr); r < 0)
+    if (const int r = ffmpeg->avformat_write_header(format, nullptr); r < 0)
       return FileError(path, "cannot write the MP4 header: " + AvError(r));
     header_written = true;
-    sws = sws_getContext(width, height, AV_PIX_FMT_RGBA, width, height, AV_PIX_FMT_YUV420P,
+    sws = ffmpeg->sws_getContext(width, height, AV_PIX_FMT_RGBA, width, height, AV_PIX_FMT_YUV420P,
                          SWS_BICUBIC | SWS_ACCURATE_RND | SWS_BITEXACT, nullptr, nullptr, nullptr);
-    yuv = av_frame_alloc();
-    packet = av_packet_alloc();
+    yuv = ffmpeg->av_frame_alloc();
+    packet = ffmpeg->av_packet_alloc();
     if (!sws || !yuv || !packet) return FileError(path, "out of memory setting up the encoder");
     yuv->format = AV_PIX_FMT_YUV420P;
     yuv->width = width;
     yuv->height = height;
-    if (av_frame_get_buffer(yuv, 0) < 0) return FileError(path, "out of memory for a frame");
+    if (ffmpeg->av_frame_get_buffer(yuv, 0) < 0) return FileError(path, "out of memory for a frame");
     return true;
   }
 
   Expected<bool> AddMp4(const RgbaImage& frame) {
-    if (av_frame_make_writable(yuv) < 0) return FileError(path, "frame buffer not writable");
+    if (ffmpeg->av_frame_make_writable(yuv) < 0) return FileError(path, "frame buffer not writable");
     const uint8_t* src[1] = {frame.rgba.data()};
     const int stride[1] = {4 * width};
-    sws_scale(sws, src, stride, 0, height, yuv->data, yuv->linesize);
+    ffmpeg->sws_scale(sws, src, stride, 0, height, yuv->data, yuv->linesize);
     yuv->pts = frames;
-    if (const int r = avcodec_send_frame(codec, yuv); r < 0) return FileError(path, "H.264 encoding failed: " + AvError(r));
+    if (const int r = ffmpeg->avcodec_send_frame(codec, yuv); r < 0) return FileError(path, "H.264 encoding failed: " + AvError(r));
     return DrainPackets();
   }
 
   Expected<bool> FinishMp4() {
-    if (const int r = avcodec_send_frame(codec, nullptr); r < 0) return FileError(path, "H.264 flush failed: " + AvError(r));
+    if (const int r = ffmpeg->avcodec_send_frame(codec, nullptr); r < 0) return FileError(path, "H.264 flush failed: " + AvError(r));
     Expected<bool> drained = DrainPackets();
     if (!drained) return drained;
-    if (const int r = av_write_trailer(format); r < 0) return FileError(path, "cannot finish the MP4: " + AvError(r));
-    if (avio_closep(&format->pb) < 0) return FileError(path, "cannot close the file");
+    if (const int r = ffmpeg->av_write_trailer(format); r < 0) return FileError(path, "cannot finish the MP4: " + AvError(r));
+    if (ffmpeg->avio_closep(&format->pb) < 0) return FileError(path, "cannot close the file");
     return true;
   }
 

@@ -9,5 +9,6 @@ jointsynth_add_gtest(bridge_render_tests
   SOURCES
     render/plot_test.cc
     render/renderer_test.cc
+    render/shared_library_test.cc
     render/video_writer_test.cc
   LIBS jointsynth::bridge::render PkgConfig::LIBAVFORMAT PkgConfig::LIBAVCODEC PkgConfig::LIBAVUTIL GIF::GIF)

@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <map>
@@ -776,6 +777,22 @@ TEST_F(CliManners, VersionFlags) {
     EXPECT_EQ(Lines(r.out).size(), 1u) << r.out;
     EXPECT_TRUE(r.err.empty()) << r.err;
   }
+}
+
+// The renderer's and the MP4 writer's back ends (OSMesa with LLVM, FFmpeg with its codecs) are
+// loaded on first use (bridge/render/shared_library.h), not at start-up: the dynamic loader's list for
+// the executable (LD_TRACE_LOADED_OBJECTS, what ldd prints) names none of them.
+TEST_F(CliManners, RenderBackEndsAreNotLoadedAtStartUp) {
+  const std::string command = std::string("LD_TRACE_LOADED_OBJECTS=1 ") + JOINTSYNTH_EXE + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  std::string listed;
+  char buffer[4096];
+  while (size_t n = fread(buffer, 1, sizeof buffer, pipe)) listed.append(buffer, n);
+  pclose(pipe);
+  ASSERT_NE(listed.find("libc.so.6"), std::string::npos) << listed;  // the listing worked
+  for (const char* library : {"libOSMesa", "libLLVM", "libavcodec", "libavformat", "libswscale", "libx264"})
+    EXPECT_EQ(listed.find(library), std::string::npos) << library << " is loaded at start-up:\n" << listed;
 }
 
 TEST_F(CliManners, ErrorsAreOneLineWithTheCommandsPrefix) {
