@@ -95,9 +95,7 @@ namespace {
   X(glViewport)
 
 struct OsmesaApi {
-#define JOINTSYNTH_DECLARE(f) decltype(&::f) f = nullptr;
-  JOINTSYNTH_OSMESA_FUNCTIONS(JOINTSYNTH_DECLARE)
-#undef JOINTSYNTH_DECLARE
+  JOINTSYNTH_OSMESA_FUNCTIONS(JOINTSYNTH_SHARED_FIELD)
 };
 
 const OsmesaApi* osmesa = nullptr;  // set once, by LoadOsmesa, before any call through it
@@ -106,22 +104,15 @@ const OsmesaApi* osmesa = nullptr;  // set once, by LoadOsmesa, before any call 
 Expected<const OsmesaApi*> LoadOsmesa() {
   static const Expected<const OsmesaApi*> loaded = []() -> Expected<const OsmesaApi*> {
     static OsmesaApi api;
-    Expected<void*> handle = OpenSharedLibrary(JOINTSYNTH_OSMESA_SONAME, "the renderer (OSMesa)");
-    if (!handle.ok()) return handle.error();
-#define JOINTSYNTH_RESOLVE(f)                                                        \
-  {                                                                                  \
-    Expected<void*> symbol = FindSymbol(*handle, #f, JOINTSYNTH_OSMESA_SONAME);      \
-    if (!symbol.ok()) return symbol.error();                                         \
-    api.f = reinterpret_cast<decltype(&::f)>(*symbol);                               \
-  }
-    JOINTSYNTH_OSMESA_FUNCTIONS(JOINTSYNTH_RESOLVE)
-#undef JOINTSYNTH_RESOLVE
+    const Expected<SharedLibraries> opened = OpenSharedLibraries({JOINTSYNTH_OSMESA_SONAME}, "the renderer (OSMesa)");
+    if (!opened.ok()) return opened.error();
+    const SharedLibraries& libraries = *opened;
+    JOINTSYNTH_OSMESA_FUNCTIONS(JOINTSYNTH_SHARED_RESOLVE)
     osmesa = &api;
     return &api;
   }();
   return loaded;
 }
-
 
 constexpr const char* kVertexShader = R"(#version 330 core
 layout(location = 0) in vec3 position_B;

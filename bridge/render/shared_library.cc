@@ -22,4 +22,23 @@ Expected<void*> FindSymbol(void* handle, const std::string& name, const std::str
   return symbol;
 }
 
+Expected<void*> SharedLibraries::Find(const char* name) const {
+  for (size_t i = 0; i < handles.size(); ++i)
+    if (Expected<void*> symbol = FindSymbol(handles[i], name, sonames[i]); symbol.ok()) return symbol;
+  std::string where;
+  for (const std::string& soname : sonames) where += (where.empty() ? "" : ", ") + soname;
+  return Error{sonames.empty() ? "" : sonames.front(), 0, name, "symbol not found in " + where};
+}
+
+Expected<SharedLibraries> OpenSharedLibraries(std::initializer_list<const char*> sonames, const std::string& what) {
+  SharedLibraries libraries;
+  for (const char* soname : sonames) {
+    Expected<void*> handle = OpenSharedLibrary(soname, what);
+    if (!handle.ok()) return handle.error();
+    libraries.sonames.push_back(soname);
+    libraries.handles.push_back(*handle);
+  }
+  return libraries;
+}
+
 }  // namespace jointsynth

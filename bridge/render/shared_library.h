@@ -10,7 +10,9 @@
 // Symbols are resolved once into a table of function pointers whose types come from the library's
 // own headers (decltype of the declared function), so a signature mismatch cannot compile.
 
+#include <initializer_list>
 #include <string>
+#include <vector>
 
 #include "voxel/base/error.h"
 
@@ -22,5 +24,29 @@ Expected<void*> OpenSharedLibrary(const std::string& soname, const std::string& 
 
 /// dlsym(handle, name), or an Error naming the symbol and the library.
 Expected<void*> FindSymbol(void* handle, const std::string& name, const std::string& soname);
+
+/// A back end's libraries, opened together; Find looks a symbol up in each in turn.
+struct SharedLibraries {
+  std::vector<std::string> sonames;
+  std::vector<void*> handles;
+  Expected<void*> Find(const char* name) const;
+};
+Expected<SharedLibraries> OpenSharedLibraries(std::initializer_list<const char*> sonames, const std::string& what);
+
+}  // namespace jointsynth
+
+// A back end's table of entry points, one field per function of an X-macro list, each typed from the
+// library's own header (a signature mismatch cannot compile):
+//   struct Api { MY_FUNCTIONS(JOINTSYNTH_SHARED_FIELD) };
+// and, inside a function returning an Expected, with `api` and `libraries` (SharedLibraries) in
+// scope, MY_FUNCTIONS(JOINTSYNTH_SHARED_RESOLVE) fills it or returns the first missing symbol's Error.
+#define JOINTSYNTH_SHARED_FIELD(f) decltype(&::f) f = nullptr;
+#define JOINTSYNTH_SHARED_RESOLVE(f)                           \
+  if (::jointsynth::Expected<void*> symbol = libraries.Find(#f); !symbol.ok()) \
+    return symbol.error();                                     \
+  else                                                         \
+    api.f = reinterpret_cast<decltype(&::f)>(*symbol);
+
+namespace jointsynth {
 
 }  // namespace jointsynth

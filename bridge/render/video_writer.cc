@@ -65,45 +65,29 @@ namespace {
   X(sws_scale)
 
 struct FfmpegApi {
-#define JOINTSYNTH_DECLARE(f) decltype(&::f) f = nullptr;
-  JOINTSYNTH_FFMPEG_FUNCTIONS(JOINTSYNTH_DECLARE)
-#undef JOINTSYNTH_DECLARE
+  JOINTSYNTH_FFMPEG_FUNCTIONS(JOINTSYNTH_SHARED_FIELD)
 };
 
 const FfmpegApi* ffmpeg = nullptr;  // set once, by LoadFfmpeg, before any call through it
 
 // Loads the four libraries and every entry point once per process (a function-local static). Each
-// symbol is looked up in the libraries in turn; FFmpeg's names are unique across them.
+// symbol is looked up in the libraries in turn (SharedLibraries::Find); FFmpeg's names are unique
+// across them.
 Expected<const FfmpegApi*> LoadFfmpeg() {
   static const Expected<const FfmpegApi*> loaded = []() -> Expected<const FfmpegApi*> {
     static FfmpegApi api;
-    const char* const sonames[] = {JOINTSYNTH_AVFORMAT_SONAME, JOINTSYNTH_AVCODEC_SONAME, JOINTSYNTH_SWSCALE_SONAME,
-                                   JOINTSYNTH_AVUTIL_SONAME};
-    void* handles[4] = {};
-    for (int i = 0; i < 4; ++i) {
-      Expected<void*> handle = OpenSharedLibrary(sonames[i], "MP4 encoding (FFmpeg)");
-      if (!handle.ok()) return handle.error();
-      handles[i] = *handle;
-    }
-    const auto find = [&](const char* name) -> Expected<void*> {
-      for (int i = 0; i < 4; ++i)
-        if (Expected<void*> symbol = FindSymbol(handles[i], name, sonames[i]); symbol.ok()) return symbol;
-      return Error{JOINTSYNTH_AVFORMAT_SONAME, 0, name, "symbol not found in FFmpeg's libraries"};
-    };
-#define JOINTSYNTH_RESOLVE(f)                          \
-  {                                                    \
-    Expected<void*> symbol = find(#f);                 \
-    if (!symbol.ok()) return symbol.error();           \
-    api.f = reinterpret_cast<decltype(&::f)>(*symbol); \
-  }
-    JOINTSYNTH_FFMPEG_FUNCTIONS(JOINTSYNTH_RESOLVE)
-#undef JOINTSYNTH_RESOLVE
+    const Expected<SharedLibraries> opened =
+        OpenSharedLibraries({JOINTSYNTH_AVFORMAT_SONAME, JOINTSYNTH_AVCODEC_SONAME, JOINTSYNTH_SWSCALE_SONAME,
+                             JOINTSYNTH_AVUTIL_SONAME},
+                            "MP4 encoding (FFmpeg)");
+    if (!opened.ok()) return opened.error();
+    const SharedLibraries& libraries = *opened;
+    JOINTSYNTH_FFMPEG_FUNCTIONS(JOINTSYNTH_SHARED_RESOLVE)
     ffmpeg = &api;
     return &api;
   }();
   return loaded;
 }
-
 
 Error FileError(const std::filesystem::path& path, const std::string& message) {
   return Error{path.string(), 0, "", message};

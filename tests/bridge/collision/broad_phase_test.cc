@@ -238,7 +238,8 @@ TEST(BroadPhaseTest, CullReusedAlongThePressDirectionKeepsEveryExactBrick) {
 
 // The direction must be a unit vector when the reach along it is used.
 TEST(BroadPhaseTest, CullReuseAlongANonUnitDirectionIsAnError) {
-  const CullScene& scene = Scenes().front();
+  const std::vector<CullScene> scenes = Scenes();
+  const CullScene& scene = scenes.front();
   CullOptions options = AlwaysCull();
   options.reuse_within_mm = 1;
   options.reuse_along_mm = 2;

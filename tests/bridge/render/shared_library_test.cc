@@ -53,6 +53,17 @@ TEST(SharedLibrary, AMissingSymbolIsAnErrorNamingIt) {
   EXPECT_EQ(missing.error().file, "libc.so.6");
 }
 
+TEST(SharedLibrary, SeveralLibrariesAreSearchedInTurn) {
+  const Expected<SharedLibraries> both = OpenSharedLibraries({"libc.so.6", "libm.so.6"}, "the test");
+  ASSERT_TRUE(both.ok()) << both.error().ToString();
+  EXPECT_TRUE(both->Find("strlen").ok());  // libc
+  EXPECT_TRUE(both->Find("cbrt").ok());    // libm
+  const Expected<void*> missing = both->Find("jointsynth_no_such_symbol");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.error().message.find("libc.so.6, libm.so.6"), std::string::npos) << missing.error().ToString();
+  EXPECT_FALSE(OpenSharedLibraries({"libc.so.6", "libjointsynth-no-such-library.so.7"}, "the test").ok());
+}
+
 TEST(SharedLibrary, OsmesaIsLoadedOnFirstUseNotAtStart) {
   const std::string at_start = LibrariesMappedAtStart();
   ASSERT_NE(at_start.find("libc.so.6"), std::string::npos) << at_start;  // the listing worked
