@@ -148,6 +148,18 @@ TEST(VolumeConstraint, RobustLevelsOnASmoothTailMeetTheVolumeTolerance) {
   EXPECT_NEAR(coarse.D_mm, std::log(10.0), 2 * options.accuracy_mm);
 }
 
+// The robust method's search options for the analytic models below: V0 = 39 mm³ pressed along −y in
+// steps of 0.25 mm, ε = 0.1, τ = 1e-5.
+VolumeConstraintOptions NewtonOptions() {
+  VolumeConstraintOptions options;
+  options.v0_mm3 = 39.0;
+  options.step_mm = -0.25;
+  options.maximum_mm = 20;
+  options.noncontact_fraction = 0.1;
+  options.volume_tolerance = 1e-5;
+  return options;
+}
+
 // The Newton search (the robust method's) on models with known inverses, pressing along −y:
 //  - a convex power law V = c·(y₀ − y)^p for y < y₀, exactly 0 above (a touch at y₀), p = 1.5 and 2.5;
 //  - the smooth tail exp(−y) above (never 0).
@@ -155,12 +167,7 @@ TEST(VolumeConstraint, RobustLevelsOnASmoothTailMeetTheVolumeTolerance) {
 // D must match the analytic value, and from a start near y_contact it must use fewer evaluations
 // than the stepping search on the same function.
 TEST(VolumeConstraintNewton, MeetsTheToleranceOnAnalyticModelsWithFewerEvaluations) {
-  VolumeConstraintOptions options;
-  options.v0_mm3 = 39.0;
-  options.step_mm = -0.25;
-  options.maximum_mm = 20;
-  options.noncontact_fraction = 0.1;
-  options.volume_tolerance = 1e-5;
+  const VolumeConstraintOptions options = NewtonOptions();
   for (const double p : {1.5, 2.5}) {
     const double y0 = 1.3, c = 60.0;
     const auto V = [&](double y) { return y < y0 ? c * std::pow(y0 - y, p) : 0.0; };
@@ -203,12 +210,7 @@ TEST(VolumeConstraintNewton, MeetsTheToleranceOnAnalyticModelsWithFewerEvaluatio
 // noncontact level 3 mm above it (more than 1 mm) by the quadratic estimate alone, at its first
 // evaluation.
 TEST(VolumeConstraintNewton, BacksOffByWholeNewtonStepsFromADeepStart) {
-  VolumeConstraintOptions options;
-  options.v0_mm3 = 39.0;
-  options.step_mm = -0.25;
-  options.maximum_mm = 20;
-  options.noncontact_fraction = 0.1;
-  options.volume_tolerance = 1e-5;
+  const VolumeConstraintOptions options = NewtonOptions();
   const double y0 = 1.3, c = 2.0;
   const auto V = [&](double y) { return y < y0 ? c * (y0 - y) * (y0 - y) : 0.0; };
   std::vector<double> ys;
