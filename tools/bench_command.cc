@@ -1,4 +1,4 @@
-// jointsynth bench SCENE [--steps N] [--threads T] [--with-threads-1]
+// jointsynth bench SCENE [--steps N] [--threads T] [--with-threads-1] [--method robust|thesis]
 // Times loading, one evaluation and N steps on the user's own scene, by default and with
 // --threads 1 --no-cull (and optionally --threads 1 with culling), and prints a small table
 // (sim/run/bench.h). It replaces nothing in tests/bench/ (the Google Benchmark microbenchmarks).
@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 
 #include "sim/run/bench.h"
+#include "sim/scene/scene_spec.h"
 #include "tools/cli_util.h"
 #include "tools/command.h"
 #include "voxel/base/parallel.h"
@@ -30,14 +31,21 @@ int BenchMain(int argc, char** argv) {
   app.add_flag("--with-threads-1", with_threads_1,
                "also time --threads 1 with culling (the thread speed-up on the same run)");
   app.add_option("--data", data_dir, "what ${JOINTSYNTH_DATA} expands to in the scene's paths");
+  std::string method;
+  app.add_option("--method", method,
+                 "robust or thesis: time the scene with this method instead of its own (its defaults applied, "
+                 "as `jointsynth compare` runs it)")
+      ->check(CLI::IsMember({"robust", "thesis"}));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? kExitOk : kExitUsage;
+    return ExitForParse(app, e);
   }
   BenchOptions options;
   options.steps = steps;
   if (!data_dir.empty()) options.load.data_dir = data_dir;
+  if (method == "robust") options.load.method = Method::kRobust;
+  if (method == "thesis") options.load.method = Method::kThesis;
   options.configs.push_back({"default", threads, true});
   if (with_threads_1) options.configs.push_back({"--threads 1", 1, true});
   options.configs.push_back({"--threads 1 --no-cull", 1, false});

@@ -46,7 +46,7 @@ int InvivoMain(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? kExitOk : kExitUsage;
+    return ExitForParse(app, e);
   }
   const auto t0 = std::chrono::steady_clock::now();
   const std::filesystem::path dir(out_dir);

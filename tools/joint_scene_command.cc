@@ -67,7 +67,7 @@ int JointSceneMain(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? kExitOk : kExitUsage;
+    return ExitForParse(app, e);
   }
 
   JointSceneOptions o;

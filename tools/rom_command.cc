@@ -52,7 +52,7 @@ int RomMain(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? kExitOk : kExitUsage;
+    return ExitForParse(app, e);
   }
   if (grid_args.size() != 2)
     return ReportError(Error{"--grid", 0, "grid", "expected exactly two --grid options, got " +

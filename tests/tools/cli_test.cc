@@ -573,6 +573,25 @@ TEST_F(CliRom, MapFilesResumeAndBadGrids) {
   }
 }
 
+// `jointsynth bench`: the table on the user's own scene, both configurations and both methods (its
+// own numbers are wall times and not checked; the counts and the verdict on the paths are).
+using CliBench = CliTest;
+
+TEST_F(CliBench, TimesBothConfigurationsWithEitherMethodAndRefusesAnUnknownOne) {
+  const std::string scene = (kScenes / "ellipsoid_in_track.toml").string();
+  for (const char* method : {"robust", "thesis"}) {
+    const ProcessResult r = Run({"bench", scene, "--steps", "2", "--threads", "2", "--method", method});
+    ASSERT_EQ(r.exit_code, 0) << method << ": " << r.err;
+    EXPECT_NE(r.out.find("| default (2 thr) | --threads 1 --no-cull (1 thr) |"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("| steps | 2 | 2 |"), std::string::npos) << method << "\n" << r.out;
+    EXPECT_NE(r.out.find("paths bitwise identical to the first column: yes"), std::string::npos) << r.out;
+  }
+  const ProcessResult bad = Run({"bench", scene, "--method", "exhaustive"});
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_EQ(Lines(bad.err).size(), 1u) << bad.err;
+  EXPECT_EQ(bad.err.rfind("jointsynth bench: ", 0), 0u) << bad.err;
+}
+
 using CliCompare = CliTest;
 
 TEST_F(CliCompare, BothMethodsSideBySideWithOverlaidPlots) {
@@ -800,11 +819,15 @@ TEST_F(CliManners, ErrorsAreOneLineWithTheCommandsPrefix) {
   EXPECT_EQ(bad_input.exit_code, 1);
   EXPECT_EQ(Lines(bad_input.err).size(), 1u) << bad_input.err;
   EXPECT_EQ(bad_input.err.rfind("jointsynth scene: ", 0), 0u) << bad_input.err;
-  const ProcessResult bad_usage = Run({"render", "--no-such-option"});
-  EXPECT_EQ(bad_usage.exit_code, 2);
-  EXPECT_EQ(Lines(bad_usage.err).size(), 1u) << bad_usage.err;
-  EXPECT_EQ(bad_usage.err.rfind("jointsynth render: ", 0), 0u) << bad_usage.err;
-  EXPECT_TRUE(bad_usage.out.empty()) << bad_usage.out;
+  // Every command's usage errors go through the same one-line path (ExitForParse); bench, invivo,
+  // rom and joint-scene printed CLI11's own two lines until they did.
+  for (const char* command : {"render", "bench", "invivo", "rom", "joint-scene"}) {
+    const ProcessResult bad_usage = Run({command, "x.toml", "--no-such-option"});
+    EXPECT_EQ(bad_usage.exit_code, 2) << command;
+    EXPECT_EQ(Lines(bad_usage.err).size(), 1u) << bad_usage.err;
+    EXPECT_EQ(bad_usage.err.rfind(std::string("jointsynth ") + command + ": ", 0), 0u) << bad_usage.err;
+    EXPECT_TRUE(bad_usage.out.empty()) << bad_usage.out;
+  }
   // A value given in an error is printed as given, not as "%f" would print it.
   const ProcessResult small = Run({"voxelize", (dir() / "missing.stl").string(), (dir() / "x.nii.gz").string(),
                                    "--voxel-mm", "-1e-9"});
