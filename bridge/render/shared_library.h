@@ -41,12 +41,8 @@ Expected<SharedLibraries> OpenSharedLibraries(std::initializer_list<const char*>
 // and, inside a function returning an Expected, with `api` and `libraries` (SharedLibraries) in
 // scope, MY_FUNCTIONS(JOINTSYNTH_SHARED_RESOLVE) fills it or returns the first missing symbol's Error.
 #define JOINTSYNTH_SHARED_FIELD(f) decltype(&::f) f = nullptr;
-#define JOINTSYNTH_SHARED_RESOLVE(f)                           \
+#define JOINTSYNTH_SHARED_RESOLVE(f)                                            \
   if (::jointsynth::Expected<void*> symbol = libraries.Find(#f); !symbol.ok()) \
-    return symbol.error();                                     \
-  else                                                         \
+    return symbol.error();                                                      \
+  else                                                                          \
     api.f = reinterpret_cast<decltype(&::f)>(*symbol);
-
-namespace jointsynth {
-
-}  // namespace jointsynth

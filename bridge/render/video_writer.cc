@@ -248,7 +248,7 @@ struct VideoWriter::Impl {
       return FileError(path, "cannot write the MP4 header: " + AvError(r));
     header_written = true;
     sws = ffmpeg->sws_getContext(width, height, AV_PIX_FMT_RGBA, width, height, AV_PIX_FMT_YUV420P,
-                         SWS_BICUBIC | SWS_ACCURATE_RND | SWS_BITEXACT, nullptr, nullptr, nullptr);
+                                 SWS_BICUBIC | SWS_ACCURATE_RND | SWS_BITEXACT, nullptr, nullptr, nullptr);
     yuv = ffmpeg->av_frame_alloc();
     packet = ffmpeg->av_packet_alloc();
     if (!sws || !yuv || !packet) return FileError(path, "out of memory setting up the encoder");

@@ -247,7 +247,7 @@ class NewtonSearch {
       }
       if (next < -maximum_) {
         if (current.s <= -maximum_) return LevelStatus::kBackedOffTooFar;
-        next = -maximum_;  // still above the level there: backed off too far
+        next = -maximum_;  // evaluated there; still above the level, the next pass reports it
       }
       if (next > maximum_) return LevelStatus::kTooFarAhead;
       current = At(next);

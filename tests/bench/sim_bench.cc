@@ -6,6 +6,10 @@
 // Single thread (the pool runs inline), FCL culling on, as `simulate --threads 1` runs.
 //
 // Arguments: scene (0 cube_over_sphere, 1 ellipsoid_in_track), method (0 thesis, 1 robust).
+// The pose for Area/Overlap/gradient is the first step's initial pose with y solved for V0; the
+// Evaluate benchmark starts the V0 search at the scene's initial y, as the first step does.
+//
+//   build-*/tests/bench/sim_bench --benchmark_min_time=0.5
 //
 // Real bones: with JOINTSYNTH_DATA set (the data folder), BM_Real* time the same pieces on
 // scenes/bench/jma_norm01_roll16.toml (Norm_01, robust) at 1 and 2 threads, as `simulate --threads T`
@@ -13,10 +17,6 @@
 // not registered.
 //
 //   JOINTSYNTH_DATA=../shared/data build/tests/bench/sim_bench --benchmark_filter=Real
-// The pose for Area/Overlap/gradient is the first step's initial pose with y solved for V0; the
-// Evaluate benchmark starts the V0 search at the scene's initial y, as the first step does.
-//
-//   build-*/tests/bench/sim_bench --benchmark_min_time=0.5
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
@@ -43,31 +43,19 @@ struct Case {
 
 const char* const kSceneFiles[] = {"cube_over_sphere.toml", "ellipsoid_in_track.toml"};
 
-Case& GetCase(int scene_index, int method_index) {
-  static std::map<std::pair<int, int>, Case> cases;
-  auto it = cases.find({scene_index, method_index});
-  if (it != cases.end()) return it->second;
-  const std::string file = std::string(JOINTSYNTH_SOURCE_DIR) + "/scenes/" + kSceneFiles[scene_index];
+Scene LoadOrAbort(const std::string& file) {
   Expected<Scene> loaded = LoadScene(file);
   if (!loaded.ok()) {
     std::fprintf(stderr, "sim_bench: %s\n", loaded.error().ToString().c_str());
     std::abort();
   }
-  Case c;
-  if (method_index == 0) {
-    c.scene = std::make_unique<Scene>(std::move(loaded).value());
-  } else {
-    SceneSpec spec = loaded->spec;
-    spec.method = Method::kRobust;
-    spec.ApplyMethodDefaults();
-    Expected<Scene> built = BuildScene(std::move(spec));
-    if (!built.ok()) {
-      std::fprintf(stderr, "sim_bench: %s\n", built.error().ToString().c_str());
-      std::abort();
-    }
-    c.scene = std::make_unique<Scene>(std::move(built).value());
-  }
-  c.model = std::make_unique<ContactModel>(*c.scene);
+  return std::move(loaded).value();
+}
+
+// The contact model of c.scene (built on `threads` workers), the first step's pose and that pose
+// with y solved for V0.
+void FinishCase(const std::string& file, int threads, Case& c) {
+  c.model = std::make_unique<ContactModel>(*c.scene, threads);
   const MotionSpec& motion = c.scene->spec.motion;
   c.start = motion.initial;
   c.start[static_cast<int>(motion.step)] = motion.from;
@@ -79,6 +67,29 @@ Case& GetCase(int scene_index, int method_index) {
     std::abort();
   }
   c.solved = m.pose;
+}
+
+Case& GetCase(int scene_index, int method_index) {
+  static std::map<std::pair<int, int>, Case> cases;
+  auto it = cases.find({scene_index, method_index});
+  if (it != cases.end()) return it->second;
+  const std::string file = std::string(JOINTSYNTH_SOURCE_DIR) + "/scenes/" + kSceneFiles[scene_index];
+  Scene loaded = LoadOrAbort(file);
+  Case c;
+  if (method_index == 0) {
+    c.scene = std::make_unique<Scene>(std::move(loaded));
+  } else {
+    SceneSpec spec = loaded.spec;
+    spec.method = Method::kRobust;
+    spec.ApplyMethodDefaults();
+    Expected<Scene> built = BuildScene(std::move(spec));
+    if (!built.ok()) {
+      std::fprintf(stderr, "sim_bench: %s\n", built.error().ToString().c_str());
+      std::abort();
+    }
+    c.scene = std::make_unique<Scene>(std::move(built).value());
+  }
+  FinishCase(file, 1, c);
   return cases.emplace(std::make_pair(scene_index, method_index), std::move(c)).first->second;
 }
 
@@ -174,25 +185,9 @@ void Args(benchmark::internal::Benchmark* b) {
 Case& GetRealCase() {
   static Case c = [] {
     const std::string file = std::string(JOINTSYNTH_SOURCE_DIR) + "/scenes/bench/jma_norm01_roll16.toml";
-    Expected<Scene> loaded = LoadScene(file);
-    if (!loaded.ok()) {
-      std::fprintf(stderr, "sim_bench: %s\n", loaded.error().ToString().c_str());
-      std::abort();
-    }
     Case r;
-    r.scene = std::make_unique<Scene>(std::move(loaded).value());
-    r.model = std::make_unique<ContactModel>(*r.scene, 2);
-    const MotionSpec& motion = r.scene->spec.motion;
-    r.start = motion.initial;
-    r.start[static_cast<int>(motion.step)] = motion.from;
-    ContactEvaluator evaluator(*r.model);
-    const PoseMeasures m = evaluator.Evaluate(r.start);
-    if (!m.feasible) {
-      std::fprintf(stderr, "sim_bench: %s: the first step's initial pose is infeasible: %s\n", file.c_str(),
-                   m.reason.c_str());
-      std::abort();
-    }
-    r.solved = m.pose;
+    r.scene = std::make_unique<Scene>(LoadOrAbort(file));
+    FinishCase(file, 2, r);
     return r;
   }();
   return c;
@@ -244,13 +239,14 @@ BENCHMARK(BM_PathStep)->Apply(Args);
 int main(int argc, char** argv) {
   if (std::getenv("JOINTSYNTH_DATA")) {
     using namespace jointsynth;
+    const auto add = [](const char* name, void (*bench)(benchmark::State&), int threads) {
+      benchmark::RegisterBenchmark(name, bench)->Arg(threads)->Unit(benchmark::kMillisecond);
+    };
     for (int threads : {1, 2}) {
-      benchmark::RegisterBenchmark("BM_RealEvaluate", BM_RealEvaluate<kFirstStep>)->Arg(threads)->Unit(benchmark::kMillisecond);
-      benchmark::RegisterBenchmark("BM_RealEvaluateFromInitial", BM_RealEvaluate<kInitial>)
-          ->Arg(threads)
-          ->Unit(benchmark::kMillisecond);
-      benchmark::RegisterBenchmark("BM_RealOverlap", BM_RealPiece<false>)->Arg(threads)->Unit(benchmark::kMillisecond);
-      benchmark::RegisterBenchmark("BM_RealArea", BM_RealPiece<true>)->Arg(threads)->Unit(benchmark::kMillisecond);
+      add("BM_RealEvaluate", BM_RealEvaluate<kFirstStep>, threads);
+      add("BM_RealEvaluateFromInitial", BM_RealEvaluate<kInitial>, threads);
+      add("BM_RealOverlap", BM_RealPiece<false>, threads);
+      add("BM_RealArea", BM_RealPiece<true>, threads);
     }
   }
   benchmark::Initialize(&argc, argv);
