@@ -4,6 +4,8 @@
 #include <string>
 #include <utility>
 
+#include "voxel/geometry/marching_cubes.h"
+#include "voxel/geometry/mesh_clean.h"
 #include "voxel/imaging/label_body.h"
 #include "voxel/geometry/mesh_io.h"
 #include "voxel/geometry/mesh_voxelize.h"
@@ -22,9 +24,25 @@ Error BodyError(const SceneSpec& spec, const BodySpec& body, const char* key, st
   return Error{spec.file.string(), body.line, BodyField(spec, body, key), std::move(message)};
 }
 
-Expected<VoxelGrid> BuildGrid(const SceneSpec& spec, const BodySpec& body) {
+// A shape's or a label map's surface costs a marching-cubes pass and a weld: only the congruence
+// criterion reads it (a mesh body's surface is its file, kept always).
+bool NeedsSurface(const SceneSpec& spec) { return spec.motion.criterion == Criterion::kCongruence; }
+
+// The voxels' boundary as a welded world-frame mesh (a shape's or a label map's surface).
+TriangleMesh OccupancySurface_W(const VoxelGrid& grid) {
+  MarchingCubesOptions mc;
+  mc.iso = 0.5;
+  TriangleMesh mesh = CleanMesh(RunMarchingCubes(grid, mc).mesh).mesh;
+  for (Eigen::Vector3d& v : mesh.vertices) v = grid.X_WG() * v;
+  return mesh;
+}
+
+// The body's grid, and its world surface in *surface_W (scene.h).
+Expected<VoxelGrid> BuildGrid(const SceneSpec& spec, const BodySpec& body, TriangleMesh* surface_W) {
   if (const auto* shape = std::get_if<ShapeSource>(&body.source)) {
-    return MakeShapeGrid(shape->shape, body.voxel_mm, shape->center_mm);
+    Expected<VoxelGrid> grid = MakeShapeGrid(shape->shape, body.voxel_mm, shape->center_mm);
+    if (grid.ok() && NeedsSurface(spec)) *surface_W = OccupancySurface_W(*grid);
+    return grid;
   }
   // A file-level error (the file's own name, line and field) keeps its text; the scene's field is
   // put in front so that the user sees both where in the scene and what in the file.
@@ -36,6 +54,7 @@ Expected<VoxelGrid> BuildGrid(const SceneSpec& spec, const BodySpec& body) {
     if (!image.ok()) return wrap("labels.file", image.error());
     Expected<VoxelGrid> grid = GridFromLabels(*image, labels->labels, body.voxel_mm, labels->file.string());
     if (!grid.ok()) return wrap("labels.label", grid.error());
+    if (NeedsSurface(spec)) *surface_W = OccupancySurface_W(*grid);
     return grid;
   }
   const auto& mesh_source = std::get<MeshSource>(body.source);
@@ -43,8 +62,8 @@ Expected<VoxelGrid> BuildGrid(const SceneSpec& spec, const BodySpec& body) {
   if (!mesh.ok()) return wrap("mesh.file", mesh.error());
   VoxelizeOptions options;
   options.mesh_name = mesh_source.file.string();
-  Expected<VoxelGrid> grid =
-      VoxelizeMesh(TransformMesh(*mesh, mesh_source.file_to_world), body.voxel_mm, options);
+  *surface_W = TransformMesh(*mesh, mesh_source.file_to_world);
+  Expected<VoxelGrid> grid = VoxelizeMesh(*surface_W, body.voxel_mm, options);
   if (!grid.ok()) return wrap("mesh.file", grid.error());
   return grid;
 }
@@ -55,7 +74,8 @@ Expected<Scene> BuildScene(SceneSpec spec) {
   Scene scene;
   VoxelBody bodies[2];
   for (const BodySpec* body : {&spec.FixedBody(), &spec.MovingBody()}) {
-    Expected<VoxelGrid> grid = BuildGrid(spec, *body);
+    TriangleMesh& surface_W = body->fixed ? scene.fixed_surface_W : scene.moving_surface_W;
+    Expected<VoxelGrid> grid = BuildGrid(spec, *body, &surface_W);
     if (!grid.ok()) return grid.error();
     if (grid->CountOccupied() == 0)
       return BodyError(spec, *body, "source",

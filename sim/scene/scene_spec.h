@@ -56,7 +56,9 @@ struct FrameSpec {
 };
 
 
-enum class Criterion { kHamilton, kContactArea };  // f = A/D, or f = A
+/// f = A/D, or f = A (both maximised, the volume constraint solved along vertical), or the congruence
+/// of an elastic cartilage layer: U minimised at a given load (CongruenceSpec, LoadSpec).
+enum class Criterion { kHamilton, kContactArea, kCongruence };
 enum class AreaOver { kStatic, kMoving };
 /// `method`: the thesis's measures and plain Fletcher–Reeves, or jointsynth's anti-aliased measures
 /// with robust tracking (DESIGN §16).
@@ -139,6 +141,38 @@ struct OptimizerSpec {
   int capture_samples = 3;
 };
 
+/// `[congruence]`: the congruence criterion's elastic layer (voxel/contact/winkler_layer.h). Both
+/// cartilages are one Winkler layer of total thickness cartilage_mm between the fixed body's surface
+/// (its signed distance field) and the moving body's surface samples.
+struct CongruenceSpec {
+  /// h: the talar and calcaneal cartilage together. Hindfoot articular cartilage is about 0.5–1 mm
+  /// thick per side (ankle: 1.0–1.6 mm per side); 1.5 mm total is in that range.
+  double cartilage_mm = 1.5;
+  /// Lattice spacing of the fixed body's signed distance field; nullopt: half the bodies' voxel_mm.
+  std::optional<double> field_spacing_mm;
+  double FieldSpacing_mm(double voxel_mm) const { return field_spacing_mm ? *field_spacing_mm : 0.5 * voxel_mm; }
+};
+
+/// `[load]`: what the congruence criterion's layer carries (sim/search/load_solve.h).
+struct LoadSpec {
+  /// W/k: the load over the layer's foundation stiffness (mm³). 28 mm³ is one body weight (700 N)
+  /// on k = (1 − ν)E / ((1 + ν)(1 − 2ν)h) = 25 N/mm³ for E = 10 MPa, ν = 0.45, h = 1.5 mm (the
+  /// thin bonded layer's modulus used by elastic-foundation joint models, e.g. Blankevoort 1991).
+  double load_mm3 = 28.0;
+  /// The load's direction in world coordinates (unit), the way it pushes the moving body into the
+  /// fixed one; nullopt: "facets", the area-weighted mean outward normal of the moving body's
+  /// surface samples within facet_gap_mm of the fixed body at the scanned pose.
+  std::optional<Eigen::Vector3d> direction_W;
+  double facet_gap_mm = 2.0;
+  /// The load solve's bracket past first touch (mm): a load not carried within it is infeasible.
+  double maximum_mm = 5.0;
+  /// κ: a lateral spring on the moving origin's displacement t⊥ perpendicular to the load, a stand-in
+  /// for the ligaments and the ankle mortise that the two-bone model lacks: ½·κ·(W/k)·|t⊥|² is added
+  /// to U (κ per mm, a fraction of the load per mm of displacement). 0.1/mm is 70 N/mm at 700 N, the
+  /// order of the ankle complex's restraint to talar translation under load.
+  double lateral_stiffness = 0.1;
+};
+
 struct SampleRange {
   double min = 0, max = 0;  // internal units
   int samples = 1;          // ≥ 1; both ends included
@@ -172,6 +206,8 @@ struct SceneSpec {
   ContactAreaSpec contact_area;
   OptimizerSpec optimizer;
   ExhaustiveSpec exhaustive;
+  CongruenceSpec congruence;  // read with criterion = "congruence" only
+  LoadSpec load;              // read with criterion = "congruence" only
 
   const BodySpec& FixedBody() const;
   const BodySpec& MovingBody() const;

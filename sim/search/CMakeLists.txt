@@ -3,6 +3,7 @@ add_library(jointsynth_sim_search
   axis_fit.cc
   contact_evaluator.cc
   fletcher_reeves.cc
+  load_solve.cc
   path_search.cc
   press_v0.cc
   volume_constraint.cc

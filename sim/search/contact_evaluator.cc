@@ -22,8 +22,28 @@ ContactAreaOptions ThesisAreaOptions(const SceneSpec& spec) {
   return options;
 }
 
+namespace {
+// The load solve's model collects the samples within this distance beyond the layer (mm): a warm-
+// started solve moves the body by a fraction of it.
+constexpr double kAlongReachMm = 1.0;
+}  // namespace
+
 ContactModel::ContactModel(const Scene& s, int threads) : scene(s) {
   const SceneSpec& spec = scene.spec;
+  scene_hash = Fnv1a64(PrintSceneToml(spec));
+  if (spec.motion.criterion == Criterion::kCongruence) {
+    JOINTSYNTH_DEMAND(scene.congruence.has_value());
+    congruence = true;
+    load_options.load_mm3 = spec.load.load_mm3;
+    load_options.thickness_mm = spec.congruence.cartilage_mm;
+    load_options.maximum_mm = spec.load.maximum_mm;
+    lateral_stiffness = spec.load.lateral_stiffness;
+    // The broad phase keeps every moving brick that may hold a sample within the model's reach of
+    // the fixed surface: the surfaces stick out of their brick boxes by at most slack_mm each.
+    const double reach_mm = load_options.thickness_mm + kAlongReachMm + 2 * scene.congruence->slack_mm;
+    reach_vox = reach_mm / scene.fixed.voxel_mm() + 1.0;
+    return;
+  }
   area_options = ThesisAreaOptions(spec);
   const bool over_static = spec.motion.area_over == AreaOver::kStatic;
   const VoxelBody& measured = over_static ? scene.fixed : scene.moving;
@@ -53,7 +73,6 @@ ContactModel::ContactModel(const Scene& s, int threads) : scene(s) {
   volume_options.volume_tolerance = spec.contact_volume.volume_tolerance;
   newton_v0 = spec.contact_volume.model == VolumeModel::kSmooth && volume_options.volume_tolerance > 0 &&
               volume_options.noncontact_fraction > 0 && volume_options.noncontact_fraction < 1;
-  scene_hash = Fnv1a64(PrintSceneToml(spec));
 }
 
 // One FCL pass serves the poses within this many voxels of it (CullOptions::reuse_within_mm): a V0
@@ -68,9 +87,12 @@ constexpr double kCullReuseVox = 4.0;
 // voxels, 4.07 s at 8, and noisy at 16; bitwise the same results at any reach.
 constexpr double kCullAlongVox = 8.0;
 
-// The press direction (the motion frame's vertical, world R_WN column 1) in the fixed grid frame.
-Eigen::Vector3d PressDirection_F(const Scene& scene) {
-  return (scene.fixed.grid().X_WG().linear().transpose() * scene.R_WN.col(1)).normalized();
+// The press direction in the fixed grid frame: the motion frame's vertical (world R_WN column 1), or
+// the congruence criterion's load direction.
+Eigen::Vector3d PressDirection_F(const ContactModel& model) {
+  const Scene& scene = model.scene;
+  const Eigen::Vector3d press_W = model.congruence ? scene.congruence->load_direction_W : Eigen::Vector3d(scene.R_WN.col(1));
+  return (scene.fixed.grid().X_WG().linear().transpose() * press_W).normalized();
 }
 
 struct ContactEvaluator::Impl {
@@ -81,7 +103,7 @@ struct ContactEvaluator::Impl {
                     CullOptions{.enabled = o.cull,
                                 .reach_vox = m.reach_vox,
                                 .reuse_within_mm = kCullReuseVox * m.scene.fixed.voxel_mm(),
-                                .reuse_along_F = PressDirection_F(m.scene),
+                                .reuse_along_F = PressDirection_F(m),
                                 .reuse_along_mm = kCullAlongVox * m.scene.fixed.voxel_mm()}),
         bullet(BulletScene::Create(m.scene.fixed, m.scene.moving).value()) {}
 
@@ -148,6 +170,8 @@ struct ContactEvaluator::Impl {
     return {r.volume_mm3, r.slope_mm2};
   }
 
+  PoseMeasures EvaluateCongruence(const PoseVector& pose);
+
   double Area(const PoseVector& pose) {
     const Scene& scene = model.scene;
     const Eigen::Isometry3d X_WM = MovingGridPose(pose);
@@ -171,6 +195,116 @@ struct ContactEvaluator::Impl {
   }
 };
 
+namespace {
+
+// The rotation axes of the pose's three angles in the motion frame N: for R = R_y(roll)·R_z(yaw)·R_x(pitch)
+// (sim/scene/pose.h), ∂R/∂θ = [ω_θ]×·R with ω_roll = e_y, ω_yaw = R_y(roll)·e_z,
+// ω_pitch = R_y(roll)·R_z(yaw)·e_x. Columns in pose order: roll, pitch, yaw.
+Eigen::Matrix3d RotationAxes_N(const PoseVector& pose) {
+  const Eigen::Matrix3d Ry = Eigen::AngleAxisd(pose[3], Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const Eigen::Matrix3d Rz = Eigen::AngleAxisd(pose[5], Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  Eigen::Matrix3d axes;
+  axes.col(0) = Eigen::Vector3d::UnitY();
+  axes.col(1) = Ry * Rz * Eigen::Vector3d::UnitX();
+  axes.col(2) = Ry * Eigen::Vector3d::UnitZ();
+  return axes;
+}
+
+}  // namespace
+
+// The congruence criterion at `pose` (sim/search/load_solve.h): the moving body slides along the load
+// direction d from the given pose until the layer carries the load, then U, its spring and their
+// total derivative are read off the last layer pass (voxel/contact/winkler_layer.h).
+PoseMeasures ContactEvaluator::Impl::EvaluateCongruence(const PoseVector& pose) {
+  const Scene& scene = model.scene;
+  const CongruenceBodies& bodies = *scene.congruence;
+  const double h = model.load_options.thickness_mm;
+  const Eigen::Isometry3d X_WF = scene.fixed.grid().X_WG();
+  const Eigen::Isometry3d X_FW = X_WF.inverse();
+  const Eigen::Vector3d d_W = bodies.load_direction_W;
+  const Eigen::Vector3d d_F = X_FW.linear() * d_W;
+  // The placement at the given pose, slid along d by τ for each layer pass.
+  const Eigen::Isometry3d X_WM0 = PoseToWorldMotion(pose, scene.origin_W_mm, scene.R_WN) * scene.moving.grid().X_WG();
+  const Eigen::Vector3d origin0_W = scene.origin_W_mm + scene.R_WN * pose.head<3>();
+  const double reach_mm = model.reach_vox * scene.fixed.voxel_mm();
+  WinklerResult last;
+  const LoadFunction layer = [&](double tau) {
+    LoadEvaluation e;
+    const Eigen::Isometry3d X_WM = Eigen::Translation3d(tau * d_W) * X_WM0;
+    const CullResult& cull = broad_phase.Update(X_WM);
+    last = WinklerResult{};
+    if (cull.near) {
+      WinklerQuery q;
+      q.X_FM = X_FW * X_WM;
+      q.origin_F_mm = X_FW * (origin0_W + tau * d_W);
+      q.load_direction_F = d_F;
+      q.moving_brick_mask = &cull.moving_brick_mask;
+      q.along_reach_mm = kAlongReachMm;
+      q.along = &e.along;
+      q.team = team;
+      last = EvaluateWinklerLayer(*bodies.fixed_field_F, bodies.moving_samples_M, h, q);
+    }
+    e.load_mm3 = last.load_mm3;
+    e.slope_mm2 = last.load_slope_mm2;
+    // Culled samples lie beyond the broad phase's reach (less the surfaces' slack) from the fixed body.
+    const double culled_gap_mm = reach_mm - 2 * bodies.slack_mm - h;
+    e.min_gap_mm = std::min(last.min_distance_mm - h, culled_gap_mm);
+    if (!cull.bypassed && last.samples_visited == 0) e.min_gap_mm = culled_gap_mm;
+    return e;
+  };
+  const LoadSolveResult solve = SolveLoad(layer, model.load_options);
+  PoseMeasures m;
+  m.pose = pose;
+  if (!solve.feasible) {
+    m.reason = solve.reason;
+    return m;
+  }
+  if (last.below_band) {
+    m.reason = "layer_beyond_field";  // pressed deeper than the distance field's band
+    return m;
+  }
+  if (!(last.load_slope_mm2 > 0)) {
+    m.reason = "layer_degenerate";  // the balance has no stiffness along the load
+    return m;
+  }
+  const Eigen::Vector3d d_N = scene.R_WN.transpose() * d_W;
+  m.pose.head<3>() += solve.tau_mm * d_N;
+  bullet.SetMovingPose(Eigen::Translation3d(solve.tau_mm * d_W) * X_WM0);  // Bullet hosts the placement
+  // The total derivative in pose parameters (translations in N, then roll, pitch, yaw).
+  const Eigen::Matrix3d R_NF = scene.R_WN.transpose() * X_WF.linear();
+  const Eigen::Matrix3d axes_F = X_FW.linear() * scene.R_WN * RotationAxes_N(m.pose);
+  PoseVector dU, d2U_dtau;
+  dU.head<3>() = -(R_NF * last.force_F_mm3);
+  dU.tail<3>() = -(axes_F.transpose() * last.moment_F_mm4);
+  d2U_dtau.head<3>() = R_NF * last.load_slope_force_F_mm2;
+  d2U_dtau.tail<3>() = axes_F.transpose() * last.load_slope_moment_F_mm3;
+  CongruenceMeasures c;
+  c.gradient = dU - (last.load_mm3 / last.load_slope_mm2) * d2U_dtau;
+  // The lateral spring on t⊥ = (I − d dᵀ)·t (t: the origin's displacement, N): no τ in it.
+  const double W = model.load_options.load_mm3, kappa = model.lateral_stiffness;
+  const Eigen::Vector3d t_perp = m.pose.head<3>() - d_N.dot(m.pose.head<3>()) * d_N;
+  c.spring_energy_mm4 = 0.5 * kappa * W * t_perp.squaredNorm();
+  c.gradient.head<3>() += kappa * W * t_perp;
+  c.elastic_energy_mm4 = last.energy_mm4;
+  c.energy_mm4 = c.elastic_energy_mm4 + c.spring_energy_mm4;
+  c.contact_area_mm2 = last.contact_area_mm2;
+  c.mean_penetration_mm = last.contact_area_mm2 > 0 ? last.penetration_area_mm3 / last.contact_area_mm2 : 0.0;
+  c.peak_penetration_mm = last.peak_penetration_mm;
+  c.load_residual_mm3 = solve.residual_mm3;
+  c.approach_mm = solve.approach_mm;
+  c.load_travel_mm = solve.tau_mm;
+  c.layer_evaluations = solve.evaluations;
+  if (!std::isfinite(c.energy_mm4) || !c.gradient.allFinite()) {
+    warnings.Add(Warning::kNonFinite);
+    m.reason = "a measure is not finite (U or its gradient)";
+    return m;
+  }
+  m.feasible = true;
+  m.objective = -c.energy_mm4;
+  m.congruence = c;
+  return m;
+}
+
 ContactEvaluator::ContactEvaluator(const ContactModel& model, const EvaluatorOptions& options)
     : impl_(std::make_unique<Impl>(model, options)) {}
 ContactEvaluator::~ContactEvaluator() = default;
@@ -192,6 +326,7 @@ PoseMeasures ContactEvaluator::EvaluateAtFixedY(const PoseVector& pose) {
   m.feasible = m.volume_mm3 > 0;
   if (!m.feasible) m.reason = "the bodies do not overlap at this pose";
   m.f = m.area_mm2;
+  m.objective = m.f;
   return m;
 }
 
@@ -223,6 +358,7 @@ WarningCounts ContactEvaluator::TakeWarnings() { return std::exchange(impl_->war
 PoseMeasures ContactEvaluator::Evaluate(const PoseVector& pose) {
   const EvaluationContext context{&impl_->model, &pose};
   const internal::ScopedDemandContext scoped(&PrintEvaluationContext, &context);
+  if (impl_->model.congruence) return impl_->EvaluateCongruence(pose);
   PoseMeasures m;
   m.pose = pose;
   PoseVector trial = pose;
@@ -278,6 +414,7 @@ PoseMeasures ContactEvaluator::Evaluate(const PoseVector& pose) {
     m.feasible = false;
     m.reason = "a measure is not finite (A, V, D or f)";
   }
+  m.objective = m.f;
   return m;
 }
 

@@ -20,6 +20,7 @@
 
 #include "sim/scene/pose.h"
 #include "sim/scene/scene.h"
+#include "sim/search/load_solve.h"
 #include "sim/search/volume_constraint.h"
 #include "voxel/base/parallel.h"
 #include "voxel/contact/contact_area.h"
@@ -52,6 +53,11 @@ struct ContactModel {
   bool newton_v0 = false;
   /// FNV-1a of the resolved scene text (PrintSceneToml): names the scene in internal-error reports.
   uint64_t scene_hash = 0;
+  /// The congruence criterion (criterion = "congruence", scene.congruence set): the load solve's
+  /// options (W/k, h, the bracket) and the lateral spring κ (per mm).
+  bool congruence = false;
+  LoadSolveOptions load_options;
+  double lateral_stiffness = 0;
 };
 
 struct EvaluatorOptions {
@@ -62,6 +68,24 @@ struct EvaluatorOptions {
   bool bullet_sweep = true;
 };
 
+/// The congruence criterion's measures at one pose (sim/search/load_solve.h,
+/// voxel/contact/winkler_layer.h), at the load's balance; per unit foundation stiffness k.
+struct CongruenceMeasures {
+  double energy_mm4 = 0;          // U + the lateral spring: what the step search minimises
+  double elastic_energy_mm4 = 0;  // U = ½ Σ a p²
+  double spring_energy_mm4 = 0;   // ½·κ·(W/k)·|t⊥|²
+  double contact_area_mm2 = 0;    // Σ a over the samples inside the layer
+  double mean_penetration_mm = 0; // Σ a p / Σ a over them
+  double peak_penetration_mm = 0;
+  double load_residual_mm3 = 0;   // F − W/k at the balance
+  double approach_mm = 0;         // along the load, from first touch of the layer to the balance
+  double load_travel_mm = 0;      // τ: how far the load solve moved the given pose along the load
+  int layer_evaluations = 0;      // exact layer passes of the load solve
+  /// d(energy_mm4)/d(pose) (mm⁴ per mm or per rad), the total derivative: the balance τ*(pose) moves
+  /// with the pose, dU/dq = ∂U/∂q + (∂U/∂τ)·(∂τ*/∂q), ∂τ*/∂q = −(∂²U/∂τ∂q)/(∂²U/∂τ²).
+  PoseVector gradient = PoseVector::Zero();
+};
+
 /// The measures at one pose. When !feasible, only `reason` (and the pose as given) mean anything;
 /// writers print them as null/empty, never as NaN.
 struct PoseMeasures {
@@ -70,6 +94,10 @@ struct PoseMeasures {
   PoseVector pose = PoseVector::Zero();  // y = y_contact when solved
   double y_contact_mm = 0, y_noncontact_mm = 0;
   double D_mm = 0, volume_mm3 = 0, area_mm2 = 0, f = 0;
+  /// What the step search maximises: f (Hamilton's criterion, or the contact area), or −energy_mm4
+  /// (the congruence criterion, which minimises the layer's energy).
+  double objective = 0;
+  std::optional<CongruenceMeasures> congruence;  // the congruence criterion only (V, D, A, f are 0)
   int overlap_evaluations = 0;           // kernel-overlap calls made by the V0 search
   int bullet_sweeps = 0;                 // Bullet brick sweeps made by the V0 search
 };

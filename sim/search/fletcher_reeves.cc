@@ -32,7 +32,33 @@ constexpr double kMaxShrink = 0.5;
 // Evaluates points through the caller's batch objective, at most once per distinct point.
 class CachedObjective {
  public:
-  explicit CachedObjective(const BatchObjective& f) : f_(f) {}
+  explicit CachedObjective(const BatchObjective& f) : f_(&f) {}
+  // With analytic gradients: each evaluation also caches the gradient it returns.
+  explicit CachedObjective(const GradientBatchObjective& g)
+      : g_(&g), values_of_([this](const std::vector<Eigen::VectorXd>& xs) {
+          std::vector<ValueAndGradient> vg = (*g_)(xs);
+          JOINTSYNTH_DEMAND(vg.size() == xs.size());
+          std::vector<std::optional<double>> values(xs.size());
+          for (size_t i = 0; i < xs.size(); ++i) {
+            values[i] = vg[i].f;
+            if (vg[i].f) {
+              JOINTSYNTH_DEMAND(vg[i].gradient.size() == xs[i].size());
+              gradients_[std::vector<double>(xs[i].data(), xs[i].data() + xs[i].size())] = vg[i].gradient;
+            }
+          }
+          return values;
+        }) {
+    f_ = &values_of_;
+  }
+  CachedObjective(const CachedObjective&) = delete;  // values_of_ captures this
+  CachedObjective& operator=(const CachedObjective&) = delete;
+  bool has_gradients() const { return g_ != nullptr; }
+  // The analytic gradient at an evaluated feasible point.
+  const Eigen::VectorXd& GradientAt(const Eigen::VectorXd& x) const {
+    const auto it = gradients_.find(std::vector<double>(x.data(), x.data() + x.size()));
+    JOINTSYNTH_DEMAND(it != gradients_.end());
+    return it->second;
+  }
 
   std::vector<std::optional<double>> Evaluate(const std::vector<Eigen::VectorXd>& xs) {
     std::vector<std::optional<double>> values(xs.size());
@@ -50,7 +76,7 @@ class CachedObjective {
       wait.emplace_back(i, it->second);
     }
     if (missing.empty()) return values;
-    std::vector<std::optional<double>> fresh = f_(missing);
+    std::vector<std::optional<double>> fresh = (*f_)(missing);
     JOINTSYNTH_DEMAND(fresh.size() == missing.size());
     ++batches_;
     evaluations_ += static_cast<int>(missing.size());
@@ -68,7 +94,10 @@ class CachedObjective {
   int batches() const { return batches_; }
 
  private:
-  const BatchObjective& f_;
+  const BatchObjective* f_ = nullptr;  // the caller's objective, or values_of_
+  const GradientBatchObjective* g_ = nullptr;
+  BatchObjective values_of_;  // with analytic gradients: *g_'s values, caching its gradients
+  std::map<std::vector<double>, Eigen::VectorXd> gradients_;
   std::map<std::vector<double>, std::optional<double>> cache_;
   int evaluations_ = 0;
   int batches_ = 0;
@@ -94,7 +123,8 @@ std::optional<double> ConcaveVertex(double t1, double f1, double t2, double f2, 
 
 class Search {
  public:
-  Search(const BatchObjective& f, const FletcherReevesOptions& options, int n)
+  template <class Objective>
+  Search(const Objective& f, const FletcherReevesOptions& options, int n)
       : objective_(f), options_(options), n_(n) {
     sigma_ = options.scaled ? options.gradient_step : Eigen::VectorXd::Ones(n);
   }
@@ -104,6 +134,7 @@ class Search {
   // ∇f in u units at x, whose value is f0 (feasible), projected at a feasibility boundary. One batch
   // of 2n points.
   Eigen::VectorXd Gradient(const Eigen::VectorXd& x, double f0) {
+    if (objective_.has_gradients()) return objective_.GradientAt(x).cwiseProduct(sigma_);
     std::vector<Eigen::VectorXd> xs;
     xs.reserve(2 * n_);
     for (int i = 0; i < n_; ++i) {
@@ -234,8 +265,10 @@ class Search {
 
 }  // namespace
 
-FletcherReevesResult MaximizeFletcherReeves(const BatchObjective& f, const Eigen::VectorXd& x0,
-                                            const FletcherReevesOptions& options) {
+namespace {
+
+template <class Objective>
+FletcherReevesResult Maximize(const Objective& f, const Eigen::VectorXd& x0, const FletcherReevesOptions& options) {
   const int n = static_cast<int>(x0.size());
   JOINTSYNTH_DEMAND(n > 0);
   JOINTSYNTH_DEMAND(x0.allFinite());
@@ -309,6 +342,18 @@ FletcherReevesResult MaximizeFletcherReeves(const BatchObjective& f, const Eigen
     step.evaluations = search.objective().evaluations() - evaluations_before;
     result.trace.push_back(step);
   }
+}
+
+}  // namespace
+
+FletcherReevesResult MaximizeFletcherReeves(const BatchObjective& f, const Eigen::VectorXd& x0,
+                                            const FletcherReevesOptions& options) {
+  return Maximize(f, x0, options);
+}
+
+FletcherReevesResult MaximizeFletcherReeves(const GradientBatchObjective& f, const Eigen::VectorXd& x0,
+                                            const FletcherReevesOptions& options) {
+  return Maximize(f, x0, options);
 }
 
 }  // namespace jointsynth

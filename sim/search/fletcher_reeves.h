@@ -8,7 +8,8 @@
 // line_accuracy and gradient_tol are in u units. With `scaled = false` (the thesis's raw behaviour)
 // u = x: the same options are in the variables' own units.
 //
-// Gradient. Central differences in original units, g_i = (f(x + s_i e_i) − f(x − s_i e_i)) / (2 s_i);
+// Gradient. With a GradientBatchObjective, the objective's own analytic gradient. Otherwise central
+// differences in original units, g_i = (f(x + s_i e_i) − f(x − s_i e_i)) / (2 s_i);
 // in scaled coordinates the gradient is g_i·s_i. The 2n points go to the objective in ONE batch call.
 // If one side of a difference is infeasible the one-sided difference with the centre value is used;
 // if both sides are, that component is 0. At a feasibility boundary, a component whose one-sided
@@ -60,6 +61,15 @@ namespace jointsynth {
 using BatchObjective =
     std::function<std::vector<std::optional<double>>(const std::vector<Eigen::VectorXd>& xs)>;
 
+/// f and its analytic gradient ∂f/∂x (original units) at one point; f nullopt: infeasible.
+struct ValueAndGradient {
+  std::optional<double> f;
+  Eigen::VectorXd gradient;  // size n when f is set
+};
+/// As BatchObjective, with the gradient at each point (the congruence criterion's total derivative).
+using GradientBatchObjective =
+    std::function<std::vector<ValueAndGradient>(const std::vector<Eigen::VectorXd>& xs)>;
+
 struct FletcherReevesOptions {
   Eigen::VectorXd gradient_step;   // s_i > 0 per variable, original units (mm, rad); size n
   double line_step = 1.0;          // first trial distance along d; u units (see the file comment)
@@ -103,6 +113,12 @@ struct FletcherReevesResult {
 /// gradient_step of the same size with every s_i > 0, line_step > 0, line_accuracy > 0,
 /// max_iterations ≥ 0, max_line_iterations ≥ 1, and f returning one value per point.
 FletcherReevesResult MaximizeFletcherReeves(const BatchObjective& f, const Eigen::VectorXd& x0,
+                                            const FletcherReevesOptions& options);
+
+/// The same search with the objective's analytic gradient in place of the central differences: the
+/// gradient at a point is the one returned with its value (scaled by gradient_step when `scaled`), so
+/// no difference points are evaluated. Line searches, directions, restarts and stopping are as above.
+FletcherReevesResult MaximizeFletcherReeves(const GradientBatchObjective& f, const Eigen::VectorXd& x0,
                                             const FletcherReevesOptions& options);
 
 }  // namespace jointsynth

@@ -157,7 +157,7 @@ StepRecord RunFletcherReevesStep(const ContactModel& model, EvaluatorPool& pool,
         measures[i].feasible = false;
         measures[i].reason = "outside the tracking region around the prediction";
       }
-      if (measures[i].feasible) values[i] = measures[i].f;
+      if (measures[i].feasible) values[i] = measures[i].objective;
       seen[std::vector<double>(xs[i].data(), xs[i].data() + n)] = std::move(measures[i]);
     }
     return values;
@@ -189,7 +189,7 @@ StepRecord RunTrackingStep(const ContactModel& model, EvaluatorPool& pool, const
   const std::vector<PoseMeasures> measures = pool.Evaluate(poses);
   int best = -1;
   for (size_t i = 0; i < measures.size(); ++i)
-    if (measures[i].feasible && (best < 0 || measures[i].f > measures[best].f)) best = static_cast<int>(i);
+    if (measures[i].feasible && (best < 0 || measures[i].objective > measures[best].objective)) best = static_cast<int>(i);
   StepRecord record;
   if (best < 0) {
     record.measures = measures.front();
@@ -210,15 +210,69 @@ StepRecord RunTrackingStep(const ContactModel& model, EvaluatorPool& pool, const
   const PoseMeasures& predicted = measures[0];
   // A polish that ends infeasible keeps the cross's best, and says so.
   if (!record.measures.feasible) record.stop_reason = StepStop::kPolishFailed;
-  if (!record.measures.feasible || record.measures.f < grid_best.f) {
+  if (!record.measures.feasible || record.measures.objective < grid_best.objective) {
     record.measures = grid_best;  // cannot happen with a monotone polisher; kept as a guard
   }
-  record.decision = record.measures.f > grid_best.f ? StepDecision::kPolished : StepDecision::kCapture;
-  if (predicted.feasible) record.predicted_f = predicted.f;
-  if (predicted.feasible && predicted.f >= record.measures.f) {
+  record.decision = record.measures.objective > grid_best.objective ? StepDecision::kPolished : StepDecision::kCapture;
+  if (predicted.feasible) record.predicted_f = predicted.objective;
+  if (predicted.feasible && predicted.objective >= record.measures.objective) {
     record.measures = predicted;
     record.decision = StepDecision::kPredicted;
   }
+  return record;
+}
+
+// The congruence criterion's step: from the prediction, Fletcher–Reeves on the total derivative of
+// U/U₀ (U₀: U at the prediction, so that gradient_tol does not depend on the load's scale) minimises
+// the layer's energy at the load over the free DOFs. Tracking applies as its prediction only: U is
+// smooth in the pose, so there are no ridges for a capture cross to choose between and no trust
+// region is needed; the step is never worse than the prediction (Fletcher–Reeves is monotone).
+StepRecord RunCongruenceStep(const ContactModel& model, EvaluatorPool& pool, const std::vector<Dof>& free,
+                             const PoseVector& start) {
+  const SceneSpec& spec = model.scene.spec;
+  const Eigen::Index n = static_cast<Eigen::Index>(free.size());
+  const auto key_of = [n](const Eigen::VectorXd& x) { return std::vector<double>(x.data(), x.data() + n); };
+  Eigen::VectorXd x0(n);
+  for (Eigen::Index i = 0; i < n; ++i) x0[i] = start[static_cast<int>(free[i])];
+  std::map<std::vector<double>, PoseMeasures> seen;
+  seen[key_of(x0)] = pool.Evaluate({ComposePose(start, free, x0)})[0];
+  const PoseMeasures& predicted = seen[key_of(x0)];
+  StepRecord record;
+  record.evaluations = 1;
+  if (!predicted.feasible) {
+    record.measures = predicted;
+    record.stop_reason = StepStop::kInfeasible;
+    record.decision = StepDecision::kNone;
+    return record;
+  }
+  record.predicted_f = predicted.objective;
+  const double U0 = predicted.congruence->energy_mm4;
+  const GradientBatchObjective objective = [&](const std::vector<Eigen::VectorXd>& xs) {
+    std::vector<PoseVector> poses;
+    std::vector<size_t> fresh;
+    for (size_t i = 0; i < xs.size(); ++i)
+      if (!seen.count(key_of(xs[i]))) {
+        poses.push_back(ComposePose(start, free, xs[i]));
+        fresh.push_back(i);
+      }
+    std::vector<PoseMeasures> measures = pool.Evaluate(poses);
+    for (size_t k = 0; k < fresh.size(); ++k) seen[key_of(xs[fresh[k]])] = std::move(measures[k]);
+    std::vector<ValueAndGradient> out(xs.size());
+    for (size_t i = 0; i < xs.size(); ++i) {
+      const PoseMeasures& m = seen.at(key_of(xs[i]));
+      if (!m.feasible) continue;
+      out[i].f = -m.congruence->energy_mm4 / U0;
+      out[i].gradient.resize(n);
+      for (Eigen::Index d = 0; d < n; ++d) out[i].gradient[d] = -m.congruence->gradient[static_cast<int>(free[d])] / U0;
+    }
+    return out;
+  };
+  const FletcherReevesResult r = MaximizeFletcherReeves(objective, x0, OptimizerOptions(spec, free));
+  record.iterations = r.iterations;
+  record.evaluations = r.evaluations;  // x0 included (cached above, counted once)
+  record.stop_reason = ToStepStop(r.stop_reason);
+  record.measures = seen.at(key_of(r.x));
+  record.decision = record.measures.objective > predicted.objective ? StepDecision::kPolished : StepDecision::kPredicted;
   return record;
 }
 
@@ -260,7 +314,7 @@ StepRecord RunExhaustiveStep(const ContactModel& model, EvaluatorPool& pool, con
   record.evaluations = static_cast<int>(poses.size());
   int best = -1;
   for (size_t i = 0; i < measures.size(); ++i)
-    if (measures[i].feasible && (best < 0 || measures[i].f > measures[best].f)) best = static_cast<int>(i);
+    if (measures[i].feasible && (best < 0 || measures[i].objective > measures[best].objective)) best = static_cast<int>(i);
   if (best < 0) {
     record.measures = measures.empty() ? PoseMeasures{} : measures.front();
     record.measures.pose = base;
@@ -279,6 +333,7 @@ StepRecord RunExhaustiveStep(const ContactModel& model, EvaluatorPool& pool, con
 StepRecord OptimizeStep(const ContactModel& model, EvaluatorPool& pool, SearchKind kind,
                         const std::vector<Dof>& free, const PoseVector& start) {
   if (kind == SearchKind::kExhaustive) return RunExhaustiveStep(model, pool, free, start);
+  if (model.congruence) return RunCongruenceStep(model, pool, free, start);
   if (model.scene.spec.optimizer.tracking) return RunTrackingStep(model, pool, free, start);
   return RunFletcherReevesStep(model, pool, free, start);
 }

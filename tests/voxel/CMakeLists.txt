@@ -25,6 +25,7 @@ jointsynth_add_gtest(voxel_contact_tests
     contact/smooth_contact_surface_test.cc
     contact/smooth_field_test.cc
     contact/smooth_overlap_volume_test.cc
+    contact/winkler_layer_test.cc
   LIBS jointsynth::voxel::contact)
 jointsynth_add_gtest(voxel_imaging_tests
   SOURCES

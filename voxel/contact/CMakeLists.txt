@@ -5,6 +5,8 @@ add_library(jointsynth_voxel_contact
   smooth_contact_area.cc
   smooth_field.cc
   smooth_overlap_volume.cc
+  surface_samples.cc
+  winkler_layer.cc
 )
 add_library(jointsynth::voxel::contact ALIAS jointsynth_voxel_contact)
 target_include_directories(jointsynth_voxel_contact PUBLIC ${PROJECT_SOURCE_DIR})

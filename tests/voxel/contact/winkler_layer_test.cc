@@ -1,0 +1,208 @@
+#include "voxel/contact/winkler_layer.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "tests/voxel/contact/winkler_fixtures.h"
+#include "voxel/base/parallel.h"
+#include "voxel/geometry/mesh_voxelize.h"
+
+namespace jointsynth {
+namespace {
+
+using winkler_test::BallField;
+using winkler_test::MakeSphereBody;
+using winkler_test::PlaneField;
+
+// The moving sphere's grid frame placed so that its centre sits at centre_F (no rotation).
+Eigen::Isometry3d PlaceCentre(const winkler_test::SphereBody& s, const Eigen::Vector3d& centre_F) {
+  const Eigen::Vector3d centre_G = s.body.grid().X_WG().inverse() * Eigen::Vector3d::Zero();
+  return Eigen::Isometry3d(Eigen::Translation3d(centre_F - centre_G));
+}
+
+double LongestEdge_mm(const TriangleMesh& mesh) {
+  double longest = 0;
+  for (const auto& t : mesh.triangles)
+    for (int e = 0; e < 3; ++e)
+      longest = std::max(longest, (mesh.vertices[t[e]] - mesh.vertices[t[(e + 1) % 3]]).norm());
+  return longest;
+}
+
+TEST(SurfaceSamples, AreasSumToTheMeshAreaAndNormalsPointOut) {
+  const auto s = MakeSphereBody(6.0, 4, 0.5);
+  EXPECT_NEAR(s.samples.total_area_mm2(), SurfaceArea_mm2(s.mesh_G), 1e-9 * SurfaceArea_mm2(s.mesh_G));
+  EXPECT_EQ(s.samples.size(), static_cast<int64_t>(s.mesh_G.vertices.size()));
+  const Eigen::Vector3d centre_G = s.body.grid().X_WG().inverse() * Eigen::Vector3d::Zero();
+  for (int64_t i = 0; i < s.samples.size(); ++i) {
+    const Eigen::Vector3d radial = (s.samples.points_G_mm()[i] - centre_G).normalized();
+    EXPECT_GT(s.samples.normals_G()[i].dot(radial), 0.999);  // a vertex normal of a fine icosphere
+  }
+  // Every sample lies within its brick's box grown by the slack, which is under a voxel.
+  EXPECT_LT(s.samples.slack_mm(), 0.5);
+  const double h = s.body.voxel_mm();
+  const auto& bricks = s.body.bricks().bricks();
+  for (size_t b = 0; b < bricks.size(); ++b)
+    for (int32_t i = s.samples.brick_first()[b]; i < s.samples.brick_first()[b + 1]; ++i) {
+      const Eigen::Vector3d p = s.samples.points_G_mm()[i];
+      const Eigen::Vector3d lo = (bricks[b].lo.cast<double>().array() - 0.5) * h - s.samples.slack_mm() - 1e-12;
+      const Eigen::Vector3d hi = (bricks[b].hi.cast<double>().array() + 0.5) * h + s.samples.slack_mm() + 1e-12;
+      EXPECT_TRUE((p.array() >= lo.array()).all() && (p.array() <= hi.array()).all());
+    }
+}
+
+TEST(SurfaceSamples, RefusesASurfaceThatIsNotTheBody) {
+  auto s = MakeSphereBody(4.0, 3, 0.5);
+  TriangleMesh far = s.mesh_G;
+  for (auto& v : far.vertices) v += Eigen::Vector3d(20, 0, 0);
+  const auto r = SurfaceSamples::Build(far, s.body, 1.0);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("do not describe the same body"), std::string::npos);
+}
+
+// A sphere of radius R pressed by δ into a layer of thickness h on the plane z = 0 (s = z). The
+// sphere's area element is 2πR·dz (Archimedes), so with p = h − z on the cap z < h:
+//   load F = ∫ p dA = πRδ²,  U = ½∫ p² dA = πRδ³/3,  contact area = 2πRδ (the cap),
+//   contact circle radius √(2Rδ − δ²).
+// The samples integrate over an inscribed icosphere (vertex quadrature), so the tolerance is the
+// quadrature's: measured below 1% at 5 subdivisions for δ ≥ 0.2 mm, and it shrinks with refinement.
+TEST(WinklerLayer, SphereOnAPlaneMatchesTheAnalyticLoadAndEnergy) {
+  const double R = 10.0, h = 1.5;
+  const PlaneField plane(Eigen::Vector3d::UnitZ(), 0.0);
+  double previous_error = 1;
+  for (int levels : {4, 5}) {
+    const auto s = MakeSphereBody(R, levels, 0.5);
+    for (double delta : {0.2, 0.4, 0.8}) {
+      WinklerQuery q;
+      q.X_FM = PlaceCentre(s, {0, 0, R + h - delta});
+      q.origin_F_mm = {0, 0, R + h - delta};
+      q.load_direction_F = -Eigen::Vector3d::UnitZ();
+      const WinklerResult r = EvaluateWinklerLayer(plane, s.samples, h, q);
+      const double F = M_PI * R * delta * delta, U = M_PI * R * delta * delta * delta / 3;
+      const double tol = levels == 5 ? 0.01 : 0.04;
+      EXPECT_NEAR(r.load_mm3, F, tol * F) << levels << " " << delta;
+      EXPECT_NEAR(r.energy_mm4, U, tol * U) << levels << " " << delta;
+      // The contact area counts whole samples, so it is off by up to one ring of them along the contact
+      // circle: its perimeter times the longest edge.
+      const double ring_mm2 = 2 * M_PI * std::sqrt(2 * R * delta - delta * delta) * LongestEdge_mm(s.mesh_G);
+      EXPECT_NEAR(r.contact_area_mm2, 2 * M_PI * R * delta, ring_mm2);
+      EXPECT_NEAR(r.peak_penetration_mm, delta, 1e-9);
+      // The force is vertical and the moment about the centre vanishes by symmetry.
+      EXPECT_NEAR(r.force_F_mm3.head<2>().norm(), 0, 1e-9 * F * 100);
+      EXPECT_NEAR(r.moment_F_mm4.norm(), 0, 1e-6 * F * R);
+      // ∂²U/∂τ² = ∫[p > 0] dA = the cap area for a plane (H = 0).
+      EXPECT_DOUBLE_EQ(r.load_slope_mm2, r.contact_area_mm2);
+      if (delta == 0.4) {
+        const double err = std::abs(r.load_mm3 - F) / F;
+        EXPECT_LT(err, previous_error);  // refinement helps
+        previous_error = err;
+      }
+    }
+  }
+}
+
+TEST(WinklerLayer, ContactCircleRadius) {
+  const double R = 10.0, h = 1.5, delta = 0.5;
+  const auto s = MakeSphereBody(R, 5, 0.5);
+  const PlaneField plane(Eigen::Vector3d::UnitZ(), 0.0);
+  const Eigen::Isometry3d X_FM = PlaceCentre(s, {0, 0, R + h - delta});
+  double widest = 0;
+  for (int64_t i = 0; i < s.samples.size(); ++i) {
+    const Eigen::Vector3d x = X_FM * s.samples.points_G_mm()[i];
+    if (plane.Distance_mm(x) < h) widest = std::max(widest, x.head<2>().norm());
+  }
+  // The widest contacting vertex lies within one vertex spacing (~0.4 mm at 5 subdivisions, R = 10)
+  // inside the analytic circle.
+  const double radius = std::sqrt(2 * R * delta - delta * delta);
+  EXPECT_LE(widest, radius + 1e-9);
+  EXPECT_GT(widest, radius - 0.4);
+}
+
+// The derivatives against central differences of the layer itself, on a curved fixed body (a ball),
+// so that the Hessian terms matter. The moving sphere sits off-centre and tilted.
+struct Derivatives : ::testing::Test {
+  const double R = 6.0, h = 1.5;
+  winkler_test::SphereBody s = MakeSphereBody(R, 4, 0.5);
+  BallField ball{{0.3, -0.2, -9.0}, 9.0};
+  Eigen::Vector3d d = Eigen::Vector3d(0.2, -0.1, -1.0).normalized();
+  Eigen::Isometry3d base = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d c;
+
+  void SetUp() override {
+    const Eigen::Vector3d centre_F(1.0, 0.5, R + h - 0.6);
+    base = PlaceCentre(s, centre_F);
+    base.rotate(Eigen::AngleAxisd(0.2, Eigen::Vector3d(1, 2, 3).normalized()));  // about the grid origin
+    c = base * (s.body.grid().X_WG().inverse() * Eigen::Vector3d::Zero());     // the sphere's centre in F
+  }
+  WinklerResult At(const Eigen::Vector3d& v, const Eigen::Vector3d& w) const {
+    WinklerQuery q;
+    // Translate by v and rotate by the rotation vector w about c.
+    const Eigen::AngleAxisd rot(w.norm(), w.norm() > 0 ? Eigen::Vector3d(w.normalized()) : Eigen::Vector3d::UnitX());
+    q.X_FM = Eigen::Translation3d(c + v) * rot * Eigen::Translation3d(-c) * base;
+    q.origin_F_mm = c + v;
+    q.load_direction_F = d;
+    return EvaluateWinklerLayer(ball, s.samples, h, q);
+  }
+};
+
+TEST_F(Derivatives, EnergyLoadAndMixedTermsMatchFiniteDifferences) {
+  const WinklerResult r0 = At(Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
+  ASSERT_GT(r0.samples_in_contact, 50);
+  const double e = 1e-5;
+  // ∂U/∂τ = load; ∂²U/∂τ² = load_slope (τ along d).
+  const double dU_tau = (At(e * d, {0, 0, 0}).energy_mm4 - At(-e * d, {0, 0, 0}).energy_mm4) / (2 * e);
+  EXPECT_NEAR(r0.load_mm3, dU_tau, 1e-5 * std::abs(r0.load_mm3));
+  const double dL_tau = (At(e * d, {0, 0, 0}).load_mm3 - At(-e * d, {0, 0, 0}).load_mm3) / (2 * e);
+  // The load's own derivative jumps where a sample enters the layer; e = 1e-5 mm crosses few of them.
+  EXPECT_NEAR(r0.load_slope_mm2, dL_tau, 2e-3 * std::abs(r0.load_slope_mm2));
+  for (int k = 0; k < 3; ++k) {
+    const Eigen::Vector3d u = Eigen::Vector3d::Unit(k);
+    // ∂U/∂v = −F, ∂U/∂ω = −M.
+    const double dU_v = (At(e * u, {0, 0, 0}).energy_mm4 - At(-e * u, {0, 0, 0}).energy_mm4) / (2 * e);
+    const double dU_w = (At({0, 0, 0}, e * u).energy_mm4 - At({0, 0, 0}, -e * u).energy_mm4) / (2 * e);
+    EXPECT_NEAR(-r0.force_F_mm3[k], dU_v, 1e-5 * r0.force_F_mm3.norm()) << k;
+    EXPECT_NEAR(-r0.moment_F_mm4[k], dU_w, 1e-5 * r0.moment_F_mm4.norm() + 1e-6) << k;
+    // ∂²U/∂τ∂v = Σv_i, ∂²U/∂τ∂ω = Σ(x − c) × v_i: derivatives of the load (∂U/∂τ).
+    const double dL_v = (At(e * u, {0, 0, 0}).load_mm3 - At(-e * u, {0, 0, 0}).load_mm3) / (2 * e);
+    const double dL_w = (At({0, 0, 0}, e * u).load_mm3 - At({0, 0, 0}, -e * u).load_mm3) / (2 * e);
+    EXPECT_NEAR(r0.load_slope_force_F_mm2[k], dL_v, 2e-3 * r0.load_slope_force_F_mm2.norm()) << k;
+    EXPECT_NEAR(r0.load_slope_moment_F_mm3[k], dL_w, 2e-3 * r0.load_slope_moment_F_mm3.norm()) << k;
+  }
+}
+
+TEST_F(Derivatives, BitwiseTheSameOnAnyTeamAndWithAMaskThatKeepsTheContact) {
+  WinklerQuery q;
+  q.X_FM = base;
+  q.origin_F_mm = c;
+  q.load_direction_F = d;
+  std::vector<LayerSampleAlong> along1, along3;
+  q.along = &along1;
+  q.along_reach_mm = 1.0;
+  const WinklerResult r1 = EvaluateWinklerLayer(ball, s.samples, h, q);
+  WorkerTeam team(3);
+  q.team = &team;
+  q.along = &along3;
+  const WinklerResult r3 = EvaluateWinklerLayer(ball, s.samples, h, q);
+  EXPECT_EQ(r1.energy_mm4, r3.energy_mm4);
+  EXPECT_EQ(r1.force_F_mm3, r3.force_F_mm3);
+  EXPECT_EQ(r1.moment_F_mm4, r3.moment_F_mm4);
+  EXPECT_EQ(r1.load_slope_moment_F_mm3, r3.load_slope_moment_F_mm3);
+  ASSERT_EQ(along1.size(), along3.size());
+  for (size_t i = 0; i < along1.size(); ++i) EXPECT_EQ(along1[i].distance_mm, along3[i].distance_mm);
+  // A mask dropping every brick without a sample below h + 1 mm changes no bit.
+  std::vector<uint8_t> mask(s.body.bricks().bricks().size(), 0);
+  for (size_t b = 0; b < mask.size(); ++b)
+    for (int32_t i = s.samples.brick_first()[b]; i < s.samples.brick_first()[b + 1]; ++i)
+      if (ball.Distance_mm(base * s.samples.points_G_mm()[i]) < h + 1.0) mask[b] = 1;
+  EXPECT_LT(std::count(mask.begin(), mask.end(), 1), static_cast<long>(mask.size()));
+  q.team = nullptr;
+  q.along = nullptr;
+  q.moving_brick_mask = &mask;
+  const WinklerResult rm = EvaluateWinklerLayer(ball, s.samples, h, q);
+  EXPECT_EQ(r1.energy_mm4, rm.energy_mm4);
+  EXPECT_EQ(r1.force_F_mm3, rm.force_F_mm3);
+  EXPECT_EQ(r1.load_slope_force_F_mm2, rm.load_slope_force_F_mm2);
+}
+
+}  // namespace
+}  // namespace jointsynth

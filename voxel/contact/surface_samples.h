@@ -1,0 +1,61 @@
+#pragma once
+// SurfaceSamples: a body's surface as points with area weights and outward normals, the quadrature of
+// the congruence criterion's elastic layer (voxel/contact/winkler_layer.h).
+//
+// From a closed triangle mesh (CCW seen from outside; a mesh body's own file, or the marching-cubes
+// surface of a label map's occupancy) each vertex v becomes one sample with
+//   area a_v = Σ over the triangles t that use v of area(t)/3   (so Σ_v a_v is the mesh's area), and
+//   normal n_v = Σ_t area(t)·n_t / |Σ_t area(t)·n_t|           (the area-weighted vertex normal).
+// Samples with a_v = 0 (unused vertices) are dropped.
+//
+// Frames: points and normals are in the body's grid frame G (mm), the frame its VoxelBody's grid and
+// brick index use, so that the broad phase's moving-brick mask (bridge/collision/broad_phase.h) culls
+// samples: each sample belongs to one brick of `body.bricks()`, and the samples are stored brick by
+// brick (BrickIndex order), sample order inside a brick by vertex index. A sample lies inside its
+// brick's box [(lo − ½)·h, (hi + ½)·h] grown by slack_mm() (the largest distance of a sample from its
+// brick's box: mesh vertices lie within about a voxel of the voxelised body's occupied cubes), which
+// the broad phase's reach must add.
+
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "voxel/base/body.h"
+#include "voxel/base/error.h"
+#include "voxel/geometry/triangle_mesh.h"
+
+namespace jointsynth {
+
+class SurfaceSamples {
+ public:
+  SurfaceSamples() = default;
+  /// Samples of `mesh_G` (the body's surface in its grid frame G, mm), grouped by the bricks of
+  /// `body`. An Error when the mesh has no triangle of positive area, or when a vertex lies farther
+  /// than max_slack_mm from every brick of `body` (the mesh and the voxel body do not match).
+  static Expected<SurfaceSamples> Build(const TriangleMesh& mesh_G, const VoxelBody& body,
+                                        double max_slack_mm);
+
+  int64_t size() const { return static_cast<int64_t>(areas_mm2_.size()); }
+  const std::vector<Eigen::Vector3d>& points_G_mm() const { return points_G_mm_; }
+  const std::vector<Eigen::Vector3d>& normals_G() const { return normals_G_; }
+  const std::vector<double>& areas_mm2() const { return areas_mm2_; }
+  /// Samples of brick b (BrickIndex order) are [brick_first()[b], brick_first()[b + 1]).
+  const std::vector<int32_t>& brick_first() const { return brick_first_; }
+  double slack_mm() const { return slack_mm_; }
+  double total_area_mm2() const { return total_area_mm2_; }
+
+ private:
+  std::vector<Eigen::Vector3d> points_G_mm_;
+  std::vector<Eigen::Vector3d> normals_G_;
+  std::vector<double> areas_mm2_;
+  std::vector<int32_t> brick_first_;  // size bricks + 1
+  double slack_mm_ = 0;
+  double total_area_mm2_ = 0;
+};
+
+/// The largest distance of a vertex of `mesh_G` (grid frame mm) from the boxes of `body`'s bricks:
+/// how far the mesh can stick out of the voxel body's occupied cubes (a broad-phase slack).
+double MeshSlackFromBricks_mm(const TriangleMesh& mesh_G, const VoxelBody& body);
+
+}  // namespace jointsynth

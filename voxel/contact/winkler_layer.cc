@@ -1,0 +1,106 @@
+#include "voxel/contact/winkler_layer.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "voxel/base/demand.h"
+
+namespace jointsynth {
+
+namespace {
+
+// One brick's share of the sums (added in brick order afterwards, whatever thread computed it).
+struct Partial {
+  WinklerResult r;
+  std::vector<LayerSampleAlong> along;
+};
+
+void AccumulateBrick(const DistanceField& field, const SurfaceSamples& samples, double h,
+                     const WinklerQuery& q, int32_t first, int32_t last, Partial& out) {
+  WinklerResult& r = out.r;
+  const Eigen::Vector3d& d = q.load_direction_F;
+  const double screen_mm = h + std::max(0.0, q.along_reach_mm);  // beyond: contributes nothing
+  const double inside_mm = -field.band_inside_mm();
+  for (int32_t i = first; i < last; ++i) {
+    const Eigen::Vector3d x = q.X_FM * samples.points_G_mm()[i];
+    ++r.samples_visited;
+    const double s0 = field.Distance_mm(x);
+    r.min_distance_mm = std::min(r.min_distance_mm, s0);
+    if (s0 >= screen_mm) continue;
+    const bool in_contact = s0 < h;
+    const DistanceSample f = field.Evaluate(x, in_contact ? q.want_second : q.along != nullptr);
+    const double a = samples.areas_mm2()[i];
+    if (f.distance_mm <= inside_mm) r.below_band = true;
+    if (q.along && f.distance_mm < h + q.along_reach_mm)
+      out.along.push_back({a, f.distance_mm, f.gradient.dot(d), d.dot(f.hessian * d)});
+    if (!in_contact) continue;
+    const double p = h - f.distance_mm;
+    ++r.samples_in_contact;
+    const Eigen::Vector3d arm = x - q.origin_F_mm;
+    const Eigen::Vector3d push = (a * p) * f.gradient;
+    r.energy_mm4 += 0.5 * a * p * p;
+    r.force_F_mm3 += push;
+    r.moment_F_mm4 += arm.cross(push);
+    r.contact_area_mm2 += a;
+    r.penetration_area_mm3 += a * p;
+    r.peak_penetration_mm = std::max(r.peak_penetration_mm, p);
+    if (q.want_second) {
+      const double gd = f.gradient.dot(d);
+      const Eigen::Vector3d v = a * (gd * f.gradient - p * (f.hessian * d));
+      r.load_slope_mm2 += v.dot(d);
+      r.load_slope_force_F_mm2 += v;
+      r.load_slope_moment_F_mm3 += arm.cross(v);
+    }
+  }
+}
+
+void Add(WinklerResult& sum, const WinklerResult& r) {
+  sum.energy_mm4 += r.energy_mm4;
+  sum.force_F_mm3 += r.force_F_mm3;
+  sum.moment_F_mm4 += r.moment_F_mm4;
+  sum.load_slope_mm2 += r.load_slope_mm2;
+  sum.load_slope_force_F_mm2 += r.load_slope_force_F_mm2;
+  sum.load_slope_moment_F_mm3 += r.load_slope_moment_F_mm3;
+  sum.contact_area_mm2 += r.contact_area_mm2;
+  sum.penetration_area_mm3 += r.penetration_area_mm3;
+  sum.peak_penetration_mm = std::max(sum.peak_penetration_mm, r.peak_penetration_mm);
+  sum.min_distance_mm = std::min(sum.min_distance_mm, r.min_distance_mm);
+  sum.samples_visited += r.samples_visited;
+  sum.samples_in_contact += r.samples_in_contact;
+  sum.below_band = sum.below_band || r.below_band;
+}
+
+}  // namespace
+
+WinklerResult EvaluateWinklerLayer(const DistanceField& field, const SurfaceSamples& samples,
+                                   double thickness_mm, const WinklerQuery& query) {
+  JOINTSYNTH_DEMAND(thickness_mm > 0);
+  const std::vector<int32_t>& first = samples.brick_first();
+  const int64_t bricks = static_cast<int64_t>(first.size()) - 1;
+  const std::vector<uint8_t>* mask = query.moving_brick_mask;
+  JOINTSYNTH_DEMAND(!mask || mask->empty() || static_cast<int64_t>(mask->size()) == bricks);
+  std::vector<int32_t> kept;
+  kept.reserve(static_cast<size_t>(bricks));
+  for (int32_t b = 0; b < bricks; ++b)
+    if ((!mask || mask->empty() || (*mask)[b]) && first[b + 1] > first[b]) kept.push_back(b);
+  std::vector<Partial> parts(kept.size());
+  const auto one = [&](int64_t k) {
+    const int32_t b = kept[static_cast<size_t>(k)];
+    AccumulateBrick(field, samples, thickness_mm, query, first[b], first[b + 1], parts[static_cast<size_t>(k)]);
+  };
+  if (query.team) {
+    query.team->Run(static_cast<int64_t>(kept.size()), one);
+  } else {
+    for (int64_t k = 0; k < static_cast<int64_t>(kept.size()); ++k) one(k);
+  }
+  WinklerResult sum;
+  if (query.along) query.along->clear();
+  for (const Partial& part : parts) {
+    Add(sum, part.r);
+    if (query.along) query.along->insert(query.along->end(), part.along.begin(), part.along.end());
+  }
+  sum.load_mm3 = -sum.force_F_mm3.dot(query.load_direction_F);
+  return sum;
+}
+
+}  // namespace jointsynth
