@@ -108,6 +108,37 @@ TEST(FletcherReeves, ConcaveQuadraticInAboutNLineSearches) {
   }
 }
 
+// The analytic-gradient search (GradientBatchObjective): the same quadratic, exact gradients, no
+// difference points — every batch after the start is a line search's, and it still terminates in
+// about n line searches.
+TEST(FletcherReeves, AnalyticGradientConcaveQuadraticInAboutNLineSearches) {
+  const Quadratic q;
+  std::vector<int> batch_sizes;
+  std::set<std::vector<double>> seen;
+  const GradientBatchObjective objective = [&](const std::vector<Eigen::VectorXd>& xs) {
+    batch_sizes.push_back(static_cast<int>(xs.size()));
+    std::vector<ValueAndGradient> out;
+    for (const Eigen::VectorXd& x : xs) {
+      seen.insert(std::vector<double>(x.data(), x.data() + x.size()));
+      out.push_back({q(x), -q.H * (x - q.x_star)});
+    }
+    return out;
+  };
+  FletcherReevesOptions options;
+  options.gradient_step = Eigen::Vector4d(0.5, 0.1, 1.0, 0.25);
+  options.gradient_tol = 1e-8;
+  const FletcherReevesResult r = MaximizeFletcherReeves(objective, Eigen::VectorXd::Zero(4), options);
+  ExpectFiniteResult(r);
+  EXPECT_EQ(r.stop_reason, StopReason::kConverged);
+  EXPECT_LE(r.iterations, 4 + 1);
+  EXPECT_LT((r.x - q.x_star).norm(), 1e-6);
+  EXPECT_NEAR(*r.f, 3.0, 1e-10);
+  ASSERT_GE(batch_sizes.size(), 2u);
+  EXPECT_EQ(batch_sizes[0], 1);
+  EXPECT_EQ(batch_sizes[1], 2);  // the first line search's pair: no 2n gradient batch
+  EXPECT_EQ(r.evaluations, static_cast<int>(seen.size()));
+}
+
 TEST(FletcherReeves, Deterministic) {
   const Quadratic q;
   auto run = [&] {
@@ -149,6 +180,28 @@ TEST(FletcherReeves, RosenbrockRidgeReachesTheMaximiser) {
 }
 
 // A flat-topped hill: f = min(1 − |x − c|²/4, 0.5), a plateau of radius √2 around c.
+TEST(FletcherReeves, AnalyticGradientRosenbrockReachesTheMaximiser) {
+  const GradientBatchObjective objective = [](const std::vector<Eigen::VectorXd>& xs) {
+    std::vector<ValueAndGradient> out;
+    for (const Eigen::VectorXd& x : xs) {
+      const double a = x[1] - x[0] * x[0];
+      Eigen::Vector2d g(400 * x[0] * a + 2 * (1 - x[0]), -200 * a);  // ∇(−Rosenbrock)
+      out.push_back({NegRosenbrock(x), g});
+    }
+    return out;
+  };
+  FletcherReevesOptions options;
+  options.gradient_step = Eigen::Vector2d(1e-4, 1e-4);
+  options.line_step = 10;
+  options.line_accuracy = 0.01;
+  options.gradient_tol = 1e-7;
+  options.max_iterations = 500;
+  const FletcherReevesResult r = MaximizeFletcherReeves(objective, Eigen::Vector2d(-1.2, 1.0), options);
+  ExpectFiniteResult(r);
+  EXPECT_LT((r.x - Eigen::Vector2d(1, 1)).norm(), 1e-2) << StopReasonName(r.stop_reason);
+  EXPECT_GT(*r.f, -1e-4);
+}
+
 TEST(FletcherReeves, FlatRegionStopsCleanly) {
   const Eigen::Vector3d c(1, 2, -1);
   Recorder rec{[&](const Eigen::VectorXd& x) {
