@@ -408,6 +408,23 @@ Expected<PathTable> ReadPathCsv(const std::filesystem::path& file, std::string n
       !std::equal(kPathCsvColumns.begin(), kPathCsvColumns.end(), header.begin()))
     return CsvError(file, 1, "", "unexpected header; expected it to start with " + expected_header);
   const double nan = std::numeric_limits<double>::quiet_NaN();
+  // The congruence columns, by name where the file has them.
+  const auto column_of = [&](std::string_view column) -> int {
+    for (size_t c = kPathCsvColumns.size(); c < header.size(); ++c)
+      if (header[c] == column) return static_cast<int>(c);
+    return -1;
+  };
+  const int energy_col = column_of("energy_mm4"), layer_area_col = column_of("layer_area_mm2"),
+            approach_col = column_of("approach_mm");
+  const auto optional_number = [&](int col, const std::vector<std::string>& f, int line_no, double* out) -> std::optional<Error> {
+    *out = nan;
+    if (col < 0 || f[col].empty()) return std::nullopt;
+    std::istringstream ss(f[col]);
+    ss.imbue(std::locale::classic());
+    if (!(ss >> *out) || !(ss >> std::ws).eof() || !std::isfinite(*out))
+      return CsvError(file, line_no, header[col], "expected a number, got '" + f[col] + "'");
+    return std::nullopt;
+  };
   int line_no = 1;
   while (std::getline(in, line)) {
     ++line_no;
@@ -417,13 +434,17 @@ Expected<PathTable> ReadPathCsv(const std::filesystem::path& file, std::string n
       return CsvError(file, line_no, "", "expected " + std::to_string(header.size()) + " fields, got " +
                                              std::to_string(f.size()));
     const bool infeasible = f[13] == "infeasible";
+    double energy = nan, layer_area = nan, approach = nan;
+    for (const auto& [col, out] : {std::pair{energy_col, &energy}, {layer_area_col, &layer_area}, {approach_col, &approach}})
+      if (std::optional<Error> e = optional_number(col, f, line_no, out)) return *e;
+    const bool congruence = std::isfinite(energy);
     double v[15];
     for (int c = 0; c < 15; ++c) {
       if (c == 13) continue;
       const std::string col(kPathCsvColumns[c]);
       if (f[c].empty()) {
-        // Measures (and the counts) may be empty on infeasible rows only.
-        if (infeasible && c >= 1) {
+        // Measures (and the counts) may be empty on infeasible rows only; V, D, A and f on congruence rows.
+        if ((infeasible && c >= 1) || (congruence && c >= 7 && c <= 10)) {
           v[c] = nan;
           continue;
         }
@@ -446,6 +467,9 @@ Expected<PathTable> ReadPathCsv(const std::filesystem::path& file, std::string n
     t.evaluations.push_back(std::isfinite(v[12]) ? static_cast<int>(v[12]) : 0);
     t.stop_reason.push_back(f[13]);
     t.seconds.push_back(v[14]);
+    t.energy_mm4.push_back(energy);
+    t.layer_area_mm2.push_back(layer_area);
+    t.approach_mm.push_back(approach);
   }
   if (t.rows() == 0) return CsvError(file, line_no, "", "no rows after the header");
   return t;
@@ -464,8 +488,25 @@ std::vector<PlotPanel> PathDofPanels(std::span<const PathTable> runs, const std:
   return panels;
 }
 
+bool PathTable::HasEnergy() const {
+  return std::any_of(energy_mm4.begin(), energy_mm4.end(), [](double v) { return std::isfinite(v); });
+}
+
 std::vector<PlotPanel> PathMeasurePanels(std::span<const PathTable> runs, const std::string& step_label,
                                          const std::string& f_label) {
+  if (!runs.empty() && std::all_of(runs.begin(), runs.end(), [](const PathTable& r) { return r.HasEnergy(); })) {
+    std::vector<PlotPanel> panels(3);
+    panels[0] = {"layer energy U (minimised)", step_label, "U per unit stiffness (mm#u4#d)", {}};
+    panels[1] = {"layer contact area", step_label, "area (mm#u2#d)", {}};
+    panels[2] = {"approach along the load", step_label, "approach (mm)", {}};
+    for (const PathTable& run : runs) {
+      const std::string label = EscapeText(run.name);
+      panels[0].series.push_back({label, run.step, run.energy_mm4});
+      panels[1].series.push_back({label, run.step, run.layer_area_mm2});
+      panels[2].series.push_back({label, run.step, run.approach_mm});
+    }
+    return panels;
+  }
   std::vector<PlotPanel> panels(3);
   panels[0] = {"criterion f", step_label, f_label, {}};
   panels[1] = {"contact area A", step_label, "A (mm#u2#d)", {}};

@@ -87,6 +87,10 @@ struct PathTable {
   std::vector<double> step;            // the stepped DOF's value (mm or deg)
   std::array<std::vector<double>, 6> dof;  // x_mm, y_mm, z_mm, roll_deg, pitch_deg, yaw_deg
   std::vector<double> volume_mm3, D_mm, area_mm2, f;
+  /// The congruence criterion's columns (energy_mm4, layer_area_mm2, approach_mm), when the file has
+  /// them; NaN where a row leaves them empty (the other criteria's rows, infeasible rows).
+  std::vector<double> energy_mm4, layer_area_mm2, approach_mm;
+  bool HasEnergy() const;  // some row holds a congruence energy
   std::vector<int> iterations, evaluations;
   std::vector<std::string> stop_reason;
   std::vector<double> seconds;
@@ -98,10 +102,11 @@ inline constexpr std::array<std::string_view, 15> kPathCsvColumns = {
     "step", "x_mm", "y_mm", "z_mm", "roll_deg", "pitch_deg", "yaw_deg", "volume_mm3", "D_mm",
     "area_mm2", "f", "iterations", "evaluations", "stop_reason", "seconds"};
 
-/// Reads path.csv. Columns after the 15 of kPathCsvColumns are allowed and ignored. Errors name
-/// the file, the line and the column: a missing file, a header that does not start with
-/// kPathCsvColumns, a row with the wrong number of fields, a non-numeric value, an empty pose
-/// field in a feasible row, or no rows.
+/// Reads path.csv. Columns after the 15 of kPathCsvColumns are allowed; of them energy_mm4,
+/// layer_area_mm2 and approach_mm are read when present. Errors name the file, the line and the
+/// column: a missing file, a header that does not start with kPathCsvColumns, a row with the wrong
+/// number of fields, a non-numeric value, an empty pose field in a feasible row, an empty measure in a
+/// feasible row that has no congruence energy either, or no rows.
 Expected<PathTable> ReadPathCsv(const std::filesystem::path& file, std::string name = "");
 
 /// Panels for the DOFs: one per DOF (x, y, z in mm; roll, pitch, yaw in deg) against the step, one
@@ -109,7 +114,9 @@ Expected<PathTable> ReadPathCsv(const std::filesystem::path& file, std::string n
 std::vector<PlotPanel> PathDofPanels(std::span<const PathTable> runs, const std::string& step_label);
 
 /// Panels for the measures: f, A (mm²) and D (mm) against the step, one series per run. `f_label`
-/// is f's axis label with its unit (PLplot text escapes), e.g. "f = A/D (mm)".
+/// is f's axis label with its unit (PLplot text escapes), e.g. "f = A/D (mm)". When every run holds
+/// congruence energies instead (PathTable::HasEnergy), the panels are the layer's energy U (mm⁴), its
+/// contact area (mm²) and the approach along the load (mm).
 std::vector<PlotPanel> PathMeasurePanels(std::span<const PathTable> runs, const std::string& step_label,
                                          const std::string& f_label = "f");
 

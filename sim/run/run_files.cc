@@ -55,10 +55,13 @@ std::string PathCsv(const MotionSpec& motion, const std::vector<StepRecord>& ste
   for (const StepRecord& s : steps) {
     out += FormatDouble(motion.StepValueInFileUnit(s.step_value));
     const PoseMeasures& m = s.measures;
+    const bool congruence = m.feasible && m.congruence.has_value();
     if (m.feasible) {
       for (int d = 0; d < kNumDofs; ++d) out.append(",").append(FormatDouble(DofToFileUnit(Dof(d), m.pose[d])));
-      out.append(",").append(FormatDouble(m.volume_mm3) + "," + FormatDouble(m.D_mm) + "," +
-             FormatDouble(m.area_mm2) + "," + FormatDouble(m.f));
+      if (congruence) out += ",,,,";
+      else
+        out.append(",").append(FormatDouble(m.volume_mm3) + "," + FormatDouble(m.D_mm) + "," +
+                               FormatDouble(m.area_mm2) + "," + FormatDouble(m.f));
     } else {
       out += ",,,,,,,,,,";
     }
@@ -66,7 +69,16 @@ std::string PathCsv(const MotionSpec& motion, const std::vector<StepRecord>& ste
     std::snprintf(seconds, sizeof seconds, "%.4f", s.seconds);
     out.append(",").append(std::to_string(s.iterations)).append(",").append(std::to_string(s.evaluations));
     out.append(",").append(StepStopName(s.stop_reason)).append(",").append(seconds).append(",");
-    out.append(StepDecisionName(s.decision)).append("\n");
+    out.append(StepDecisionName(s.decision));
+    if (congruence) {
+      const CongruenceMeasures& c = *m.congruence;
+      for (double v : {c.energy_mm4, c.elastic_energy_mm4, c.spring_energy_mm4, c.contact_area_mm2,
+                       c.mean_penetration_mm, c.peak_penetration_mm, c.load_residual_mm3, c.approach_mm})
+        out.append(",").append(FormatDouble(v));
+    } else {
+      out += ",,,,,,,,";
+    }
+    out += "\n";
   }
   return out;
 }
@@ -74,7 +86,9 @@ std::string PathCsv(const MotionSpec& motion, const std::vector<StepRecord>& ste
 std::string StepProgressText(const MotionSpec& motion, const StepRecord& s) {
   std::string text = std::string(DofName(motion.step)) + "=" + FormatDouble(motion.StepValueInFileUnit(s.step_value)) +
                      " " + std::string(DofUnit(motion.step));
-  return text + (s.measures.feasible ? "  f=" + FormatShort(s.measures.f, 5) : "  infeasible");
+  if (!s.measures.feasible) return text + "  infeasible";
+  if (s.measures.congruence) return text + "  U=" + FormatShort(s.measures.congruence->energy_mm4, 5) + " mm4";
+  return text + "  f=" + FormatShort(s.measures.f, 5);
 }
 
 std::string TransformsCsv(const Scene& scene, const std::vector<StepRecord>& steps) {
@@ -130,10 +144,53 @@ std::string StateText(const std::vector<StepRecord>& steps) {
     out.append(" ").append(StepStopName(s.stop_reason)).append(" ").append(StepDecisionName(s.decision));
     out.append(" w=");
     for (int w = 0; w < kNumWarnings; ++w) out.append(w ? ":" : "").append(std::to_string(s.warnings.count[w]));
+    if (m.congruence) {
+      // The congruence measures, a 22nd field: c=U:U_el:U_spring:A:p_mean:p_peak:residual:approach:τ:passes
+      // (hexadecimal floats, the pass count an integer).
+      const CongruenceMeasures& c = *m.congruence;
+      out.append(" c=");
+      for (double v : {c.energy_mm4, c.elastic_energy_mm4, c.spring_energy_mm4, c.contact_area_mm2, c.mean_penetration_mm,
+                       c.peak_penetration_mm, c.load_residual_mm3, c.approach_mm, c.load_travel_mm})
+        out.append(Hex(v)).append(":");
+      out.append(std::to_string(c.layer_evaluations));
+    }
     out.append("\n");
   }
   return SealStateText(std::move(out));
 }
+
+namespace {
+// "c=h:h:h:h:h:h:h:h:h:n" (StateText): nine finite hexadecimal floats and a count ≥ 0.
+std::optional<CongruenceMeasures> ParseCongruenceField(const std::string& field) {
+  if (field.rfind("c=", 0) != 0) return std::nullopt;
+  std::vector<std::string> parts;
+  std::string part;
+  std::istringstream in(field.substr(2));
+  while (std::getline(in, part, ':')) parts.push_back(part);
+  if (parts.size() != 10) return std::nullopt;
+  double v[9];
+  for (int i = 0; i < 9; ++i) {
+    char* end = nullptr;
+    v[i] = std::strtod(parts[i].c_str(), &end);
+    if (parts[i].empty() || !end || *end != '\0' || !std::isfinite(v[i])) return std::nullopt;
+  }
+  int passes = 0;
+  const auto r = std::from_chars(parts[9].data(), parts[9].data() + parts[9].size(), passes);
+  if (r.ec != std::errc() || r.ptr != parts[9].data() + parts[9].size() || passes < 0) return std::nullopt;
+  CongruenceMeasures c;
+  c.energy_mm4 = v[0];
+  c.elastic_energy_mm4 = v[1];
+  c.spring_energy_mm4 = v[2];
+  c.contact_area_mm2 = v[3];
+  c.mean_penetration_mm = v[4];
+  c.peak_penetration_mm = v[5];
+  c.load_residual_mm3 = v[6];
+  c.approach_mm = v[7];
+  c.load_travel_mm = v[8];
+  c.layer_evaluations = passes;
+  return c;
+}
+}  // namespace
 
 std::string SealStateText(std::string content) {
   const std::string checksum = Hex16(Fnv1a64(content));  // of every byte before the checksum line
@@ -172,8 +229,9 @@ Expected<std::vector<StepRecord>> ParseStateText(const std::string& text, const 
     std::istringstream fields(line);
     std::vector<std::string> f;
     for (std::string token; fields >> token;) f.push_back(token);
-    if (f.size() != 20 && f.size() != 21)
-      return Error{file.string(), line_number, "", "expected 21 fields, got " + std::to_string(f.size())};
+    if (f.size() < 20 || f.size() > 22)
+      return Error{file.string(), line_number, "", "expected 21 fields (22 with the congruence measures), got " +
+                                                       std::to_string(f.size())};
     const auto num = [&](size_t i, double* out) {
       char* end = nullptr;
       *out = std::strtod(f[i].c_str(), &end);
@@ -201,7 +259,7 @@ Expected<std::vector<StepRecord>> ParseStateText(const std::string& text, const 
     if (!decision) return Error{file.string(), line_number, "decision", "unknown value '" + f[19] + "'"};
     s.stop_reason = *stop;
     s.decision = *decision;
-    if (f.size() == 21) {
+    if (f.size() >= 21) {
       std::istringstream w(f[20].rfind("w=", 0) == 0 ? f[20].substr(2) : std::string());
       bool good = f[20].rfind("w=", 0) == 0;
       for (int k = 0; k < kNumWarnings && good; ++k) {
@@ -212,6 +270,13 @@ Expected<std::vector<StepRecord>> ParseStateText(const std::string& text, const 
       }
       if (!good || w.peek() != EOF)
         return Error{file.string(), line_number, "warnings", "expected w=N:N:N, got '" + f[20] + "'"};
+    }
+    m.objective = m.f;
+    if (f.size() == 22) {
+      std::optional<CongruenceMeasures> c = ParseCongruenceField(f[21]);
+      if (!c) return Error{file.string(), line_number, "congruence", "expected c= followed by 9 numbers and a count"};
+      m.objective = -c->energy_mm4;
+      m.congruence = *c;
     }
     steps.push_back(std::move(s));
   }

@@ -1,7 +1,10 @@
 #pragma once
 // The files of a run folder (DESIGN §9, §15):
 //  - path.csv: one row per step. Header
-//      step,x_mm,y_mm,z_mm,roll_deg,pitch_deg,yaw_deg,volume_mm3,D_mm,area_mm2,f,iterations,evaluations,stop_reason,seconds,decision
+//      step,x_mm,y_mm,z_mm,roll_deg,pitch_deg,yaw_deg,volume_mm3,D_mm,area_mm2,f,iterations,evaluations,stop_reason,seconds,decision,
+//      energy_mm4,elastic_energy_mm4,spring_energy_mm4,layer_area_mm2,mean_penetration_mm,peak_penetration_mm,load_residual_mm3,approach_mm
+//    The last eight are the congruence criterion's (sim/search/contact_evaluator.h, CongruenceMeasures;
+//    empty for the other criteria, whose volume_mm3 … f they leave empty in turn).
 //    `step` is the stepped DOF's value (mm or degrees), rounded to the decimals that the scene's
 //    `from` and `by` carry (MotionSpec::StepValueInFileUnit: −7.5, not −7.499999999999999); pose columns are relative to the scene's
 //    placement, in the motion frame; an infeasible step has empty pose and measure fields.
@@ -37,7 +40,9 @@ inline constexpr const char* kPoseColumns[] = {"x_mm", "y_mm", "z_mm", "roll_deg
 
 inline constexpr const char* kPathCsvHeader =
     "step,x_mm,y_mm,z_mm,roll_deg,pitch_deg,yaw_deg,volume_mm3,D_mm,area_mm2,f,iterations,"
-    "evaluations,stop_reason,seconds,decision";
+    "evaluations,stop_reason,seconds,decision,"
+    "energy_mm4,elastic_energy_mm4,spring_energy_mm4,layer_area_mm2,mean_penetration_mm,"
+    "peak_penetration_mm,load_residual_mm3,approach_mm";
 
 /// converged | max_iterations | line_search_stalled | infeasible | grid | polish_failed
 std::string_view StepStopName(StepStop stop);
@@ -50,7 +55,7 @@ std::optional<StepDecision> ParseStepDecision(std::string_view name);
 std::string PathCsv(const MotionSpec& motion, const std::vector<StepRecord>& steps);
 
 /// The progress text of a finished step: "roll=2.5 deg  f=352.72" (the step as path.csv prints it,
-/// f to 5 significant digits), or "roll=2.5 deg  infeasible".
+/// f to 5 significant digits; "U=12.345 mm4" for the congruence criterion), or "roll=2.5 deg  infeasible".
 std::string StepProgressText(const MotionSpec& motion, const StepRecord& step);
 std::string TransformsCsv(const Scene& scene, const std::vector<StepRecord>& steps);
 

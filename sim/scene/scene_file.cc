@@ -180,6 +180,13 @@ constexpr RealCheck kAccuracyMm{[](double v) { return v >= 1e-6 && v <= 10; }, "
 constexpr RealCheck kSmallPositive{[](double v) { return v >= 1e-12 && v <= 1e6; }, "a number in [1e-12, 1e6]"};
 constexpr IntCheck kIterations{[](long long v) { return v >= 1 && v <= 100000; }, "an integer from 1 to 100000"};
 constexpr long long kMaxVolumeSteps = 1000000;  // maximum_mm / |step_mm|
+// The congruence criterion's layer and load (physically: a cartilage of 0.1–10 mm, a field lattice
+// of 0.05–5 mm, loads of 1e-3–1e6 mm³, a bracket and a facet gap of up to 100 mm).
+constexpr RealCheck kCartilageMm{[](double v) { return v >= 0.1 && v <= 10; }, "a number of mm in [0.1, 10]"};
+constexpr RealCheck kFieldSpacingMm{[](double v) { return v >= 0.05 && v <= 5; }, "a number of mm in [0.05, 5]"};
+constexpr RealCheck kLoadMm3{[](double v) { return v >= 1e-3 && v <= 1e6; }, "a number of mm³ in [1e-3, 1e6]"};
+constexpr RealCheck kLoadBracketMm{[](double v) { return v > 0 && v <= 100; }, "a number of mm in (0, 100]"};
+constexpr RealCheck kStiffnessPerMm{[](double v) { return v >= 0 && v <= 1e3; }, "a number per mm in [0, 1000] (0: off)"};
 constexpr IntCheck kPerimeter{[](long long v) { return v == 6 || v == 18 || v == 26; }, "6, 18 or 26"};
 
 enum class Need { kOptional, kRequired };
@@ -190,7 +197,8 @@ constexpr std::pair<std::string_view, Method> kMethodNames[] = {{"thesis", Metho
 constexpr std::pair<std::string_view, AreaModel> kAreaModelNames[] = {{"thesis", AreaModel::kThesis},
                                                                       {"smooth", AreaModel::kSmooth}};
 constexpr std::pair<std::string_view, Criterion> kCriterionNames[] = {{"hamilton", Criterion::kHamilton},
-                                                                      {"contact_area", Criterion::kContactArea}};
+                                                                      {"contact_area", Criterion::kContactArea},
+                                                                      {"congruence", Criterion::kCongruence}};
 constexpr std::pair<std::string_view, AreaOver> kAreaOverNames[] = {{"static", AreaOver::kStatic},
                                                                     {"moving", AreaOver::kMoving}};
 
@@ -509,9 +517,19 @@ constexpr std::string_view kContactAreaKeys[] = {"iso", "field_vox", "perimeter"
 constexpr std::string_view kOptimizerKeys[] = {"gradient_step", "line_step", "line_accuracy", "gradient_tol",
                                                "max_iterations", "scaled", "tracking", "capture_scale",
                                                "capture_samples"};
+constexpr std::string_view kCongruenceKeys[] = {"cartilage_mm", "field_spacing_mm"};
+constexpr std::string_view kLoadKeys[] = {"load_mm3", "direction", "facet_gap_mm", "maximum_mm", "lateral_stiffness"};
 constexpr std::string_view kExhaustiveKeys[] = {"horizontal", "vertical", "depth", "roll", "pitch", "yaw",
                                                 "x", "y", "z", "ry", "rx", "rz"};
 constexpr std::string_view kSampleRangeKeys[] = {"min", "max", "samples"};
+
+bool IsCongruence(Criterion c) { return c == Criterion::kCongruence; }
+bool IsCongruence(const SceneSpec& s) { return IsCongruence(s.motion.criterion); }
+
+/// A section that only one kind of criterion reads refuses to be written with the other.
+void RefuseSection(const Reader& r, std::string_view section, const std::string& why) {
+  if (r.table()) Fail(r.ctx(), r.line(), std::string(section), why);
+}
 
 /// Fails unless the two directions read by `r` are orthogonal within kOrthogonalTol.
 void CheckOrthogonal(const Reader& r, std::string_view a_key, const Eigen::Vector3d& a, std::string_view b_key,
@@ -620,6 +638,11 @@ void MotionSection(IO& io, SceneSpec& s) {
   // folders written before them still --resume).
   if constexpr (IO::kReading) {
     io.Real("restraint_mm", m.restraint_mm, kNonNegative);
+    if (m.restraint_mm > 0 && IsCongruence(m.criterion))
+      io.FailKey("restraint_mm", "the restraint is a factor on Hamilton's f; criterion = \"congruence\" restrains the "
+                                 "talus with [load] lateral_stiffness instead");
+    if (IsCongruence(m.criterion) && s.method == Method::kThesis)
+      io.FailKey("criterion", "\"congruence\" is not part of the thesis's method; use method = \"robust\"");
     ReadHeld(io, s.method, m);
   } else {
     if (m.restraint_mm > 0) io.Set("restraint_mm", m.restraint_mm);
@@ -633,6 +656,11 @@ void MotionSection(IO& io, SceneSpec& s) {
 
 template <class IO>
 void ContactVolumeSection(IO& io, SceneSpec& s) {
+  if constexpr (IO::kReading) {
+    if (IsCongruence(s))
+      return RefuseSection(io, "contact_volume", "criterion = \"congruence\" solves a load, not an overlap volume: "
+                                                 "[contact_volume] does not apply; set the load in [load]");
+  }
   io.Real("v0_mm3", s.contact_volume.v0_mm3, kPositive);
   io.OptionalReal("step_mm", s.contact_volume.step_mm, kStepMm, -0.5 * s.bodies.at(0).voxel_mm);
   io.Real("maximum_mm", s.contact_volume.maximum_mm, kMaximumMm);
@@ -655,6 +683,11 @@ void ContactVolumeSection(IO& io, SceneSpec& s) {
 
 template <class IO>
 void ContactAreaSection(IO& io, SceneSpec& s) {
+  if constexpr (IO::kReading) {
+    if (IsCongruence(s))
+      return RefuseSection(io, "contact_area", "criterion = \"congruence\" measures contact on its elastic layer: "
+                                               "[contact_area] does not apply");
+  }
   io.Real("iso", s.contact_area.iso, kPositive);
   io.Real("field_vox", s.contact_area.field_vox, kPositive);
   io.Integer("perimeter", s.contact_area.perimeter, kPerimeter);
@@ -691,6 +724,45 @@ void OptimizerSection(IO& io, SceneSpec& s) {
   io.Bool("tracking", o.tracking);
   io.Real("capture_scale", o.capture_scale, kPositive);
   io.Integer("capture_samples", o.capture_samples, kAtLeastOne);
+}
+
+template <class IO>
+void CongruenceSection(IO& io, SceneSpec& s) {
+  if constexpr (IO::kReading) {
+    if (!IsCongruence(s))
+      return RefuseSection(io, "congruence", "[congruence] is read with criterion = \"congruence\" only; remove it or set [motion] criterion = \"congruence\"");
+  }
+  io.Real("cartilage_mm", s.congruence.cartilage_mm, kCartilageMm);
+  io.OptionalReal("field_spacing_mm", s.congruence.field_spacing_mm, kFieldSpacingMm,
+                  s.congruence.FieldSpacing_mm(s.bodies.at(0).voxel_mm));
+}
+
+template <class IO>
+void LoadSection(IO& io, SceneSpec& s) {
+  LoadSpec& l = s.load;
+  if constexpr (IO::kReading) {
+    if (!IsCongruence(s))
+      return RefuseSection(io, "load", "[load] is read with criterion = \"congruence\" only; remove it or set [motion] criterion = \"congruence\"");
+  }
+  io.Real("load_mm3", l.load_mm3, kLoadMm3);
+  // direction = "facets" (the default) or [x, y, z] (world, any length > 0).
+  if constexpr (IO::kReading) {
+    if (const toml::node* node = io.Take("direction")) {
+      if (const auto* text = node->as_string()) {
+        if (text->get() != "facets")
+          io.FailKey("direction", "expected \"facets\" or a direction [x, y, z], got " + Quote(text->get()));
+        l.direction_W.reset();
+      } else {
+        l.direction_W = ToDirection(io.ctx(), *node, io.Field("direction")).normalized();
+      }
+    }
+  } else {
+    if (l.direction_W) io.Direction("direction", *l.direction_W);
+    else io.Set("direction", std::string("facets"));
+  }
+  io.Real("facet_gap_mm", l.facet_gap_mm, kLoadBracketMm);
+  io.Real("maximum_mm", l.maximum_mm, kLoadBracketMm);
+  io.Real("lateral_stiffness", l.lateral_stiffness, kStiffnessPerMm);
 }
 
 template <class IO>
@@ -1029,13 +1101,21 @@ struct SectionRow {
   std::span<const std::string_view> keys;
   void (*read)(Reader&, SceneSpec&);
   void (*write)(Writer&, SceneSpec&);
+  /// Whether the section is printed for this scene (nullptr: always). The congruence criterion's
+  /// sections print only with it, and the volume and area sections only without it, so that the
+  /// scenes of the other criteria print as they always have.
+  bool (*printed)(const SceneSpec&) = nullptr;
 };
+bool NotCongruence(const SceneSpec& s) { return !IsCongruence(s); }
+bool IsCongruenceScene(const SceneSpec& s) { return IsCongruence(s); }
 const SectionRow kSections[] = {
     {"frame", kFrameKeys, &FrameSection<Reader>, &FrameSection<Writer>},
     {"anatomy", kAnatomyKeys, &AnatomySection<Reader>, &AnatomySection<Writer>},
     {"motion", kMotionKeys, &MotionSection<Reader>, &MotionSection<Writer>},
-    {"contact_volume", kContactVolumeKeys, &ContactVolumeSection<Reader>, &ContactVolumeSection<Writer>},
-    {"contact_area", kContactAreaKeys, &ContactAreaSection<Reader>, &ContactAreaSection<Writer>},
+    {"contact_volume", kContactVolumeKeys, &ContactVolumeSection<Reader>, &ContactVolumeSection<Writer>, &NotCongruence},
+    {"contact_area", kContactAreaKeys, &ContactAreaSection<Reader>, &ContactAreaSection<Writer>, &NotCongruence},
+    {"congruence", kCongruenceKeys, &CongruenceSection<Reader>, &CongruenceSection<Writer>, &IsCongruenceScene},
+    {"load", kLoadKeys, &LoadSection<Reader>, &LoadSection<Writer>, &IsCongruenceScene},
     {"optimizer", kOptimizerKeys, &OptimizerSection<Reader>, &OptimizerSection<Writer>},
     {"exhaustive", kExhaustiveKeys, &ExhaustiveSection<Reader>, &ExhaustiveSection<Writer>},
 };
@@ -1095,6 +1175,7 @@ Json WriteScene(const SceneSpec& scene) {
   for (const BodySpec& body : s.bodies) bodies.push_back(WriteBody(body));
   root["body"] = std::move(bodies);
   for (const SectionRow& row : kSections) {
+    if (row.printed && !row.printed(s)) continue;
     Json section = Json::object();
     Writer w(section);
     row.write(w, s);

@@ -32,12 +32,12 @@ void AccumulateBrick(const DistanceField& field, const SurfaceSamples& samples, 
     const double a = samples.areas_mm2()[i];
     if (f.distance_mm <= inside_mm) r.below_band = true;
     if (q.along && f.distance_mm < h + q.along_reach_mm)
-      out.along.push_back({a, f.distance_mm, f.gradient.dot(d), d.dot(f.hessian * d)});
+      out.along.push_back({a, f.distance_mm, f.gradient_F.dot(d), d.dot(f.hessian_F * d)});
     if (!in_contact) continue;
     const double p = h - f.distance_mm;
     ++r.samples_in_contact;
     const Eigen::Vector3d arm = x - q.origin_F_mm;
-    const Eigen::Vector3d push = (a * p) * f.gradient;
+    const Eigen::Vector3d push = (a * p) * f.gradient_F;
     r.energy_mm4 += 0.5 * a * p * p;
     r.force_F_mm3 += push;
     r.moment_F_mm4 += arm.cross(push);
@@ -45,8 +45,8 @@ void AccumulateBrick(const DistanceField& field, const SurfaceSamples& samples, 
     r.penetration_area_mm3 += a * p;
     r.peak_penetration_mm = std::max(r.peak_penetration_mm, p);
     if (q.want_second) {
-      const double gd = f.gradient.dot(d);
-      const Eigen::Vector3d v = a * (gd * f.gradient - p * (f.hessian * d));
+      const double gd = f.gradient_F.dot(d);
+      const Eigen::Vector3d v = a * (gd * f.gradient_F - p * (f.hessian_F * d));
       r.load_slope_mm2 += v.dot(d);
       r.load_slope_force_F_mm2 += v;
       r.load_slope_moment_F_mm3 += arm.cross(v);

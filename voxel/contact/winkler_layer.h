@@ -44,8 +44,8 @@ namespace jointsynth {
 /// The value, gradient and Hessian of a signed distance field at a point (its own frame, mm).
 struct DistanceSample {
   double distance_mm = 0;
-  Eigen::Vector3d gradient = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d hessian = Eigen::Matrix3d::Zero();  // filled only when asked for
+  Eigen::Vector3d gradient_F = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d hessian_F = Eigen::Matrix3d::Zero();  // filled only when asked for
   bool in_band = false;  // false: beyond the field's band, where distance_mm is a clamped bound
 };
 

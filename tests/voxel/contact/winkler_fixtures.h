@@ -23,7 +23,7 @@ class PlaneField final : public DistanceField {
   DistanceSample Evaluate(const Eigen::Vector3d& p, bool) const override {
     DistanceSample s;
     s.distance_mm = n_.dot(p) - offset_;
-    s.gradient = n_;
+    s.gradient_F = n_;
     s.in_band = true;
     return s;
   }
@@ -45,8 +45,8 @@ class BallField final : public DistanceField {
     const Eigen::Vector3d q = p - c_;
     const double len = q.norm();
     s.distance_mm = len - r_;
-    s.gradient = q / len;
-    if (want_hessian) s.hessian = (Eigen::Matrix3d::Identity() - s.gradient * s.gradient.transpose()) / len;
+    s.gradient_F = q / len;
+    if (want_hessian) s.hessian_F = (Eigen::Matrix3d::Identity() - s.gradient_F * s.gradient_F.transpose()) / len;
     s.in_band = true;
     return s;
   }
