@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -31,7 +32,7 @@ int InvivoMain(int argc, char** argv) {
       "(whether the model beats both baselines by min(0.5 deg, 25%)).",
       "jointsynth invivo"};
   std::string scene_file, fixed_file, moving_file, out_dir, data_dir;
-  bool force = false, no_cull = false;
+  bool force = false, no_cull = false, stability = false;
   int threads = DefaultThreadCount();
   app.add_option("SCENE", scene_file, "scene file (TOML); its [motion] step, by and method are used")->required();
   app.add_option("--fixed-kinematics", fixed_file, "pose series of the fixed body (calcaneus)")->required();
@@ -43,6 +44,11 @@ int InvivoMain(int argc, char** argv) {
       ->default_val(threads)->check(CLI::Range(1, 256));
   app.add_flag("--force", force, "replace an earlier invivo result in --out");
   app.add_flag("--no-cull", no_cull, "run the plain narrow phase without FCL brick culling");
+  app.add_flag("--stability", stability,
+               "also rerun the path with the model's uncertain inputs changed one at a time (congruence: cartilage "
+               "+-0.5 mm, load x2 and /2; volume criteria: V0 x2 and /2; every criterion: the start pose +-0.3 mm / "
+               "+-1 deg per free DOF) and report each variant's band, the largest roll, pitch or yaw difference of "
+               "its prediction from the model's (deg; above 1 deg the verdict says unstable)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -74,11 +80,25 @@ int InvivoMain(int argc, char** argv) {
     const StepRecord& s = steps.back();
     std::string detail = std::string(DofName(step)) + "=" + FormatDouble(DofToFileUnit(step, s.step_value)) +
                          " " + std::string(DofUnit(step));
-    detail += s.measures.feasible ? "  f=" + FormatDouble(s.measures.f) : "  infeasible";
+    detail += s.measures.feasible ? "  " + std::string(s.measures.congruence ? "U=" : "f=") +
+                                        FormatShort(ReportedCriterion(s.measures), 5)
+                                  : "  infeasible";
     progress.Update(steps.size(), total, detail);
   };
-  const InvivoResult result = RunInvivo(*scene, *measured, options);
+  options.stability = stability;
+  std::optional<ProgressBar> variants_progress;  // started when the first variant begins (its own ETA)
+  options.on_variant = [&](size_t done, size_t total, const std::string& name) {
+    if (!variants_progress) {
+      progress.Finish();
+      variants_progress.emplace("invivo --stability");
+    }
+    variants_progress->Update(done, total, name);
+  };
+  Expected<InvivoResult> run = RunInvivo(*scene, *measured, options);
   progress.Finish();
+  if (variants_progress) variants_progress->Finish();
+  if (!run.ok()) return ReportError(run.error());
+  const InvivoResult& result = *run;
 
   InvivoRunInfo info;
   info.scene_file = scene_file;

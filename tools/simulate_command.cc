@@ -11,6 +11,7 @@
 
 #include "sim/run/run_files.h"
 #include "sim/run/run_report.h"
+#include "sim/run/stability.h"
 #include "tools/cli_util.h"
 #include "tools/command.h"
 #include "voxel/base/parallel.h"
@@ -22,13 +23,14 @@ struct SearchArgs {
   std::string scene_file, out_dir, data_dir;
   bool resume = false, force = false, no_cull = false, quiet = false, no_report = false;
   int threads = DefaultThreadCount(), max_steps = -1;
+  bool stability = false;
 };
 
 // Parses the command line; nullopt and *exit_code set when the command ends here (--help, bad usage).
 std::optional<SearchArgs> ParseSearchArgs(int argc, char** argv, SearchKind kind, int* exit_code) {
   const bool fr = kind == SearchKind::kFletcherReeves;
   SearchArgs a;
-  auto& [scene_file, out_dir, data_dir, resume, force, no_cull, quiet, no_report, threads, max_steps] = a;
+  auto& [scene_file, out_dir, data_dir, resume, force, no_cull, quiet, no_report, threads, max_steps, stability] = a;
   CLI::App app{fr ? "Synthesise the path of motion: step one DOF and optimise the others with "
                     "Fletcher–Reeves at each step (DESIGN §9)."
                   : "The exhaustive baseline: at each step, sample every free DOF on the scene's "
@@ -46,6 +48,12 @@ std::optional<SearchArgs> ParseSearchArgs(int argc, char** argv, SearchKind kind
   app.add_option("--data", data_dir, "what ${JOINTSYNTH_DATA} expands to in the scene's paths");
   app.add_flag("--quiet", quiet, "no summary on stdout");
   app.add_flag("--no-report", no_report, "skip the animation, plots and index.html (sim/run_report.h)");
+  if (fr)
+    app.add_flag("--stability", stability,
+                 "after the path, rerun it with the model's uncertain inputs changed one at a time (congruence: "
+                 "cartilage +-0.5 mm, load x2 and /2; volume criteria: V0 x2 and /2; every criterion: the start "
+                 "pose +-0.3 mm / +-1 deg per free DOF): stability.json, stability.csv, plots/stability.svg; the "
+                 "band is the largest roll, pitch or yaw difference from the path (deg)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -110,7 +118,8 @@ int RunSearch(int argc, char** argv, SearchKind kind) {
   int exit_code = kExitOk;
   const std::optional<SearchArgs> args = ParseSearchArgs(argc, argv, kind, &exit_code);
   if (!args) return exit_code;
-  const auto& [scene_file, out_dir, data_dir, resume, force, no_cull, quiet, no_report, threads, max_steps] = *args;
+  const auto& [scene_file, out_dir, data_dir, resume, force, no_cull, quiet, no_report, threads, max_steps,
+               stability] = *args;
   const auto t0 = std::chrono::steady_clock::now();
   SceneLoadOptions load;
   if (!data_dir.empty()) load.data_dir = data_dir;
@@ -161,6 +170,23 @@ int RunSearch(int argc, char** argv, SearchKind kind) {
   info.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (Expected<bool> ok = WriteRunFolder(dir, *scene, steps, info); !ok.ok()) return ReportError(ok.error());
   if (const std::string summary = WarningSummary(steps); !summary.empty()) std::fprintf(stderr, "%s\n", summary.c_str());
+  if (stability && info.complete) {
+    ProgressBar variants_progress("simulate --stability");
+    StabilityOptions stability_options;
+    stability_options.search = options;
+    stability_options.on_variant = [&](size_t done_variants, size_t total, const std::string& name) {
+      variants_progress.Update(done_variants, total, name);
+    };
+    Expected<StabilityResult> band = RunStability(*scene, steps, stability_options);
+    variants_progress.Finish();
+    if (!band.ok()) return ReportError(band.error());
+    if (Expected<std::vector<std::filesystem::path>> ok = WriteStabilityFiles(dir, *scene, steps, *band); !ok.ok())
+      return ReportError(ok.error());
+    if (!quiet)
+      std::printf("stability: band %.2f deg over %zu variants (%s; threshold %.0f deg) -> %s\n", band->band_deg,
+                  band->variants.size(), band->stable() ? "stable" : "UNSTABLE", kStableBandDeg,
+                  (dir / "stability.json").c_str());
+  }
 
   std::optional<RunReport> report;
   if (!no_report) {

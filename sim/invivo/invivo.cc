@@ -11,6 +11,7 @@
 
 #include "bridge/render/plot.h"
 #include "sim/run/run_files.h"
+#include "sim/run/stability.h"
 #include "voxel/base/atomic_file.h"
 
 namespace jointsynth {
@@ -242,7 +243,74 @@ InvivoVerdict JudgeVerdict(const PredictionSummary& model, const PredictionSumma
   return v;
 }
 
-InvivoResult RunInvivo(Scene& scene, const std::vector<MeasuredFrame>& measured, const InvivoOptions& options) {
+FramePrediction PredictFromPath(const std::vector<StepRecord>& steps, Dof step, double s,
+                                std::optional<double>* criterion) {
+  const int si = static_cast<int>(step);
+  FramePrediction p;
+  if (criterion) criterion->reset();
+  if (steps.empty()) return p;
+  size_t k = 0;
+  while (k + 1 < steps.size() && steps[k + 1].step_value <= s) ++k;
+  const StepRecord& a = steps[k];
+  const StepRecord& b = steps[std::min(k + 1, steps.size() - 1)];
+  const double span = b.step_value - a.step_value;
+  const double t = span > 0 ? std::clamp((s - a.step_value) / span, 0.0, 1.0) : 0.0;
+  const bool need_a = t < 1.0, need_b = t > 0.0;
+  if ((need_a && !a.measures.feasible) || (need_b && !b.measures.feasible)) return p;
+  const PoseMeasures& ma = need_a ? a.measures : b.measures;
+  const PoseMeasures& mb = need_b ? b.measures : a.measures;
+  p.available = true;
+  p.pose = (1.0 - t) * ma.pose + t * mb.pose;
+  p.pose[si] = s;
+  if (criterion) *criterion = (1.0 - t) * ReportedCriterion(ma) + t * ReportedCriterion(mb);
+  return p;
+}
+
+namespace {
+
+// The largest difference of a rotational DOF between two predictions of the same frames (deg); a frame
+// only one of them predicts counts kUnpredictedBandDeg, a frame neither predicts nothing.
+double PredictionBand_deg(const std::vector<InvivoFrame>& frames, const std::vector<FramePrediction>& other) {
+  double band = 0;
+  for (size_t k = 0; k < frames.size(); ++k) {
+    const FramePrediction& a = frames[k].model;
+    const FramePrediction& b = other[k];
+    if (a.available != b.available) band = std::max(band, kUnpredictedBandDeg);
+    if (!a.available || !b.available) continue;
+    for (int d = 3; d < kNumDofs; ++d) band = std::max(band, std::abs(WrapDeg((b.pose[d] - a.pose[d]) / kDeg)));
+  }
+  return band;
+}
+
+Expected<InvivoStability> RunInvivoStability(const Scene& scene, InvivoResult& result, const InvivoOptions& options) {
+  StabilityOptions stability;
+  stability.search.threads = options.threads;
+  stability.search.evaluator = options.evaluator;
+  stability.on_variant = options.on_variant;
+  Expected<StabilityResult> paths = RunStability(scene, result.steps, stability);
+  if (!paths.ok()) return paths.error();
+  InvivoStability out;
+  for (StabilityVariantResult& path : paths->variants) {
+    InvivoStabilityVariant v;
+    v.name = path.name;
+    v.steps = std::move(path.steps);
+    std::vector<InvivoFrame> scored = result.frames;  // the measured poses, with this variant's model
+    for (InvivoFrame& frame : scored) {
+      frame.model = PredictFromPath(v.steps, scene.spec.motion.step, frame.step_value);
+      frame.model_error = PredictionErrors(frame.model, frame.measured);
+      v.predictions.push_back(frame.model);
+    }
+    v.summary = Summarise(v.name, scored, &InvivoFrame::model_error);
+    v.band_deg = PredictionBand_deg(result.frames, v.predictions);
+    out.band_deg = std::max(out.band_deg, v.band_deg);
+    out.variants.push_back(std::move(v));
+  }
+  return out;
+}
+
+}  // namespace
+
+Expected<InvivoResult> RunInvivo(Scene& scene, const std::vector<MeasuredFrame>& measured, const InvivoOptions& options) {
   JOINTSYNTH_DEMAND(!measured.empty());
   InvivoResult result;
   const Dof step = scene.spec.motion.step;
@@ -269,28 +337,8 @@ InvivoResult RunInvivo(Scene& scene, const std::vector<MeasuredFrame>& measured,
   result.steps = RunPathSearch(model, search);
 
   // The model: interpolation between the bracketing steps (ascending stepped values).
-  const std::vector<StepRecord>& steps = result.steps;
   for (InvivoFrame& frame : result.frames) {
-    const double s = frame.step_value;
-    size_t k = 0;
-    while (k + 1 < steps.size() && steps[k + 1].step_value <= s) ++k;
-    const StepRecord& a = steps[k];
-    const StepRecord& b = steps[std::min(k + 1, steps.size() - 1)];
-    const double span = b.step_value - a.step_value;
-    const double t = span > 0 ? std::clamp((s - a.step_value) / span, 0.0, 1.0) : 0.0;
-    const bool need_a = t < 1.0, need_b = t > 0.0;
-    const bool ok = (!need_a || a.measures.feasible) && (!need_b || b.measures.feasible);
-    frame.model = FramePrediction{};
-    if (ok) {
-      const PoseVector pa = need_a ? a.measures.pose : b.measures.pose;
-      const PoseVector pb = need_b ? b.measures.pose : a.measures.pose;
-      frame.model.available = true;
-      frame.model.pose = (1.0 - t) * pa + t * pb;
-      frame.model.pose[si] = s;
-      const double fa = need_a ? a.measures.f : b.measures.f;
-      const double fb = need_b ? b.measures.f : a.measures.f;
-      frame.synthesised_f = (1.0 - t) * fa + t * fb;
-    }
+    frame.model = PredictFromPath(result.steps, step, frame.step_value, &frame.synthesised_f);
     frame.model_error = PredictionErrors(frame.model, frame.measured);
   }
   result.model = Summarise("model", result.frames, &InvivoFrame::model_error);
@@ -303,15 +351,27 @@ InvivoResult RunInvivo(Scene& scene, const std::vector<MeasuredFrame>& measured,
                            Fixed(result.measured_function.rotation_rmse_deg, 2) +
                            " deg): no prediction that is a function of the stepped value can reach it";
 
-  // f (V0-solved) at every measured pose.
+  // The criterion at every measured pose (y solved for V0 or the load).
   EvaluatorPool pool(model, options.threads, options.evaluator);
   std::vector<PoseVector> poses;
   for (const InvivoFrame& frame : result.frames) poses.push_back(frame.measured);
   const std::vector<PoseMeasures> at_measured = pool.Evaluate(poses);
   for (size_t k = 0; k < result.frames.size(); ++k) {
     if (!at_measured[k].feasible) continue;
-    result.frames[k].measured_f = at_measured[k].f;
+    result.frames[k].measured_f = ReportedCriterion(at_measured[k]);
     result.frames[k].measured_y_v0_mm = at_measured[k].pose[1];
+  }
+
+  if (options.stability) {
+    Expected<InvivoStability> stability = RunInvivoStability(scene, result, options);
+    if (!stability.ok()) return stability.error();
+    result.stability = std::move(stability).value();
+    char band[64];
+    std::snprintf(band, sizeof band, "%.2f", result.stability->band_deg);
+    result.verdict.text += result.stability->band_deg > kStableBandDeg
+                               ? std::string("; UNSTABLE: the stability band is ") + band + " deg (above " +
+                                     Fixed(kStableBandDeg, 0) + " deg): the prediction moves with the model's inputs"
+                               : std::string("; stable: the stability band is ") + band + " deg";
   }
   return result;
 }
@@ -413,11 +473,31 @@ std::string InvivoJson(const Scene& scene, const InvivoResult& result, const Inv
     sum_meas += *f.measured_f;
     below += *f.measured_f < *f.synthesised_f;
   }
-  j["f"] = {{"frames_compared", both},
+  // "f" keeps its name for every criterion: the congruence criterion's values are its energy U (mm⁴).
+  const bool congruence = scene.spec.motion.criterion == Criterion::kCongruence;
+  j["f"] = {{"criterion", congruence ? "U (congruence energy, mm^4, lower is better)" : "f (higher is better)"},
+            {"frames_compared", both},
             {"synthesised_mean", both ? nlohmann::ordered_json(sum_synth / both) : nullptr},
             {"measured_mean", both ? nlohmann::ordered_json(sum_meas / both) : nullptr},
             {"frames_measured_below_synthesised", below},
             {"measured_infeasible_frames", measured_infeasible}};
+  if (result.stability) {
+    nlohmann::ordered_json st;
+    st["band_deg"] = result.stability->band_deg;
+    st["stable"] = result.stability->band_deg <= kStableBandDeg;
+    st["threshold_deg"] = kStableBandDeg;
+    st["rule"] = "each variant reruns the path; band = max |delta| of roll, pitch, yaw of its prediction from the "
+                 "model's over the frames (a frame predicted by one only: 180)";
+    nlohmann::ordered_json variants = nlohmann::ordered_json::array();
+    for (const InvivoStabilityVariant& v : result.stability->variants) {
+      nlohmann::ordered_json e = SummaryJson(v.summary);
+      e["name"] = v.name;
+      e["band_deg"] = v.band_deg;
+      variants.push_back(std::move(e));
+    }
+    st["variants"] = std::move(variants);
+    j["stability"] = std::move(st);
+  }
   j["total_seconds"] = info.total_seconds;
   return j.dump(2) + "\n";
 }
@@ -482,6 +562,19 @@ std::string InvivoMarkdown(const Scene& scene, const InvivoResult& result, const
         "RMSE "
      << Fixed(result.measured_function.rotation_rmse_deg, 2) << " deg, translation RMSE "
      << Fixed(result.measured_function.translation_rmse_mm, 2) << " mm.\n";
+  if (result.stability) {
+    md << "\nStability: each variant reruns the path with one input changed; its band is the largest "
+          "difference of roll, pitch or yaw of its prediction from the model's over the frames. Band "
+       << Fixed(result.stability->band_deg, 2) << " deg ("
+       << (result.stability->band_deg <= kStableBandDeg ? "stable" : "UNSTABLE") << ", threshold "
+       << Fixed(kStableBandDeg, 0) << " deg).\n\n";
+    md << "| variant | band (deg) | rotation RMSE (deg) | translation RMSE (mm) | frames without prediction |\n";
+    md << "|---|---|---|---|---|\n";
+    for (const InvivoStabilityVariant& v : result.stability->variants)
+      md << "| " << v.name << " | " << Fixed(v.band_deg, 2) << " | " << Fixed(v.summary.rotation_rmse_deg, 2) << " | "
+         << Fixed(v.summary.translation_rmse_mm, 2) << " | " << v.summary.frames_without_prediction << " / "
+         << v.summary.frames << " |\n";
+  }
   md << "\n" << result.verdict.text << "\n";
   return md.str();
 }
@@ -552,6 +645,26 @@ Expected<std::vector<std::filesystem::path>> WriteInvivoFolder(const std::filesy
     }
     panel.series = {meas, path, none};
     if (result.fixed_axis.available) panel.series.push_back(fixed);
+    if (result.stability) {
+      // The stability band: the lowest and highest prediction of any variant at each frame.
+      PlotSeries lo{"stability band", {}, {}}, hi{"", {}, {}};
+      for (size_t k : order) {
+        double vmin = kNaN, vmax = kNaN;
+        for (const InvivoStabilityVariant& v : result.stability->variants) {
+          if (!v.predictions[k].available) continue;
+          const double y = DofToFileUnit(dof, v.predictions[k].pose[i]);
+          vmin = std::isnan(vmin) ? y : std::min(vmin, y);
+          vmax = std::isnan(vmax) ? y : std::max(vmax, y);
+        }
+        const double x = DofToFileUnit(step, result.frames[k].step_value);
+        lo.x.push_back(x);
+        lo.y.push_back(vmin);
+        hi.x.push_back(x);
+        hi.y.push_back(vmax);
+      }
+      panel.series.push_back(std::move(lo));
+      panel.series.push_back(std::move(hi));
+    }
     panels.push_back(std::move(panel));
   }
   PlotOptions plot_options;
@@ -560,10 +673,11 @@ Expected<std::vector<std::filesystem::path>> WriteInvivoFolder(const std::filesy
   if (!dofs.ok()) return dofs.error();
   written.push_back(*dofs);
 
+  const bool congruence = scene.spec.motion.criterion == Criterion::kCongruence;
   PlotPanel fpanel;
-  fpanel.title = "f (V0-solved)";
+  fpanel.title = congruence ? "layer energy U (load-solved)" : "f (V0-solved)";
   fpanel.x_label = step_label;
-  fpanel.y_label = "f";
+  fpanel.y_label = congruence ? "U (mm#u4#d)" : "f";
   PlotSeries fm{"at the measured poses", {}, {}}, fs{"synthesised path", {}, {}};
   for (size_t k : order) {
     const InvivoFrame& f = result.frames[k];
@@ -574,7 +688,7 @@ Expected<std::vector<std::filesystem::path>> WriteInvivoFolder(const std::filesy
   }
   for (const StepRecord& s : result.steps) {
     fs.x.push_back(DofToFileUnit(step, s.step_value));
-    fs.y.push_back(s.measures.feasible ? s.measures.f : kNaN);
+    fs.y.push_back(s.measures.feasible ? ReportedCriterion(s.measures) : kNaN);
   }
   fpanel.series = {fm, fs};
   PlotOptions f_options;

@@ -97,9 +97,11 @@ struct InvivoFrame {
   FramePrediction measured_function;
   FrameErrors measured_function_error;
   std::optional<double> fixed_axis_theta_rad;  // baseline (b)'s θ (nullopt: refused or no root)
-  std::optional<double> synthesised_f;         // interpolated f of the path (nullopt: no prediction)
-  std::optional<double> measured_f;            // V0-solved f at the measured pose (nullopt: infeasible)
-  std::optional<double> measured_y_v0_mm;      // the V0-solved y at the measured pose
+  // The criterion (ReportedCriterion: f, or the congruence energy U) of the path, interpolated like the
+  // model's pose (nullopt: no prediction), and at the measured pose with y solved (V0 or the load).
+  std::optional<double> synthesised_f;
+  std::optional<double> measured_f;            // nullopt: infeasible at the measured pose
+  std::optional<double> measured_y_v0_mm;      // the solved y at the measured pose
 };
 
 struct PredictionSummary {
@@ -119,6 +121,20 @@ struct InvivoVerdict {
   std::string text;               // one line, printed by the command
 };
 
+/// One stability variant's prediction (sim/run/stability.h): its path, and its model prediction of
+/// every frame with the band against the base model's.
+struct InvivoStabilityVariant {
+  std::string name;
+  std::vector<StepRecord> steps;
+  std::vector<FramePrediction> predictions;  // per frame, like InvivoFrame::model
+  PredictionSummary summary;                 // its rotation RMSE etc. against the measured frames
+  double band_deg = 0;                       // max |Δ rotational DOF| from the base model over the frames
+};
+struct InvivoStability {
+  std::vector<InvivoStabilityVariant> variants;
+  double band_deg = 0;  // the largest variant band
+};
+
 struct InvivoResult {
   MotionSpec path_motion;               // the stepped range actually run
   std::vector<StepRecord> steps;        // the synthesised path (sim/search/path_search.h)
@@ -128,6 +144,7 @@ struct InvivoResult {
   PredictionSummary measured_function;  // the bound (MeasuredFunctionBound)
   InvivoVerdict verdict;
   double measured_lo = 0, measured_hi = 0;  // the measured stepped range, internal units
+  std::optional<InvivoStability> stability;  // with InvivoOptions::stability
 };
 
 struct InvivoOptions {
@@ -135,7 +152,21 @@ struct InvivoOptions {
   EvaluatorOptions evaluator;
   /// After each path step (for the progress bar).
   std::function<void(const std::vector<StepRecord>& done, size_t total)> on_step;
+  /// Also run the stability variants (sim/run/stability.h) and report each one's band: the largest
+  /// difference of a rotational DOF of its prediction from the base model's over the frames (a frame
+  /// that only one of them predicts: kUnpredictedBandDeg). A band above kStableBandDeg is said in the
+  /// verdict.
+  bool stability = false;
+  /// After each stability variant (index, count, name).
+  std::function<void(size_t done, size_t total, const std::string& name)> on_variant;
 };
+
+/// The model's prediction at stepped value s (internal units) from a path with ascending stepped
+/// values: the pose interpolated linearly between the two bracketing steps (s on a step: that step),
+/// unavailable when a bracketing step that it needs is infeasible. *criterion (when given) gets the
+/// interpolated ReportedCriterion.
+FramePrediction PredictFromPath(const std::vector<StepRecord>& steps, Dof step, double s,
+                                std::optional<double>* criterion = nullptr);
 
 /// Baseline (b)'s θ for stepped value s (header): nullopt when no root lies in (−90°, 90°).
 std::optional<double> FixedAxisAngle(const Eigen::Vector3d& d_W, const Eigen::Vector3d& origin_W_mm,
@@ -167,9 +198,10 @@ InvivoVerdict JudgeVerdict(const PredictionSummary& model, const PredictionSumma
                            const PredictionSummary& fixed_axis);
 
 /// The whole comparison: sets scene.spec.motion to InvivoPathMotion, runs the path, predicts and scores
-/// every frame, evaluates f at the measured poses. Pre: `measured` non-empty, from MeasuredMotions on
-/// this scene.
-InvivoResult RunInvivo(Scene& scene, const std::vector<MeasuredFrame>& measured, const InvivoOptions& options);
+/// every frame, evaluates the criterion at the measured poses, and with options.stability runs the
+/// variants. Pre: `measured` non-empty, from MeasuredMotions on this scene. An Error only when a
+/// stability variant's scene cannot be built.
+Expected<InvivoResult> RunInvivo(Scene& scene, const std::vector<MeasuredFrame>& measured, const InvivoOptions& options);
 
 /// What the output files record besides the result.
 struct InvivoRunInfo {

@@ -102,6 +102,10 @@ struct PoseMeasures {
   int bullet_sweeps = 0;                 // Bullet brick sweeps made by the V0 search
 };
 
+/// The criterion's value as reported: f (Hamilton's A/D, or A) or the congruence criterion's layer
+/// energy U (mm⁴, lower is better). Pre: m.feasible.
+inline double ReportedCriterion(const PoseMeasures& m) { return m.congruence ? m.congruence->energy_mm4 : m.f; }
+
 class ContactEvaluator {
  public:
   ContactEvaluator(const ContactModel& model, const EvaluatorOptions& options = {});

@@ -24,6 +24,7 @@ jointsynth_add_gtest(sim_run_tests
     run/run_files_format_test.cc
     run/run_files_test.cc
     run/run_report_test.cc
+    run/stability_test.cc
     run/vtk_export_test.cc
   LIBS jointsynth::sim::run GIF::GIF)
 jointsynth_add_gtest(sim_validation_tests

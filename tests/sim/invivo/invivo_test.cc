@@ -398,7 +398,7 @@ TEST(ValidateInvivo, ScrewPhantomRoundTripModelBelowOneDegreeNoCouplingSeveral) 
   for (size_t k = 0; k < rolls.size(); ++k) EXPECT_NEAR(measured[k].pose[3] / kDeg, rolls[k], 1e-9);
   InvivoOptions options;
   options.threads = 2;
-  const InvivoResult result = RunInvivo(*scene, measured, options);
+  const InvivoResult result = RunInvivo(*scene, measured, options).value();
   EXPECT_NEAR(result.path_motion.from / kDeg, -7.5, 1e-9);
   EXPECT_NEAR(result.path_motion.to / kDeg, 7.5, 1e-9);
   ASSERT_EQ(result.steps.size(), 7u);
