@@ -34,12 +34,14 @@ std::optional<Eigen::Vector3d> ParseVector(const std::string& text) {
 int JointSceneMain(int argc, char** argv) {
   CLI::App app{"Write a complete subtalar scene from two bones, with nothing typed by hand: [frame] and\n"
                "[anatomy] from the bones' principal axes, the stepped DOF (default yaw, -12..12 deg by 1),\n"
-               "and V0 by the press rule (first overlap d0 pressing straight down from the scanned pose;\n"
+               "and the criterion: congruence (default; an elastic cartilage layer at a body-weight load\n"
+               "along the facets' mean normal, resolved and written as a comment) or hamilton (f = A/D with\n"
+               "V0 by the press rule: first overlap d0 pressing straight down from the scanned pose;\n"
                "V0 = the overlap at d0 + 1 mm, measured with the method's own volume model). Each derived\n"
                "value is commented with how it was obtained. Rules: scenes/real/README.md.",
                "jointsynth joint-scene"};
   std::string fixed_text, moving_text, side, superior_text = "0,0,1", step = "yaw", frame = "scanner";
-  std::string method = "robust", out, data_dir, fixed_name = "calcaneus", moving_name = "talus";
+  std::string method = "robust", criterion, out, data_dir, fixed_name = "calcaneus", moving_name = "talus";
   std::optional<double> from, to, by;
   double voxel_mm = 0.5;
   bool force = false;
@@ -57,6 +59,10 @@ int JointSceneMain(int argc, char** argv) {
                  "axis nearest anterior (on the walking data it fits the measured rotation better, "
                  "scenes/real/README.md); anatomy: horizontal = medial, so yaw turns about the calcaneal anterior axis");
   app.add_option("--method", method, "robust (default) or thesis: the method the scene is for; V0 is measured with its volume model");
+  app.add_option("--criterion", criterion,
+                 "congruence (the default with the robust method: the most congruent pose of an elastic cartilage "
+                 "layer at a load) or hamilton (f = A/D at the overlap volume V0; the default and the only criterion "
+                 "with --method thesis)");
   app.add_option("--fixed-name", fixed_name, "the fixed body's name (default calcaneus)");
   app.add_option("--moving-name", moving_name, "the moving body's name (default talus)");
   app.add_option("--out", out, "the scene file to write")->required();
@@ -82,6 +88,10 @@ int JointSceneMain(int argc, char** argv) {
   if (method == "robust") o.method = Method::kRobust;
   else if (method == "thesis") o.method = Method::kThesis;
   else return Fail("--method", "expected robust or thesis, got '" + method + "'");
+  if (criterion.empty()) o.criterion = o.method == Method::kThesis ? Criterion::kHamilton : Criterion::kCongruence;
+  else if (criterion == "congruence") o.criterion = Criterion::kCongruence;
+  else if (criterion == "hamilton") o.criterion = Criterion::kHamilton;
+  else return Fail("--criterion", "expected congruence or hamilton, got '" + criterion + "'");
   const std::optional<Dof> dof = ParseDofName(step);
   if (!dof) return Fail("--step", "expected yaw, roll, pitch, horizontal or depth, got '" + step + "'");
   o.step = *dof;

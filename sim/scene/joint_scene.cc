@@ -8,7 +8,9 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "sim/scene/congruence_bodies.h"
 #include "sim/scene/scene_file.h"
+#include "voxel/base/parallel.h"
 
 namespace jointsynth {
 namespace {
@@ -230,6 +232,7 @@ std::string JointSceneCommand(const JointSceneOptions& o) {
   if (o.voxel_mm != 0.5) cmd += " --voxel-mm " + Short(o.voxel_mm);
   if (o.frame != FrameChoice::kScanner) cmd += " --frame anatomy";
   if (o.method != Method::kRobust) cmd += " --method thesis";
+  if (o.method == Method::kRobust && o.criterion != Criterion::kCongruence) cmd += " --criterion hamilton";
   if (o.fixed_name != "calcaneus") cmd += " --fixed-name " + ShellQuote(o.fixed_name);
   if (o.moving_name != "talus") cmd += " --moving-name " + ShellQuote(o.moving_name);
   return cmd + " --out " + ShellQuote(o.out_name);
@@ -260,7 +263,10 @@ Expected<JointScene> MakeJointScene(const JointSceneOptions& o, const V0Rule& ru
                                    " (--from " + DofArg(o.step, motion.from) + ")");
   if ((motion.to - motion.from) / motion.by > double(kMaxSteps))
     return OptionError("--by", "the range makes more than " + std::to_string(kMaxSteps) + " steps");
-  motion.criterion = Criterion::kHamilton;
+  if (o.criterion == Criterion::kCongruence && o.method == Method::kThesis)
+    return OptionError("--criterion", "congruence is not part of the thesis's method; use --method robust or --criterion hamilton");
+  if (o.criterion == Criterion::kContactArea) return OptionError("--criterion", "expected congruence or hamilton");
+  motion.criterion = o.criterion;
   for (int d = 0; d < kNumDofs; ++d) {
     const Dof dof = Dof(d);
     if (dof == Dof::kY || dof == o.step) continue;
@@ -272,7 +278,7 @@ Expected<JointScene> MakeJointScene(const JointSceneOptions& o, const V0Rule& ru
   spec.ApplyMethodDefaults();
   spec.bodies = {MakeBody(o.fixed, o.fixed_name, true, o.voxel_mm), MakeBody(o.moving, o.moving_name, false, o.voxel_mm)};
   spec.motion = motion;
-  Expected<Scene> built = BuildScene(spec);
+  Expected<Scene> built = BuildSceneBodies(spec);  // the congruence preparation needs the frame derived below
   if (!built.ok()) return BoneError(built.error(), o);
   Scene& scene = *built;
 
@@ -288,14 +294,23 @@ Expected<JointScene> MakeJointScene(const JointSceneOptions& o, const V0Rule& ru
   scene.spec.frame = FrameSpec{Round7(out.axes.frame.vertical), Round7(out.axes.frame.horizontal)};
   scene.R_WN = scene.spec.R_WN();
 
-  Expected<PressMeasurement> press = rule(scene, o.press_past_contact_mm);
-  if (!press.ok()) return press.error();
-  out.press = *press;
-  const double v0 = Round3(out.press.volume_mm3);
-  if (!(v0 > 0))
-    return OptionError("--moving", "no overlap " + Format("%.2f", o.press_past_contact_mm) +
-                                       " mm past first contact; the bones cannot be pressed together along -superior");
-  scene.spec.contact_volume.v0_mm3 = v0;
+  const bool congruence = o.criterion == Criterion::kCongruence;
+  if (congruence) {
+    // The facets' normal, resolved on the scene as the file will give it ([load] direction = "facets").
+    Expected<CongruenceBodies> bodies = PrepareCongruenceBodies(scene, DefaultThreadCount());
+    if (!bodies.ok()) return BoneError(bodies.error(), o);
+    out.load_direction_W = bodies->load_direction_W;
+    out.facet_area_mm2 = bodies->facet_area_mm2;
+  } else {
+    Expected<PressMeasurement> press = rule(scene, o.press_past_contact_mm);
+    if (!press.ok()) return press.error();
+    out.press = *press;
+    const double v0 = Round3(out.press.volume_mm3);
+    if (!(v0 > 0))
+      return OptionError("--moving", "no overlap " + Format("%.2f", o.press_past_contact_mm) +
+                                         " mm past first contact; the bones cannot be pressed together along -superior");
+    scene.spec.contact_volume.v0_mm3 = v0;
+  }
   out.spec = scene.spec;
 
   // The file: the keys joint-scene sets, each with how it was obtained.
@@ -317,9 +332,13 @@ Expected<JointScene> MakeJointScene(const JointSceneOptions& o, const V0Rule& ru
   };
   print.keys = {"version", "method", "body.name", "body.fixed", "body.voxel_mm", "body.mesh.file", "body.labels",
                 "body.origin", "frame", "anatomy", "motion.step", "motion.from", "motion.to", "motion.by",
-                "motion.criterion", "motion.initial", "contact_volume.v0_mm3"};
+                "motion.criterion", "motion.initial"};
+  if (congruence)
+    print.keys.insert(print.keys.end(), {"congruence.cartilage_mm", "load.load_mm3", "load.direction", "load.lateral_stiffness"});
+  else
+    print.keys.push_back("contact_volume.v0_mm3");
   std::map<std::string, std::string>& c = print.comments;
-  c["method"] = "--method; V0 below is measured with this method's volume model";
+  c["method"] = congruence ? "--method" : "--method; V0 below is measured with this method's volume model";
   c["body[0]"] = body_comment(out.fixed_moments, o.fixed, "The fixed bone");
   c["body[1]"] = body_comment(out.moving_moments, o.moving, "The moving bone");
   c["body[1].origin"] = "its voxels' centroid: the rotation centre";
@@ -329,7 +348,8 @@ Expected<JointScene> MakeJointScene(const JointSceneOptions& o, const V0Rule& ru
                          "\nand yaw turns about the calcaneal anterior axis, with the same anatomical sense on both sides."
                    : std::string("--frame scanner (the default): horizontal = the scanner axis nearest medial, so yaw turns about\n"
                                  "depth = horizontal × vertical, the scanner axis nearest anterior-posterior.");
-  c["frame.vertical"] = "= superior: the V0 search presses along -vertical";
+  c["frame.vertical"] = congruence ? "= superior: the translation the load solve replaces (it moves the talus along the load)"
+                                   : "= superior: the V0 search presses along -vertical";
   c["frame.horizontal"] = anatomy_frame ? "= medial" : "the scanner axis nearest medial, made ⊥ vertical";
   c["anatomy.superior"] = o.superior == Eigen::Vector3d::UnitZ() ? "--superior (default: the scanner's +z)"
                                                                  : "--superior, normalised";
@@ -341,10 +361,24 @@ Expected<JointScene> MakeJointScene(const JointSceneOptions& o, const V0Rule& ru
   c["motion.step"] = o.step == Dof::kYaw ? "yaw (inversion/eversion): the DOF walking moves most" : "--step";
   c["motion.by"] = o.from || o.to || o.by ? "--from/--to/--by" : "the default range, -12 … 12° by 1°";
   c["motion.initial"] = "0.1 mm per free translation, 0.5° per free rotation (thesis: a small non-zero start)";
-  c["contact_volume.v0_mm3"] =
-      "press rule (" + std::string(o.method == Method::kRobust ? "robust, smooth V" : "thesis kernel V") +
-      "): first overlap at d0 = " + Format("%.3f", out.press.first_overlap_mm) + " mm below the scan pose; V(d0 + " +
-      Short(o.press_past_contact_mm) + " mm) = " + Format("%.4g", out.press.volume_mm3) + " mm³, to 3 digits";
+  if (congruence) {
+    const Eigen::Vector3d& d = out.load_direction_W;
+    const double from_inferior = Deg(std::acos(std::clamp(-d.dot(out.axes.anatomy.superior_W.normalized()), -1.0, 1.0)));
+    c["motion.criterion"] = "--criterion (default): the most congruent pose of an elastic cartilage layer at the load";
+    c["congruence.cartilage_mm"] = "both cartilages together (hindfoot: about 0.5-1 mm per side); the default";
+    c["load.load_mm3"] = "W/k: one body weight (700 N) over k = (1 - nu) E / ((1 + nu)(1 - 2 nu) h) = 25 N/mm³ "
+                         "(E 10 MPa, nu 0.45, h 1.5 mm); the default";
+    c["load.direction"] = "the facets' mean outward normal, resolved now as " + FormatVec(d, "%.4f") + " (" +
+                          Format("%.1f", from_inferior) + "° from -superior, over " + Format("%.0f", out.facet_area_mm2) +
+                          " mm² of " + o.moving_name + " within 2 mm of the " + o.fixed_name + ")";
+    c["load.lateral_stiffness"] = "per mm, a fraction of the load: the ligaments and the mortise the model lacks; the default";
+  } else {
+    c["motion.criterion"] = "--criterion hamilton";
+    c["contact_volume.v0_mm3"] =
+        "press rule (" + std::string(o.method == Method::kRobust ? "robust, smooth V" : "thesis kernel V") +
+        "): first overlap at d0 = " + Format("%.3f", out.press.first_overlap_mm) + " mm below the scan pose; V(d0 + " +
+        Short(o.press_past_contact_mm) + " mm) = " + Format("%.4g", out.press.volume_mm3) + " mm³, to 3 digits";
+  }
   out.toml = PrintSceneToml(out.spec, print);
   return out;
 }

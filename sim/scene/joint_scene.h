@@ -17,10 +17,13 @@
 //    both sides). Why scanner is the default: scenes/real/README.md ("How the scenes are made");
 //  - [motion]: the stepped DOF (default yaw, −12° … 12° by 1°), criterion hamilton, initial 0.1 mm
 //    for each free translation and 0.5° for each free rotation (the thesis's small non-zero start);
-//  - method and [contact_volume] v0_mm3: V0 by the press rule, measured with the method's own volume
-//    model by a V0Rule (sim/search/press_v0.h; this room cannot use the search room, so the rule is
-//    passed in): press the moving body straight down from the scanned pose to first overlap d₀,
-//    V0 = the overlap at d₀ + press_past_contact_mm, rounded to 3 significant digits.
+//  - the criterion (--criterion, default congruence): [congruence] cartilage_mm and [load] load_mm3,
+//    direction = "facets" and lateral_stiffness at their physical defaults, with the facets' normal
+//    that the scene resolves written beside the direction (sim/scene/congruence_bodies.h);
+//  - or, with --criterion hamilton, method and [contact_volume] v0_mm3: V0 by the press rule, measured
+//    with the method's own volume model by a V0Rule (sim/search/press_v0.h; this room cannot use the
+//    search room, so the rule is passed in): press the moving body straight down from the scanned pose
+//    to first overlap d₀, V0 = the overlap at d₀ + press_past_contact_mm, rounded to 3 significant digits.
 // Printed directions are rounded to 7 decimals (orthogonal within 2e-7, well inside the parser's
 // 1e-6), so that the text does not depend on the last bits of an eigen-solver.
 //
@@ -71,6 +74,10 @@ struct JointSceneOptions {
   double voxel_mm = 0.5;
   FrameChoice frame = FrameChoice::kScanner;
   Method method = Method::kRobust;
+  /// kCongruence (the default; the CLI defaults to kHamilton with --method thesis): the elastic layer at a load along the facets' normal, every key at its
+  /// physical default (sim/scene/scene_spec.h: CongruenceSpec, LoadSpec), no V0. kHamilton: f = A/D with
+  /// V0 by the press rule.
+  Criterion criterion = Criterion::kCongruence;
   double press_past_contact_mm = 1.0;  // the V0 rule's press beyond first overlap
   /// Paths under it are written as ${JOINTSYNTH_DATA}/... (and the command in the header too).
   std::optional<std::filesystem::path> data_dir;
@@ -115,7 +122,9 @@ struct JointScene {
   SceneSpec spec;  // as printed (rounded values), for BuildScene
   JointAxes axes;
   BodyMoments fixed_moments, moving_moments;
-  PressMeasurement press;
+  PressMeasurement press;          // --criterion hamilton
+  Eigen::Vector3d load_direction_W = Eigen::Vector3d::Zero();  // --criterion congruence: the facets' normal
+  double facet_area_mm2 = 0;
   std::string toml;  // the scene file's text
 };
 

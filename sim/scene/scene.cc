@@ -4,6 +4,8 @@
 #include <string>
 #include <utility>
 
+#include "sim/scene/congruence_bodies.h"
+#include "voxel/base/parallel.h"
 #include "voxel/geometry/marching_cubes.h"
 #include "voxel/geometry/mesh_clean.h"
 #include "voxel/imaging/label_body.h"
@@ -70,7 +72,7 @@ Expected<VoxelGrid> BuildGrid(const SceneSpec& spec, const BodySpec& body, Trian
 
 }  // namespace
 
-Expected<Scene> BuildScene(SceneSpec spec) {
+Expected<Scene> BuildSceneBodies(SceneSpec spec) {
   Scene scene;
   VoxelBody bodies[2];
   for (const BodySpec* body : {&spec.FixedBody(), &spec.MovingBody()}) {
@@ -91,10 +93,22 @@ Expected<Scene> BuildScene(SceneSpec spec) {
   return scene;
 }
 
-Expected<Scene> LoadScene(const std::filesystem::path& file, const SceneLoadOptions& options) {
+Expected<Scene> BuildScene(SceneSpec spec, int threads) {
+  Expected<Scene> built = BuildSceneBodies(std::move(spec));
+  if (!built.ok()) return built.error();
+  Scene& scene = *built;
+  if (scene.spec.motion.criterion == Criterion::kCongruence) {
+    Expected<CongruenceBodies> congruence = PrepareCongruenceBodies(scene, threads > 0 ? threads : DefaultThreadCount());
+    if (!congruence.ok()) return congruence.error();
+    scene.congruence = std::move(congruence).value();
+  }
+  return built;
+}
+
+Expected<Scene> LoadScene(const std::filesystem::path& file, const SceneLoadOptions& options, int threads) {
   Expected<SceneSpec> spec = LoadSceneFile(file, options);
   if (!spec.ok()) return spec.error();
-  return BuildScene(std::move(spec).value());
+  return BuildScene(std::move(spec).value(), threads);
 }
 
 }  // namespace jointsynth

@@ -47,11 +47,17 @@ struct Scene {
   std::optional<CongruenceBodies> congruence;  // criterion = "congruence" only
 };
 
-/// Builds both bodies of `spec` (shapes, label maps or meshes). Errors name the scene file, the
-/// body's line and the field (e.g. an empty shape, a missing label, an open mesh).
-Expected<Scene> BuildScene(SceneSpec spec);
+/// Builds both bodies of `spec` (shapes, label maps or meshes), and for the congruence criterion their
+/// distance field, samples and load direction (sim/scene/congruence_bodies.h) on `threads` workers
+/// (0: the hardware's; the scene is bitwise the same whatever the count). Errors name the scene file,
+/// the body's line and the field (e.g. an empty shape, a missing label, an open mesh).
+Expected<Scene> BuildScene(SceneSpec spec, int threads = 0);
+
+/// What BuildScene does first: both bodies and their surfaces, without the congruence criterion's
+/// preparation (scene.congruence stays empty). joint-scene derives the frame in between.
+Expected<Scene> BuildSceneBodies(SceneSpec spec);
 
 /// LoadSceneFile + BuildScene.
-Expected<Scene> LoadScene(const std::filesystem::path& file, const SceneLoadOptions& options = {});
+Expected<Scene> LoadScene(const std::filesystem::path& file, const SceneLoadOptions& options = {}, int threads = 0);
 
 }  // namespace jointsynth

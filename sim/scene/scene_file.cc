@@ -183,6 +183,7 @@ constexpr long long kMaxVolumeSteps = 1000000;  // maximum_mm / |step_mm|
 // The congruence criterion's layer and load (physically: a cartilage of 0.1–10 mm, a field lattice
 // of 0.05–5 mm, loads of 1e-3–1e6 mm³, a bracket and a facet gap of up to 100 mm).
 constexpr RealCheck kCartilageMm{[](double v) { return v >= 0.1 && v <= 10; }, "a number of mm in [0.1, 10]"};
+constexpr RealCheck kOnsetMm{[](double v) { return v >= 0 && v <= 1; }, "a number of mm in [0, 1] (0: the plain Winkler layer)"};
 constexpr RealCheck kFieldSpacingMm{[](double v) { return v >= 0.05 && v <= 5; }, "a number of mm in [0.05, 5]"};
 constexpr RealCheck kLoadMm3{[](double v) { return v >= 1e-3 && v <= 1e6; }, "a number of mm³ in [1e-3, 1e6]"};
 constexpr RealCheck kLoadBracketMm{[](double v) { return v > 0 && v <= 100; }, "a number of mm in (0, 100]"};
@@ -517,7 +518,7 @@ constexpr std::string_view kContactAreaKeys[] = {"iso", "field_vox", "perimeter"
 constexpr std::string_view kOptimizerKeys[] = {"gradient_step", "line_step", "line_accuracy", "gradient_tol",
                                                "max_iterations", "scaled", "tracking", "capture_scale",
                                                "capture_samples"};
-constexpr std::string_view kCongruenceKeys[] = {"cartilage_mm", "field_spacing_mm"};
+constexpr std::string_view kCongruenceKeys[] = {"cartilage_mm", "onset_mm", "field_spacing_mm"};
 constexpr std::string_view kLoadKeys[] = {"load_mm3", "direction", "facet_gap_mm", "maximum_mm", "lateral_stiffness"};
 constexpr std::string_view kExhaustiveKeys[] = {"horizontal", "vertical", "depth", "roll", "pitch", "yaw",
                                                 "x", "y", "z", "ry", "rx", "rz"};
@@ -733,6 +734,12 @@ void CongruenceSection(IO& io, SceneSpec& s) {
       return RefuseSection(io, "congruence", "[congruence] is read with criterion = \"congruence\" only; remove it or set [motion] criterion = \"congruence\"");
   }
   io.Real("cartilage_mm", s.congruence.cartilage_mm, kCartilageMm);
+  io.Real("onset_mm", s.congruence.onset_mm, kOnsetMm);
+  if constexpr (IO::kReading) {
+    if (s.congruence.onset_mm >= 0.5 * s.congruence.cartilage_mm)
+      io.FailKey("onset_mm", "expected an onset below half the cartilage (" + FormatTomlFloat(0.5 * s.congruence.cartilage_mm) +
+                                 " mm), got " + FormatTomlFloat(s.congruence.onset_mm));
+  }
   io.OptionalReal("field_spacing_mm", s.congruence.field_spacing_mm, kFieldSpacingMm,
                   s.congruence.FieldSpacing_mm(s.bodies.at(0).voxel_mm));
 }

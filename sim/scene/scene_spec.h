@@ -148,9 +148,14 @@ struct CongruenceSpec {
   /// h: the talar and calcaneal cartilage together. Hindfoot articular cartilage is about 0.5–1 mm
   /// thick per side (ankle: 1.0–1.6 mm per side); 1.5 mm total is in that range.
   double cartilage_mm = 1.5;
-  /// Lattice spacing of the fixed body's signed distance field; nullopt: half the bodies' voxel_mm.
+  /// ε: the layer's stiffness rises from 0 to its Winkler value over its first onset_mm of compression
+  /// (voxel/contact/winkler_layer.h: with discrete surface samples this makes the load a C¹ function
+  /// of the pose). 0.1 mm is a fifth of the samples' spacing on 0.5 mm bodies; beyond it the layer acts
+  /// as one of thickness cartilage_mm − onset_mm/2.
+  double onset_mm = 0.1;
+  /// Lattice spacing of the fixed body's signed distance field; nullopt: the bodies' voxel_mm.
   std::optional<double> field_spacing_mm;
-  double FieldSpacing_mm(double voxel_mm) const { return field_spacing_mm ? *field_spacing_mm : 0.5 * voxel_mm; }
+  double FieldSpacing_mm(double voxel_mm) const { return field_spacing_mm ? *field_spacing_mm : voxel_mm; }
 };
 
 /// `[load]`: what the congruence criterion's layer carries (sim/search/load_solve.h).

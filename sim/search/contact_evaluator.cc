@@ -35,12 +35,13 @@ ContactModel::ContactModel(const Scene& s, int threads) : scene(s) {
     JOINTSYNTH_DEMAND(scene.congruence.has_value());
     congruence = true;
     load_options.load_mm3 = spec.load.load_mm3;
-    load_options.thickness_mm = spec.congruence.cartilage_mm;
+    load_options.layer.thickness_mm = spec.congruence.cartilage_mm;
+    load_options.layer.onset_mm = spec.congruence.onset_mm;
     load_options.maximum_mm = spec.load.maximum_mm;
     lateral_stiffness = spec.load.lateral_stiffness;
     // The broad phase keeps every moving brick that may hold a sample within the model's reach of
     // the fixed surface: the surfaces stick out of their brick boxes by at most slack_mm each.
-    const double reach_mm = load_options.thickness_mm + kAlongReachMm + 2 * scene.congruence->slack_mm;
+    const double reach_mm = load_options.layer.thickness_mm + kAlongReachMm + 2 * scene.congruence->slack_mm;
     reach_vox = reach_mm / scene.fixed.voxel_mm() + 1.0;
     return;
   }
@@ -218,7 +219,8 @@ Eigen::Matrix3d RotationAxes_N(const PoseVector& pose) {
 PoseMeasures ContactEvaluator::Impl::EvaluateCongruence(const PoseVector& pose) {
   const Scene& scene = model.scene;
   const CongruenceBodies& bodies = *scene.congruence;
-  const double h = model.load_options.thickness_mm;
+  const WinklerLayer& layer = model.load_options.layer;
+  const double h = layer.thickness_mm;
   const Eigen::Isometry3d X_WF = scene.fixed.grid().X_WG();
   const Eigen::Isometry3d X_FW = X_WF.inverse();
   const Eigen::Vector3d d_W = bodies.load_direction_W;
@@ -228,7 +230,7 @@ PoseMeasures ContactEvaluator::Impl::EvaluateCongruence(const PoseVector& pose) 
   const Eigen::Vector3d origin0_W = scene.origin_W_mm + scene.R_WN * pose.head<3>();
   const double reach_mm = model.reach_vox * scene.fixed.voxel_mm();
   WinklerResult last;
-  const LoadFunction layer = [&](double tau) {
+  const LoadFunction layer_at = [&](double tau) {
     LoadEvaluation e;
     const Eigen::Isometry3d X_WM = Eigen::Translation3d(tau * d_W) * X_WM0;
     const CullResult& cull = broad_phase.Update(X_WM);
@@ -242,7 +244,7 @@ PoseMeasures ContactEvaluator::Impl::EvaluateCongruence(const PoseVector& pose) 
       q.along_reach_mm = kAlongReachMm;
       q.along = &e.along;
       q.team = team;
-      last = EvaluateWinklerLayer(*bodies.fixed_field_F, bodies.moving_samples_M, h, q);
+      last = EvaluateWinklerLayer(*bodies.fixed_field_F, bodies.moving_samples_M, layer, q);
     }
     e.load_mm3 = last.load_mm3;
     e.slope_mm2 = last.load_slope_mm2;
@@ -252,7 +254,7 @@ PoseMeasures ContactEvaluator::Impl::EvaluateCongruence(const PoseVector& pose) 
     if (!cull.bypassed && last.samples_visited == 0) e.min_gap_mm = culled_gap_mm;
     return e;
   };
-  const LoadSolveResult solve = SolveLoad(layer, model.load_options);
+  const LoadSolveResult solve = SolveLoad(layer_at, model.load_options);
   PoseMeasures m;
   m.pose = pose;
   if (!solve.feasible) {

@@ -23,12 +23,12 @@ constexpr double kMinApproachMm = 1e-4;
 constexpr double kTouchedMm = 1e-9;
 
 // The model's first root of F_model = W in [touch, touch + maximum]; nullopt when F_model stays below W.
-std::optional<double> ModelFirstRoot(const std::vector<LayerSampleAlong>& along, double h, double W,
+std::optional<double> ModelFirstRoot(const std::vector<LayerSampleAlong>& along, const WinklerLayer& layer, double W,
                                      double touch, double maximum_mm) {
   double lo = touch, hi = kInf;
   for (double step = kFirstModelStepMm;; step *= 2) {
     const double at = std::min(touch + step, touch + maximum_mm);
-    if (ModelLoad(along, h, at).first >= W) {
+    if (ModelLoad(along, layer, at).first >= W) {
       hi = at;
       break;
     }
@@ -38,7 +38,7 @@ std::optional<double> ModelFirstRoot(const std::vector<LayerSampleAlong>& along,
   // Safeguarded Newton in [lo, hi] (F(lo) < W ≤ F(hi)).
   double x = hi;
   for (int i = 0; i < kModelIterations; ++i) {
-    const auto [F, dF] = ModelLoad(along, h, x);
+    const auto [F, dF] = ModelLoad(along, layer, x);
     const double r = F - W;
     if (r == 0) return x;
     if (r < 0) lo = x; else hi = x;
@@ -66,22 +66,24 @@ double ModelFirstTouch_mm(const std::vector<LayerSampleAlong>& along, double h) 
   return touch;
 }
 
-std::pair<double, double> ModelLoad(const std::vector<LayerSampleAlong>& along, double h, double delta_mm) {
+std::pair<double, double> ModelLoad(const std::vector<LayerSampleAlong>& along, const WinklerLayer& layer,
+                                    double delta_mm) {
   double F = 0, dF = 0;
   for (const LayerSampleAlong& s : along) {
     const double sd = s.distance_mm + delta_mm * (s.slope + 0.5 * s.curvature_mm * delta_mm);
-    const double p = h - sd;
+    const double p = layer.thickness_mm - sd;
     if (!(p > 0)) continue;
     const double g = s.slope + s.curvature_mm * delta_mm;  // ds/dδ
-    F += s.area_mm2 * p * (-g);
-    dF += s.area_mm2 * (g * g - p * s.curvature_mm);
+    const double pressure = layer.Pressure(p);
+    F += s.area_mm2 * pressure * (-g);
+    dF += s.area_mm2 * (layer.Stiffness(p) * g * g - pressure * s.curvature_mm);
   }
   return {F, dF};
 }
 
 LoadSolveResult SolveLoad(const LoadFunction& f, const LoadSolveOptions& o) {
-  JOINTSYNTH_DEMAND(o.load_mm3 > 0 && o.thickness_mm > 0 && o.maximum_mm > 0 && o.tolerance > 0);
-  const double W = o.load_mm3, h = o.thickness_mm;
+  JOINTSYNTH_DEMAND(o.load_mm3 > 0 && o.layer.thickness_mm > 0 && o.maximum_mm > 0 && o.tolerance > 0);
+  const double W = o.load_mm3, h = o.layer.thickness_mm;
   LoadSolveResult r;
   double tau = 0;
   LoadEvaluation e = f(tau);
@@ -113,7 +115,7 @@ LoadSolveResult SolveLoad(const LoadFunction& f, const LoadSolveOptions& o) {
       // Past the bracket's end without the load: not carried.
       if (residual < 0 && tau - r.touch_tau_mm >= o.maximum_mm) return finish_infeasible("load_not_carried");
       const double touch_delta = std::isfinite(touch) ? touch : 0.0;
-      const std::optional<double> root = ModelFirstRoot(e.along, h, W, touch_delta, o.maximum_mm);
+      const std::optional<double> root = ModelFirstRoot(e.along, o.layer, W, touch_delta, o.maximum_mm);
       double next = root ? tau + *root : tau + (touch_delta + o.maximum_mm);
       if (!root && residual > 0) next = 0.5 * (std::isfinite(lo) ? lo : tau - o.maximum_mm) + 0.5 * tau;
       if (!(next > lo && next < hi)) {

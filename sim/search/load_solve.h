@@ -10,7 +10,7 @@
 // Each exact evaluation (one pass over the moving body's samples near the layer) also returns every
 // such sample's distance s, slope ∇s·d and curvature dᵀHd along d, from which the solver builds the
 // local model s_i(τ + δ) ≈ s_i + (∇s_i·d)·δ + ½(dᵀH_i d)·δ² and
-//   F_model(δ) = Σ a_i (h − s_i(δ))₊ (−(∇s_i·d) − (dᵀH_i d)·δ),
+//   F_model(δ) = Σ a_i e'(h − s_i(δ)) (−(∇s_i·d) − (dᵀH_i d)·δ)   (e: the layer's energy density),
 // solves F_model = W from its own first touch (Newton inside a bracket grown from first touch, so the
 // model's first root), and evaluates exactly there. The model is exact to third order in δ, so a
 // warm-started solve takes two exact evaluations; the answer is always an exact evaluation with
@@ -40,7 +40,7 @@ struct LoadEvaluation {
 
 struct LoadSolveOptions {
   double load_mm3 = 0;       // W/k > 0
-  double thickness_mm = 0;   // h > 0 (first touch: s = h)
+  WinklerLayer layer;        // h (first touch: s = h) and the onset
   double maximum_mm = 5.0;   // the bracket's length past first touch
   double travel_mm = 20.0;   // how far along d the body may approach from the start before touching
   double tolerance = 1e-7;   // relative: |F − W| ≤ tolerance·W
@@ -65,9 +65,9 @@ using LoadFunction = std::function<LoadEvaluation(double tau_mm)>;
 LoadSolveResult SolveLoad(const LoadFunction& f, const LoadSolveOptions& options);
 
 /// The model's first touch: the smallest δ at which some sample's quadratic reaches s = h (δ ≤ 0 when a
-/// sample is already inside the layer). nullopt-like: +inf when no sample closes the gap.
+/// sample is already inside the layer); +inf when no sample closes the gap.
 double ModelFirstTouch_mm(const std::vector<LayerSampleAlong>& along, double thickness_mm);
 /// F_model(δ) and its derivative (the header).
-std::pair<double, double> ModelLoad(const std::vector<LayerSampleAlong>& along, double thickness_mm, double delta_mm);
+std::pair<double, double> ModelLoad(const std::vector<LayerSampleAlong>& along, const WinklerLayer& layer, double delta_mm);
 
 }  // namespace jointsynth

@@ -338,6 +338,60 @@ StepRecord OptimizeStep(const ContactModel& model, EvaluatorPool& pool, SearchKi
   return RunFletcherReevesStep(model, pool, free, start);
 }
 
+namespace {
+
+size_t NearestStepIndex(const std::vector<double>& values, double value) {
+  size_t best = 0;
+  for (size_t k = 1; k < values.size(); ++k)
+    if (std::abs(values[k] - value) < std::abs(values[best] - value)) best = k;
+  return best;
+}
+
+// The congruence criterion's path (path_search.h): outward from the scanned pose. The step nearest the
+// scanned stepped value (`scanned`) and those towards `from` are one sweep, each predicted from the
+// sweep's steps before it; the steps towards `to` are a second sweep that continues from the nearest
+// step and its neighbour towards `from`. The path lists both in stepped order, so a step's pose
+// depends on how far it lies from the scan, not on where the requested range starts. On --resume the
+// first sweep (the path's prefix up to the nearest step) is recomputed whole unless it is done, which
+// reproduces it bit for bit.
+template <class RunStep>
+std::vector<StepRecord> RunOutwardFromTheScan(const std::vector<double>& values, double scanned,
+                                              std::vector<StepRecord> done, const PathSearchOptions& options,
+                                              const RunStep& run_step) {
+  if (values.empty()) return done;
+  const size_t k0 = NearestStepIndex(values, scanned);
+  int new_steps = 0;
+  const auto timed = [&](const std::vector<StepRecord>& history, double value) {
+    const auto t0 = Clock::now();
+    StepRecord record = run_step(history, value);
+    record.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    return record;
+  };
+  if (done.size() < k0 + 1) {
+    const int sweep_steps = static_cast<int>(k0 + 1 - done.size());  // new steps of the path's prefix
+    if (options.max_new_steps >= 0 && options.max_new_steps < sweep_steps) return done;
+    std::vector<StepRecord> sweep;  // values[k0], values[k0 − 1], ..., values[0]
+    for (size_t k = k0 + 1; k-- > 0;) sweep.push_back(timed(sweep, values[k]));
+    done.assign(sweep.rbegin(), sweep.rend());
+    new_steps += sweep_steps;
+    if (options.on_step) options.on_step(done, values.size());
+  }
+  std::vector<StepRecord> history;
+  if (k0 >= 1) history.push_back(done[k0 - 1]);
+  history.insert(history.end(), done.begin() + static_cast<std::ptrdiff_t>(k0), done.end());
+  for (size_t k = done.size(); k < values.size(); ++k) {
+    if (options.max_new_steps >= 0 && new_steps >= options.max_new_steps) break;
+    StepRecord record = timed(history, values[k]);
+    history.push_back(record);
+    done.push_back(std::move(record));
+    ++new_steps;
+    if (options.on_step) options.on_step(done, values.size());
+  }
+  return done;
+}
+
+}  // namespace
+
 std::vector<StepRecord> RunPathSearch(const ContactModel& model, const PathSearchOptions& options,
                                       std::vector<StepRecord> done) {
   const SceneSpec& spec = model.scene.spec;
@@ -382,6 +436,8 @@ std::vector<StepRecord> RunPathSearch(const ContactModel& model, const PathSearc
     record.warnings += pool.TakeWarnings();
     return record;
   };
+
+  if (model.congruence && fr) return RunOutwardFromTheScan(values, spec.motion.initial[step_dof], std::move(done), options, run_step);
 
   // Lead-in (tracking only): when the first stepped value is more than half a step from the stepped
   // DOF's initial value (the scanned pose), the tracker first walks there by |by|, so that it is

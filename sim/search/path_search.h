@@ -15,6 +15,12 @@
 //    polish that ends infeasible leaves the cross's best and says so (stop_reason kPolishFailed).
 //    When the first stepped value is far from the stepped DOF's initial value, the tracker first
 //    walks there from the initial (scanned) pose by |by| (a lead-in that is not part of the path);
+//  - the congruence criterion (CongruenceSpec) steps outward from the scanned pose: the step nearest
+//    the stepped DOF's initial value first, then the steps towards `from` one after another, then
+//    those towards `to`, each predicted linearly from the steps before it on its side and polished by
+//    Fletcher–Reeves on U's total derivative (no capture cross: U is smooth in the pose). So a step's
+//    pose does not depend on where the range starts, only on its distance from the scan; path.csv
+//    still lists the steps in stepped order;
 //  - or the exhaustive baseline: every free DOF sampled on [min, max] × samples ([exhaustive]; a DOF
 //    without a range is held at its initial value), keeping the best f (the first in sample order
 //    on ties). Its stop_reason is kGrid.

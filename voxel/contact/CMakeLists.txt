@@ -11,5 +11,5 @@ add_library(jointsynth_voxel_contact
 add_library(jointsynth::voxel::contact ALIAS jointsynth_voxel_contact)
 target_include_directories(jointsynth_voxel_contact PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(jointsynth_voxel_contact
-  PUBLIC jointsynth::voxel::geometry
+  PUBLIC jointsynth::voxel::geometry jointsynth::voxel::distance
   PRIVATE jointsynth_warnings)

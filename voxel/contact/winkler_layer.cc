@@ -15,8 +15,9 @@ struct Partial {
   std::vector<LayerSampleAlong> along;
 };
 
-void AccumulateBrick(const DistanceField& field, const SurfaceSamples& samples, double h,
+void AccumulateBrick(const DistanceField& field, const SurfaceSamples& samples, const WinklerLayer& layer,
                      const WinklerQuery& q, int32_t first, int32_t last, Partial& out) {
+  const double h = layer.thickness_mm;
   WinklerResult& r = out.r;
   const Eigen::Vector3d& d = q.load_direction_F;
   const double screen_mm = h + std::max(0.0, q.along_reach_mm);  // beyond: contributes nothing
@@ -35,10 +36,11 @@ void AccumulateBrick(const DistanceField& field, const SurfaceSamples& samples, 
       out.along.push_back({a, f.distance_mm, f.gradient_F.dot(d), d.dot(f.hessian_F * d)});
     if (!in_contact) continue;
     const double p = h - f.distance_mm;
+    const double pressure = layer.Pressure(p);
     ++r.samples_in_contact;
     const Eigen::Vector3d arm = x - q.origin_F_mm;
-    const Eigen::Vector3d push = (a * p) * f.gradient_F;
-    r.energy_mm4 += 0.5 * a * p * p;
+    const Eigen::Vector3d push = (a * pressure) * f.gradient_F;
+    r.energy_mm4 += a * layer.Energy(p);
     r.force_F_mm3 += push;
     r.moment_F_mm4 += arm.cross(push);
     r.contact_area_mm2 += a;
@@ -46,7 +48,7 @@ void AccumulateBrick(const DistanceField& field, const SurfaceSamples& samples, 
     r.peak_penetration_mm = std::max(r.peak_penetration_mm, p);
     if (q.want_second) {
       const double gd = f.gradient_F.dot(d);
-      const Eigen::Vector3d v = a * (gd * f.gradient_F - p * (f.hessian_F * d));
+      const Eigen::Vector3d v = a * (layer.Stiffness(p) * gd * f.gradient_F - pressure * (f.hessian_F * d));
       r.load_slope_mm2 += v.dot(d);
       r.load_slope_force_F_mm2 += v;
       r.load_slope_moment_F_mm3 += arm.cross(v);
@@ -73,8 +75,8 @@ void Add(WinklerResult& sum, const WinklerResult& r) {
 }  // namespace
 
 WinklerResult EvaluateWinklerLayer(const DistanceField& field, const SurfaceSamples& samples,
-                                   double thickness_mm, const WinklerQuery& query) {
-  JOINTSYNTH_DEMAND(thickness_mm > 0);
+                                   const WinklerLayer& layer, const WinklerQuery& query) {
+  JOINTSYNTH_DEMAND(layer.thickness_mm > 0 && layer.onset_mm >= 0 && layer.onset_mm < layer.thickness_mm);
   const std::vector<int32_t>& first = samples.brick_first();
   const int64_t bricks = static_cast<int64_t>(first.size()) - 1;
   const std::vector<uint8_t>* mask = query.moving_brick_mask;
@@ -86,7 +88,7 @@ WinklerResult EvaluateWinklerLayer(const DistanceField& field, const SurfaceSamp
   std::vector<Partial> parts(kept.size());
   const auto one = [&](int64_t k) {
     const int32_t b = kept[static_cast<size_t>(k)];
-    AccumulateBrick(field, samples, thickness_mm, query, first[b], first[b + 1], parts[static_cast<size_t>(k)]);
+    AccumulateBrick(field, samples, layer, query, first[b], first[b + 1], parts[static_cast<size_t>(k)]);
   };
   if (query.team) {
     query.team->Run(static_cast<int64_t>(kept.size()), one);

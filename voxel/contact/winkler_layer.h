@@ -7,21 +7,31 @@
 // At sample i (point x_i, area a_i) the layer of total thickness h is compressed by
 //   p_i = max(0, h − s(x_i))                      (mm; s measured from the fixed bone's surface)
 // and the elastic energy per unit foundation stiffness k is
-//   U = ½ Σ a_i p_i²                              (mm⁴; times k in N/mm³ it is N·mm).
-// Pressure k·p_i acts on the moving body along ∇s (out of the fixed body), so per unit stiffness
-//   force  F = Σ a_i p_i ∇s_i                     (mm³)
-//   moment M = Σ a_i p_i (x_i − c) × ∇s_i          (mm⁴, about the point c)
+//   U = Σ a_i e(p_i)                              (mm⁴; times k in N/mm³ it is N·mm)
+// with the Winkler energy density e(p) = ½p² (pressure k·e'(p) = k·p), given a soft onset over the
+// first ε = onset_mm of compression (WinklerLayer below): e″ rises linearly from 0 to 1 over p ∈ [0, ε],
+//   e(p) = p³/(6ε) for p < ε,   e(p) = ½p² − ½εp + ε²/6 beyond,
+// so that beyond ε the layer is the Winkler layer of thickness h − ε/2. Why: with e = ½p² the load
+// F = ∂U/∂τ is only C⁰ in the pose — each discrete sample that enters the layer switches on its
+// stiffness at once — so the load solve's balance τ*(q), and with it the total derivative of U at the
+// load, jump at every entry (measured on Norm_01: the total derivative changed by 30–60% within
+// 10⁻⁵ rad). With the onset e is C², F is C¹ and U at the load is C¹ in the pose. ε = 0 is the
+// plain Winkler layer (the analytic tests).
+// Pressure k·e'(p_i) acts on the moving body along ∇s (out of the fixed body), so per unit stiffness
+//   force  F = Σ a_i e'(p_i) ∇s_i                 (mm³)
+//   moment M = Σ a_i e'(p_i) (x_i − c) × ∇s_i      (mm⁴, about the point c)
 // and moving the body by a translation v and a rotation ω about c changes U by −F·v − M·ω.
 //
 // Along the load direction d (unit: the way the load pushes the moving body, into the fixed one),
 // with τ the translation along d:
 //   ∂U/∂τ   = −F·d                                              (the load the layer carries, mm³)
-//   ∂²U/∂τ² = Σ a_i [ [p_i > 0] (∇s_i·d)² − p_i dᵀH_i d ]        (mm²; H_i the Hessian of s)
+//   ∂²U/∂τ² = Σ a_i [ e″(p_i) (∇s_i·d)² − e'(p_i) dᵀH_i d ]       (mm²; H_i the Hessian of s)
 // and the mixed second derivative with the body's motion, for the implicit derivative of the load
-// solve (sim/search/load_solve.h), is that of the vectors v_i = a_i [ [p_i > 0](∇s_i·d)∇s_i − p_i H_i d ]:
+// solve (sim/search/load_solve.h), is that of the vectors v_i = a_i [ e″(p_i)(∇s_i·d)∇s_i − e'(p_i) H_i d ]:
 //   ∂²U/∂τ∂v = Σ v_i,   ∂²U/∂τ∂ω = Σ (x_i − c) × v_i.
-// U is C¹ in the pose (p² has a continuous derivative at p = 0) as long as s is, which is why the
-// field's interpolant must be C¹ (voxel/distance/signed_distance_field.h).
+// U is C¹ in the pose when s is C¹ (voxel/distance/signed_distance_field.h); the field's Hessian,
+// exact for its tricubic interpolant, jumps across lattice cells, which leaves the load's derivative
+// with jumps far smaller than the entry jumps the onset removes.
 //
 // Frames: the field and every output vector are in the fixed body's frame F; the samples are in the
 // moving body's grid frame M, placed by X_FM. Culling: a brick mask over the moving body's bricks
@@ -38,18 +48,12 @@
 
 #include "voxel/base/parallel.h"
 #include "voxel/contact/surface_samples.h"
+#include "voxel/distance/signed_distance_field.h"  // DistanceSample
 
 namespace jointsynth {
 
-/// The value, gradient and Hessian of a signed distance field at a point (its own frame, mm).
-struct DistanceSample {
-  double distance_mm = 0;
-  Eigen::Vector3d gradient_F = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d hessian_F = Eigen::Matrix3d::Zero();  // filled only when asked for
-  bool in_band = false;  // false: beyond the field's band, where distance_mm is a clamped bound
-};
-
-/// What the layer reads: a signed distance function s (negative inside), C¹ with a Hessian.
+/// What the layer reads: a signed distance function s (negative inside), C¹ with a Hessian; the fixed
+/// body's SignedDistanceField (voxel/contact/signed_distance_field_view.h), or an analytic field.
 class DistanceField {
  public:
   virtual ~DistanceField() = default;
@@ -60,6 +64,28 @@ class DistanceField {
   /// The band where s is exact: [−band_inside_mm, band_outside_mm].
   virtual double band_inside_mm() const = 0;
   virtual double band_outside_mm() const = 0;
+};
+
+/// The layer: total thickness h and the soft onset ε (the header). Pre: thickness_mm > 0,
+/// 0 ≤ onset_mm < thickness_mm.
+struct WinklerLayer {
+  double thickness_mm = 1.5;
+  double onset_mm = 0.1;
+  /// e(p), e'(p) and e″(p) for the compression p (mm); all 0 for p ≤ 0.
+  double Energy(double p) const {
+    if (!(p > 0)) return 0;
+    if (p < onset_mm) return p * p * p / (6 * onset_mm);
+    return 0.5 * p * p - 0.5 * onset_mm * p + onset_mm * onset_mm / 6;
+  }
+  double Pressure(double p) const {
+    if (!(p > 0)) return 0;
+    if (p < onset_mm) return p * p / (2 * onset_mm);
+    return p - 0.5 * onset_mm;
+  }
+  double Stiffness(double p) const {
+    if (!(p > 0)) return 0;
+    return p < onset_mm ? p / onset_mm : 1.0;
+  }
 };
 
 /// One sample near the layer, for the load solve's local model along d (sim/search/load_solve.h).
@@ -93,7 +119,7 @@ struct WinklerResult {
   Eigen::Vector3d load_slope_force_F_mm2 = Eigen::Vector3d::Zero();   // Σ v_i
   Eigen::Vector3d load_slope_moment_F_mm3 = Eigen::Vector3d::Zero();  // Σ (x_i − c) × v_i
   double contact_area_mm2 = 0;                             // Σ a_i over p_i > 0
-  double penetration_area_mm3 = 0;                         // Σ a_i p_i (mean penetration = this / area)
+  double penetration_area_mm3 = 0;                         // Σ a_i p_i over p_i > 0 (mean = this / area)
   double peak_penetration_mm = 0;                          // max p_i
   /// The smallest s over the visited samples (+inf when none was visited): the layer is first touched
   /// where this equals h.
@@ -104,8 +130,8 @@ struct WinklerResult {
   bool below_band = false;
 };
 
-/// The layer of thickness thickness_mm > 0 at the query's pose.
+/// The layer at the query's pose.
 WinklerResult EvaluateWinklerLayer(const DistanceField& field, const SurfaceSamples& samples,
-                                   double thickness_mm, const WinklerQuery& query);
+                                   const WinklerLayer& layer, const WinklerQuery& query);
 
 }  // namespace jointsynth

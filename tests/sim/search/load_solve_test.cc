@@ -30,7 +30,7 @@ struct SphereOnPlane {
     q.load_direction_F = d;
     q.along = along;
     q.along_reach_mm = 1.0;
-    return EvaluateWinklerLayer(plane, s.samples, h, q);
+    return EvaluateWinklerLayer(plane, s.samples, WinklerLayer{h, 0.0}, q);
   }
   LoadFunction Function(double height) {
     return [this, height](double tau) {
@@ -54,7 +54,7 @@ TEST(LoadSolve, SphereOnAPlaneSinksBySqrtOfLoadOverPiR) {
     const double W = 5.0;
     LoadSolveOptions o;
     o.load_mm3 = W;
-    o.thickness_mm = p.h;
+    o.layer = WinklerLayer{p.h, 0.0};
     const LoadSolveResult r = SolveLoad(p.Function(start_height), o);
     ASSERT_TRUE(r.feasible) << r.reason;
     const WinklerResult at = p.At(start_height, r.tau_mm, nullptr);
@@ -72,7 +72,7 @@ TEST(LoadSolve, WarmStartNearTheBalanceTakesTwoEvaluations) {
   SphereOnPlane p;
   LoadSolveOptions o;
   o.load_mm3 = 5.0;
-  o.thickness_mm = p.h;
+  o.layer = WinklerLayer{p.h, 0.0};
   const LoadSolveResult first = SolveLoad(p.Function(12.0), o);
   ASSERT_TRUE(first.feasible);
   // Restart 0.05 mm from the balance: one evaluation there, one at the model's root.
@@ -87,7 +87,7 @@ TEST(LoadSolve, ALoadBeyondTheBracketIsNotCarried) {
   SphereOnPlane p;
   LoadSolveOptions o;
   o.load_mm3 = 1e4;  // needs δ ≈ 17.8 mm
-  o.thickness_mm = p.h;
+  o.layer = WinklerLayer{p.h, 0.0};
   o.maximum_mm = 1.0;
   const LoadSolveResult r = SolveLoad(p.Function(12.0), o);
   EXPECT_FALSE(r.feasible);
@@ -99,7 +99,7 @@ TEST(LoadSolve, NoContactAlongTheLoadDirection) {
   p.d = Eigen::Vector3d::UnitZ();  // pushing away from the layer
   LoadSolveOptions o;
   o.load_mm3 = 5.0;
-  o.thickness_mm = p.h;
+  o.layer = WinklerLayer{p.h, 0.0};
   const LoadSolveResult r = SolveLoad(p.Function(13.0), o);
   EXPECT_FALSE(r.feasible);
   EXPECT_EQ(r.reason, "no_contact_along_load");
@@ -119,7 +119,7 @@ LoadFunction QuadraticWorld(const std::vector<LayerSampleAlong>& at0, double h) 
       e.along.push_back(m);
       min_s = std::min(min_s, m.distance_mm);
     }
-    const auto [F, dF] = ModelLoad(at0, h, tau);
+    const auto [F, dF] = ModelLoad(at0, WinklerLayer{h, 0.0}, tau);
     e.load_mm3 = F;
     e.slope_mm2 = dF;
     e.min_gap_mm = min_s - h;
@@ -136,18 +136,18 @@ TEST(LoadSolve, TakesTheFirstRootOfANonMonotoneLoad) {
   const LoadFunction f = QuadraticWorld(at0, h);
   // A's peak, measured here rather than assumed:
   double peak = 0;
-  for (double t = 0; t < 1; t += 1e-3) peak = std::max(peak, ModelLoad(at0, h, t).first);
+  for (double t = 0; t < 1; t += 1e-3) peak = std::max(peak, ModelLoad(at0, WinklerLayer{h, 0.0}, t).first);
   ASSERT_GT(peak, 0.5);
   LoadSolveOptions o;
   o.load_mm3 = 0.5 * peak;  // reached first on A's rise, again on B's
-  o.thickness_mm = h;
+  o.layer = WinklerLayer{h, 0.0};
   o.maximum_mm = 5.0;
   const LoadSolveResult r = SolveLoad(f, o);
   ASSERT_TRUE(r.feasible) << r.reason;
   // A brute-force scan for the first crossing.
   double first = -1;
   for (double t = 0; t < 4; t += 1e-6)
-    if (ModelLoad(at0, h, t).first >= o.load_mm3) {
+    if (ModelLoad(at0, WinklerLayer{h, 0.0}, t).first >= o.load_mm3) {
       first = t;
       break;
     }

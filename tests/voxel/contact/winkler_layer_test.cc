@@ -77,7 +77,7 @@ TEST(WinklerLayer, SphereOnAPlaneMatchesTheAnalyticLoadAndEnergy) {
       q.X_FM = PlaceCentre(s, {0, 0, R + h - delta});
       q.origin_F_mm = {0, 0, R + h - delta};
       q.load_direction_F = -Eigen::Vector3d::UnitZ();
-      const WinklerResult r = EvaluateWinklerLayer(plane, s.samples, h, q);
+      const WinklerResult r = EvaluateWinklerLayer(plane, s.samples, WinklerLayer{h, 0.0}, q);
       const double F = M_PI * R * delta * delta, U = M_PI * R * delta * delta * delta / 3;
       const double tol = levels == 5 ? 0.01 : 0.04;
       EXPECT_NEAR(r.load_mm3, F, tol * F) << levels << " " << delta;
@@ -120,8 +120,10 @@ TEST(WinklerLayer, ContactCircleRadius) {
 
 // The derivatives against central differences of the layer itself, on a curved fixed body (a ball),
 // so that the Hessian terms matter. The moving sphere sits off-centre and tilted.
-struct Derivatives : ::testing::Test {
+// Both layers: the plain one (ε = 0) and the default soft onset.
+struct Derivatives : ::testing::TestWithParam<double> {
   const double R = 6.0, h = 1.5;
+  const WinklerLayer layer{h, GetParam()};
   winkler_test::SphereBody s = MakeSphereBody(R, 4, 0.5);
   BallField ball{{0.3, -0.2, -9.0}, 9.0};
   Eigen::Vector3d d = Eigen::Vector3d(0.2, -0.1, -1.0).normalized();
@@ -141,11 +143,11 @@ struct Derivatives : ::testing::Test {
     q.X_FM = Eigen::Translation3d(c + v) * rot * Eigen::Translation3d(-c) * base;
     q.origin_F_mm = c + v;
     q.load_direction_F = d;
-    return EvaluateWinklerLayer(ball, s.samples, h, q);
+    return EvaluateWinklerLayer(ball, s.samples, layer, q);
   }
 };
 
-TEST_F(Derivatives, EnergyLoadAndMixedTermsMatchFiniteDifferences) {
+TEST_P(Derivatives, EnergyLoadAndMixedTermsMatchFiniteDifferences) {
   const WinklerResult r0 = At(Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
   ASSERT_GT(r0.samples_in_contact, 50);
   const double e = 1e-5;
@@ -170,7 +172,7 @@ TEST_F(Derivatives, EnergyLoadAndMixedTermsMatchFiniteDifferences) {
   }
 }
 
-TEST_F(Derivatives, BitwiseTheSameOnAnyTeamAndWithAMaskThatKeepsTheContact) {
+TEST_P(Derivatives, BitwiseTheSameOnAnyTeamAndWithAMaskThatKeepsTheContact) {
   WinklerQuery q;
   q.X_FM = base;
   q.origin_F_mm = c;
@@ -178,11 +180,11 @@ TEST_F(Derivatives, BitwiseTheSameOnAnyTeamAndWithAMaskThatKeepsTheContact) {
   std::vector<LayerSampleAlong> along1, along3;
   q.along = &along1;
   q.along_reach_mm = 1.0;
-  const WinklerResult r1 = EvaluateWinklerLayer(ball, s.samples, h, q);
+  const WinklerResult r1 = EvaluateWinklerLayer(ball, s.samples, layer, q);
   WorkerTeam team(3);
   q.team = &team;
   q.along = &along3;
-  const WinklerResult r3 = EvaluateWinklerLayer(ball, s.samples, h, q);
+  const WinklerResult r3 = EvaluateWinklerLayer(ball, s.samples, layer, q);
   EXPECT_EQ(r1.energy_mm4, r3.energy_mm4);
   EXPECT_EQ(r1.force_F_mm3, r3.force_F_mm3);
   EXPECT_EQ(r1.moment_F_mm4, r3.moment_F_mm4);
@@ -198,10 +200,43 @@ TEST_F(Derivatives, BitwiseTheSameOnAnyTeamAndWithAMaskThatKeepsTheContact) {
   q.team = nullptr;
   q.along = nullptr;
   q.moving_brick_mask = &mask;
-  const WinklerResult rm = EvaluateWinklerLayer(ball, s.samples, h, q);
+  const WinklerResult rm = EvaluateWinklerLayer(ball, s.samples, layer, q);
   EXPECT_EQ(r1.energy_mm4, rm.energy_mm4);
   EXPECT_EQ(r1.force_F_mm3, rm.force_F_mm3);
   EXPECT_EQ(r1.load_slope_force_F_mm2, rm.load_slope_force_F_mm2);
+}
+
+INSTANTIATE_TEST_SUITE_P(PlainAndSoftOnset, Derivatives, ::testing::Values(0.0, 0.1));
+
+// The soft onset on the sphere and plane: with p = h − z linear along the sphere's 2πR·dz area element,
+// F = 2πR·e(δ) and U = 2πR·∫₀^δ e(p) dp, which for δ ≥ ε are
+//   F = πR(δ² − εδ + ε²/3),   U = 2πR(δ³/6 − εδ²/4 + ε²δ/6 − ε³/24).
+TEST(WinklerLayer, SoftOnsetMatchesItsClosedForm) {
+  const double R = 10.0, h = 1.5, eps = 0.1;
+  const auto s = MakeSphereBody(R, 5, 0.5);
+  const PlaneField plane(Eigen::Vector3d::UnitZ(), 0.0);
+  for (double delta : {0.2, 0.4, 0.8}) {
+    WinklerQuery q;
+    q.X_FM = PlaceCentre(s, {0, 0, R + h - delta});
+    q.origin_F_mm = {0, 0, R + h - delta};
+    q.load_direction_F = -Eigen::Vector3d::UnitZ();
+    const WinklerResult r = EvaluateWinklerLayer(plane, s.samples, WinklerLayer{h, eps}, q);
+    const double F = M_PI * R * (delta * delta - eps * delta + eps * eps / 3);
+    const double U = 2 * M_PI * R * (delta * delta * delta / 6 - eps * delta * delta / 4 + eps * eps * delta / 6 -
+                                     eps * eps * eps / 24);
+    EXPECT_NEAR(r.load_mm3, F, 0.01 * F) << delta;  // the icosphere quadrature's tolerance, as above
+    EXPECT_NEAR(r.energy_mm4, U, 0.01 * U) << delta;
+  }
+  // The density itself: continuous with continuous first and second derivatives at p = ε.
+  const WinklerLayer layer{h, eps};
+  const double below = eps * (1 - 1e-9), above = eps * (1 + 1e-9);
+  EXPECT_NEAR(layer.Energy(below), layer.Energy(above), 2 * layer.Pressure(eps) * (above - below));  // its slope times the gap
+  EXPECT_NEAR(layer.Pressure(below), layer.Pressure(above), 1e-9);
+  EXPECT_NEAR(layer.Stiffness(below), layer.Stiffness(above), 1e-8);
+  EXPECT_EQ(layer.Energy(0), 0.0);
+  EXPECT_EQ(layer.Pressure(-1), 0.0);
+  // Beyond ε, the plain Winkler layer of thickness h − ε/2: e' = p − ε/2.
+  EXPECT_DOUBLE_EQ(layer.Pressure(0.7), 0.7 - 0.05);
 }
 
 }  // namespace
