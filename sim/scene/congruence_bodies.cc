@@ -32,10 +32,12 @@ Expected<CongruenceBodies> PrepareCongruenceBodies(const Scene& scene, int threa
   const Eigen::Isometry3d X_WM = scene.moving.grid().X_WG();
   const double h = spec.congruence.cartilage_mm;
 
+  const bool scan_gap = spec.congruence.layer == CongruenceSpec::Layer::kScanGap;
+  out.max_thickness_mm = scan_gap ? std::max(0.0, spec.congruence.joint_space_max_mm + spec.congruence.thickness_offset_mm) : h;
   SignedDistanceFieldOptions field_options;
   field_options.spacing_mm = spec.congruence.FieldSpacing_mm(scene.fixed.voxel_mm());
   field_options.band_inside_mm = kFieldInsideMm;
-  field_options.band_outside_mm = h + kFieldOutsidePastLayerMm;
+  field_options.band_outside_mm = std::max(out.max_thickness_mm, spec.load.facet_gap_mm) + kFieldOutsidePastLayerMm;
   const TriangleMesh fixed_F = InFrame(scene.fixed_surface_W, X_WF.inverse());
   Expected<SignedDistanceField> field = SignedDistanceField::FromMesh(fixed_F, field_options, threads);
   if (!field.ok())
@@ -52,12 +54,27 @@ Expected<CongruenceBodies> PrepareCongruenceBodies(const Scene& scene, int threa
     return SceneError(scene, "body[moving].surface", scene.moving.name() + "'s " + samples.error().message);
   out.moving_samples_M = std::move(samples).value();
   out.slack_mm = std::max(out.moving_samples_M.slack_mm(), MeshSlackFromBricks_mm(fixed_F, scene.fixed));
+  const Eigen::Isometry3d X_FM_scan = X_WF.inverse() * X_WM;  // the moving body at its placed position
+  if (scan_gap) {
+    // The layer fills the scanned joint space (scene_spec.h, CongruenceSpec::Layer).
+    const SurfaceSamples& s = out.moving_samples_M;
+    std::vector<double> thickness(static_cast<size_t>(s.size()), 0.0);
+    double thickest = 0;
+    for (int64_t i = 0; i < s.size(); ++i) {
+      const double gap = out.fixed_field_F->Distance_mm(X_FM_scan * s.points_G_mm()[i]);
+      if (gap > spec.congruence.joint_space_max_mm) continue;
+      thickness[static_cast<size_t>(i)] = std::max(0.0, std::max(0.0, gap) + spec.congruence.thickness_offset_mm);
+      thickest = std::max(thickest, thickness[static_cast<size_t>(i)]);
+    }
+    out.moving_samples_M.SetLayerThickness(std::move(thickness));
+    out.max_thickness_mm = std::max(thickest, 1e-3);
+  }
 
   if (spec.load.direction_W) {
     out.load_direction_W = spec.load.direction_W->normalized();
   } else {
-    // The facets rule at the scanned pose (the moving body at its placed position: X_FM = X_WF⁻¹·X_WM).
-    const Eigen::Isometry3d X_FM = X_WF.inverse() * X_WM;
+    // The facets rule at the scanned pose.
+    const Eigen::Isometry3d& X_FM = X_FM_scan;
     const SurfaceSamples& s = out.moving_samples_M;
     Eigen::Vector3d sum_M = Eigen::Vector3d::Zero();
     double nearest_mm = std::numeric_limits<double>::infinity();

@@ -31,6 +31,9 @@ struct CongruenceBodies {
   int64_t facet_samples = 0;
   /// How far either surface sticks out of its voxel body's brick boxes (mm): the broad phase adds it.
   double slack_mm = 0;
+  /// The layer's largest thickness over the samples (mm): the broad phase and the field's band reach
+  /// it. The samples carry their own thicknesses when the layer fills the scanned joint space.
+  double max_thickness_mm = 0;
 };
 
 struct Scene {

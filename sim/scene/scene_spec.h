@@ -145,7 +145,21 @@ struct OptimizerSpec {
 /// cartilages are one Winkler layer of total thickness cartilage_mm between the fixed body's surface
 /// (its signed distance field) and the moving body's surface samples.
 struct CongruenceSpec {
-  /// h: the talar and calcaneal cartilage together. Hindfoot articular cartilage is about 0.5–1 mm
+  /// How thick the layer is at each sample of the moving surface:
+  ///  - kScanGap (the default): it fills the scanned joint space. In a scan the space between the two
+  ///    bones of a joint is their cartilage (uncompressed in a non-weight-bearing scan), so at a sample
+  ///    whose distance to the fixed surface at the scanned pose is g ≤ joint_space_max_mm the layer is
+  ///    g + thickness_offset_mm thick; farther samples (not articular) have no layer (they contact
+  ///    only by entering the fixed bone). The scanned pose then touches the layer everywhere at once.
+  ///  - kUniform: cartilage_mm at every sample.
+  enum class Layer { kScanGap, kUniform };
+  Layer layer = Layer::kScanGap;
+  /// The largest scanned gap counted as cartilage (mm): hindfoot cartilage is at most about 1.5 mm per
+  /// side, so a gap wider than 3 mm is not articular.
+  double joint_space_max_mm = 3.0;
+  /// Added to every articular sample's scanned gap (kScanGap, mm); the stability variants move it by ±0.5.
+  double thickness_offset_mm = 0.0;
+  /// h with kUniform: the talar and calcaneal cartilage together. Hindfoot articular cartilage is about 0.5–1 mm
   /// thick per side (ankle: 1.0–1.6 mm per side); 1.5 mm total is in that range.
   double cartilage_mm = 1.5;
   /// ε: the layer's stiffness rises from 0 to its Winkler value over its first onset_mm of compression

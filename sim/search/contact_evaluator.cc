@@ -41,7 +41,7 @@ ContactModel::ContactModel(const Scene& s, int threads) : scene(s) {
     lateral_stiffness = spec.load.lateral_stiffness;
     // The broad phase keeps every moving brick that may hold a sample within the model's reach of
     // the fixed surface: the surfaces stick out of their brick boxes by at most slack_mm each.
-    const double reach_mm = load_options.layer.thickness_mm + kAlongReachMm + 2 * scene.congruence->slack_mm;
+    const double reach_mm = scene.congruence->max_thickness_mm + kAlongReachMm + 2 * scene.congruence->slack_mm;
     reach_vox = reach_mm / scene.fixed.voxel_mm() + 1.0;
     return;
   }
@@ -220,7 +220,7 @@ PoseMeasures ContactEvaluator::Impl::EvaluateCongruence(const PoseVector& pose) 
   const Scene& scene = model.scene;
   const CongruenceBodies& bodies = *scene.congruence;
   const WinklerLayer& layer = model.load_options.layer;
-  const double h = layer.thickness_mm;
+  const double h = bodies.max_thickness_mm;
   const Eigen::Isometry3d X_WF = scene.fixed.grid().X_WG();
   const Eigen::Isometry3d X_FW = X_WF.inverse();
   const Eigen::Vector3d d_W = bodies.load_direction_W;
@@ -250,7 +250,7 @@ PoseMeasures ContactEvaluator::Impl::EvaluateCongruence(const PoseVector& pose) 
     e.slope_mm2 = last.load_slope_mm2;
     // Culled samples lie beyond the broad phase's reach (less the surfaces' slack) from the fixed body.
     const double culled_gap_mm = reach_mm - 2 * bodies.slack_mm - h;
-    e.min_gap_mm = std::min(last.min_distance_mm - h, culled_gap_mm);
+    e.min_gap_mm = std::min(last.min_gap_mm, culled_gap_mm);
     if (!cull.bypassed && last.samples_visited == 0) e.min_gap_mm = culled_gap_mm;
     return e;
   };

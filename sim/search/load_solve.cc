@@ -19,6 +19,9 @@ constexpr double kFirstModelStepMm = 1e-3;
 constexpr int kModelIterations = 60;
 // An approach without contact moves at least this far per evaluation (mm).
 constexpr double kMinApproachMm = 1e-4;
+// Samples closing on the layer slower than this along d (|∇s·d| < 0.2: the surfaces within about 12°
+// of parallel to the load) do not define first touch (ModelFirstTouch_mm).
+constexpr double kMinClosingRate = 0.2;
 // A model first touch this close ahead (mm) counts as touching: the root is sought from there.
 constexpr double kTouchedMm = 1e-9;
 
@@ -52,11 +55,15 @@ std::optional<double> ModelFirstRoot(const std::vector<LayerSampleAlong>& along,
 
 }  // namespace
 
-double ModelFirstTouch_mm(const std::vector<LayerSampleAlong>& along, double h) {
+double ModelFirstTouch_mm(const std::vector<LayerSampleAlong>& along) {
   double touch = kInf;
   for (const LayerSampleAlong& s : along) {
-    const double gap = s.distance_mm - h;  // > 0: not yet in the layer
+    const double gap = s.distance_mm - s.thickness_mm;  // > 0: not yet in the layer
     const double g = s.slope, c = s.curvature_mm;
+    // A sample whose surface runs nearly along d (it closes by less than kMinClosingRate mm per mm of
+    // travel) does not meet the layer along d: it slides into it from the side, may lie in it for any
+    // travel, and carries almost none of the load. It does not set first touch.
+    if (-g < kMinClosingRate) continue;
     const double D = g * g - 2.0 * c * gap;
     if (D < 0) continue;               // its quadratic never reaches the layer
     const double den = std::sqrt(D) - g;
@@ -71,7 +78,7 @@ std::pair<double, double> ModelLoad(const std::vector<LayerSampleAlong>& along, 
   double F = 0, dF = 0;
   for (const LayerSampleAlong& s : along) {
     const double sd = s.distance_mm + delta_mm * (s.slope + 0.5 * s.curvature_mm * delta_mm);
-    const double p = layer.thickness_mm - sd;
+    const double p = s.thickness_mm - sd;
     if (!(p > 0)) continue;
     const double g = s.slope + s.curvature_mm * delta_mm;  // ds/dδ
     const double pressure = layer.Pressure(p);
@@ -82,8 +89,8 @@ std::pair<double, double> ModelLoad(const std::vector<LayerSampleAlong>& along, 
 }
 
 LoadSolveResult SolveLoad(const LoadFunction& f, const LoadSolveOptions& o) {
-  JOINTSYNTH_DEMAND(o.load_mm3 > 0 && o.layer.thickness_mm > 0 && o.maximum_mm > 0 && o.tolerance > 0);
-  const double W = o.load_mm3, h = o.layer.thickness_mm;
+  JOINTSYNTH_DEMAND(o.load_mm3 > 0 && o.maximum_mm > 0 && o.tolerance > 0);
+  const double W = o.load_mm3;
   LoadSolveResult r;
   double tau = 0;
   LoadEvaluation e = f(tau);
@@ -96,7 +103,7 @@ LoadSolveResult SolveLoad(const LoadFunction& f, const LoadSolveOptions& o) {
     return r;
   };
   while (true) {
-    const double touch = ModelFirstTouch_mm(e.along, h);
+    const double touch = ModelFirstTouch_mm(e.along);
     if (e.load_mm3 <= 0 && !(touch <= kTouchedMm)) {
       // Not touching: approach to the model's first touch, or (no sample near the layer) by the
       // smallest gap, which a 1-Lipschitz distance cannot close faster than the body moves.

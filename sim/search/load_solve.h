@@ -40,7 +40,7 @@ struct LoadEvaluation {
 
 struct LoadSolveOptions {
   double load_mm3 = 0;       // W/k > 0
-  WinklerLayer layer;        // h (first touch: s = h) and the onset
+  WinklerLayer layer;        // the onset (each sample carries its thickness h; first touch: s = h)
   double maximum_mm = 5.0;   // the bracket's length past first touch
   double travel_mm = 20.0;   // how far along d the body may approach from the start before touching
   double tolerance = 1e-7;   // relative: |F − W| ≤ tolerance·W
@@ -64,9 +64,11 @@ using LoadFunction = std::function<LoadEvaluation(double tau_mm)>;
 /// or not), so the caller's state (its last evaluation) belongs to the answer.
 LoadSolveResult SolveLoad(const LoadFunction& f, const LoadSolveOptions& options);
 
-/// The model's first touch: the smallest δ at which some sample's quadratic reaches s = h (δ ≤ 0 when a
-/// sample is already inside the layer); +inf when no sample closes the gap.
-double ModelFirstTouch_mm(const std::vector<LayerSampleAlong>& along, double thickness_mm);
+/// The model's first touch: the smallest δ at which the quadratic of a sample that closes on the layer
+/// along d (−∇s·d ≥ 0.2) reaches s = h (δ ≤ 0 when one is already inside the layer); +inf when none
+/// closes the gap. Samples whose surface runs nearly along d slide into the layer from the side and
+/// would put first touch arbitrarily far back; they are left out.
+double ModelFirstTouch_mm(const std::vector<LayerSampleAlong>& along);
 /// F_model(δ) and its derivative (the header).
 std::pair<double, double> ModelLoad(const std::vector<LayerSampleAlong>& along, const WinklerLayer& layer, double delta_mm);
 

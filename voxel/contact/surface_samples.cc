@@ -5,6 +5,8 @@
 #include <limits>
 #include <numeric>
 
+#include "voxel/base/demand.h"
+
 namespace jointsynth {
 
 namespace {
@@ -112,6 +114,12 @@ Expected<SurfaceSamples> SurfaceSamples::Build(const TriangleMesh& mesh_G, const
   }
   for (double a : s.areas_mm2_) s.total_area_mm2_ += a;
   return s;
+}
+
+void SurfaceSamples::SetLayerThickness(std::vector<double> thickness_mm) {
+  JOINTSYNTH_DEMAND(thickness_mm.empty() || static_cast<int64_t>(thickness_mm.size()) == size());
+  for (double h : thickness_mm) JOINTSYNTH_DEMAND(h >= 0 && std::isfinite(h));
+  layer_thickness_mm_ = std::move(thickness_mm);
 }
 
 double MeshSlackFromBricks_mm(const TriangleMesh& mesh_G, const VoxelBody& body) {

@@ -44,12 +44,18 @@ class SurfaceSamples {
   const std::vector<int32_t>& brick_first() const { return brick_first_; }
   double slack_mm() const { return slack_mm_; }
   double total_area_mm2() const { return total_area_mm2_; }
+  /// Optional per-sample layer thicknesses (mm, ≥ 0; the congruence layer that fills the scanned joint
+  /// space): empty, or one per sample in sample order. Pre: thickness_mm.size() == size(), each ≥ 0.
+  void SetLayerThickness(std::vector<double> thickness_mm);
+  const std::vector<double>& layer_thickness_mm() const { return layer_thickness_mm_; }
+  bool has_layer_thickness() const { return !layer_thickness_mm_.empty(); }
 
  private:
   std::vector<Eigen::Vector3d> points_G_mm_;
   std::vector<Eigen::Vector3d> normals_G_;
   std::vector<double> areas_mm2_;
   std::vector<int32_t> brick_first_;  // size bricks + 1
+  std::vector<double> layer_thickness_mm_;
   double slack_mm_ = 0;
   double total_area_mm2_ = 0;
 };

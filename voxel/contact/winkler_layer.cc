@@ -17,25 +17,26 @@ struct Partial {
 
 void AccumulateBrick(const DistanceField& field, const SurfaceSamples& samples, const WinklerLayer& layer,
                      const WinklerQuery& q, int32_t first, int32_t last, Partial& out) {
-  const double h = layer.thickness_mm;
   WinklerResult& r = out.r;
   const Eigen::Vector3d& d = q.load_direction_F;
-  const double screen_mm = h + std::max(0.0, q.along_reach_mm);  // beyond: contributes nothing
+  const double reach_mm = std::max(0.0, q.along_reach_mm);
   const double inside_mm = -field.band_inside_mm();
+  const bool per_sample = samples.has_layer_thickness();
   for (int32_t i = first; i < last; ++i) {
     const Eigen::Vector3d x = q.X_FM * samples.points_G_mm()[i];
+    const double h = per_sample ? samples.layer_thickness_mm()[i] : layer.thickness_mm;
     ++r.samples_visited;
     const double s0 = field.Distance_mm(x);
-    r.min_distance_mm = std::min(r.min_distance_mm, s0);
-    if (s0 >= screen_mm) continue;
+    r.min_gap_mm = std::min(r.min_gap_mm, s0 - h);
+    if (s0 >= h + reach_mm) continue;  // beyond: contributes nothing
     const bool in_contact = s0 < h;
     const DistanceSample f = field.Evaluate(x, in_contact ? q.want_second : q.along != nullptr);
     const double a = samples.areas_mm2()[i];
     if (f.distance_mm <= inside_mm) r.below_band = true;
     if (q.along && f.distance_mm < h + q.along_reach_mm)
-      out.along.push_back({a, f.distance_mm, f.gradient_F.dot(d), d.dot(f.hessian_F * d)});
-    if (!in_contact) continue;
+      out.along.push_back({a, h, f.distance_mm, f.gradient_F.dot(d), d.dot(f.hessian_F * d)});
     const double p = h - f.distance_mm;
+    if (!in_contact || !(p > 0)) continue;
     const double pressure = layer.Pressure(p);
     ++r.samples_in_contact;
     const Eigen::Vector3d arm = x - q.origin_F_mm;
@@ -66,7 +67,7 @@ void Add(WinklerResult& sum, const WinklerResult& r) {
   sum.contact_area_mm2 += r.contact_area_mm2;
   sum.penetration_area_mm3 += r.penetration_area_mm3;
   sum.peak_penetration_mm = std::max(sum.peak_penetration_mm, r.peak_penetration_mm);
-  sum.min_distance_mm = std::min(sum.min_distance_mm, r.min_distance_mm);
+  sum.min_gap_mm = std::min(sum.min_gap_mm, r.min_gap_mm);
   sum.samples_visited += r.samples_visited;
   sum.samples_in_contact += r.samples_in_contact;
   sum.below_band = sum.below_band || r.below_band;

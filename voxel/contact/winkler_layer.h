@@ -66,8 +66,9 @@ class DistanceField {
   virtual double band_outside_mm() const = 0;
 };
 
-/// The layer: total thickness h and the soft onset ε (the header). Pre: thickness_mm > 0,
-/// 0 ≤ onset_mm < thickness_mm.
+/// The layer: its total thickness h (unless the samples carry their own, SurfaceSamples::
+/// layer_thickness_mm: the layer that fills the scanned joint space) and the soft onset ε (the header).
+/// Pre: thickness_mm > 0, 0 ≤ onset_mm < thickness_mm.
 struct WinklerLayer {
   double thickness_mm = 1.5;
   double onset_mm = 0.1;
@@ -91,6 +92,7 @@ struct WinklerLayer {
 /// One sample near the layer, for the load solve's local model along d (sim/search/load_solve.h).
 struct LayerSampleAlong {
   double area_mm2 = 0;
+  double thickness_mm = 0;   // the layer's thickness at this sample
   double distance_mm = 0;    // s
   double slope = 0;          // ∇s·d (negative where pressing along d closes the gap)
   double curvature_mm = 0;   // dᵀHd, 1/mm
@@ -121,9 +123,9 @@ struct WinklerResult {
   double contact_area_mm2 = 0;                             // Σ a_i over p_i > 0
   double penetration_area_mm3 = 0;                         // Σ a_i p_i over p_i > 0 (mean = this / area)
   double peak_penetration_mm = 0;                          // max p_i
-  /// The smallest s over the visited samples (+inf when none was visited): the layer is first touched
-  /// where this equals h.
-  double min_distance_mm = std::numeric_limits<double>::infinity();
+  /// The smallest gap s − h over the visited samples (+inf when none was visited): the layer is first
+  /// touched where this is 0.
+  double min_gap_mm = std::numeric_limits<double>::infinity();
   int64_t samples_visited = 0, samples_in_contact = 0;
   /// Some sample lies deeper inside the fixed body than the field's band: the measures there use a
   /// clamped distance and are not to be trusted (the evaluator reports the pose infeasible).

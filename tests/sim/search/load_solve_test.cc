@@ -39,7 +39,7 @@ struct SphereOnPlane {
       const WinklerResult r = At(height, tau, &e.along);
       e.load_mm3 = r.load_mm3;
       e.slope_mm2 = r.load_slope_mm2;
-      e.min_gap_mm = r.min_distance_mm - h;
+      e.min_gap_mm = r.min_gap_mm;
       return e;
     };
   }
@@ -132,7 +132,7 @@ TEST(LoadSolve, TakesTheFirstRootOfANonMonotoneLoad) {
   // Sample A: s = 1.2 − 2τ + 2τ², inside the layer (s < h) for τ in (0.113, 0.887); its push along d,
   // −ds/dτ = 2 − 4τ, turns negative after τ = 0.5, so F rises, falls below zero and A leaves.
   // Sample B: s = 3 − τ, enters at τ = 2 and stays. W is half of A's peak: crossed on A's rise first.
-  const std::vector<LayerSampleAlong> at0 = {{10.0, 1.2, -2.0, 4.0}, {10.0, 3.0, -1.0, 0.0}};
+  const std::vector<LayerSampleAlong> at0 = {{10.0, 1.0, 1.2, -2.0, 4.0}, {10.0, 1.0, 3.0, -1.0, 0.0}};
   const LoadFunction f = QuadraticWorld(at0, h);
   // A's peak, measured here rather than assumed:
   double peak = 0;
