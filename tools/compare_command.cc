@@ -1,5 +1,5 @@
 // jointsynth compare SCENE --out DIR: the scene run with method = "thesis" and method = "robust",
-// side by side (sim/method_comparison.h).
+// side by side (sim/run/method_comparison.h).
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -10,7 +10,7 @@
 #include "sim/run/method_comparison.h"
 #include "tools/cli_util.h"
 #include "tools/command.h"
-#include "voxel/base/parallel.h"
+#include "voxel/support/parallel.h"
 
 namespace jointsynth::tools {
 

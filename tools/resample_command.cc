@@ -1,5 +1,5 @@
 // jointsynth resample IN OUT [--voxel-mm H] [--labels] [--force]
-// Resamples a volume to cubic voxels (voxel/resample.h): trilinear for scalar images, nearest
+// Resamples a volume to cubic voxels (voxel/imaging/resample.h): trilinear for scalar images, nearest
 // neighbour for label maps. Exit codes: 0 ok, 1 bad input (one line on stderr), 2 bad usage.
 #include <chrono>
 #include <cmath>
@@ -11,7 +11,7 @@
 
 #include "tools/cli_util.h"
 #include "tools/command.h"
-#include "voxel/base/format.h"
+#include "voxel/support/format.h"
 #include "voxel/imaging/resample.h"
 #include "voxel/imaging/volume_io.h"
 

@@ -1,5 +1,5 @@
 #pragma once
-// The files of a run folder (DESIGN §9, §15):
+// The files of a run folder (docs/method.md#step-loop, docs/scenes.md):
 //  - path.csv: one row per step. Header
 //      step,x_mm,y_mm,z_mm,roll_deg,pitch_deg,yaw_deg,volume_mm3,D_mm,area_mm2,f,iterations,evaluations,stop_reason,seconds,decision,
 //      energy_mm4,elastic_energy_mm4,spring_energy_mm4,layer_area_mm2,mean_penetration_mm,peak_penetration_mm,load_residual_mm3,approach_mm
@@ -31,7 +31,7 @@
 #include "sim/search/axis_fit.h"
 #include "sim/search/path_search.h"
 #include "voxel/base/error.h"
-#include "voxel/base/format.h"  // FormatDouble, for the files' numbers
+#include "voxel/support/format.h"  // FormatDouble, for the files' numbers
 
 namespace jointsynth {
 
@@ -73,7 +73,7 @@ std::string SealStateText(std::string content);
 /// jointsynth) is refused with a message saying to rerun with --force. Errors name the file and line.
 Expected<std::vector<StepRecord>> ParseStateText(const std::string& text, const std::filesystem::path& file);
 
-/// The path's axis (sim/axis_fit.h) in the scene's anatomical frame.
+/// The path's axis (sim/search/axis_fit.h) in the scene's anatomical frame.
 AxisFit FitPathAxis(const Scene& scene, const std::vector<StepRecord>& steps);
 
 struct RunInfo {

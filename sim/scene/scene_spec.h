@@ -1,6 +1,6 @@
 #pragma once
-// SceneSpec: the contents of a scene file (DESIGN §15), fully resolved. Every key's default lives
-// here and nowhere else; sim/scene_file.h reads and prints it. Lengths are mm, angles radians (the
+// SceneSpec: the contents of a scene file (docs/scenes.md), fully resolved. Every key's default lives
+// here and nowhere else; sim/scene/scene_file.h reads and prints it. Lengths are mm, angles radians (the
 // parser converts from the file's degrees once), `_vox` means voxel units.
 
 #include <filesystem>
@@ -47,9 +47,9 @@ struct BodySpec {
   int line = 0;                                                // where [[body]] starts, for errors
 };
 
-/// The motion frame in world coordinates (DESIGN §5). Depth = horizontal × vertical, so that the
+/// The motion frame in world coordinates (docs/method.md#pose). Depth = horizontal × vertical, so that the
 /// columns (horizontal, vertical, depth) are right-handed and the defaults give the world frame
-/// (DESIGN §5's "vertical × horizontal" would make the default frame left-handed, depth = −z).
+/// ("vertical × horizontal" for depth, docs/method.md#pose, would make the default frame left-handed, depth = −z).
 struct FrameSpec {
   Eigen::Vector3d vertical = Eigen::Vector3d::UnitY();
   Eigen::Vector3d horizontal = Eigen::Vector3d::UnitX();
@@ -61,11 +61,11 @@ struct FrameSpec {
 enum class Criterion { kHamilton, kContactArea, kCongruence };
 enum class AreaOver { kStatic, kMoving };
 /// `method`: the thesis's measures and plain Fletcher–Reeves, or jointsynth's anti-aliased measures
-/// with robust tracking (DESIGN §16).
+/// with robust tracking (docs/method.md#robust-method).
 enum class Method { kThesis, kRobust };
-/// How a measure is computed: the thesis's (voxel/overlap_volume.h, voxel/contact_area.h), or
-/// jointsynth's anti-aliased one on smoothed fields (voxel/smooth_overlap_volume.h,
-/// voxel/smooth_contact_area.h).
+/// How a measure is computed: the thesis's (voxel/contact/overlap_volume.h, voxel/contact/contact_area.h), or
+/// jointsynth's anti-aliased one on smoothed fields (voxel/contact/smooth_overlap_volume.h,
+/// voxel/contact/smooth_contact_area.h).
 enum class MeasureModel { kThesis, kSmooth };
 using AreaModel = MeasureModel;
 using VolumeModel = MeasureModel;
@@ -77,11 +77,11 @@ struct MotionSpec {
   AreaOver area_over = AreaOver::kStatic;
   PoseVector initial = PoseVector::Zero();     // internal units; initial.y is the V0 search's start
   /// A ligament-like restraint on the moving origin's displacement t = (x, y, z) from its scanned
-  /// place (issue 12 part 4): the criterion becomes f·exp(−|t|²/(2σ²)), σ = restraint_mm (y the
+  /// place: the criterion becomes f·exp(−|t|²/(2σ²)), σ = restraint_mm (y the
   /// V0-solved one). 0 (the default): off. The robust method only: the thesis method ignores it, so
   /// that it stays exactly the thesis's and `compare` can run both methods on one scene.
   double restraint_mm = 0;
-  /// Held DOFs (issue 12 part 4, "a [motion] key naming which DOFs are free"): free DOFs that are not
+  /// Held DOFs (a [motion] key naming which DOFs are free): free DOFs that are not
   /// optimised and stay at their initial value, e.g. ["horizontal", "depth"] for a talus held in the
   /// ankle mortise. Empty (the default): every DOF but the stepped one and vertical is free. The
   /// robust method only: a thesis scene that names it is refused.
@@ -133,7 +133,7 @@ struct OptimizerSpec {
   double gradient_tol = 1.0e-3;  // |∇f| in scaled units
   int max_iterations = 50;
   bool scaled = true;
-  /// Robust tracking (DESIGN §16 item 2): predict each step from the previous ones, search a capture
+  /// Robust tracking (docs/method.md#tracking): predict each step from the previous ones, search a capture
   /// cross of capture_samples points along each free DOF spanning ±capture_scale·gradient_step
   /// around the prediction, polish the best with Fletcher–Reeves, and never return worse than the prediction.
   bool tracking = false;
@@ -202,8 +202,8 @@ struct ExhaustiveSpec {
 
 /// What `method = "robust"` (the default) changes, applied before a file's own [contact_volume],
 /// [contact_area] and [optimizer] keys, which still override it. `method = "thesis"` keeps the
-/// section structs' defaults above: the measures and plain warm-started Fletcher–Reeves of DESIGN
-/// §3–§9. This is the one place the robust defaults live.
+/// section structs' defaults above: the measures and plain warm-started Fletcher–Reeves of
+/// docs/method.md#thesis-method. This is the one place the robust defaults live.
 struct RobustMethodDefaults {
   int subsamples = 2;                    // 2³ kernel samples per moving voxel
   double noncontact_fraction = 0.1;      // D measured from V = 0.1·V0

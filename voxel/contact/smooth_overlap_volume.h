@@ -1,13 +1,13 @@
 #pragma once
-// jointsynth's anti-aliased volume of intersection (DESIGN §16 item 1), the robust method's
-// replacement for the thesis's kernel overlap (voxel/overlap_volume.h):
+// jointsynth's anti-aliased volume of intersection (docs/method.md#anti-aliased-measures), the robust method's
+// replacement for the thesis's kernel overlap (voxel/contact/overlap_volume.h):
 //
 //   V = h³ · Σ_u (1/n³) Σ_{k=1..n³} ψ(φ_F(c_{u,k})),   ψ(φ) = clamp(½ + σ√(2π)·(φ − ½), 0, 1)
 //
 // - u runs over the occupied voxels of the moving body M; c_{u,k} is a point in each of u's n³
 //   sub-cells, jittered within its sub-cell by a hash of (u, k) and fixed to the body, mapped into
 //   the fixed body F's grid frame;
-// - φ_F is F's occupancy blurred by a Gaussian of σ voxels (voxel/smooth_field.h), sampled
+// - φ_F is F's occupancy blurred by a Gaussian of σ voxels (voxel/contact/smooth_field.h), sampled
 //   trilinearly. The blur removes F's staircase (it suppresses the lattice frequency by exp(−2π²σ²));
 //   its level set ½ is F's smooth surface, crossed with slope 1/(σ√(2π)) per voxel;
 // - ψ maps φ_F back to an occupancy ramp one voxel wide centred on that surface (1 inside, 0 beyond
@@ -45,8 +45,8 @@
 #include <Eigen/Geometry>
 
 #include "voxel/base/body.h"
-#include "voxel/base/huge_pages.h"
-#include "voxel/base/parallel.h"
+#include "voxel/support/huge_pages.h"
+#include "voxel/support/parallel.h"
 #include "voxel/contact/overlap_volume.h"
 #include "voxel/contact/smooth_field.h"
 
@@ -127,6 +127,22 @@ class SmoothOverlap {
   std::vector<Slab> slabs_;
   std::vector<int32_t> brick_slab_first_, brick_slab_count_;
   std::vector<Slab> brick_wholes_;  // each brick as one slab, skipped whole by the same test
+  // Build's two halves after the field and the sub-samples.
+  void BuildCellFlags(int threads);
+  void BuildSlabs(std::span<const Brick> bricks);
+  /// The slab of voxels first … first + count − 1: their mean centre and reach.
+  Slab MakeSlab(int32_t first, int32_t count) const;
+  /// The lattice cell of `c` (lattice units) into *index; false outside the lattice.
+  bool CellIndex(const Eigen::Vector3d& c, int64_t* index) const;
+  struct BrickSum {
+    double sum = 0, slope = 0;  // ψ over the brick's sub-samples, and dψ/ds (kSlope)
+    int64_t skipped = 0;        // slabs skipped whole
+    int64_t interpolated = 0;   // sub-samples read trilinearly
+  };
+  /// One brick's sums, in the brick's own voxel order (EvaluateImpl adds them in brick order).
+  template <bool kSlope>
+  void BrickSums(size_t b, const Eigen::Matrix3d& R, const Eigen::Vector3d& t, const Eigen::Vector3d& direction,
+                 const Query& query, BrickSum* out) const;
   template <bool kSlope>
   Result EvaluateImpl(const Eigen::Isometry3d& X_FM, const Query& query) const;
 };

@@ -65,7 +65,7 @@ int64_t ViolationsInCulledBricks(const VoxelBody& body, const std::vector<uint8_
 
 // Culling changes nothing. Bitwise equality holds because ComputeOverlapVolume sums per moving brick
 // and then over bricks in BrickIndex order: a brick that the broad phase drops has no voxel centre
-// within one voxel of an occupied fixed centre (see the argument in bridge/broad_phase.h, and the
+// within one voxel of an occupied fixed centre (see the argument in bridge/collision/broad_phase.h, and the
 // brute-force check below), so each of its voxels adds min(1, 0) = +0.0 and its brick sum is +0.0;
 // adding +0.0 to a non-negative running total leaves its bits unchanged. Skipping it is the same.
 TEST(BroadPhaseTest, CulledOverlapVolumeIsBitwiseEqualOnRandomPoses) {
@@ -88,7 +88,7 @@ TEST(BroadPhaseTest, CulledOverlapVolumeIsBitwiseEqualOnRandomPoses) {
       ASSERT_EQ(std::bit_cast<uint64_t>(all.volume_mm3), std::bit_cast<uint64_t>(culled.volume_mm3))
           << "trial " << trial << ": " << all.volume_mm3 << " vs " << culled.volume_mm3;
       if (trial % 10 == 0) {
-        // The anti-aliased measure samples n³ points inside each moving voxel's cube (DESIGN §16);
+        // The anti-aliased measure samples n³ points inside each moving voxel's cube (docs/method.md#robust-method);
         // the brick boxes cover whole voxel cubes, so culling is exact for it too.
         OverlapOptions sub;
         sub.subsamples = 3;

@@ -1,4 +1,4 @@
-// Tests voxel/smooth_overlap_volume.h: the robust overlap measures the geometric overlap of the
+// Tests voxel/contact/smooth_overlap_volume.h: the robust overlap measures the geometric overlap of the
 // voxel bodies' surfaces (analytic box penetration), is exactly 0 beyond its reach, varies smoothly
 // with sub-voxel motion where the thesis kernel jumps, does not reward lattice alignment, and the
 // broad phase's mask contract (masked bricks beyond reach leave V bitwise unchanged).
@@ -11,8 +11,8 @@
 #include <gtest/gtest.h>
 
 #include "voxel/base/grid.h"
-#include "voxel/base/hash.h"
-#include "voxel/base/parallel.h"
+#include "voxel/support/hash.h"
+#include "voxel/support/parallel.h"
 #include "voxel/contact/overlap_volume.h"
 #include "voxel/geometry/shapes.h"
 
