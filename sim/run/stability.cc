@@ -8,8 +8,8 @@
 
 #include "bridge/render/plot.h"
 #include "sim/run/run_files.h"
-#include "voxel/base/atomic_file.h"
-#include "voxel/base/format.h"
+#include "voxel/support/atomic_file.h"
+#include "voxel/support/format.h"
 
 namespace jointsynth {
 

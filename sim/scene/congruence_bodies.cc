@@ -5,7 +5,7 @@
 #include <limits>
 #include <string>
 
-#include "voxel/base/format.h"
+#include "voxel/support/format.h"
 #include "voxel/contact/signed_distance_field_view.h"
 #include "voxel/contact/surface_samples.h"
 

@@ -10,7 +10,7 @@
 
 #include "sim/scene/congruence_bodies.h"
 #include "sim/scene/scene_file.h"
-#include "voxel/base/parallel.h"
+#include "voxel/support/parallel.h"
 
 namespace jointsynth {
 namespace {

@@ -5,7 +5,7 @@
 #include <utility>
 
 #include "sim/scene/congruence_bodies.h"
-#include "voxel/base/parallel.h"
+#include "voxel/support/parallel.h"
 #include "voxel/geometry/marching_cubes.h"
 #include "voxel/geometry/mesh_clean.h"
 #include "voxel/imaging/label_body.h"

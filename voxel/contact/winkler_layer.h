@@ -46,7 +46,7 @@
 
 #include <Eigen/Geometry>
 
-#include "voxel/base/parallel.h"
+#include "voxel/support/parallel.h"
 #include "voxel/contact/surface_samples.h"
 #include "voxel/distance/signed_distance_field.h"  // DistanceSample
 

@@ -10,7 +10,7 @@
 
 #include <Eigen/Geometry>
 
-#include "voxel/base/format.h"
+#include "voxel/support/format.h"
 
 namespace jointsynth {
 

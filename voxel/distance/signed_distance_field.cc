@@ -9,9 +9,9 @@
 #include <string>
 
 #include "voxel/base/demand.h"
-#include "voxel/base/format.h"
-#include "voxel/base/parallel.h"
-#include "voxel/base/size_limits.h"
+#include "voxel/support/format.h"
+#include "voxel/support/parallel.h"
+#include "voxel/support/size_limits.h"
 #include "voxel/distance/closed_mesh.h"
 #include "voxel/distance/triangle_bvh.h"
 #include "voxel/geometry/marching_cubes.h"

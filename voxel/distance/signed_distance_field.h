@@ -75,7 +75,7 @@ class SignedDistanceField {
   /// or the option's name): a mesh that does not bound a solid (CheckClosedMesh,
   /// voxel/distance/closed_mesh.h: empty, open, non-manifold, inconsistently oriented, inside out),
   /// a spacing that is not positive and finite, a negative band, or a lattice too large
-  /// (GridSizeProblem, voxel/base/size_limits.h). threads ≥ 1.
+  /// (GridSizeProblem, voxel/support/size_limits.h). threads ≥ 1.
   static Expected<SignedDistanceField> FromMesh(const TriangleMesh& mesh_F, const SignedDistanceFieldOptions& options,
                                                 int threads = 1);
 

@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "tests/voxel/contact/winkler_fixtures.h"
-#include "voxel/base/parallel.h"
+#include "voxel/support/parallel.h"
 #include "voxel/geometry/mesh_voxelize.h"
 
 namespace jointsynth {
