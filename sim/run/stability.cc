@@ -32,9 +32,14 @@ std::vector<StabilityVariant> StabilityVariants(const SceneSpec& spec) {
     out.push_back(std::move(v));
   };
   if (spec.motion.criterion == Criterion::kCongruence) {
+    // The layer ± 0.5 mm: the uniform layer's thickness, or what is added to the scanned gap.
+    const bool uniform = spec.congruence.layer == CongruenceSpec::Layer::kUniform;
     for (const double dh : {0.5, -0.5}) {
-      if (spec.congruence.cartilage_mm + dh < 0.1) continue;
-      add("cartilage_mm" + Signed(dh), [dh](SceneSpec& s) { s.congruence.cartilage_mm += dh; });
+      if (uniform && spec.congruence.cartilage_mm + dh < 0.1) continue;
+      if (uniform)
+        add("cartilage_mm" + Signed(dh), [dh](SceneSpec& s) { s.congruence.cartilage_mm += dh; });
+      else
+        add("thickness_offset_mm" + Signed(dh), [dh](SceneSpec& s) { s.congruence.thickness_offset_mm += dh; });
     }
     add("load_mm3*2", [](SceneSpec& s) { s.load.load_mm3 *= 2; });
     add("load_mm3/2", [](SceneSpec& s) { s.load.load_mm3 /= 2; });

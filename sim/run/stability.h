@@ -2,8 +2,10 @@
 // Stability as output: how much a synthesised path moves when the model's uncertain inputs move.
 //
 // The variants of a scene (StabilityVariants), each the scene with one change:
-//  - the congruence criterion: the cartilage thickness h ± 0.5 mm ("cartilage_mm+0.5", "cartilage_mm-0.5";
-//    h − 0.5 only while it stays ≥ 0.1 mm) and the load × 2 and ÷ 2 ("load_mm3*2", "load_mm3/2");
+//  - the congruence criterion: the layer ± 0.5 mm — the layer that fills the scanned joint space made
+//    0.5 mm thicker or thinner everywhere ("thickness_offset_mm+0.5", "thickness_offset_mm-0.5"), or a
+//    uniform layer's thickness h ± 0.5 mm ("cartilage_mm+0.5", "cartilage_mm-0.5"; h − 0.5 only while
+//    it stays ≥ 0.1 mm) — and the load × 2 and ÷ 2 ("load_mm3*2", "load_mm3/2");
 //  - the volume-constraint criteria (Hamilton's f = A/D, the contact area): V0 × 2 and ÷ 2 ("v0_mm3*2",
 //    "v0_mm3/2"), the volume's counterpart of the load;
 //  - every criterion: the start pose (motion.initial) moved by +0.3 mm or −0.3 mm along each free

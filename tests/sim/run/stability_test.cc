@@ -26,9 +26,9 @@ TEST(Stability, VariantsOfACongruenceScene) {
   const std::vector<StabilityVariant> v = StabilityVariants(base);
   // h ± 0.5, load × 2 and ÷ 2, and ± per free DOF (x, z, roll, pitch: yaw is stepped, y is solved).
   ASSERT_EQ(v.size(), 4u + 2u * 4u);
-  EXPECT_EQ(v[0].name, "cartilage_mm+0.5");
-  EXPECT_DOUBLE_EQ(v[0].spec.congruence.cartilage_mm, base.congruence.cartilage_mm + 0.5);
-  EXPECT_EQ(v[1].name, "cartilage_mm-0.5");
+  EXPECT_EQ(v[0].name, "thickness_offset_mm+0.5");  // the default layer fills the scanned gap
+  EXPECT_DOUBLE_EQ(v[0].spec.congruence.thickness_offset_mm, base.congruence.thickness_offset_mm + 0.5);
+  EXPECT_EQ(v[1].name, "thickness_offset_mm-0.5");
   EXPECT_EQ(v[2].name, "load_mm3*2");
   EXPECT_DOUBLE_EQ(v[2].spec.load.load_mm3, 2 * base.load.load_mm3);
   EXPECT_EQ(v[3].name, "load_mm3/2");
@@ -47,6 +47,7 @@ TEST(Stability, VariantsOfAHamiltonSceneChangeV0AndATooThinLayerIsSkipped) {
   EXPECT_EQ(v[0].name, "v0_mm3*2");
   EXPECT_EQ(v[1].name, "v0_mm3/2");
   SceneSpec thin = YawStepped(Criterion::kCongruence);
+  thin.congruence.layer = CongruenceSpec::Layer::kUniform;
   thin.congruence.cartilage_mm = 0.5;  // 0.5 − 0.5 < 0.1 mm: no thinner variant
   const std::vector<StabilityVariant> w = StabilityVariants(thin);
   EXPECT_EQ(w[0].name, "cartilage_mm+0.5");
