@@ -5,7 +5,9 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <span>
 #include <sstream>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
@@ -579,6 +581,60 @@ std::string InvivoMarkdown(const Scene& scene, const InvivoResult& result, const
   return md.str();
 }
 
+namespace {
+
+/// The stability band of one DOF's panel: the lowest and highest prediction of any variant at each
+/// frame (in `order`), as two series.
+std::pair<PlotSeries, PlotSeries> StabilityBand(const Scene& scene, const InvivoResult& result,
+                                                std::span<const size_t> order, Dof dof) {
+  const Dof step = scene.spec.motion.step;
+  const int i = static_cast<int>(dof);
+  PlotSeries lo{"stability band", {}, {}}, hi{"", {}, {}};
+  for (size_t k : order) {
+    double vmin = kNaN, vmax = kNaN;
+    for (const InvivoStabilityVariant& v : result.stability->variants) {
+      if (!v.predictions[k].available) continue;
+      const double y = DofToFileUnit(dof, v.predictions[k].pose[i]);
+      vmin = std::isnan(vmin) ? y : std::min(vmin, y);
+      vmax = std::isnan(vmax) ? y : std::max(vmax, y);
+    }
+    const double x = DofToFileUnit(step, result.frames[k].step_value);
+    lo.x.push_back(x);
+    lo.y.push_back(vmin);
+    hi.x.push_back(x);
+    hi.y.push_back(vmax);
+  }
+  return {std::move(lo), std::move(hi)};
+}
+
+/// f.svg's panel: the criterion (U for congruence, f for Hamilton) at the measured poses (markers) and
+/// along the synthesised path (a line).
+PlotPanel CriterionPanel(const Scene& scene, const InvivoResult& result, std::span<const size_t> order,
+                         const std::string& step_label) {
+  const Dof step = scene.spec.motion.step;
+  const bool congruence = scene.spec.motion.criterion == Criterion::kCongruence;
+  PlotPanel fpanel;
+  fpanel.title = congruence ? "layer energy U (load-solved)" : "f (V0-solved)";
+  fpanel.x_label = step_label;
+  fpanel.y_label = congruence ? "U (mm#u4#d)" : "f";
+  PlotSeries fm{"at the measured poses", {}, {}}, fs{"synthesised path", {}, {}};
+  for (size_t k : order) {
+    const InvivoFrame& f = result.frames[k];
+    fm.x.push_back(DofToFileUnit(step, f.step_value));
+    fm.y.push_back(f.measured_f ? *f.measured_f : kNaN);
+    fm.x.push_back(DofToFileUnit(step, f.step_value));
+    fm.y.push_back(kNaN);
+  }
+  for (const StepRecord& s : result.steps) {
+    fs.x.push_back(DofToFileUnit(step, s.step_value));
+    fs.y.push_back(s.measures.feasible ? ReportedCriterion(s.measures) : kNaN);
+  }
+  fpanel.series = {fm, fs};
+  return fpanel;
+}
+
+}  // namespace
+
 Expected<std::vector<std::filesystem::path>> WriteInvivoFolder(const std::filesystem::path& dir, const Scene& scene,
                                                                const InvivoResult& result,
                                                                const InvivoRunInfo& info) {
@@ -646,22 +702,7 @@ Expected<std::vector<std::filesystem::path>> WriteInvivoFolder(const std::filesy
     panel.series = {meas, path, none};
     if (result.fixed_axis.available) panel.series.push_back(fixed);
     if (result.stability) {
-      // The stability band: the lowest and highest prediction of any variant at each frame.
-      PlotSeries lo{"stability band", {}, {}}, hi{"", {}, {}};
-      for (size_t k : order) {
-        double vmin = kNaN, vmax = kNaN;
-        for (const InvivoStabilityVariant& v : result.stability->variants) {
-          if (!v.predictions[k].available) continue;
-          const double y = DofToFileUnit(dof, v.predictions[k].pose[i]);
-          vmin = std::isnan(vmin) ? y : std::min(vmin, y);
-          vmax = std::isnan(vmax) ? y : std::max(vmax, y);
-        }
-        const double x = DofToFileUnit(step, result.frames[k].step_value);
-        lo.x.push_back(x);
-        lo.y.push_back(vmin);
-        hi.x.push_back(x);
-        hi.y.push_back(vmax);
-      }
+      auto [lo, hi] = StabilityBand(scene, result, order, dof);
       panel.series.push_back(std::move(lo));
       panel.series.push_back(std::move(hi));
     }
@@ -673,24 +714,7 @@ Expected<std::vector<std::filesystem::path>> WriteInvivoFolder(const std::filesy
   if (!dofs.ok()) return dofs.error();
   written.push_back(*dofs);
 
-  const bool congruence = scene.spec.motion.criterion == Criterion::kCongruence;
-  PlotPanel fpanel;
-  fpanel.title = congruence ? "layer energy U (load-solved)" : "f (V0-solved)";
-  fpanel.x_label = step_label;
-  fpanel.y_label = congruence ? "U (mm#u4#d)" : "f";
-  PlotSeries fm{"at the measured poses", {}, {}}, fs{"synthesised path", {}, {}};
-  for (size_t k : order) {
-    const InvivoFrame& f = result.frames[k];
-    fm.x.push_back(DofToFileUnit(step, f.step_value));
-    fm.y.push_back(f.measured_f ? *f.measured_f : kNaN);
-    fm.x.push_back(DofToFileUnit(step, f.step_value));
-    fm.y.push_back(kNaN);
-  }
-  for (const StepRecord& s : result.steps) {
-    fs.x.push_back(DofToFileUnit(step, s.step_value));
-    fs.y.push_back(s.measures.feasible ? ReportedCriterion(s.measures) : kNaN);
-  }
-  fpanel.series = {fm, fs};
+  const PlotPanel fpanel = CriterionPanel(scene, result, order, step_label);
   PlotOptions f_options;
   f_options.width_px = 900;
   f_options.height_px = 600;

@@ -311,10 +311,10 @@ inline const SectionRow<IO> kSections[] = {
     {"motion", kMotionKeys, &MotionSection<IO>},
     {"contact_volume", kContactVolumeKeys, &ContactVolumeSection<IO>, &NotCongruence},
     {"contact_area", kContactAreaKeys, &ContactAreaSection<IO>, &NotCongruence},
-    {"congruence", kCongruenceKeys, &CongruenceSection<IO>, &IsCongruence},
-    {"load", kLoadKeys, &LoadSection<IO>, &IsCongruence},
     {"optimizer", kOptimizerKeys, &OptimizerSection<IO>},
     {"exhaustive", kExhaustiveKeys, &ExhaustiveSection<IO>},
+    {"congruence", kCongruenceKeys, &CongruenceSection<IO>, &IsCongruence},
+    {"load", kLoadKeys, &LoadSection<IO>, &IsCongruence},
 };
 
 }  // namespace jointsynth::scene_file

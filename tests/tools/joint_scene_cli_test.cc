@@ -82,7 +82,9 @@ TEST_F(JointSceneCli, WritesALoadableSceneAndRefusesToOverwrite) {
   EXPECT_NE(text.find("anterior = [0.0, -1.0, 0.0]"), std::string::npos) << text;
   EXPECT_NE(text.find("medial = [1.0, 0.0, 0.0]"), std::string::npos) << text;  // superior × anterior
   EXPECT_NE(text.find("step = \"yaw\""), std::string::npos);
-  EXPECT_NE(text.find("v0_mm3 = "), std::string::npos);
+  // The default criterion: congruence at a load along the facets, so no V0.
+  EXPECT_NE(text.find("criterion = \"congruence\""), std::string::npos) << text;
+  EXPECT_EQ(text.find("v0_mm3 = "), std::string::npos) << text;
   const std::string check = std::string(JOINTSYNTH_EXE) + " scene " + scene.string() + " > /dev/null 2>&1";
   EXPECT_EQ(std::system(check.c_str()), 0);
   // Again: refused (exit 1, the file unchanged), then --force.

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
+#include <utility>
 #include <numeric>
 
 #include "voxel/base/demand.h"
@@ -65,8 +67,48 @@ class BrickLocator {
 
 }  // namespace
 
-Expected<SurfaceSamples> SurfaceSamples::Build(const TriangleMesh& mesh_G, const VoxelBody& body,
-                                               double max_slack_mm) {
+TriangleMesh RefineForSampling(const TriangleMesh& mesh, double max_edge_mm) {
+  JOINTSYNTH_DEMAND(max_edge_mm > 0);
+  const double max_sq = max_edge_mm * max_edge_mm;
+  TriangleMesh out;
+  out.vertices = mesh.vertices;
+  std::map<std::pair<int32_t, int32_t>, int32_t> midpoint;  // edge (lower, higher vertex) → its midpoint
+  std::vector<std::array<int32_t, 3>> todo;
+  for (const auto& t0 : mesh.triangles) {
+    todo.assign(1, t0);
+    while (!todo.empty()) {
+      const std::array<int32_t, 3> t = todo.back();
+      todo.pop_back();
+      int longest = 0;
+      double longest_sq = -1;
+      for (int c = 0; c < 3; ++c) {
+        const double l = (out.vertices[t[(c + 1) % 3]] - out.vertices[t[c]]).squaredNorm();
+        if (l > longest_sq) {
+          longest_sq = l;
+          longest = c;
+        }
+      }
+      if (!(longest_sq > max_sq)) {
+        out.triangles.push_back(t);
+        continue;
+      }
+      // Edge (a, b) is split at m; the triangle (a, b, c) becomes (a, m, c) and (m, b, c), same winding.
+      const int32_t a = t[longest], b = t[(longest + 1) % 3], c = t[(longest + 2) % 3];
+      const std::pair<int32_t, int32_t> key(std::min(a, b), std::max(a, b));
+      auto [it, inserted] = midpoint.try_emplace(key, static_cast<int32_t>(out.vertices.size()));
+      if (inserted) out.vertices.push_back(0.5 * (out.vertices[a] + out.vertices[b]));
+      const int32_t m = it->second;
+      // The second child is pushed first, so that the first is split first (a depth-first, fixed order).
+      todo.push_back({m, b, c});
+      todo.push_back({a, m, c});
+    }
+  }
+  return out;
+}
+
+Expected<SurfaceSamples> SurfaceSamples::Build(const TriangleMesh& coarse_G, const VoxelBody& body,
+                                               double max_slack_mm, double max_edge_mm) {
+  const TriangleMesh mesh_G = RefineForSampling(coarse_G, max_edge_mm);
   const size_t nv = mesh_G.vertices.size();
   std::vector<double> area(nv, 0.0);
   std::vector<Eigen::Vector3d> normal(nv, Eigen::Vector3d::Zero());

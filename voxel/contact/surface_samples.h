@@ -33,8 +33,16 @@ class SurfaceSamples {
   /// Samples of `mesh_G` (the body's surface in its grid frame G, mm), grouped by the bricks of
   /// `body`. An Error when the mesh has no triangle of positive area, or when a vertex lies farther
   /// than max_slack_mm from every brick of `body` (the mesh and the voxel body do not match).
+  /// Triangles with an edge longer than max_edge_mm are first bisected (RefineForSampling), so that the
+  /// samples are never farther apart than that however coarse the mesh: vertex quadrature of a layer
+  /// about 1–3 mm thick needs samples closer than the layer is thick (a box written as 12 triangles
+  /// would otherwise be 8 samples, each carrying a third of the long side faces beside it).
   static Expected<SurfaceSamples> Build(const TriangleMesh& mesh_G, const VoxelBody& body,
-                                        double max_slack_mm);
+                                        double max_slack_mm, double max_edge_mm = kMaxSampleEdge_mm);
+  /// The default sample spacing (mm): below the thinnest layer (the scanned gap less the stability
+  /// variants' 0.5 mm, or a uniform cartilage_mm ≥ 1 mm). Segmented bone surfaces (marching cubes at
+  /// 0.5–1 mm voxels, or the data sets' STL meshes, edges ≤ 0.9 mm) are left as they are.
+  static constexpr double kMaxSampleEdge_mm = 1.0;
 
   int64_t size() const { return static_cast<int64_t>(areas_mm2_.size()); }
   const std::vector<Eigen::Vector3d>& points_G_mm() const { return points_G_mm_; }
@@ -59,6 +67,14 @@ class SurfaceSamples {
   double slack_mm_ = 0;
   double total_area_mm2_ = 0;
 };
+
+/// The mesh with every triangle whose longest edge exceeds max_edge_mm split at that edge's midpoint,
+/// repeatedly, until no edge is longer (longest-edge bisection: the children's angles stay bounded
+/// below). A midpoint is shared by the triangles that split the same edge; a neighbour that does not
+/// split it leaves a T-junction, which the area quadrature does not mind. The total area is unchanged,
+/// and a mesh with no edge over max_edge_mm is returned as it is (same vertices, same order).
+/// Pre: max_edge_mm > 0.
+TriangleMesh RefineForSampling(const TriangleMesh& mesh, double max_edge_mm);
 
 /// The largest distance of a vertex of `mesh_G` (grid frame mm) from the boxes of `body`'s bricks:
 /// how far the mesh can stick out of the voxel body's occupied cubes (a broad-phase slack).

@@ -99,6 +99,9 @@ class JointSceneTest : public ::testing::Test {
     o.fixed = {dir_ / fixed, {}};
     o.moving = {dir_ / moving, {}};
     o.voxel_mm = 1.0;
+    // The boxes lie 4.5 mm apart (no facets for the congruence load): these tests are about the axes
+    // and the V0 rule, so Hamilton's criterion; CongruenceLoadsAlongTheFacetNormal covers the default.
+    o.criterion = Criterion::kHamilton;
     return o;
   }
   fs::path dir_;
@@ -232,7 +235,7 @@ TEST_F(JointSceneTest, WrittenFileLoadsReproducesItsV0AndPrintsToAFixedPoint) {
   EXPECT_NE(js->toml.find("mesh = { file = \"${JOINTSYNTH_DATA}/calc.obj\" }"), std::string::npos) << js->toml;
   EXPECT_NE(js->toml.find("# Made by jointsynth joint-scene"), std::string::npos);
   EXPECT_NE(js->toml.find("jointsynth joint-scene --fixed '${JOINTSYNTH_DATA}/calc.obj' --moving "
-                          "'${JOINTSYNTH_DATA}/talus.obj' --side right --voxel-mm 1 --out scene.toml"),
+                          "'${JOINTSYNTH_DATA}/talus.obj' --side right --voxel-mm 1 --criterion hamilton --out scene.toml"),
             std::string::npos)
       << js->toml;
   // Deterministic: the same inputs give the same text.
@@ -308,6 +311,7 @@ TEST_F(JointSceneTest, LabelMapBonesGiveTheAxesOfTheirVoxels) {
   o.moving = *moving;
   o.voxel_mm = 1.0;
   o.side = FootSide::kLeft;
+  o.criterion = Criterion::kHamilton;  // the labels lie 3 mm apart
   const Expected<JointScene> js = MakeJointScene(o, &MeasurePressV0);
   ASSERT_TRUE(js.ok()) << js.error().ToString();
   // Long axis y, the talus at lower j = −y: anterior −y; left foot: medial = anterior × superior = −x.
@@ -324,6 +328,39 @@ TEST_F(JointSceneTest, LabelMapBonesGiveTheAxesOfTheirVoxels) {
   ASSERT_FALSE(absent.ok());
   EXPECT_EQ(absent.error().field, "--moving");
   EXPECT_NE(absent.error().message.find("7"), std::string::npos) << absent.error().ToString();
+}
+
+// The default criterion on a joint with a 1 mm gap: an axis-aligned "calcaneus" slab under the talus box
+// (its footprint inside the slab's top). The talus samples within facet_gap_mm = 2 mm of the slab are its
+// bottom face (outward normal −z) and the lowest 2 mm of its four sides, whose normals cancel in opposite
+// pairs: the area-weighted mean normal is −z, towards the calcaneus. The written scene has [congruence] and
+// [load], no V0, and loads.
+TEST_F(JointSceneTest, CongruenceLoadsAlongTheFacetNormal) {
+  // The slab's long edge is x and the talus sits 8 mm along it (anterior = +x).
+  WriteBoxObj(dir_ / "slab.obj", Eigen::Vector3d(0, -8, 24), Eigen::Matrix3d::Identity(), Eigen::Vector3d(30, 25, 7));
+  WriteBoxObj(dir_ / "talus_near.obj", Eigen::Vector3d(8, -8, 40), Eigen::Matrix3d::Identity(), kTalusHalf);
+  // The slab's top is z = 31, the talus's bottom z = 32.
+  JointSceneOptions o = Options("slab.obj", "talus_near.obj");
+  o.criterion = Criterion::kCongruence;
+  const Expected<JointScene> js = MakeJointScene(o, &MeasurePressV0);
+  ASSERT_TRUE(js.ok()) << js.error().ToString();
+  EXPECT_GT(js->load_direction_W.dot(-Eigen::Vector3d::UnitZ()), std::cos(1.0 * M_PI / 180))
+      << js->load_direction_W.transpose();
+  // The bottom face's 24 x 20 mm = 480 mm2 plus at most the sides' lowest 2 mm (4 x 2 x 22 mm on average),
+  // give or take the voxel surface's staircase.
+  EXPECT_GT(js->facet_area_mm2, 0.8 * 480);
+  EXPECT_LT(js->facet_area_mm2, 1.25 * (480 + 2 * 2 * (24 + 20)));
+  EXPECT_EQ(js->spec.motion.criterion, Criterion::kCongruence);
+  EXPECT_EQ(js->toml.find("v0_mm3"), std::string::npos) << js->toml;
+  EXPECT_NE(js->toml.find("[load]"), std::string::npos) << js->toml;
+  EXPECT_NE(js->toml.find("[congruence]"), std::string::npos) << js->toml;
+  const fs::path file = dir_ / "congruence.toml";
+  std::ofstream(file) << js->toml;
+  SceneLoadOptions load;
+  load.data_dir = dir_;
+  const Expected<Scene> scene = LoadScene(file, load);
+  ASSERT_TRUE(scene.ok()) << scene.error().ToString();
+  EXPECT_EQ(scene->spec.motion.criterion, Criterion::kCongruence);
 }
 
 TEST_F(JointSceneTest, BadInputIsOneErrorNamingTheFlag) {

@@ -60,6 +60,46 @@ TEST(SurfaceSamples, RefusesASurfaceThatIsNotTheBody) {
   EXPECT_NE(r.error().message.find("do not describe the same body"), std::string::npos);
 }
 
+// A box 24 x 20 x 16 mm about the origin written as 12 triangles, outward faces.
+TriangleMesh CoarseBox() {
+  const Eigen::Vector3d half(12, 10, 8);
+  TriangleMesh m;
+  for (int i = 0; i < 8; ++i)
+    m.vertices.emplace_back((i & 1) ? half.x() : -half.x(), (i & 2) ? half.y() : -half.y(), (i & 4) ? half.z() : -half.z());
+  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  for (const auto& q : quads) {
+    m.triangles.push_back({q[0], q[1], q[2]});
+    m.triangles.push_back({q[0], q[2], q[3]});
+  }
+  return m;
+}
+
+// A coarse mesh is bisected down to the sample spacing: the area is kept, no edge is left longer, and
+// the samples integrate z² over the box's surface like the analytic integral
+//   top and bottom 2·(24·20)·8² + sides x = ±12: 2·20·∫z²dz + sides y = ±10: 2·24·∫z²dz (z ∈ [−8, 8])
+// = 61440 + 40·1024/3 + 48·1024/3 = 91477.3 mm⁴ (the box's 8 corners alone would give 2368·64 = 151552).
+// A mesh whose edges are all short enough is left exactly as it is.
+TEST(SurfaceSamples, CoarseMeshIsRefinedToTheSampleSpacing) {
+  const TriangleMesh box = CoarseBox();
+  const TriangleMesh fine = RefineForSampling(box, 1.0);
+  EXPECT_LE(LongestEdge_mm(fine), 1.0);
+  EXPECT_NEAR(SurfaceArea_mm2(fine), 2368.0, 1e-9);
+  const TriangleMesh same = RefineForSampling(box, 40.0);
+  EXPECT_EQ(same.vertices, box.vertices);
+  EXPECT_EQ(same.triangles, box.triangles);
+
+  const VoxelBody body("box", VoxelizeMesh(box, 1.0).value());
+  TriangleMesh box_G = box;
+  for (Eigen::Vector3d& v : box_G.vertices) v = body.grid().X_WG().inverse() * v;
+  const Expected<SurfaceSamples> s = SurfaceSamples::Build(box_G, body, 2.0);
+  ASSERT_TRUE(s.ok()) << s.error().ToString();
+  EXPECT_NEAR(s->total_area_mm2(), 2368.0, 1e-9);
+  EXPECT_GT(s->size(), 2368);  // at least one sample per mm² of surface, give or take
+  double z2 = 0;
+  for (int64_t i = 0; i < s->size(); ++i) z2 += s->areas_mm2()[i] * std::pow((body.grid().X_WG() * s->points_G_mm()[i]).z(), 2);
+  EXPECT_NEAR(z2, 61440.0 + 88.0 * 1024.0 / 3.0, 0.01 * 91477.3);
+}
+
 // A sphere of radius R pressed by δ into a layer of thickness h on the plane z = 0 (s = z). The
 // sphere's area element is 2πR·dz (Archimedes), so with p = h − z on the cap z < h:
 //   load F = ∫ p dA = πRδ²,  U = ½∫ p² dA = πRδ³/3,  contact area = 2πRδ (the cap),
