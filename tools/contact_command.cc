@@ -13,9 +13,56 @@
 
 namespace jointsynth::tools {
 
+namespace {
+
+// The congruence criterion's measures at the load-solved pose (the pose given, moved along the load).
+void PrintCongruence(const std::string& scene_file, const PoseMeasures& m, bool json) {
+  const bool ok = m.feasible && m.congruence.has_value();
+  const CongruenceMeasures c = ok ? *m.congruence : CongruenceMeasures{};
+  const std::pair<const char*, double> rows[] = {
+      {"energy_mm4", c.energy_mm4},
+      {"elastic_energy_mm4", c.elastic_energy_mm4},
+      {"spring_energy_mm4", c.spring_energy_mm4},
+      {"layer_area_mm2", c.contact_area_mm2},
+      {"mean_penetration_mm", c.mean_penetration_mm},
+      {"peak_penetration_mm", c.peak_penetration_mm},
+      {"load_residual_mm3", c.load_residual_mm3},
+      {"approach_mm", c.approach_mm},
+      {"load_travel_mm", c.load_travel_mm},
+  };
+  if (json) {
+    nlohmann::ordered_json j;
+    j["scene"] = scene_file;
+    j["criterion"] = "congruence";
+    j["feasible"] = ok;
+    nlohmann::ordered_json p = nlohmann::ordered_json::array();
+    for (int d = 0; d < kNumDofs; ++d) {
+      if (ok) p.push_back(DofToFileUnit(Dof(d), m.pose[d]));
+      else p.push_back(nullptr);
+    }
+    j["pose"] = p;
+    for (const auto& [name, v] : rows) {
+      if (ok) j[name] = v;
+      else j[name] = nullptr;
+    }
+    j["layer_evaluations"] = c.layer_evaluations;
+    if (!ok) j["reason"] = m.reason;
+    std::printf("%s\n", j.dump(2).c_str());
+    return;
+  }
+  std::printf("%-20s %s\n", "feasible", ok ? "true" : "false");
+  std::string pose;
+  for (int d = 0; ok && d < kNumDofs; ++d) pose += (d ? "," : "") + FormatDouble(DofToFileUnit(Dof(d), m.pose[d]));
+  std::printf("%-20s %s\n", "pose", pose.c_str());
+  for (const auto& [name, v] : rows) std::printf("%-20s %s\n", name, ok ? FormatDouble(v).c_str() : "");
+}
+
+}  // namespace
+
 int ContactMain(int argc, char** argv) {
   CLI::App app{"Evaluate one pose of the moving body: kernel overlap volume, contact area, and (unless\n"
-               "--fixed-y) the V0 search's y, D and f. The pose is relative to where the scene places the\n"
+               "--fixed-y) the V0 search's y, D and f; with criterion = \"congruence\", the load-solved pose and\n"
+               "the elastic layer's energy, area, penetrations and force residual (path.csv's columns). The pose is relative to where the scene places the\n"
                "moving body, in the scene's motion frame; mm and degrees.",
                "jointsynth contact"};
   std::string scene_file, pose_text, data_dir;
@@ -53,8 +100,18 @@ int ContactMain(int argc, char** argv) {
     pose = *parsed;
   }
 
+  const bool congruence = scene->spec.motion.criterion == Criterion::kCongruence;
+  if (congruence && fixed_y)
+    return ReportError(Error{scene_file, 0, "--fixed-y",
+                             "criterion = \"congruence\" always solves the translation along the load; drop --fixed-y"});
   const ContactModel model(*scene, DefaultThreadCount());  // bitwise the same at any count
   ContactEvaluator evaluator(model, EvaluatorOptions{.cull = !no_cull, .bullet_sweep = !no_sweep});
+  if (congruence) {
+    const PoseMeasures m = evaluator.Evaluate(pose);
+    PrintCongruence(scene_file, m, json);
+    if (!m.feasible) Note("infeasible pose: %s\n", m.reason.c_str());
+    return m.feasible ? kExitOk : kExitInfeasible;
+  }
   const PoseMeasures m = fixed_y ? evaluator.EvaluateAtFixedY(pose) : evaluator.Evaluate(pose);
 
   const auto number = [](bool defined, double v) { return defined ? nlohmann::json(v) : nlohmann::json(); };

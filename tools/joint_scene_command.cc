@@ -119,10 +119,16 @@ int JointSceneMain(int argc, char** argv) {
   const Expected<bool> written = WriteFileAtomic(out, scene->toml);
   if (!written.ok()) return ReportError(written.error());
   const AnatomicalFrame& a = scene->spec.anatomy;
-  std::printf("wrote %s\n  anterior (%.4f, %.4f, %.4f)  medial (%.4f, %.4f, %.4f)\n"
-              "  first overlap d0 = %.3f mm, V0 = %g mm3 (overlap at d0 + %g mm)\n",
-              out.c_str(), a.anterior_W.x(), a.anterior_W.y(), a.anterior_W.z(), a.medial_W.x(), a.medial_W.y(), a.medial_W.z(),
-              scene->press.first_overlap_mm, scene->spec.contact_volume.v0_mm3, o.press_past_contact_mm);
+  std::printf("wrote %s\n  anterior (%.4f, %.4f, %.4f)  medial (%.4f, %.4f, %.4f)\n", out.c_str(), a.anterior_W.x(),
+              a.anterior_W.y(), a.anterior_W.z(), a.medial_W.x(), a.medial_W.y(), a.medial_W.z());
+  if (scene->spec.motion.criterion == Criterion::kCongruence) {
+    const Eigen::Vector3d& d = scene->load_direction_W;
+    std::printf("  load along the facets' normal (%.4f, %.4f, %.4f), over %.0f mm2 of the moving bone\n", d.x(), d.y(),
+                d.z(), scene->facet_area_mm2);
+  } else {
+    std::printf("  first overlap d0 = %.3f mm, V0 = %g mm3 (overlap at d0 + %g mm)\n", scene->press.first_overlap_mm,
+                scene->spec.contact_volume.v0_mm3, o.press_past_contact_mm);
+  }
   return kExitOk;
 }
 

@@ -293,7 +293,7 @@ ScenePrintOptions JointScenePrint(const JointSceneOptions& o, const JointScene& 
                 "body.origin", "frame", "anatomy", "motion.step", "motion.from", "motion.to", "motion.by",
                 "motion.criterion", "motion.initial"};
   if (congruence)
-    print.keys.insert(print.keys.end(), {"congruence.cartilage_mm", "load.load_mm3", "load.direction", "load.lateral_stiffness"});
+    print.keys.insert(print.keys.end(), {"congruence.layer", "congruence.joint_space_max_mm", "load.load_mm3", "load.direction", "load.lateral_stiffness"});
   else
     print.keys.push_back("contact_volume.v0_mm3");
   std::map<std::string, std::string>& c = print.comments;
@@ -324,7 +324,8 @@ ScenePrintOptions JointScenePrint(const JointSceneOptions& o, const JointScene& 
     const Eigen::Vector3d& d = out.load_direction_W;
     const double from_inferior = Deg(std::acos(std::clamp(-d.dot(out.axes.anatomy.superior_W.normalized()), -1.0, 1.0)));
     c["motion.criterion"] = "--criterion (default): the most congruent pose of an elastic cartilage layer at the load";
-    c["congruence.cartilage_mm"] = "both cartilages together (hindfoot: about 0.5-1 mm per side); the default";
+    c["congruence.layer"] = "the layer fills the scanned joint space (the unloaded cartilage); the default";
+    c["congruence.joint_space_max_mm"] = "gaps up to this are cartilage (hindfoot: at most about 1.5 mm per side); the default";
     c["load.load_mm3"] = "W/k: one body weight (700 N) over k = (1 - nu) E / ((1 + nu)(1 - 2 nu) h) = 25 N/mm³ "
                          "(E 10 MPa, nu 0.45, h 1.5 mm); the default";
     c["load.direction"] = "the facets' mean outward normal, resolved now as " + FormatVec(d, "%.4f") + " (" +

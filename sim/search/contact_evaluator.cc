@@ -143,7 +143,7 @@ struct ContactEvaluator::Impl {
     const CullResult& cull = broad_phase.Update(X_WM);
     if (!cull.near) return 0.0;
     const Eigen::Isometry3d X_FM = scene.fixed.grid().X_WG().inverse() * X_WM;
-    if (scene.spec.contact_volume.model == VolumeModel::kSmooth) {
+    if (scene.spec.contact_volume.model == VolumeModel::kSmooth && !model.congruence) {
       SmoothOverlap::Query query;
       query.moving_brick_mask = cull.moving_brick_mask;
       query.team = team;
@@ -319,6 +319,7 @@ double ContactEvaluator::Overlap_mm3(const PoseVector& pose) { return impl_->Ove
 double ContactEvaluator::Area_mm2(const PoseVector& pose) { return impl_->Area(pose); }
 
 PoseMeasures ContactEvaluator::EvaluateAtFixedY(const PoseVector& pose) {
+  JOINTSYNTH_DEMAND(!impl_->model.congruence);
   PoseMeasures m;
   m.pose = pose;
   m.volume_mm3 = impl_->Overlap(pose);

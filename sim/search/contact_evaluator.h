@@ -114,13 +114,15 @@ class ContactEvaluator {
   ContactEvaluator(ContactEvaluator&&) noexcept;
   ContactEvaluator& operator=(ContactEvaluator&&) = delete;
 
-  /// Kernel overlap at exactly `pose`.
+  /// Kernel overlap at exactly `pose` (the scene's volume model; a congruence scene, which builds no
+  /// volume model, gives the thesis kernel's overlap).
   double Overlap_mm3(const PoseVector& pose);
   /// Contact area at exactly `pose` (over the body chosen by motion.area_over), by the scene's
   /// area model (thesis voxel sets, or the smooth robust measure).
   double Area_mm2(const PoseVector& pose);
   /// Measures at exactly `pose`; D and f are undefined (feasible = true only means V > 0 here;
   /// `f` is then A, `D_mm` 0).
+  /// Pre: not a congruence model (its translation along the load is always solved).
   PoseMeasures EvaluateAtFixedY(const PoseVector& pose);
   /// Solves y for V0 starting from pose[1] (docs/method.md#volume-constraint), then measures A, D and f. Counts a D-floor
   /// clamp (D < the V0 search's accuracy) and non-finite measures (the pose is then infeasible) in

@@ -413,14 +413,25 @@ struct RealCase {
   const char* fixed;
   const char* moving;
   FootSide side;
+  Criterion criterion = Criterion::kCongruence;
 };
+constexpr const char* kNorm01Calc = "jma-subtalar-walk/Norm_01/Norm_01_Calcaneus_Right.stl";
+constexpr const char* kNorm01Talus = "jma-subtalar-walk/Norm_01/Norm_01_Talus.stl";
+constexpr const char* kNorm03Calc = "jma-subtalar-walk/Norm_03/Norm_03_Calcaneus_Right.stl";
+constexpr const char* kNorm03Talus = "jma-subtalar-walk/Norm_03/Norm_03_Talus.stl";
+constexpr const char* kNonTar04Calc = "jma-subtalar-walk/NonTAR_04/NonTAR_04_Calcaneus_Right.stl";
+constexpr const char* kNonTar04Talus = "jma-subtalar-walk/NonTAR_04/NonTAR_04_Talus.stl";
+constexpr const char* kLenzCalc = "lenz-subtalar-static-ksbl05/KSBL_Left_05_Calcaneus_groomed.vtk";
+constexpr const char* kLenzTalus = "lenz-subtalar-static-ksbl05/KSBL_Left_05_Talus_groomed.vtk";
 const RealCase kRealCases[] = {
-    {"jma_norm01.toml", "jma-subtalar-walk/Norm_01/Norm_01_Calcaneus_Right.stl",
-     "jma-subtalar-walk/Norm_01/Norm_01_Talus.stl", FootSide::kRight},
-    {"jma_norm03.toml", "jma-subtalar-walk/Norm_03/Norm_03_Calcaneus_Right.stl",
-     "jma-subtalar-walk/Norm_03/Norm_03_Talus.stl", FootSide::kRight},
-    {"lenz_ksbl05.toml", "lenz-subtalar-static-ksbl05/KSBL_Left_05_Calcaneus_groomed.vtk",
-     "lenz-subtalar-static-ksbl05/KSBL_Left_05_Talus_groomed.vtk", FootSide::kLeft},
+    {"jma_norm01.toml", kNorm01Calc, kNorm01Talus, FootSide::kRight},
+    {"jma_norm03.toml", kNorm03Calc, kNorm03Talus, FootSide::kRight},
+    {"jma_nontar04.toml", kNonTar04Calc, kNonTar04Talus, FootSide::kRight},
+    {"lenz_ksbl05.toml", kLenzCalc, kLenzTalus, FootSide::kLeft},
+    {"jma_norm01_hamilton.toml", kNorm01Calc, kNorm01Talus, FootSide::kRight, Criterion::kHamilton},
+    {"jma_norm03_hamilton.toml", kNorm03Calc, kNorm03Talus, FootSide::kRight, Criterion::kHamilton},
+    {"jma_nontar04_hamilton.toml", kNonTar04Calc, kNonTar04Talus, FootSide::kRight, Criterion::kHamilton},
+    {"lenz_ksbl05_hamilton.toml", kLenzCalc, kLenzTalus, FootSide::kLeft, Criterion::kHamilton},
 };
 
 class RealJointScene : public ::testing::TestWithParam<RealCase> {};
@@ -436,6 +447,7 @@ TEST_P(RealJointScene, GeneratedSceneEqualsTheCommittedOne) {
   o.fixed = {fs::absolute(fs::path(data) / c.fixed).lexically_normal(), {}};
   o.moving = {fs::absolute(fs::path(data) / c.moving).lexically_normal(), {}};
   o.side = c.side;
+  o.criterion = c.criterion;
   o.out_name = c.scene;
   const Expected<JointScene> js = MakeJointScene(o, &MeasurePressV0);
   ASSERT_TRUE(js.ok()) << js.error().ToString();

@@ -7,8 +7,9 @@
 //  - RealScenes: every scene loads, both bodies are voxelised, the bones do not overlap in the
 //    scanned (zero) pose, and the two bodies' voxel volumes match their meshes.
 //  - RealSimulation: a three-step sweep of jma_norm01's stepped DOF (yaw since the scene is made by
-//    `jointsynth joint-scene`; both methods): every step feasible, its V0 search met, poses finite,
-//    and a finite fitted axis.
+//    `jointsynth joint-scene`): Hamilton's criterion with both methods (jma_norm01_hamilton.toml),
+//    every step feasible and its V0 search met; the congruence criterion (jma_norm01.toml), every
+//    step's load carried; poses finite and a finite fitted axis.
 //  - VoxelizeCommand: the CLI on a box with known voxel count and LPS/RAS placement.
 // The Real* suites skip when JOINTSYNTH_DATA is unset.
 #include <array>
@@ -136,7 +137,9 @@ TEST_P(RealSimulation, ThreeStepsOfNorm01AreFeasibleWithFiniteAxis) {
   REQUIRE_DATA();
   SceneLoadOptions options;
   options.data_dir = *data;
-  Expected<SceneSpec> spec = LoadSceneFile(SceneDir() / "jma_norm01.toml", options);
+  const bool congruence = std::string(GetParam()) == "congruence";
+  Expected<SceneSpec> spec =
+      LoadSceneFile(SceneDir() / (congruence ? "jma_norm01.toml" : "jma_norm01_hamilton.toml"), options);
   ASSERT_TRUE(spec.ok()) << spec.error().ToString();
   // Three steps of the stepped DOF, −2.5°, 0°, 2.5° (internal units are radians).
   ASSERT_TRUE(IsAngular(spec->motion.step));
@@ -157,17 +160,30 @@ TEST_P(RealSimulation, ThreeStepsOfNorm01AreFeasibleWithFiniteAxis) {
   for (const StepRecord& s : steps) {
     ASSERT_TRUE(s.measures.feasible) << s.measures.reason;
     EXPECT_TRUE(s.measures.pose.allFinite());
+    EXPECT_NEAR(s.measures.pose[static_cast<int>(scene->spec.motion.step)], s.step_value, 1e-12);
+    if (congruence) {
+      // The layer carries the load (to the solve's 1e-7 relative tolerance), pressed in by a fraction of
+      // the layer: the mean penetration is under the 3 mm thickest layer.
+      ASSERT_TRUE(s.measures.congruence.has_value());
+      const CongruenceMeasures& c = *s.measures.congruence;
+      EXPECT_LE(std::abs(c.load_residual_mm3), 1e-6 * scene->spec.load.load_mm3);
+      EXPECT_GT(c.contact_area_mm2, 0.0);
+      EXPECT_GT(c.mean_penetration_mm, 0.0);
+      EXPECT_LT(c.peak_penetration_mm, 3.0);
+      EXPECT_GT(c.elastic_energy_mm4, 0.0);
+      continue;
+    }
     // The V0 search was met: V within a few per cent of V0 (accuracy_mm = 5 µm of y).
     EXPECT_NEAR(s.measures.volume_mm3, scene->spec.contact_volume.v0_mm3, 0.05 * scene->spec.contact_volume.v0_mm3);
     EXPECT_GT(s.measures.area_mm2, 0.0);
     EXPECT_GT(s.measures.D_mm, 0.0);
-    // The stepped DOF is the step's value.
-    EXPECT_NEAR(s.measures.pose[static_cast<int>(scene->spec.motion.step)], s.step_value, 1e-12);
   }
   // Pressed down from the scanned pose by about a millimetre (first contact 0.16 mm, then the 1 mm
   // of the V0 rule; scenes/real/README.md), not pushed through the calcaneus.
-  EXPECT_LT(steps[1].measures.pose[1], 0.0);
-  EXPECT_GT(steps[1].measures.pose[1], -3.0);
+  if (!congruence) {
+    EXPECT_LT(steps[1].measures.pose[1], 0.0);
+    EXPECT_GT(steps[1].measures.pose[1], -3.0);
+  }
   const AxisFit axis = FitPathAxis(*scene, steps);
   ASSERT_TRUE(axis.valid);
   EXPECT_TRUE(axis.direction_W.allFinite());
@@ -176,7 +192,7 @@ TEST_P(RealSimulation, ThreeStepsOfNorm01AreFeasibleWithFiniteAxis) {
   EXPECT_TRUE(std::isfinite(axis.deviation_deg));
 }
 
-INSTANTIATE_TEST_SUITE_P(Methods, RealSimulation, ::testing::Values("robust", "thesis"));
+INSTANTIATE_TEST_SUITE_P(Methods, RealSimulation, ::testing::Values("robust", "thesis", "congruence"));
 
 // ---- jointsynth voxelize ---------------------------------------------------------------------
 
