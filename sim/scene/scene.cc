@@ -6,6 +6,7 @@
 
 #include "sim/scene/congruence_bodies.h"
 #include "voxel/support/parallel.h"
+#include "voxel/contact/smooth_field.h"
 #include "voxel/geometry/marching_cubes.h"
 #include "voxel/geometry/mesh_clean.h"
 #include "voxel/imaging/label_body.h"
@@ -30,12 +31,24 @@ Error BodyError(const SceneSpec& spec, const BodySpec& body, const char* key, st
 // criterion reads it (a mesh body's surface is its file, kept always).
 bool NeedsSurface(const SceneSpec& spec) { return spec.motion.criterion == Criterion::kCongruence; }
 
-// The voxels' boundary as a welded world-frame mesh (a shape's or a label map's surface).
-TriangleMesh OccupancySurface_W(const VoxelGrid& grid) {
+// How much a voxel body's occupancy is blurred before its surface is taken (voxels): the robust
+// method's smoothing (docs/method.md#anti-aliased-measures). Marching cubes of the 0/1 occupancy is a
+// staircase of flat terraces half a voxel high, and the congruence criterion's layer, pressed in by
+// about 0.1 mm at one body weight, would see the terraces: a voxelised ellipsoid on a plate tilts by
+// 10–20° to lay a terrace flat. On the blurred occupancy the iso-0.5 surface is smooth and keeps a flat
+// face where it was (the blur of a half-space is ½ on its boundary).
+constexpr double kSurfaceSmoothingVox = 0.8;
+
+// The voxels' boundary as a welded world-frame mesh (a shape's or a label map's surface): the iso-0.5
+// surface of the occupancy blurred by kSurfaceSmoothingVox.
+TriangleMesh OccupancySurface_W(const VoxelGrid& grid, int threads) {
+  const SmoothField field(grid, kSurfaceSmoothingVox, threads);
   MarchingCubesOptions mc;
   mc.iso = 0.5;
-  TriangleMesh mesh = CleanMesh(RunMarchingCubes(grid, mc).mesh).mesh;
-  for (Eigen::Vector3d& v : mesh.vertices) v = grid.X_WG() * v;
+  const double h = grid.voxel_mm();
+  TriangleMesh mesh = CleanMesh(RunMarchingCubes(field.dims(), field.values(), h, mc).mesh).mesh;
+  const Eigen::Vector3d shift_G = Eigen::Vector3d::Constant(-field.pad() * h);  // padded lattice → G
+  for (Eigen::Vector3d& v : mesh.vertices) v = grid.X_WG() * (v + shift_G);
   return mesh;
 }
 
@@ -43,7 +56,7 @@ TriangleMesh OccupancySurface_W(const VoxelGrid& grid) {
 Expected<VoxelGrid> BuildGrid(const SceneSpec& spec, const BodySpec& body, TriangleMesh* surface_W) {
   if (const auto* shape = std::get_if<ShapeSource>(&body.source)) {
     Expected<VoxelGrid> grid = MakeShapeGrid(shape->shape, body.voxel_mm, shape->center_mm);
-    if (grid.ok() && NeedsSurface(spec)) *surface_W = OccupancySurface_W(*grid);
+    if (grid.ok() && NeedsSurface(spec)) *surface_W = OccupancySurface_W(*grid, 1);
     return grid;
   }
   // A file-level error (the file's own name, line and field) keeps its text; the scene's field is
@@ -56,7 +69,7 @@ Expected<VoxelGrid> BuildGrid(const SceneSpec& spec, const BodySpec& body, Trian
     if (!image.ok()) return wrap("labels.file", image.error());
     Expected<VoxelGrid> grid = GridFromLabels(*image, labels->labels, body.voxel_mm, labels->file.string());
     if (!grid.ok()) return wrap("labels.label", grid.error());
-    if (NeedsSurface(spec)) *surface_W = OccupancySurface_W(*grid);
+    if (NeedsSurface(spec)) *surface_W = OccupancySurface_W(*grid, 1);
     return grid;
   }
   const auto& mesh_source = std::get<MeshSource>(body.source);

@@ -10,6 +10,7 @@ jointsynth_add_gtest(sim_scene_tests
 jointsynth_add_gtest(sim_search_tests
   SOURCES
     search/axis_fit_test.cc
+    search/congruence_search_test.cc
     search/contact_evaluator_test.cc
     search/contact_restraint_test.cc
     search/fletcher_reeves_test.cc

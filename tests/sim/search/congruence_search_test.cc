@@ -1,0 +1,142 @@
+// Tests the congruence criterion end to end through sim/search/contact_evaluator.h (EvaluateCongruence:
+// the load solve and U's total derivative) and sim/search/path_search.h (RunCongruenceStep, the
+// outward sweep), on a phantom whose most congruent path is known:
+//   an ellipsoid (15 × 7 × 9 mm: long axis x, shortest y) on a flat plate, loaded straight down (−y)
+//   on a uniform layer, its long axis tilted by the stepped yaw (about the depth axis z), its turn about
+//   the vertical held at 0 (on a plane it changes nothing). On a plane U does not depend on the
+//   horizontal translations, so the lateral spring puts them at 0; the plate and the ellipsoid are
+//   mirror-symmetric in z, so pitch (about x) = 0 is stationary, and it is the minimum: the ellipsoid's
+//   flattest point is the pole of its shortest axis, and tilting sideways moves the contact off it
+//   (a brute-force grid in the test checks it). Known path: horizontal = depth = pitch = 0 at every
+//   yaw. The search starts off it (0.3 mm each way, 1.5° of pitch) and must come back at every step;
+//  - the total derivative dU/dq, with the balance τ*(q) moving with the pose, against central finite
+//    differences of U at load-solved poses;
+//  - the same path, bit for bit, on 1 and 2 threads.
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "sim/scene/scene.h"
+#include "sim/scene/scene_file.h"
+#include "sim/search/contact_evaluator.h"
+#include "sim/search/path_search.h"
+
+namespace jointsynth {
+namespace {
+
+constexpr const char* kPlateScene = R"(version = 1
+method = "robust"
+
+[[body]]
+name = "plate"
+fixed = true
+voxel_mm = 0.5
+shape = { box = [80, 16, 42] }
+center_mm = [0.0, 0.0, 0.0]
+
+[[body]]
+name = "ellipsoid"
+voxel_mm = 0.5
+shape = { ellipsoid = [30, 14, 18] }
+center_mm = [0.0, 6.5, 0.0]
+origin = "centre_of_mass"
+
+[motion]
+step = "yaw"
+from = -10.0
+to = 10.0
+by = 5.0
+criterion = "congruence"
+initial = { horizontal = 0.3, depth = 0.3, pitch = 1.5 }
+held = ["roll"]
+
+[congruence]
+layer = "uniform"
+cartilage_mm = 1.5
+
+[load]
+load_mm3 = 20.0
+direction = [0.0, -1.0, 0.0]
+lateral_stiffness = 0.1
+)";
+
+Scene PlateScene() {
+  Expected<SceneSpec> spec = ParseSceneString(kPlateScene, "plate.toml");
+  EXPECT_TRUE(spec.ok()) << spec.error().ToString();
+  Expected<Scene> scene = BuildScene(*std::move(spec), 2);
+  EXPECT_TRUE(scene.ok()) << scene.error().ToString();
+  return *std::move(scene);
+}
+
+TEST(CongruenceSearch, EllipsoidOnAPlateComesBackToTheKnownPoseAtEveryStep) {
+  const Scene scene = PlateScene();
+  const ContactModel model(scene);
+  PathSearchOptions options;
+  options.threads = 2;
+  const std::vector<StepRecord> steps = RunPathSearch(model, options);
+  ASSERT_EQ(steps.size(), 5u);
+  for (const StepRecord& s : steps) {
+    SCOPED_TRACE("yaw " + std::to_string(s.step_value * 180 / M_PI));
+    ASSERT_TRUE(s.measures.feasible) << s.measures.reason;
+    ASSERT_TRUE(s.measures.congruence.has_value());
+    const PoseVector& q = s.measures.pose;
+    EXPECT_NEAR(q[5], s.step_value, 1e-12);  // yaw: stepped
+    EXPECT_NEAR(q[0], 0.0, 0.02);            // horizontal, mm
+    EXPECT_NEAR(q[2], 0.0, 0.02);            // depth, mm
+    EXPECT_EQ(q[3], 0.0);                    // roll: held
+    EXPECT_NEAR(q[4] * 180 / M_PI, 0.0, 0.1);
+    EXPECT_LE(std::abs(s.measures.congruence->load_residual_mm3), 1e-6 * 20.0);
+    EXPECT_GT(s.measures.congruence->approach_mm, 0.0);
+  }
+
+  // Brute force: no pose of a grid around the known one at yaw 0 (±0.2 mm horizontal and depth, ±1°
+  // pitch, 27 points, each load-solved) has a lower U than the search's.
+  ContactEvaluator evaluator(model);
+  const double found_mm4 = steps[2].measures.congruence->energy_mm4;
+  for (double dx : {-0.2, 0.0, 0.2})
+    for (double dz : {-0.2, 0.0, 0.2})
+      for (double dp : {-1.0, 0.0, 1.0}) {
+        PoseVector q = PoseVector::Zero();
+        q << dx, 0.0, dz, 0.0, dp * M_PI / 180, 0.0;
+        const PoseMeasures m = evaluator.Evaluate(q);
+        ASSERT_TRUE(m.feasible) << m.reason;
+        EXPECT_GE(m.congruence->energy_mm4, found_mm4 * (1 - 1e-6)) << dx << " " << dz << " " << dp;
+      }
+
+  // Bit for bit on one thread.
+  options.threads = 1;
+  const std::vector<StepRecord> again = RunPathSearch(model, options);
+  ASSERT_EQ(again.size(), steps.size());
+  for (size_t k = 0; k < steps.size(); ++k) {
+    EXPECT_EQ(again[k].measures.pose, steps[k].measures.pose) << k;
+    EXPECT_EQ(again[k].measures.congruence->energy_mm4, steps[k].measures.congruence->energy_mm4) << k;
+  }
+}
+
+// dU/dq at a pose off the symmetric one (every term nonzero), against central differences of U,
+// each side load-solved again: the balance τ* moves with q, which the total derivative accounts for.
+TEST(CongruenceSearch, TotalGradientMatchesFiniteDifferencesOfTheLoadSolvedEnergy) {
+  const Scene scene = PlateScene();
+  const ContactModel model(scene);
+  ContactEvaluator evaluator(model);
+  PoseVector q = PoseVector::Zero();
+  q << 0.5, 0.0, 0.25, 1.0 * M_PI / 180, -0.8 * M_PI / 180, 1.2 * M_PI / 180;
+  const PoseMeasures m = evaluator.Evaluate(q);
+  ASSERT_TRUE(m.feasible) << m.reason;
+  const PoseVector g = m.congruence->gradient;
+  const double steps[kNumDofs] = {1e-3, 0, 1e-3, 1e-4, 1e-4, 1e-4};  // mm, rad; y is solved
+  for (int d : {0, 2, 3, 4, 5}) {
+    PoseVector qp = q, qm = q;
+    qp[d] += steps[d];
+    qm[d] -= steps[d];
+    const PoseMeasures up = evaluator.Evaluate(qp), down = evaluator.Evaluate(qm);
+    ASSERT_TRUE(up.feasible && down.feasible);
+    const double fd = (up.congruence->energy_mm4 - down.congruence->energy_mm4) / (2 * steps[d]);
+    EXPECT_NEAR(g[d], fd, 1e-3 * std::abs(fd) + 1e-3 * m.congruence->energy_mm4) << DofName(Dof(d));
+  }
+}
+
+}  // namespace
+}  // namespace jointsynth
