@@ -7,6 +7,7 @@
 #include "sim/run/method_comparison.h"
 #include "sim/search/path_search.h"
 #include "sim/scene/scene.h"
+#include "sim/scene/scene_file.h"
 #include "voxel/support/atomic_file.h"
 #include "voxel/base/demand.h"
 
@@ -26,10 +27,24 @@ Expected<Scene> LoadWithMethod(const std::filesystem::path& scene_file, Method m
   return LoadScene(scene_file, load);
 }
 
+// The phantom's scene with the congruence criterion instead of Hamilton's (robust method): every
+// [congruence] and [load] key at its default, so the load follows the facets' normal and the layer fills
+// the scanned gap, as joint-scene writes a real joint.
+Expected<Scene> LoadAsCongruence(const std::filesystem::path& scene_file, int threads) {
+  SceneLoadOptions load;
+  load.method = Method::kRobust;
+  Expected<SceneSpec> spec = LoadSceneFile(scene_file, load);
+  if (!spec.ok()) return spec.error();
+  spec->motion.criterion = Criterion::kCongruence;
+  spec->congruence = CongruenceSpec{};
+  spec->load = LoadSpec{};
+  return BuildScene(*std::move(spec), threads);
+}
+
 Expected<PhantomMethodResult> RunMethod(const std::filesystem::path& scene_file, Method method,
                                         const Eigen::Vector3d& true_axis, const std::filesystem::path& run_dir,
-                                        int threads) {
-  Expected<Scene> scene = LoadWithMethod(scene_file, method);
+                                        int threads, bool congruence = false) {
+  Expected<Scene> scene = congruence ? LoadAsCongruence(scene_file, threads) : LoadWithMethod(scene_file, method);
   if (!scene.ok()) return scene.error();
   Expected<MethodRun> run = RunMethodToFolder(*scene, run_dir, threads, /*cull=*/true);
   if (!run.ok()) return run.error();
@@ -145,6 +160,10 @@ Expected<std::vector<PhantomResult>> RunPhantomValidation(const PhantomValidatio
       if (!thesis.ok()) return thesis.error();
       result.robust = *robust;
       result.thesis = *thesis;
+      Expected<PhantomMethodResult> congruence = RunMethod(dir / "scene.toml", Method::kRobust, phantom->axis_direction_W,
+                                                           dir / "congruence", options.threads, /*congruence=*/true);
+      if (!congruence.ok()) return congruence.error();
+      result.congruence = *congruence;
     }
     Expected<TruePathProfile> robust_path =
         MeasureTruePath(*phantom, dir / "scene.toml", Method::kRobust, options.true_path_by_deg, options.threads);
@@ -164,7 +183,7 @@ Expected<std::vector<PhantomResult>> RunPhantomValidation(const PhantomValidatio
 std::string FormatPhantomResults(const std::vector<PhantomResult>& results) {
   std::string out =
       "phantom            true A/B      | robust: A/B        error  disp.  feas.  eval/step  s/step | thesis: A/B       "
-      " error  feas.  eval/step  s/step | verdict\n";
+      " error  feas.  eval/step  s/step | congruence: A/B  error  feas. | verdict\n";
   for (const PhantomResult& r : results) {
     char line[512];
     const auto ab = [](const PhantomMethodResult& m, char* buf, size_t n) {
@@ -173,16 +192,19 @@ std::string FormatPhantomResults(const std::vector<PhantomResult>& results) {
       else
         std::snprintf(buf, n, "%11s", "none");
     };
-    char rab[32], tab[32];
+    char rab[32], tab[32], cab[32];
     ab(r.robust, rab, sizeof rab);
     ab(r.thesis, tab, sizeof tab);
+    ab(r.congruence, cab, sizeof cab);
     std::snprintf(line, sizeof line,
-                  "%-8s A%2.0f B%2.0f   %5.1f/%5.1f   |  %s  %6.2f %6.2f  %2d/%-2d  %8.1f  %6.2f |  %s  %6.2f  %2d/%-2d  %8.1f  %6.2f | %s\n",
+                  "%-8s A%2.0f B%2.0f   %5.1f/%5.1f   |  %s  %6.2f %6.2f  %2d/%-2d  %8.1f  %6.2f |  %s  %6.2f  %2d/%-2d  %8.1f  %6.2f |"
+                  "  %s %6.2f  %2d/%-2d | %s\n",
                   ScrewKindName(r.phantom.kind), r.phantom.inclination_deg, r.phantom.deviation_deg,
                   r.phantom.inclination_deg, r.phantom.deviation_deg, rab, r.robust.axis_error_deg,
                   r.robust.dispersion_deg, r.robust.feasible_steps, r.robust.steps, r.robust.evaluations_per_step,
                   r.robust.seconds_per_step, tab, r.thesis.axis_error_deg, r.thesis.feasible_steps, r.thesis.steps,
-                  r.thesis.evaluations_per_step, r.thesis.seconds_per_step, r.passed() ? "PASS" : "FAIL");
+                  r.thesis.evaluations_per_step, r.thesis.seconds_per_step, cab, r.congruence.axis_error_deg,
+                  r.congruence.feasible_steps, r.congruence.steps, r.passed() ? "PASS" : "FAIL");
     out += line;
   }
   out += "\nf along the true path (every pose congruent: an ideal criterion is constant; contract: step "

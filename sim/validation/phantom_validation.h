@@ -1,7 +1,8 @@
 #pragma once
 // `jointsynth validate --phantoms` (docs/method.md#robust-method): screw-joint
 // phantoms with known axes (sim/validation/screw_phantom.h), each run with method = "robust" and with
-// method = "thesis" on the same scene, warm-started from the scanned pose. The axis fitted to the
+// method = "thesis" on the same scene, warm-started from the scanned pose, and with the congruence
+// criterion (reported, not judged). The axis fitted to the
 // robust path must be within kPhantomAxisTolerance of the true axis for every phantom; the thesis
 // method's error is printed beside it.
 
@@ -52,6 +53,10 @@ struct PhantomResult {
   PhantomCase phantom;
   int64_t static_voxels = 0, moving_voxels = 0;
   PhantomMethodResult robust, thesis;
+  /// The same scene with criterion = "congruence" at its defaults (robust method): reported beside the
+  /// Hamilton methods, not part of the verdict (whether the congruence criterion recovers a screw axis
+  /// is a measurement, docs/validation.md#screw-joint-phantoms).
+  PhantomMethodResult congruence;
   TruePathProfile robust_true_path, thesis_true_path;  // f along the true path, each method's measures
   bool passed() const { return robust.axis_valid && robust.axis_error_deg <= kPhantomAxisTolerance_deg; }
 };
