@@ -760,5 +760,86 @@ TEST(SceneFile, NonAsciiOutsideStringsIsALineErrorFoundByFuzzing) {
   EXPECT_EQ(ok->MovingBody().name, "cube \xc2\xa7 \xe3\x80\x81");
 }
 
+// ---------------------------------------------------------------------------------------------------
+// The congruence criterion's keys: each bad value is one error naming the file, the line and the key.
+
+constexpr const char* kCongruenceScene = R"(version = 1
+[[body]]
+name = "plate"
+fixed = true
+voxel_mm = 1.0
+shape = { box = [20, 4, 20] }
+[[body]]
+name = "ball"
+voxel_mm = 1.0
+shape = { sphere = 8 }
+center_mm = [0.0, 6.5, 0.0]
+[motion]
+step = "yaw"
+from = 0.0
+to = 1.0
+by = 1.0
+criterion = "congruence"
+[congruence]
+layer = "uniform"
+cartilage_mm = 1.5
+[load]
+load_mm3 = 28.0
+direction = [0.0, -1.0, 0.0]
+)";
+
+std::string WithCongruence(const std::string& replace, const std::string& with) {
+  std::string toml = kCongruenceScene;
+  const size_t at = toml.find(replace);
+  EXPECT_NE(at, std::string::npos) << replace;
+  return toml.replace(at, replace.size(), with);
+}
+
+TEST(SceneFileErrors, CongruenceKeysAreCheckedAndNamed) {
+  const SceneSpec good = Parse(kCongruenceScene);
+  EXPECT_EQ(good.motion.criterion, Criterion::kCongruence);
+  EXPECT_EQ(good.congruence.layer, CongruenceSpec::Layer::kUniform);
+  ASSERT_TRUE(good.load.direction_W.has_value());
+  EXPECT_EQ(*good.load.direction_W, Eigen::Vector3d(0, -1, 0));
+  struct Case {
+    const char* replace;
+    const char* with;
+    const char* expected_start;  // the message's start: file:line: field
+  };
+  const Case cases[] = {
+      {"cartilage_mm = 1.5", "cartilage_mm = 0.0", "scenes/x.toml:20: congruence.cartilage_mm: "},
+      {"cartilage_mm = 1.5", "cartilage_mm = nan", "scenes/x.toml:20: congruence.cartilage_mm: "},
+      {"layer = \"uniform\"", "layer = \"foam\"", "scenes/x.toml:19: congruence.layer: "},
+      {"cartilage_mm = 1.5", "cartilage_mm = 1.5\nonset_mm = 0.9", "scenes/x.toml:21: congruence.onset_mm: "},
+      {"cartilage_mm = 1.5", "cartilage_mm = 1.5\nthickness_offset_mm = 6.0",
+       "scenes/x.toml:21: congruence.thickness_offset_mm: "},
+      {"load_mm3 = 28.0", "load_mm3 = -1.0", "scenes/x.toml:22: load.load_mm3: "},
+      {"load_mm3 = 28.0", "load_mm3 = inf", "scenes/x.toml:22: load.load_mm3: "},
+      {"direction = [0.0, -1.0, 0.0]", "direction = [0.0, 0.0, 0.0]", "scenes/x.toml:23: load.direction: "},
+      {"direction = [0.0, -1.0, 0.0]", "direction = \"down\"", "scenes/x.toml:23: load.direction: "},
+      {"direction = [0.0, -1.0, 0.0]", "direction = [0.0, -1.0, 0.0]\nlateral_stiffness = -0.1",
+       "scenes/x.toml:24: load.lateral_stiffness: "},
+      {"direction = [0.0, -1.0, 0.0]", "direction = [0.0, -1.0, 0.0]\nmaximum_mm = 0.0",
+       "scenes/x.toml:24: load.maximum_mm: "},
+      {"load_mm3 = 28.0", "load_mm3 = 28.0\nspeed = 1", "scenes/x.toml:23: load.speed: unknown key"},
+      // The other criteria's keys are refused with this one ...
+      {"[load]", "[contact_volume]\nv0_mm3 = 3.0\n[load]", "scenes/x.toml:21: contact_volume"},
+      {"criterion = \"congruence\"", "criterion = \"congruence\"\nrestraint_mm = 2.0",
+       "scenes/x.toml:18: motion.restraint_mm: "},
+      // ... and its sections without it.
+      {"criterion = \"congruence\"", "criterion = \"hamilton\"", "scenes/x.toml:18: congruence"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(std::string(c.with));
+    const std::string error = ErrorOf(WithCongruence(c.replace, c.with));
+    EXPECT_STARTS_WITH(error, std::string(c.expected_start));
+    EXPECT_EQ(error.find('\n'), std::string::npos) << error;
+  }
+  // The thesis method has no congruence criterion.
+  const std::string thesis = ErrorOf(std::string("method = \"thesis\"\n") + kCongruenceScene);
+  EXPECT_STARTS_WITH(thesis, std::string("scenes/x.toml:"));
+  EXPECT_NE(thesis.find("congruence"), std::string::npos) << thesis;
+}
+
 }  // namespace
 }  // namespace jointsynth
