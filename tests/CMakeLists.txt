@@ -95,6 +95,26 @@ add_test(NAME hostile_campaign
          COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/hostile/campaign.py $<TARGET_FILE:jointsynth>
                  ${PROJECT_SOURCE_DIR}/scenes)
 set_tests_properties(hostile_campaign PROPERTIES LABELS hostile TIMEOUT 1800)
+# Every writing command on a full disk (tests/hostile/full_disk.py): a tmpfs filled to k bytes free
+# for k from 0 to the command's output size; each run succeeds or exits 1 naming a file, and leaves
+# no partial file. One test per command; skipped (77) where neither a tmpfs nor ulimit -f works.
+foreach(command IN ITEMS simulate exhaustive rom invivo compare plot render export joint-scene phantom
+                         phantom-joint resample reformat voxelize segment slice validate)
+  add_test(NAME full_disk_${command}
+           COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/hostile/full_disk.py $<TARGET_FILE:jointsynth>
+                   ${PROJECT_SOURCE_DIR}/scenes ${command})
+  set_tests_properties(full_disk_${command} PROPERTIES LABELS hostile TIMEOUT 900 SKIP_RETURN_CODE 77)
+endforeach()
+# A range-of-motion map's I/O is linear in its nodes: 1,000 nodes write at most 15x the bytes of 100
+# (tests/hostile/rom_io.py, bytes counted by the kernel).
+add_test(NAME rom_io_linear
+         COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/hostile/rom_io.py $<TARGET_FILE:jointsynth>)
+set_tests_properties(rom_io_linear PROPERTIES LABELS hostile TIMEOUT 900)
+# The workflow's manifest and config checks (tools/workflow/scripts/manifest.py), and a mutation
+# fuzzer of the manifest reader (Python: out of libFuzzer's reach), a fixed number of inputs.
+add_test(NAME workflow_manifest COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/tools/workflow/manifest_test.py)
+add_test(NAME fuzz_manifest COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/manifest_fuzz.py 20000)
+set_tests_properties(workflow_manifest fuzz_manifest PROPERTIES LABELS unit)
 # The documentation (docs/, mkdocs.yml, every Markdown file): `mkdocs build --strict` (skipped without
 # mkdocs, exit 77, except under CI=true, where it fails), and every relative link and anchor checked
 # (tests/docs/check_links.py; MkDocs checks no anchors), with the checker's self-test.

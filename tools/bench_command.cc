@@ -25,9 +25,9 @@ int BenchMain(int argc, char** argv) {
   bool with_threads_1 = false;
   app.add_option("SCENE", scene_file, "scene file (TOML)")->required();
   app.add_option("--steps", steps, "steps of the path to time (from the scene's `from`, at its `by`); -1: all")
-      ->default_val(-1);
+      ->default_val(-1)->check(Checked(CountRule(kMaxCountOption, true, "steps")));
   app.add_option("--threads", threads, "worker threads of the default configuration")
-      ->default_val(threads)->check(CLI::Range(1, 256));
+      ->default_val(threads)->check(Checked(ThreadsRule()));
   app.add_flag("--with-threads-1", with_threads_1,
                "also time --threads 1 with culling (the thread speed-up on the same run)");
   app.add_option("--data", data_dir, "what ${JOINTSYNTH_DATA} expands to in the scene's paths");

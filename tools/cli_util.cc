@@ -2,14 +2,19 @@
 
 #include <unistd.h>
 
+#include <cctype>
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <cstdarg>
 #include <cstdio>
 #include <sstream>
+#include <vector>
 
 #include "tools/command.h"
 #include "voxel/segmentation/seg_session.h"
 #include "voxel/imaging/volume_io.h"
+#include "voxel/support/format.h"
 
 namespace jointsynth::tools {
 
@@ -45,6 +50,73 @@ Expected<LabelImage> ReadStartLabels(const ScalarImage& image, const std::string
     return e;
   }
   return read;
+}
+
+namespace {
+
+// The messages Checked() produced in this process: ExitForParse tells a bad number (exit 1) from
+// CLI11's own usage errors (exit 2) by them.
+std::vector<std::string>& CheckedMessages() {
+  static std::vector<std::string> messages;
+  return messages;
+}
+
+std::string Shown(const std::string& text) {
+  if (text.size() <= 24) return text;
+  return text.substr(0, 16) + "… (" + std::to_string(text.size()) + " characters)";
+}
+
+std::string ExpectedNumber(const NumberRule& rule) {
+  const auto num = [](double v) { return FormatDouble(v); };
+  std::string range;
+  if (rule.integer) {
+    range = "an integer " + num(rule.lo) + " … " + num(rule.hi);
+    if (rule.minus_one_all) range += ", or -1 for all";
+  } else {
+    range = std::string("a finite number in ") + (rule.lo_open ? "(" : "[") + num(rule.lo) + ", " + num(rule.hi) + "]";
+  }
+  return "expected " + range + (rule.what.empty() ? "" : " (" + rule.what + ")");
+}
+
+}  // namespace
+
+NumberRule CountRule(double hi, bool minus_one_all, std::string what) {
+  return NumberRule{0, hi, true, minus_one_all, false, std::move(what)};
+}
+
+NumberRule ThreadsRule() { return NumberRule{1, kMaxThreads, true, false, false, "worker threads"}; }
+
+NumberRule RealRule(double lo, double hi, std::string what, bool lo_open) {
+  return NumberRule{lo, hi, false, false, lo_open, std::move(what)};
+}
+
+std::optional<std::string> CheckNumberText(const std::string& text, const NumberRule& rule) {
+  if (text.empty()) return ExpectedNumber(rule) + ", got an empty value";
+  const char* begin = text.c_str();
+  char* end = nullptr;
+  const double v = std::strtod(begin, &end);
+  const bool whole_text = end != begin && *end == '\0' && !std::isspace(static_cast<unsigned char>(text[0]));
+  if (!whole_text) return ExpectedNumber(rule) + ", got '" + Shown(text) + "', which is not a number";
+  if (std::isnan(v)) return ExpectedNumber(rule) + ", got " + Shown(text);
+  if (!std::isfinite(v)) return ExpectedNumber(rule) + ", got " + Shown(text) + ", which is not finite";
+  if (rule.integer) {
+    if (v != std::floor(v) || text.find_first_of(".eExXpP") != std::string::npos)
+      return ExpectedNumber(rule) + ", got " + Shown(text) + ", which is not a whole number";
+    if (rule.minus_one_all && v == -1) return std::nullopt;
+  }
+  if (v < rule.lo || v > rule.hi || (rule.lo_open && v == rule.lo)) return ExpectedNumber(rule) + ", got " + Shown(text);
+  return std::nullopt;
+}
+
+CLI::Validator Checked(const NumberRule& rule) {
+  return CLI::Validator(
+      [rule](std::string& text) -> std::string {
+        std::optional<std::string> bad = CheckNumberText(text, rule);
+        if (!bad) return {};
+        CheckedMessages().push_back(*bad);
+        return *bad;
+      },
+      "");
 }
 
 std::optional<Error> CheckThreads(int threads) {
@@ -116,6 +188,14 @@ int ExitForParse(const CLI::App& app, const CLI::ParseError& e) {
   }
   std::string what = e.what();
   while (!what.empty() && (what.back() == '\n' || what.back() == ' ')) what.pop_back();
+  if (dynamic_cast<const CLI::ValidationError*>(&e) != nullptr) {
+    for (const std::string& m : CheckedMessages()) {
+      if (what.size() >= m.size() && what.compare(what.size() - m.size(), m.size(), m) == 0) {
+        Note("%s", what.c_str());  // "--flag: expected ..., got ...": bad input, not bad usage
+        return kExitBadInput;
+      }
+    }
+  }
   Note("%s (see %s --help)", what.c_str(), app.get_name().c_str());
   return kExitUsage;
 }

@@ -23,6 +23,38 @@ inline constexpr int kMaxThreads = 256;
 /// "--threads: expected 1 … 256 worker threads, got 0". Every command with --threads calls it.
 std::optional<Error> CheckThreads(int threads);
 
+// ---------------------------------------------------------------------------------------------------
+// Numeric options, checked in one place and by one rule: an option's text is checked before CLI11
+// converts it (so "", "nan", "inf", "1e400", "2.5" for a count and a 309-digit number are each named
+// as what they are), then its range. Counts are whole numbers >= 0; a count that also means "no
+// limit" takes -1 for that (and says so in --help); no other negative count is accepted. A bad value
+// is one line, "jointsynth <command>: --flag: expected ..., got ...", and exit 1 (kExitBadInput), as
+// ExitForParse prints it.
+
+struct NumberRule {
+  double lo = 0, hi = 0;       // the accepted range, both ends included
+  bool integer = false;        // a whole number (counts, indices, sizes, seeds)
+  bool minus_one_all = false;  // a count that also takes -1 ("all", "no limit")
+  bool lo_open = false;        // lo itself is refused (e.g. a length > 0)
+  std::string what;            // what the number is, e.g. "worker threads", "mm", "degrees"
+};
+
+/// The largest "stop after N" count (steps, nodes) and the largest seed an option takes.
+inline constexpr double kMaxCountOption = 2147483647;  // 2^31 - 1: an int
+inline constexpr double kMaxSeed = 9007199254740991;   // 2^53 - 1: exact in a double
+
+/// A count: an integer 0 … hi, and -1 too when `minus_one_all`.
+NumberRule CountRule(double hi, bool minus_one_all, std::string what);
+/// --threads: 1 … kMaxThreads worker threads.
+NumberRule ThreadsRule();
+/// A finite real in [lo, hi] ((lo, hi] when lo_open).
+NumberRule RealRule(double lo, double hi, std::string what, bool lo_open = false);
+
+/// nullopt when `text` is a number that `rule` accepts; else the message ("expected ..., got ...").
+std::optional<std::string> CheckNumberText(const std::string& text, const NumberRule& rule);
+/// The CLI11 check of an option by `rule` (ExitForParse reports its failure as bad input, exit 1).
+CLI::Validator Checked(const NumberRule& rule);
+
 /// Prints "jointsynth <command>: <error>" as one line on stderr and returns kExitBadInput.
 int ReportError(const Error& error);
 

@@ -27,7 +27,7 @@ int CompareMain(int argc, char** argv) {
   app.add_option("--out", out_dir, "output folder")->required();
   app.add_flag("--force", force, "replace an earlier comparison in --out");
   app.add_option("--threads", threads, "worker threads (results do not depend on it)")
-      ->default_val(threads);
+      ->default_val(threads)->check(Checked(ThreadsRule()));
   app.add_flag("--no-cull", no_cull, "run the plain narrow phase without FCL brick culling");
   app.add_option("--data", data_dir, "what ${JOINTSYNTH_DATA} expands to in the scene's paths");
   app.add_flag("--quiet", quiet, "no table on stdout");
@@ -36,11 +36,9 @@ int CompareMain(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return ExitForParse(app, e);
   }
-  if (auto bad = CheckThreads(threads)) return ReportError(*bad);
   const std::filesystem::path dir(out_dir);
-  if (std::filesystem::exists(dir / "compare.md") && !force)
-    return ReportError(Error{(dir / "compare.md").string(), 0, "",
-                             "an earlier comparison is there; pass --force to replace it"});
+  if (Expected<bool> open = OpenOutputFolder(dir, ComparisonFolderRules(), false, force); !open.ok())
+    return ReportError(open.error());
   CompareOptions options;
   if (!data_dir.empty()) options.load.data_dir = data_dir;
   options.threads = threads;

@@ -11,11 +11,13 @@
 #include <CLI/CLI.hpp>
 
 #include "sim/run/body_surfaces.h"
+#include "sim/run/run_files.h"
 #include "sim/run/transforms_csv.h"
 #include "sim/run/vtk_export.h"
 #include "sim/search/contact_evaluator.h"
 #include "tools/cli_util.h"
 #include "tools/command.h"
+#include "voxel/support/atomic_file.h"
 #include "voxel/support/format.h"
 #include "voxel/geometry/mesh_clean.h"
 #include "voxel/geometry/surface_io.h"
@@ -41,16 +43,17 @@ int ExportMain(int argc, char** argv) {
   }
   namespace fs = std::filesystem;
   const fs::path run(run_dir);
+  if (std::optional<Error> bad = CheckRunFolder(run)) return ReportError(*bad);  // the files as the run wrote them
   Expected<Scene> scene = LoadScene(run / "scene.toml");
   if (!scene.ok()) return ReportError(scene.error());
   Expected<std::vector<StepTransform>> steps = ReadTransformsCsv(run / "transforms.csv");
   if (!steps.ok()) return ReportError(steps.error());
   const fs::path out = out_dir.empty() ? run / "export" : fs::path(out_dir);
   std::error_code ec;
-  if (fs::exists(out) && !(fs::is_directory(out) && fs::is_empty(out)) && !force)
+  if (std::optional<Error> bad = CheckOutputPath(out)) return ReportError(*bad);
+  if (fs::exists(out, ec) && !(fs::is_directory(out, ec) && fs::is_empty(out, ec)) && !force)
     return ReportError(Error{out.string(), 0, "", "exists; pass --force to overwrite it"});
-  fs::create_directories(out, ec);
-  if (ec) return ReportError(Error{out.string(), 0, "", "cannot create the folder: " + ec.message()});
+  if (Expected<bool> made = MakeOutputFolder(out); !made.ok()) return ReportError(made.error());
 
   const BodySurfaces surfaces(scene->fixed, scene->moving, ThesisAreaOptions(scene->spec),
                               scene->spec.motion.area_over == AreaOver::kMoving);

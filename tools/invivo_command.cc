@@ -31,7 +31,7 @@ int InvivoMain(int argc, char** argv) {
       "(whether the model beats both baselines by min(0.5 deg, 25%)).",
       "jointsynth invivo"};
   std::string scene_file, fixed_file, moving_file, out_dir, data_dir;
-  bool force = false, no_cull = false;
+  bool force = false, no_cull = false, allow_far = false;
   int threads = DefaultThreadCount();
   app.add_option("SCENE", scene_file, "scene file (TOML); its [motion] step, by and method are used")->required();
   app.add_option("--fixed-kinematics", fixed_file, "pose series of the fixed body (calcaneus)")->required();
@@ -40,9 +40,13 @@ int InvivoMain(int argc, char** argv) {
   app.add_option("--out", out_dir, "output folder")->required();
   app.add_option("--data", data_dir, "what ${JOINTSYNTH_DATA} expands to in the scene's paths");
   app.add_option("--threads", threads, "worker threads (results do not depend on it)")
-      ->default_val(threads)->check(CLI::Range(1, 256));
+      ->default_val(threads)->check(Checked(ThreadsRule()));
   app.add_flag("--force", force, "replace an earlier invivo result in --out");
   app.add_flag("--no-cull", no_cull, "run the plain narrow phase without FCL brick culling");
+  app.add_flag("--allow-far", allow_far,
+               "compare even when the measured moving bone lies on average more than " +
+                   FormatDouble(kFarMeanDistanceMm) + " mm or " + FormatDouble(kFarMeanAngleDeg) +
+                   " deg from its scanned pose (refused otherwise: kinematics of another subject?)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -50,9 +54,8 @@ int InvivoMain(int argc, char** argv) {
   }
   const auto t0 = std::chrono::steady_clock::now();
   const std::filesystem::path dir(out_dir);
-  if (std::filesystem::exists(dir / "invivo.json") && !force)
-    return ReportError(Error{(dir / "invivo.json").string(), 0, "",
-                             "an earlier result is there; pass --force to replace it"});
+  if (Expected<bool> open = OpenOutputFolder(dir, InvivoFolderRules(), false, force); !open.ok())
+    return ReportError(open.error());
   // The kinematics first: a bad file is reported before the bodies are voxelised.
   Expected<PoseSeries> fixed = ReadPoseSeries(fixed_file);
   if (!fixed.ok()) return ReportError(fixed.error());
@@ -64,6 +67,8 @@ int InvivoMain(int argc, char** argv) {
   if (!scene.ok()) return ReportError(scene.error());
   Expected<std::vector<MeasuredFrame>> measured = MeasuredMotions(*scene, *fixed, *moving);
   if (!measured.ok()) return ReportError(measured.error());
+  if (!allow_far)
+    if (std::optional<Error> far = CheckSubjectMatch(*scene, *measured, moving_file)) return ReportError(*far);
 
   ProgressBar progress("invivo");
   InvivoOptions options;

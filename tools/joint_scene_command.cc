@@ -48,10 +48,11 @@ int JointSceneMain(int argc, char** argv) {
   app.add_option("--side", side, "right or left: which foot (medial = superior x anterior for right, anterior x superior for left)")->required();
   app.add_option("--superior", superior_text, "the superior direction x,y,z in the bones' frame (default 0,0,1: the scanner's +z, LPS)");
   app.add_option("--step", step, "the stepped DOF: yaw (default; inversion/eversion), roll, pitch, horizontal or depth");
-  app.add_option("--from", from, "first step (degrees, or mm for a translation; default -12)");
-  app.add_option("--to", to, "last step (default 12)");
-  app.add_option("--by", by, "step size (default 1)");
-  app.add_option("--voxel-mm", voxel_mm, "voxel edge h, mm (default 0.5)");
+  app.add_option("--from", from, "first step (degrees, or mm for a translation; default -12)")
+      ->check(Checked(RealRule(-1e3, 1e3, "degrees or mm")));
+  app.add_option("--to", to, "last step (default 12)")->check(Checked(RealRule(-1e3, 1e3, "degrees or mm")));
+  app.add_option("--by", by, "step size (default 1)")->check(Checked(RealRule(-1e3, 1e3, "degrees or mm")));
+  app.add_option("--voxel-mm", voxel_mm, "voxel edge h, mm (default 0.5)")->check(Checked(RealRule(0, 1e3, "mm", true)));
   app.add_option("--frame", frame,
                  "scanner (default): horizontal = the scanner axis nearest medial, so yaw turns about the scanner "
                  "axis nearest anterior (on the walking data it fits the measured rotation better, "

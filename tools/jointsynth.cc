@@ -1,5 +1,8 @@
 // jointsynth: predict a joint's path of motion from one scan. Dispatches to the subcommands.
+#include <cerrno>
 #include <csignal>
+#include <filesystem>
+#include <string>
 #include <cstdio>
 #include <cstring>
 #include <iterator>
@@ -83,7 +86,17 @@ int main(int argc, char** argv) {
   for (const Command& c : kCommands)
     if (!std::strcmp(argv[1], c.name)) {
       SetCommandName(c.name);  // every message of the command starts "jointsynth <command>: "
-      return c.run(argc - 1, argv + 1);
+      // A file-system call that throws (a symbolic link that loops, a folder that vanished, a
+      // permission) is bad input from the environment: one line naming the path, exit 1.
+      try {
+        return c.run(argc - 1, argv + 1);
+      } catch (const std::filesystem::filesystem_error& e) {
+        std::string reason = e.code().message();
+        if (e.code().value() == ELOOP) reason += " (a symbolic link that points to itself?)";
+        const std::string path = !e.path1().empty() ? e.path1().string() : "(a file)";
+        Note("%s: %s", path.c_str(), reason.c_str());
+        return kExitBadInput;
+      }
     }
   Note("unknown command '%s'", argv[1]);
   usage(stderr);

@@ -27,10 +27,12 @@ int PhantomMain(int argc, char** argv) {
   bool large = false, force = false;
   app.add_option("OUT", out, "output volume (.nii, .nii.gz, .nrrd, .mha)")->required();
   long long seed = static_cast<long long>(options.seed);
-  app.add_option("--seed", seed, "noise seed >= 0 (default 1); the volume is bit-identical per seed");
+  app.add_option("--seed", seed, "noise seed >= 0 (default 1); the volume is bit-identical per seed")
+      ->check(Checked(CountRule(kMaxSeed, false, "a seed")));
   app.add_option("--labels-out", labels_out, "also write the true label map here (uint16)");
   app.add_flag("--large", large, "256 x 256 x 86 voxels instead of 128 x 128 x 48 (same spacing)");
-  app.add_option("--noise-sigma", options.noise_sigma, "Gaussian noise sigma (default 20)");
+  app.add_option("--noise-sigma", options.noise_sigma, "Gaussian noise sigma (default 20)")
+      ->check(Checked(RealRule(0, 1e6, "intensity units")));
   app.add_flag("--force", force, "overwrite existing outputs");
   try {
     app.parse(argc, argv);
@@ -38,10 +40,7 @@ int PhantomMain(int argc, char** argv) {
     return ExitForParse(app, e);
   }
   if (large) options.dims = {256, 256, 86};
-  if (seed < 0) return ReportError(Error{"", 0, "--seed", "expected an integer >= 0, got " + std::to_string(seed)});
   options.seed = static_cast<uint64_t>(seed);
-  if (!(options.noise_sigma >= 0 && options.noise_sigma <= 1e6))
-    return ReportError(Error{"", 0, "--noise-sigma", "expected a finite sigma 0 … 1e6, got " + std::to_string(options.noise_sigma)});
   std::error_code ec;
   if (!labels_out.empty() && (labels_out == out || std::filesystem::weakly_canonical(labels_out, ec) ==
                                                        std::filesystem::weakly_canonical(out, ec)))

@@ -33,18 +33,21 @@ int PhantomJointMain(int argc, char** argv) {
       ->check(CLI::IsMember({"barrel", "torus"}));
   app.add_option("--inclination-deg", options.inclination_deg,
                  "A: the axis's inclination above the horizontal plane, degrees, in [10, 80]")
-      ->required();
+      ->required()->check(Checked(RealRule(10, 80, "degrees")));
   app.add_option("--deviation-deg", options.deviation_deg,
                  "B: the axis's deviation from +z (anterior) towards +x (medial), degrees, in [-80, 80]")
-      ->required();
-  app.add_option("--voxel-mm", options.voxel_mm, "voxel edge h, mm (default 0.5); the joint's size is in mm");
+      ->required()->check(Checked(RealRule(-80, 80, "degrees")));
+  app.add_option("--voxel-mm", options.voxel_mm, "voxel edge h, mm (default 0.5); the joint's size is in mm")
+      ->check(Checked(RealRule(0, 1e3, "mm", true)));
   app.add_option("--lattice-rotation-deg", options.lattice_rotation_deg,
                  "rotate the lattice by this angle about the world direction (1,1,1)/sqrt(3), degrees "
-                 "(default 0); changes the voxels, not the truth");
+                 "(default 0); changes the voxels, not the truth")
+      ->check(Checked(RealRule(-360, 360, "degrees")));
   long long seed = 0;
   app.add_option("--seed", seed,
                  "integer >= 0: sub-voxel offset of the lattice origin (default 0: none); each seed is a different "
-                 "voxelisation of the same joint");
+                 "voxelisation of the same joint")
+      ->check(Checked(CountRule(kMaxSeed, false, "a seed")));
   app.add_option("--out", out, "output folder (created if needed)")->required();
   app.add_flag("--force", force, "overwrite existing outputs");
   try {
@@ -53,7 +56,6 @@ int PhantomJointMain(int argc, char** argv) {
     return ExitForParse(app, e);
   }
 
-  if (seed < 0) return ReportError(Error{"", 0, "--seed", "expected an integer >= 0, got " + std::to_string(seed)});
   options.seed = static_cast<uint64_t>(seed);
   options.kind = kind == "torus" ? ScrewKind::kTorus : ScrewKind::kBarrel;
   Expected<ScrewPhantom> phantom = MakeScrewPhantom(options);

@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 
 #include "bridge/render/plot.h"
+#include "sim/run/run_files.h"
 #include "sim/run/run_report.h"
 #include "sim/scene/scene_file.h"
 #include "tools/cli_util.h"
@@ -24,8 +25,10 @@ int PlotMain(int argc, char** argv) {
   app.add_option("--vs", vs_dir, "a second run folder to overlay");
   app.add_option("--out", out_dir, "folder for dofs.<fmt> and measures.<fmt> (default: RUN_DIR)");
   app.add_option("--format", format_name, "svg or png")->default_val(format_name);
-  app.add_option("--width", width, "page width, pixels (points for SVG)")->default_val(width);
-  app.add_option("--height", height, "page height")->default_val(height);
+  app.add_option("--width", width, "page width, pixels (points for SVG)")->default_val(width)
+      ->check(Checked(NumberRule{100, 8000, true, false, false, "pixels"}));
+  app.add_option("--height", height, "page height")->default_val(height)
+      ->check(Checked(NumberRule{100, 8000, true, false, false, "pixels"}));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -33,11 +36,6 @@ int PlotMain(int argc, char** argv) {
   }
   Expected<PlotFormat> format = ParsePlotFormat(format_name);
   if (!format.ok()) return ReportError(format.error());
-  // WritePlot's limits, checked before any output folder is made.
-  if (width < 100 || width > 8000)
-    return ReportError(Error{"", 0, "--width", "expected 100 … 8000, got " + std::to_string(width)});
-  if (height < 100 || height > 8000)
-    return ReportError(Error{"", 0, "--height", "expected 100 … 8000, got " + std::to_string(height)});
   namespace fs = std::filesystem;
   const auto name_of = [](const std::string& dir) {
     const fs::path p = fs::path(dir).lexically_normal();
@@ -47,6 +45,7 @@ int PlotMain(int argc, char** argv) {
   std::string step_label;
   for (const std::string& dir : {run_dir, vs_dir}) {
     if (dir.empty()) continue;
+    if (std::optional<Error> bad = CheckRunFolder(dir)) return ReportError(*bad);  // the files as the run wrote them
     Expected<SceneSpec> spec = LoadSceneFile(fs::path(dir) / "scene.toml");
     if (!spec.ok()) return ReportError(spec.error());
     const std::string label = StepAxisLabel(spec->motion);

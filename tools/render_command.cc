@@ -16,6 +16,7 @@
 #include "bridge/render/plot.h"
 #include "bridge/render/renderer.h"
 #include "bridge/render/video_writer.h"
+#include "sim/run/run_files.h"
 #include "sim/run/run_report.h"
 #include "tools/cli_util.h"
 #include "tools/command.h"
@@ -42,9 +43,9 @@ void AddOptions(CLI::App& app, RenderArgs& a) {
   app.add_option("--format", a.format_name, "mp4, gif or png (numbered PNGs in a folder)")->default_val(a.format_name);
   app.add_option("--out", a.out, "output file (mp4, gif, single png) or folder (png); default in the run folder");
   app.add_option("--pose", a.pose_text, "scene mode: x,y,z,roll,pitch,yaw (mm, degrees) relative to the placement");
-  app.add_option("--threads", a.threads, "render threads (frames do not depend on it)")->default_val(a.threads);
-  app.add_option("--fps", a.fps, "frames per second of the animation")->default_val(a.fps)->check(CLI::Range(1, 120));
-  app.add_option("--msaa", a.msaa, "anti-aliasing samples per pixel (0: off)")->default_val(a.msaa)->check(CLI::Range(0, 16));
+  app.add_option("--threads", a.threads, "render threads (frames do not depend on it)")->default_val(a.threads)->check(Checked(ThreadsRule()));
+  app.add_option("--fps", a.fps, "frames per second of the animation")->default_val(a.fps)->check(Checked(NumberRule{1, 120, true, false, false, "frames per second"}));
+  app.add_option("--msaa", a.msaa, "anti-aliasing samples per pixel (0: off)")->default_val(a.msaa)->check(Checked(CountRule(16, false, "samples per pixel")));
   app.add_flag("--force", a.force, "overwrite an existing --out");
 }
 
@@ -59,7 +60,6 @@ std::optional<int> CheckArgs(RenderArgs& a) {
   // The renderer's limit (Renderer::Create), checked before any output folder is made.
   if (a.width > 8192 || a.height > 8192)
     return ReportError(Error{"", 0, "--size", "expected an image size within 1..8192 x 1..8192, got " + a.size_text});
-  if (auto bad = CheckThreads(a.threads)) return ReportError(*bad);
   if (Expected<CameraView> view = ParseCameraView(a.view_name); !view.ok()) return ReportError(view.error());
   Expected<VideoFormat> format = ParseVideoFormat(a.format_name);
   if (!format.ok()) return ReportError(format.error());
@@ -159,6 +159,8 @@ int RenderMain(int argc, char** argv) {
   }
   if (std::optional<int> exit = CheckArgs(a)) return *exit;
   const fs::path in(a.input);
+  if (!a.scene_mode())
+    if (std::optional<Error> bad = CheckRunFolder(in)) return ReportError(*bad);  // the files as the run wrote them
   Expected<Scene> scene = LoadScene(a.scene_mode() ? in : in / "scene.toml");
   if (!scene.ok()) return ReportError(scene.error());
   std::vector<PathFrame> frames;

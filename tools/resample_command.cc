@@ -62,7 +62,8 @@ int ResampleMain(int argc, char** argv) {
   bool labels = false, force = false;
   app.add_option("IN", in, "input volume (file, or a folder holding one DICOM series)")->required();
   app.add_option("OUT", out, "output volume (.nii, .nii.gz, .nrrd, .mha; not .seg.nrrd, whose segment keys would be lost)")->required();
-  app.add_option("--voxel-mm", voxel_mm, "cubic voxel edge h in mm (default: the smallest input spacing)");
+  app.add_option("--voxel-mm", voxel_mm, "cubic voxel edge h in mm (default: the smallest input spacing)")
+      ->check(Checked(RealRule(0, 1e3, "mm", true)));
   app.add_flag("--labels", labels, "treat the volume as a label map: nearest neighbour, uint16 output");
   app.add_flag("--force", force, "overwrite OUT if it exists");
   try {
@@ -70,9 +71,6 @@ int ResampleMain(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return ExitForParse(app, e);
   }
-  // 0 is not "the default": only leaving --voxel-mm out is.
-  if (app.count("--voxel-mm") && !(voxel_mm > 0 && std::isfinite(voxel_mm)))
-    return ReportError(Error{"", 0, "--voxel-mm", "must be a finite number > 0 mm, got " + FormatShort(voxel_mm)});
   if (Expected<bool> ok = RefuseSegmentationVolume(in, out, labels); !ok) return ReportError(ok.error());
   std::error_code ec;
   if (!force && std::filesystem::exists(out, ec)) {

@@ -19,7 +19,47 @@
 
 namespace jointsynth::tools {
 
-int RomMain(int argc, char** argv) {
+namespace {
+
+// The summary on stdout: nodes, evaluations and times; the region's extent; how to go on.
+void PrintRomSummary(const RomGrid& grid, const std::vector<RomNode>& nodes, const std::optional<RomRegion>& region,
+                     const RomInfo& info, double threshold, int boundary_written, const std::filesystem::path& dir) {
+  int feasible = 0;
+  long evaluations = 0;
+  double node_seconds = 0;
+  for (const RomNode& n : nodes) {
+    feasible += n.record.measures.feasible;
+    evaluations += n.record.evaluations;
+    node_seconds += n.record.seconds;
+  }
+  std::printf("rom: %zu of %d nodes (%d feasible), %ld evaluations, %.2f s in nodes, %.2f s in all -> %s\n",
+              nodes.size(), grid.nodes(), feasible, evaluations, node_seconds, info.total_seconds, dir.c_str());
+  if (region && region->any_feasible) {
+    std::printf("region (f >= %g x best f = %g): %d nodes, %zu on the boundary (%d exported);", threshold,
+                region->best_f, region->inside_count, region->boundary.size(), boundary_written);
+    for (int a = 0; a < 2; ++a) {
+      const RomAxis& ax = grid.axes[a];
+      std::printf(" %s %s..%s %s", std::string(DofName(ax.dof)).c_str(),
+                  FormatDouble(DofToFileUnit(ax.dof, region->min[a])).c_str(),
+                  FormatDouble(DofToFileUnit(ax.dof, region->max[a])).c_str(), std::string(DofUnit(ax.dof)).c_str());
+    }
+    std::printf("\n");
+  } else if (region) {
+    std::printf("region: no feasible node\n");
+  }
+  if (!info.complete) std::printf("incomplete: continue with --resume\n");
+}
+
+struct RomArgs {
+  std::string scene_file, out_dir, data_dir;
+  RomGrid grid;
+  bool resume = false, force = false, no_cull = false, quiet = false, no_boundary = false;
+  int threads = DefaultThreadCount(), max_nodes = -1;
+  double threshold = 0.5;
+};
+
+// Parses the command line and the grid; nullopt and *exit_code set when the command ends here.
+std::optional<RomArgs> ParseRomArgs(int argc, char** argv, int* exit_code) {
   CLI::App app{
       "Range-of-motion map: step two DOFs on a grid and optimise the other free DOFs at every node with\n"
       "the scene's method (y solved for V0). Sweep: the node nearest the scanned pose first, then its row\n"
@@ -28,23 +68,24 @@ int RomMain(int argc, char** argv) {
       "(grid, timings, the feasible region at --threshold), f/feasible/dofs heat maps (PNG, SVG) and\n"
       "boundary/boundary.pvd (the bodies at the region's boundary nodes, for ParaView).",
       "jointsynth rom"};
-  std::string scene_file, out_dir, data_dir;
+  RomArgs a;
+  auto& [scene_file, out_dir, data_dir, grid, resume, force, no_cull, quiet, no_boundary, threads, max_nodes,
+         threshold] = a;
   std::vector<std::string> grid_args;
-  bool resume = false, force = false, no_cull = false, quiet = false, no_boundary = false;
-  int threads = DefaultThreadCount(), max_nodes = -1;
-  double threshold = 0.5;
   app.add_option("SCENE", scene_file, "scene file (TOML)")->required();
   app.add_option("--grid", grid_args, "DOF=FROM:TO:BY in mm or degrees, exactly twice (e.g. --grid yaw=-10:10:1 "
-                                      "--grid roll=-5:5:1)")
+                                      "--grid roll=-5:5:1); at most " + std::to_string(kMaxRomNodes) +
+                                      " nodes in all")
       ->required()->expected(1)->take_all();
   app.add_option("--out", out_dir, "folder for rom.csv, rom.json, heat maps, boundary/")->required();
   app.add_option("--threshold", threshold, "the region: feasible nodes with f >= THRESHOLD * the best f")
-      ->default_val(threshold)->check(CLI::Range(1e-6, 1.0));
+      ->default_val(threshold)->check(Checked(RealRule(1e-6, 1.0, "a fraction of the best f")));
   app.add_flag("--resume", resume, "continue an interrupted map in --out from its last finished node");
   app.add_flag("--force", force, "replace an earlier map in --out");
   app.add_option("--threads", threads, "worker threads (results do not depend on it)")
-      ->default_val(threads)->check(CLI::Range(1, 256));
-  app.add_option("--max-nodes", max_nodes, "stop after this many new nodes (resumable); -1: all")->default_val(-1);
+      ->default_val(threads)->check(Checked(ThreadsRule()));
+  app.add_option("--max-nodes", max_nodes, "stop after this many new nodes (resumable); -1: all")
+      ->default_val(-1)->check(Checked(CountRule(kMaxCountOption, true, "nodes")));
   app.add_flag("--no-cull", no_cull, "run the plain narrow phase without FCL brick culling");
   app.add_option("--data", data_dir, "what ${JOINTSYNTH_DATA} expands to in the scene's paths");
   app.add_flag("--no-boundary", no_boundary, "skip boundary/ (the .vtp series: a few MB per boundary node on real bones)");
@@ -52,18 +93,34 @@ int RomMain(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return ExitForParse(app, e);
+    *exit_code = ExitForParse(app, e);
+    return std::nullopt;
   }
+  const auto fail = [&](const Error& e) {
+    *exit_code = ReportError(e);
+    return std::nullopt;
+  };
   if (grid_args.size() != 2)
-    return ReportError(Error{"--grid", 0, "grid", "expected exactly two --grid options, got " +
-                                                      std::to_string(grid_args.size())});
+    return fail(Error{"--grid", 0, "grid", "expected exactly two --grid options, got " + std::to_string(grid_args.size())});
   Expected<RomAxis> a0 = ParseRomAxis(grid_args[0]);
-  if (!a0.ok()) return ReportError(a0.error());
+  if (!a0.ok()) return fail(a0.error());
   Expected<RomAxis> a1 = ParseRomAxis(grid_args[1]);
-  if (!a1.ok()) return ReportError(a1.error());
-  Expected<RomGrid> grid = MakeRomGrid(std::move(a0).value(), std::move(a1).value());
-  if (!grid.ok()) return ReportError(grid.error());
+  if (!a1.ok()) return fail(a1.error());
+  Expected<RomGrid> made = MakeRomGrid(std::move(a0).value(), std::move(a1).value());
+  if (!made.ok()) return fail(made.error());
+  grid = std::move(made).value();
+  return a;
+}
 
+}  // namespace
+
+int RomMain(int argc, char** argv) {
+  int exit_code = kExitOk;
+  const std::optional<RomArgs> args = ParseRomArgs(argc, argv, &exit_code);
+  if (!args) return exit_code;
+  const auto& [scene_file, out_dir, data_dir, grid_value, resume, force, no_cull, quiet, no_boundary, threads,
+               max_nodes, threshold] = *args;
+  const RomGrid* grid = &grid_value;
   const auto t0 = std::chrono::steady_clock::now();
   SceneLoadOptions load;
   if (!data_dir.empty()) load.data_dir = data_dir;
@@ -71,21 +128,14 @@ int RomMain(int argc, char** argv) {
   if (!scene.ok()) return ReportError(scene.error());
 
   const std::filesystem::path dir(out_dir);
+  if (Expected<bool> open = OpenOutputFolder(dir, RomFolderRules(), resume, force); !open.ok())
+    return ReportError(open.error());
   std::vector<RomNode> done;
   if (resume) {
     Expected<std::vector<RomNode>> earlier = ReadRomForResume(dir, *scene, *grid);
     if (!earlier.ok()) return ReportError(earlier.error());
     done = std::move(earlier).value();
     std::fprintf(stderr, "jointsynth: resuming %s after %zu finished nodes\n", dir.c_str(), done.size());
-  } else if (std::filesystem::exists(dir / "state.txt") && !force) {
-    return ReportError(Error{(dir / "state.txt").string(), 0, "",
-                             "an earlier map is there; pass --resume to continue it or --force to replace it"});
-  } else if (force) {
-    // The earlier map's outputs that this one writes only at its end: none of them may outlive it.
-    std::error_code ec;
-    std::filesystem::remove_all(dir / "boundary", ec);
-    for (const char* name : {"f.png", "f.svg", "feasible.png", "feasible.svg", "dofs.png", "dofs.svg"})
-      std::filesystem::remove(dir / name, ec);
   }
 
   const ContactModel model(*scene, threads);
@@ -94,6 +144,11 @@ int RomMain(int argc, char** argv) {
   info.threads = threads;
   info.threshold = threshold;
   ProgressBar progress("rom");
+  // The folder as this invocation starts (the resumed nodes), then a row, a journal line and the
+  // constant-size state per node, and the whole folder again at the end: I/O linear in the nodes.
+  info.complete = false;
+  Expected<RomJournal> journal = WriteRomFolder(dir, *scene, *grid, done, nullptr, info);
+  if (!journal.ok()) return ReportError(journal.error());
   std::optional<Error> write_error;
   RomOptions options;
   options.threads = threads;
@@ -110,10 +165,8 @@ int RomMain(int argc, char** argv) {
     }
     detail += n.record.measures.feasible ? "f=" + FormatDouble(n.record.measures.f) : "infeasible";
     progress.Update(nodes.size(), total, detail);
-    info.complete = false;  // the region and the plots are written once, at the end
-    info.total_seconds = seconds();
     if (!write_error) {
-      Expected<bool> ok = WriteRomFolder(dir, *scene, *grid, nodes, nullptr, info);
+      Expected<bool> ok = AppendRomNode(dir, *grid, n, nodes.size() - 1, &*journal);
       if (!ok.ok()) write_error = ok.error();
     }
   };
@@ -135,35 +188,11 @@ int RomMain(int argc, char** argv) {
     info.outputs_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - o0).count();
   }
   info.total_seconds = seconds();
-  if (Expected<bool> ok = WriteRomFolder(dir, *scene, *grid, nodes, region ? &*region : nullptr, info); !ok.ok())
+  if (Expected<RomJournal> ok = WriteRomFolder(dir, *scene, *grid, nodes, region ? &*region : nullptr, info);
+      !ok.ok())
     return ReportError(ok.error());
 
-  if (!quiet) {
-    int feasible = 0;
-    long evaluations = 0;
-    double node_seconds = 0;
-    for (const RomNode& n : nodes) {
-      feasible += n.record.measures.feasible;
-      evaluations += n.record.evaluations;
-      node_seconds += n.record.seconds;
-    }
-    std::printf("rom: %zu of %d nodes (%d feasible), %ld evaluations, %.2f s in nodes, %.2f s in all -> %s\n",
-                nodes.size(), grid->nodes(), feasible, evaluations, node_seconds, info.total_seconds, dir.c_str());
-    if (region && region->any_feasible) {
-      std::printf("region (f >= %g x best f = %g): %d nodes, %zu on the boundary (%d exported);", threshold,
-                  region->best_f, region->inside_count, region->boundary.size(), boundary_written);
-      for (int a = 0; a < 2; ++a) {
-        const RomAxis& ax = grid->axes[a];
-        std::printf(" %s %s..%s %s", std::string(DofName(ax.dof)).c_str(),
-                    FormatDouble(DofToFileUnit(ax.dof, region->min[a])).c_str(),
-                    FormatDouble(DofToFileUnit(ax.dof, region->max[a])).c_str(), std::string(DofUnit(ax.dof)).c_str());
-      }
-      std::printf("\n");
-    } else if (region) {
-      std::printf("region: no feasible node\n");
-    }
-    if (!info.complete) std::printf("incomplete: continue with --resume\n");
-  }
+  if (!quiet) PrintRomSummary(*grid, nodes, region, info, threshold, boundary_written, dir);
   return kExitOk;
 }
 

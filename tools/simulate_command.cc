@@ -39,10 +39,10 @@ std::optional<SearchArgs> ParseSearchArgs(int argc, char** argv, SearchKind kind
   app.add_flag("--resume", resume, "continue an interrupted run in --out from its last finished step");
   app.add_flag("--force", force, "replace an earlier run in --out");
   app.add_option("--threads", threads, "worker threads (results do not depend on it)")
-      ->default_val(threads);
+      ->default_val(threads)->check(Checked(ThreadsRule()));
   app.add_flag("--no-cull", no_cull, "run the plain narrow phase without FCL brick culling");
   app.add_option("--max-steps", max_steps, "stop after this many new steps (resumable); -1: all")
-      ->default_val(-1);
+      ->default_val(-1)->check(Checked(CountRule(kMaxCountOption, true, "steps")));
   app.add_option("--data", data_dir, "what ${JOINTSYNTH_DATA} expands to in the scene's paths");
   app.add_flag("--quiet", quiet, "no summary on stdout");
   app.add_flag("--no-report", no_report, "skip the animation, plots and index.html (sim/run_report.h)");
@@ -50,15 +50,6 @@ std::optional<SearchArgs> ParseSearchArgs(int argc, char** argv, SearchKind kind
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     *exit_code = ExitForParse(app, e);
-    return std::nullopt;
-  }
-  if (auto bad = CheckThreads(threads)) {
-    *exit_code = ReportError(*bad);
-    return std::nullopt;
-  }
-  if (max_steps < -1) {
-    *exit_code = ReportError(Error{"", 0, "--max-steps", "expected an integer >= 0, or -1 for all steps; got " +
-                                                            std::to_string(max_steps)});
     return std::nullopt;
   }
   return a;
@@ -118,15 +109,14 @@ int RunSearch(int argc, char** argv, SearchKind kind) {
   if (!scene.ok()) return ReportError(scene.error());
 
   const std::filesystem::path dir(out_dir);
+  if (Expected<bool> open = OpenOutputFolder(dir, RunFolderRules(), resume, force); !open.ok())
+    return ReportError(open.error());
   std::vector<StepRecord> done;
   if (resume) {
     Expected<std::vector<StepRecord>> earlier = ReadRunForResume(dir, *scene);
     if (!earlier.ok()) return ReportError(earlier.error());
     done = std::move(earlier).value();
     Note("resuming %s after %zu finished steps\n", dir.c_str(), done.size());
-  } else if (std::filesystem::exists(dir / "path.csv") && !force) {
-    return ReportError(Error{(dir / "path.csv").string(), 0, "",
-                             "an earlier run is there; pass --resume to continue it or --force to replace it"});
   }
 
   const ContactModel model(*scene, threads);

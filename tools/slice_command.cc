@@ -52,7 +52,8 @@ int SliceMain(int argc, char** argv) {
   app.add_option("VOLUME", volume_path, "scan volume (NIfTI, NRRD, MetaImage, or a DICOM series folder)")->required();
   app.add_option("--labels", labels_path, "label map to blend over the data");
   app.add_option("--plane", plane_name, "sagittal (fixes i), coronal (fixes j) or axial (fixes k)")->required();
-  app.add_option("--index", index, "slice index along the fixed axis")->required();
+  app.add_option("--index", index, "slice index along the fixed axis")->required()
+      ->check(Checked(CountRule(65535, false, "a voxel index")));
   app.add_option("--out", out_path, "PNG to write")->required();
   app.add_option("--colormap", colormap, "grey, hot, ramp:sr,rr,sg,rg,sb,rb or spline:t,r,g,b;... (default grey)");
   app.add_option("--window", window, "lo,hi intensities mapped to t = 0 and 1 (default: the volume's min,max)");
@@ -61,7 +62,8 @@ int SliceMain(int argc, char** argv) {
                  "ops script whose [[structure]] tables give names, colours and alpha (default: the built-in five)");
   app.add_option("--highlight", highlight, "structure to highlight (label value or name)");
   app.add_option("--zoom", zooms, "u0,v0,u1,v1 magnification region; repeat for a nested stack (each inside the last)");
-  app.add_option("--width", width, "output width in pixels; the height keeps the physical aspect (default 512)");
+  app.add_option("--width", width, "output width in pixels; the height keeps the physical aspect (default 512)")
+      ->check(Checked(NumberRule{1, 8192, true, false, false, "pixels"}));
   app.add_flag("--force", force, "overwrite --out if it exists");
   try {
     app.parse(argc, argv);

@@ -47,7 +47,8 @@ int StudioMain(int argc, char** argv) {
   app.add_option("--out", out_path,
                  "where Save writes the label map (.seg.nrrd or a volume format; default: --labels if given, "
                  "else VOLUME_labels.seg.nrrd)");
-  app.add_option("--port", port, "TCP port on 127.0.0.1 (default 8080; 0 picks a free port)");
+  app.add_option("--port", port, "TCP port on 127.0.0.1 (default 8080; 0 picks a free port)")
+      ->check(Checked(CountRule(65535, false, "a TCP port")));
   app.add_option("--ops-log", ops_log, "ops script to append every operation to (default: OUT.ops.toml)");
   app.add_option("--structures", structures_path, "ops script whose [[structure]] tables name the structures");
   app.add_flag("--force", force, "overwrite an existing ops log");
@@ -55,10 +56,6 @@ int StudioMain(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return ExitForParse(app, e);
-  }
-  if (port < 0 || port > 65535) {
-    Note("--port: expected 0 … 65535\n");
-    return kExitUsage;
   }
   if (out_path.empty()) out_path = labels_path.empty() ? Stem(volume_path) + "_labels.seg.nrrd" : labels_path;
   if (ops_log.empty()) ops_log = out_path + ".ops.toml";

@@ -33,13 +33,12 @@ int ValidateMain(int argc, char** argv) {
   app.add_option("--out", out_dir, "write each case's run folders under this folder");
   app.add_option("--scenes", scenes_dir, "the folder with cube_over_sphere.toml and ellipsoid_in_track.toml")
       ->default_val(scenes_dir);
-  app.add_option("--threads", threads, "worker threads (results do not depend on it)")->default_val(threads);
+  app.add_option("--threads", threads, "worker threads (results do not depend on it)")->default_val(threads)->check(Checked(ThreadsRule()));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return ExitForParse(app, e);
   }
-  if (auto bad = CheckThreads(threads)) return ReportError(*bad);
   if (phantoms) {
     if (out_dir.empty()) {
       Note("--phantoms needs --out DIR for the phantoms and runs\n");

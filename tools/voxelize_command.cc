@@ -41,24 +41,19 @@ int VoxelizeMain(int argc, char** argv) {
   bool force = false;
   app.add_option("MESH", mesh_path, "closed surface mesh (.stl, .obj, .ply, .vtk, .vtp)")->required();
   app.add_option("OUT", out, "output label map (.nii, .nii.gz, .nrrd, .mha)")->required();
-  app.add_option("--voxel-mm", voxel_mm, "voxel edge h in mm (after --scale)")->required();
-  app.add_option("--scale", scale, "multiply the mesh's coordinates by this first (default 1)");
+  app.add_option("--voxel-mm", voxel_mm, "voxel edge h in mm (after --scale)")->required()
+      ->check(Checked(RealRule(0, 1e3, "mm", true)));
+  app.add_option("--scale", scale, "multiply the mesh's coordinates by this first (default 1)")
+      ->check(Checked(RealRule(0, 1e6, "", true)));
   app.add_option("--mesh-frame", mesh_frame, "the frame of the mesh's coordinates: lps (default) or ras")
       ->check(CLI::IsMember({"lps", "ras"}));
-  app.add_option("--threads", threads, "worker threads (default: all cores); the result does not depend on it")->default_val(threads);
+  app.add_option("--threads", threads, "worker threads (default: all cores); the result does not depend on it")->default_val(threads)->check(Checked(ThreadsRule()));
   app.add_flag("--force", force, "overwrite OUT if it exists");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return ExitForParse(app, e);
   }
-  if (!(voxel_mm > 0) || !std::isfinite(voxel_mm)) {
-    return ReportError(Error{"", 0, "--voxel-mm", "expected a finite number > 0, got " + FormatDouble(voxel_mm)});
-  }
-  if (!(scale > 0) || !std::isfinite(scale)) {
-    return ReportError(Error{"", 0, "--scale", "expected a finite number > 0, got " + FormatDouble(scale)});
-  }
-  if (auto bad = CheckThreads(threads)) return ReportError(*bad);
   std::error_code ec;
   if (!force && std::filesystem::exists(out, ec)) {
     return ReportError(Error{out, 0, "", "exists; pass --force to overwrite it"});

@@ -187,19 +187,16 @@ namespace {
 Expected<std::filesystem::path> WritePage(const std::filesystem::path& path, int n, const PlotOptions& options,
                                           const std::function<void(int)>& draw) {
   const char* device = options.format == PlotFormat::kSvg ? "svg" : "pngcairo";
-  const std::filesystem::path temp = TemporarySibling(path);
-  // PLplot exits the process when it cannot open its output file, so make sure it can first.
-  if (std::FILE* probe = std::fopen(temp.c_str(), "wb")) {
-    std::fclose(probe);
-  } else {
-    return Error{path.string(), 0, "", "cannot open for writing (does the folder exist?)"};
-  }
+  // PLplot's drivers neither report a failed write (a full disk leaves an SVG cut mid-element, a
+  // 0-byte PNG) nor survive an unopenable file (they exit the process): they draw into a file in
+  // memory, and WriteFileAtomic then puts it beside `path` with every write checked and renames it.
+  Expected<MemoryFile> memory = MemoryFile::Create(path);
+  if (!memory.ok()) return memory.error();
 
   std::string abort_message;
   {
     std::lock_guard lock(PlplotMutex());
     if (!DeviceAvailable(device)) {
-      DiscardTemporary(temp);
       return Error{path.string(), 0, "", std::string("PLplot has no '") + device +
                                              "' driver (install libplplot-dev and plplot-driver-cairo)"};
     }
@@ -209,7 +206,7 @@ Expected<std::filesystem::path> WritePage(const std::filesystem::path& path, int
     plgstrm(&previous);
     plmkstrm(&stream);
     plsdev(device);
-    plsfnam(temp.c_str());
+    plsfnam(memory->path().c_str());
     plspage(0, 0, options.width_px, options.height_px, 0, 0);
     plscolbg(255, 255, 255);
     plscmap0n(3 + kPaletteSize);
@@ -228,12 +225,12 @@ Expected<std::filesystem::path> WritePage(const std::filesystem::path& path, int
     plsabort(nullptr);
     g_abort_message = nullptr;
   }
-  if (!abort_message.empty()) {
-    DiscardTemporary(temp);
-    return Error{path.string(), 0, "", "PLplot: " + abort_message};
-  }
-  Expected<bool> committed = CommitTemporary(temp, path);
-  if (!committed) return committed.error();
+  if (!abort_message.empty()) return Error{path.string(), 0, "", "PLplot: " + abort_message};
+  Expected<std::string> bytes = memory->Contents();
+  if (!bytes.ok()) return bytes.error();
+  if (bytes->empty()) return Error{path.string(), 0, "", "PLplot wrote nothing"};
+  Expected<bool> written = WriteFileAtomic(path, *bytes);
+  if (!written.ok()) return written.error();
   return path;
 }
 

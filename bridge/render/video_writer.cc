@@ -160,6 +160,7 @@ struct VideoWriter::Impl {
   int frames = 0;
   bool finished = false;
   int64_t png_bytes = 0;
+  bool png_folder_created = false;  // the PNG sequence's folder was made by Open
   std::unique_ptr<TempFile> temp;  // MP4 and GIF
 
   // MP4
@@ -197,6 +198,14 @@ struct VideoWriter::Impl {
     }
     gif = nullptr;
     temp.reset();  // removes the file unless it was committed
+    // A PNG sequence that did not finish (a failed write, the writer destroyed early): its frames
+    // are removed, and its folder if Open made it, so no partial sequence is left.
+    if (options.format == VideoFormat::kPngSequence && !finished) {
+      std::error_code ec;
+      for (int k = 0; k < frames; ++k) std::filesystem::remove(PngFramePath(k), ec);
+      if (png_folder_created) std::filesystem::remove(path, ec);  // only if empty
+      frames = 0;
+    }
   }
 
   Expected<bool> DrainPackets() {
@@ -367,6 +376,7 @@ Expected<std::unique_ptr<VideoWriter>> VideoWriter::Open(const std::filesystem::
   impl->options = options;
   if (options.format == VideoFormat::kPngSequence) {
     std::error_code ec;
+    impl->png_folder_created = !std::filesystem::exists(path, ec);
     std::filesystem::create_directories(path, ec);
     if (ec || !std::filesystem::is_directory(path))
       return FileError(path, "cannot create the frame folder" + (ec ? ": " + ec.message() : std::string()));
@@ -395,7 +405,10 @@ Expected<int> VideoWriter::AddFrame(const RgbaImage& frame) {
     case VideoFormat::kPngSequence: {
       const std::filesystem::path file = im.PngFramePath(im.frames);
       Expected<std::filesystem::path> written = WritePng(file, frame);
-      if (!written) return written.error();
+      if (!written) {
+        im.Discard();
+        return written.error();
+      }
       std::error_code ec;
       im.png_bytes += static_cast<int64_t>(std::filesystem::file_size(file, ec));
       break;

@@ -108,9 +108,46 @@ std::optional<double> FixedAxisAngle(const Eigen::Vector3d& d_W, const Eigen::Ve
   return std::nullopt;
 }
 
-FrameErrors PredictionErrors(const FramePrediction& predicted, const PoseVector& measured) {
+InvivoWorstCase WorstCaseFor(const Scene& scene) {
+  const VoxelGrid& g = scene.moving.grid();
+  InvivoWorstCase w;
+  w.translation_mm = (g.dims().cast<double>() * g.voxel_mm()).norm();
+  return w;
+}
+
+MeasuredOffset MeanOffsetFromScan(const Scene& scene, const std::vector<MeasuredFrame>& measured) {
+  MeasuredOffset o;
+  if (measured.empty()) return o;
+  for (const MeasuredFrame& f : measured) {
+    o.mean_distance_mm += (f.motion_W * scene.origin_W_mm - scene.origin_W_mm).norm();
+    o.mean_angle_deg += Eigen::AngleAxisd(f.motion_W.linear()).angle() * 180.0 / M_PI;
+  }
+  o.mean_distance_mm /= measured.size();
+  o.mean_angle_deg /= measured.size();
+  return o;
+}
+
+std::optional<Error> CheckSubjectMatch(const Scene& scene, const std::vector<MeasuredFrame>& measured,
+                                       const std::filesystem::path& moving_file) {
+  const MeasuredOffset o = MeanOffsetFromScan(scene, measured);
+  if (o.mean_distance_mm <= kFarMeanDistanceMm && o.mean_angle_deg <= kFarMeanAngleDeg) return std::nullopt;
+  std::ostringstream msg;
+  msg << "the measured " << scene.moving.name() << " lies on average " << Fixed(o.mean_distance_mm, 1) << " mm and "
+      << Fixed(o.mean_angle_deg, 1) << " deg from its scanned pose in " << scene.spec.file.string()
+      << " (more than " << kFarMeanDistanceMm << " mm or " << kFarMeanAngleDeg
+      << " deg): kinematics of another subject or scan? Pass --allow-far to compare anyway";
+  return Error{moving_file.string(), 0, "", msg.str()};
+}
+
+FrameErrors PredictionErrors(const FramePrediction& predicted, const PoseVector& measured,
+                             const InvivoWorstCase& worst) {
   FrameErrors e;
-  if (!predicted.available) return e;
+  if (!predicted.available) {
+    e.rotation_deg = worst.rotation_deg;
+    e.translation_mm = worst.translation_mm;
+    for (int i = 0; i < 6; ++i) e.dof[i] = IsAngular(static_cast<Dof>(i)) ? worst.rotation_deg : worst.translation_mm;
+    return e;
+  }
   e.available = true;
   const Eigen::Matrix3d R_P = PoseRotation(predicted.pose[3], predicted.pose[4], predicted.pose[5]);
   const Eigen::Matrix3d R_Q = PoseRotation(measured[3], measured[4], measured[5]);
@@ -131,29 +168,25 @@ PredictionSummary Summarise(const std::string& name, const std::vector<InvivoFra
   s.frames = static_cast<int>(frames.size());
   double rot2 = 0, tr2 = 0;
   std::array<double, 6> dof2{};
-  int available = 0;
   for (const InvivoFrame& frame : frames) {
-    const FrameErrors& e = frame.*which;
+    const FrameErrors& e = frame.*which;  // a frame without a prediction holds the worst case
     rot2 += e.rotation_deg * e.rotation_deg;
     s.rotation_max_deg = std::max(s.rotation_max_deg, e.rotation_deg);
-    if (!e.available) {
-      ++s.frames_without_prediction;
-      continue;
-    }
-    ++available;
+    if (!e.available) ++s.frames_without_prediction;
     tr2 += e.translation_mm * e.translation_mm;
     for (int i = 0; i < 6; ++i) dof2[i] += e.dof[i] * e.dof[i];
   }
-  if (!frames.empty()) s.rotation_rmse_deg = std::sqrt(rot2 / frames.size());
-  if (available > 0) {
-    s.translation_rmse_mm = std::sqrt(tr2 / available);
-    for (int i = 0; i < 6; ++i) s.dof_rmse[i] = std::sqrt(dof2[i] / available);
+  if (!frames.empty()) {
+    s.rotation_rmse_deg = std::sqrt(rot2 / frames.size());
+    s.translation_rmse_mm = std::sqrt(tr2 / frames.size());
+    for (int i = 0; i < 6; ++i) s.dof_rmse[i] = std::sqrt(dof2[i] / frames.size());
   }
   return s;
 }
 
 void ComputeBaselines(const Scene& scene, std::vector<InvivoFrame>& frames, PredictionSummary& no_coupling,
-                      PredictionSummary& fixed_axis, Eigen::Vector3d& fixed_axis_W) {
+                      PredictionSummary& fixed_axis, Eigen::Vector3d& fixed_axis_W,
+                      const InvivoWorstCase& worst) {
   const Dof step = scene.spec.motion.step;
   const int si = static_cast<int>(step);
   fixed_axis_W = ManterAxis_W(scene.spec.anatomy);
@@ -175,7 +208,7 @@ void ComputeBaselines(const Scene& scene, std::vector<InvivoFrame>& frames, Pred
   for (InvivoFrame& frame : frames) {
     frame.no_coupling = FramePrediction{true, PoseVector::Zero()};
     frame.no_coupling.pose[si] = frame.step_value;
-    frame.no_coupling_error = PredictionErrors(frame.no_coupling, frame.measured);
+    frame.no_coupling_error = PredictionErrors(frame.no_coupling, frame.measured, worst);
     frame.fixed_axis = FramePrediction{};
     frame.fixed_axis_theta_rad.reset();
     if (refusal.empty()) {
@@ -189,7 +222,7 @@ void ComputeBaselines(const Scene& scene, std::vector<InvivoFrame>& frames, Pred
         frame.fixed_axis.pose = WorldMotionToPose(motion, scene.origin_W_mm, scene.R_WN);
       }
     }
-    frame.fixed_axis_error = PredictionErrors(frame.fixed_axis, frame.measured);
+    frame.fixed_axis_error = PredictionErrors(frame.fixed_axis, frame.measured, worst);
   }
   no_coupling = Summarise("no_coupling", frames, &InvivoFrame::no_coupling_error);
   fixed_axis = Summarise("fixed_axis", frames, &InvivoFrame::fixed_axis_error);
@@ -199,7 +232,8 @@ void ComputeBaselines(const Scene& scene, std::vector<InvivoFrame>& frames, Pred
   }
 }
 
-PredictionSummary MeasuredFunctionBound(std::vector<InvivoFrame>& frames, Dof step, double by) {
+PredictionSummary MeasuredFunctionBound(std::vector<InvivoFrame>& frames, Dof step, double by,
+                                        const InvivoWorstCase& worst) {
   const int si = static_cast<int>(step);
   const double half = 0.5 * std::abs(by);
   for (InvivoFrame& frame : frames) {
@@ -212,7 +246,7 @@ PredictionSummary MeasuredFunctionBound(std::vector<InvivoFrame>& frames, Dof st
       }
     frame.measured_function = FramePrediction{true, sum / n};  // n >= 1: the frame itself
     frame.measured_function.pose[si] = frame.step_value;
-    frame.measured_function_error = PredictionErrors(frame.measured_function, frame.measured);
+    frame.measured_function_error = PredictionErrors(frame.measured_function, frame.measured, worst);
   }
   return Summarise("measured_function", frames, &InvivoFrame::measured_function_error);
 }
@@ -259,6 +293,8 @@ InvivoResult RunInvivo(Scene& scene, const std::vector<MeasuredFrame>& measured,
   result.measured_lo = *std::min_element(stepped.begin(), stepped.end());
   result.measured_hi = *std::max_element(stepped.begin(), stepped.end());
   result.path_motion = InvivoPathMotion(scene.spec.motion, stepped);
+  result.worst = WorstCaseFor(scene);
+  result.offset = MeanOffsetFromScan(scene, measured);
   scene.spec.motion = result.path_motion;
 
   const ContactModel model(scene, options.threads);
@@ -291,12 +327,13 @@ InvivoResult RunInvivo(Scene& scene, const std::vector<MeasuredFrame>& measured,
       const double fb = need_b ? b.measures.f : a.measures.f;
       frame.synthesised_f = (1.0 - t) * fa + t * fb;
     }
-    frame.model_error = PredictionErrors(frame.model, frame.measured);
+    frame.model_error = PredictionErrors(frame.model, frame.measured, result.worst);
   }
   result.model = Summarise("model", result.frames, &InvivoFrame::model_error);
-  ComputeBaselines(scene, result.frames, result.no_coupling, result.fixed_axis, result.fixed_axis_W);
+  ComputeBaselines(scene, result.frames, result.no_coupling, result.fixed_axis, result.fixed_axis_W, result.worst);
   result.verdict = JudgeVerdict(result.model, result.no_coupling, result.fixed_axis);
-  result.measured_function = MeasuredFunctionBound(result.frames, scene.spec.motion.step, result.path_motion.by);
+  result.measured_function = MeasuredFunctionBound(result.frames, scene.spec.motion.step, result.path_motion.by,
+                                                   result.worst);
   if (result.measured_function.rotation_rmse_deg >
       result.no_coupling.rotation_rmse_deg - result.verdict.margin_no_coupling_deg)
     result.verdict.text += "; the no-coupling target lies below the measured-function bound (" +
@@ -374,6 +411,13 @@ std::string InvivoJson(const Scene& scene, const InvivoResult& result, const Inv
   j["stepped_dof"] = std::string(DofName(step));
   j["unit"] = std::string(DofUnit(step));
   j["measured_range"] = {DofToFileUnit(step, result.measured_lo), DofToFileUnit(step, result.measured_hi)};
+  j["worst_case"] = {{"rule", "a frame without a prediction scores this in every figure"},
+                     {"rotation_deg", result.worst.rotation_deg},
+                     {"translation_mm", result.worst.translation_mm}};
+  j["offset_from_scan"] = {{"mean_distance_mm", result.offset.mean_distance_mm},
+                           {"mean_angle_deg", result.offset.mean_angle_deg},
+                           {"limit_mm", kFarMeanDistanceMm},
+                           {"limit_deg", kFarMeanAngleDeg}};
   int feasible = 0, evaluations = 0;
   for (const StepRecord& s : result.steps) {
     feasible += s.measures.feasible;
@@ -477,6 +521,9 @@ std::string InvivoMarkdown(const Scene& scene, const InvivoResult& result, const
     for (int i = 0; i < 6; ++i) md << " | " << Fixed(s->dof_rmse[i], 2);
     md << " |\n";
   }
+  md << "\nA frame without a prediction scores the worst case in every column: "
+     << Fixed(result.worst.rotation_deg, 0) << " deg, and " << Fixed(result.worst.translation_mm, 1)
+     << " mm (the moving body's extent) per translation.\n";
   md << "\nThe measured-function bound (the binned mean of the measured poses themselves, ±by/2 of each "
         "frame's stepped value: a floor for any prediction that is a function of the stepped value): rotation "
         "RMSE "
@@ -486,12 +533,12 @@ std::string InvivoMarkdown(const Scene& scene, const InvivoResult& result, const
   return md.str();
 }
 
+OutputFolderRules InvivoFolderRules() { return OutputFolderRules{"invivo.json", "result", false, {"dofs.svg", "f.svg", "run"}}; }
+
 Expected<std::vector<std::filesystem::path>> WriteInvivoFolder(const std::filesystem::path& dir, const Scene& scene,
                                                                const InvivoResult& result,
                                                                const InvivoRunInfo& info) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) return Error{dir.string(), 0, "", "cannot create the folder: " + ec.message()};
+  if (Expected<bool> made = MakeOutputFolder(dir); !made.ok()) return made.error();
   std::vector<std::filesystem::path> written;
   const std::pair<const char*, std::string> texts[] = {
       {"invivo.json", InvivoJson(scene, result, info)},

@@ -10,7 +10,7 @@
 // Three predictions per measured frame, each at the frame's measured stepped value s:
 //  - model: linear interpolation of the pose (all six parameters) between the two path steps that
 //    bracket s (s on a step: that step). If either bracketing step is infeasible the frame has no
-//    prediction: it is counted, reported and scored as a 90° rotation error, never dropped.
+//    prediction: it is counted, reported and scored as the worst case (below), never dropped.
 //  - no_coupling (baseline a): the stepped DOF at s, every other DOF (y included) at its scanned value 0.
 //  - fixed_axis (baseline b): Manter's average subtalar axis (docs/method.md#axis-of-rotation),
 //        d = sin 42°·S + cos 42°·(cos 16°·A + sin 16°·M),
@@ -24,12 +24,20 @@
 //    |d · stepped axis| < 0.2 (the stepped rotation's axis in world; θ ill-posed).
 //
 // The errors of a prediction P against the measured pose Q (both in the scene's pose parameters):
-//  - rotation: the angle of R_Pᵀ·R_Q (deg); 90° for a frame without a prediction;
+//  - rotation: the angle of R_Pᵀ·R_Q (deg);
 //  - translation: |t_P − t_Q|, the distance between the predicted and measured positions of the
-//    moving body's origin (mm); frames without a prediction are left out (and counted);
+//    moving body's origin (mm);
 //  - per DOF: P − Q in mm or degrees (angles wrapped to (−180°, 180°]).
-// Summaries: rotation RMSE and maximum over all frames, translation RMSE and per-DOF RMSE over the
-// frames with a prediction.
+// A frame without a prediction is scored as the worst case in every figure (InvivoWorstCase): 180°
+// of rotation (the largest angle between two rotations), the moving body's extent of translation (the
+// diagonal of its voxel grid: farther than any part of it can be from itself), and 180° or that
+// extent per DOF. So no prediction never scores better than a poor one.
+// Summaries: rotation RMSE and maximum, translation RMSE and per-DOF RMSE, each over all frames.
+//
+// Subject mismatch (CheckSubjectMatch): kinematics of another subject (or another scan) put the
+// measured moving body far from its scanned pose in every frame. When the measured motions move the
+// moving body's origin by more than kFarMeanDistanceMm on average, or rotate it by more than
+// kFarMeanAngleDeg on average, the comparison is refused unless allowed (`invivo --allow-far`).
 //
 // f: at every measured pose the V0-solved measures (y solved from the measured y, docs/method.md#volume-constraint) give
 // measured_f, beside the synthesised f interpolated like the model's pose.
@@ -49,6 +57,7 @@
 #include <Eigen/Geometry>
 
 #include "sim/invivo/kinematics.h"
+#include "sim/run/output_folder.h"
 #include "sim/search/path_search.h"
 #include "voxel/base/error.h"
 
@@ -59,8 +68,31 @@ inline constexpr double kManterInclinationDeg = 42.0;
 inline constexpr double kManterDeviationDeg = 16.0;
 /// |d · stepped axis| below which baseline (b) is refused.
 inline constexpr double kFixedAxisMinAlignment = 0.2;
-/// The rotation error charged to a frame without a prediction.
-inline constexpr double kNoPredictionRotationDeg = 90.0;
+/// The rotation error charged to a frame without a prediction: the worst case.
+inline constexpr double kNoPredictionRotationDeg = 180.0;
+/// The subject-mismatch thresholds (header): the mean distance of the measured moving body's origin
+/// from its scanned position, and the mean angle of the measured motions.
+inline constexpr double kFarMeanDistanceMm = 20.0;
+inline constexpr double kFarMeanAngleDeg = 30.0;
+
+/// The worst case charged to a frame without a prediction (header).
+struct InvivoWorstCase {
+  double rotation_deg = kNoPredictionRotationDeg;
+  double translation_mm = 0;  // the moving body's extent
+};
+/// The worst case for a scene: translation_mm is the diagonal of the moving body's voxel grid.
+InvivoWorstCase WorstCaseFor(const Scene& scene);
+
+/// How far the measured frames are from the scanned pose, on average.
+struct MeasuredOffset {
+  double mean_distance_mm = 0;  // of the moving body's origin from its scanned position
+  double mean_angle_deg = 0;    // of the measured motions' rotations
+};
+MeasuredOffset MeanOffsetFromScan(const Scene& scene, const std::vector<MeasuredFrame>& measured);
+/// nullopt when the offset is within the thresholds (header); else the refusal, naming `moving_file`
+/// and saying how to go on (--allow-far).
+std::optional<Error> CheckSubjectMatch(const Scene& scene, const std::vector<MeasuredFrame>& measured,
+                                       const std::filesystem::path& moving_file);
 
 /// d (unit, world) from the scene's anatomy (header).
 Eigen::Vector3d ManterAxis_W(const AnatomicalFrame& anatomy);
@@ -83,7 +115,7 @@ struct FramePrediction {
 struct FrameErrors {
   bool available = false;
   double rotation_deg = kNoPredictionRotationDeg;
-  double translation_mm = 0;          // meaningful when available
+  double translation_mm = 0;          // the worst case's when not available
   std::array<double, 6> dof{};        // predicted − measured, file units (mm, deg)
 };
 
@@ -121,6 +153,8 @@ struct InvivoVerdict {
 
 struct InvivoResult {
   MotionSpec path_motion;               // the stepped range actually run
+  InvivoWorstCase worst;                // charged to frames without a prediction
+  MeasuredOffset offset;                // of the measured frames from the scanned pose
   std::vector<StepRecord> steps;        // the synthesised path (sim/search/path_search.h)
   std::vector<InvivoFrame> frames;
   Eigen::Vector3d fixed_axis_W = Eigen::Vector3d::Zero();
@@ -141,13 +175,15 @@ struct InvivoOptions {
 std::optional<double> FixedAxisAngle(const Eigen::Vector3d& d_W, const Eigen::Vector3d& origin_W_mm,
                                      const Eigen::Matrix3d& R_WN, Dof step, double s);
 
-/// The errors of `predicted` against `measured` (header). `available` false: 90°, nothing else.
-FrameErrors PredictionErrors(const FramePrediction& predicted, const PoseVector& measured);
+/// The errors of `predicted` against `measured` (header). `available` false: `worst` in every figure.
+FrameErrors PredictionErrors(const FramePrediction& predicted, const PoseVector& measured,
+                             const InvivoWorstCase& worst);
 
 /// The baselines of every frame (no path needed): fills no_coupling, fixed_axis, their errors and θ,
 /// and the two summaries. `scene` gives the origin, motion frame, anatomy and stepped DOF.
 void ComputeBaselines(const Scene& scene, std::vector<InvivoFrame>& frames, PredictionSummary& no_coupling,
-                      PredictionSummary& fixed_axis, Eigen::Vector3d& fixed_axis_W);
+                      PredictionSummary& fixed_axis, Eigen::Vector3d& fixed_axis_W,
+                      const InvivoWorstCase& worst);
 
 /// Summary of one prediction over the frames (`which` selects its errors).
 PredictionSummary Summarise(const std::string& name, const std::vector<InvivoFrame>& frames,
@@ -160,7 +196,8 @@ PredictionSummary Summarise(const std::string& name, const std::vector<InvivoFra
 /// differs between gait phases at the same stepped value, are not functions of the stepped value).
 /// When the verdict's target lies below it, no model of this kind can reach the target.
 /// Fills frames[i].measured_function(_error); returns the summary "measured_function".
-PredictionSummary MeasuredFunctionBound(std::vector<InvivoFrame>& frames, Dof step, double by);
+PredictionSummary MeasuredFunctionBound(std::vector<InvivoFrame>& frames, Dof step, double by,
+                                        const InvivoWorstCase& worst);
 
 /// The verdict for three summaries (header).
 InvivoVerdict JudgeVerdict(const PredictionSummary& model, const PredictionSummary& no_coupling,
@@ -182,6 +219,10 @@ struct InvivoRunInfo {
 std::string InvivoJson(const Scene& scene, const InvivoResult& result, const InvivoRunInfo& info);
 std::string InvivoCsv(const Scene& scene, const InvivoResult& result);
 std::string InvivoMarkdown(const Scene& scene, const InvivoResult& result, const InvivoRunInfo& info);
+
+/// The lifecycle rules of an invivo folder (sim/run/output_folder.h): marker invivo.json, not
+/// resumable; --force removes the earlier plots and run/.
+OutputFolderRules InvivoFolderRules();
 
 /// Writes into `dir` (created if needed), each file atomically: invivo.json ("model", "no_coupling",
 /// "fixed_axis" objects with rotation_rmse_deg, rotation_max_deg, translation_rmse_mm, ...),

@@ -73,10 +73,12 @@ Expected<PoseSeries> ParsePoseSeries(const std::string& text, const std::filesys
   };
   PoseSeries series;
   series.file = file;
-  std::istringstream in(text);
+  // A UTF-8 byte order mark (spreadsheets write one) is an encoding mark, not part of the first field.
+  std::istringstream in(text.rfind("\xEF\xBB\xBF", 0) == 0 ? text.substr(3) : text);
   std::string line;
   int line_no = 0;
   bool first = true;
+  long long previous_frame = 0;
   const std::string header = CsvHeader();
   while (std::getline(in, line)) {
     ++line_no;
@@ -95,6 +97,12 @@ Expected<PoseSeries> ParsePoseSeries(const std::string& text, const std::filesys
         series.format = KinematicsFormat::kCsv;
         continue;
       }
+      double number = 0;
+      const std::string first_field = SplitCommas(line)[0];
+      if (!ParseFinite(first_field, number))
+        return error(line_no, "columns",
+                     "expected the CSV header " + header + ", or a JMA line of 16 numbers; got '" +
+                         first_field.substr(0, 40) + (first_field.size() > 40 ? "…" : "") + "' first");
       series.format = KinematicsFormat::kJma;
     }
     const std::vector<std::string> fields = SplitCommas(line);
@@ -108,8 +116,18 @@ Expected<PoseSeries> ParsePoseSeries(const std::string& text, const std::filesys
     const size_t offset = csv ? 1 : 0;
     std::string label = std::to_string(series.X_LF.size() + 1);
     if (csv) {
-      if (fields[0].empty()) return error(line_no, "frame", "empty frame label");
-      label = fields[0];
+      // The frame numbers: whole numbers >= 0, each greater than the one before (so unique), which
+      // MeasuredMotions pairs across the two files.
+      long long frame = -1;
+      const std::string& f = fields[0];
+      const auto [ptr, ec] = std::from_chars(f.data(), f.data() + f.size(), frame);
+      if (f.empty() || ec != std::errc() || ptr != f.data() + f.size() || frame < 0)
+        return error(line_no, "frame", "expected a whole frame number >= 0, got '" + f.substr(0, 40) + "'");
+      if (!series.X_LF.empty() && frame <= previous_frame)
+        return error(line_no, "frame", "frame " + f + " after frame " + std::to_string(previous_frame) +
+                                           "; expected increasing frame numbers, each once");
+      previous_frame = frame;
+      label = f;
     }
     Eigen::Matrix4d m;
     for (int k = 0; k < 16; ++k) {
@@ -118,6 +136,13 @@ Expected<PoseSeries> ParsePoseSeries(const std::string& text, const std::filesys
         return error(line_no, MatrixField(k), "expected a finite number, got '" + fields[offset + k] + "'");
       m(k / 4, k % 4) = v;
     }
+    for (int r = 0; r < 3; ++r)
+      if (std::abs(m(r, 3)) > kMaxLabTranslationMm) {
+        std::ostringstream msg;
+        msg << "a translation of " << m(r, 3) << " mm is more than " << kMaxLabTranslationMm
+            << " mm (100 m) from the lab's origin; expected millimetres";
+        return error(line_no, MatrixField(4 * r + 3), msg.str());
+      }
     if ((m.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff() > 1e-9)
       return error(line_no, "m30", "the last row must be 0,0,0,1 (a rigid transform)");
     const Eigen::Matrix3d r = m.topLeftCorner<3, 3>();
@@ -181,6 +206,22 @@ Expected<std::vector<MeasuredFrame>> MeasuredMotions(const Scene& scene, const P
   std::vector<MeasuredFrame> frames;
   frames.reserve(moving.X_LF.size());
   for (size_t k = 0; k < moving.X_LF.size(); ++k) {
+    const bool labelled = k < fixed.frame_labels.size() && k < moving.frame_labels.size();
+    if (labelled && fixed.frame_labels[k] != moving.frame_labels[k])
+      return Error{moving.file.string(), k < moving.lines.size() ? moving.lines[k] : 0, "frame",
+                   "frame " + moving.frame_labels[k] + " here, but frame " + fixed.frame_labels[k] +
+                       (k < fixed.lines.size() ? " on line " + std::to_string(fixed.lines[k]) : std::string()) +
+                       " of the fixed body's " + fixed.file.string() + "; expected the same frames in both files"};
+    const Eigen::Vector3d t_C =
+        (fixed.X_LF[k].inverse(Eigen::Isometry) * moving.X_LF[k]).translation();  // talus in calcaneus, mm
+    if (!(t_C.norm() <= kMaxRelativeTranslationMm)) {
+      std::ostringstream msg;
+      msg << "frame " << (k < moving.frame_labels.size() ? moving.frame_labels[k] : std::to_string(k + 1))
+          << ": the moving bone is " << t_C.norm()
+          << " mm from the fixed bone (in its file coordinates); expected at most " << kMaxRelativeTranslationMm
+          << " mm (1 m) for two bones of one joint (metres instead of millimetres?)";
+      return Error{moving.file.string(), k < moving.lines.size() ? moving.lines[k] : 0, "m03", msg.str()};
+    }
     const Eigen::Matrix4d product =
         M_C * fixed.X_LF[k].inverse(Eigen::Isometry).matrix() * moving.X_LF[k].matrix() * M_T_inv;
     const Eigen::Matrix3d r = product.topLeftCorner<3, 3>();

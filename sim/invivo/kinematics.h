@@ -9,7 +9,15 @@
 //      R11,R12,R13,tx,R21,R22,R23,ty,R31,R32,R33,tz,0,0,0,1
 //  - CSV with the header `frame,m00,m01,...,m33` (the same 4×4, row-major, after a frame label, like
 //    the rows of a run folder's transforms.csv whose first column is `step`).
-// Blank lines are skipped (a trailing newline is fine), `\r\n` line ends are accepted.
+// Blank lines are skipped (a trailing newline is fine), `\r\n` line ends are accepted, and so is a
+// UTF-8 byte order mark at the start. A CSV's `frame` column holds whole numbers >= 0, increasing
+// (each frame once); MeasuredMotions pairs the two files frame by frame and refuses files whose frame
+// numbers differ (JMA's frames are numbered 1, 2, ... by line). A first line that is neither the CSV
+// header nor 16 numbers is refused as such (field `columns`).
+//
+// Magnitudes: a translation over kMaxLabTranslationMm (100 m) in a file, or a moving bone more than
+// kMaxRelativeTranslationMm (1 m) from the fixed one in some frame, is refused (metres, or a broken
+// export, not a joint).
 //
 // Every matrix is checked: finite numbers, last row 0,0,0,1 (to 1e-9), and a rotation block R with
 // |RᵀR − I| ≤ 1e-2 (the largest entry) and det R > 0. JMA's own matrices are off by up to 6e-3, so
@@ -45,6 +53,10 @@ namespace jointsynth {
 
 /// The largest input file a kinematics reader accepts (64 MiB).
 inline constexpr std::uintmax_t kMaxKinematicsFileBytes = 64ull << 20;
+/// The largest translation of a bone in the lab (mm, per coordinate): 100 m.
+inline constexpr double kMaxLabTranslationMm = 1e5;
+/// The largest distance of the moving bone from the fixed one (X_LC⁻¹·X_LT's translation, mm): 1 m.
+inline constexpr double kMaxRelativeTranslationMm = 1000;
 /// |RᵀR − I| (largest entry) above which a rotation is rejected rather than projected.
 inline constexpr double kKinematicsOrthonormalTol = 1e-2;
 

@@ -1,5 +1,6 @@
 #include "sim/rom/rom_files.h"
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -14,6 +15,7 @@
 #include "sim/run/vtk_export.h"
 #include "sim/scene/scene_file.h"
 #include "voxel/support/atomic_file.h"
+#include "voxel/support/input_file.h"
 
 namespace jointsynth {
 namespace {
@@ -30,42 +32,89 @@ double FileValue(const RomAxis& a, int k) { return DofToFileUnit(a.dof, a.values
 
 }  // namespace
 
-std::string RomCsv(const Scene& scene, const RomGrid& grid, const std::vector<RomNode>& nodes,
-                   const RomRegion* region) {
-  (void)scene;
+namespace {
+
+std::string RomCsvHeader(const RomGrid& grid) {
   std::string out = "i,j,";
   out.append(AxisColumn(grid.axes[0])).append(",").append(AxisColumn(grid.axes[1]));
   out.append(",x_mm,y_mm,z_mm,roll_deg,pitch_deg,yaw_deg,volume_mm3,D_mm,area_mm2,f,feasible,inside,"
              "iterations,evaluations,stop_reason,decision,seconds,sweep\n");
+  return out;
+}
+
+// One node's row; `inside` is "1", "0" or "" (the region is not known yet).
+std::string RomCsvRow(const RomGrid& grid, const RomNode& n, size_t sweep, std::string_view inside) {
+  const PoseMeasures& m = n.record.measures;
+  std::string out;
+  // Appended piece by piece (GCC 12 warns falsely (-Wrestrict) on "," + std::string temporaries).
+  const auto field = [&out](std::string_view text) { out.append(",").append(text); };
+  out.append(std::to_string(n.i)).append(",").append(std::to_string(n.j));
+  field(FormatDouble(FileValue(grid.axes[0], n.i)));
+  field(FormatDouble(FileValue(grid.axes[1], n.j)));
+  if (m.feasible) {
+    for (int d = 0; d < kNumDofs; ++d) field(FormatDouble(DofToFileUnit(Dof(d), m.pose[d])));
+    for (double v : {m.volume_mm3, m.D_mm, m.area_mm2, m.f}) field(FormatDouble(v));
+  } else {
+    out.append(",,,,,,,,,,");
+  }
+  field(m.feasible ? "1" : "0");
+  field(inside);
+  char seconds[32];
+  std::snprintf(seconds, sizeof seconds, "%.4f", n.record.seconds);
+  field(std::to_string(n.record.iterations));
+  field(std::to_string(n.record.evaluations));
+  field(StepStopName(n.record.stop_reason));
+  field(StepDecisionName(n.record.decision));
+  field(seconds);
+  field(std::to_string(sweep));
+  out.append("\n");
+  return out;
+}
+
+constexpr std::string_view kRomStateHeader = "# jointsynth rom state v2";
+constexpr std::string_view kRomJournalHeader = "# jointsynth rom nodes v1";
+constexpr const char* kJournalFile = "state_nodes.txt";
+
+uint64_t HashOn(uint64_t h, std::string_view bytes) {
+  for (const char c : bytes) h = (h ^ static_cast<unsigned char>(c)) * 0x100000001b3ull;
+  return h;
+}
+
+std::string Hex16(uint64_t v) {
+  char buffer[24];
+  std::snprintf(buffer, sizeof buffer, "%016llx", static_cast<unsigned long long>(v));
+  return buffer;
+}
+
+// The records (sweep order) into nodes of the plan, checked against the grid.
+Expected<std::vector<RomNode>> PlanNodes(const std::vector<StepRecord>& records, const RomGrid& grid,
+                                         const PoseVector& initial, const std::filesystem::path& file,
+                                         int first_line) {
+  const std::vector<RomPlanEntry> plan = PlanSweep(grid, initial);
+  if (records.size() > plan.size()) return Error{file.string(), 0, "", "more nodes than the grid has"};
+  std::vector<RomNode> nodes;
+  nodes.reserve(records.size());
+  for (size_t k = 0; k < records.size(); ++k) {
+    RomNode n{plan[k].i, plan[k].j, records[k]};
+    if (n.record.step_value != grid.axes[1].values[n.j])
+      return Error{file.string(), static_cast<int>(k) + first_line, "", "node values do not match the grid's sweep"};
+    nodes.push_back(std::move(n));
+  }
+  return nodes;
+}
+
+}  // namespace
+
+std::string RomCsv(const Scene& scene, const RomGrid& grid, const std::vector<RomNode>& nodes,
+                   const RomRegion* region) {
+  (void)scene;
+  std::string out = RomCsvHeader(grid);
   const std::vector<const RomNode*> by = NodesByGridIndex(grid, nodes);
   std::vector<int> sweep(by.size(), -1);
   for (size_t k = 0; k < nodes.size(); ++k) sweep[grid.Index(nodes[k].i, nodes[k].j)] = static_cast<int>(k);
   for (int g = 0; g < grid.nodes(); ++g) {
-    const RomNode* n = by[g];
-    if (!n) continue;
-    const PoseMeasures& m = n->record.measures;
-    // Appended piece by piece (GCC 12 warns falsely (-Wrestrict) on "," + std::string temporaries).
-    const auto field = [&out](const std::string& text) { out.append(",").append(text); };
-    out.append(std::to_string(n->i)).append(",").append(std::to_string(n->j));
-    field(FormatDouble(FileValue(grid.axes[0], n->i)));
-    field(FormatDouble(FileValue(grid.axes[1], n->j)));
-    if (m.feasible) {
-      for (int d = 0; d < kNumDofs; ++d) field(FormatDouble(DofToFileUnit(Dof(d), m.pose[d])));
-      for (double v : {m.volume_mm3, m.D_mm, m.area_mm2, m.f}) field(FormatDouble(v));
-    } else {
-      out.append(",,,,,,,,,,");
-    }
-    field(m.feasible ? "1" : "0");
-    field(region ? (region->inside[g] ? "1" : "0") : "");
-    char seconds[32];
-    std::snprintf(seconds, sizeof seconds, "%.4f", n->record.seconds);
-    field(std::to_string(n->record.iterations));
-    field(std::to_string(n->record.evaluations));
-    field(std::string(StepStopName(n->record.stop_reason)));
-    field(std::string(StepDecisionName(n->record.decision)));
-    field(seconds);
-    field(std::to_string(sweep[g]));
-    out.append("\n");
+    if (!by[g]) continue;
+    out.append(RomCsvRow(grid, *by[g], static_cast<size_t>(sweep[g]), region ? (region->inside[g] ? "1" : "0") : ""));
   }
   return out;
 }
@@ -155,44 +204,96 @@ std::string RomJson(const Scene& scene, const RomGrid& grid, const std::vector<R
   return j.dump(2) + "\n";
 }
 
-std::string RomStateText(const RomGrid& grid, const std::vector<RomNode>& nodes) {
-  std::vector<StepRecord> records;
-  records.reserve(nodes.size());
-  for (const RomNode& n : nodes) records.push_back(n.record);
-  return GridLine(grid) + "\n" + StateText(records);
+std::string RomJournalText(const std::vector<RomNode>& nodes, RomJournal* journal) {
+  std::string out = std::string(kRomJournalHeader) + "\n";
+  const size_t body = out.size();
+  for (const RomNode& n : nodes) out.append(StateRecordLine(n.record));
+  journal->nodes = nodes.size();
+  journal->hash = HashOn(RomJournal{}.hash, std::string_view(out).substr(body));
+  return out;
 }
 
-Expected<std::vector<RomNode>> ParseRomStateText(const std::string& text, const RomGrid& grid,
-                                                 const PoseVector& initial, const std::filesystem::path& file) {
-  const std::string first = text.substr(0, text.find('\n'));
-  if (first != GridLine(grid))
-    return Error{file.string(), 1, "grid", "the map in this folder has another grid ('" + first.substr(0, 200) +
-                                               "'); use another --out folder, or --force"};
-  // The run-state text follows the grid line (RomStateText).
-  const size_t first_end = text.find('\n');
-  Expected<std::vector<StepRecord>> records =
-      ParseStateText(first_end == std::string::npos ? std::string() : text.substr(first_end + 1), file);
-  if (!records.ok()) return records.error();
-  const std::vector<RomPlanEntry> plan = PlanSweep(grid, initial);
-  if (records->size() > plan.size()) return Error{file.string(), 0, "", "more nodes than the grid has"};
-  std::vector<RomNode> nodes;
-  for (size_t k = 0; k < records->size(); ++k) {
-    RomNode n{plan[k].i, plan[k].j, (*records)[k]};
-    if (n.record.step_value != grid.axes[1].values[n.j])
-      return Error{file.string(), static_cast<int>(k + 3), "", "node values do not match the grid's sweep"};
-    nodes.push_back(std::move(n));
+std::string RomStateText(const RomGrid& grid, const RomJournal& journal) {
+  std::string out = std::string(kRomStateHeader) + "\n" + GridLine(grid) + "\n";
+  out.append("nodes ").append(std::to_string(journal.nodes)).append("\n");
+  out.append("journal fnv1a64 ").append(Hex16(journal.hash)).append("\n");
+  return SealStateText(std::move(out));
+}
+
+Expected<std::vector<RomNode>> ParseRomState(const std::string& state, const std::string& journal,
+                                             const RomGrid& grid, const PoseVector& initial,
+                                             const std::filesystem::path& dir) {
+  const std::filesystem::path state_file = dir / "state.txt", journal_file = dir / kJournalFile;
+  const std::string first = state.substr(0, state.find('\n'));
+  if (first.rfind("# grid ", 0) == 0) {  // an older map: the grid line, then the whole run state
+    if (first != GridLine(grid))
+      return Error{state_file.string(), 1, "grid", "the map in this folder has another grid ('" + first.substr(0, 200) +
+                                                       "'); use another --out folder, or --force"};
+    const size_t end = state.find('\n');
+    Expected<std::vector<StepRecord>> records =
+        ParseStateText(end == std::string::npos ? std::string() : state.substr(end + 1), state_file);
+    if (!records.ok()) return records.error();
+    return PlanNodes(*records, grid, initial, state_file, 3);
   }
-  return nodes;
+  // The state: its own checksum (ParseStateText's rule), then its three lines.
+  if (first != kRomStateHeader)
+    return Error{state_file.string(), 1, "", "not a jointsynth map state: expected the first line '" +
+                                                 std::string(kRomStateHeader) + "'; rerun with --force"};
+  Expected<std::string> content = UnsealStateText(state, state_file);
+  if (!content.ok()) return content.error();
+  std::istringstream lines(content->substr(first.size() + 1));
+  std::string grid_line, nodes_line, journal_line;
+  std::getline(lines, grid_line);
+  std::getline(lines, nodes_line);
+  std::getline(lines, journal_line);
+  if (grid_line != GridLine(grid))
+    return Error{state_file.string(), 2, "grid", "the map in this folder has another grid ('" + grid_line.substr(0, 200) +
+                                                     "'); use another --out folder, or --force"};
+  size_t count = 0;
+  const bool count_ok = nodes_line.rfind("nodes ", 0) == 0 &&
+                        std::from_chars(nodes_line.data() + 6, nodes_line.data() + nodes_line.size(), count).ptr ==
+                            nodes_line.data() + nodes_line.size() && nodes_line.size() > 6;
+  if (!count_ok || count > static_cast<size_t>(grid.nodes()))
+    return Error{state_file.string(), 3, "nodes", "expected the number of finished nodes (at most the grid's " +
+                                                      std::to_string(grid.nodes()) + ")"};
+  const std::string journal_prefix = "journal fnv1a64 ";
+  if (journal_line.rfind(journal_prefix, 0) != 0 || journal_line.size() != journal_prefix.size() + 16)
+    return Error{state_file.string(), 4, "journal", "expected 'journal fnv1a64 <16 hex digits>'"};
+  // The journal: its header, then the first `count` lines (a line cut by a kill after them is dropped).
+  if (journal.substr(0, journal.find('\n')) != kRomJournalHeader)
+    return Error{journal_file.string(), 1, "", "not a jointsynth map journal: expected the first line '" +
+                                                   std::string(kRomJournalHeader) + "'; rerun with --force"};
+  size_t end = kRomJournalHeader.size() + 1;
+  for (size_t k = 0; k < count; ++k) {
+    const size_t newline = journal.find('\n', end);
+    if (newline == std::string::npos)
+      return Error{journal_file.string(), static_cast<int>(k) + 2, "",
+                   "holds " + std::to_string(k) + " whole node lines, but state.txt counts " + std::to_string(count) +
+                       "; rerun with --force"};
+    end = newline + 1;
+  }
+  const std::string_view body = std::string_view(journal).substr(kRomJournalHeader.size() + 1,
+                                                                 end - kRomJournalHeader.size() - 1);
+  if (Hex16(HashOn(RomJournal{}.hash, body)) != journal_line.substr(journal_prefix.size()))
+    return Error{journal_file.string(), 0, "", "its nodes do not hash as state.txt says (changed or replaced); "
+                                               "rerun with --force instead of --resume"};
+  Expected<std::vector<StepRecord>> records =
+      ParseStateText(SealStateText(std::string(kStateHeaderLine) + "\n" + std::string(body)), journal_file);
+  if (!records.ok()) return records.error();
+  return PlanNodes(*records, grid, initial, journal_file, 2);
 }
 
-Expected<bool> WriteRomFolder(const std::filesystem::path& dir, const Scene& scene, const RomGrid& grid,
-                              const std::vector<RomNode>& nodes, const RomRegion* region, const RomInfo& info) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) return Error{dir.string(), 0, "", "cannot create the folder: " + ec.message()};
+Expected<RomJournal> WriteRomFolder(const std::filesystem::path& dir, const Scene& scene, const RomGrid& grid,
+                                    const std::vector<RomNode>& nodes, const RomRegion* region,
+                                    const RomInfo& info) {
+  if (Expected<bool> made = MakeOutputFolder(dir); !made.ok()) return made.error();
+  RomJournal journal;
+  const std::string journal_text = RomJournalText(nodes, &journal);
+  // The journal before the state that counts its lines; the state before the tables.
   const std::pair<const char*, std::string> files[] = {
       {"scene.toml", PrintSceneToml(scene.spec)},
-      {"state.txt", RomStateText(grid, nodes)},
+      {kJournalFile, journal_text},
+      {"state.txt", RomStateText(grid, journal)},
       {"rom.csv", RomCsv(scene, grid, nodes, region)},
       {"rom.json", RomJson(scene, grid, nodes, region, info)},
   };
@@ -200,6 +301,34 @@ Expected<bool> WriteRomFolder(const std::filesystem::path& dir, const Scene& sce
     Expected<bool> ok = WriteFileAtomic(dir / name, text);
     if (!ok.ok()) return ok.error();
   }
+  return journal;
+}
+
+Expected<bool> AppendRomNode(const std::filesystem::path& dir, const RomGrid& grid, const RomNode& node,
+                             size_t sweep, RomJournal* journal) {
+  const std::string line = StateRecordLine(node.record);
+  std::error_code ec;
+  const std::filesystem::path journal_file = dir / kJournalFile, csv = dir / "rom.csv";
+  const std::uintmax_t journal_size = std::filesystem::file_size(journal_file, ec);
+  if (ec) return Error{journal_file.string(), 0, "", "cannot append a node: " + ec.message()};
+  if (Expected<bool> ok = AppendToFile(journal_file, line); !ok.ok()) return ok.error();
+  const auto undo_journal = [&] { std::filesystem::resize_file(journal_file, journal_size, ec); };
+  const std::uintmax_t csv_size = std::filesystem::file_size(csv, ec);
+  if (ec) {
+    undo_journal();
+    return Error{csv.string(), 0, "", "cannot append a node: " + ec.message()};
+  }
+  if (Expected<bool> ok = AppendToFile(csv, RomCsvRow(grid, node, sweep, "")); !ok.ok()) {
+    undo_journal();
+    return ok.error();
+  }
+  const RomJournal next{journal->nodes + 1, HashOn(journal->hash, line)};
+  if (Expected<bool> ok = WriteFileAtomic(dir / "state.txt", RomStateText(grid, next)); !ok.ok()) {
+    undo_journal();
+    std::filesystem::resize_file(csv, csv_size, ec);
+    return ok.error();
+  }
+  *journal = next;
   return true;
 }
 
@@ -304,25 +433,32 @@ Expected<int> WriteRomBoundaryVtp(const std::filesystem::path& dir, const Scene&
   return k;
 }
 
+OutputFolderRules RomFolderRules() {
+  return OutputFolderRules{"state.txt", "map", true,
+                           {"boundary", "f.png", "f.svg", "feasible.png", "feasible.svg", "dofs.png", "dofs.svg"}};
+}
+
 Expected<std::vector<RomNode>> ReadRomForResume(const std::filesystem::path& dir, const Scene& scene,
                                                 const RomGrid& grid) {
-  const auto read = [](const std::filesystem::path& p, std::string* out) {
-    std::ifstream in(p, std::ios::binary);
-    if (!in) return false;
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    *out = ss.str();
-    return true;
-  };
-  std::string scene_text, state;
-  if (!read(dir / "scene.toml", &scene_text) || !read(dir / "state.txt", &state))
-    return Error{(dir / "state.txt").string(), 0, "",
-                 "nothing to resume: the folder holds no state.txt/scene.toml of an earlier map"};
-  if (scene_text != PrintSceneToml(scene.spec))
+  for (const char* name : {"scene.toml", "state.txt"})
+    if (InputFileProblem(dir / name, kMaxStateFileBytes, "map file") == "no such file")
+      return Error{(dir / "state.txt").string(), 0, "",
+                   "nothing to resume: the folder holds no state.txt/scene.toml of an earlier map"};
+  Expected<std::string> scene_text = ReadRegularFile(dir / "scene.toml", kMaxSceneFileBytes, "map's scene.toml");
+  if (!scene_text) return scene_text.error();
+  Expected<std::string> state = ReadRegularFile(dir / "state.txt", kMaxStateFileBytes, "map state file");
+  if (!state) return state.error();
+  if (*scene_text != PrintSceneToml(scene.spec))
     return Error{(dir / "scene.toml").string(), 0, "",
                  "the map was made from a different scene (or different settings); use another --out "
                  "folder, or rerun without --resume and with --force"};
-  return ParseRomStateText(state, grid, scene.spec.motion.initial, dir / "state.txt");
+  std::string journal;
+  if (state->rfind("# grid ", 0) != 0) {  // the state of a map of this version: its journal too
+    Expected<std::string> read = ReadRegularFile(dir / kJournalFile, kMaxStateFileBytes, "map journal");
+    if (!read) return read.error();
+    journal = std::move(read).value();
+  }
+  return ParseRomState(*state, journal, grid, scene.spec.motion.initial, dir);
 }
 
 }  // namespace jointsynth

@@ -96,6 +96,12 @@ Expected<RomGrid> MakeRomGrid(RomAxis first, RomAxis second, const std::string& 
   if (first.dof == second.dof)
     return Error{source, 0, "grid", "both --grid options step " + std::string(DofName(first.dof)) +
                                         "; give two different DOFs"};
+  const double nodes = double(first.values.size()) * double(second.values.size());
+  if (nodes > kMaxRomNodes)
+    return Error{source, 0, "grid", "the two --grid axes make " + std::to_string(first.values.size()) + " x " +
+                                        std::to_string(second.values.size()) + " = " + Shortest(nodes) +
+                                        " nodes, more than the cap of " + std::to_string(kMaxRomNodes) +
+                                        "; use coarser steps or smaller ranges"};
   RomGrid grid;
   grid.axes = {std::move(first), std::move(second)};
   return grid;

@@ -57,7 +57,11 @@ struct RomGrid {
 /// field "grid"): unknown DOF, vertical (it is solved for V0), malformed numbers, BY = 0, BY pointing
 /// away from TO, more than 10001 values.
 Expected<RomAxis> ParseRomAxis(std::string_view text, const std::string& source = "--grid");
-/// Two axes into a grid. Error (field "grid") when both step the same DOF.
+/// The most nodes a map may have (e.g. 316 x 316): at a tenth of a second per node on real bones a
+/// map of this size takes about three hours, and a larger one was never meant.
+inline constexpr int kMaxRomNodes = 100000;
+
+/// Two axes into a grid. Errors (field "grid"): both step the same DOF; more than kMaxRomNodes nodes.
 Expected<RomGrid> MakeRomGrid(RomAxis first, RomAxis second, const std::string& source = "--grid");
 /// "yaw=-10:10:1" back (file units, shortest round-trip numbers).
 std::string RomAxisText(const RomAxis& axis);

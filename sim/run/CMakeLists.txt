@@ -4,6 +4,7 @@ jointsynth_add_room(
     bench.cc
     body_surfaces.cc
     method_comparison.cc
+    output_folder.cc
     run_files.cc
     run_report.cc
     transforms_csv.cc

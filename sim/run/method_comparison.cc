@@ -73,6 +73,10 @@ Expected<MethodRun> RunMethodToFolder(const Scene& scene, const std::filesystem:
   return run;
 }
 
+OutputFolderRules ComparisonFolderRules() {
+  return OutputFolderRules{"compare.md", "comparison", false, {"dofs.svg", "dofs.png", "measures.svg", "measures.png"}};
+}
+
 Expected<MethodComparison> CompareMethods(const std::filesystem::path& scene_file,
                                           const std::filesystem::path& out_dir, const CompareOptions& options) {
   MethodComparison c;

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "sim/run/output_folder.h"
 #include "sim/search/axis_fit.h"
 #include "sim/search/path_search.h"
 #include "sim/scene/scene.h"
@@ -55,6 +56,10 @@ struct CompareOptions {
 /// steps done and the total.
 Expected<MethodRun> RunMethodToFolder(const Scene& scene, const std::filesystem::path& run_dir, int threads,
                                       bool cull, const std::function<void(size_t done, size_t total)>& on_step = {});
+
+/// The lifecycle rules of a comparison folder (sim/run/output_folder.h): marker compare.md, not
+/// resumable; --force removes the earlier plots.
+OutputFolderRules ComparisonFolderRules();
 
 /// Runs both methods (thesis first) and writes DIR's files. Errors: the scene's, or a file that
 /// cannot be written (named). Infeasible steps are results (reported in the tables), not errors.

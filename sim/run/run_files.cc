@@ -120,25 +120,45 @@ std::string StateText(const std::vector<StepRecord>& steps) {
   // warning counts as w=d_floor:trust_region:non_finite; then a last line with the FNV-1a checksum of
   // every byte before it.
   std::string out = std::string(kStateHeader) + "\n";
-  for (const StepRecord& s : steps) {
-    const PoseMeasures& m = s.measures;
-    out.append(Hex(s.step_value)).append(m.feasible ? " 1" : " 0");
-    for (int d = 0; d < kNumDofs; ++d) out.append(" ").append(Hex(m.pose[d]));
-    for (double v : {m.y_contact_mm, m.y_noncontact_mm, m.D_mm, m.volume_mm3, m.area_mm2, m.f, s.seconds})
-      out.append(" ").append(Hex(v));
-    for (int v : {s.iterations, s.evaluations, m.overlap_evaluations}) out.append(" ").append(std::to_string(v));
-    out.append(" ").append(StepStopName(s.stop_reason)).append(" ").append(StepDecisionName(s.decision));
-    out.append(" w=");
-    for (int w = 0; w < kNumWarnings; ++w) out.append(w ? ":" : "").append(std::to_string(s.warnings.count[w]));
-    out.append("\n");
-  }
+  for (const StepRecord& s : steps) out.append(StateRecordLine(s));
   return SealStateText(std::move(out));
+}
+
+std::string StateRecordLine(const StepRecord& s) {
+  const PoseMeasures& m = s.measures;
+  std::string out;
+  out.append(Hex(s.step_value)).append(m.feasible ? " 1" : " 0");
+  for (int d = 0; d < kNumDofs; ++d) out.append(" ").append(Hex(m.pose[d]));
+  for (double v : {m.y_contact_mm, m.y_noncontact_mm, m.D_mm, m.volume_mm3, m.area_mm2, m.f, s.seconds})
+    out.append(" ").append(Hex(v));
+  for (int v : {s.iterations, s.evaluations, m.overlap_evaluations}) out.append(" ").append(std::to_string(v));
+  out.append(" ").append(StepStopName(s.stop_reason)).append(" ").append(StepDecisionName(s.decision));
+  out.append(" w=");
+  for (int w = 0; w < kNumWarnings; ++w) out.append(w ? ":" : "").append(std::to_string(s.warnings.count[w]));
+  out.append("\n");
+  return out;
 }
 
 std::string SealStateText(std::string content) {
   const std::string checksum = Hex16(Fnv1a64(content));  // of every byte before the checksum line
   content.append(kChecksumPrefix).append(checksum).append("\n");
   return content;
+}
+
+Expected<std::string> UnsealStateText(const std::string& text, const std::filesystem::path& file) {
+  const auto fail = [&](std::string message) { return Error{file.string(), 0, "", std::move(message)}; };
+  const std::string_view all(text);
+  // The last line: "# checksum fnv1a64 <16 hex digits>\n" over every byte before it.
+  if (all.empty() || all.back() != '\n') return fail("cut short (no final newline); rerun with --force instead of --resume");
+  const size_t last_start = all.size() < 2 ? 0 : all.rfind('\n', all.size() - 2) + 1;
+  const std::string_view last = all.substr(last_start, all.size() - 1 - last_start);
+  if (last_start == 0 || last.substr(0, kChecksumPrefix.size()) != kChecksumPrefix ||
+      last.size() != kChecksumPrefix.size() + 16)
+    return fail("no checksum line at the end (cut short?); rerun with --force instead of --resume");
+  const std::string want(last.substr(kChecksumPrefix.size()));
+  if (want != Hex16(Fnv1a64(all.substr(0, last_start))))
+    return fail("checksum mismatch: the file was changed or cut short; rerun with --force instead of --resume");
+  return std::string(all.substr(0, last_start));
 }
 
 Expected<std::vector<StepRecord>> ParseStateText(const std::string& text, const std::filesystem::path& file) {
@@ -151,17 +171,9 @@ Expected<std::vector<StepRecord>> ParseStateText(const std::string& text, const 
                    "rerun with --force instead of --resume (the run starts again)");
   if (first != kStateHeader)
     return fail(1, "not a jointsynth run state: expected the first line '" + std::string(kStateHeader) + "'");
-  // The last line: "# checksum fnv1a64 <16 hex digits>\n" over every byte before it.
-  if (all.empty() || all.back() != '\n')
-    return fail(0, "cut short (no final newline); rerun with --force instead of --resume");
-  const size_t last_start = all.rfind('\n', all.size() - 2) + 1;
-  const std::string_view last = all.substr(last_start, all.size() - 1 - last_start);
-  if (last_start == 0 || last.substr(0, kChecksumPrefix.size()) != kChecksumPrefix ||
-      last.size() != kChecksumPrefix.size() + 16)
-    return fail(0, "no checksum line at the end (cut short?); rerun with --force instead of --resume");
-  const std::string want(last.substr(kChecksumPrefix.size()));
-  if (want != Hex16(Fnv1a64(all.substr(0, last_start))))
-    return fail(0, "checksum mismatch: the file was changed or cut short; rerun with --force instead of --resume");
+  Expected<std::string> content = UnsealStateText(text, file);
+  if (!content.ok()) return content.error();
+  const size_t last_start = content->size();
 
   std::vector<StepRecord> steps;
   std::istringstream in(std::string(all.substr(first_end + 1, last_start - first_end - 1)));
@@ -302,22 +314,29 @@ std::string RunJson(const Scene& scene, const std::vector<StepRecord>& steps, co
   for (int w = 0; w < kNumWarnings; ++w) warnings[std::string(WarningName(Warning(w)))] = total.count[w];
   warnings["per_step"] = warned;
   j["warnings"] = warnings;
+  if (!info.file_hashes.empty()) {
+    nlohmann::ordered_json files;
+    for (const auto& [name, hash] : info.file_hashes) files[name] = {{"fnv1a64", hash}};
+    j["files"] = files;
+  }
   return j.dump(2) + "\n";
 }
 
 Expected<bool> WriteRunFolder(const std::filesystem::path& dir, const Scene& scene,
                               const std::vector<StepRecord>& steps, const RunInfo& info) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) return Error{dir.string(), 0, "", "cannot create the run folder: " + ec.message()};
+  if (Expected<bool> made = MakeOutputFolder(dir); !made.ok()) return made.error();
   const AxisFit axis = FitPathAxis(scene, steps);
-  const std::pair<const char*, std::string> files[] = {
+  std::pair<const char*, std::string> files[] = {
       {"scene.toml", PrintSceneToml(scene.spec)},
       {"state.txt", StateText(steps)},
       {"path.csv", PathCsv(scene.spec.motion, steps)},
       {"transforms.csv", TransformsCsv(scene, steps)},
-      {"run.json", RunJson(scene, steps, axis, info)},
+      {"run.json", ""},
   };
+  RunInfo with_hashes = info;
+  with_hashes.file_hashes.clear();
+  for (int k : {0, 2, 3}) with_hashes.file_hashes.emplace_back(files[k].first, RunFileHash(files[k].second));
+  files[4].second = RunJson(scene, steps, axis, with_hashes);
   for (const auto& [name, text] : files) {
     Expected<bool> ok = WriteFileAtomic(dir / name, text);
     if (!ok.ok()) return ok.error();
@@ -343,6 +362,37 @@ std::string WarningSummary(const std::vector<StepRecord>& steps) {
   out.append(" (in ").append(std::to_string(warned)).append(" of ").append(std::to_string(steps.size()));
   out.append(" steps; per step in run.json)");
   return out;
+}
+
+OutputFolderRules RunFolderRules() {
+  return OutputFolderRules{"path.csv", "run", true, {"animation.mp4", "animation.gif", "poster.png", "plots", "index.html"}};
+}
+
+std::string RunFileHash(std::string_view bytes) { return Hex16(Fnv1a64(bytes)); }
+
+std::optional<Error> CheckRunFolder(const std::filesystem::path& dir) {
+  Expected<std::string> run_json = ReadRegularFile(dir / "run.json", kMaxStateFileBytes, "run.json");
+  if (!run_json) return run_json.error();
+  const nlohmann::json j = nlohmann::json::parse(*run_json, nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded() || !j.is_object())
+    return Error{(dir / "run.json").string(), 0, "", "is not a JSON object (cut short or edited?); rerun the run"};
+  if (!j.contains("files")) return std::nullopt;  // an older run folder: nothing recorded
+  const nlohmann::json& files = j["files"];
+  if (!files.is_object())
+    return Error{(dir / "run.json").string(), 0, "files", "expected an object of file hashes"};
+  for (const char* name : {"scene.toml", "path.csv", "transforms.csv"}) {
+    const std::filesystem::path file = dir / name;
+    if (!files.contains(name) || !files[name].is_object() || !files[name].contains("fnv1a64") ||
+        !files[name]["fnv1a64"].is_string())
+      return Error{(dir / "run.json").string(), 0, std::string("files.") + name, "no hash recorded for it"};
+    Expected<std::string> text = ReadRegularFile(file, kMaxStateFileBytes, "run file");
+    if (!text) return text.error();
+    if (RunFileHash(*text) != files[name]["fnv1a64"].get<std::string>())
+      return Error{file.string(), 0, "",
+                   "differs from the file this run wrote (its hash is not the one run.json records): it was "
+                   "edited, replaced by another run's or cut short; rerun the simulation into a new folder"};
+  }
+  return std::nullopt;
 }
 
 Expected<std::vector<StepRecord>> ReadRunForResume(const std::filesystem::path& dir, const Scene& scene) {

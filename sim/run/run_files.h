@@ -23,8 +23,10 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
+#include "sim/run/output_folder.h"
 #include "sim/search/axis_fit.h"
 #include "sim/search/path_search.h"
 #include "voxel/base/error.h"
@@ -60,9 +62,14 @@ inline constexpr std::string_view kStateHeaderLine = "# jointsynth run state v2"
 /// Exact state for resuming: a "# jointsynth run state v2" header, one line per step, and a last
 /// line "# checksum fnv1a64 <hex>" over every byte before it.
 std::string StateText(const std::vector<StepRecord>& steps);
+/// One step's line of StateText (21 fields and a newline), the unit that ParseStateText reads.
+std::string StateRecordLine(const StepRecord& step);
 /// `content` followed by its checksum line (how StateText ends a state). Used by StateText, and by the
 /// state fuzzer to reach the line parser behind the checksum with arbitrary lines.
 std::string SealStateText(std::string content);
+/// The content before the checksum line that SealStateText added, once the checksum is checked.
+/// Errors (line 0) say the file was cut short, changed or has no checksum, and to rerun with --force.
+Expected<std::string> UnsealStateText(const std::string& text, const std::filesystem::path& file);
 /// Reads StateText back, validated fully: the header, the checksum (a file cut short, edited or
 /// replaced is refused), then every field of every line. A v1 state (no checksum, older
 /// jointsynth) is refused with a message saying to rerun with --force. Errors name the file and line.
@@ -78,15 +85,32 @@ struct RunInfo {
   bool cull = true;
   bool complete = true;     // false while steps remain (an interrupted or --max-steps run)
   double total_seconds = 0; // wall time of this invocation (a resumed run adds its earlier steps' seconds)
+  /// run.json's "files": the FNV-1a 64 hash (16 hex digits) of each file written with it, by name
+  /// (WriteRunFolder fills it for scene.toml, path.csv and transforms.csv).
+  std::vector<std::pair<std::string, std::string>> file_hashes;
 };
+
+/// The hash run.json records for a file's bytes (16 hex digits of FNV-1a 64).
+std::string RunFileHash(std::string_view bytes);
+
+/// For the commands that read a finished run folder (render, plot, export): nullopt when run.json
+/// records the hashes of the folder's scene.toml, path.csv and transforms.csv and each file still has
+/// its hash; else an Error naming the file that disagrees (a scene.toml swapped for another scene's,
+/// an edited, duplicated or emptied transforms.csv), which says to rerun the run. A folder written by
+/// an older jointsynth (run.json without "files") passes unchecked.
+std::optional<Error> CheckRunFolder(const std::filesystem::path& dir);
 
 std::string RunJson(const Scene& scene, const std::vector<StepRecord>& steps, const AxisFit& axis,
                     const RunInfo& info);
 
 /// Writes path.csv, transforms.csv, state.txt, scene.toml and run.json into `dir` (created if
-/// needed), each atomically.
+/// needed), each atomically; run.json last, with the hashes of the three files it describes.
 Expected<bool> WriteRunFolder(const std::filesystem::path& dir, const Scene& scene,
                               const std::vector<StepRecord>& steps, const RunInfo& info);
+
+/// The lifecycle rules of a run folder (sim/run/output_folder.h): marker path.csv, resumable; --force
+/// removes the earlier report (animation, poster, plots/, index.html), written only at a run's end.
+OutputFolderRules RunFolderRules();
 
 /// For --resume: reads `dir`'s state.txt after checking that dir/scene.toml equals the scene's
 /// resolved text (a different scene is an error naming the file).

@@ -371,9 +371,7 @@ Expected<std::vector<fs::path>> WritePathPlots(std::span<const PathTable> runs, 
                                                const fs::path& out_dir, PlotFormat format, int width_px,
                                                int height_px, const std::string& title, const std::string& f_label) {
   JOINTSYNTH_DEMAND(!runs.empty());
-  std::error_code ec;
-  fs::create_directories(out_dir, ec);
-  if (ec) return Error{out_dir.string(), 0, "", "cannot create the folder: " + ec.message()};
+  if (Expected<bool> made = MakeOutputFolder(out_dir); !made.ok()) return made.error();
   const PlotOptions options{format, width_px, height_px, 0, title};
   const std::string ext = format == PlotFormat::kSvg ? "svg" : "png";
   std::vector<fs::path> written;

@@ -1,5 +1,6 @@
 // See transforms_csv.h.
 #include "sim/run/transforms_csv.h"
+#include "voxel/support/format.h"
 #include "voxel/support/input_file.h"
 
 #include <algorithm>
@@ -63,6 +64,14 @@ Expected<std::vector<StepTransform>> ReadTransformsCsv(const std::filesystem::pa
     const Eigen::Matrix3d R = M.topLeftCorner<3, 3>();
     if ((R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-6 || R.determinant() < 0)
       return error(line_no, "m00", "the rotation is not orthonormal (a rigid motion was expected)");
+    // The steps of a path come in one direction, each once (a duplicated or reordered row is an edit).
+    if (out.size() >= 1) {
+      const double last = out.back().step;
+      const double before = out.size() >= 2 ? out[out.size() - 2].step : last;
+      if (v[0] == last || (out.size() >= 2 && (v[0] > last) != (last > before)))
+        return error(line_no, "step", "step " + FormatDouble(v[0]) + " after " + FormatDouble(last) +
+                                          "; expected each step once, in the path's order");
+    }
     StepTransform t;
     t.step = v[0];
     t.motion_W.matrix() = M;

@@ -19,7 +19,7 @@ struct StepTransform {
 
 /// Errors name the file, the line and the column: a missing file, a wrong header, a row with the
 /// wrong number of fields, a non-numeric value, a last row other than 0 0 0 1, or a rotation that
-/// is not orthonormal with determinant +1 (to 1e-6).
+/// is not orthonormal with determinant +1 (to 1e-6), a step that repeats or breaks the path's order.
 Expected<std::vector<StepTransform>> ReadTransformsCsv(const std::filesystem::path& file);
 
 }  // namespace jointsynth

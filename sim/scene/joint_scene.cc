@@ -9,6 +9,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "sim/scene/scene_file.h"
+#include "voxel/toml/toml_values.h"
 
 namespace jointsynth {
 namespace {
@@ -57,6 +58,23 @@ double Round3(double v) { return std::strtod(Format("%.3g", v).c_str(), nullptr)
 std::string DofArg(Dof dof, double internal) { return Short(DofToFileUnit(dof, internal)); }
 
 std::string ShellQuote(const std::string& s) {
+  // Control characters (a newline in a path or name) in bash's $'...' quoting, escaped.
+  if (std::any_of(s.begin(), s.end(), [](char c) { return static_cast<unsigned char>(c) < 0x20 || c == 0x7f; })) {
+    std::string out = "$'";
+    for (const char c : s) {
+      if (c == '\'' || c == '\\') {
+        out += '\\';
+        out += c;
+      } else if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
+        char buf[8];
+        std::snprintf(buf, sizeof buf, "\\x%02x", static_cast<unsigned>(static_cast<unsigned char>(c)));
+        out += buf;
+      } else {
+        out += c;
+      }
+    }
+    return out + "'";
+  }
   if (s.find_first_of(" $'\"\\*?;&|<>()`") == std::string::npos) return s;
   std::string out = "'";
   for (const char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
@@ -325,8 +343,10 @@ Expected<JointScene> MakeJointScene(const JointSceneOptions& o, const V0Rule& ru
   if (o.step == Dof::kY)
     return OptionError("--step", "the vertical DOF cannot be stepped: y is solved by the V0 search (DESIGN §6)");
   JOINTSYNTH_DEMAND(o.press_past_contact_mm > 0);
-  if (o.fixed_name.empty() || o.moving_name.empty() || o.fixed_name == o.moving_name)
-    return OptionError("--fixed-name", "expected two different, non-empty body names");
+  if (std::optional<std::string> bad = CheckName(o.fixed_name)) return OptionError("--fixed-name", *bad);
+  if (std::optional<std::string> bad = CheckName(o.moving_name)) return OptionError("--moving-name", *bad);
+  if (o.fixed_name == o.moving_name)
+    return OptionError("--fixed-name", "expected two different body names, got " + TomlQuote(o.fixed_name) + " twice");
   Expected<MotionSpec> motion = JointMotion(o);
   if (!motion.ok()) return motion.error();
 

@@ -456,6 +456,7 @@ BodySpec ReadBody(const Context& ctx, const toml::table& table, const std::strin
   BodySpec body;
   body.line = LineOf(table);
   r.String("name", body.name, Need::kRequired);
+  if (std::optional<std::string> bad = CheckName(body.name)) r.FailKey("name", *bad);
   r.Bool("fixed", body.fixed);
   r.Real("voxel_mm", body.voxel_mm, kPositive, Need::kRequired);
 

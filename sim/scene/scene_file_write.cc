@@ -247,7 +247,7 @@ void MakePathsPortable(Json& root, const fs::path& data_dir) {
 void AppendCommentLines(std::string& out, const std::string& text) {
   std::string line;
   std::istringstream lines(text);
-  while (std::getline(lines, line)) out += line.empty() ? "#\n" : "# " + line + "\n";
+  while (std::getline(lines, line)) out += line.empty() ? "#\n" : "# " + TomlCommentText(line) + "\n";
 }
 
 std::string EmitToml(const Json& root, const ScenePrintOptions& options = {}) {
@@ -262,7 +262,7 @@ std::string EmitToml(const Json& root, const ScenePrintOptions& options = {}) {
   }
   const auto line = [&](const std::string& path, const std::string& key, const Json& value) {
     out += key + " = " + InlineToml(value);
-    if (const auto it = options.comments.find(path); it != options.comments.end()) out += "  # " + it->second;
+    if (const auto it = options.comments.find(path); it != options.comments.end()) out += "  # " + TomlCommentText(it->second);
     out += "\n";
   };
   const auto section_comment = [&](const std::string& path) {

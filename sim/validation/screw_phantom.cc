@@ -620,10 +620,7 @@ Expected<bool> WriteScrewPhantom(const ScrewPhantom& phantom, const std::filesys
       }
     }
   }
-  std::filesystem::create_directories(dir, ec);
-  if (ec || !std::filesystem::is_directory(dir, ec)) {
-    return Error{dir.string(), 0, "", "cannot create the output folder"};
-  }
+  if (Expected<bool> made = MakeOutputFolder(dir); !made.ok()) return made.error();
   // The scene last: a scene.toml never names a label map that is not there yet.
   if (Expected<bool> w = WriteLabelImage(phantom.labels, labels.string()); !w.ok()) return w.error();
   if (Expected<bool> w = WriteFileAtomic(truth, phantom.truth_json); !w.ok()) return w.error();

@@ -33,13 +33,14 @@ declare -A runs=(
   [seg_script]=300000
   [state]=225000
   [kinematics]=140000
+  [run_folder]=60000
   [mesh_stl]=540000
   [mesh_obj]=500000
   [mesh_ply]=400000
   [mesh_vtk]=520000
   [mesh_vtp]=320000
 )
-order=(scene studio_request seg_script state kinematics mesh_stl mesh_obj mesh_ply mesh_vtk mesh_vtp)
+order=(scene studio_request seg_script state kinematics run_folder mesh_stl mesh_obj mesh_ply mesh_vtk mesh_vtp)
 if [ $# -gt 0 ]; then order=("$@"); fi
 
 scale=${FUZZ_RUNS_SCALE:-1}

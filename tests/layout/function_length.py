@@ -19,9 +19,6 @@ import tempfile
 MAX_LINES = 100
 FOLDERS = ["voxel", "bridge", "sim", "tools"]
 
-# Temporary: these front ends (and their run-folder open, resume and --force code) are being rewritten
-# into one shared run-folder lifecycle; remove this list when that lands. Exempt only in tools/*_command.cc.
-EXEMPT = {"SimulateMain", "RomMain", "InvivoMain", "CompareMain", "ExhaustiveMain"}
 
 
 def blank(text):
@@ -171,8 +168,7 @@ def check(source):
                 for fn, first, last in functions(code):
                     count += 1
                     lines = last - first + 1
-                    exempt = fn in EXEMPT and re.fullmatch(r"tools/\w+_command\.cc", rel)
-                    if lines > MAX_LINES and not exempt:
+                    if lines > MAX_LINES:
                         problems.append(f"{rel}:{first}: {fn} is {lines} lines; split it into functions of at most "
                                         f"{MAX_LINES} lines")
     return problems, count
@@ -191,16 +187,15 @@ def self_test():
             os.makedirs(os.path.join(tmp, top), exist_ok=True)
         with open(os.path.join(tmp, "sim", "room", "a.cc"), "w") as f:
             f.write(tricky + ok_fn + long_fn + member)
-        # An exempt name is exempt only in a tools/*_command.cc file.
+        # A command's Main is held to the rule like any function.
         rom_main = "int RomMain(int argc, char** argv) {\n" + body + "\n  return argc;\n}\n"  # 101 lines
-        for rel in ("tools/rom_command.cc", "sim/room/rom.cc"):
-            with open(os.path.join(tmp, rel), "w") as f:
-                f.write(rom_main)
+        with open(os.path.join(tmp, "tools/rom_command.cc"), "w") as f:
+            f.write(rom_main)
         problems, count = check(tmp)
     got = sorted(p.split(": ")[0] + " " + p.split(": ")[1].split(" ")[0] for p in problems)
-    expected = ["sim/room/a.cc:106 TooLong", "sim/room/a.cc:209 Member", "sim/room/rom.cc:1 RomMain"]
-    if got != expected or count != 6:
-        print(f"function_length self-test: expected {expected} among 6 functions, got {got} among {count}")
+    expected = ["sim/room/a.cc:106 TooLong", "sim/room/a.cc:209 Member", "tools/rom_command.cc:1 RomMain"]
+    if got != expected or count != 5:
+        print(f"function_length self-test: expected {expected} among 5 functions, got {got} among {count}")
         return 1
     print(f"function_length self-test: the three planted functions over {MAX_LINES} lines were found, nothing else")
     return 0

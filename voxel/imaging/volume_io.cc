@@ -280,7 +280,9 @@ std::optional<Error> CheckMetaImageComplete(const std::string& path) {
     }
     return std::nullopt;
   }
-  return std::nullopt;
+  // Every MetaImage header ends with its ElementDataFile line: an empty file, or one cut before it
+  // (a full disk while the writer's header was buffered), is incomplete.
+  return FileError(path, "truncated: the header ends before its ElementDataFile line");
 }
 
 std::string Num(double v) {
@@ -605,8 +607,7 @@ Expected<bool> WriteDicomSeries(const ScalarImage& image, const std::string& fol
   JOINTSYNTH_DEMAND(static_cast<int64_t>(image.data.size()) == g.size());
   if (g.dims.minCoeff() < 1) return FileError(folder, "cannot write an empty image");
   std::error_code ec;
-  fs::create_directories(folder, ec);
-  if (ec) return FileError(folder, "cannot create the folder: " + ec.message());
+  if (Expected<bool> made = MakeOutputFolder(folder); !made.ok()) return made.error();
   if (!fs::is_empty(folder, ec)) return FileError(folder, "is not empty; expected a new folder");
   std::vector<int16_t> values(image.data.size());
   for (size_t v = 0; v < image.data.size(); ++v) {

@@ -25,6 +25,9 @@
 namespace jointsynth {
 namespace {
 
+// A worst case for the tests that do not look at frames without a prediction.
+const InvivoWorstCase kWorst{180.0, 10.0};
+
 namespace fs = std::filesystem;
 constexpr double kDeg = M_PI / 180.0;
 
@@ -182,7 +185,7 @@ TEST(Baselines, ZeroErrorOnTheirOwnMotionsAndFixedAxisTranslationIsNoCouplings) 
   std::vector<InvivoFrame> frames = FramesFromPoses(poses, Dof::kYaw);
   PredictionSummary none, fixed;
   Eigen::Vector3d axis;
-  ComputeBaselines(scene, frames, none, fixed, axis);
+  ComputeBaselines(scene, frames, none, fixed, axis, kWorst);
   ASSERT_TRUE(fixed.available) << fixed.refusal;
   EXPECT_NEAR((axis - d).norm(), 0, 1e-15);
   EXPECT_NEAR(fixed.rotation_rmse_deg, 0, 1e-9);
@@ -204,7 +207,7 @@ TEST(Baselines, ZeroErrorOnTheirOwnMotionsAndFixedAxisTranslationIsNoCouplings) 
     p[5] = yaw;
   }
   frames = FramesFromPoses(poses, Dof::kYaw);
-  ComputeBaselines(scene, frames, none, fixed, axis);
+  ComputeBaselines(scene, frames, none, fixed, axis, kWorst);
   EXPECT_NEAR(none.rotation_rmse_deg, 0, 1e-9);
   EXPECT_NEAR(none.translation_rmse_mm, 0, 1e-12);
   EXPECT_GT(fixed.rotation_rmse_deg, 1.0);
@@ -215,7 +218,7 @@ TEST(Baselines, RefusesATranslationStepAndAnIllPosedAxis) {
   std::vector<InvivoFrame> frames = FramesFromPoses({PoseVector::Zero()}, Dof::kX);
   PredictionSummary none, fixed;
   Eigen::Vector3d axis;
-  ComputeBaselines(translation, frames, none, fixed, axis);
+  ComputeBaselines(translation, frames, none, fixed, axis, kWorst);
   EXPECT_FALSE(fixed.available);
   EXPECT_NE(fixed.refusal.find("is a translation"), std::string::npos) << fixed.refusal;
   EXPECT_FALSE(frames[0].fixed_axis.available);
@@ -230,7 +233,7 @@ TEST(Baselines, RefusesATranslationStepAndAnIllPosedAxis) {
                 h.y());
   const Scene pitch = ShapeScene("pitch", {1, 2, 6}, frame, kRightAnatomy);
   frames = FramesFromPoses({PoseVector::Zero()}, Dof::kPitch);
-  ComputeBaselines(pitch, frames, none, fixed, axis);
+  ComputeBaselines(pitch, frames, none, fixed, axis, kWorst);
   EXPECT_FALSE(fixed.available);
   EXPECT_NE(fixed.refusal.find("ill-posed"), std::string::npos) << fixed.refusal;
   // The verdict never counts a refused baseline as beaten.
@@ -260,22 +263,34 @@ TEST(Verdict, MarginIsTheSmallerOfHalfADegreeAnd25Percent) {
   EXPECT_EQ(v.text.rfind("verdict: the model does not beat", 0), 0u) << v.text;
 }
 
-TEST(PredictionErrors, NoPredictionIsNinetyDegreesAndCountedNotDropped) {
+// A frame without a prediction scores the worst case in every figure (180 deg, the body's extent of
+// translation, each DOF at its worst), counted and never dropped: no prediction never beats a poor one.
+TEST(PredictionErrors, NoPredictionIsTheWorstCaseInEveryFigure) {
   std::vector<InvivoFrame> frames = FramesFromPoses({PoseVector::Zero(), PoseVector::Zero()}, Dof::kYaw);
-  frames[0].model_error = PredictionErrors(FramePrediction{}, frames[0].measured);
+  const InvivoWorstCase worst{180.0, 25.0};
+  frames[0].model_error = PredictionErrors(FramePrediction{}, frames[0].measured, worst);
   PoseVector p = PoseVector::Zero();
   p[0] = 3;
   p[4] = 4 * kDeg;
-  frames[1].model_error = PredictionErrors(FramePrediction{true, p}, frames[1].measured);
+  frames[1].model_error = PredictionErrors(FramePrediction{true, p}, frames[1].measured, worst);
   EXPECT_NEAR(frames[1].model_error.rotation_deg, 4, 1e-12);
   EXPECT_NEAR(frames[1].model_error.translation_mm, 3, 1e-12);
   const PredictionSummary s = Summarise("model", frames, &InvivoFrame::model_error);
   EXPECT_EQ(s.frames, 2);
   EXPECT_EQ(s.frames_without_prediction, 1);
-  EXPECT_NEAR(s.rotation_rmse_deg, std::sqrt((90.0 * 90.0 + 16.0) / 2), 1e-12);
-  EXPECT_NEAR(s.rotation_max_deg, 90, 1e-12);
-  EXPECT_NEAR(s.translation_rmse_mm, 3, 1e-12);  // over the frame with a prediction
-  EXPECT_NEAR(s.dof_rmse[4], 4, 1e-12);
+  EXPECT_NEAR(s.rotation_rmse_deg, std::sqrt((180.0 * 180.0 + 16.0) / 2), 1e-12);
+  EXPECT_NEAR(s.rotation_max_deg, 180, 1e-12);
+  EXPECT_NEAR(s.translation_rmse_mm, std::sqrt((25.0 * 25.0 + 9.0) / 2), 1e-12);
+  EXPECT_NEAR(s.dof_rmse[0], std::sqrt((25.0 * 25.0 + 9.0) / 2), 1e-12);  // x: 25 mm, then 3 mm
+  EXPECT_NEAR(s.dof_rmse[4], std::sqrt((180.0 * 180.0 + 16.0) / 2), 1e-12);  // pitch: 180 deg, then 4
+  EXPECT_NEAR(s.dof_rmse[5], std::sqrt(180.0 * 180.0 / 2), 1e-12);           // yaw: 180, then 0
+  // No frame with a prediction at all: the worst case itself, not a perfect 0.
+  std::vector<InvivoFrame> none = FramesFromPoses({PoseVector::Zero()}, Dof::kYaw);
+  none[0].model_error = PredictionErrors(FramePrediction{}, none[0].measured, worst);
+  const PredictionSummary z = Summarise("model", none, &InvivoFrame::model_error);
+  EXPECT_EQ(z.translation_rmse_mm, 25.0);
+  EXPECT_EQ(z.rotation_rmse_deg, 180.0);
+  for (int i = 0; i < 6; ++i) EXPECT_GT(z.dof_rmse[i], 0) << i;
 }
 
 // The measured-function bound by hand: frames at yaw 0, 0.2 and 3 degrees (by = 1: the first two
@@ -292,7 +307,7 @@ TEST(MeasuredFunctionBound, BinnedMeansOfTheMeasurementByHand) {
   b[4] = -2 * kDeg;
   c[0] = 5;  // alone in its bin: predicted exactly
   std::vector<InvivoFrame> frames = FramesFromPoses({a, b, c}, Dof::kYaw);
-  const PredictionSummary s = MeasuredFunctionBound(frames, Dof::kYaw, 1 * kDeg);
+  const PredictionSummary s = MeasuredFunctionBound(frames, Dof::kYaw, 1 * kDeg, kWorst);
   EXPECT_EQ(s.name, "measured_function");
   EXPECT_NEAR(frames[0].measured_function.pose[0], 0, 1e-12);
   EXPECT_NEAR(frames[0].measured_function.pose[5], 0, 1e-15);         // its own stepped value
@@ -347,7 +362,7 @@ TEST(Baselines, MirroredSubjectGivesTheSameErrors) {
     std::vector<InvivoFrame> frames = FramesFromPoses(poses, Dof::kYaw);
     PredictionSummary none, fixed_axis;
     Eigen::Vector3d axis;
-    ComputeBaselines(scene, frames, none, fixed_axis, axis);
+    ComputeBaselines(scene, frames, none, fixed_axis, axis, kWorst);
     return frames;
   };
   const std::vector<InvivoFrame> r = baselines(right, right_c, right_t);
@@ -473,7 +488,7 @@ TEST(RealInvivo, MirroredNorm01GivesTheSameBaselineErrors) {
     std::vector<InvivoFrame> frames = FramesFromPoses(poses, Dof::kYaw);
     PredictionSummary none, fixed_axis;
     Eigen::Vector3d axis;
-    ComputeBaselines(scene, frames, none, fixed_axis, axis);
+    ComputeBaselines(scene, frames, none, fixed_axis, axis, kWorst);
     return std::make_pair(none, fixed_axis);
   };
   const auto [right_none, right_fixed] = run(scene_text(n01, kRightFrame, kRightAnatomy),
@@ -490,6 +505,41 @@ TEST(RealInvivo, MirroredNorm01GivesTheSameBaselineErrors) {
   // of the voxelisation only.
   EXPECT_NEAR(right_fixed.translation_rmse_mm, left_fixed.translation_rmse_mm, 0.02);
   fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace jointsynth
+
+namespace jointsynth {
+namespace {
+
+// The worst case is the moving body's grid diagonal, and the subject check refuses kinematics that
+// keep the moving body far from its scanned pose (by distance or by angle), with both means named.
+TEST(SubjectMatch, MeansFromTheScanAgainstTheThresholds) {
+  const Scene scene = ShapeScene("yaw", {1, 2, 6}, kRightFrame, kRightAnatomy);
+  const VoxelGrid& g = scene.moving.grid();
+  EXPECT_NEAR(WorstCaseFor(scene).translation_mm, (g.dims().cast<double>() * g.voxel_mm()).norm(), 1e-12);
+  EXPECT_EQ(WorstCaseFor(scene).rotation_deg, 180.0);
+  const auto frames = [&](const Eigen::Vector3d& t, double angle_deg) {
+    std::vector<MeasuredFrame> out(4);
+    for (MeasuredFrame& f : out) {
+      // About the moving body's origin: the origin moves by t exactly.
+      f.motion_W.linear() = Eigen::AngleAxisd(angle_deg * kDeg, Eigen::Vector3d::UnitY()).toRotationMatrix();
+      f.motion_W.translation() = scene.origin_W_mm - f.motion_W.linear() * scene.origin_W_mm + t;
+    }
+    return out;
+  };
+  const MeasuredOffset near = MeanOffsetFromScan(scene, frames({3, 4, 0}, 10));
+  EXPECT_NEAR(near.mean_distance_mm, 5, 1e-9);
+  EXPECT_NEAR(near.mean_angle_deg, 10, 1e-9);
+  EXPECT_FALSE(CheckSubjectMatch(scene, frames({3, 4, 0}, 10), "t.csv").has_value());
+  EXPECT_FALSE(CheckSubjectMatch(scene, frames({0, 19.9, 0}, 29.9), "t.csv").has_value());
+  const std::optional<Error> far = CheckSubjectMatch(scene, frames({0, 0, 21}, 0), "t.csv");
+  ASSERT_TRUE(far.has_value());
+  EXPECT_EQ(far->file, "t.csv");
+  EXPECT_NE(far->message.find("on average 21.0 mm and 0.0 deg from its scanned pose"), std::string::npos) << far->message;
+  EXPECT_NE(far->message.find("--allow-far"), std::string::npos);
+  EXPECT_TRUE(CheckSubjectMatch(scene, frames({0, 0, 0}, 31), "t.csv").has_value());
 }
 
 }  // namespace

@@ -138,7 +138,33 @@ TEST_F(KinematicsTest, EveryBadFileIsAOneLineErrorNamingFileLineAndField) {
             c + ":1: columns: unexpected header; expected " + kCsvHeader);
   EXPECT_EQ(ErrorOf("k.csv", kCsvHeader + "\n1," + kIdentityJma + ",9\n"),
             c + ":2: columns: expected 17 comma-separated values (frame and a row-major 4x4), got 18");
-  EXPECT_EQ(ErrorOf("k.csv", kCsvHeader + "\n," + kIdentityJma + "\n"), c + ":2: frame: empty frame label");
+  EXPECT_EQ(ErrorOf("k.csv", kCsvHeader + "\n," + kIdentityJma + "\n"),
+            c + ":2: frame: expected a whole frame number >= 0, got ''");
+  // The frame column: whole numbers, increasing (so each once).
+  EXPECT_EQ(ErrorOf("k.csv", kCsvHeader + "\n2," + kIdentityJma + "\n1," + kIdentityJma + "\n"),
+            c + ":3: frame: frame 1 after frame 2; expected increasing frame numbers, each once");
+  EXPECT_EQ(ErrorOf("k.csv", kCsvHeader + "\n1," + kIdentityJma + "\n1," + kIdentityJma + "\n"),
+            c + ":3: frame: frame 1 after frame 1; expected increasing frame numbers, each once");
+  EXPECT_EQ(ErrorOf("k.csv", kCsvHeader + "\n1.5," + kIdentityJma + "\n"),
+            c + ":2: frame: expected a whole frame number >= 0, got '1.5'");
+  EXPECT_EQ(ErrorOf("k.csv", kCsvHeader + "\n-3," + kIdentityJma + "\n"),
+            c + ":2: frame: expected a whole frame number >= 0, got '-3'");
+  // A first line that is neither the header nor numbers is named as such, not as a bad number.
+  EXPECT_EQ(ErrorOf("k.csv", "step,m00\n1," + kIdentityJma + "\n"),
+            c + ":1: columns: expected the CSV header " + kCsvHeader + ", or a JMA line of 16 numbers; got 'step' first");
+  // Magnitudes: a translation beyond 100 m in the lab.
+  EXPECT_EQ(ErrorOf("k.txt", "1,0,0,1e300,0,1,0,0,0,0,1,0,0,0,0,1\n"),
+            f + ":1: m03: a translation of 1e+300 mm is more than 100000 mm (100 m) from the lab's origin; expected "
+                "millimetres");
+}
+
+TEST_F(KinematicsTest, AByteOrderMarkIsNotPartOfTheFirstField) {
+  const fs::path file = Write("bom.csv", "\xEF\xBB\xBF" + kCsvHeader + "\n7," + kIdentityJma + "\n");
+  Expected<PoseSeries> s = ReadPoseSeries(file);
+  ASSERT_TRUE(s.ok()) << s.error().ToString();
+  EXPECT_EQ(s->frame_labels, (std::vector<std::string>{"7"}));
+  Expected<PoseSeries> jma = ReadPoseSeries(Write("bom.txt", "\xEF\xBB\xBF" + kIdentityJma + "\n"));
+  ASSERT_TRUE(jma.ok()) << jma.error().ToString();
 }
 
 TEST_F(KinematicsTest, RefusesMissingNonRegularAndOversizedFiles) {
@@ -239,6 +265,33 @@ TEST(MeasuredMotions, UnequalFrameCountsAndUnequalScalesAreErrors) {
   EXPECT_EQ(e.file, "t.txt");
   EXPECT_EQ(e.line, 1);
   EXPECT_NE(e.message.find("not rigid"), std::string::npos);
+}
+
+// The two files must list the same frames, and the moving bone must be within 1 m of the fixed one.
+TEST(MeasuredMotions, OtherFramesAndBonesAMetreApartAreErrors) {
+  PoseSeries fixed, moving;
+  fixed.file = "c.csv";
+  moving.file = "t.csv";
+  fixed.X_LF.assign(2, Eigen::Isometry3d::Identity());
+  moving.X_LF.assign(2, Eigen::Isometry3d::Identity());
+  fixed.lines = moving.lines = {2, 3};
+  fixed.frame_labels = {"1", "2"};
+  moving.frame_labels = {"1", "3"};
+  const Scene same = SceneWithPlacements(Eigen::Matrix4d::Identity(), Eigen::Matrix4d::Identity());
+  EXPECT_EQ(MeasuredMotions(same, fixed, moving).error().ToString(),
+            "t.csv:3: frame: frame 3 here, but frame 2 on line 3 of the fixed body's c.csv; expected the same frames in "
+            "both files");
+  moving.frame_labels = {"1", "2"};
+  ASSERT_TRUE(MeasuredMotions(same, fixed, moving).ok());
+  // 999 mm apart is a joint (if a loose one); 1001 mm is not.
+  moving.X_LF[1].translation() = Eigen::Vector3d(0, 999, 0);
+  EXPECT_TRUE(MeasuredMotions(same, fixed, moving).ok());
+  fixed.X_LF[1].linear() = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  moving.X_LF[1].translation() = Eigen::Vector3d(1001, 0, 0);  // in the fixed bone's frame: still 1001 mm
+  const Error far = MeasuredMotions(same, fixed, moving).error();
+  EXPECT_EQ(far.line, 3);
+  EXPECT_EQ(far.field, "m03");
+  EXPECT_NE(far.message.find("frame 2: the moving bone is 1001 mm from the fixed bone"), std::string::npos) << far.message;
 }
 
 TEST(MeasuredMotions, LabelAndShapeBodiesArePlacedByTheIdentity) {

@@ -16,6 +16,7 @@
 #include <gtest/gtest.h>
 
 #include "sim/rom/rom_files.h"
+#include "sim/run/run_files.h"
 #include "sim/scene/scene.h"
 #include "sim/validation/screw_phantom.h"
 
@@ -156,8 +157,11 @@ TEST(RomState, RoundTripsExactlyAndRejectsAnotherGrid) {
     n.record.decision = StepDecision::kPolished;
     nodes.push_back(n);
   }
-  const std::string text = RomStateText(grid, nodes);
-  Expected<std::vector<RomNode>> back = ParseRomStateText(text, grid, PoseVector::Zero(), "state.txt");
+  RomJournal journal;
+  const std::string journal_text = RomJournalText(nodes, &journal);
+  EXPECT_EQ(journal.nodes, nodes.size());
+  const std::string text = RomStateText(grid, journal);
+  Expected<std::vector<RomNode>> back = ParseRomState(text, journal_text, grid, PoseVector::Zero(), "map");
   ASSERT_TRUE(back.ok()) << back.error().ToString();
   ASSERT_EQ(back->size(), nodes.size());
   for (size_t k = 0; k < nodes.size(); ++k) {
@@ -168,9 +172,56 @@ TEST(RomState, RoundTripsExactlyAndRejectsAnotherGrid) {
     EXPECT_EQ((*back)[k].record.measures.feasible, nodes[k].record.measures.feasible);
   }
   Expected<std::vector<RomNode>> other =
-      ParseRomStateText(text, Grid("yaw=-1:1:0.5", "roll=-1:1:1"), PoseVector::Zero(), "state.txt");
+      ParseRomState(text, journal_text, Grid("yaw=-1:1:0.5", "roll=-1:1:1"), PoseVector::Zero(), "map");
   ASSERT_FALSE(other.ok());
   EXPECT_EQ(other.error().field, "grid");
+}
+
+// The journal grows by a line per node and state.txt stays the same size; a line cut by a kill after
+// the counted ones is dropped; an edited counted line or a state that counts more lines than the
+// journal holds is refused; the older whole state (records after the grid line) still reads.
+TEST(RomState, JournalLinesCountedByAConstantSizeState) {
+  const RomGrid grid = Grid("yaw=-1:1:1", "roll=-1:1:1");
+  const std::vector<RomPlanEntry> plan = PlanSweep(grid, PoseVector::Zero());
+  std::vector<RomNode> nodes;
+  for (size_t k = 0; k < 6; ++k) {
+    RomNode n = FakeNode(plan[k].i, plan[k].j, true, 2.0 + k / 7.0);
+    n.record.step_value = grid.axes[1].values[n.j];
+    nodes.push_back(n);
+  }
+  RomJournal j3, j6;
+  const std::vector<RomNode> first3(nodes.begin(), nodes.begin() + 3);
+  const std::string journal3 = RomJournalText(first3, &j3), journal6 = RomJournalText(nodes, &j6);
+  const std::string state3 = RomStateText(grid, j3), state6 = RomStateText(grid, j6);
+  EXPECT_EQ(state3.size(), state6.size());  // one digit of node count either way
+  EXPECT_GT(journal6.size(), journal3.size());
+  // state3 with the longer journal (three more lines, the last cut): the first three count.
+  Expected<std::vector<RomNode>> three =
+      ParseRomState(state3, journal6.substr(0, journal6.size() - 9), grid, PoseVector::Zero(), "map");
+  ASSERT_TRUE(three.ok()) << three.error().ToString();
+  ASSERT_EQ(three->size(), 3u);
+  EXPECT_EQ((*three)[2].record.measures.f, nodes[2].record.measures.f);
+  // More counted than held, and a counted line edited.
+  Expected<std::vector<RomNode>> short_journal = ParseRomState(state6, journal3, grid, PoseVector::Zero(), "map");
+  ASSERT_FALSE(short_journal.ok());
+  EXPECT_NE(short_journal.error().message.find("whole node lines"), std::string::npos) << short_journal.error().message;
+  std::string edited = journal6;
+  edited[edited.find('\n') + 5] = edited[edited.find('\n') + 5] == '1' ? '2' : '1';
+  Expected<std::vector<RomNode>> bad = ParseRomState(state6, edited, grid, PoseVector::Zero(), "map");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().message.find("do not hash"), std::string::npos) << bad.error().message;
+  // A state cut short fails on its own checksum.
+  Expected<std::vector<RomNode>> cut =
+      ParseRomState(state6.substr(0, state6.size() - 3), journal6, grid, PoseVector::Zero(), "map");
+  ASSERT_FALSE(cut.ok());
+  // The older format: "# grid ..." then the run state of every record.
+  std::vector<StepRecord> records;
+  for (const RomNode& n : nodes) records.push_back(n.record);
+  const std::string old_state = "# grid " + RomAxisText(grid.axes[0]) + " " + RomAxisText(grid.axes[1]) + "\n" +
+                                StateText(records);
+  Expected<std::vector<RomNode>> old = ParseRomState(old_state, "", grid, PoseVector::Zero(), "map");
+  ASSERT_TRUE(old.ok()) << old.error().ToString();
+  EXPECT_EQ(old->size(), nodes.size());
 }
 
 std::filesystem::path WritePhantom(const ScrewPhantomOptions& o, const std::string& name) {
