@@ -266,7 +266,13 @@ InvivoResult RunInvivo(Scene& scene, const std::vector<MeasuredFrame>& measured,
   search.threads = options.threads;
   search.evaluator = options.evaluator;
   search.on_step = options.on_step;
+  search.stop_requested = options.stop_requested;
   result.steps = RunPathSearch(model, search);
+  if (options.stop_requested && (result.steps.size() < StepValues(result.path_motion).size() ||
+                                 options.stop_requested())) {
+    result.stopped = true;
+    return result;
+  }
 
   // The model: interpolation between the bracketing steps (ascending stepped values).
   const std::vector<StepRecord>& steps = result.steps;

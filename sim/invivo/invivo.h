@@ -128,6 +128,7 @@ struct InvivoResult {
   PredictionSummary measured_function;  // the bound (MeasuredFunctionBound)
   InvivoVerdict verdict;
   double measured_lo = 0, measured_hi = 0;  // the measured stepped range, internal units
+  bool stopped = false;  // InvivoOptions::stop_requested stopped it: the result is incomplete
 };
 
 struct InvivoOptions {
@@ -135,6 +136,9 @@ struct InvivoOptions {
   EvaluatorOptions evaluator;
   /// After each path step (for the progress bar).
   std::function<void(const std::vector<StepRecord>& done, size_t total)> on_step;
+  /// Asked before each path step and before the evaluations at the measured poses: true stops the
+  /// comparison (InvivoResult::stopped; nothing in it is to be written or scored). Empty: never stop.
+  std::function<bool()> stop_requested;
 };
 
 /// Baseline (b)'s θ for stepped value s (header): nullopt when no root lies in (−90°, 90°).

@@ -116,6 +116,10 @@ struct PathSearchOptions {
   std::function<void(const std::vector<StepRecord>& done, size_t total)> on_step;
   /// Stop after this many *new* steps (−1: run to the end). The run can be resumed later.
   int max_new_steps = -1;
+  /// Asked before each new step (on the calling thread, after on_step of the step before): true
+  /// stops the loop there, as max_new_steps does, leaving a prefix of the path that can be resumed.
+  /// Empty: never stop. The Python module connects it to Ctrl-C and to its progress callback.
+  std::function<bool()> stop_requested;
 };
 
 /// The step loop's per-step optimiser on its own (the path calls it once per step; sim/rom calls it

@@ -229,6 +229,12 @@ TEST(RomMap, IndependentOfThreadsAndResumesBitForBit) {
   ASSERT_TRUE(read.ok()) << read.error().ToString();
   options.max_new_nodes = -1;
   ExpectSameNodes(one, RunRomMap(model, grid, options, std::move(read).value()));
+  // stop_requested stops before the next node the same way, and the map resumes from there.
+  options.stop_requested = [&, calls = 0]() mutable { return ++calls > 3; };
+  std::vector<RomNode> stopped = RunRomMap(model, grid, options);
+  ASSERT_EQ(stopped.size(), 3u);
+  options.stop_requested = nullptr;
+  ExpectSameNodes(one, RunRomMap(model, grid, options, std::move(stopped)));
   // Another grid in the same folder is refused.
   Expected<std::vector<RomNode>> other = ReadRomForResume(dir / "map", *scene, Grid("yaw=-4:4:2", "roll=-4:4:4"));
   EXPECT_FALSE(other.ok());

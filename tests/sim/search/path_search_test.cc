@@ -100,6 +100,34 @@ TEST(PathSearch, LeadInMakesTheFarStartEqualTheWalkedPath) {
   }
 }
 
+// stop_requested: asked before each new step; stopping after two steps leaves the first two steps
+// of the whole path, and resuming from them finishes it bit for bit.
+TEST(PathSearch, StopRequestedLeavesAResumablePrefix) {
+  JOINTSYNTH_ALLOW_WARNINGS(Warning::kTrustRegion);
+  const Scene scene = TrackScene(0.0, 3.0);  // 0, 1.5, 3
+  const ContactModel model(scene);
+  const std::vector<StepRecord> whole = RunPathSearch(model, {});
+  ASSERT_EQ(whole.size(), 3u);
+  PathSearchOptions options;
+  int asked = 0;
+  size_t steps_seen = 0;
+  options.on_step = [&](const std::vector<StepRecord>& done, size_t) { steps_seen = done.size(); };
+  options.stop_requested = [&] {
+    ++asked;
+    return steps_seen >= 2;
+  };
+  std::vector<StepRecord> part = RunPathSearch(model, options);
+  ASSERT_EQ(part.size(), 2u);
+  EXPECT_EQ(asked, 3);  // before steps 1, 2 and 3; the third answer stopped it
+  options.stop_requested = nullptr;
+  const std::vector<StepRecord> resumed = RunPathSearch(model, options, std::move(part));
+  ASSERT_EQ(resumed.size(), whole.size());
+  for (size_t k = 0; k < whole.size(); ++k) {
+    EXPECT_EQ(resumed[k].measures.pose, whole[k].measures.pose) << "step " << k;
+    EXPECT_EQ(resumed[k].measures.f, whole[k].measures.f) << "step " << k;
+  }
+}
+
 TEST(PathSearch, CaptureCrossSpansCaptureScaleGradientSteps) {
   const Scene scene = TrackScene(-8, 14.5);
   SceneSpec spec = scene.spec;
