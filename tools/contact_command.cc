@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "sim/search/contact_evaluator.h"
+#include "sim/search/pose_measure_fields.h"
 #include "sim/run/run_files.h"
 #include "tools/cli_util.h"
 #include "tools/command.h"
@@ -57,7 +58,6 @@ int ContactMain(int argc, char** argv) {
   ContactEvaluator evaluator(model, EvaluatorOptions{.cull = !no_cull, .bullet_sweep = !no_sweep});
   const PoseMeasures m = fixed_y ? evaluator.EvaluateAtFixedY(pose) : evaluator.Evaluate(pose);
 
-  const auto number = [](bool defined, double v) { return defined ? nlohmann::json(v) : nlohmann::json(); };
   const bool solved = !fixed_y;
   const bool defined = fixed_y || m.feasible;
   if (json) {
@@ -67,19 +67,14 @@ int ContactMain(int argc, char** argv) {
     for (int d = 0; d < kNumDofs; ++d) p.push_back(DofToFileUnit(Dof(d), m.pose[d]));
     j["pose"] = p;
     j["fixed_y"] = fixed_y;
-    j["volume_mm3"] = number(defined, m.volume_mm3);
-    j["area_mm2"] = number(defined, m.area_mm2);
-    if (solved) {
-      j["feasible"] = m.feasible;
-      j["y_mm"] = number(m.feasible, m.pose[1]);
-      j["y_contact_mm"] = number(m.feasible, m.y_contact_mm);
-      j["y_noncontact_mm"] = number(m.feasible, m.y_noncontact_mm);
-      j["D_mm"] = number(m.feasible, m.D_mm);
-      j["f"] = number(m.feasible, m.f);
-      j["overlap_evaluations"] = m.overlap_evaluations;
-      j["bullet_sweeps"] = m.bullet_sweeps;
-      if (!m.feasible) j["reason"] = m.reason;
+    if (solved) j["feasible"] = m.feasible;
+    for (const NamedMeasure& field : PoseMeasureFields(m, solved)) {
+      nlohmann::ordered_json& v = j[std::string(field.name)];
+      if (!field.value) v = nullptr;
+      else if (field.count) v = static_cast<int64_t>(*field.value);
+      else v = *field.value;
     }
+    if (solved && !m.feasible) j["reason"] = m.reason;
     std::printf("%s\n", j.dump(2).c_str());
   } else {
     std::printf("%-16s %s\n", "volume_mm3", defined ? FormatDouble(m.volume_mm3).c_str() : "");

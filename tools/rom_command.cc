@@ -12,6 +12,7 @@
 #include <CLI/CLI.hpp>
 
 #include "sim/rom/rom_files.h"
+#include "sim/rom/rom_run.h"
 #include "sim/run/run_files.h"
 #include "tools/cli_util.h"
 #include "tools/command.h"
@@ -71,35 +72,20 @@ int RomMain(int argc, char** argv) {
   if (!scene.ok()) return ReportError(scene.error());
 
   const std::filesystem::path dir(out_dir);
-  std::vector<RomNode> done;
-  if (resume) {
-    Expected<std::vector<RomNode>> earlier = ReadRomForResume(dir, *scene, *grid);
-    if (!earlier.ok()) return ReportError(earlier.error());
-    done = std::move(earlier).value();
-    std::fprintf(stderr, "jointsynth: resuming %s after %zu finished nodes\n", dir.c_str(), done.size());
-  } else if (std::filesystem::exists(dir / "state.txt") && !force) {
-    return ReportError(Error{(dir / "state.txt").string(), 0, "",
-                             "an earlier map is there; pass --resume to continue it or --force to replace it"});
-  } else if (force) {
-    // The earlier map's outputs that this one writes only at its end: none of them may outlive it.
-    std::error_code ec;
-    std::filesystem::remove_all(dir / "boundary", ec);
-    for (const char* name : {"f.png", "f.svg", "feasible.png", "feasible.svg", "dofs.png", "dofs.svg"})
-      std::filesystem::remove(dir / name, ec);
-  }
-
-  const ContactModel model(*scene, threads);
-  RomInfo info;
-  info.version = JOINTSYNTH_VERSION;
-  info.threads = threads;
-  info.threshold = threshold;
-  ProgressBar progress("rom");
-  std::optional<Error> write_error;
-  RomOptions options;
+  RomRunOptions options;
   options.threads = threads;
-  options.evaluator.cull = !no_cull;
+  options.cull = !no_cull;
   options.max_new_nodes = max_nodes;
-  const auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  options.threshold = threshold;
+  options.out = dir;
+  options.resume = resume;
+  options.force = force;
+  options.boundary = !no_boundary;
+  options.start = t0;
+  ProgressBar progress("rom");
+  options.on_resume = [&](size_t finished) {
+    std::fprintf(stderr, "jointsynth: resuming %s after %zu finished nodes\n", dir.c_str(), finished);
+  };
   options.on_node = [&](const std::vector<RomNode>& nodes, size_t total) {
     const RomNode& n = nodes.back();
     std::string detail;
@@ -110,33 +96,14 @@ int RomMain(int argc, char** argv) {
     }
     detail += n.record.measures.feasible ? "f=" + FormatDouble(n.record.measures.f) : "infeasible";
     progress.Update(nodes.size(), total, detail);
-    info.complete = false;  // the region and the plots are written once, at the end
-    info.total_seconds = seconds();
-    if (!write_error) {
-      Expected<bool> ok = WriteRomFolder(dir, *scene, *grid, nodes, nullptr, info);
-      if (!ok.ok()) write_error = ok.error();
-    }
   };
-  const std::vector<RomNode> nodes = RunRomMap(model, *grid, options, std::move(done));
+  Expected<RomRun> run = MapRangeOfMotion(*scene, *grid, options);
   progress.Finish();
-  if (write_error) return ReportError(*write_error);
-  info.complete = static_cast<int>(nodes.size()) == grid->nodes();
-  std::optional<RomRegion> region;
-  int boundary_written = 0;
-  if (info.complete) {
-    region = FindRomRegion(*grid, nodes, threshold);
-    const auto o0 = std::chrono::steady_clock::now();
-    if (Expected<bool> ok = WriteRomPlots(dir, *scene, *grid, nodes, *region); !ok.ok()) return ReportError(ok.error());
-    if (!no_boundary) {
-      Expected<int> vtp = WriteRomBoundaryVtp(dir, *scene, *grid, nodes, *region);
-      if (!vtp.ok()) return ReportError(vtp.error());
-      boundary_written = *vtp;
-    }
-    info.outputs_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - o0).count();
-  }
-  info.total_seconds = seconds();
-  if (Expected<bool> ok = WriteRomFolder(dir, *scene, *grid, nodes, region ? &*region : nullptr, info); !ok.ok())
-    return ReportError(ok.error());
+  if (!run.ok()) return ReportError(run.error());
+  const std::vector<RomNode>& nodes = run->nodes;
+  const std::optional<RomRegion>& region = run->region;
+  const RomInfo& info = run->info;
+  const int boundary_written = run->boundary_written;
 
   if (!quiet) {
     int feasible = 0;

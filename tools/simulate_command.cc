@@ -11,6 +11,7 @@
 
 #include "sim/run/run_files.h"
 #include "sim/run/run_report.h"
+#include "sim/run/simulation.h"
 #include "tools/cli_util.h"
 #include "tools/command.h"
 #include "voxel/base/parallel.h"
@@ -118,48 +119,25 @@ int RunSearch(int argc, char** argv, SearchKind kind) {
   if (!scene.ok()) return ReportError(scene.error());
 
   const std::filesystem::path dir(out_dir);
-  std::vector<StepRecord> done;
-  if (resume) {
-    Expected<std::vector<StepRecord>> earlier = ReadRunForResume(dir, *scene);
-    if (!earlier.ok()) return ReportError(earlier.error());
-    done = std::move(earlier).value();
-    Note("resuming %s after %zu finished steps\n", dir.c_str(), done.size());
-  } else if (std::filesystem::exists(dir / "path.csv") && !force) {
-    return ReportError(Error{(dir / "path.csv").string(), 0, "",
-                             "an earlier run is there; pass --resume to continue it or --force to replace it"});
-  }
-
-  const ContactModel model(*scene, threads);
-  RunInfo info;
-  info.command = fr ? "simulate" : "exhaustive";
-  info.version = JOINTSYNTH_VERSION;
-  info.threads = threads;
-  info.cull = !no_cull;
-  ProgressBar progress(fr ? "simulate" : "exhaustive");
-  std::optional<Error> write_error;
-  PathSearchOptions options;
+  SimulationOptions options;
   options.kind = kind;
   options.threads = threads;
-  options.evaluator.cull = !no_cull;
+  options.cull = !no_cull;
   options.max_new_steps = max_steps;
+  options.out = dir;
+  options.resume = resume;
+  options.force = force;
+  options.start = t0;
+  ProgressBar progress(fr ? "simulate" : "exhaustive");
+  options.on_resume = [&](size_t finished) { Note("resuming %s after %zu finished steps\n", dir.c_str(), finished); };
   options.on_step = [&](const std::vector<StepRecord>& steps, size_t total) {
-    const StepRecord& s = steps.back();
-    const std::string detail = StepProgressText(scene->spec.motion, s);
-    progress.Update(steps.size(), total, detail);
-    info.complete = steps.size() == total;
-    info.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (!write_error) {
-      Expected<bool> ok = WriteRunFolder(dir, *scene, steps, info);
-      if (!ok.ok()) write_error = ok.error();
-    }
+    progress.Update(steps.size(), total, StepProgressText(scene->spec.motion, steps.back()));
   };
-  const std::vector<StepRecord> steps = RunPathSearch(model, options, std::move(done));
+  Expected<Simulation> run = Simulate(*scene, options);
   progress.Finish();
-  if (write_error) return ReportError(*write_error);
-  // A resumed run with nothing left still refreshes its files.
-  info.complete = steps.size() == StepValues(scene->spec.motion).size();
-  info.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (Expected<bool> ok = WriteRunFolder(dir, *scene, steps, info); !ok.ok()) return ReportError(ok.error());
+  if (!run.ok()) return ReportError(run.error());
+  const std::vector<StepRecord>& steps = run->steps;
+  const RunInfo& info = run->info;
   if (const std::string summary = WarningSummary(steps); !summary.empty()) std::fprintf(stderr, "%s\n", summary.c_str());
 
   std::optional<RunReport> report;

@@ -2,6 +2,7 @@
 add_library(jointsynth_sim_rom
   rom_files.cc
   rom_map.cc
+  rom_run.cc
 )
 add_library(jointsynth::sim::rom ALIAS jointsynth_sim_rom)
 target_include_directories(jointsynth_sim_rom PUBLIC ${PROJECT_SOURCE_DIR})

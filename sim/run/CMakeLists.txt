@@ -5,6 +5,7 @@ add_library(jointsynth_sim_run
   method_comparison.cc
   run_files.cc
   run_report.cc
+  simulation.cc
   transforms_csv.cc
   vtk_export.cc
 )

@@ -4,6 +4,7 @@ add_library(jointsynth_sim_search
   contact_evaluator.cc
   fletcher_reeves.cc
   path_search.cc
+  pose_measure_fields.cc
   press_v0.cc
   volume_constraint.cc
 )

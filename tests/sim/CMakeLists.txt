@@ -14,6 +14,7 @@ jointsynth_add_gtest(sim_search_tests
     search/contact_restraint_test.cc
     search/fletcher_reeves_test.cc
     search/path_search_test.cc
+    search/pose_measure_fields_test.cc
     search/volume_constraint_limits_test.cc
     search/volume_constraint_test.cc
   LIBS jointsynth::sim::search)
@@ -23,6 +24,7 @@ jointsynth_add_gtest(sim_run_tests
     run/run_files_format_test.cc
     run/run_files_test.cc
     run/run_report_test.cc
+    run/simulation_test.cc
     run/vtk_export_test.cc
   LIBS jointsynth::sim::run GIF::GIF)
 jointsynth_add_gtest(sim_validation_tests
