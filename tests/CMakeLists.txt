@@ -88,3 +88,5 @@ add_test(NAME hostile_campaign
          COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/hostile/campaign.py $<TARGET_FILE:jointsynth>
                  ${PROJECT_SOURCE_DIR}/scenes)
 set_tests_properties(hostile_campaign PROPERTIES LABELS hostile TIMEOUT 1800)
+# The pytest suites, the install and the package tests (tests/python.cmake).
+include(python.cmake)

@@ -1,9 +1,10 @@
-// jointsynth export RUN_DIR --format vtp|stl|ply [--out DIR] [--ascii]
+// jointsynth export RUN_DIR --format vtp|stl|ply|opensim [--out DIR] [--ascii]
 // Writes both bodies' display surfaces (on the body's boundary, sim/run/body_surfaces.h; welded, no
 // degenerate triangles) at every feasible step of a run, placed in world mm, with the contact patch
 // per vertex: the point array `contact` (VTP), RGB colours and `quality` (PLY); STL has no
 // per-vertex data. VTP output adds path.pvd, a ParaView time series over the stepped value
-// (sim/run/vtk_export.h). An existing output folder needs --force.
+// (sim/run/vtk_export.h). `opensim` writes an OpenSim 4 model whose CustomJoint carries the path
+// (sim/run/opensim_export.h, docs/opensim.md). An existing output folder needs --force.
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -11,6 +12,8 @@
 #include <CLI/CLI.hpp>
 
 #include "sim/run/body_surfaces.h"
+#include "sim/run/opensim_export.h"
+#include "sim/run/run_files.h"
 #include "sim/run/transforms_csv.h"
 #include "sim/run/vtk_export.h"
 #include "sim/search/contact_evaluator.h"
@@ -21,6 +24,21 @@
 #include "voxel/geometry/surface_io.h"
 
 namespace jointsynth::tools {
+namespace {
+
+// --format opensim: the run's exact steps (state.txt, checked against scene.toml) as an OpenSim model.
+int ExportOpenSim(const Scene& scene, const std::filesystem::path& run, const std::filesystem::path& out,
+                  const OpenSimExportOptions& options) {
+  Expected<std::vector<StepRecord>> steps = ReadRunForResume(run, scene);
+  if (!steps.ok()) return ReportError(steps.error());
+  Expected<std::vector<std::filesystem::path>> files = WriteOpenSimExport(out, scene, *steps, options);
+  if (!files.ok()) return ReportError(files.error());
+  std::printf("%s\n", files->front().c_str());
+  Note("%zu files in %s\n", files->size(), out.c_str());
+  return kExitOk;
+}
+
+}  // namespace
 
 int ExportMain(int argc, char** argv) {
   CLI::App app{"Export a run's per-step surfaces (both bodies in world mm, contact patch as point data) for\n"
@@ -29,11 +47,16 @@ int ExportMain(int argc, char** argv) {
   std::string run_dir, out_dir, format = "vtp";
   bool ascii = false, force = false;
   app.add_option("RUN_DIR", run_dir, "run folder (transforms.csv, scene.toml)")->required();
-  app.add_option("--format", format, "vtp (with path.pvd), stl or ply")->default_val(format)
-      ->check(CLI::IsMember({"vtp", "stl", "ply"}));
-  app.add_option("--out", out_dir, "output folder (default: RUN_DIR/export)");
+  app.add_option("--format", format, "vtp (with path.pvd), stl, ply, or opensim (an OpenSim 4 model: docs/opensim.md)")
+      ->default_val(format)->check(CLI::IsMember({"vtp", "stl", "ply", "opensim"}));
+  app.add_option("--out", out_dir, "output folder (default: RUN_DIR/export, or RUN_DIR/opensim)");
   app.add_flag("--ascii", ascii, "VTP: ASCII data arrays instead of raw binary");
   app.add_flag("--force", force, "replace the files of an existing output folder");
+  OpenSimExportOptions opensim;
+  app.add_option("--joint-name", opensim.joint_name, "opensim: the CustomJoint's name (and its coordinate's prefix)")
+      ->default_val(opensim.joint_name);
+  app.add_option("--density-kg-m3", opensim.density_kg_m3, "opensim: the bones' uniform density for mass and inertia, kg/m3")
+      ->default_val(opensim.density_kg_m3);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -45,12 +68,13 @@ int ExportMain(int argc, char** argv) {
   if (!scene.ok()) return ReportError(scene.error());
   Expected<std::vector<StepTransform>> steps = ReadTransformsCsv(run / "transforms.csv");
   if (!steps.ok()) return ReportError(steps.error());
-  const fs::path out = out_dir.empty() ? run / "export" : fs::path(out_dir);
+  const fs::path out = !out_dir.empty() ? fs::path(out_dir) : run / (format == "opensim" ? "opensim" : "export");
   std::error_code ec;
   if (fs::exists(out) && !(fs::is_directory(out) && fs::is_empty(out)) && !force)
     return ReportError(Error{out.string(), 0, "", "exists; pass --force to overwrite it"});
   fs::create_directories(out, ec);
   if (ec) return ReportError(Error{out.string(), 0, "", "cannot create the folder: " + ec.message()});
+  if (format == "opensim") return ExportOpenSim(*scene, run, out, opensim);
 
   const BodySurfaces surfaces(scene->fixed, scene->moving, ThesisAreaOptions(scene->spec),
                               scene->spec.motion.area_over == AreaOver::kMoving);

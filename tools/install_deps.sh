@@ -24,6 +24,8 @@ packages=(
   fonts-dejavu-core libfreetype-dev
   # the export tests read .vtp/.ply with VTK's own readers (tests/sim/run/vtk_reader_check.py)
   python3-vtk9
+  # the OpenSim export's independent reader (tests/sim/run/opensim_export_test.py) runs under pytest
+  python3-pytest
   # the segmentation studio
   libcpp-httplib-dev
   # the studio's browser test (tests/tools/studio_e2e, Playwright with /usr/bin/chromium)

@@ -3,8 +3,10 @@ add_library(jointsynth_sim_run
   bench.cc
   body_surfaces.cc
   method_comparison.cc
+  opensim_export.cc
   run_files.cc
   run_report.cc
+  scene_surfaces.cc
   simulation.cc
   transforms_csv.cc
   vtk_export.cc
