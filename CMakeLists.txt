@@ -69,6 +69,7 @@ if(JOINTSYNTH_SANITIZE)
 endif()
 
 include(cmake/Dependencies.cmake)
+include(cmake/PythonModule.cmake)
 
 add_subdirectory(voxel)
 add_subdirectory(bridge)
@@ -79,6 +80,7 @@ if(JOINTSYNTH_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+include(cmake/Install.cmake)
 if(JOINTSYNTH_FUZZ)
   add_subdirectory(tests/fuzz)
   # Coverage instrumentation only where a fuzz target reads its input (the scene, mesh, script, state,

@@ -54,3 +54,7 @@ add_library(jointsynth_studio STATIC studio/studio_server.cc ${CMAKE_CURRENT_BIN
 target_include_directories(jointsynth_studio PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(jointsynth_studio PUBLIC jointsynth::voxel::segmentation PRIVATE PkgConfig::HTTPLIB nlohmann_json::nlohmann_json jointsynth_warnings)
 target_link_libraries(jointsynth PRIVATE jointsynth_studio)
+# The Python module (cmake/PythonModule.cmake decides whether it is built).
+if(JOINTSYNTH_PYTHON)
+  add_subdirectory(python)
+endif()

@@ -13,6 +13,17 @@
 
 namespace jointsynth::tools {
 
+std::filesystem::path BundledScenesDir() {
+  namespace fs = std::filesystem;
+  const fs::path source = JOINTSYNTH_SCENES_DIR;
+  std::error_code ec;
+  if (fs::is_directory(source, ec)) return source;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) return source;
+  const fs::path installed = exe.parent_path().parent_path() / "share" / "jointsynth" / "scenes";
+  return fs::is_directory(installed, ec) ? installed : source;
+}
+
 std::optional<PoseVector> ParsePoseArgument(const std::string& text) {
   PoseVector pose;
   std::stringstream in(text);

@@ -2,6 +2,7 @@
 // Small helpers shared by the subcommands: pose parsing, error printing, the progress bar.
 
 #include <chrono>
+#include <filesystem>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -22,6 +23,10 @@ inline constexpr int kMaxThreads = 256;
 /// nullopt when 1 <= threads <= kMaxThreads; else the Error to report:
 /// "--threads: expected 1 … 256 worker threads, got 0". Every command with --threads calls it.
 std::optional<Error> CheckThreads(int threads);
+
+/// The bundled scenes (scenes/): the source tree's when it is there (JOINTSYNTH_SCENES_DIR), else
+/// the installed copy beside the executable, <prefix>/share/jointsynth/scenes (cmake/Install.cmake).
+std::filesystem::path BundledScenesDir();
 
 /// Prints "jointsynth <command>: <error>" as one line on stderr and returns kExitBadInput.
 int ReportError(const Error& error);

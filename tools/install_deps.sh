@@ -24,10 +24,12 @@ packages=(
   fonts-dejavu-core libfreetype-dev
   # the export tests read .vtp/.ply with VTK's own readers (tests/sim/run/vtk_reader_check.py)
   python3-vtk9
-  # the OpenSim export's independent reader (tests/sim/run/opensim_export_test.py) runs under pytest
-  python3-pytest
   # the segmentation studio
   libcpp-httplib-dev
+  # the Python module (tools/python: pybind11 over the libraries) and its tests (pytest; the
+  # documentation's worked example plots with matplotlib); the .deb's Depends (cpack: dpkg-shlibdeps,
+  # which needs file)
+  pybind11-dev python3-dev python3-pytest python3-matplotlib dpkg-dev file
   # the studio's browser test (tests/tools/studio_e2e, Playwright with /usr/bin/chromium)
   chromium
   # cohort studies (tools/workflow) and the single-node Slurm of the `cluster` test (tests/cluster)

@@ -19,7 +19,7 @@ int ValidateMain(int argc, char** argv) {
                "track, each with Fletcher-Reeves and the exhaustive baseline. Exits 1 if an expected\n"
                "behaviour fails.",
                "jointsynth validate"};
-  std::string out_dir, scenes_dir = JOINTSYNTH_SCENES_DIR;
+  std::string out_dir, scenes_dir = BundledScenesDir().string();
   int threads = DefaultThreadCount();
   bool phantoms = false;
   std::string kinds = "barrel,torus";

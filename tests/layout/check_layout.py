@@ -33,6 +33,8 @@ LIBRARIES = [
     (r"^CLI/", "CLI11"),
     (r"^httplib\.h$", "cpp-httplib"),
     (r"^(ft2build\.h|freetype/)", "FreeType"),
+    (r"^pybind11/", "pybind11"),
+    (r"^Python\.h$", "Python"),
 ]
 
 ROW = re.compile(r"^\|\s*`([^`]+)`\s*\|[^|]*\|([^|]*)\|([^|]*)\|\s*$")
