@@ -1,5 +1,5 @@
 #pragma once
-// Line plots of a path of motion with PLplot (DESIGN §9): every DOF against the stepped value, and
+// Line plots of a path of motion with PLplot (docs/method.md#step-loop): every DOF against the stepped value, and
 // the measures f, A (mm²) and D (mm) against it, optionally overlaying a second run. PLplot does the
 // axis layout, ticks and labels; this file only arranges panels and series.
 //
@@ -59,7 +59,7 @@ struct HeatMapMarker {
   std::string label;
 };
 
-/// A heat map over a regular grid (issue 17's range-of-motion maps): z[i·y.size() + j] is the value
+/// A heat map over a regular grid (the range-of-motion maps): z[i·y.size() + j] is the value
 /// of the cell centred on (x[i], y[j]); x and y are evenly spaced (ascending or descending). A
 /// non-finite z leaves its cell blank. The colour bar spans the finite values (or z_min..z_max when
 /// both are finite) and is labelled z_label; `dots` are drawn as small filled circles on top (e.g.
@@ -79,7 +79,7 @@ Expected<std::filesystem::path> WriteHeatMaps(const std::filesystem::path& path,
                                               std::span<const HeatMapPanel> panels,
                                               const PlotOptions& options = {});
 
-/// One run's path (path.csv, DESIGN §9) as columns, in the file's units: lengths mm, angles degrees.
+/// One run's path (path.csv, docs/method.md#step-loop) as columns, in the file's units: lengths mm, angles degrees.
 /// Infeasible rows hold NaN in the measures (f, volume, D, A); their pose columns are kept as read
 /// (NaN when empty).
 struct PathTable {

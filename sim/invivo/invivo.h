@@ -1,5 +1,5 @@
 #pragma once
-// In-vivo validation (issue 12, part 3): a synthesised path scored frame by frame against measured
+// In-vivo validation: a synthesised path scored frame by frame against measured
 // motion (sim/invivo/kinematics.h), beside two baselines.
 //
 // The path. The scene's stepped DOF is stepped over the measured range of that DOF, rounded outwards
@@ -12,7 +12,7 @@
 //    bracket s (s on a step: that step). If either bracketing step is infeasible the frame has no
 //    prediction: it is counted, reported and scored as a 90° rotation error, never dropped.
 //  - no_coupling (baseline a): the stepped DOF at s, every other DOF (y included) at its scanned value 0.
-//  - fixed_axis (baseline b): Manter's average subtalar axis (DESIGN §11),
+//  - fixed_axis (baseline b): Manter's average subtalar axis (docs/method.md#axis-of-rotation),
 //        d = sin 42°·S + cos 42°·(cos 16°·A + sin 16°·M),
 //    S, A, M the scene's [anatomy] superior, anterior, medial (as written, each normalised; M is
 //    superior × anterior for a right foot, anterior × superior for a left one, which mirrors d with
@@ -31,10 +31,10 @@
 // Summaries: rotation RMSE and maximum over all frames, translation RMSE and per-DOF RMSE over the
 // frames with a prediction.
 //
-// f: at every measured pose the V0-solved measures (y solved from the measured y, DESIGN §6) give
+// f: at every measured pose the V0-solved measures (y solved from the measured y, docs/method.md#volume-constraint) give
 // measured_f, beside the synthesised f interpolated like the model's pose.
 //
-// The verdict (issue 12 part 4's target): the model beats a baseline when its rotation RMSE is below
+// The verdict: the model beats a baseline when its rotation RMSE is below
 // the baseline's by at least min(0.5°, 25% of the baseline's). A refused fixed axis is not beaten.
 //
 // Deterministic regardless of the thread count (sim/search/path_search.h).
@@ -54,7 +54,7 @@
 
 namespace jointsynth {
 
-/// Manter (1941): 42° inclination from the horizontal plane, 16° medial deviation (DESIGN §11).
+/// Manter (1941): 42° inclination from the horizontal plane, 16° medial deviation (docs/method.md#axis-of-rotation).
 inline constexpr double kManterInclinationDeg = 42.0;
 inline constexpr double kManterDeviationDeg = 16.0;
 /// |d · stepped axis| below which baseline (b) is refused.

@@ -1,8 +1,8 @@
 // End-to-end tests of the `jointsynth` executable: the real binary (JOINTSYNTH_EXE) is started with
 // posix_spawn, its stdout/stderr captured into files and its exit status checked (tools/command.h:
-// 0 ok, 1 bad input, 2 bad usage, 3 infeasible pose). Covers `contact` against DESIGN §3 (thesis
-// Table 2) and the §6 worked example, error reporting, and `simulate`/`exhaustive` run folders
-// (sim/run_files.h): determinism across runs, thread counts and culling, --max-steps/--resume, a
+// 0 ok, 1 bad input, 2 bad usage, 3 infeasible pose). Covers `contact` against docs/method.md#overlap-volume (thesis
+// Table 2) and the worked example of docs/method.md#volume-constraint, error reporting, and `simulate`/`exhaustive` run folders
+// (sim/run/run_files.h): determinism across runs, thread counts and culling, --max-steps/--resume, a
 // SIGKILLed run resumed, and the files' formats. The long exhaustive kill-and-resume is in the
 // `Validate` suite.
 #include <fcntl.h>
@@ -180,7 +180,7 @@ nlohmann::json ParseOneJsonObject(const std::string& text) {
 using CliContact = CliTest;
 
 TEST_F(CliContact, TableTwoVolumeAtFixedY) {
-  // DESIGN §3, thesis Table 2: the upper 2³ cube 1.75 voxels above the lower one overlaps by
+  // docs/method.md#overlap-volume, thesis Table 2: the upper 2³ cube 1.75 voxels above the lower one overlaps by
   // V = 1.124433 mm³ under the parabolic kernel.
   const std::string scene = (kScenes / "two_cubes.toml").string();
   const ProcessResult text = Run({"contact", scene, "--pose", "0,1.75,0,0,0,0", "--fixed-y"});
@@ -208,7 +208,7 @@ TEST_F(CliContact, TableTwoVolumeAtFixedY) {
 }
 
 TEST_F(CliContact, WorkedExampleSolvesV0) {
-  // DESIGN §6 worked example: from y = 3 with step −0.25, V0 = 2.165911 gives y_c = 1.5, y_n = 2.0,
+  // The worked example of docs/method.md#volume-constraint: from y = 3 with step −0.25, V0 = 2.165911 gives y_c = 1.5, y_n = 2.0,
   // D = 0.5, A = 1, f = A/D = 2. Tolerances from the scene's accuracy_mm = 1e-4: y_c and y_n are each
   // found to within accuracy (1e-4); D = y_n − y_c to within 2e-4; f = A/D with A exact (a count of
   // whole faces) moves by |df| = A·|dD|/D² ≤ 2e-4/0.25 = 8e-4.
@@ -390,7 +390,7 @@ TEST_F(CliSimulate, RunFolderFiles) {
   const Eigen::Vector3d d(axis["direction"][0].get<double>(), axis["direction"][1].get<double>(),
                           axis["direction"][2].get<double>());
   EXPECT_NEAR(d.norm(), 1.0, 1e-9);
-  // run.json: the warnings (README "Warnings as data"): every total is the sum of its per-step entries.
+  // run.json: the warnings (docs/outputs.md, "Warnings"): every total is the sum of its per-step entries.
   ASSERT_TRUE(j.contains("warnings")) << j.dump();
   const nlohmann::json& warnings = j["warnings"];
   for (const char* key : {"d_floor", "trust_region", "non_finite"}) {
@@ -515,7 +515,7 @@ TEST_F(ValidateCliResume, KilledExhaustiveRunResumesIdentically) {
 // compare: both methods on one scene, side by side
 
 // ---------------------------------------------------------------------------------------------------
-// rom (issue 17): a 3 × 3 map of the thesis's cube over a sphere, its files, --max-nodes then
+// rom: a 3 × 3 map of the thesis's cube over a sphere, its files, --max-nodes then
 // --resume equal to an uninterrupted map, and bad grids.
 
 using CliRom = CliTest;
@@ -628,13 +628,13 @@ TEST_F(CliCompare, BothMethodsSideBySideWithOverlaidPlots) {
 // render (run and scene modes), export in every format, plot and compare. The bundled §5.1 scenes name
 // method = "thesis", so each of these would otherwise only ever see the thesis method's surfaces.
 
-// README.md's "### Run folders" section: every file it names (`name.ext`, `folder/`) against the
+// docs/outputs.md's "## Run folders" section: every file it names (`name.ext`, `folder/`) against the
 // entries of `run`, both ways, and every documented header (`name.csv`: `a,b,c`) against the file's
-// first line. So the README and the run folders cannot drift apart.
+// first line. So the documentation and the run folders cannot drift apart.
 void ExpectReadmeRunFoldersMatch(const fs::path& run) {
-  const std::string readme = ReadFile(kSourceDir / "README.md");
-  const size_t begin = readme.find("### Run folders");
-  ASSERT_NE(begin, std::string::npos) << "README.md has no \"### Run folders\" section";
+  const std::string readme = ReadFile(kSourceDir / "docs" / "outputs.md");
+  const size_t begin = readme.find("## Run folders");
+  ASSERT_NE(begin, std::string::npos) << "docs/outputs.md has no \"## Run folders\" section";
   const size_t end = readme.find("\n## ", begin);
   const std::string section = readme.substr(begin, end - begin);
   std::set<std::string> documented;
@@ -659,7 +659,7 @@ void ExpectReadmeRunFoldersMatch(const fs::path& run) {
   std::set<std::string> written;
   for (const fs::directory_entry& e : fs::directory_iterator(run))
     written.insert(e.path().filename().string() + (e.is_directory() ? "/" : ""));
-  EXPECT_EQ(documented, written) << "README.md's Run folders section vs the run folder " << run;
+  EXPECT_EQ(documented, written) << "docs/outputs.md's Run folders section vs the run folder " << run;
   EXPECT_TRUE(headers.count("path.csv") && headers.count("transforms.csv")) << headers.size();
   for (const auto& [file, header] : headers) EXPECT_EQ(Lines(ReadFile(run / file)).at(0), header) << file;
 }
@@ -764,7 +764,7 @@ TEST_F(CliDefaultMethod, SimulateWithReportRenderExportPlotCompare) {
   EXPECT_EQ(Run({"export", run.string(), "--format", "stl", "--out", (dir() / "export_stl").string(), "--force"}).exit_code, 0);
   // Third-party readers (VTK's PLY and VTP readers, python3-vtk9): skipped without them, except in CI.
   ExpectVtkReadsTheExport(dir() / "export_vtp", dir() / "export_ply");
-  // The README's "Run folders" section matches the files this run wrote.
+  // docs/outputs.md's "Run folders" section matches the files this run wrote.
   ExpectReadmeRunFoldersMatch(run);
 
   // plot, and compare (both methods on the default-method scene).

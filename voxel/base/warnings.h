@@ -1,10 +1,10 @@
 #pragma once
-// Warnings as data (issue 15): what the method clamps, rejects or cannot compute is counted, not
+// Warnings as data: what the method clamps, rejects or cannot compute is counted, not
 // printed as it happens. Each ContactEvaluator and each step keeps WarningCounts (sim/search), the
 // run folder writes them per step to run.json, and `simulate` summarises them once on stderr.
 //
 // Every Add() also bumps a process-wide tally (atomic; only its totals matter, so it is thread-count
-// independent), which the test fixture (tests/warning_guard.h) reads to fail any test that raises a
+// independent), which the test fixture (tests/support/warning_guard.h) reads to fail any test that raises a
 // warning it did not declare.
 
 #include <array>
