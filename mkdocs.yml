@@ -19,6 +19,9 @@ nav:
   - Scenes: scenes.md
   - Commands: commands.md
   - Outputs: outputs.md
+  - Python: python.md
+  - OpenSim: opensim.md
+  - Install: install.md
   - Validation: validation.md
   - Performance: performance.md
   - Development: development.md

@@ -1,4 +1,4 @@
-# The Python module `jointsynth` (tools/python/README.md, docs/python.md): the pure-Python package in
+# The Python module `jointsynth` (tools/README.md, docs/python.md): the pure-Python package in
 # jointsynth/ and its C++ half _jointsynth (pybind11). In the build tree the package is assembled in
 # ${CMAKE_CURRENT_BINARY_DIR}/jointsynth (PYTHONPATH=build/tools/python); `cmake --install` puts it in
 # JOINTSYNTH_PYTHON_INSTALL_DIR (cmake/Install.cmake).

@@ -1,7 +1,7 @@
-// Tests sim/search/pose_measure_fields.h on DESIGN §6's worked example (scenes/two_cubes.toml from
-// y = 3: y_c = 1.5, y_n = 2.0, D = 0.5, A = 1, f = 2; at the fixed y = 1.75 the overlap is Table 2's
-// 1.124433 mm³): the names in their order, each value the struct's own, and undefined measures of an
-// infeasible pose empty rather than NaN.
+// Tests sim/search/pose_measure_fields.h on the worked example of docs/method.md#volume-constraint
+// (scenes/two_cubes.toml from y = 3: y_c = 1.5, y_n = 2.0, D = 0.5, A = 1, f = 2; at the fixed
+// y = 1.75 the overlap is Table 2's 1.124433 mm³): the names in their order, each value the struct's
+// own, and undefined measures of an infeasible pose empty rather than NaN.
 #include "sim/search/pose_measure_fields.h"
 
 #include <cmath>

@@ -34,5 +34,5 @@ def cli(*args: str, check: bool = True, **kwargs) -> subprocess.CompletedProcess
 
 @pytest.fixture
 def two_cubes() -> Path:
-    """DESIGN §6's worked example: 5 steps of the thesis method, well under a second."""
+    """The worked example of docs/method.md#volume-constraint: 5 steps of the thesis method, well under a second."""
     return SCENES / "two_cubes.toml"

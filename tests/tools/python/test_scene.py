@@ -1,5 +1,6 @@
 """jointsynth.Scene: loading (and its errors, as the CLI's one-line messages with file, line and
-field), the resolved scene, its frames, contact() against DESIGN §6's worked example, contact()
+field), the resolved scene, its frames, contact() against the worked example of
+docs/method.md#volume-constraint, contact()
 equal to `jointsynth contact --json` bit for bit, from_bones() equal to `jointsynth joint-scene`,
 and write_surfaces()."""
 import io
