@@ -14,7 +14,7 @@
 #include "sim/run/simulation.h"
 #include "tools/cli_util.h"
 #include "tools/command.h"
-#include "voxel/base/parallel.h"
+#include "voxel/support/parallel.h"
 
 namespace jointsynth::tools {
 namespace {
