@@ -4,7 +4,7 @@
 #include <string>
 #include <utility>
 
-#include "voxel/base/format.h"
+#include "voxel/support/format.h"
 
 namespace jointsynth {
 

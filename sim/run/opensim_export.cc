@@ -8,9 +8,9 @@
 #include <utility>
 
 #include "sim/run/scene_surfaces.h"
-#include "voxel/base/atomic_file.h"
-#include "voxel/base/format.h"
-#include "voxel/base/xml_escape.h"
+#include "voxel/support/atomic_file.h"
+#include "voxel/support/format.h"
+#include "voxel/support/xml_escape.h"
 
 namespace jointsynth {
 namespace {

@@ -26,8 +26,8 @@
 #include "sim/search/pose_measure_fields.h"
 #include "sim/search/press_v0.h"
 #include "tools/python/binding.h"
-#include "voxel/base/atomic_file.h"
-#include "voxel/base/parallel.h"
+#include "voxel/support/atomic_file.h"
+#include "voxel/support/parallel.h"
 
 namespace jointsynth::python {
 namespace fs = std::filesystem;

@@ -16,7 +16,7 @@
 #include "sim/run/run_files.h"
 #include "sim/validation/screw_phantom.h"
 #include "tools/python/binding.h"
-#include "voxel/base/format.h"
+#include "voxel/support/format.h"
 
 namespace jointsynth::python {
 namespace fs = std::filesystem;
