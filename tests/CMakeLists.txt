@@ -123,3 +123,5 @@ set_tests_properties(docs_build PROPERTIES LABELS unit SKIP_RETURN_CODE 77)
 add_test(NAME docs_links COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_links.py ${PROJECT_SOURCE_DIR})
 add_test(NAME docs_links_self_test COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_links.py --self-test)
 set_tests_properties(docs_links docs_links_self_test PROPERTIES LABELS unit)
+# The pytest suites, the install and the package tests (tests/python.cmake).
+include(python.cmake)

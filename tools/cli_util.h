@@ -2,6 +2,7 @@
 // Small helpers shared by the subcommands: pose parsing, error printing, the progress bar.
 
 #include <chrono>
+#include <filesystem>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -54,6 +55,10 @@ NumberRule RealRule(double lo, double hi, std::string what, bool lo_open = false
 std::optional<std::string> CheckNumberText(const std::string& text, const NumberRule& rule);
 /// The CLI11 check of an option by `rule` (ExitForParse reports its failure as bad input, exit 1).
 CLI::Validator Checked(const NumberRule& rule);
+
+/// The bundled scenes (scenes/): the source tree's when it is there (JOINTSYNTH_SCENES_DIR), else
+/// the installed copy beside the executable, <prefix>/share/jointsynth/scenes (cmake/Install.cmake).
+std::filesystem::path BundledScenesDir();
 
 /// Prints "jointsynth <command>: <error>" as one line on stderr and returns kExitBadInput.
 int ReportError(const Error& error);

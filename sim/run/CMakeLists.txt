@@ -4,9 +4,12 @@ jointsynth_add_room(
     bench.cc
     body_surfaces.cc
     method_comparison.cc
+    opensim_export.cc
     output_folder.cc
     run_files.cc
     run_report.cc
+    scene_surfaces.cc
+    simulation.cc
     transforms_csv.cc
     vtk_export.cc
   PUBLIC jointsynth::sim::search jointsynth::bridge::render

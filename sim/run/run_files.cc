@@ -322,22 +322,25 @@ std::string RunJson(const Scene& scene, const std::vector<StepRecord>& steps, co
   return j.dump(2) + "\n";
 }
 
-Expected<bool> WriteRunFolder(const std::filesystem::path& dir, const Scene& scene,
-                              const std::vector<StepRecord>& steps, const RunInfo& info) {
-  if (Expected<bool> made = MakeOutputFolder(dir); !made.ok()) return made.error();
-  const AxisFit axis = FitPathAxis(scene, steps);
-  std::pair<const char*, std::string> files[] = {
+std::vector<std::pair<std::string, std::string>> RunFolderTexts(const Scene& scene, const std::vector<StepRecord>& steps,
+                                                                const RunInfo& info) {
+  std::vector<std::pair<std::string, std::string>> files = {
       {"scene.toml", PrintSceneToml(scene.spec)},
       {"state.txt", StateText(steps)},
       {"path.csv", PathCsv(scene.spec.motion, steps)},
       {"transforms.csv", TransformsCsv(scene, steps)},
-      {"run.json", ""},
   };
   RunInfo with_hashes = info;
   with_hashes.file_hashes.clear();
   for (int k : {0, 2, 3}) with_hashes.file_hashes.emplace_back(files[k].first, RunFileHash(files[k].second));
-  files[4].second = RunJson(scene, steps, axis, with_hashes);
-  for (const auto& [name, text] : files) {
+  files.emplace_back("run.json", RunJson(scene, steps, FitPathAxis(scene, steps), with_hashes));
+  return files;
+}
+
+Expected<bool> WriteRunFolder(const std::filesystem::path& dir, const Scene& scene,
+                              const std::vector<StepRecord>& steps, const RunInfo& info) {
+  if (Expected<bool> made = MakeOutputFolder(dir); !made.ok()) return made.error();
+  for (const auto& [name, text] : RunFolderTexts(scene, steps, info)) {
     Expected<bool> ok = WriteFileAtomic(dir / name, text);
     if (!ok.ok()) return ok.error();
   }

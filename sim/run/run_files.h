@@ -103,8 +103,13 @@ std::optional<Error> CheckRunFolder(const std::filesystem::path& dir);
 std::string RunJson(const Scene& scene, const std::vector<StepRecord>& steps, const AxisFit& axis,
                     const RunInfo& info);
 
-/// Writes path.csv, transforms.csv, state.txt, scene.toml and run.json into `dir` (created if
-/// needed), each atomically; run.json last, with the hashes of the three files it describes.
+/// The files of a run folder by name, in the order WriteRunFolder writes them: scene.toml, state.txt,
+/// path.csv, transforms.csv, and run.json last, with the hashes of scene.toml, path.csv and
+/// transforms.csv (`info.file_hashes` replaced).
+std::vector<std::pair<std::string, std::string>> RunFolderTexts(const Scene& scene, const std::vector<StepRecord>& steps,
+                                                                const RunInfo& info);
+
+/// Writes RunFolderTexts into `dir` (created if needed), each file atomically, run.json last.
 Expected<bool> WriteRunFolder(const std::filesystem::path& dir, const Scene& scene,
                               const std::vector<StepRecord>& steps, const RunInfo& info);
 

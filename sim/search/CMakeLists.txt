@@ -5,6 +5,7 @@ jointsynth_add_room(
     contact_evaluator.cc
     fletcher_reeves.cc
     path_search.cc
+    pose_measure_fields.cc
     press_v0.cc
     volume_constraint.cc
   PUBLIC jointsynth::sim::scene jointsynth::voxel::contact jointsynth::bridge::collision)
