@@ -153,8 +153,8 @@ numbers | render --threads 1e999 | {js} render {w}/crun --threads 1e999 --format
 numbers | render --fps 0 | {js} render {w}/crun --fps 0 --format gif --out {w}/n_r.gif | 1 | --fps: expected an integer 1 … 120 (frames per second), got 0 | n_r.gif
 numbers | render --fps nan | {js} render {w}/crun --fps nan --format gif --out {w}/n_r.gif | 1 | --fps: expected an integer 1 … 120 | n_r.gif
 numbers | render --msaa -1 | {js} render {w}/crun --msaa -1 --format gif --out {w}/n_r.gif | 1 | --msaa: expected an integer 0 … 16 (samples per pixel), got -1 | n_r.gif
-numbers | export --density-kg-m3 nan | {js} export {w}/crun --format opensim --density-kg-m3 nan --out {w}/n_osim | 1 | --density-kg-m3: expected a finite number in (0, 100000] (kg/m3), got nan | n_osim
-numbers | export --density-kg-m3 0 | {js} export {w}/crun --format opensim --density-kg-m3 0 --out {w}/n_osim | 1 | --density-kg-m3: expected a finite number in (0, 100000] (kg/m3), got 0 | n_osim
+numbers | export --density-kg-m3 nan | {js} export {w}/crun --format opensim --density-kg-m3 nan --out {w}/n_osim | 1 | --density-kg-m3: expected a finite number in (0, 1e+05] (kg/m3), got nan | n_osim
+numbers | export --density-kg-m3 0 | {js} export {w}/crun --format opensim --density-kg-m3 0 --out {w}/n_osim | 1 | --density-kg-m3: expected a finite number in (0, 1e+05] (kg/m3), got 0 | n_osim
 numbers | plot --width nan | {js} plot {w}/crun --width nan --out {w}/n_plot | 1 | --width: expected an integer 100 … 8000 (pixels), got nan | n_plot
 numbers | plot --height 1e400 | {js} plot {w}/crun --height 1e400 --out {w}/n_plot | 1 | --height: expected an integer 100 … 8000 | n_plot
 numbers | slice --index -1 | {js} slice {w}/ph.nii.gz --plane axial --index -1 --out {w}/n_s.png | 1 | --index: expected an integer 0 … 65535 (a voxel index), got -1 | n_s.png
