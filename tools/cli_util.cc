@@ -82,7 +82,8 @@ std::string ExpectedNumber(const NumberRule& rule) {
   std::string range;
   if (rule.integer) {
     range = "an integer " + num(rule.lo) + " … " + num(rule.hi);
-    if (rule.minus_one_all) range += ", or -1 for all";
+    // "or -1 for all steps" names what -1 stands for; the label is not repeated in parentheses.
+    if (rule.minus_one_all) return "expected " + range + ", or -1 for all" + (rule.what.empty() ? "" : " " + rule.what);
   } else {
     range = std::string("a finite number in ") + (rule.lo_open ? "(" : "[") + num(rule.lo) + ", " + num(rule.hi) + "]";
   }

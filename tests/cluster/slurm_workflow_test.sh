@@ -179,9 +179,13 @@ done
 # 2 subjects × (scene, simulate, rom) + cohort; no invivo without kinematics.
 [ $jobs -eq 7 ] || { echo "FAIL: expected 7 jobs that ran under Slurm, found $jobs"; status=1; }
 
-strip_timings() {  # FILE: drop the columns named seconds (CSV) or the timing keys (JSON)
+# FILE: drop the columns named seconds (CSV) or the timing keys (JSON). Of a run.json's "files"
+# hashes, the one of a file with a seconds column (path.csv) goes too: it covers those timings. The
+# other hashes (scene.toml, transforms.csv) are compared; check_file_hashes checks every one against
+# its file.
+strip_timings() {
   python3 - "$1" <<'PY'
-import csv, json, sys
+import csv, json, os, sys
 p = sys.argv[1]
 if p.endswith(".csv"):
     rows = list(csv.reader(open(p)))
@@ -190,6 +194,14 @@ if p.endswith(".csv"):
         print(",".join(r[i] for i in keep))
 else:
     j = json.load(open(p))
+    def timed(name):  # a CSV beside run.json whose header names a seconds column
+        path = os.path.join(os.path.dirname(p), name)
+        if not name.endswith(".csv") or not os.path.isfile(path):
+            return False
+        with open(path, newline="") as f:
+            return "seconds" in next(csv.reader(f), [])
+    if isinstance(j.get("files"), dict):
+        j["files"] = {k: v for k, v in j["files"].items() if not timed(k)}
     def clean(o):
         if isinstance(o, dict):
             return {k: clean(v) for k, v in o.items()
@@ -211,8 +223,41 @@ for f in cohort/cohort.csv cohort/cohort.md \
   fi
   compared=$((compared + 1))
 done
+# Every run folder's run.json: scene.toml, path.csv and transforms.csv are recorded, and each file it
+# records has the FNV-1a 64 hash it records (16 hex digits, computed here as sim/run/run_files.cc
+# defines it), path.csv included.
+check_file_hashes() {  # RUN_JSON: prints a FAIL line per problem, exits 1 on any
+  python3 - "$1" <<'PY'
+import json, os, sys
+p = sys.argv[1]
+def fnv1a64(data):
+    h = 0xcbf29ce484222325
+    for b in data:
+        h = ((h ^ b) * 0x100000001b3) & 0xFFFFFFFFFFFFFFFF
+    return "%016x" % h
+files = json.load(open(p)).get("files", {})
+bad = ["FAIL: %s: no hash of %s" % (p, n) for n in ("scene.toml", "path.csv", "transforms.csv") if n not in files]
+for name, entry in files.items():
+    path = os.path.join(os.path.dirname(p), name)
+    got = fnv1a64(open(path, "rb").read()) if os.path.isfile(path) else "no such file"
+    if got != entry.get("fnv1a64"):
+        bad.append("FAIL: %s: files.%s records %s, the file hashes to %s" % (p, name, entry.get("fnv1a64"), got))
+for line in bad:
+    print(line)
+sys.exit(1 if bad else 0)
+PY
+}
+hashed=0
+for run in slurm local; do
+  for rj in "$T/$run"/subjects/*/simulate/run.json; do
+    [ -f "$rj" ] || continue
+    check_file_hashes "$rj" || status=1
+    hashed=$((hashed + 1))
+  done
+done
+[ $hashed -eq 4 ] || { echo "FAIL: expected 4 simulate run.json files, found $hashed"; status=1; }
 [ -s "$T/slurm/cohort/cohort.svg" ] || { echo "FAIL: no cohort.svg"; status=1; }
 echo "cohort.csv (Slurm run):"
 cat "$T/slurm/cohort/cohort.csv"
-[ $status -eq 0 ] && echo "PASS: $jobs jobs ran under slurmd; $compared result files equal the local --cores 2 run apart from timings"
+[ $status -eq 0 ] && echo "PASS: $jobs jobs ran under slurmd; $compared result files equal the local --cores 2 run apart from timings; $hashed run.json files' hashes match their files"
 exit $status

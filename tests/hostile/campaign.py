@@ -64,13 +64,13 @@ nan-spacing | resample NaN spacing | {js} resample {w}/nan.nii {w}/nan_out.nii |
 nan-spacing | reformat NaN spacing | {js} reformat {w}/nan.nii {w}/nan_out.mha --axes y,x,z | 1 | pixdim | nan_out.mha
 nan-spacing | resample inf origin | {js} resample {w}/inf_origin.nii {w}/inf_out.nii | 1 | qoffset_x: must be finite | inf_out.nii
 nan-spacing | resample NaN MetaImage spacing | {js} resample {w}/nan.mhd {w}/nan_mhd_out.nii | 1 | nan.mhd: ElementSpacing: must be finite numbers, got "nan 1 1" | nan_mhd_out.nii
-threads | validate --threads 0 | {js} validate --threads 0 | 1 | --threads: expected 1 … 256 worker threads, got 0 |
-threads | validate --threads -1 | {js} validate --threads -1 | 1 | --threads: expected 1 … 256 worker threads, got -1 |
-threads | validate --threads 100000 | {js} validate --threads 100000 | 1 | --threads: expected 1 … 256 worker threads, got 100000 |
-threads | simulate --threads 0 | {js} simulate {w}/default.toml --out {w}/run_t0 --threads 0 | 1 | --threads: expected 1 … 256 | run_t0
-threads | compare --threads 300 | {js} compare {w}/default.toml --out {w}/cmp_t --threads 300 | 1 | --threads: expected 1 … 256 | cmp_t
-threads | render --threads 0 | {js} render {w}/run --threads 0 --out {w}/r_t0.gif --format gif | 1 | --threads: expected 1 … 256 | r_t0.gif
-threads | voxelize --threads -1 | {js} voxelize {w}/cube.stl {w}/vt.nii --voxel-mm 1 --threads -1 | 1 | --threads: expected 1 … 256 | vt.nii
+threads | validate --threads 0 | {js} validate --threads 0 | 1 | --threads: expected an integer 1 … 256 (worker threads), got 0 |
+threads | validate --threads -1 | {js} validate --threads -1 | 1 | --threads: expected an integer 1 … 256 (worker threads), got -1 |
+threads | validate --threads 100000 | {js} validate --threads 100000 | 1 | --threads: expected an integer 1 … 256 (worker threads), got 100000 |
+threads | simulate --threads 0 | {js} simulate {w}/default.toml --out {w}/run_t0 --threads 0 | 1 | --threads: expected an integer 1 … 256 (worker threads), got 0 | run_t0
+threads | compare --threads 300 | {js} compare {w}/default.toml --out {w}/cmp_t --threads 300 | 1 | --threads: expected an integer 1 … 256 (worker threads), got 300 | cmp_t
+threads | render --threads 0 | {js} render {w}/run --threads 0 --out {w}/r_t0.gif --format gif | 1 | --threads: expected an integer 1 … 256 (worker threads), got 0 | r_t0.gif
+threads | voxelize --threads -1 | {js} voxelize {w}/cube.stl {w}/vt.nii --voxel-mm 1 --threads -1 | 1 | --threads: expected an integer 1 … 256 (worker threads), got -1 | vt.nii
 lying-writes | phantom under ulimit -f | ulimit -f 64; {js} phantom {w}/lw_phantom.nii | 1 | write failed | lw_phantom.nii
 lying-writes | phantom .nii.gz under ulimit -f | ulimit -f 16; {js} phantom {w}/lw_phantom.nii.gz | 1 | write failed | lw_phantom.nii.gz
 lying-writes | resample to .nii under ulimit -f | ulimit -f 64; {js} resample {w}/ph.nii.gz {w}/lw_res.nii --voxel-mm 0.625 | 1 | write failed | lw_res.nii
@@ -80,14 +80,14 @@ lying-writes | segment --out x.nii under ulimit -f | ulimit -f 64; {js} segment 
 lying-writes | phantom-joint under ulimit -f | ulimit -f 1; {js} phantom-joint --kind barrel --inclination-deg 40 --deviation-deg 10 --out {w}/lw_pj | 1 | write failed | lw_pj/labels.nii.gz
 silent-wrong | NIfTI with short data | {js} resample {w}/short.nii {w}/short_out.nii | 1 | dim: the data is cut short: the header announces | short_out.nii
 silent-wrong | NIfTI with corrupt magic | {js} resample {w}/magic.nii {w}/magic_out.nii | 1 | magic: expected "n+1" | magic_out.nii
-silent-wrong | resample --voxel-mm 0 | {js} resample {w}/ph.nii.gz {w}/vox0.nii --voxel-mm 0 | 1 | --voxel-mm: must be a finite number > 0 mm | vox0.nii
-silent-wrong | phantom --noise-sigma 1e308 | {js} phantom {w}/noise.nii --noise-sigma 1e308 | 1 | --noise-sigma: expected a finite sigma 0 … 1e6 | noise.nii
+silent-wrong | resample --voxel-mm 0 | {js} resample {w}/ph.nii.gz {w}/vox0.nii --voxel-mm 0 | 1 | --voxel-mm: expected a finite number in (0, 1000] (mm), got 0 | vox0.nii
+silent-wrong | phantom --noise-sigma 1e308 | {js} phantom {w}/noise.nii --noise-sigma 1e308 | 1 | --noise-sigma: expected a finite number in [0, 1e+06] (intensity units), got 1e308 | noise.nii
 silent-wrong | slice of an inf volume | {js} slice {w}/inf.nii --plane axial --index 0 --out {w}/inf.png | 1 | voxel (0, 0, 0) holds inf; expected finite values | inf.png
 silent-wrong | segment of an inf volume | {js} segment {w}/inf.nii --script {w}/ops_small.toml --out {w}/inf_seg.nii | 1 | voxel (0, 0, 0) holds inf; expected finite values | inf_seg.nii
 silent-wrong | phantom X --labels-out X | {js} phantom {w}/same.nii --labels-out {w}/same.nii | 1 | --labels-out: is the same file as the volume OUT | same.nii
-silent-wrong | phantom --seed -1 | {js} phantom {w}/seed.nii --seed -1 | 1 | --seed: expected an integer >= 0, got -1 | seed.nii
-silent-wrong | phantom-joint --seed -1 | {js} phantom-joint --kind barrel --inclination-deg 40 --deviation-deg 10 --seed -1 --out {w}/pj_seed | 1 | --seed: expected an integer >= 0, got -1 | pj_seed
-silent-wrong | simulate --max-steps -5 | {js} simulate {w}/default.toml --out {w}/run_ms --max-steps -5 | 1 | --max-steps: expected an integer >= 0, or -1 for all steps | run_ms
+silent-wrong | phantom --seed -1 | {js} phantom {w}/seed.nii --seed -1 | 1 | --seed: expected an integer 0 … 9007199254740991 (a seed), got -1 | seed.nii
+silent-wrong | phantom-joint --seed -1 | {js} phantom-joint --kind barrel --inclination-deg 40 --deviation-deg 10 --seed -1 --out {w}/pj_seed | 1 | --seed: expected an integer 0 … 9007199254740991 (a seed), got -1 | pj_seed
+silent-wrong | simulate --max-steps -5 | {js} simulate {w}/default.toml --out {w}/run_ms --max-steps -5 | 1 | --max-steps: expected an integer 0 … 2147483647, or -1 for all steps, got -5 | run_ms
 silent-wrong | resume with state cut mid-word | cp -r {w}/run {w}/run_cut && truncate -s -7 {w}/run_cut/state.txt && {js} simulate {w}/default.toml --out {w}/run_cut --resume --no-report | 1 | state.txt: cut short (no final newline); rerun with --force instead of --resume |
 silent-wrong | resume with arbitrary text | cp -r {w}/run {w}/run_txt && echo hello > {w}/run_txt/state.txt && {js} simulate {w}/default.toml --out {w}/run_txt --resume --no-report | 1 | state.txt:1: not a jointsynth run state |
 silent-wrong | resume with an edited state | cp -r {w}/run {w}/run_ed && sed -i '2s/ 1 / 0 /' {w}/run_ed/state.txt && {js} simulate {w}/default.toml --out {w}/run_ed --resume --no-report | 1 | checksum mismatch |
@@ -101,7 +101,7 @@ messages | scene of a directory | {js} scene /tmp | 1 | /tmp: is a directory, no
 messages | NRRD header error names the field | {js} resample {w}/bad_sizes.nrrd {w}/nrrd_out.nii | 1 | sizes: expected 3 sizes (the dimension), got 2 | nrrd_out.nii
 messages | NIfTI header error names the field | {js} resample {w}/bad_dim.nii {w}/dim_out.nii | 1 | dim: dim[1] must be >= 1 | dim_out.nii
 messages | slice --out DIR | mkdir -p {w}/slice_dir && {js} slice {w}/ph.nii.gz --plane axial --index 3 --out {w}/slice_dir --force | 1 | is a directory; expected the path of a file |
-messages | plot --width -5 leaves no folder | {js} plot {w}/run --width -5 --out {w}/plot_bad | 1 | --width: expected 100 … 8000, got -5 | plot_bad
+messages | plot --width -5 leaves no folder | {js} plot {w}/run --width -5 --out {w}/plot_bad | 1 | --width: expected an integer 100 … 8000 (pixels), got -5 | plot_bad
 messages | render --size 100000x100000 leaves no folder | {js} render {w}/run --size 100000x100000 --format png --out {w}/frames_bad | 1 | --size: expected an image size within 1..8192 | frames_bad
 """
 
@@ -130,13 +130,13 @@ numbers | rom --threshold 2 | {js} rom {w}/cubes.toml --grid horizontal=0:1:0.25
 numbers | rom --threshold empty | {js} rom {w}/cubes.toml --grid horizontal=0:1:0.25 --grid roll=-1:1:1 --threshold '' --out {w}/n_rom | 1 | got an empty value | n_rom
 numbers | rom --threshold text | {js} rom {w}/cubes.toml --grid horizontal=0:1:0.25 --grid roll=-1:1:1 --threshold half --out {w}/n_rom | 1 | got 'half', which is not a number | n_rom
 numbers | rom --threshold 1e400 | {js} rom {w}/cubes.toml --grid horizontal=0:1:0.25 --grid roll=-1:1:1 --threshold 1e400 --out {w}/n_rom | 1 | which is not finite | n_rom
-numbers | rom --max-nodes -5 | {js} rom {w}/cubes.toml --grid horizontal=0:1:0.25 --grid roll=-1:1:1 --max-nodes -5 --out {w}/n_rom | 1 | --max-nodes: expected an integer 0 … 2147483647, or -1 for all (nodes), got -5 | n_rom
+numbers | rom --max-nodes -5 | {js} rom {w}/cubes.toml --grid horizontal=0:1:0.25 --grid roll=-1:1:1 --max-nodes -5 --out {w}/n_rom | 1 | --max-nodes: expected an integer 0 … 2147483647, or -1 for all nodes, got -5 | n_rom
 numbers | rom --max-nodes 2.5 | {js} rom {w}/cubes.toml --grid horizontal=0:1:0.25 --grid roll=-1:1:1 --max-nodes 2.5 --out {w}/n_rom | 1 | which is not a whole number | n_rom
 numbers | rom --max-nodes 1e3 | {js} rom {w}/cubes.toml --grid horizontal=0:1:0.25 --grid roll=-1:1:1 --max-nodes 1e3 --out {w}/n_rom | 1 | which is not a whole number | n_rom
 numbers | rom --max-nodes -1 means all | {js} rom {w}/cubes.toml --grid horizontal=0:0.5:0.25 --grid roll=-1:1:1 --max-nodes -1 --out {w}/n_rom_all --quiet | 0 | |
-numbers | bench --steps -5 | {js} bench {w}/cubes.toml --steps -5 | 1 | --steps: expected an integer 0 … 2147483647, or -1 for all (steps), got -5 |
+numbers | bench --steps -5 | {js} bench {w}/cubes.toml --steps -5 | 1 | --steps: expected an integer 0 … 2147483647, or -1 for all steps, got -5 |
 numbers | bench --steps nan | {js} bench {w}/cubes.toml --steps nan | 1 | --steps: expected an integer | 
-numbers | simulate --max-steps -2 | {js} simulate {w}/cubes.toml --out {w}/n_sim --max-steps -2 | 1 | --max-steps: expected an integer 0 … 2147483647, or -1 for all (steps), got -2 | n_sim
+numbers | simulate --max-steps -2 | {js} simulate {w}/cubes.toml --out {w}/n_sim --max-steps -2 | 1 | --max-steps: expected an integer 0 … 2147483647, or -1 for all steps, got -2 | n_sim
 numbers | simulate --max-steps 1.5 | {js} simulate {w}/cubes.toml --out {w}/n_sim --max-steps 1.5 | 1 | not a whole number | n_sim
 numbers | simulate --max-steps 309 digits | {js} simulate {w}/cubes.toml --out {w}/n_sim --max-steps 1$(printf '0%.0s' $(seq 308)) | 1 | (309 characters) | n_sim
 numbers | simulate --threads empty | {js} simulate {w}/cubes.toml --out {w}/n_sim --threads '' | 1 | --threads: expected an integer 1 … 256 (worker threads), got an empty value | n_sim

@@ -828,11 +828,11 @@ TEST_F(CliManners, ErrorsAreOneLineWithTheCommandsPrefix) {
     EXPECT_EQ(bad_usage.err.rfind(std::string("jointsynth ") + command + ": ", 0), 0u) << bad_usage.err;
     EXPECT_TRUE(bad_usage.out.empty()) << bad_usage.out;
   }
-  // A value given in an error is printed as given, not as "%f" would print it.
+  // A value given in an error is echoed as the user typed it, not as "%f" (or any reformatting) would print it.
   const ProcessResult small = Run({"voxelize", (dir() / "missing.stl").string(), (dir() / "x.nii.gz").string(),
                                    "--voxel-mm", "-1e-9"});
   EXPECT_EQ(small.exit_code, 1);
-  EXPECT_NE(small.err.find("got -1e-09"), std::string::npos) << small.err;
+  EXPECT_NE(small.err.find("got -1e-9"), std::string::npos) << small.err;
 }
 
 TEST_F(CliManners, SegNrrdIsRefusedByResampleAndReformatAndSegmentNeedsForce) {
