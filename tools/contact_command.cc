@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "sim/search/contact_evaluator.h"
+#include "sim/search/pose_measure_fields.h"
 #include "sim/run/run_files.h"
 #include "tools/cli_util.h"
 #include "tools/command.h"
@@ -18,18 +19,7 @@ namespace {
 // The congruence criterion's measures at the load-solved pose (the pose given, moved along the load).
 void PrintCongruence(const std::string& scene_file, const PoseMeasures& m, bool json) {
   const bool ok = m.feasible && m.congruence.has_value();
-  const CongruenceMeasures c = ok ? *m.congruence : CongruenceMeasures{};
-  const std::pair<const char*, double> rows[] = {
-      {"energy_mm4", c.energy_mm4},
-      {"elastic_energy_mm4", c.elastic_energy_mm4},
-      {"spring_energy_mm4", c.spring_energy_mm4},
-      {"layer_area_mm2", c.contact_area_mm2},
-      {"mean_penetration_mm", c.mean_penetration_mm},
-      {"peak_penetration_mm", c.peak_penetration_mm},
-      {"load_residual_mm3", c.load_residual_mm3},
-      {"approach_mm", c.approach_mm},
-      {"load_travel_mm", c.load_travel_mm},
-  };
+  const std::vector<NamedMeasure> fields = CongruenceMeasureFields(m);
   if (json) {
     nlohmann::ordered_json j;
     j["scene"] = scene_file;
@@ -41,11 +31,12 @@ void PrintCongruence(const std::string& scene_file, const PoseMeasures& m, bool 
       else p.push_back(nullptr);
     }
     j["pose"] = p;
-    for (const auto& [name, v] : rows) {
-      if (ok) j[name] = v;
-      else j[name] = nullptr;
+    for (const NamedMeasure& f : fields) {
+      const std::string name(f.name);
+      if (!f.value) j[name] = nullptr;
+      else if (f.count) j[name] = static_cast<int64_t>(*f.value);
+      else j[name] = *f.value;
     }
-    j["layer_evaluations"] = c.layer_evaluations;
     if (!ok) j["reason"] = m.reason;
     std::printf("%s\n", j.dump(2).c_str());
     return;
@@ -54,7 +45,9 @@ void PrintCongruence(const std::string& scene_file, const PoseMeasures& m, bool 
   std::string pose;
   for (int d = 0; ok && d < kNumDofs; ++d) pose += (d ? "," : "") + FormatDouble(DofToFileUnit(Dof(d), m.pose[d]));
   std::printf("%-20s %s\n", "pose", pose.c_str());
-  for (const auto& [name, v] : rows) std::printf("%-20s %s\n", name, ok ? FormatDouble(v).c_str() : "");
+  for (const NamedMeasure& f : fields)
+    std::printf("%-20s %s\n", std::string(f.name).c_str(),
+                !f.value ? "" : f.count ? std::to_string(static_cast<int64_t>(*f.value)).c_str() : FormatDouble(*f.value).c_str());
 }
 
 }  // namespace
@@ -114,7 +107,6 @@ int ContactMain(int argc, char** argv) {
   }
   const PoseMeasures m = fixed_y ? evaluator.EvaluateAtFixedY(pose) : evaluator.Evaluate(pose);
 
-  const auto number = [](bool defined, double v) { return defined ? nlohmann::json(v) : nlohmann::json(); };
   const bool solved = !fixed_y;
   const bool defined = fixed_y || m.feasible;
   if (json) {
@@ -124,19 +116,14 @@ int ContactMain(int argc, char** argv) {
     for (int d = 0; d < kNumDofs; ++d) p.push_back(DofToFileUnit(Dof(d), m.pose[d]));
     j["pose"] = p;
     j["fixed_y"] = fixed_y;
-    j["volume_mm3"] = number(defined, m.volume_mm3);
-    j["area_mm2"] = number(defined, m.area_mm2);
-    if (solved) {
-      j["feasible"] = m.feasible;
-      j["y_mm"] = number(m.feasible, m.pose[1]);
-      j["y_contact_mm"] = number(m.feasible, m.y_contact_mm);
-      j["y_noncontact_mm"] = number(m.feasible, m.y_noncontact_mm);
-      j["D_mm"] = number(m.feasible, m.D_mm);
-      j["f"] = number(m.feasible, m.f);
-      j["overlap_evaluations"] = m.overlap_evaluations;
-      j["bullet_sweeps"] = m.bullet_sweeps;
-      if (!m.feasible) j["reason"] = m.reason;
+    if (solved) j["feasible"] = m.feasible;
+    for (const NamedMeasure& field : PoseMeasureFields(m, solved)) {
+      nlohmann::ordered_json& v = j[std::string(field.name)];
+      if (!field.value) v = nullptr;
+      else if (field.count) v = static_cast<int64_t>(*field.value);
+      else v = *field.value;
     }
+    if (solved && !m.feasible) j["reason"] = m.reason;
     std::printf("%s\n", j.dump(2).c_str());
   } else {
     std::printf("%-16s %s\n", "volume_mm3", defined ? FormatDouble(m.volume_mm3).c_str() : "");

@@ -18,8 +18,7 @@
 
 namespace jointsynth::tools {
 
-int InvivoMain(int argc, char** argv) {
-  CLI::App app{
+constexpr const char* kInvivoDescription =
       "In-vivo validation: synthesise the path over the measured range of the scene's stepped DOF "
       "(rounded outwards to multiples of the scene's `by`, anchored at 0, starting from the scanned pose "
       "as simulate does) and compare it frame by frame, at the same stepped value, with measured bone "
@@ -29,10 +28,12 @@ int InvivoMain(int argc, char** argv) {
       "(16 comma-separated numbers a line, a row-major 4x4, mm) or a CSV with the header frame,m00,...,m33; "
       "each 4x4 maps the bone's mesh file coordinates to the lab. Writes DIR/invivo.json, invivo.csv, "
       "invivo.md, dofs.svg, f.svg and the path's run folder DIR/run, and prints the table and the verdict "
-      "(whether the model beats both baselines by min(0.5 deg, 25%)).",
-      "jointsynth invivo"};
+      "(whether the model beats both baselines by min(0.5 deg, 25%)).";
+
+int InvivoMain(int argc, char** argv) {
+  CLI::App app{kInvivoDescription, "jointsynth invivo"};
   std::string scene_file, fixed_file, moving_file, out_dir, data_dir;
-  bool force = false, no_cull = false, stability = false;
+  bool force = false, no_cull = false, stability = false, allow_far = false;
   int threads = DefaultThreadCount();
   app.add_option("SCENE", scene_file, "scene file (TOML); its [motion] step, by and method are used")->required();
   app.add_option("--fixed-kinematics", fixed_file, "pose series of the fixed body (calcaneus)")->required();
@@ -41,7 +42,7 @@ int InvivoMain(int argc, char** argv) {
   app.add_option("--out", out_dir, "output folder")->required();
   app.add_option("--data", data_dir, "what ${JOINTSYNTH_DATA} expands to in the scene's paths");
   app.add_option("--threads", threads, "worker threads (results do not depend on it)")
-      ->default_val(threads)->check(CLI::Range(1, 256));
+      ->default_val(threads)->check(Checked(ThreadsRule()));
   app.add_flag("--force", force, "replace an earlier invivo result in --out");
   app.add_flag("--no-cull", no_cull, "run the plain narrow phase without FCL brick culling");
   app.add_flag("--stability", stability,
@@ -49,6 +50,10 @@ int InvivoMain(int argc, char** argv) {
                "+-0.5 mm, load x2 and /2; volume criteria: V0 x2 and /2; every criterion: the start pose +-0.3 mm / "
                "+-1 deg per free DOF) and report each variant's band, the largest roll, pitch or yaw difference of "
                "its prediction from the model's (deg; above 1 deg the verdict says unstable)");
+  app.add_flag("--allow-far", allow_far,
+               "compare even when the measured moving bone lies on average more than " +
+                   FormatDouble(kFarMeanDistanceMm) + " mm or " + FormatDouble(kFarMeanAngleDeg) +
+                   " deg from its scanned pose (refused otherwise: kinematics of another subject?)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -56,9 +61,8 @@ int InvivoMain(int argc, char** argv) {
   }
   const auto t0 = std::chrono::steady_clock::now();
   const std::filesystem::path dir(out_dir);
-  if (std::filesystem::exists(dir / "invivo.json") && !force)
-    return ReportError(Error{(dir / "invivo.json").string(), 0, "",
-                             "an earlier result is there; pass --force to replace it"});
+  if (Expected<bool> open = OpenOutputFolder(dir, InvivoFolderRules(), false, force); !open.ok())
+    return ReportError(open.error());
   // The kinematics first: a bad file is reported before the bodies are voxelised.
   Expected<PoseSeries> fixed = ReadPoseSeries(fixed_file);
   if (!fixed.ok()) return ReportError(fixed.error());
@@ -70,6 +74,8 @@ int InvivoMain(int argc, char** argv) {
   if (!scene.ok()) return ReportError(scene.error());
   Expected<std::vector<MeasuredFrame>> measured = MeasuredMotions(*scene, *fixed, *moving);
   if (!measured.ok()) return ReportError(measured.error());
+  if (!allow_far)
+    if (std::optional<Error> far = CheckSubjectMatch(*scene, *measured, moving_file)) return ReportError(*far);
 
   ProgressBar progress("invivo");
   InvivoOptions options;

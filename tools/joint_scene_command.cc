@@ -29,6 +29,21 @@ std::optional<Eigen::Vector3d> ParseVector(const std::string& text) {
   return v;
 }
 
+/// What joint-scene prints after writing the scene: the anatomical axes and the load (or V0).
+void PrintWritten(const std::string& out, const JointScene& scene, const JointSceneOptions& o) {
+  const AnatomicalFrame& a = scene.spec.anatomy;
+  std::printf("wrote %s\n  anterior (%.4f, %.4f, %.4f)  medial (%.4f, %.4f, %.4f)\n", out.c_str(), a.anterior_W.x(),
+              a.anterior_W.y(), a.anterior_W.z(), a.medial_W.x(), a.medial_W.y(), a.medial_W.z());
+  if (scene.spec.motion.criterion == Criterion::kCongruence) {
+    const Eigen::Vector3d& d = scene.load_direction_W;
+    std::printf("  load along the facets' normal (%.4f, %.4f, %.4f), over %.0f mm2 of the moving bone\n", d.x(), d.y(),
+                d.z(), scene.facet_area_mm2);
+  } else {
+    std::printf("  first overlap d0 = %.3f mm, V0 = %g mm3 (overlap at d0 + %g mm)\n", scene.press.first_overlap_mm,
+                scene.spec.contact_volume.v0_mm3, o.press_past_contact_mm);
+  }
+}
+
 }  // namespace
 
 int JointSceneMain(int argc, char** argv) {
@@ -50,10 +65,11 @@ int JointSceneMain(int argc, char** argv) {
   app.add_option("--side", side, "right or left: which foot (medial = superior x anterior for right, anterior x superior for left)")->required();
   app.add_option("--superior", superior_text, "the superior direction x,y,z in the bones' frame (default 0,0,1: the scanner's +z, LPS)");
   app.add_option("--step", step, "the stepped DOF: yaw (default; inversion/eversion), roll, pitch, horizontal or depth");
-  app.add_option("--from", from, "first step (degrees, or mm for a translation; default -12)");
-  app.add_option("--to", to, "last step (default 12)");
-  app.add_option("--by", by, "step size (default 1)");
-  app.add_option("--voxel-mm", voxel_mm, "voxel edge h, mm (default 0.5)");
+  app.add_option("--from", from, "first step (degrees, or mm for a translation; default -12)")
+      ->check(Checked(RealRule(-1e3, 1e3, "degrees or mm")));
+  app.add_option("--to", to, "last step (default 12)")->check(Checked(RealRule(-1e3, 1e3, "degrees or mm")));
+  app.add_option("--by", by, "step size (default 1)")->check(Checked(RealRule(-1e3, 1e3, "degrees or mm")));
+  app.add_option("--voxel-mm", voxel_mm, "voxel edge h, mm (default 0.5)")->check(Checked(RealRule(0, 1e3, "mm", true)));
   app.add_option("--frame", frame,
                  "scanner (default): horizontal = the scanner axis nearest medial, so yaw turns about the scanner "
                  "axis nearest anterior (on the walking data it fits the measured rotation better, "
@@ -118,17 +134,7 @@ int JointSceneMain(int argc, char** argv) {
   if (!scene.ok()) return ReportError(scene.error());
   const Expected<bool> written = WriteFileAtomic(out, scene->toml);
   if (!written.ok()) return ReportError(written.error());
-  const AnatomicalFrame& a = scene->spec.anatomy;
-  std::printf("wrote %s\n  anterior (%.4f, %.4f, %.4f)  medial (%.4f, %.4f, %.4f)\n", out.c_str(), a.anterior_W.x(),
-              a.anterior_W.y(), a.anterior_W.z(), a.medial_W.x(), a.medial_W.y(), a.medial_W.z());
-  if (scene->spec.motion.criterion == Criterion::kCongruence) {
-    const Eigen::Vector3d& d = scene->load_direction_W;
-    std::printf("  load along the facets' normal (%.4f, %.4f, %.4f), over %.0f mm2 of the moving bone\n", d.x(), d.y(),
-                d.z(), scene->facet_area_mm2);
-  } else {
-    std::printf("  first overlap d0 = %.3f mm, V0 = %g mm3 (overlap at d0 + %g mm)\n", scene->press.first_overlap_mm,
-                scene->spec.contact_volume.v0_mm3, o.press_past_contact_mm);
-  }
+  PrintWritten(out, *scene, o);
   return kExitOk;
 }
 

@@ -19,7 +19,7 @@ int ValidateMain(int argc, char** argv) {
                "track, each with Fletcher-Reeves and the exhaustive baseline. Exits 1 if an expected\n"
                "behaviour fails.",
                "jointsynth validate"};
-  std::string out_dir, scenes_dir = JOINTSYNTH_SCENES_DIR;
+  std::string out_dir, scenes_dir = BundledScenesDir().string();
   int threads = DefaultThreadCount();
   bool phantoms = false;
   std::string kinds = "barrel,torus";
@@ -33,13 +33,12 @@ int ValidateMain(int argc, char** argv) {
   app.add_option("--out", out_dir, "write each case's run folders under this folder");
   app.add_option("--scenes", scenes_dir, "the folder with cube_over_sphere.toml and ellipsoid_in_track.toml")
       ->default_val(scenes_dir);
-  app.add_option("--threads", threads, "worker threads (results do not depend on it)")->default_val(threads);
+  app.add_option("--threads", threads, "worker threads (results do not depend on it)")->default_val(threads)->check(Checked(ThreadsRule()));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return ExitForParse(app, e);
   }
-  if (auto bad = CheckThreads(threads)) return ReportError(*bad);
   if (phantoms) {
     if (out_dir.empty()) {
       Note("--phantoms needs --out DIR for the phantoms and runs\n");

@@ -6,6 +6,7 @@ jointsynth_add_room(
     fletcher_reeves.cc
     load_solve.cc
     path_search.cc
+    pose_measure_fields.cc
     press_v0.cc
     volume_constraint.cc
   PUBLIC jointsynth::sim::scene jointsynth::voxel::contact jointsynth::bridge::collision)
