@@ -19,6 +19,7 @@ nav:
   - Scenes: scenes.md
   - Commands: commands.md
   - Outputs: outputs.md
+  - Joint coordinates: coordinates.md
   - Validation: validation.md
   - Performance: performance.md
   - Development: development.md

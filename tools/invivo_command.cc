@@ -69,13 +69,9 @@ int InvivoMain(int argc, char** argv) {
   InvivoOptions options;
   options.threads = threads;
   options.evaluator.cull = !no_cull;
-  const Dof step = scene->spec.motion.step;
   options.on_step = [&](const std::vector<StepRecord>& steps, size_t total) {
-    const StepRecord& s = steps.back();
-    std::string detail = std::string(DofName(step)) + "=" + FormatDouble(DofToFileUnit(step, s.step_value)) +
-                         " " + std::string(DofUnit(step));
-    detail += s.measures.feasible ? "  f=" + FormatDouble(s.measures.f) : "  infeasible";
-    progress.Update(steps.size(), total, detail);
+    // RunInvivo has set the scene's motion to the path's range by now.
+    progress.Update(steps.size(), total, StepProgressText(scene->spec.motion, JointFrameOf(*scene), steps.back()));
   };
   const InvivoResult result = RunInvivo(*scene, *measured, options);
   progress.Finish();
@@ -91,8 +87,8 @@ int InvivoMain(int argc, char** argv) {
   if (!written.ok()) return ReportError(written.error());
 
   std::printf("%s", InvivoMarkdown(*scene, result, info).substr(std::string("# In-vivo validation\n\n").size()).c_str());
-  std::printf("wrote %s (invivo.json, invivo.csv, invivo.md, dofs.svg, f.svg, run/) in %.1f s\n", dir.c_str(),
-              info.total_seconds);
+  std::printf("wrote %s (index.html, invivo.json, invivo.csv, invivo.md, dofs.svg/png, f.svg/png, run/) in %.1f s\n",
+              dir.c_str(), info.total_seconds);
   return kExitOk;
 }
 

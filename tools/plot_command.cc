@@ -49,7 +49,7 @@ int PlotMain(int argc, char** argv) {
     if (dir.empty()) continue;
     Expected<SceneSpec> spec = LoadSceneFile(fs::path(dir) / "scene.toml");
     if (!spec.ok()) return ReportError(spec.error());
-    const std::string label = StepAxisLabel(spec->motion);
+    const std::string label = StepAxisLabel(*spec);
     if (step_label.empty()) step_label = label;
     else if (label != step_label)
       Note("warning: the runs step different DOFs (%s, %s)\n", step_label.c_str(),

@@ -12,6 +12,7 @@
 #include <CLI/CLI.hpp>
 
 #include "sim/rom/rom_files.h"
+#include "sim/rom/rom_page.h"
 #include "sim/run/run_files.h"
 #include "tools/cli_util.h"
 #include "tools/command.h"
@@ -25,7 +26,7 @@ int RomMain(int argc, char** argv) {
       "the scene's method (y solved for V0). Sweep: the node nearest the scanned pose first, then its row\n"
       "along the first --grid DOF, then every column along the second, each node warm-started (tracked)\n"
       "from its neighbour one step closer to the scanned pose. Writes rom.csv (one row per node), rom.json\n"
-      "(grid, timings, the feasible region at --threshold), f/feasible/dofs heat maps (PNG, SVG) and\n"
+      "(grid, timings, the feasible region at --threshold), f/feasible/dofs heat maps (PNG, SVG), index.html and\n"
       "boundary/boundary.pvd (the bodies at the region's boundary nodes, for ParaView).",
       "jointsynth rom"};
   std::string scene_file, out_dir, data_dir;
@@ -76,7 +77,7 @@ int RomMain(int argc, char** argv) {
     Expected<std::vector<RomNode>> earlier = ReadRomForResume(dir, *scene, *grid);
     if (!earlier.ok()) return ReportError(earlier.error());
     done = std::move(earlier).value();
-    std::fprintf(stderr, "jointsynth: resuming %s after %zu finished nodes\n", dir.c_str(), done.size());
+    Note("resuming %s after %zu finished nodes", dir.c_str(), done.size());
   } else if (std::filesystem::exists(dir / "state.txt") && !force) {
     return ReportError(Error{(dir / "state.txt").string(), 0, "",
                              "an earlier map is there; pass --resume to continue it or --force to replace it"});
@@ -84,7 +85,7 @@ int RomMain(int argc, char** argv) {
     // The earlier map's outputs that this one writes only at its end: none of them may outlive it.
     std::error_code ec;
     std::filesystem::remove_all(dir / "boundary", ec);
-    for (const char* name : {"f.png", "f.svg", "feasible.png", "feasible.svg", "dofs.png", "dofs.svg"})
+    for (const char* name : {"f.png", "f.svg", "feasible.png", "feasible.svg", "dofs.png", "dofs.svg", "index.html"})
       std::filesystem::remove(dir / name, ec);
   }
 
@@ -101,15 +102,7 @@ int RomMain(int argc, char** argv) {
   options.max_new_nodes = max_nodes;
   const auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
   options.on_node = [&](const std::vector<RomNode>& nodes, size_t total) {
-    const RomNode& n = nodes.back();
-    std::string detail;
-    for (int a = 0; a < 2; ++a) {
-      const RomAxis& ax = grid->axes[a];
-      detail += std::string(DofName(ax.dof)) + "=" + FormatDouble(DofToFileUnit(ax.dof, ax.values[a ? n.j : n.i])) +
-                " ";
-    }
-    detail += n.record.measures.feasible ? "f=" + FormatDouble(n.record.measures.f) : "infeasible";
-    progress.Update(nodes.size(), total, detail);
+    progress.Update(nodes.size(), total, RomProgressText(*scene, *grid, nodes.back()));
     info.complete = false;  // the region and the plots are written once, at the end
     info.total_seconds = seconds();
     if (!write_error) {
@@ -137,6 +130,8 @@ int RomMain(int argc, char** argv) {
   info.total_seconds = seconds();
   if (Expected<bool> ok = WriteRomFolder(dir, *scene, *grid, nodes, region ? &*region : nullptr, info); !ok.ok())
     return ReportError(ok.error());
+  if (Expected<bool> ok = WriteRomIndexHtml(dir, *scene, *grid, nodes, region ? &*region : nullptr, info); !ok.ok())
+    return ReportError(ok.error());
 
   if (!quiet) {
     int feasible = 0;
@@ -150,13 +145,13 @@ int RomMain(int argc, char** argv) {
     std::printf("rom: %zu of %d nodes (%d feasible), %ld evaluations, %.2f s in nodes, %.2f s in all -> %s\n",
                 nodes.size(), grid->nodes(), feasible, evaluations, node_seconds, info.total_seconds, dir.c_str());
     if (region && region->any_feasible) {
-      std::printf("region (f >= %g x best f = %g): %d nodes, %zu on the boundary (%d exported);", threshold,
-                  region->best_f, region->inside_count, region->boundary.size(), boundary_written);
+      std::printf("region (f >= %g x best f = %s): %d nodes, %zu on the boundary (%d exported);", threshold,
+                  FormatShort(region->best_f, 4).c_str(), region->inside_count, region->boundary.size(), boundary_written);
       for (int a = 0; a < 2; ++a) {
         const RomAxis& ax = grid->axes[a];
         std::printf(" %s %s..%s %s", std::string(DofName(ax.dof)).c_str(),
-                    FormatDouble(DofToFileUnit(ax.dof, region->min[a])).c_str(),
-                    FormatDouble(DofToFileUnit(ax.dof, region->max[a])).c_str(), std::string(DofUnit(ax.dof)).c_str());
+                    FormatDouble(ax.FileUnit(region->min[a])).c_str(),
+                    FormatDouble(ax.FileUnit(region->max[a])).c_str(), std::string(DofUnit(ax.dof)).c_str());
       }
       std::printf("\n");
     } else if (region) {

@@ -144,7 +144,7 @@ int RunSearch(int argc, char** argv, SearchKind kind) {
   options.max_new_steps = max_steps;
   options.on_step = [&](const std::vector<StepRecord>& steps, size_t total) {
     const StepRecord& s = steps.back();
-    const std::string detail = StepProgressText(scene->spec.motion, s);
+    const std::string detail = StepProgressText(scene->spec.motion, JointFrameOf(*scene), s);
     progress.Update(steps.size(), total, detail);
     info.complete = steps.size() == total;
     info.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -160,7 +160,7 @@ int RunSearch(int argc, char** argv, SearchKind kind) {
   info.complete = steps.size() == StepValues(scene->spec.motion).size();
   info.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (Expected<bool> ok = WriteRunFolder(dir, *scene, steps, info); !ok.ok()) return ReportError(ok.error());
-  if (const std::string summary = WarningSummary(steps); !summary.empty()) std::fprintf(stderr, "%s\n", summary.c_str());
+  if (const std::string summary = WarningSummary(steps); !summary.empty()) Note("%s", summary.c_str());
 
   std::optional<RunReport> report;
   if (!no_report) {

@@ -3,6 +3,7 @@ jointsynth_add_room(
   SOURCES
     caption.cc
     plot.cc
+    plot_draw.cc
     renderer.cc
     shared_library.cc
     video_writer.cc

@@ -13,6 +13,7 @@
 #include <mutex>
 #include <sstream>
 
+#include "bridge/render/plot_draw.h"
 #include "voxel/support/atomic_file.h"
 #include "voxel/support/input_file.h"
 
@@ -24,11 +25,13 @@ std::mutex& PlplotMutex() {
   return m;
 }
 
-// Series colours (cmap0 entries 2…), a fixed colour-blind-friendly palette (Tableau 10).
+// Series colours (cmap0 entries 2…), a fixed colour-blind-friendly palette (Tableau 10); then the
+// grid's grey and the heat maps' category colours.
 constexpr int kPalette[][3] = {{31, 119, 180}, {255, 127, 14}, {44, 160, 44},  {214, 39, 40},   {148, 103, 189},
                                {140, 86, 75},  {227, 119, 194}, {127, 127, 127}, {188, 189, 34}, {23, 190, 207}};
-constexpr int kPaletteSize = sizeof kPalette / sizeof kPalette[0];
-constexpr int kGridColour = 2 + kPaletteSize;  // light grey
+static_assert(sizeof kPalette / sizeof kPalette[0] == plot_draw::kPaletteSize);
+constexpr int kCategoryColours[][3] = {{224, 224, 224}, {158, 202, 225}, {33, 113, 181}, {8, 48, 107}};
+constexpr int kMaxCategories = 4;
 
 std::string* g_abort_message = nullptr;  // guarded by PlplotMutex
 void OnPlplotAbort(const char* message) {
@@ -46,101 +49,6 @@ bool DeviceAvailable(const char* name) {
   for (int i = 0; i < n && i < kCapacity; ++i)
     if (devices[i] && std::string(devices[i]) == name) return true;
   return false;
-}
-
-struct Range {
-  double lo = std::numeric_limits<double>::infinity(), hi = -std::numeric_limits<double>::infinity();
-  void Add(double v) {
-    if (!std::isfinite(v)) return;
-    lo = std::min(lo, v);
-    hi = std::max(hi, v);
-  }
-  bool empty() const { return !(lo <= hi); }
-  // A 5 % margin; a flat range gets ±1 (or ±5 % of its magnitude, whichever is larger).
-  void Pad() {
-    if (empty()) {
-      lo = 0;
-      hi = 1;
-      return;
-    }
-    if (hi - lo < 1e-12 * std::max(1.0, std::abs(hi))) {
-      const double d = std::max(1.0, 0.05 * std::abs(hi));
-      lo -= d;
-      hi += d;
-      return;
-    }
-    const double d = 0.05 * (hi - lo);
-    lo -= d;
-    hi += d;
-  }
-};
-
-void DrawPanel(const PlotPanel& panel, bool with_legend) {
-  pladv(0);
-  plvsta();
-  Range xr, yr;
-  for (const PlotSeries& s : panel.series) {
-    for (size_t i = 0; i < s.x.size(); ++i)
-      if (std::isfinite(s.y[i])) {
-        xr.Add(s.x[i]);
-        yr.Add(s.y[i]);
-      }
-    if (xr.empty())
-      for (double x : s.x) xr.Add(x);
-  }
-  xr.Pad();
-  yr.Pad();
-  plwind(xr.lo, xr.hi, yr.lo, yr.hi);
-  plwidth(1);
-  plcol0(kGridColour);
-  pllsty(2);  // short dashes
-  plbox("g", 0, 0, "g", 0, 0);
-  pllsty(1);
-  plcol0(1);
-  plbox("bcnst", 0, 0, "bcnstv", 0, 0);
-  pllab(panel.x_label.c_str(), panel.y_label.c_str(), panel.title.c_str());
-  for (size_t k = 0; k < panel.series.size(); ++k) {
-    const PlotSeries& s = panel.series[k];
-    plcol0(2 + static_cast<int>(k % kPaletteSize));
-    plwidth(2);
-    // One polyline per run of finite points; a lone finite point becomes a marker.
-    size_t i = 0;
-    while (i < s.x.size()) {
-      if (!std::isfinite(s.y[i]) || !std::isfinite(s.x[i])) {
-        ++i;
-        continue;
-      }
-      size_t j = i;
-      while (j < s.x.size() && std::isfinite(s.y[j]) && std::isfinite(s.x[j])) ++j;
-      if (j - i == 1) {
-        plpoin(1, &s.x[i], &s.y[i], 17);
-      } else {
-        plline(static_cast<PLINT>(j - i), &s.x[i], &s.y[i]);
-      }
-      i = j;
-    }
-  }
-  if (!with_legend) return;
-  std::vector<PLINT> opts, colours, styles;
-  std::vector<PLFLT> widths;
-  std::vector<const char*> texts;
-  for (size_t k = 0; k < panel.series.size(); ++k) {
-    if (panel.series[k].label.empty()) continue;
-    opts.push_back(PL_LEGEND_LINE);
-    colours.push_back(2 + static_cast<int>(k % kPaletteSize));
-    styles.push_back(1);
-    widths.push_back(2);
-    texts.push_back(panel.series[k].label.c_str());
-  }
-  if (texts.size() < 2) return;
-  const std::vector<PLINT> text_colours(texts.size(), 1);
-  PLFLT legend_w = 0, legend_h = 0;
-  plwidth(1);
-  pllegend(&legend_w, &legend_h, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,
-           PL_POSITION_TOP | PL_POSITION_RIGHT | PL_POSITION_INSIDE, 0.02, 0.02, 0.08, 0, 1, 1, 0, 0,
-           static_cast<PLINT>(texts.size()), opts.data(), 0.8, 0.7, 2.0, 0.0, text_colours.data(), texts.data(),
-           nullptr, nullptr, nullptr, nullptr, colours.data(), styles.data(), widths.data(), nullptr, nullptr,
-           nullptr, nullptr);
 }
 
 // PLplot treats '#' as its escape character.
@@ -174,6 +82,8 @@ std::vector<std::string> SplitCsv(const std::string& line) {
 
 }  // namespace
 
+std::string EscapePlotText(const std::string& text) { return EscapeText(text); }
+
 Expected<PlotFormat> ParsePlotFormat(std::string_view name) {
   if (name == "svg") return PlotFormat::kSvg;
   if (name == "png") return PlotFormat::kPng;
@@ -182,10 +92,10 @@ Expected<PlotFormat> ParsePlotFormat(std::string_view name) {
 
 namespace {
 
-// Opens a PLplot stream on `path` (through a temporary), lays out n panels, calls draw(i) for each
+// Opens a PLplot stream on `path` (through a temporary), calls draw() to draw the page (one subpage)
 // and commits the file. Serialised on the PLplot mutex.
-Expected<std::filesystem::path> WritePage(const std::filesystem::path& path, int n, const PlotOptions& options,
-                                          const std::function<void(int)>& draw) {
+Expected<std::filesystem::path> WritePage(const std::filesystem::path& path, const PlotOptions& options,
+                                          const std::function<void()>& draw) {
   const char* device = options.format == PlotFormat::kSvg ? "svg" : "pngcairo";
   const std::filesystem::path temp = TemporarySibling(path);
   // PLplot exits the process when it cannot open its output file, so make sure it can first.
@@ -212,17 +122,18 @@ Expected<std::filesystem::path> WritePage(const std::filesystem::path& path, int
     plsfnam(temp.c_str());
     plspage(0, 0, options.width_px, options.height_px, 0, 0);
     plscolbg(255, 255, 255);
-    plscmap0n(3 + kPaletteSize);
+    plscmap0n(plot_draw::kGridColour + 1 + kMaxCategories);
     plscol0(0, 255, 255, 255);
     plscol0(1, 0, 0, 0);
-    for (int k = 0; k < kPaletteSize; ++k) plscol0(2 + k, kPalette[k][0], kPalette[k][1], kPalette[k][2]);
-    plscol0(kGridColour, 200, 200, 200);
-    const int columns = options.columns > 0 ? options.columns : (n <= 2 ? n : n <= 4 ? 2 : 3);
-    const int rows = (n + columns - 1) / columns;
-    plssub(columns, rows);
+    for (int k = 0; k < plot_draw::kPaletteSize; ++k)
+      plscol0(plot_draw::kFirstSeriesColour + k, kPalette[k][0], kPalette[k][1], kPalette[k][2]);
+    plscol0(plot_draw::kGridColour, 215, 215, 215);
+    for (int c = 0; c < kMaxCategories; ++c)
+      plscol0(plot_draw::kGridColour + 1 + c, kCategoryColours[c][0], kCategoryColours[c][1], kCategoryColours[c][2]);
+    plssub(1, 1);
     plinit();
     plfontld(1);
-    for (int i = 0; i < n; ++i) draw(i);
+    draw();
     plend1();
     plsstrm(previous);
     plsabort(nullptr);
@@ -244,90 +155,6 @@ std::optional<Error> CheckSize(const PlotOptions& options) {
   return std::nullopt;
 }
 
-// Half a cell beyond the first and last centres of an evenly spaced axis.
-std::pair<double, double> CellSpan(const std::vector<double>& v) {
-  const double half = v.size() > 1 ? 0.5 * std::abs(v.back() - v.front()) / (v.size() - 1) : 0.5;
-  return {std::min(v.front(), v.back()) - half, std::max(v.front(), v.back()) + half};
-}
-
-void DrawHeatPanel(const HeatMapPanel& panel) {
-  pladv(0);
-  plvpor(0.12, 0.78, 0.12, 0.88);
-  const auto [x_lo, x_hi] = CellSpan(panel.x);
-  const auto [y_lo, y_hi] = CellSpan(panel.y);
-  plwind(x_lo, x_hi, y_lo, y_hi);
-  Range zr;
-  for (double z : panel.z) zr.Add(z);
-  if (std::isfinite(panel.z_min) && std::isfinite(panel.z_max)) {
-    zr.lo = panel.z_min;
-    zr.hi = panel.z_max;
-  }
-  if (zr.empty()) {
-    zr.lo = 0;
-    zr.hi = 1;
-  } else if (zr.hi - zr.lo < 1e-12 * std::max(1.0, std::abs(zr.hi))) {
-    const double d = std::max(1e-3, 0.05 * std::abs(zr.hi));
-    zr.lo -= d;
-    zr.hi += d;
-  }
-  const int nx = static_cast<int>(panel.x.size()), ny = static_cast<int>(panel.y.size());
-  // The image's cell (a, b) covers [x_lo + a·dx, …] with a counted from the low end: flip descending axes.
-  const bool x_desc = nx > 1 && panel.x.back() < panel.x.front();
-  const bool y_desc = ny > 1 && panel.y.back() < panel.y.front();
-  // plimagefr without a transform treats its nx × ny values as the corners of (nx − 1) × (ny − 1)
-  // cells over [x_lo, x_hi] × [y_lo, y_hi], each cell coloured by its lower-left corner: so pass one
-  // extra row and column (never shown) to get one cell per value.
-  const int cx = nx + 1, cy = ny + 1;
-  std::vector<PLFLT> storage(static_cast<size_t>(cx) * cy);
-  std::vector<PLFLT*> rows(cx);
-  const double blank = zr.lo - 1.0 - std::abs(zr.lo);  // outside [lo, hi]: not drawn
-  for (int a = 0; a < cx; ++a) {
-    rows[a] = storage.data() + static_cast<size_t>(a) * cy;
-    for (int b = 0; b < cy; ++b) {
-      if (a == nx || b == ny) {
-        rows[a][b] = blank;
-        continue;
-      }
-      const int i = x_desc ? nx - 1 - a : a, j = y_desc ? ny - 1 - b : b;
-      const double z = panel.z[static_cast<size_t>(i) * ny + j];
-      rows[a][b] = std::isfinite(z) ? std::clamp(z, zr.lo, zr.hi) : blank;
-    }
-  }
-  // Cells outside [lo, hi] are not drawn; lo..hi spans cmap1.
-  plimagefr(const_cast<const PLFLT* const*>(rows.data()), cx, cy, x_lo, x_hi, y_lo, y_hi, zr.lo, zr.hi, zr.lo, zr.hi,
-            nullptr, nullptr);
-  plcol0(1);
-  plwidth(1);
-  plbox("bcnst", 0, 0, "bcnstv", 0, 0);
-  pllab(panel.x_label.c_str(), panel.y_label.c_str(), panel.title.c_str());
-  if (!panel.dots_x.empty()) {
-    plcol0(1);
-    plssym(0, 0.6);
-    plpoin(static_cast<PLINT>(panel.dots_x.size()), panel.dots_x.data(), panel.dots_y.data(), 17);
-    plssym(0, 1.0);
-  }
-  for (const HeatMapMarker& m : panel.markers) {
-    plcol0(2 + 3);  // red (palette entry 3)
-    plwidth(3);
-    plpoin(1, &m.x, &m.y, 5);
-    plwidth(1);
-    plcol0(1);
-    if (!m.label.empty()) plptex(m.x, m.y + 0.04 * (y_hi - y_lo), 1, 0, 0.5, EscapeText(m.label).c_str());
-  }
-  // The colour bar at the right: a one-column image of lo..hi with its own axis and label (drawn by
-  // hand: with several subpages, plcolorbar's gradient is placed off its subpage, even off the page).
-  constexpr int kBarSteps = 128;
-  std::vector<PLFLT> bar(kBarSteps + 1);
-  for (int k = 0; k <= kBarSteps; ++k) bar[k] = zr.lo + (zr.hi - zr.lo) * (k + 0.5) / kBarSteps;
-  const PLFLT* bar_rows[] = {bar.data(), bar.data()};  // two corner rows: one column of cells
-  plvpor(0.81, 0.84, 0.12, 0.88);
-  plwind(0, 1, zr.lo, zr.hi);
-  plimagefr(bar_rows, 2, kBarSteps + 1, 0, 1, zr.lo, zr.hi, zr.lo, zr.hi, zr.lo, zr.hi, nullptr, nullptr);
-  plcol0(1);
-  plbox("bc", 0, 0, "bcmstv", 0, 0);
-  plmtex("r", 5.0, 0.5, 0.5, panel.z_label.c_str());
-}
-
 }  // namespace
 
 Expected<std::filesystem::path> WritePlot(const std::filesystem::path& path, std::span<const PlotPanel> panels,
@@ -340,12 +167,7 @@ Expected<std::filesystem::path> WritePlot(const std::filesystem::path& path, std
         return Error{"", 0, "series", "series '" + s.label + "' of panel '" + p.title + "' has " +
                                           std::to_string(s.x.size()) + " x values and " +
                                           std::to_string(s.y.size()) + " y values"};
-  return WritePage(path, static_cast<int>(panels.size()), options, [&](int i) {
-    PlotPanel panel = panels[i];
-    if (i == 0 && !options.title.empty())
-      panel.title = panel.title.empty() ? options.title : options.title + ": " + panel.title;
-    DrawPanel(panel, /*with_legend=*/i == 0);
-  });
+  return WritePage(path, options, [&] { plot_draw::DrawLinePage(panels, options); });
 }
 
 Expected<std::filesystem::path> WriteHeatMaps(const std::filesystem::path& path,
@@ -372,8 +194,10 @@ Expected<std::filesystem::path> WriteHeatMaps(const std::filesystem::path& path,
                                           std::to_string(p.y.size()) + " grid"};
     if (p.dots_x.size() != p.dots_y.size())
       return Error{"", 0, "heat_map", "panel '" + p.title + "': dots_x and dots_y differ in length"};
+    if (p.categories.size() > static_cast<size_t>(kMaxCategories))
+      return Error{"", 0, "heat_map", "panel '" + p.title + "': more than " + std::to_string(kMaxCategories) + " categories"};
   }
-  return WritePage(path, static_cast<int>(panels.size()), options, [&](int i) {
+  return WritePage(path, options, [&] {
     // A perceptually ordered colour map (viridis, 5 control points) for cmap1.
     static const PLFLT pos[] = {0.0, 0.25, 0.5, 0.75, 1.0};
     static const PLFLT r[] = {0.267, 0.231, 0.129, 0.369, 0.993};
@@ -381,11 +205,13 @@ Expected<std::filesystem::path> WriteHeatMaps(const std::filesystem::path& path,
     static const PLFLT b[] = {0.329, 0.546, 0.553, 0.383, 0.144};
     plscmap1n(256);
     plscmap1l(1, 5, pos, r, g, b, nullptr);
-    HeatMapPanel panel = panels[i];
-    if (i == 0 && !options.title.empty())
-      panel.title = panel.title.empty() ? options.title : options.title + ": " + panel.title;
-    DrawHeatPanel(panel);
+    plot_draw::DrawHeatPage(panels, options);
   });
+}
+
+const std::vector<double>* PathTable::Column(std::string_view column) const {
+  const auto it = columns.find(column);
+  return it == columns.end() ? nullptr : &it->second;
 }
 
 Expected<PathTable> ReadPathCsv(const std::filesystem::path& file, std::string name) {
@@ -408,6 +234,18 @@ Expected<PathTable> ReadPathCsv(const std::filesystem::path& file, std::string n
       !std::equal(kPathCsvColumns.begin(), kPathCsvColumns.end(), header.begin()))
     return CsvError(file, 1, "", "unexpected header; expected it to start with " + expected_header);
   const double nan = std::numeric_limits<double>::quiet_NaN();
+  // The columns after the fixed 15, by name; `decision` is text.
+  std::vector<std::pair<size_t, std::vector<double>*>> extra;
+  for (size_t c = kPathCsvColumns.size(); c < header.size(); ++c) {
+    if (header[c] == "decision" || header[c].empty()) continue;
+    if (t.columns.count(header[c])) return CsvError(file, 1, header[c], "the column appears twice in the header");
+    extra.push_back({c, &t.columns[header[c]]});
+  }
+  const auto number = [](const std::string& text, double* out) {
+    std::istringstream ss(text);
+    ss.imbue(std::locale::classic());
+    return static_cast<bool>(ss >> *out) && (ss >> std::ws).eof();
+  };
   int line_no = 1;
   while (std::getline(in, line)) {
     ++line_no;
@@ -429,12 +267,15 @@ Expected<PathTable> ReadPathCsv(const std::filesystem::path& file, std::string n
         }
         return CsvError(file, line_no, col, "empty value");
       }
-      std::istringstream ss(f[c]);
-      ss.imbue(std::locale::classic());
       double d = 0;
-      if (!(ss >> d) || !(ss >> std::ws).eof())
-        return CsvError(file, line_no, col, "expected a number, got '" + f[c] + "'");
+      if (!number(f[c], &d)) return CsvError(file, line_no, col, "expected a number, got '" + f[c] + "'");
       v[c] = d;
+    }
+    for (const auto& [c, values] : extra) {
+      double d = nan;
+      if (!f[c].empty() && !number(f[c], &d))
+        return CsvError(file, line_no, header[c], "expected a number, got '" + f[c] + "'");
+      values->push_back(d);
     }
     t.step.push_back(v[0]);
     for (int k = 0; k < 6; ++k) t.dof[k].push_back(v[1 + k]);

@@ -13,6 +13,7 @@
 #include <array>
 #include <filesystem>
 #include <limits>
+#include <map>
 #include <span>
 #include <string>
 #include <string_view>
@@ -27,6 +28,7 @@ namespace jointsynth {
 struct PlotSeries {
   std::string label;  // legend text; empty: no legend entry
   std::vector<double> x, y;
+  bool points = false;  // markers only, no line (e.g. measured samples); the legend shows the marker
 };
 
 /// One set of axes. Labels may use PLplot's escapes (e.g. "mm#u2#d" for mm²).
@@ -37,6 +39,9 @@ struct PlotPanel {
 
 enum class PlotFormat { kSvg, kPng };
 
+/// `text` with PLplot's escape character '#' doubled, for a label drawn as written (a run's name).
+std::string EscapePlotText(const std::string& text);
+
 /// "svg" or "png". Error (field "format") otherwise.
 Expected<PlotFormat> ParsePlotFormat(std::string_view name);
 
@@ -44,10 +49,12 @@ struct PlotOptions {
   PlotFormat format = PlotFormat::kSvg;
   int width_px = 1200, height_px = 900;  // each in [100, 8000]
   int columns = 0;                       // panels per row; 0: n for n ≤ 2, 2 up to 4, else 3
-  std::string title;                     // optional page title (drawn above the first panel)
+  std::string title;                     // optional page title, one line across the top of the page
 };
 
-/// Draws `panels` (at least one) on one page into `path`. Errors: a bad size (field "size"),
+/// Draws `panels` (at least one) on one page into `path`: the page title, then one legend for the
+/// page (the first labelled panel's series, when two or more or any are markers), then the panels in
+/// a grid, every text sized to fit its place (bridge/render/plot_draw.h). Errors: a bad size (field "size"),
 /// mismatched series lengths (field "series"), an unavailable driver or an unwritable file
 /// (file = path).
 Expected<std::filesystem::path> WritePlot(const std::filesystem::path& path, std::span<const PlotPanel> panels,
@@ -63,13 +70,16 @@ struct HeatMapMarker {
 /// of the cell centred on (x[i], y[j]); x and y are evenly spaced (ascending or descending). A
 /// non-finite z leaves its cell blank. The colour bar spans the finite values (or z_min..z_max when
 /// both are finite) and is labelled z_label; `dots` are drawn as small filled circles on top (e.g.
-/// the boundary of a region).
+/// the boundary of a region). With `categories`, z holds category indices 0 … n−1 instead, each
+/// drawn in its own colour (light grey, light blue, blue, ...) with a legend of swatches in place of
+/// the colour bar.
 struct HeatMapPanel {
   std::string title, x_label, y_label, z_label;
   std::vector<double> x, y, z;
   double z_min = std::numeric_limits<double>::quiet_NaN(), z_max = std::numeric_limits<double>::quiet_NaN();
   std::vector<HeatMapMarker> markers;
   std::vector<double> dots_x, dots_y;
+  std::vector<std::string> categories;  // at most 4
 };
 
 /// Draws heat maps (at least one) on one page into `path`, like WritePlot. Errors: as WritePlot, and
@@ -90,7 +100,13 @@ struct PathTable {
   std::vector<int> iterations, evaluations;
   std::vector<std::string> stop_reason;
   std::vector<double> seconds;
+  /// Every numeric column after the first 15 (decision, a text column, left out), by its header
+  /// name, e.g. the joint coordinates "dorsi_plantar_deg" ... "superior_inferior_mm"; NaN where a row
+  /// leaves it empty. Readers look columns up by name, never by position.
+  std::map<std::string, std::vector<double>, std::less<>> columns;
   size_t rows() const { return step.size(); }
+  /// The column `name` (nullptr when the file has none).
+  const std::vector<double>* Column(std::string_view column) const;
 };
 
 /// The column names of path.csv, in order (the header row).
@@ -98,7 +114,8 @@ inline constexpr std::array<std::string_view, 15> kPathCsvColumns = {
     "step", "x_mm", "y_mm", "z_mm", "roll_deg", "pitch_deg", "yaw_deg", "volume_mm3", "D_mm",
     "area_mm2", "f", "iterations", "evaluations", "stop_reason", "seconds"};
 
-/// Reads path.csv. Columns after the 15 of kPathCsvColumns are allowed and ignored. Errors name
+/// Reads path.csv. Columns after the 15 of kPathCsvColumns are read into PathTable::columns by
+/// name (`decision` and any other non-numeric column are skipped). Errors name
 /// the file, the line and the column: a missing file, a header that does not start with
 /// kPathCsvColumns, a row with the wrong number of fields, a non-numeric value, an empty pose
 /// field in a feasible row, or no rows.

@@ -2,6 +2,7 @@
 jointsynth_add_room(
   SOURCES
     invivo.cc
+    invivo_report.cc
     kinematics.cc
   PUBLIC jointsynth::sim::run
   PRIVATE nlohmann_json::nlohmann_json)

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bridge/render/plot.h"
+#include "sim/invivo/invivo_report.h"
 #include "sim/run/run_files.h"
 #include "voxel/support/atomic_file.h"
 
@@ -389,6 +390,16 @@ std::string InvivoJson(const Scene& scene, const InvivoResult& result, const Inv
   j["model"] = SummaryJson(result.model);
   j["no_coupling"] = SummaryJson(result.no_coupling);
   j["fixed_axis"] = SummaryJson(result.fixed_axis);
+  // Each prediction's error in the joint coordinates (sim/scene/joint_coordinates.h), RMSE per coordinate.
+  for (const auto& [key, which] : {std::pair{"model", &InvivoFrame::model}, std::pair{"no_coupling", &InvivoFrame::no_coupling},
+                                   std::pair{"fixed_axis", &InvivoFrame::fixed_axis}}) {
+    if (!j[key]["available"].get<bool>()) continue;
+    const std::array<double, 6> rmse = JointCoordinateRmse(scene, result.frames, which);
+    nlohmann::ordered_json joint;
+    for (int k = 0; k < kNumJointCoordinates; ++k)
+      joint[kJointCoordinateColumns[k]] = std::isfinite(rmse[k]) ? nlohmann::ordered_json(rmse[k]) : nullptr;
+    j[key]["joint_rmse"] = joint;
+  }
   j["fixed_axis"]["axis_W"] = {result.fixed_axis_W.x(), result.fixed_axis_W.y(), result.fixed_axis_W.z()};
   j["fixed_axis"]["inclination_deg"] = kManterInclinationDeg;
   j["fixed_axis"]["deviation_deg"] = kManterDeviationDeg;
@@ -429,7 +440,12 @@ std::string InvivoCsv(const Scene& scene, const InvivoResult& result) {
     for (const char* c : kDofColumn) out += std::string(",") + prefix + c;
   out += ",model_rotation_deg,model_translation_mm,no_coupling_rotation_deg,no_coupling_translation_mm,"
          "fixed_axis_theta_deg,fixed_axis_rotation_deg,fixed_axis_translation_mm,synthesised_f,measured_f,"
-         "measured_y_v0_mm\n";
+         "measured_y_v0_mm";
+  // The joint coordinates (sim/scene/joint_coordinates.h) of the measured and the model's pose, appended.
+  for (const char* prefix : {"measured_", "model_"})
+    for (const char* c : kJointCoordinateColumns) out += std::string(",") + prefix + c;
+  out += "\n";
+  const JointFrame joint = JointFrameOf(scene);
   for (const InvivoFrame& f : result.frames) {
     std::string row = f.label + "," + CsvNumber(DofToFileUnit(step, f.step_value));
     AppendPose(row, f.measured, true);
@@ -445,6 +461,8 @@ std::string InvivoCsv(const Scene& scene, const InvivoResult& result) {
     }
     row += ',' + CsvOptional(f.synthesised_f) + ',' + CsvOptional(f.measured_f) + ',' +
            CsvOptional(f.measured_y_v0_mm);
+    row += JointCoordinateFields(joint, f.measured);
+    row += f.model.available ? JointCoordinateFields(joint, f.model.pose) : std::string(",,,,,,");
     out += row + "\n";
   }
   return out;
@@ -459,14 +477,17 @@ std::string InvivoMarkdown(const Scene& scene, const InvivoResult& result, const
      << info.moving_kinematics << "` (moving): " << result.frames.size() << " frames, "
      << DofName(step) << " measured " << Fixed(DofToFileUnit(step, result.measured_lo), 2) << " … "
      << Fixed(DofToFileUnit(step, result.measured_hi), 2) << " " << unit << "; path "
-     << Fixed(DofToFileUnit(step, result.path_motion.from), 2) << " … "
-     << Fixed(DofToFileUnit(step, result.path_motion.to), 2) << " by "
-     << Fixed(DofToFileUnit(step, result.path_motion.by), 2) << " " << unit << " ("
+     << FormatDouble(result.path_motion.StepValueInFileUnit(result.path_motion.from)) << " … "
+     << FormatDouble(result.path_motion.StepValueInFileUnit(result.path_motion.to)) << " by "
+     << FormatDouble(result.path_motion.StepValueInFileUnit(result.path_motion.by)) << " " << unit << " ("
      << (scene.spec.method == Method::kThesis ? "thesis" : "robust") << " method).\n\n";
+  // The per-coordinate errors in the joint coordinates (docs/coordinates.md), as every output names them.
   md << "| prediction | rotation RMSE (deg) | rotation max (deg) | translation RMSE (mm) | frames without "
-        "prediction | x | y | z (mm RMSE) | roll | pitch | yaw (deg RMSE) |\n";
+        "prediction | DF | INV | IR (deg RMSE) | MED | ANT | SUP (mm RMSE) |\n";
   md << "|---|---|---|---|---|---|---|---|---|---|---|\n";
-  for (const PredictionSummary* s : {&result.model, &result.no_coupling, &result.fixed_axis}) {
+  for (const auto& [s, which] : {std::pair{&result.model, &InvivoFrame::model},
+                                 std::pair{&result.no_coupling, &InvivoFrame::no_coupling},
+                                 std::pair{&result.fixed_axis, &InvivoFrame::fixed_axis}}) {
     md << "| " << s->name << " | ";
     if (!s->available) {
       md << "refused: " << s->refusal << " | | | | | | | | | |\n";
@@ -474,7 +495,7 @@ std::string InvivoMarkdown(const Scene& scene, const InvivoResult& result, const
     }
     md << Fixed(s->rotation_rmse_deg, 2) << " | " << Fixed(s->rotation_max_deg, 2) << " | "
        << Fixed(s->translation_rmse_mm, 2) << " | " << s->frames_without_prediction << " / " << s->frames;
-    for (int i = 0; i < 6; ++i) md << " | " << Fixed(s->dof_rmse[i], 2);
+    for (double v : JointCoordinateRmse(scene, result.frames, which)) md << " | " << (std::isfinite(v) ? Fixed(v, 2) : "");
     md << " |\n";
   }
   md << "\nThe measured-function bound (the binned mean of the measured poses themselves, ±by/2 of each "
@@ -514,75 +535,17 @@ Expected<std::vector<std::filesystem::path>> WriteInvivoFolder(const std::filesy
   if (Expected<bool> ok = WriteRunFolder(dir / "run", scene, result.steps, run_info); !ok.ok()) return ok.error();
   written.push_back(dir / "run");
 
-  // Plots: every DOF against the stepped value; measured frames as markers (a NaN between points
-  // breaks the line, so each point is drawn alone), the model's path as a line, the fixed axis as a
-  // line through its per-frame poses sorted by the stepped value.
-  const Dof step = scene.spec.motion.step;
-  const std::string step_label = std::string(DofName(step)) + " (" + std::string(DofUnit(step)) + ")";
-  std::vector<size_t> order(result.frames.size());
-  for (size_t k = 0; k < order.size(); ++k) order[k] = k;
-  std::sort(order.begin(), order.end(),
-            [&](size_t a, size_t b) { return result.frames[a].step_value < result.frames[b].step_value; });
-  std::vector<PlotPanel> panels;
-  for (int i = 0; i < 6; ++i) {
-    const Dof dof = static_cast<Dof>(i);
-    PlotPanel panel;
-    panel.title = std::string(DofName(dof));
-    panel.x_label = step_label;
-    panel.y_label = std::string(DofName(dof)) + " (" + std::string(DofUnit(dof)) + ")";
-    PlotSeries meas{"measured", {}, {}}, path{"model (path)", {}, {}}, none{"no coupling", {}, {}},
-        fixed{"fixed axis", {}, {}};
-    for (size_t k : order) {
-      const InvivoFrame& f = result.frames[k];
-      const double x = DofToFileUnit(step, f.step_value);
-      meas.x.push_back(x);
-      meas.y.push_back(DofToFileUnit(dof, f.measured[i]));
-      meas.x.push_back(x);
-      meas.y.push_back(kNaN);
-      none.x.push_back(x);
-      none.y.push_back(DofToFileUnit(dof, f.no_coupling.pose[i]));
-      if (result.fixed_axis.available) {
-        fixed.x.push_back(x);
-        fixed.y.push_back(f.fixed_axis.available ? DofToFileUnit(dof, f.fixed_axis.pose[i]) : kNaN);
-      }
-    }
-    for (const StepRecord& s : result.steps) {
-      path.x.push_back(DofToFileUnit(step, s.step_value));
-      path.y.push_back(s.measures.feasible ? DofToFileUnit(dof, s.measures.pose[i]) : kNaN);
-    }
-    panel.series = {meas, path, none};
-    if (result.fixed_axis.available) panel.series.push_back(fixed);
-    panels.push_back(std::move(panel));
-  }
-  PlotOptions plot_options;
-  plot_options.title = "measured against predicted";
-  Expected<std::filesystem::path> dofs = WritePlot(dir / "dofs.svg", panels, plot_options);
-  if (!dofs.ok()) return dofs.error();
-  written.push_back(*dofs);
-
-  PlotPanel fpanel;
-  fpanel.title = "f (V0-solved)";
-  fpanel.x_label = step_label;
-  fpanel.y_label = "f";
-  PlotSeries fm{"at the measured poses", {}, {}}, fs{"synthesised path", {}, {}};
-  for (size_t k : order) {
-    const InvivoFrame& f = result.frames[k];
-    fm.x.push_back(DofToFileUnit(step, f.step_value));
-    fm.y.push_back(f.measured_f ? *f.measured_f : kNaN);
-    fm.x.push_back(DofToFileUnit(step, f.step_value));
-    fm.y.push_back(kNaN);
-  }
-  for (const StepRecord& s : result.steps) {
-    fs.x.push_back(DofToFileUnit(step, s.step_value));
-    fs.y.push_back(s.measures.feasible ? s.measures.f : kNaN);
-  }
-  fpanel.series = {fm, fs};
-  PlotOptions f_options;
-  f_options.width_px = 900;
-  f_options.height_px = 600;
-  Expected<std::filesystem::path> fplot = WritePlot(dir / "f.svg", std::span<const PlotPanel>(&fpanel, 1), f_options);
-  if (!fplot.ok()) return fplot.error();
-  written.push_back(*fplot);
+  // The plots and the page (sim/invivo/invivo_report.h), the page last: it links what was written.
+  Expected<std::vector<std::filesystem::path>> plots = WriteInvivoPlots(dir, scene, result);
+  if (!plots.ok()) return plots.error();
+  written.insert(written.end(), plots->begin(), plots->end());
+  const auto present = [&](const std::string& rel) {
+    return std::find(written.begin(), written.end(), dir / rel) != written.end() ||
+           std::filesystem::is_regular_file(dir / rel);
+  };
+  if (Expected<bool> ok = WriteFileAtomic(dir / "index.html", InvivoIndexHtml(scene, result, info, present)); !ok.ok())
+    return ok.error();
+  written.push_back(dir / "index.html");
   return written;
 }
 

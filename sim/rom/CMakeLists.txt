@@ -3,5 +3,6 @@ jointsynth_add_room(
   SOURCES
     rom_files.cc
     rom_map.cc
+    rom_page.cc
   PUBLIC jointsynth::sim::run jointsynth::sim::search jointsynth::bridge::render
   PRIVATE nlohmann_json::nlohmann_json)

@@ -1,6 +1,7 @@
 #include "sim/rom/rom_files.h"
 
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <fstream>
 #include <limits>
@@ -18,7 +19,10 @@
 namespace jointsynth {
 namespace {
 
+// rom.json's key for an axis ("yaw_deg"); rom.csv prefixes it with "grid_" so that its grid columns
+// differ from the pose columns of the same DOFs.
 std::string AxisColumn(const RomAxis& a) { return std::string(DofName(a.dof)) + "_" + std::string(DofUnit(a.dof)); }
+std::string GridColumn(const RomAxis& a) { return "grid_" + AxisColumn(a); }
 
 std::string AxisLabel(const RomAxis& a) { return std::string(DofName(a.dof)) + " (" + std::string(DofUnit(a.dof)) + ")"; }
 
@@ -26,17 +30,33 @@ std::string GridLine(const RomGrid& grid) {
   return "# grid " + RomAxisText(grid.axes[0]) + " " + RomAxisText(grid.axes[1]);
 }
 
-double FileValue(const RomAxis& a, int k) { return DofToFileUnit(a.dof, a.values[k]); }
+double FileValue(const RomAxis& a, int k) { return a.FileValue(k); }
 
 }  // namespace
 
+std::string RomProgressText(const Scene& scene, const RomGrid& grid, const RomNode& n) {
+  std::string text;
+  for (int a = 0; a < 2; ++a) {
+    const RomAxis& ax = grid.axes[a];
+    text += std::string(a ? " " : "") + std::string(DofName(ax.dof)) + "=" + FormatDouble(ax.FileValue(a ? n.j : n.i)) +
+            " " + std::string(DofUnit(ax.dof));
+  }
+  const PoseMeasures& m = n.record.measures;
+  if (!m.feasible) return text + "  infeasible";
+  text += "  f=" + FormatShort(m.f, 4) + (scene.spec.motion.criterion == Criterion::kHamilton ? " mm" : " mm2");
+  const JointCoordinates q = JointFrameOf(scene).OfPose(m.pose);
+  return text + "  DF " + FormatFixed(q[0], 1) + " INV " + FormatFixed(q[1], 1) + " IR " + FormatFixed(q[2], 1) + " deg";
+}
+
 std::string RomCsv(const Scene& scene, const RomGrid& grid, const std::vector<RomNode>& nodes,
                    const RomRegion* region) {
-  (void)scene;
+  const JointFrame joint = JointFrameOf(scene);
   std::string out = "i,j,";
-  out.append(AxisColumn(grid.axes[0])).append(",").append(AxisColumn(grid.axes[1]));
+  out.append(GridColumn(grid.axes[0])).append(",").append(GridColumn(grid.axes[1]));
   out.append(",x_mm,y_mm,z_mm,roll_deg,pitch_deg,yaw_deg,volume_mm3,D_mm,area_mm2,f,feasible,inside,"
-             "iterations,evaluations,stop_reason,decision,seconds,sweep\n");
+             "iterations,evaluations,stop_reason,decision,seconds,sweep");
+  for (const char* column : kJointCoordinateColumns) out.append(",").append(column);
+  out.append("\n");
   const std::vector<const RomNode*> by = NodesByGridIndex(grid, nodes);
   std::vector<int> sweep(by.size(), -1);
   for (size_t k = 0; k < nodes.size(); ++k) sweep[grid.Index(nodes[k].i, nodes[k].j)] = static_cast<int>(k);
@@ -50,7 +70,10 @@ std::string RomCsv(const Scene& scene, const RomGrid& grid, const std::vector<Ro
     field(FormatDouble(FileValue(grid.axes[0], n->i)));
     field(FormatDouble(FileValue(grid.axes[1], n->j)));
     if (m.feasible) {
-      for (int d = 0; d < kNumDofs; ++d) field(FormatDouble(DofToFileUnit(Dof(d), m.pose[d])));
+      // The grid DOFs' pose columns hold exactly their node values: printed as the grid columns.
+      const std::pair<Dof, double> exact[] = {{grid.axes[0].dof, FileValue(grid.axes[0], n->i)},
+                                              {grid.axes[1].dof, FileValue(grid.axes[1], n->j)}};
+      out.append(PoseFields(m.pose, exact));
       for (double v : {m.volume_mm3, m.D_mm, m.area_mm2, m.f}) field(FormatDouble(v));
     } else {
       out.append(",,,,,,,,,,");
@@ -65,6 +88,7 @@ std::string RomCsv(const Scene& scene, const RomGrid& grid, const std::vector<Ro
     field(std::string(StepDecisionName(n->record.decision)));
     field(seconds);
     field(std::to_string(sweep[g]));
+    out.append(m.feasible ? JointCoordinateFields(joint, m.pose) : std::string(",,,,,,"));
     out.append("\n");
   }
   return out;
@@ -86,9 +110,9 @@ std::string RomJson(const Scene& scene, const RomGrid& grid, const std::vector<R
     for (size_t k = 0; k < a.values.size(); ++k) values.push_back(FileValue(a, static_cast<int>(k)));
     axes.push_back({{"dof", std::string(DofName(a.dof))},
                     {"unit", std::string(DofUnit(a.dof))},
-                    {"from", DofToFileUnit(a.dof, a.from)},
-                    {"to", DofToFileUnit(a.dof, a.to)},
-                    {"by", DofToFileUnit(a.dof, a.by)},
+                    {"from", a.FileUnit(a.from)},
+                    {"to", std::strtod(FormatShort(DofToFileUnit(a.dof, a.to), 15).c_str(), nullptr)},
+                    {"by", a.FileUnit(a.by)},
                     {"count", a.values.size()},
                     {"values", values}});
   }
@@ -140,7 +164,7 @@ std::string RomJson(const Scene& scene, const RomGrid& grid, const std::vector<R
     nlohmann::ordered_json extent;
     for (int a = 0; a < 2; ++a) {
       const RomAxis& ax = grid.axes[a];
-      extent[AxisColumn(ax)] = {DofToFileUnit(ax.dof, region->min[a]), DofToFileUnit(ax.dof, region->max[a])};
+      extent[AxisColumn(ax)] = {ax.FileUnit(region->min[a]), ax.FileUnit(region->max[a])};
     }
     r["extent"] = extent;
     nlohmann::ordered_json boundary = nlohmann::ordered_json::array();
@@ -212,9 +236,8 @@ Expected<bool> WriteRomPlots(const std::filesystem::path& dir, const Scene& scen
   base.y_label = AxisLabel(grid.axes[1]);
   for (int i = 0; i < grid.n0(); ++i) base.x.push_back(FileValue(grid.axes[0], i));
   for (int j = 0; j < grid.n1(); ++j) base.y.push_back(FileValue(grid.axes[1], j));
-  const PoseVector& initial = scene.spec.motion.initial;
-  base.markers.push_back({DofToFileUnit(grid.axes[0].dof, initial[static_cast<int>(grid.axes[0].dof)]),
-                          DofToFileUnit(grid.axes[1].dof, initial[static_cast<int>(grid.axes[1].dof)]), "scan"});
+  // The scanned pose is the zero pose (the scene's placement), not the search's start (initial).
+  base.markers.push_back({0.0, 0.0, "scanned pose"});
   for (int g : region.boundary) {
     base.dots_x.push_back(base.x[g / grid.n1()]);
     base.dots_y.push_back(base.y[g % grid.n1()]);
@@ -225,41 +248,47 @@ Expected<bool> WriteRomPlots(const std::filesystem::path& dir, const Scene& scen
       if (by[g] && by[g]->record.measures.feasible) z[g] = value(by[g]->record.measures);
     return z;
   };
-  char threshold[96];
-  std::snprintf(threshold, sizeof threshold, "; dots: boundary at f >= %.2f of the best", region.threshold);
   HeatMapPanel f = base;
-  f.title = std::string("criterion f (blank: infeasible") + threshold + ")";
+  f.title = "criterion f (blank: infeasible; dots: the region's boundary)";
   f.z_label = scene.spec.motion.criterion == Criterion::kHamilton ? "f = A/D (mm)" : "f = A (mm#u2#d)";
   f.z = field([](const PoseMeasures& m) { return m.f; });
   HeatMapPanel feasible = base;
-  feasible.title = "feasibility (0 infeasible, 1 feasible, 2 in the region)";
-  feasible.z_label = "0 / 1 / 2";
+  char threshold[96];
+  std::snprintf(threshold, sizeof threshold, "feasibility (region: f >= %s of the best)", FormatShort(region.threshold, 3).c_str());
+  feasible.title = threshold;
+  feasible.categories = {"infeasible", "feasible", "in the region"};
   feasible.z.assign(by.size(), 0.0);
   for (size_t g = 0; g < by.size(); ++g)
     feasible.z[g] = by[g] && by[g]->record.measures.feasible ? (region.inside[g] ? 2.0 : 1.0) : 0.0;
-  feasible.z_min = 0;
-  feasible.z_max = 2;
+  // The coupled motion in the joint coordinates (sim/scene/joint_coordinates.h), as every output names it.
+  const JointFrame joint = JointFrameOf(scene);
   std::vector<HeatMapPanel> dofs;
-  for (int d = 0; d < kNumDofs; ++d) {
-    if (Dof(d) == grid.axes[0].dof || Dof(d) == grid.axes[1].dof) continue;
+  for (int k = 0; k < kNumJointCoordinates; ++k) {
+    const JointCoordinate c = JointCoordinate(k);
     HeatMapPanel p = base;
-    p.title = std::string(DofName(Dof(d))) + (Dof(d) == Dof::kY ? " (solved for V0)" : " (optimised)");
-    p.z_label = std::string(DofName(Dof(d))) + " (" + std::string(DofUnit(Dof(d))) + ")";
-    p.z = field([d](const PoseMeasures& m) { return DofToFileUnit(Dof(d), m.pose[d]); });
+    p.title = std::string(JointCoordinateLabel(c));
+    p.z_label = std::string(JointCoordinateName(c)) + " (" + std::string(JointCoordinateUnit(c)) + ")";
+    p.z = field([&](const PoseMeasures& m) { return joint.OfPose(m.pose)[k]; });
     dofs.push_back(std::move(p));
   }
   struct Page {
     const char* name;
     std::vector<HeatMapPanel> panels;
     int width, height;
+    std::string title;
   };
-  const Page pages[] = {{"f", {f}, 1000, 800}, {"feasible", {feasible}, 1000, 800}, {"dofs", dofs, 1500, 1150}};
+  const std::string bodies = scene.moving.name() + " on " + scene.fixed.name();
+  const Page pages[] = {{"f", {f}, 1000, 800, "Range of motion, " + bodies + ": the criterion"},
+                        {"feasible", {feasible}, 1000, 800, "Range of motion, " + bodies + ": the feasible region"},
+                        {"dofs", dofs, 1500, 1000,
+                         "Range of motion, " + bodies + ": the coupled motion in the joint coordinates"}};
   for (const Page& page : pages)
     for (PlotFormat format : {PlotFormat::kPng, PlotFormat::kSvg}) {
       PlotOptions o;
       o.format = format;
       o.width_px = page.width;
       o.height_px = page.height;
+      o.title = EscapePlotText(page.title);
       const std::filesystem::path path = dir / (std::string(page.name) + (format == PlotFormat::kPng ? ".png" : ".svg"));
       Expected<std::filesystem::path> ok = WriteHeatMaps(path, page.panels, o);
       if (!ok.ok()) return ok.error();

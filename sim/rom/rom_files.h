@@ -1,12 +1,18 @@
 #pragma once
 // The files of a range-of-motion folder (`jointsynth rom`, sim/rom/rom_map.h):
 //  - rom.csv: one row per node in grid order (axis 0's index i outer, axis 1's j inner). Header
-//      i,j,<axis0>_<unit>,<axis1>_<unit>,x_mm,y_mm,z_mm,roll_deg,pitch_deg,yaw_deg,volume_mm3,D_mm,
-//      area_mm2,f,feasible,inside,iterations,evaluations,stop_reason,decision,seconds,sweep
-//    pose columns relative to the scene's placement, in the motion frame (the grid DOFs at their node
-//    values); an infeasible node has empty pose and measure fields and feasible = 0; `inside` is 1
-//    for a node of the feasible region (empty until the map is complete); `sweep` is the node's
-//    position in the sweep order (0 = the first node).
+//      i,j,grid_<axis0>_<unit>,grid_<axis1>_<unit>,x_mm,y_mm,z_mm,roll_deg,pitch_deg,yaw_deg,volume_mm3,
+//      D_mm,area_mm2,f,feasible,inside,iterations,evaluations,stop_reason,decision,seconds,sweep,
+//      dorsi_plantar_deg,inversion_eversion_deg,internal_external_deg,medial_lateral_mm,
+//      anterior_posterior_mm,superior_inferior_mm
+//    the grid values (as RomAxis::FileValue prints them; "grid_" keeps the names apart from the pose
+//    columns of the same DOFs), pose columns relative to the scene's placement, in the motion frame
+//    (the grid DOFs at their node values, printed as the grid columns); an infeasible node has empty
+//    pose, measure and joint-coordinate fields and feasible = 0; `inside` is 1 for a node of the
+//    feasible region (empty until the map is complete); `sweep` is the node's position in the sweep
+//    order (0 = the first node); the last six are the pose in the joint coordinate system
+//    (sim/scene/joint_coordinates.h). Nothing reads rom.csv back (--resume reads state.txt), so a
+//    folder written with the earlier names (<axis>_<unit>) resumes and is rewritten with these.
 //  - rom.json: the grid, the sweep rule, totals and timings, the free DOFs, and (when complete) the
 //    feasible region at the stated threshold: the best node, f_threshold, the extent per axis, the
 //    boundary nodes in order around the region.
@@ -37,6 +43,10 @@ struct RomInfo {
   double total_seconds = 0;    // wall time of this invocation
   double outputs_seconds = 0;  // plots and boundary export (complete maps)
 };
+
+/// The progress text of a finished node, rounded for people: "yaw=2 deg roll=-1 deg  f=352.7 mm  DF 0.3
+/// INV 1.9 IR -0.4 deg" (the grid values as rom.csv prints them), or "... infeasible".
+std::string RomProgressText(const Scene& scene, const RomGrid& grid, const RomNode& node);
 
 std::string RomCsv(const Scene& scene, const RomGrid& grid, const std::vector<RomNode>& nodes,
                    const RomRegion* region);

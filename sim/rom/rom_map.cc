@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "voxel/base/demand.h"
+#include "voxel/support/format.h"
 
 namespace jointsynth {
 namespace {
@@ -84,12 +85,27 @@ Expected<RomAxis> ParseRomAxis(std::string_view text, const std::string& source)
   axis.from = DofFromFileUnit(*dof, v[0]);
   axis.to = DofFromFileUnit(*dof, v[1]);
   axis.by = DofFromFileUnit(*dof, v[2]);
-  MotionSpec m;
-  m.from = axis.from;
-  m.to = axis.to;
-  m.by = axis.by;
-  axis.values = StepValues(m);
+  axis.values = RomAxisValues(axis.from, axis.to, axis.by);
+  axis.decimals = std::max(DecimalsOf(v[0]), DecimalsOf(v[2]));
   return axis;
+}
+
+std::vector<double> RomAxisValues(double from, double to, double by) {
+  JOINTSYNTH_DEMAND(by != 0 && std::isfinite(from) && std::isfinite(to));
+  const double span = std::abs(to - from), stride = std::abs(by);
+  const int n = static_cast<int>(std::floor(span / stride * (1 + 1e-9) + 1e-12));
+  std::vector<double> values;
+  for (int k = 0; k <= std::max(0, n); ++k) values.push_back(from + k * by);
+  return values;
+}
+
+double RomAxis::FileUnit(double internal) const {
+  MotionSpec m;  // the path's printing rule (MotionSpec::StepValueInFileUnit) for this axis
+  m.step = dof;
+  m.from = from;
+  m.by = by;
+  m.value_decimals = decimals;
+  return m.StepValueInFileUnit(internal);
 }
 
 Expected<RomGrid> MakeRomGrid(RomAxis first, RomAxis second, const std::string& source) {

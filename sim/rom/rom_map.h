@@ -4,8 +4,10 @@
 // the scene's method; y is solved for V0 at every evaluation, as on a path.
 //
 // Grid. Axis 0 (the first --grid) has n0 values, axis 1 (the second) n1; node (i, j) holds axis 0 at
-// its value i and axis 1 at its value j. Values run from..to by `by`, inclusive to within half a
-// step (StepValues). Internal units (mm or rad).
+// its value i and axis 1 at its value j. Values are from + k·by for k = 0, 1, ... up to `to`, never
+// past it (to within 1e-9 of a step, for round-off: "-4:4:3" is −4, −1, 2). Internal units (mm or
+// rad); printed in file units rounded to the decimals that FROM and BY carry as written (RomAxis::
+// FileValue: "-4", "0", "0.25", never "-3.9999999999999996" or "7.95e-16").
 //
 // Sweep order (deterministic, independent of the thread count; PlanSweep):
 //  - the first node is the one nearest the scanned pose (motion.initial) on each axis (ties: the
@@ -41,8 +43,16 @@ namespace jointsynth {
 struct RomAxis {
   Dof dof = Dof::kYaw;
   double from = 0, to = 0, by = 0;  // internal units; by ≠ 0, sign towards `to`
-  std::vector<double> values;       // StepValues of from..to by by
+  std::vector<double> values;       // from + k·by up to `to` (RomAxisValues)
+  int decimals = -1;                // digits after the point of FROM and BY as written; −1: from the values
+  /// values[k] in file units (mm, deg), rounded to the decimals (header).
+  double FileValue(size_t k) const { return FileUnit(values[k]); }
+  /// Any value of this axis (internal units) in file units, rounded the same way.
+  double FileUnit(double internal) const;
 };
+
+/// from + k·by for k = 0, 1, ... while k·|by| ≤ |to − from|·(1 + 1e-9) + 1e-12 (never past `to`). Pre: by ≠ 0.
+std::vector<double> RomAxisValues(double from, double to, double by);
 
 struct RomGrid {
   std::array<RomAxis, 2> axes;

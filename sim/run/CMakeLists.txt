@@ -4,7 +4,9 @@ jointsynth_add_room(
     bench.cc
     body_surfaces.cc
     method_comparison.cc
+    report_html.cc
     run_files.cc
+    run_page.cc
     run_report.cc
     transforms_csv.cc
     vtk_export.cc

@@ -84,7 +84,7 @@ Expected<MethodComparison> CompareMethods(const std::filesystem::path& scene_fil
   if (!robust.ok()) return robust.error();
   c.thesis = std::move(thesis).value();
   c.robust = std::move(robust).value();
-  c.step_label = StepAxisLabel(robust_scene.spec.motion);
+  c.step_label = StepAxisLabel(robust_scene.spec);
   if (c.thesis.axis.valid && c.robust.axis.valid)
     c.axes_angle_deg = std::acos(std::min(1.0, std::abs(c.thesis.axis.direction_W.normalized().dot(
                                                    c.robust.axis.direction_W.normalized())))) *
@@ -92,7 +92,7 @@ Expected<MethodComparison> CompareMethods(const std::filesystem::path& scene_fil
 
   if (Expected<bool> ok = WriteFileAtomic(out_dir / "compare.md", ComparisonMarkdown(c)); !ok.ok())
     return ok.error();
-  if (Expected<bool> ok = WriteFileAtomic(out_dir / "compare.csv", ComparisonCsv(c, robust_scene.spec.motion));
+  if (Expected<bool> ok = WriteFileAtomic(out_dir / "compare.csv", ComparisonCsv(c, robust_scene.spec.motion, JointFrameOf(robust_scene)));
       !ok.ok())
     return ok.error();
   std::vector<PathTable> tables;
@@ -161,28 +161,36 @@ std::string ComparisonMarkdown(const MethodComparison& c) {
   return out;
 }
 
-std::string ComparisonCsv(const MethodComparison& c, const MotionSpec& motion) {
+std::string ComparisonCsv(const MethodComparison& c, const MotionSpec& motion, const JointFrame& joint) {
   std::string out = "step";  // path.csv's column names, prefixed by the method
   for (const char* m : {"thesis", "robust"}) {
     for (const char* column : kPoseColumns) out += Cat({",", m, "_", column});
     out += Cat({",", m, "_f,", m, "_area_mm2,", m, "_D_mm,", m, "_decision"});
   }
+  // The joint coordinates last (appended, so that readers of the earlier columns are unaffected).
+  for (const char* m : {"thesis", "robust"})
+    for (const char* column : kJointCoordinateColumns) out += Cat({",", m, "_", column});
   out += "\n";
   const size_t n = std::max(c.thesis.steps.size(), c.robust.steps.size());
   for (size_t k = 0; k < n; ++k) {
     const StepRecord* any = k < c.robust.steps.size() ? &c.robust.steps[k] : &c.thesis.steps[k];
-    out += FormatDouble(motion.StepValueInFileUnit(any->step_value));
+    const double step = motion.StepValueInFileUnit(any->step_value);
+    out += FormatDouble(step);
+    std::string joints;
     for (const MethodRun* r : {&c.thesis, &c.robust}) {
       if (k >= r->steps.size() || !r->steps[k].measures.feasible) {
         out += std::string(kNumDofs + 3, ',') + "," + (k < r->steps.size() ? std::string(StepDecisionName(r->steps[k].decision)) : "");
+        joints += std::string(kNumJointCoordinates, ',');
         continue;
       }
       const PoseMeasures& m = r->steps[k].measures;
-      for (int d = 0; d < kNumDofs; ++d) out += Cat({",", FormatDouble(DofToFileUnit(Dof(d), m.pose[d]))});
+      const std::pair<Dof, double> exact[] = {{motion.step, step}};
+      out += PoseFields(m.pose, exact);
       out += Cat({",", FormatDouble(m.f), ",", FormatDouble(m.area_mm2), ",", FormatDouble(m.D_mm), ",",
                   StepDecisionName(r->steps[k].decision)});
+      joints += JointCoordinateFields(joint, m.pose);
     }
-    out += "\n";
+    out += joints + "\n";
   }
   return out;
 }

@@ -64,7 +64,9 @@ Expected<MethodComparison> CompareMethods(const std::filesystem::path& scene_fil
 /// compare.md's text.
 std::string ComparisonMarkdown(const MethodComparison& comparison);
 /// compare.csv's text: `step` (as path.csv prints it), then each method's path.csv columns prefixed
-/// `thesis_` / `robust_` (thesis_x_mm, ..., thesis_f, thesis_area_mm2, thesis_D_mm, thesis_decision).
-std::string ComparisonCsv(const MethodComparison& comparison, const MotionSpec& motion);
+/// `thesis_` / `robust_` (thesis_x_mm, ..., thesis_f, thesis_area_mm2, thesis_D_mm, thesis_decision),
+/// then each method's joint coordinates (thesis_dorsi_plantar_deg, ..., robust_superior_inferior_mm),
+/// measured by `joint` (JointFrameOf(scene)).
+std::string ComparisonCsv(const MethodComparison& comparison, const MotionSpec& motion, const JointFrame& joint);
 
 }  // namespace jointsynth

@@ -49,14 +49,35 @@ std::string_view StepDecisionName(StepDecision decision) { return NameOf(kStepDe
 std::optional<StepStop> ParseStepStop(std::string_view name) { return ValueOf(kStepStopNames, name); }
 std::optional<StepDecision> ParseStepDecision(std::string_view name) { return ValueOf(kStepDecisionNames, name); }
 
-std::string PathCsv(const MotionSpec& motion, const std::vector<StepRecord>& steps) {
+std::string PoseFields(const PoseVector& pose, std::span<const std::pair<Dof, double>> exact) {
+  std::string out;
+  for (int d = 0; d < kNumDofs; ++d) {
+    double value = DofToFileUnit(Dof(d), pose[d]);
+    for (const auto& [dof, printed] : exact)
+      if (dof == Dof(d)) value = printed;
+    out.append(",").append(FormatDouble(value));
+  }
+  return out;
+}
+
+std::string JointCoordinateFields(const JointFrame& joint, const PoseVector& pose) {
+  std::string out;
+  for (double v : joint.OfPose(pose)) out.append(",").append(FormatDouble(v));
+  return out;
+}
+
+std::string PathCsv(const MotionSpec& motion, const JointFrame& joint, const std::vector<StepRecord>& steps) {
   std::string out = kPathCsvHeader;
   out.append("\n");
   for (const StepRecord& s : steps) {
-    out += FormatDouble(motion.StepValueInFileUnit(s.step_value));
+    // The stepped DOF's column holds exactly from + k·by: printed like `step`, without the
+    // degree/radian round trip's noise (−11, not −10.999999999999998).
+    const double step = motion.StepValueInFileUnit(s.step_value);
+    out += FormatDouble(step);
     const PoseMeasures& m = s.measures;
     if (m.feasible) {
-      for (int d = 0; d < kNumDofs; ++d) out.append(",").append(FormatDouble(DofToFileUnit(Dof(d), m.pose[d])));
+      const std::pair<Dof, double> exact[] = {{motion.step, step}};
+      out.append(PoseFields(m.pose, exact));
       out.append(",").append(FormatDouble(m.volume_mm3) + "," + FormatDouble(m.D_mm) + "," +
              FormatDouble(m.area_mm2) + "," + FormatDouble(m.f));
     } else {
@@ -66,15 +87,20 @@ std::string PathCsv(const MotionSpec& motion, const std::vector<StepRecord>& ste
     std::snprintf(seconds, sizeof seconds, "%.4f", s.seconds);
     out.append(",").append(std::to_string(s.iterations)).append(",").append(std::to_string(s.evaluations));
     out.append(",").append(StepStopName(s.stop_reason)).append(",").append(seconds).append(",");
-    out.append(StepDecisionName(s.decision)).append("\n");
+    out.append(StepDecisionName(s.decision));
+    out.append(m.feasible ? JointCoordinateFields(joint, m.pose) : std::string(",,,,,,"));
+    out.append("\n");
   }
   return out;
 }
 
-std::string StepProgressText(const MotionSpec& motion, const StepRecord& s) {
+std::string StepProgressText(const MotionSpec& motion, const JointFrame& joint, const StepRecord& s) {
   std::string text = std::string(DofName(motion.step)) + "=" + FormatDouble(motion.StepValueInFileUnit(s.step_value)) +
                      " " + std::string(DofUnit(motion.step));
-  return text + (s.measures.feasible ? "  f=" + FormatShort(s.measures.f, 5) : "  infeasible");
+  if (!s.measures.feasible) return text + "  infeasible";
+  text += "  f=" + FormatShort(s.measures.f, 4) + (motion.criterion == Criterion::kHamilton ? " mm" : " mm2");
+  const JointCoordinates q = joint.OfPose(s.measures.pose);
+  return text + "  DF " + FormatFixed(q[0], 1) + " INV " + FormatFixed(q[1], 1) + " IR " + FormatFixed(q[2], 1) + " deg";
 }
 
 std::string TransformsCsv(const Scene& scene, const std::vector<StepRecord>& steps) {
@@ -314,7 +340,7 @@ Expected<bool> WriteRunFolder(const std::filesystem::path& dir, const Scene& sce
   const std::pair<const char*, std::string> files[] = {
       {"scene.toml", PrintSceneToml(scene.spec)},
       {"state.txt", StateText(steps)},
-      {"path.csv", PathCsv(scene.spec.motion, steps)},
+      {"path.csv", PathCsv(scene.spec.motion, JointFrameOf(scene), steps)},
       {"transforms.csv", TransformsCsv(scene, steps)},
       {"run.json", RunJson(scene, steps, axis, info)},
   };
@@ -333,7 +359,7 @@ std::string WarningSummary(const std::vector<StepRecord>& steps) {
     warned += s.warnings.total() > 0;
   }
   if (total.total() == 0) return "";
-  std::string out = "jointsynth: warnings:";
+  std::string out = "warnings:";
   const char* sep = " ";
   for (int w = 0; w < kNumWarnings; ++w) {
     if (total.count[w] == 0) continue;

@@ -1,10 +1,14 @@
 #pragma once
 // The files of a run folder (docs/method.md#step-loop, docs/scenes.md):
 //  - path.csv: one row per step. Header
-//      step,x_mm,y_mm,z_mm,roll_deg,pitch_deg,yaw_deg,volume_mm3,D_mm,area_mm2,f,iterations,evaluations,stop_reason,seconds,decision
+//      step,x_mm,y_mm,z_mm,roll_deg,pitch_deg,yaw_deg,volume_mm3,D_mm,area_mm2,f,iterations,evaluations,stop_reason,seconds,decision,
+//      dorsi_plantar_deg,inversion_eversion_deg,internal_external_deg,medial_lateral_mm,anterior_posterior_mm,superior_inferior_mm
 //    `step` is the stepped DOF's value (mm or degrees), rounded to the decimals that the scene's
-//    `from` and `by` carry (MotionSpec::StepValueInFileUnit: −7.5, not −7.499999999999999); pose columns are relative to the scene's
-//    placement, in the motion frame; an infeasible step has empty pose and measure fields.
+//    `from` and `by` carry (MotionSpec::StepValueInFileUnit: −7.5, not −7.499999999999999), and so
+//    is the stepped DOF's own pose column (it holds exactly from + k·by); pose columns are relative
+//    to the scene's placement, in the motion frame; the last six are the same pose in the joint
+//    coordinate system (sim/scene/joint_coordinates.h, docs/coordinates.md). An infeasible step has
+//    empty pose, measure and joint-coordinate fields.
 //    stop_reason and decision are StepStopName / StepDecisionName (the only place they become text).
 //    Numbers are printed in the shortest form that reads back to the same double.
 //  - transforms.csv: `step,m00,m01,...,m33`: the rigid motion (row-major 4×4, world mm) applied to the
@@ -21,11 +25,13 @@
 
 #include <filesystem>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "sim/search/axis_fit.h"
+#include "sim/scene/joint_coordinates.h"
 #include "sim/search/path_search.h"
 #include "voxel/base/error.h"
 #include "voxel/support/format.h"  // FormatDouble, for the files' numbers
@@ -37,7 +43,9 @@ inline constexpr const char* kPoseColumns[] = {"x_mm", "y_mm", "z_mm", "roll_deg
 
 inline constexpr const char* kPathCsvHeader =
     "step,x_mm,y_mm,z_mm,roll_deg,pitch_deg,yaw_deg,volume_mm3,D_mm,area_mm2,f,iterations,"
-    "evaluations,stop_reason,seconds,decision";
+    "evaluations,stop_reason,seconds,decision,"
+    "dorsi_plantar_deg,inversion_eversion_deg,internal_external_deg,medial_lateral_mm,anterior_posterior_mm,"
+    "superior_inferior_mm";
 
 /// converged | max_iterations | line_search_stalled | infeasible | grid | polish_failed
 std::string_view StepStopName(StepStop stop);
@@ -47,11 +55,19 @@ std::string_view StepDecisionName(StepDecision decision);
 std::optional<StepStop> ParseStepStop(std::string_view name);
 std::optional<StepDecision> ParseStepDecision(std::string_view name);
 
-std::string PathCsv(const MotionSpec& motion, const std::vector<StepRecord>& steps);
+/// path.csv's text; `joint` measures the joint coordinates (JointFrameOf(scene)).
+std::string PathCsv(const MotionSpec& motion, const JointFrame& joint, const std::vector<StepRecord>& steps);
 
-/// The progress text of a finished step: "roll=2.5 deg  f=352.72" (the step as path.csv prints it,
-/// f to 5 significant digits), or "roll=2.5 deg  infeasible".
-std::string StepProgressText(const MotionSpec& motion, const StepRecord& step);
+/// The pose columns of a feasible pose as path.csv, rom.csv and compare.csv print them: the DOFs in
+/// file units, those in `exact` (the stepped or grid DOFs, with their printed values) as given.
+std::string PoseFields(const PoseVector& pose, std::span<const std::pair<Dof, double>> exact);
+/// The six joint-coordinate fields of a pose (",a,b,c,d,e,f"), shortest round-trip numbers.
+std::string JointCoordinateFields(const JointFrame& joint, const PoseVector& pose);
+
+/// The progress text of a finished step, every figure rounded for people: "roll=2.5 deg  f=352.7 mm
+/// DF 0.3 INV 1.9 IR -0.4 deg" (the step as path.csv prints it, f to 4 significant digits with its
+/// unit, the joint angles to 0.1°), or "roll=2.5 deg  infeasible".
+std::string StepProgressText(const MotionSpec& motion, const JointFrame& joint, const StepRecord& step);
 std::string TransformsCsv(const Scene& scene, const std::vector<StepRecord>& steps);
 
 /// The first line of a run state (format v2).
@@ -88,12 +104,13 @@ std::string RunJson(const Scene& scene, const std::vector<StepRecord>& steps, co
 Expected<bool> WriteRunFolder(const std::filesystem::path& dir, const Scene& scene,
                               const std::vector<StepRecord>& steps, const RunInfo& info);
 
-/// For --resume: reads `dir`'s state.txt after checking that dir/scene.toml equals the scene's
-/// resolved text (a different scene is an error naming the file).
-/// One line for stderr summarising the steps' warnings ("" when there are none), e.g.
-/// "jointsynth: warnings: 3 D below the V0 search's accuracy, ... (in 2 of 9 steps; per step in run.json)".
+/// One line for stderr summarising the steps' warnings ("" when there are none; the command prints it
+/// after its message prefix), e.g.
+/// "warnings: 3 D below the V0 search's accuracy, ... (in 2 of 9 steps; per step in run.json)".
 std::string WarningSummary(const std::vector<StepRecord>& steps);
 
+/// For --resume: reads `dir`'s state.txt after checking that dir/scene.toml equals the scene's
+/// resolved text (a different scene is an error naming the file).
 Expected<std::vector<StepRecord>> ReadRunForResume(const std::filesystem::path& dir, const Scene& scene);
 
 }  // namespace jointsynth

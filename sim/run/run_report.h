@@ -47,13 +47,16 @@ struct PathFrame {
   std::string caption;                                         // drawn top-left; empty: none
 };
 
-/// "roll 2.50 deg  f 19.80  A 45.60 mm2  D 0.120 mm" from the row of `path` whose step equals
-/// `step` (file units); just "roll 2.50 deg" without a path or a matching row, "... infeasible" for
-/// an infeasible row.
+/// "roll 2.5 deg  f 19.8 mm  A 45.6 mm2  D 0.12 mm" and, on a second line when path.csv has the joint
+/// coordinates, "DF 0.3  INV 1.9  IR -0.4 deg  MED 0.12  ANT -0.30  SUP 0.05 mm", from the row of `path`
+/// whose step equals `step` (file units; printed as path.csv prints it); just "roll 2.5 deg" without
+/// a path or a matching row, "... infeasible" for an infeasible row.
 std::string StepCaption(const Scene& scene, double step, const PathTable* path);
 
-/// The stepped DOF as an axis label, e.g. "horizontal (mm)".
-std::string StepAxisLabel(const MotionSpec& motion);
+/// The stepped DOF as an axis label, e.g. "horizontal (mm)", with its anatomical name where its axis
+/// is an anatomical one (SteppedDofLabel, sim/scene/joint_coordinates.h): "yaw = inversion (+) /
+/// eversion (deg)".
+std::string StepAxisLabel(const SceneSpec& spec);
 
 /// f's name with its unit: "f = A/D (mm)" (Hamilton) or "f = A (mm²)" (contact area); `plplot`
 /// spells the superscript for PLplot ("mm#u2#d"), else as HTML ("mm&sup2;").
@@ -91,7 +94,11 @@ using FrameSink = std::function<Expected<bool>(size_t index, const RgbaImage& im
 Expected<FrameRenderStats> RenderPathFrames(const Scene& scene, std::span<const PathFrame> frames,
                                             const FrameRenderOptions& options, const FrameSink& sink);
 
-/// Writes out_dir/dofs.<ext> and out_dir/measures.<ext> (ext "svg" or "png") of `runs` (at least
+/// The DOF plot's panels: the six joint coordinates (sim/scene/joint_coordinates.h) against the step
+/// when every run's path.csv has them, else the motion-frame DOFs (PathDofPanels, an older path.csv).
+std::vector<PlotPanel> JointCoordinatePanels(std::span<const PathTable> runs, const std::string& step_label);
+
+/// Writes out_dir/dofs.<ext> (JointCoordinatePanels) and out_dir/measures.<ext> (ext "svg" or "png") of `runs` (at least
 /// one; overlaid) and returns the two paths. `title` heads each page. out_dir is created if needed.
 /// Errors: bridge/render/plot.h's, or an uncreatable folder (file = out_dir).
 Expected<std::vector<std::filesystem::path>> WritePathPlots(std::span<const PathTable> runs,

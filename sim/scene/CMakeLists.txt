@@ -1,6 +1,7 @@
 # jointsynth::sim::scene — poses, scene specs, strict scene files, loaded scenes (bodies from shapes, meshes, labels).
 jointsynth_add_room(
   SOURCES
+    joint_coordinates.cc
     joint_scene.cc
     pose.cc
     scene.cc

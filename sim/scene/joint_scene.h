@@ -37,6 +37,7 @@
 
 #include <Eigen/Core>
 
+#include "sim/scene/joint_coordinates.h"  // FootSide
 #include "sim/scene/scene.h"
 #include "sim/scene/scene_spec.h"
 #include "voxel/base/error.h"
@@ -44,7 +45,6 @@
 
 namespace jointsynth {
 
-enum class FootSide { kRight, kLeft };
 /// kScanner (default): horizontal = the scanner axis nearest to medial. kAnatomy: horizontal = medial.
 enum class FrameChoice { kScanner, kAnatomy };
 

@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 
+#include "sim/scene/joint_coordinates.h"
 #include "sim/scene/scene_file.h"
 #include "sim/scene/scene_spec.h"
 #include "voxel/base/body.h"
@@ -21,6 +22,9 @@ struct Scene {
   Eigen::Vector3d origin_W_mm;   // the moving body's rotation centre, world mm (docs/method.md#pose)
   Eigen::Matrix3d R_WN;          // the motion frame: columns horizontal, vertical, depth (world)
 };
+
+/// The scene's joint coordinate frame (sim/scene/joint_coordinates.h).
+inline JointFrame JointFrameOf(const Scene& scene) { return {scene.origin_W_mm, scene.R_WN, scene.spec.anatomy}; }
 
 /// Builds both bodies of `spec` (shapes, label maps or meshes). Errors name the scene file, the
 /// body's line and the field (e.g. an empty shape, a missing label, an open mesh).

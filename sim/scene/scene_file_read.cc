@@ -12,6 +12,7 @@
 
 #include <Eigen/Geometry>
 
+#include "sim/scene/joint_coordinates.h"
 #include "sim/scene/scene_file.h"
 #include "sim/scene/scene_file_sections.h"
 #include "voxel/support/format.h"
@@ -165,13 +166,39 @@ void CheckOrthogonal(const Reader& r, std::string_view a_key, const Eigen::Vecto
                          "); expected directions at 90 degrees (|cosine| <= 1e-6)");
 }
 
-void StepKey(const Reader& r, Dof& step) {
+void StepKey(const Reader& r, const SceneSpec& s, Dof& step, int* sign) {
+  *sign = 1;
   const toml::node* node = r.Take("step");
   if (!node) return;
   const std::string& name = ToString(r.ctx(), *node, r.Field("step"), "a DOF name");
+  if (const std::optional<JointCoordinate> coordinate = ParseJointCoordinateName(name)) {
+    // An anatomical name: the DOF whose axis is that coordinate's ([frame] and [anatomy] are read).
+    const Eigen::Matrix3d R_WN = s.R_WN();
+    const auto found = DofForCoordinate(*coordinate, R_WN, s.anatomy);
+    if (!found) {
+      std::string angles;
+      for (int d = 0; d < kNumDofs; ++d) {
+        if (IsAngular(Dof(d)) != IsAngular(*coordinate) || Dof(d) == Dof::kY) continue;
+        const std::optional<AnatomicalAlias> nearest = AnatomicalAliasOf(Dof(d), R_WN, s.anatomy, 90);
+        angles += (angles.empty() ? "" : ", ") + std::string(DofName(Dof(d))) + " is " +
+                  jointsynth::FormatShort(nearest ? nearest->off_axis_deg : 90, 3) + " deg from " +
+                  std::string(nearest ? JointCoordinateName(nearest->coordinate) : "any");
+      }
+      r.FailKey("step", TomlQuote(name) + " names no DOF of this scene: no DOF's axis lies within " +
+                            FormatShort(kAnatomicalAliasToleranceDeg) + " deg of its anatomical axis (" + angles +
+                            "); step a DOF by its own name");
+    }
+    if (found->first == Dof::kY)
+      r.FailKey("step", TomlQuote(name) + " is the vertical DOF here, which is solved by the V0 search, not stepped");
+    step = found->first;
+    *sign = found->second.sign;
+    return;
+  }
   const std::optional<Dof> dof = ParseDofName(name);
   if (!dof)
-    r.FailKey("step", "expected a DOF name (horizontal, depth, roll, pitch, yaw, or x, z, ry, rx, rz), got " + TomlQuote(name));
+    r.FailKey("step", "expected a DOF name (horizontal, depth, roll, pitch, yaw, or x, z, ry, rx, rz) or a joint "
+                      "coordinate (dorsi_plantar, inversion_eversion, internal_external, medial_lateral, "
+                      "anterior_posterior), got " + TomlQuote(name));
   if (*dof == Dof::kY)
     r.FailKey("step", "the vertical DOF cannot be stepped: y is solved by the V0 search (DESIGN §6); expected "
                       "horizontal, depth, roll, pitch or yaw");

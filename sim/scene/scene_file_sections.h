@@ -119,7 +119,10 @@ void CheckVolumeSteps(const Reader& r, const ContactVolumeSpec& v, double voxel_
 
 // The keys whose shape depends on other keys: each a Reader overload (scene_file_read.cc) and a
 // Writer overload (scene_file_write.cc).
-void StepKey(const Reader& r, Dof& step);
+/// step = a DOF name, or a joint coordinate's name (sim/scene/joint_coordinates.h) where a DOF's axis
+/// lies within 5° of its anatomical axis: that DOF, and *sign = −1 when it turns (moves) the other
+/// way, so that from, to and by, given in the coordinate's sense, are negated. Printed as the DOF.
+void StepKey(const Reader& r, const SceneSpec& s, Dof& step, int* sign);
 void StepKey(Writer& w, Dof& step);
 /// initial = { dof = value, ... }: any DOF, file units; every DOF when printed.
 void InitialKey(const Reader& r, MotionSpec& m);
@@ -157,11 +160,20 @@ void AnatomySection(IO& io, SceneSpec& s) {
 template <class IO>
 void MotionSection(IO& io, SceneSpec& s) {
   MotionSpec& m = s.motion;
-  StepKey(io, m.step);
+  int alias_sign = 1;
+  if constexpr (IO::kReading) StepKey(io, s, m.step, &alias_sign);
+  else StepKey(io, m.step);
   io.DofReal("from", m.from, m.step, kAnyReal, Need::kRequired);
   io.DofReal("to", m.to, m.step, kAnyReal, Need::kRequired);
   io.DofReal("by", m.by, m.step, kNonZero, Need::kRequired);
-  if constexpr (IO::kReading) FinishMotionRange(io, m);
+  if constexpr (IO::kReading) {
+    if (alias_sign < 0) {  // exact: negation commutes with from + k·by's rounding
+      m.from = -m.from;
+      m.to = -m.to;
+      m.by = -m.by;
+    }
+    FinishMotionRange(io, m);
+  }
   io.Enum("criterion", m.criterion, kCriterionNames);
   io.Enum("area_over", m.area_over, kAreaOverNames);
   InitialKey(io, m);

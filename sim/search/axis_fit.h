@@ -38,6 +38,25 @@
 
 namespace jointsynth {
 
+/// A published series of subtalar axes in cadavers (docs/method.md#subtalar-literature): the mean
+/// inclination and deviation (the convention below) and their ranges over the specimens.
+struct CadaverAxisSeries {
+  const char* source;
+  int specimens;
+  double inclination_deg, inclination_min_deg, inclination_max_deg;
+  double deviation_deg, deviation_min_deg, deviation_max_deg;
+};
+inline constexpr CadaverAxisSeries kCadaverAxisSeries[] = {
+    {"Manter 1941", 16, 42, 29, 47, 16, 8, 24},
+    {"Isman and Inman 1968", 46, 42, 20, 68, 23, 4, 47},
+};
+
+/// Dispersions (RMS angle of the per-step axes about the fitted one) up to which a fitted axis is
+/// called well defined, and beyond which poorly defined (the report's trust panel). The screw
+/// phantoms, whose axes are known and recovered within 2°, give 2.7–7.0° (docs/validation.md).
+inline constexpr double kWellDefinedDispersionDeg = 10.0;
+inline constexpr double kPoorlyDefinedDispersionDeg = 20.0;
+
 /// Rotations smaller than this (radians) have no helical axis.
 inline constexpr double kDefaultMinHelicalAngleRad = 1e-6;
 

@@ -1,6 +1,7 @@
 # One GoogleTest binary per room of sim/.
 jointsynth_add_gtest(sim_scene_tests
   SOURCES
+    scene/joint_coordinates_test.cc
     scene/joint_scene_test.cc
     scene/pose_test.cc
     scene/real_scenes_test.cc
@@ -38,5 +39,6 @@ jointsynth_add_gtest(sim_invivo_tests
   LIBS jointsynth::sim::invivo jointsynth::sim::validation)
 jointsynth_add_gtest(sim_rom_tests
   SOURCES
+    rom/rom_page_test.cc
     rom/rom_test.cc
   LIBS jointsynth::sim::rom jointsynth::sim::validation)

@@ -529,12 +529,19 @@ TEST_F(CliRom, MapFilesResumeAndBadGrids) {
   args.insert(args.end(), {"--threads", "2"});
   const fs::path whole = RunSearch("rom", scene, "whole", args);
   for (const char* f : {"rom.csv", "rom.json", "state.txt", "scene.toml", "f.png", "f.svg", "feasible.png",
-                        "feasible.svg", "dofs.png", "dofs.svg", "boundary/boundary.pvd"})
+                        "feasible.svg", "dofs.png", "dofs.svg", "boundary/boundary.pvd", "index.html"})
     EXPECT_TRUE(fs::exists(whole / f)) << f;
   const std::vector<std::vector<std::string>> rows = RomRows(whole / "rom.csv");
   ASSERT_EQ(rows.size(), 10u);  // header + 9 nodes
-  EXPECT_EQ(rows[0][2], "horizontal_mm");
-  EXPECT_EQ(rows[0][3], "depth_mm");
+  // The grid columns are named apart from the pose columns of the same DOFs: no name twice.
+  EXPECT_EQ(rows[0][2], "grid_horizontal_mm");
+  EXPECT_EQ(rows[0][3], "grid_depth_mm");
+  EXPECT_EQ(std::set<std::string>(rows[0].begin(), rows[0].end()).size(), rows[0].size());
+  // The grid values print as written: 0, 2, 4 and -1, 0, 1 (never 7.95e-16 for 0).
+  for (size_t r = 1; r < rows.size(); ++r) {
+    EXPECT_TRUE(rows[r][2] == "0" || rows[r][2] == "2" || rows[r][2] == "4") << rows[r][2];
+    EXPECT_TRUE(rows[r][3] == "-1" || rows[r][3] == "0" || rows[r][3] == "1") << rows[r][3];
+  }
   const nlohmann::json j = nlohmann::json::parse(ReadFile(whole / "rom.json"));
   EXPECT_EQ(j["complete"], true);
   EXPECT_EQ(j["grid"]["nodes"], 9);

@@ -248,9 +248,10 @@ TEST_F(PlotTest, PngThroughCairoDecodesAtTheRequestedSize) {
   EXPECT_GT(white, 640 * 480 / 2);
 }
 
-// A 4 × 3 heat map as PNG: the cell centres (computed here from the documented viewport, 0.12–0.78 ×
-// 0.12–0.88 of the page, cells centred on the values) show the colour map's ends for the lowest and
-// the highest value, and a NaN cell stays white; the SVG carries the labels.
+// A 4 × 3 heat map as PNG: the cell centres (computed here from the data area's frame, found in the
+// image as the first two long dark vertical lines and the long dark horizontal lines between them, and
+// the cells centred on the values) show the colour map's ends for the lowest and the highest value,
+// and a NaN cell stays white; the SVG carries the labels.
 TEST_F(PlotTest, HeatMapCellsShowTheColourMapAndBlankNaN) {
   HeatMapPanel p;
   p.title = "f";
@@ -271,9 +272,30 @@ TEST_F(PlotTest, HeatMapCellsShowTheColourMapAndBlankNaN) {
   ASSERT_TRUE(WriteHeatMaps(dir_ / "f.png", std::span(&p, 1), o).ok());
   Expected<RgbaImage> img = ReadPng(dir_ / "f.png");
   ASSERT_TRUE(img.ok()) << img.error().ToString();
+  // The frame: dark pixels (every channel below 60; the colour map's dark end, 68,1,84, is not) in
+  // more than 40 % of a column or of a row between the frame's sides.
+  const auto dark = [&](int x, int y) {
+    const uint8_t* q = img->Pixel(x, y);
+    return q[0] < 60 && q[1] < 60 && q[2] < 60;
+  };
+  std::vector<int> columns, rows;
+  for (int x = 0; x < 800; ++x) {
+    int n = 0;
+    for (int y = 0; y < 600; ++y) n += dark(x, y);
+    if (n > 0.4 * 600 && (columns.empty() || x > columns.back() + 50)) columns.push_back(x);
+  }
+  ASSERT_GE(columns.size(), 2u);
+  const int x0 = columns[0], x1 = columns[1];
+  for (int y = 0; y < 600; ++y) {
+    int n = 0;
+    for (int x = x0; x <= x1; ++x) n += dark(x, y);
+    if (n > 0.9 * (x1 - x0) && (rows.empty() || y > rows.back() + 50)) rows.push_back(y);
+  }
+  ASSERT_GE(rows.size(), 2u);
+  const int y0 = rows[0], y1 = rows[1];
   const auto pixel = [&](double x, double y) {
     const double u = (x - -4.0) / 8.0, v = (y - -2.5) / 15.0;  // cell span: half a cell beyond the ends
-    const int px = static_cast<int>(800 * (0.12 + 0.66 * u)), py = static_cast<int>(600 * (1 - (0.12 + 0.76 * v)));
+    const int px = static_cast<int>(x0 + (x1 - x0) * u), py = static_cast<int>(y1 - (y1 - y0) * v);
     const uint8_t* q = img->Pixel(px, py);
     return std::array<int, 3>{q[0], q[1], q[2]};
   };

@@ -60,13 +60,13 @@ TEST(StepValueFormat, DegreesPrintAsWrittenNotWithRadianNoise) {
   const MotionSpec m = Motion(Dof::kRoll, -7.5, 7.5, 2.5);
   EXPECT_EQ(m.StepDecimals(), 1);
   const std::vector<std::string> expected = {"-7.5", "-5", "-2.5", "0", "2.5", "5", "7.5"};
-  EXPECT_EQ(Column(PathCsv(m, Steps(m)), 0), expected);
+  EXPECT_EQ(Column(PathCsv(m, JointFrame{}, Steps(m)), 0), expected);
 }
 
 TEST(StepValueFormat, BinaryFractionsPrintAsWritten) {
   // from −0.7 by 0.1 mm: −0.7 + 7·0.1 = 1.1102230246251565e-16, where 0 is meant.
   const MotionSpec m = Motion(Dof::kX, -0.7, 0.7, 0.1);
-  const std::vector<std::string> got = Column(PathCsv(m, Steps(m)), 0);
+  const std::vector<std::string> got = Column(PathCsv(m, JointFrame{}, Steps(m)), 0);
   ASSERT_EQ(got.size(), 15u);
   for (size_t k = 0; k < got.size(); ++k) {
     // The independent number: the k-th decimal −0.7 + k/10, formatted by hand.
@@ -99,17 +99,66 @@ TEST(StepValueFormat, CompareCsvUsesPathCsvNamesAndStepFormat) {
   MethodComparison c;
   c.thesis.steps = Steps(m);
   c.robust.steps = Steps(m);
-  const std::string csv = ComparisonCsv(c, m);
+  const std::string csv = ComparisonCsv(c, m, JointFrame{});
   const std::string header = csv.substr(0, csv.find('\n'));
   EXPECT_EQ(header,
             "step,thesis_x_mm,thesis_y_mm,thesis_z_mm,thesis_roll_deg,thesis_pitch_deg,thesis_yaw_deg,thesis_f,"
             "thesis_area_mm2,thesis_D_mm,thesis_decision,robust_x_mm,robust_y_mm,robust_z_mm,robust_roll_deg,"
-            "robust_pitch_deg,robust_yaw_deg,robust_f,robust_area_mm2,robust_D_mm,robust_decision");
+            "robust_pitch_deg,robust_yaw_deg,robust_f,robust_area_mm2,robust_D_mm,robust_decision,"
+            "thesis_dorsi_plantar_deg,thesis_inversion_eversion_deg,thesis_internal_external_deg,"
+            "thesis_medial_lateral_mm,thesis_anterior_posterior_mm,thesis_superior_inferior_mm,"
+            "robust_dorsi_plantar_deg,robust_inversion_eversion_deg,robust_internal_external_deg,"
+            "robust_medial_lateral_mm,robust_anterior_posterior_mm,robust_superior_inferior_mm");
   // Every pose column name appears in path.csv's header.
   const std::string path_header = kPathCsvHeader;
   for (const char* column : kPoseColumns) EXPECT_NE(path_header.find(column), std::string::npos) << column;
   const std::vector<std::string> expected = {"-7.5", "-5", "-2.5", "0", "2.5", "5", "7.5"};
   EXPECT_EQ(Column(csv, 0), expected);
+}
+
+// The stepped DOF's own pose column holds exactly from + k·by; converted from radians it reads
+// −10.999999999999998 at yaw −11°. It prints like `step`.
+TEST(StepValueFormat, SteppedPoseColumnPrintsWithoutRadianNoise) {
+  const MotionSpec m = Motion(Dof::kYaw, -12, 12, 1);
+  std::vector<StepRecord> steps = Steps(m);
+  for (StepRecord& s : steps) {
+    s.measures.feasible = true;
+    s.measures.pose[5] = s.step_value;
+    s.stop_reason = StepStop::kConverged;
+  }
+  ASSERT_EQ(FormatDouble(DofToFileUnit(Dof::kYaw, steps[1].step_value)), "-10.999999999999998");  // the noise
+  const std::string csv = PathCsv(m, JointFrame{}, steps);
+  const std::vector<std::string> yaw = Column(csv, 6);  // step,x,y,z,roll,pitch,yaw
+  ASSERT_EQ(yaw.size(), 25u);
+  for (int k = 0; k < 25; ++k) EXPECT_EQ(yaw[k], std::to_string(k - 12)) << k;
+  // compare.csv's pose columns too.
+  MethodComparison c;
+  c.thesis.steps = steps;
+  c.robust.steps = steps;
+  EXPECT_EQ(Column(ComparisonCsv(c, m, JointFrame{}), 6)[1], "-11");
+}
+
+// The joint coordinates follow the header, one value per column, empty on an infeasible row.
+TEST(StepValueFormat, PathCsvAppendsTheJointCoordinates) {
+  const MotionSpec m = Motion(Dof::kRoll, 0, 10, 10);
+  std::vector<StepRecord> steps = Steps(m);
+  steps[1].measures.feasible = true;
+  steps[1].measures.pose[3] = steps[1].step_value;  // a 10° roll about vertical = superior
+  const std::string csv = PathCsv(m, JointFrame{}, steps);
+  std::istringstream in(csv);
+  std::string header, infeasible, feasible;
+  std::getline(in, header);
+  std::getline(in, infeasible);
+  std::getline(in, feasible);
+  EXPECT_EQ(header.substr(header.find(",decision,") + 10),
+            "dorsi_plantar_deg,inversion_eversion_deg,internal_external_deg,medial_lateral_mm,"
+            "anterior_posterior_mm,superior_inferior_mm");
+  EXPECT_EQ(infeasible.substr(infeasible.size() - 6), ",,,,,,");
+  // The default anatomy (superior +y, anterior +z, medial −x) is a left foot: a +10° turn about +y
+  // carries anterior (+z) towards +x, lateral: external rotation, −10.
+  const std::vector<std::string> ir = Column(csv, 18);
+  EXPECT_NEAR(std::stod(ir[1]), -10, 1e-12);
+  EXPECT_NEAR(std::stod(Column(csv, 16)[1]), 0, 1e-12);
 }
 
 TEST(StepValueFormat, ProgressShowsSensibleDigits) {
@@ -118,9 +167,11 @@ TEST(StepValueFormat, ProgressShowsSensibleDigits) {
   s.step_value = m.from + 4 * m.by;  // 2.5000000000000004 degrees
   s.measures.feasible = true;
   s.measures.f = 352.72000000000003;
-  EXPECT_EQ(StepProgressText(m, s), "roll=2.5 deg  f=352.72");
+  s.measures.pose[3] = s.step_value;
+  // Default anatomy (a left foot, superior +y): +2.5° roll is 2.5° of external rotation (above).
+  EXPECT_EQ(StepProgressText(m, JointFrame{}, s), "roll=2.5 deg  f=352.7 mm  DF 0.0 INV 0.0 IR -2.5 deg");
   s.measures.feasible = false;
-  EXPECT_EQ(StepProgressText(m, s), "roll=2.5 deg  infeasible");
+  EXPECT_EQ(StepProgressText(m, JointFrame{}, s), "roll=2.5 deg  infeasible");
 }
 
 TEST(NumberFormat, OneFormatter) {

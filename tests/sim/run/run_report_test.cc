@@ -20,6 +20,8 @@
 
 #include "sim/search/path_search.h"
 #include "sim/run/run_files.h"
+#include "sim/run/run_page.h"
+#include "voxel/base/warnings.h"
 
 namespace jointsynth {
 namespace {
@@ -187,9 +189,14 @@ TEST_F(RunReportTest, PageShowsRunJsonAxisAndTotals) {
   EXPECT_EQ(report->frames, 0);
   EXPECT_FALSE(fs::exists(dir_ / "animation.gif"));
   const std::string html = ReadText(dir_ / "index.html");
-  for (const char* text : {"(0.6000, 0.0000, 0.8000)", "12.34&deg;", "-36.87&deg;", "0.50&deg;", "41.00&deg;",
-                           "4 / 5 / 5", "1234 (246.8 per step)", "9.88 s (1.98 s per step)", "(1.00, 2.00, 3.00)"})
+  // Angles to 0.1° and the point to 0.1 mm (people's precision), the direction to 4 decimals.
+  for (const char* text : {"(0.6000, 0.0000, 0.8000)", "12.3&deg;", "-36.9&deg;", "0.5&deg;", "41.0&deg;",
+                           "4 / 5 / 5", "1234 (246.8 per step)", "9.88 s (1.98 s per step)", "(1.0, 2.0, 3.0)"})
     EXPECT_NE(html.find(text), std::string::npos) << text;
+  // The trust panel comes before the animation and the axis.
+  const size_t trust = html.find("id=\"trust\""), axis_heading = html.find("Axis of rotation</h2>");
+  ASSERT_NE(trust, std::string::npos);
+  EXPECT_LT(trust, axis_heading);
   // The wall time includes making the report: run.json's 10.5 s plus this call's own time.
   const std::string wall = "wall time (search and this report)</td><td>";
   const size_t at = html.find(wall);
@@ -199,6 +206,71 @@ TEST_F(RunReportTest, PageShowsRunJsonAxisAndTotals) {
   EXPECT_LT(wall_s, 10.5 + 60);
   EXPECT_EQ(html.find("animation.gif"), std::string::npos);  // nothing rendered: not linked
   EXPECT_NE(html.find("rendering skipped"), std::string::npos);
+}
+
+// The trust panel on a planted run: run.json with the Norm_01 subject's poorly defined axis (15.7°,
+// 49.9°, dispersion 60.6°) and two warnings, path.csv with 24 steps ended line_search_stalled and one
+// infeasible. The verdicts follow from the thresholds (well defined up to 10°, poorly beyond 20°) and
+// the published cadaver ranges (Manter 29–47° / 8–24°, Isman and Inman 20–68° / 4–47°).
+TEST_F(RunReportTest, TrustPanelSaysHowMuchToTrustThePlantedRun) {
+  const std::string warning_name(WarningName(Warning::kDFloor));
+  const auto run_json = [&](double inclination, double deviation, double dispersion) {
+    return "{\"totals\": {\"steps\": 25, \"steps_planned\": 25}, \"axis\": {\"direction\": [0, 0, 1], "
+           "\"inclination_deg\": " + std::to_string(inclination) + ", \"deviation_deg\": " + std::to_string(deviation) +
+           ", \"dispersion_deg\": " + std::to_string(dispersion) + ", \"total_rotation_deg\": 24}, \"warnings\": {\"" +
+           warning_name + "\": 2, \"per_step\": [{}, {}]}}";
+  };
+  PathTable path;
+  for (int k = 0; k < 25; ++k) {
+    path.step.push_back(k - 12);
+    path.stop_reason.push_back(k == 0 ? "infeasible" : "line_search_stalled");
+    const double value = k == 0 ? std::nan("") : 1.0;  // every column as ReadPathCsv fills it
+    for (std::vector<double>* column : {&path.volume_mm3, &path.D_mm, &path.area_mm2, &path.f, &path.seconds})
+      column->push_back(value);
+    for (std::vector<double>& dof : path.dof) dof.push_back(value);
+    path.iterations.push_back(3);
+    path.evaluations.push_back(30);
+  }
+  Expected<std::vector<TrustItem>> items = RunTrustItems(*scene_, run_json(15.7, 49.9, 60.6), dir_ / "run.json", path);
+  ASSERT_TRUE(items.ok()) << items.error().ToString();
+  ASSERT_EQ(items->size(), 5u);
+  const auto has = [](const TrustItem& item, const std::string& text) {
+    return item.detail.find(text) != std::string::npos;
+  };
+  EXPECT_EQ((*items)[0].level, Trust::kPoor);
+  EXPECT_TRUE(has((*items)[0], "60.6&deg;") && has((*items)[0], "poorly defined")) << (*items)[0].detail;
+  EXPECT_EQ((*items)[1].level, Trust::kCaution);
+  EXPECT_TRUE(has((*items)[1], "0 of 24 feasible steps converged; 24 of 24 ended <code>line_search_stalled</code>"))
+      << (*items)[1].detail;
+  EXPECT_EQ((*items)[2].level, Trust::kCaution);
+  EXPECT_TRUE(has((*items)[2], "24 of 25 steps reached the contact volume")) << (*items)[2].detail;
+  EXPECT_EQ((*items)[3].level, Trust::kCaution);
+  EXPECT_TRUE(has((*items)[3], "2 &times; ") && has((*items)[3], "in 2 steps")) << (*items)[3].detail;
+  // 15.7° lies below both series' inclination ranges (29–47°, 20–68°).
+  EXPECT_EQ((*items)[4].level, Trust::kCaution);
+  EXPECT_TRUE(has((*items)[4], "Manter 1941 (16 specimens) 42&deg; (29&deg;&ndash;47&deg;) / 16&deg; (8&deg;&ndash;24&deg;): outside"))
+      << (*items)[4].detail;
+  EXPECT_TRUE(has((*items)[4], "Isman and Inman 1968 (46 specimens) 42&deg; (20&deg;&ndash;68&deg;) / 23&deg; "
+                               "(4&deg;&ndash;47&deg;): outside"));
+  // The page: the poorly defined axis is not shown in bold (class "weak"), and the panel says so.
+  const Present none = [](const std::string&) { return false; };
+  Expected<std::string> html = RunIndexHtml(*scene_, dir_, run_json(15.7, 49.9, 60.6), path, none, RunPageMedia{}, 1);
+  ASSERT_TRUE(html.ok());
+  EXPECT_NE(html->find("<td class=\"weak\">15.7&deg;</td>"), std::string::npos) << *html;
+  EXPECT_NE(html->find("60.6&deg; (poorly defined)"), std::string::npos);
+  EXPECT_NE(html->find("some results are poorly defined"), std::string::npos);
+  // A well-defined axis inside both series' ranges: 42° / 20°, dispersion 5°.
+  items = RunTrustItems(*scene_, run_json(42, 20, 5), dir_ / "run.json", path);
+  ASSERT_TRUE(items.ok());
+  // Well defined, but two_cubes steps a translation (horizontal): the axis only describes the small
+  // rotations found on the way, so the verdict stays a caution.
+  EXPECT_EQ((*items)[0].level, Trust::kCaution);
+  EXPECT_TRUE(has((*items)[0], "well defined") && has((*items)[0], "steps a translation")) << (*items)[0].detail;
+  EXPECT_EQ((*items)[4].level, Trust::kGood);
+  EXPECT_TRUE(has((*items)[4], "inside its ranges")) << (*items)[4].detail;
+  html = RunIndexHtml(*scene_, dir_, run_json(42, 20, 5), path, none, RunPageMedia{}, 1);
+  ASSERT_TRUE(html.ok());
+  EXPECT_NE(html->find("<td>42.0&deg;</td>"), std::string::npos);
 }
 
 TEST_F(RunReportTest, MissingRunFilesAreErrorsNamingTheFile) {

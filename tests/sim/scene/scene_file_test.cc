@@ -260,7 +260,8 @@ TEST(SceneFileErrors, Labels) {
 TEST(SceneFileErrors, BadDofName) {
   EXPECT_EQ(ErrorOf(Replace(Make(), "step = \"horizontal\"", "step = \"twist\"")),
             "scenes/x.toml:13: motion.step: expected a DOF name (horizontal, depth, roll, pitch, yaw, or x, z, ry, rx, "
-            "rz), got \"twist\"");
+            "rz) or a joint coordinate (dorsi_plantar, inversion_eversion, internal_external, medial_lateral, "
+            "anterior_posterior), got \"twist\"");
   EXPECT_EQ(ErrorOf(Make("", "initial = { Roll = 1.0 }\n")),
             "scenes/x.toml:17: motion.initial.Roll: unknown DOF; expected horizontal, vertical, depth, roll, pitch or "
             "yaw (or x, y, z, ry, rx, rz)");
@@ -507,6 +508,38 @@ TEST(SceneFile, AliasesAndDegrees) {
   EXPECT_DOUBLE_EQ(s.exhaustive.ranges.at(Dof::kYaw).min, -70 * kDeg);
   EXPECT_EQ(s.exhaustive.ranges.at(Dof::kYaw).max, 0.0);
   EXPECT_EQ(s.exhaustive.ranges.at(Dof::kYaw).samples, 10);
+}
+
+// A stepped DOF named by the joint coordinate it drives (sim/scene/joint_coordinates.h). The default
+// frames: motion frame = world, anatomy superior +y, anterior +z, medial −x, a left foot. Yaw turns
+// about +z = anterior; inversion (superior towards lateral = +x) turns +y towards +x, i.e. about −z.
+// So a positive yaw is eversion here, and "inversion_eversion from −2 to 2 by 1" is yaw from 2 to −2
+// by −1: the same poses in the same order.
+TEST(SceneFile, JointCoordinateNamesTheSteppedDof) {
+  const std::string text = Replace(Make(), "step = \"horizontal\"", "step = \"inversion_eversion\"");
+  const SceneSpec s = Parse(text);
+  EXPECT_EQ(s.motion.step, Dof::kYaw);
+  EXPECT_DOUBLE_EQ(s.motion.from, 2 * kDeg);
+  EXPECT_DOUBLE_EQ(s.motion.to, -2 * kDeg);
+  EXPECT_DOUBLE_EQ(s.motion.by, -1 * kDeg);
+  const std::string printed = PrintSceneToml(s);
+  EXPECT_NE(printed.find("step = \"yaw\""), std::string::npos) << printed;
+  EXPECT_NE(printed.find("from = 2.0"), std::string::npos) << printed;
+  // Medial is −x: horizontal moves laterally, so medial_lateral steps horizontal negated.
+  const SceneSpec ml = Parse(Replace(text, "\"inversion_eversion\"", "\"medial_lateral\""));
+  EXPECT_EQ(ml.motion.step, Dof::kX);
+  EXPECT_EQ(ml.motion.from, 2.0);
+  EXPECT_EQ(ml.motion.by, -1.0);
+  // With the anatomy turned 14° about superior no DOF's axis is within 5° of anterior: refused, with
+  // the angles found.
+  const std::string turned = text + "[anatomy]\nsuperior = [0, 1, 0]\nanterior = [0.2419219, 0, 0.9702957]\n"
+                                    "medial = [-0.9702957, 0, 0.2419219]\n";
+  const std::string error = ErrorOf(turned);
+  EXPECT_NE(error.find("motion.step: \"inversion_eversion\" names no DOF of this scene"), std::string::npos) << error;
+  EXPECT_NE(error.find("yaw is 14 deg from inversion_eversion"), std::string::npos) << error;
+  EXPECT_EQ(ErrorOf(Replace(text, "\"inversion_eversion\"", "\"superior_inferior\"")),
+            "scenes/x.toml:13: motion.step: \"superior_inferior\" is the vertical DOF here, which is solved by the "
+            "V0 search, not stepped");
 }
 
 TEST(SceneFile, RelativePathsResolveAgainstTheSceneFolder) {
