@@ -1,6 +1,8 @@
-// jointsynth plot RUN_DIR [--vs OTHER_RUN] [--out DIR] [--format svg|png]
-// Plots a run's path (path.csv): every DOF against the stepped value (dofs.svg) and f, A, D against
-// it (measures.svg), optionally overlaying a second run. PLplot (bridge/render/plot.h).
+// jointsynth plot RUN_DIR [--vs OTHER_RUN] [--out DIR] [--format svg|png] [--force]
+// Plots a run's path (path.csv): the joint coordinates against the stepped value (dofs.svg) and f, A,
+// D against it (measures.svg), optionally overlaying a second run, into RUN_DIR/plots (where the
+// report puts them) unless --out says otherwise; files already there need --force. PLplot
+// (bridge/render/plot.h).
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -20,9 +22,11 @@ int PlotMain(int argc, char** argv) {
                "jointsynth plot"};
   std::string run_dir, vs_dir, out_dir, format_name = "svg";
   int width = 1200, height = 900;
+  bool force = false;
   app.add_option("RUN_DIR", run_dir, "run folder (path.csv, scene.toml)")->required();
   app.add_option("--vs", vs_dir, "a second run folder to overlay");
-  app.add_option("--out", out_dir, "folder for dofs.<fmt> and measures.<fmt> (default: RUN_DIR)");
+  app.add_option("--out", out_dir, "folder for dofs.<fmt> and measures.<fmt> (default: RUN_DIR/plots)");
+  app.add_flag("--force", force, "replace dofs.<fmt> and measures.<fmt> where they exist");
   app.add_option("--format", format_name, "svg or png")->default_val(format_name);
   app.add_option("--width", width, "page width, pixels (points for SVG)")->default_val(width);
   app.add_option("--height", height, "page height")->default_val(height);
@@ -62,7 +66,11 @@ int PlotMain(int argc, char** argv) {
     runs[0].name += " (1)";
     runs[1].name += " (2)";
   }
-  const fs::path out = out_dir.empty() ? fs::path(run_dir) : fs::path(out_dir);
+  const fs::path out = out_dir.empty() ? fs::path(run_dir) / "plots" : fs::path(out_dir);
+  const std::string ext = *format == PlotFormat::kSvg ? ".svg" : ".png";
+  for (const char* stem : {"dofs", "measures"})
+    if (!force && fs::exists(out / (stem + ext)))
+      return ReportError(Error{(out / (stem + ext)).string(), 0, "", "exists; pass --force to replace it"});
   Expected<std::vector<fs::path>> written =
       WritePathPlots(runs, step_label, out, *format, width, height,
                      runs.size() == 1 ? runs[0].name : runs[0].name + " vs " + runs[1].name);

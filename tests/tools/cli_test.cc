@@ -778,6 +778,17 @@ TEST_F(CliDefaultMethod, SimulateWithReportRenderExportPlotCompare) {
   const ProcessResult plot = Run({"plot", run.string(), "--out", (dir() / "plots").string()});
   EXPECT_EQ(plot.exit_code, 0) << plot.err;
   EXPECT_TRUE(fs::exists(dir() / "plots" / "dofs.svg"));
+  // Plotting again into the same folder, or into the run's plots/ (the default, where the report put
+  // its own), needs --force; nothing is written to the run folder's top level.
+  const ProcessResult replot = Run({"plot", run.string(), "--out", (dir() / "plots").string()});
+  EXPECT_EQ(replot.exit_code, 1);
+  EXPECT_EQ(replot.err, "jointsynth plot: " + (dir() / "plots" / "dofs.svg").string() +
+                           ": exists; pass --force to replace it\n");
+  EXPECT_EQ(Run({"plot", run.string()}).exit_code, 1);
+  const ProcessResult forced = Run({"plot", run.string(), "--force"});
+  EXPECT_EQ(forced.exit_code, 0) << forced.err;
+  EXPECT_EQ(forced.out, (run / "plots" / "dofs.svg").string() + "\n" + (run / "plots" / "measures.svg").string() + "\n");
+  EXPECT_FALSE(fs::exists(run / "dofs.svg"));
   const ProcessResult compare =
       Run({"compare", scene.string(), "--out", (dir() / "compare").string(), "--threads", "2", "--quiet"});
   EXPECT_EQ(compare.exit_code, 0) << compare.err;

@@ -273,6 +273,59 @@ TEST_F(RunReportTest, TrustPanelSaysHowMuchToTrustThePlantedRun) {
   EXPECT_NE(html->find("<td>42.0&deg;</td>"), std::string::npos);
 }
 
+// A 25-step run's plots (yaw −12 … 12°, every pose column and joint coordinate varying, full-precision
+// numbers) as SVG: each under 100 kB (PLplot's per-panel legends and default ticks made 350–600 kB of
+// 16 points), and each holds the six joint coordinates' axis labels with their units.
+TEST_F(RunReportTest, PlotsOfATwentyFiveStepRunAreUnder100kB) {
+  MotionSpec motion;
+  motion.step = Dof::kYaw;
+  motion.from = -12 * M_PI / 180;
+  motion.to = 12 * M_PI / 180;
+  motion.by = M_PI / 180;
+  std::vector<StepRecord> steps;
+  for (int k = 0; k < 25; ++k) {
+    StepRecord s;
+    s.step_value = motion.from + k * motion.by;
+    s.measures.feasible = true;
+    for (int d = 0; d < 6; ++d) s.measures.pose[d] = 0.01 * std::sin(0.3 * k + d) * (d < 3 ? 100 : 1);
+    s.measures.pose[5] = s.step_value;
+    s.measures.f = 370 + std::sin(0.2 * k) * 12.345678;
+    s.measures.area_mm2 = 45.678901 + k;
+    s.measures.D_mm = 0.1234567;
+    s.stop_reason = StepStop::kConverged;
+    steps.push_back(s);
+  }
+  std::ofstream(dir_ / "path25.csv", std::ios::binary) << PathCsv(motion, JointFrameOf(*scene_), steps);
+  Expected<PathTable> table = ReadPathCsv(dir_ / "path25.csv", "run25");
+  ASSERT_TRUE(table.ok()) << table.error().ToString();
+  const std::vector<PathTable> runs{*table};
+  Expected<std::vector<fs::path>> plots =
+      WritePathPlots(runs, "yaw (deg)", dir_ / "plots25", PlotFormat::kSvg, 1200, 900, "run25", "f = A/D (mm)");
+  ASSERT_TRUE(plots.ok()) << plots.error().ToString();
+  ASSERT_EQ(plots->size(), 2u);
+  for (const fs::path& svg : *plots) {
+    EXPECT_LT(fs::file_size(svg), 100u * 1000) << svg;
+    EXPECT_GT(fs::file_size(svg), 5u * 1000) << svg;  // and not empty
+  }
+  // PLplot's SVG writes every character as an entity: decode the ASCII ones before searching.
+  std::string text = ReadText((*plots)[0]);
+  const std::regex entity("&#x([0-9a-fA-F]+);");
+  std::string decoded;
+  auto at = text.cbegin();
+  for (std::sregex_iterator it(text.begin(), text.end(), entity), end; it != end; ++it) {
+    decoded.append(at, (*it)[0].first);
+    decoded += static_cast<char>(std::stoi((*it)[1].str(), nullptr, 16));
+    at = (*it)[0].second;
+  }
+  decoded.append(at, text.cend());
+  for (const char* label : kJointCoordinateColumns) {
+    std::string name = label;
+    const size_t unit = name.rfind('_');
+    name = name.substr(0, unit) + " (" + name.substr(unit + 1) + ")";  // "dorsi_plantar (deg)"
+    EXPECT_NE(decoded.find(name), std::string::npos) << name;
+  }
+}
+
 TEST_F(RunReportTest, MissingRunFilesAreErrorsNamingTheFile) {
   fs::remove(dir_ / "run.json");
   Expected<RunReport> report = WriteRunReport(*scene_, dir_, SmallOptions());
