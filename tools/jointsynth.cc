@@ -30,7 +30,16 @@ int VoxelizeMain(int argc, char** argv);
 int InvivoMain(int argc, char** argv);
 int RomMain(int argc, char** argv);
 int BenchMain(int argc, char** argv);
-int VersionMain(int, char**) {
+// `version` takes no options but --help (its usage, not the version); anything else is a usage error.
+int VersionMain(int argc, char** argv) {
+  if (argc == 2 && (!std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h"))) {
+    std::printf("Print the version (also: jointsynth --version, -V).\nUsage: jointsynth version\n");
+    return kExitOk;
+  }
+  if (argc > 1) {
+    Note("unexpected argument '%s': version takes none (see jointsynth version --help)", argv[1]);
+    return kExitUsage;
+  }
   std::printf("jointsynth %s\n", JOINTSYNTH_VERSION);
   return kExitOk;
 }

@@ -814,6 +814,14 @@ TEST_F(CliManners, VersionFlags) {
     EXPECT_EQ(Lines(r.out).size(), 1u) << r.out;
     EXPECT_TRUE(r.err.empty()) << r.err;
   }
+  // `version --help` gives the command's usage, not the version; an argument is a usage error.
+  const ProcessResult help = Run({"version", "--help"});
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_NE(help.out.find("Usage: jointsynth version"), std::string::npos) << help.out;
+  EXPECT_NE(help.out.rfind("jointsynth ", 0), 0u) << help.out;  // not the version line
+  const ProcessResult extra = Run({"version", "--bogus"});
+  EXPECT_EQ(extra.exit_code, 2);
+  EXPECT_EQ(extra.err, "jointsynth version: unexpected argument '--bogus': version takes none (see jointsynth version --help)\n");
 }
 
 // The renderer's and the MP4 writer's back ends (OSMesa with LLVM, FFmpeg with its codecs) are
