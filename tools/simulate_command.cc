@@ -8,6 +8,7 @@
 #include <string>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include "sim/run/run_files.h"
 #include "sim/run/run_report.h"
@@ -20,7 +21,7 @@ namespace {
 
 struct SearchArgs {
   std::string scene_file, out_dir, data_dir;
-  bool resume = false, force = false, no_cull = false, quiet = false, no_report = false;
+  bool resume = false, force = false, no_cull = false, quiet = false, no_report = false, json = false;
   int threads = DefaultThreadCount(), max_steps = -1;
 };
 
@@ -28,7 +29,7 @@ struct SearchArgs {
 std::optional<SearchArgs> ParseSearchArgs(int argc, char** argv, SearchKind kind, int* exit_code) {
   const bool fr = kind == SearchKind::kFletcherReeves;
   SearchArgs a;
-  auto& [scene_file, out_dir, data_dir, resume, force, no_cull, quiet, no_report, threads, max_steps] = a;
+  auto& [scene_file, out_dir, data_dir, resume, force, no_cull, quiet, no_report, json, threads, max_steps] = a;
   CLI::App app{fr ? "Synthesise the path of motion: step one DOF and optimise the others with "
                     "Fletcher–Reeves at each step (DESIGN §9)."
                   : "The exhaustive baseline: at each step, sample every free DOF on the scene's "
@@ -45,6 +46,7 @@ std::optional<SearchArgs> ParseSearchArgs(int argc, char** argv, SearchKind kind
       ->default_val(-1);
   app.add_option("--data", data_dir, "what ${JOINTSYNTH_DATA} expands to in the scene's paths");
   app.add_flag("--quiet", quiet, "no summary on stdout");
+  app.add_flag("--json", json, "the summary as one JSON object on stdout (progress and warnings stay on stderr)");
   app.add_flag("--no-report", no_report, "skip the animation, plots and index.html (sim/run_report.h)");
   try {
     app.parse(argc, argv);
@@ -90,6 +92,43 @@ void PrintSummary(const Scene& scene, const std::vector<StepRecord>& steps, cons
                 report->frames, report->render_seconds, report->plot_seconds);
 }
 
+// The summary as one JSON object (--json): the counts, the axis (null fields when undefined), whether
+// the run is complete, the warnings' total, and the files a script opens next.
+void PrintSummaryJson(const Scene& scene, const std::vector<StepRecord>& steps, const RunInfo& info,
+                      const std::filesystem::path& dir, const std::optional<RunReport>& report) {
+  int feasible = 0, evaluations = 0, warnings = 0;
+  double seconds = 0;
+  for (const StepRecord& s : steps) {
+    feasible += s.measures.feasible;
+    evaluations += s.evaluations;
+    seconds += s.seconds;
+    warnings += s.warnings.total();
+  }
+  const AxisFit axis = FitPathAxis(scene, steps);
+  nlohmann::ordered_json j;
+  j["command"] = info.command;
+  j["run_dir"] = dir.string();
+  j["complete"] = info.complete;
+  j["steps"] = steps.size();
+  j["feasible_steps"] = feasible;
+  j["evaluations"] = evaluations;
+  j["seconds_in_steps"] = seconds;
+  j["warnings"] = warnings;
+  nlohmann::ordered_json a;
+  a["valid"] = axis.valid;
+  if (axis.valid) {
+    a["direction"] = {axis.direction_W.x(), axis.direction_W.y(), axis.direction_W.z()};
+    a["inclination_deg"] = axis.inclination_deg;
+    a["deviation_deg"] = axis.deviation_deg;
+    a["dispersion_deg"] = axis.dispersion_deg;
+  }
+  j["axis"] = a;
+  j["path_csv"] = (dir / "path.csv").string();
+  j["run_json"] = (dir / "run.json").string();
+  j["index_html"] = report ? nlohmann::ordered_json(report->index_html.string()) : nlohmann::ordered_json();
+  std::printf("%s\n", j.dump().c_str());
+}
+
 // The animation, plots and index.html, with a progress bar.
 Expected<RunReport> WriteReport(const Scene& scene, const std::filesystem::path& dir, int threads,
                                 std::chrono::steady_clock::time_point invocation_start) {
@@ -110,7 +149,7 @@ int RunSearch(int argc, char** argv, SearchKind kind) {
   int exit_code = kExitOk;
   const std::optional<SearchArgs> args = ParseSearchArgs(argc, argv, kind, &exit_code);
   if (!args) return exit_code;
-  const auto& [scene_file, out_dir, data_dir, resume, force, no_cull, quiet, no_report, threads, max_steps] = *args;
+  const auto& [scene_file, out_dir, data_dir, resume, force, no_cull, quiet, no_report, json, threads, max_steps] = *args;
   const auto t0 = std::chrono::steady_clock::now();
   SceneLoadOptions load;
   if (!data_dir.empty()) load.data_dir = data_dir;
@@ -169,7 +208,8 @@ int RunSearch(int argc, char** argv, SearchKind kind) {
     report = std::move(written).value();
   }
 
-  if (!quiet) PrintSummary(*scene, steps, info, dir, report);
+  if (json) PrintSummaryJson(*scene, steps, info, dir, report);
+  else if (!quiet) PrintSummary(*scene, steps, info, dir, report);
   return kExitOk;
 }
 

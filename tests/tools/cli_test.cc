@@ -410,6 +410,39 @@ TEST_F(CliSimulate, RunFolderFiles) {
     EXPECT_TRUE(fs::exists(run / name)) << name;
 }
 
+// simulate --json: one JSON object on stdout whose counts are path.csv's (rows, rows with an f, the
+// sum of `evaluations`) and whose axis is run.json's; nothing else on stdout.
+TEST_F(CliSimulate, JsonSummaryMatchesTheRunFolder) {
+  const fs::path out = dir() / "json";
+  const ProcessResult r = Run({"simulate", (kScenes / "two_cubes.toml").string(), "--out", out.string(), "--no-report",
+                               "--json", "--threads", "2"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ASSERT_EQ(Lines(r.out).size(), 1u) << r.out;
+  const nlohmann::json j = ParseOneJsonObject(r.out);
+  const std::vector<std::string> path = Lines(ReadFile(out / "path.csv"));
+  int feasible = 0, evaluations = 0;
+  for (size_t i = 1; i < path.size(); ++i) {
+    const std::vector<std::string> f = Split(path[i]);
+    feasible += !f[10].empty();
+    evaluations += std::stoi(f[12]);
+  }
+  EXPECT_EQ(j["command"], "simulate");
+  EXPECT_EQ(j["run_dir"], out.string());
+  EXPECT_EQ(j["complete"], true);
+  EXPECT_EQ(j["steps"], 5);  // from 0 to 1 by 0.25
+  EXPECT_EQ(j["steps"].get<size_t>(), path.size() - 1);
+  EXPECT_EQ(j["feasible_steps"], feasible);
+  EXPECT_EQ(j["evaluations"], evaluations);
+  EXPECT_EQ(j["path_csv"], (out / "path.csv").string());
+  EXPECT_TRUE(j["index_html"].is_null());  // --no-report
+  const nlohmann::json run = nlohmann::json::parse(ReadFile(out / "run.json"));
+  EXPECT_EQ(j["axis"]["valid"], run["axis"].contains("direction"));
+  if (run["axis"].contains("direction")) {
+    EXPECT_EQ(j["axis"]["direction"], run["axis"]["direction"]);
+    EXPECT_EQ(j["axis"]["dispersion_deg"], run["axis"]["dispersion_deg"]);
+  }
+}
+
 // ---------------------------------------------------------------------------------------------------
 // resume
 
