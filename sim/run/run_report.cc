@@ -158,7 +158,7 @@ Expected<FrameRenderStats> RenderPathFrames(const Scene& scene, std::span<const 
     bodies[surfaces.measure_moving() ? 1 : 0].highlight = patch;
     RenderOptions o = render_options;
     o.caption = frame.caption;
-    return renderers[worker]->Render(bodies, o);
+    return renderers[worker]->Render(std::span<const RenderBody>(bodies, options.fixed_only ? 1 : 2), o);
   };
   // Render a chunk in parallel (each worker its own OSMesa context), then hand it over in order.
   const size_t chunk = static_cast<size_t>(2 * threads);
@@ -212,7 +212,49 @@ Expected<std::vector<fs::path>> WritePathPlots(std::span<const PathTable> runs, 
 
 namespace {
 
-// The animations and the poster of the path's frames (report.files, .frames, .render_seconds).
+// The still views of the middle frame into run_dir/views/ (report.files, report.views): from the
+// medial side, from above, and the contact map (the fixed body alone from above) when the patch lies
+// on the fixed body.
+Expected<bool> WriteStillViews(const Scene& scene, const fs::path& run_dir, const PathFrame& middle,
+                               const RunReportOptions& options, RunReport& report) {
+  const std::string fixed = scene.fixed.name(), moving = scene.moving.name();
+  struct View {
+    const char* file;
+    const char* camera;
+    bool fixed_only;
+    std::string caption;
+  };
+  std::vector<View> views = {
+      {"medial", "medial", false, "The middle step from the medial side (superior up); red: the contact patch."},
+      {"superior", "superior", false, "The middle step from above (anterior up); red: the contact patch."}};
+  if (scene.spec.motion.area_over != AreaOver::kMoving)
+    views.push_back({"contact", "superior", true,
+                     "The contact map: " + fixed + " from above (anterior up) with " + moving +
+                         " hidden; red: the contact patch, the surface whose area is A."});
+  std::error_code ec;
+  fs::create_directories(run_dir / "views", ec);
+  if (ec) return Error{(run_dir / "views").string(), 0, "", "cannot create the folder: " + ec.message()};
+  for (const View& v : views) {
+    FrameRenderOptions o = options.frames;
+    o.view = v.camera;
+    o.fixed_only = v.fixed_only;
+    o.threads = 1;
+    const fs::path file = run_dir / "views" / (std::string(v.file) + ".png");
+    Expected<FrameRenderStats> stats =
+        RenderPathFrames(scene, std::span<const PathFrame>(&middle, 1), o, [&](size_t, const RgbaImage& image) -> Expected<bool> {
+          Expected<fs::path> written = WritePng(file, image);
+          if (!written.ok()) return written.error();
+          return true;
+        });
+    if (!stats.ok()) return stats.error();
+    report.files.push_back(file);
+    report.views.push_back({"views/" + std::string(v.file) + ".png", v.caption});
+  }
+  return true;
+}
+
+// The animations and the poster of the path's frames (report.files, .frames, .render_seconds), then
+// the still views.
 Expected<bool> WriteAnimation(const Scene& scene, const fs::path& run_dir, const PathTable& path,
                               const RunReportOptions& options, RunReport& report) {
   Expected<std::vector<PathFrame>> frames = ReadRunFrames(scene, run_dir, &path);
@@ -256,6 +298,8 @@ Expected<bool> WriteAnimation(const Scene& scene, const fs::path& run_dir, const
   Expected<fs::path> written = WritePng(run_dir / "poster.png", poster);
   if (!written.ok()) return written.error();
   report.files.push_back(*written);
+  if (Expected<bool> ok = WriteStillViews(scene, run_dir, (*frames)[middle], options, report); !ok.ok())
+    return ok.error();
   report.frames = stats->frames;
   report.render_seconds = Seconds(t0);
   return true;
@@ -304,6 +348,7 @@ Expected<RunReport> WriteRunReport(const Scene& scene, const fs::path& run_dir, 
   RunPageMedia media;
   media.frames = report.frames;
   media.rendered = options.render;
+  for (const auto& [rel, caption] : report.views) media.views.push_back({rel, XmlEscape(caption)});
   Expected<std::string> html = RunIndexHtml(scene, run_dir, *run_json, *path, present, media, wall_seconds);
   if (!html.ok()) return html.error();
   Expected<bool> ok = WriteFileAtomic(report.index_html, *html);

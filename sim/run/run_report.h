@@ -76,6 +76,7 @@ struct FrameRenderOptions {
   std::string view = "oblique";   // bridge/render/renderer.h CameraView name
   int threads = 1;                // OSMesa contexts rendering in parallel (pixels do not depend on it)
   int msaa = 4;                   // anti-aliasing samples per pixel, 0: off
+  bool fixed_only = false;        // the moving body hidden: the fixed body and its contact patch alone
 };
 
 struct FrameRenderStats {
@@ -128,6 +129,10 @@ struct RunReport {
   int frames = 0;                            // frames rendered (0 without render or feasible steps)
   double render_seconds = 0;                 // rendering + encoding
   double plot_seconds = 0;
+  /// The still views of the middle feasible step (relative paths under views/, with captions in
+  /// plain text): medial.png and superior.png, and contact.png (the fixed body from superior with the
+  /// moving body hidden, its contact patch in red) when the patch is measured on the fixed body.
+  std::vector<std::pair<std::string, std::string>> views;
 };
 
 /// Reads run_dir's path.csv, transforms.csv and run.json (written by WriteRunFolder for `scene`) and

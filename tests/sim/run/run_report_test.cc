@@ -18,6 +18,8 @@
 #include <gif_lib.h>
 #include <gtest/gtest.h>
 
+#include "bridge/render/renderer.h"
+#include "bridge/render/video_writer.h"
 #include "sim/search/path_search.h"
 #include "sim/run/run_files.h"
 #include "sim/run/run_page.h"
@@ -105,7 +107,7 @@ TEST_F(RunReportTest, WritesEveryFileAndTheGifHasOneFramePerFeasibleStep) {
   const std::vector<std::string> expected = {
       "animation.gif", "animation.mp4", "index.html", "path.csv", "plots/dofs.png", "plots/dofs.svg",
       "plots/measures.png", "plots/measures.svg", "poster.png", "run.json", "scene.toml", "state.txt",
-      "transforms.csv"};
+      "transforms.csv", "views/contact.png", "views/medial.png", "views/superior.png"};
   EXPECT_EQ(Listing(dir_), expected);
   for (const fs::path& f : report->files) EXPECT_GT(fs::file_size(f), 0u) << f;
 
@@ -128,6 +130,17 @@ TEST_F(RunReportTest, WritesEveryFileAndTheGifHasOneFramePerFeasibleStep) {
   };
   EXPECT_EQ(be32(16), 160u);
   EXPECT_EQ(be32(20), 120u);
+  // The still views: the frame size; two_cubes measures A on the fixed cube, so there is a contact
+  // map, which hides the moving cube: it differs from the superior view of both bodies.
+  for (const char* view : {"views/medial.png", "views/superior.png", "views/contact.png"}) {
+    Expected<RgbaImage> image = ReadPng(dir_ / view);
+    ASSERT_TRUE(image.ok()) << view << ": " << image.error().ToString();
+    EXPECT_EQ(image->width, 160) << view;
+    EXPECT_EQ(image->height, 120) << view;
+  }
+  EXPECT_NE(ReadText(dir_ / "views/contact.png"), ReadText(dir_ / "views/superior.png"));
+  ASSERT_EQ(report->views.size(), 3u);
+  EXPECT_EQ(report->views[2].first, "views/contact.png");
 
   // index.html: well-formed enough (balanced main tags), every local link/src names a file that
   // exists, and the animation, plots and data files are all linked.
@@ -150,7 +163,8 @@ TEST_F(RunReportTest, WritesEveryFileAndTheGifHasOneFramePerFeasibleStep) {
     EXPECT_TRUE(fs::is_regular_file(dir_ / target)) << target;
     referenced.insert(target);
   }
-  for (const char* f : {"animation.gif", "animation.mp4", "poster.png", "plots/dofs.svg", "plots/dofs.png",
+  for (const char* f : {"animation.gif", "animation.mp4", "poster.png", "views/medial.png", "views/superior.png",
+                        "views/contact.png", "plots/dofs.svg", "plots/dofs.png",
                         "plots/measures.svg", "plots/measures.png", "path.csv", "transforms.csv", "run.json"})
     EXPECT_TRUE(referenced.count(f)) << f;
   // One table row per path.csv row, plus the header row of that table.
