@@ -1,8 +1,10 @@
 #include "tools/cli_util.h"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <cmath>
+#include <csignal>
 #include <cstdarg>
 #include <cstdio>
 #include <sstream>
@@ -118,6 +120,29 @@ int ExitForParse(const CLI::App& app, const CLI::ParseError& e) {
   while (!what.empty() && (what.back() == '\n' || what.back() == ' ')) what.pop_back();
   Note("%s (see %s --help)", what.c_str(), app.get_name().c_str());
   return kExitUsage;
+}
+
+namespace {
+volatile std::sig_atomic_t g_stop_signal = 0;
+extern "C" void OnStopSignal(int signal) { g_stop_signal = signal; }
+}  // namespace
+
+void InstallStopSignals() {
+  struct sigaction action = {};
+  action.sa_handler = OnStopSignal;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = SA_RESETHAND | SA_RESTART;  // once; then the default (terminate) again
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+}
+
+int StopSignal() { return g_stop_signal; }
+
+int ExitForStop(const std::string& resume_command) {
+  const int signal = g_stop_signal;
+  Note("interrupted by %s: the finished steps are written; continue with: %s", signal == SIGTERM ? "SIGTERM" : "SIGINT",
+       resume_command.c_str());
+  return 128 + signal;
 }
 
 ProgressBar::ProgressBar(std::string label)

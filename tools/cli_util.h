@@ -36,6 +36,15 @@ Expected<LabelImage> ReadStartLabels(const ScalarImage& image, const std::string
 Expected<ScalarImage> ReadFiniteScalarImage(const std::string& path);
 
 /// A one-line progress bar on stderr, drawn only when stderr is a terminal.
+/// SIGINT and SIGTERM ask a long command to stop after its current step (or node), once it is written:
+/// InstallStopSignals sets the handlers (each fires once; a second Ctrl-C ends the process at once),
+/// StopSignal() is the signal received (0: none), and ExitForStop prints
+/// "interrupted by SIGINT: the finished steps are written; continue with: RESUME" and returns
+/// 128 + the signal (130 for SIGINT, 143 for SIGTERM), the shells' convention.
+void InstallStopSignals();
+int StopSignal();
+int ExitForStop(const std::string& resume_command);
+
 class ProgressBar {
  public:
   explicit ProgressBar(std::string label);

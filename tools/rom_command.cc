@@ -110,9 +110,14 @@ int RomMain(int argc, char** argv) {
       if (!ok.ok()) write_error = ok.error();
     }
   };
+  InstallStopSignals();  // Ctrl-C / SIGTERM: stop after the node in progress is written
+  options.stop_requested = [] { return StopSignal() != 0; };
   const std::vector<RomNode> nodes = RunRomMap(model, *grid, options, std::move(done));
   progress.Finish();
   if (write_error) return ReportError(*write_error);
+  if (StopSignal() && static_cast<int>(nodes.size()) < grid->nodes())
+    return ExitForStop("jointsynth rom " + scene_file + " --grid " + grid_args[0] + " --grid " + grid_args[1] +
+                       " --out " + out_dir + " --resume");
   info.complete = static_cast<int>(nodes.size()) == grid->nodes();
   std::optional<RomRegion> region;
   int boundary_written = 0;

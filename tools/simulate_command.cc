@@ -192,9 +192,13 @@ int RunSearch(int argc, char** argv, SearchKind kind) {
       if (!ok.ok()) write_error = ok.error();
     }
   };
+  InstallStopSignals();  // Ctrl-C / SIGTERM: stop after the step in progress is written
+  options.stop_requested = [] { return StopSignal() != 0; };
   const std::vector<StepRecord> steps = RunPathSearch(model, options, std::move(done));
   progress.Finish();
   if (write_error) return ReportError(*write_error);
+  if (StopSignal() && steps.size() < StepValues(scene->spec.motion).size())
+    return ExitForStop("jointsynth " + info.command + " " + scene_file + " --out " + out_dir + " --resume");
   // A resumed run with nothing left still refreshes its files.
   info.complete = steps.size() == StepValues(scene->spec.motion).size();
   info.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

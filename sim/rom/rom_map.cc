@@ -216,6 +216,7 @@ std::vector<RomNode> RunRomMap(const ContactModel& model, const RomGrid& grid, c
   int new_nodes = 0;
   for (size_t k = done.size(); k < plan.size(); ++k) {
     if (options.max_new_nodes >= 0 && new_nodes >= options.max_new_nodes) break;
+    if (options.stop_requested && options.stop_requested()) break;
     const auto t0 = Clock::now();
     RomNode node;
     node.i = plan[k].i;

@@ -97,6 +97,8 @@ struct RomOptions {
   /// After each finished node (not for resumed ones), e.g. to write files and progress.
   std::function<void(const std::vector<RomNode>& done, size_t total)> on_node;
   int max_new_nodes = -1;  // stop after this many new nodes (resumable); −1: all
+  /// Asked before each new node (may be empty): true stops the map there (resumable; e.g. on SIGINT).
+  std::function<bool()> stop_requested;
 };
 
 /// Runs the map from the node after `done` (a prefix of the plan, e.g. read back for --resume) to the

@@ -341,6 +341,7 @@ std::vector<StepRecord> RunPathSearch(const ContactModel& model, const PathSearc
   int new_steps = 0;
   for (size_t k = done.size(); k < values.size(); ++k) {
     if (options.max_new_steps >= 0 && new_steps >= options.max_new_steps) break;
+    if (options.stop_requested && options.stop_requested()) break;
     const auto t0 = Clock::now();
     StepRecord record = run_step(history, values[k]);
     record.seconds = std::chrono::duration<double>(Clock::now() - t0).count();

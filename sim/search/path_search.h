@@ -116,6 +116,9 @@ struct PathSearchOptions {
   std::function<void(const std::vector<StepRecord>& done, size_t total)> on_step;
   /// Stop after this many *new* steps (−1: run to the end). The run can be resumed later.
   int max_new_steps = -1;
+  /// Asked before each new step (may be empty): true stops the run there, after the step in progress
+  /// and its on_step (e.g. on SIGINT). The run can be resumed later.
+  std::function<bool()> stop_requested;
 };
 
 /// The step loop's per-step optimiser on its own (the path calls it once per step; sim/rom calls it

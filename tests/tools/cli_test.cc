@@ -498,8 +498,11 @@ TEST_F(CliResume, ExistingRunNeedsResumeOrForceAndTheSameScene) {
 
 // Starts `command scene --out dir/killed`, SIGKILLs it once path.csv has ≥ 2 rows, resumes it, and
 // compares with an uninterrupted run.
+// Interrupts `command` with `signal` after its second step is written, resumes it, and compares with
+// an uninterrupted run. SIGKILL ends the process at once; SIGINT and SIGTERM let it finish the step in
+// progress, then it says how to resume and exits 128 + signal (130, 143).
 void KillAndResume(CliTest& t, const std::string& command, const fs::path& scene, size_t total_steps,
-                   const std::string& threads) {
+                   const std::string& threads, int signal = SIGKILL) {
   const fs::path& dir = t.dir();
   const auto run = [&t](const std::vector<std::string>& args) { return t.Run(args); };
   const fs::path killed = dir / "killed";
@@ -513,9 +516,18 @@ void KillAndResume(CliTest& t, const std::string& command, const fs::path& scene
     if (rows >= 2) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
-  ::kill(pid, SIGKILL);
+  ::kill(pid, signal);
   const int status = Wait(pid);
-  ASSERT_EQ(status, -SIGKILL) << "the run ended before it could be interrupted (" << rows << " rows)";
+  ASSERT_EQ(status, signal == SIGKILL ? -SIGKILL : 128 + signal)
+      << "the run ended before it could be interrupted (" << rows << " rows): " << ReadFile(dir / "killed_stderr.txt");
+  if (signal != SIGKILL) {
+    const std::string resume = "jointsynth " + command + " " + scene.string() + " --out " + killed.string() + " --resume";
+    EXPECT_EQ(ReadFile(dir / "killed_stderr.txt"),
+              "jointsynth " + command + ": interrupted by " + (signal == SIGINT ? "SIGINT" : "SIGTERM") +
+                  ": the finished steps are written; continue with: " + resume + "\n");
+    // The folder says it is incomplete, and every row written is a finished step.
+    EXPECT_EQ(nlohmann::json::parse(ReadFile(killed / "run.json"))["complete"], false);
+  }
   const size_t rows_at_kill = DataRows(killed / "path.csv");
   ASSERT_GE(rows_at_kill, 2u);
   ASSERT_LT(rows_at_kill, total_steps) << "interrupted too late to test resuming";
@@ -535,6 +547,14 @@ void KillAndResume(CliTest& t, const std::string& command, const fs::path& scene
 TEST_F(CliResume, KilledRunResumesIdentically) {
   // One thread so that the 16 steps take long enough to interrupt after the second.
   KillAndResume(*this, "simulate", kScenes / "ellipsoid_in_track.toml", 16, "1");
+}
+
+TEST_F(CliResume, CtrlCFinishesTheStepSaysHowToResumeAndExits130) {
+  KillAndResume(*this, "simulate", kScenes / "ellipsoid_in_track.toml", 16, "1", SIGINT);
+}
+
+TEST_F(CliResume, SigtermFinishesTheStepAndExits143) {
+  KillAndResume(*this, "simulate", kScenes / "ellipsoid_in_track.toml", 16, "1", SIGTERM);
 }
 
 using ValidateCliResume = CliTest;
