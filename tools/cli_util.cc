@@ -149,13 +149,13 @@ ProgressBar::ProgressBar(std::string label)
     : label_(std::move(label)), enabled_(::isatty(STDERR_FILENO) != 0),
       start_(std::chrono::steady_clock::now()) {}
 
-void ProgressBar::Update(size_t done, size_t total, const std::string& detail) {
+void ProgressBar::Update(size_t done, size_t total, const std::string& detail, double left_s) {
   if (!enabled_ || total == 0) return;
   const int width = 28;
   const int filled = static_cast<int>(width * done / total);
   const double elapsed =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-  const double left = done > 0 ? elapsed * (total - done) / done : 0;
+  const double left = left_s >= 0 ? left_s : done > 0 ? elapsed * (total - done) / done : 0;
   std::string bar(filled, '#');
   bar += std::string(width - filled, '.');
   std::fprintf(stderr, "\r%s [%s] %zu/%zu  %s  elapsed %.1fs, left ~%.1fs   ", label_.c_str(),

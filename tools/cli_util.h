@@ -48,8 +48,10 @@ int ExitForStop(const std::string& resume_command);
 class ProgressBar {
  public:
   explicit ProgressBar(std::string label);
-  /// done of total finished; `detail` is shown after the bar (e.g. "roll=2.5 f=19.8").
-  void Update(size_t done, size_t total, const std::string& detail);
+  /// done of total finished; `detail` is shown after the bar (e.g. "roll=2.5 f=19.8"). `left_s`: the
+  /// time left (e.g. RemainingSecondsEstimate of the steps' own times); negative: the elapsed time
+  /// since construction per item done, times the items left.
+  void Update(size_t done, size_t total, const std::string& detail, double left_s = -1);
   /// Ends the line (if one was drawn).
   void Finish();
 

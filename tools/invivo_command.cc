@@ -71,7 +71,10 @@ int InvivoMain(int argc, char** argv) {
   options.evaluator.cull = !no_cull;
   options.on_step = [&](const std::vector<StepRecord>& steps, size_t total) {
     // RunInvivo has set the scene's motion to the path's range by now.
-    progress.Update(steps.size(), total, StepProgressText(scene->spec.motion, JointFrameOf(*scene), steps.back()));
+    std::vector<double> seconds;
+    for (const StepRecord& step : steps) seconds.push_back(step.seconds);
+    progress.Update(steps.size(), total, StepProgressText(scene->spec.motion, JointFrameOf(*scene), steps.back()),
+                    RemainingSecondsEstimate(seconds, total));
   };
   const InvivoResult result = RunInvivo(*scene, *measured, options);
   progress.Finish();

@@ -102,7 +102,10 @@ int RomMain(int argc, char** argv) {
   options.max_new_nodes = max_nodes;
   const auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
   options.on_node = [&](const std::vector<RomNode>& nodes, size_t total) {
-    progress.Update(nodes.size(), total, RomProgressText(*scene, *grid, nodes.back()));
+    std::vector<double> node_seconds;
+    for (const RomNode& n : nodes) node_seconds.push_back(n.record.seconds);
+    progress.Update(nodes.size(), total, RomProgressText(*scene, *grid, nodes.back()),
+                    RemainingSecondsEstimate(node_seconds, total));
     info.complete = false;  // the region and the plots are written once, at the end
     info.total_seconds = seconds();
     if (!write_error) {

@@ -184,7 +184,9 @@ int RunSearch(int argc, char** argv, SearchKind kind) {
   options.on_step = [&](const std::vector<StepRecord>& steps, size_t total) {
     const StepRecord& s = steps.back();
     const std::string detail = StepProgressText(scene->spec.motion, JointFrameOf(*scene), s);
-    progress.Update(steps.size(), total, detail);
+    std::vector<double> seconds;
+    for (const StepRecord& step : steps) seconds.push_back(step.seconds);
+    progress.Update(steps.size(), total, detail, RemainingSecondsEstimate(seconds, total));
     info.complete = steps.size() == total;
     info.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (!write_error) {

@@ -103,6 +103,13 @@ std::string StepProgressText(const MotionSpec& motion, const JointFrame& joint, 
   return text + "  DF " + FormatFixed(q[0], 1) + " INV " + FormatFixed(q[1], 1) + " IR " + FormatFixed(q[2], 1) + " deg";
 }
 
+double RemainingSecondsEstimate(std::span<const double> step_seconds, size_t total) {
+  if (step_seconds.empty() || step_seconds.size() >= total) return 0;
+  double sum = 0;
+  for (double s : step_seconds) sum += s;
+  return sum / static_cast<double>(step_seconds.size()) * static_cast<double>(total - step_seconds.size());
+}
+
 std::string TransformsCsv(const Scene& scene, const std::vector<StepRecord>& steps) {
   std::string out = "step";
   for (int r = 0; r < 4; ++r)

@@ -68,6 +68,10 @@ std::string JointCoordinateFields(const JointFrame& joint, const PoseVector& pos
 /// DF 0.3 INV 1.9 IR -0.4 deg" (the step as path.csv prints it, f to 4 significant digits with its
 /// unit, the joint angles to 0.1°), or "roll=2.5 deg  infeasible".
 std::string StepProgressText(const MotionSpec& motion, const JointFrame& joint, const StepRecord& step);
+/// The time left for the progress line, from the finished steps' (or nodes') own wall times only
+/// (loading, set-up and resumed-run gaps do not count): their mean times the `total − seconds.size()`
+/// left; 0 with none finished or none left.
+double RemainingSecondsEstimate(std::span<const double> step_seconds, size_t total);
 std::string TransformsCsv(const Scene& scene, const std::vector<StepRecord>& steps);
 
 /// The first line of a run state (format v2).

@@ -174,6 +174,15 @@ TEST(StepValueFormat, ProgressShowsSensibleDigits) {
   EXPECT_EQ(StepProgressText(m, JointFrame{}, s), "roll=2.5 deg  infeasible");
 }
 
+// The time left from the steps' own times: finished 1, 2 and 3 s (mean 2 s), 10 planned: 7 × 2 = 14 s,
+// however long loading took; nothing finished or nothing left: 0.
+TEST(StepValueFormat, RemainingTimeCountsOnlyTheStepsOwnTimes) {
+  const std::vector<double> seconds = {1, 2, 3};
+  EXPECT_DOUBLE_EQ(RemainingSecondsEstimate(seconds, 10), 14.0);
+  EXPECT_EQ(RemainingSecondsEstimate({}, 10), 0.0);
+  EXPECT_EQ(RemainingSecondsEstimate(seconds, 3), 0.0);
+}
+
 TEST(NumberFormat, OneFormatter) {
   EXPECT_EQ(FormatDouble(-0.0), "0");
   EXPECT_EQ(FormatDouble(0.1), "0.1");
