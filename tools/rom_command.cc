@@ -10,6 +10,7 @@
 #include <vector>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include "sim/rom/rom_files.h"
 #include "sim/rom/rom_page.h"
@@ -19,6 +20,52 @@
 #include "voxel/support/parallel.h"
 
 namespace jointsynth::tools {
+namespace {
+
+// --json: the summary as one object (the counts, completeness, the region with its extent in file
+// units, and the files a script opens next).
+void PrintRomSummaryJson(const RomGrid& grid, const std::vector<RomNode>& nodes, const RomRegion* region,
+                         const RomInfo& info, const std::filesystem::path& dir) {
+  int feasible = 0;
+  long evaluations = 0;
+  double node_seconds = 0;
+  for (const RomNode& n : nodes) {
+    feasible += n.record.measures.feasible;
+    evaluations += n.record.evaluations;
+    node_seconds += n.record.seconds;
+  }
+  nlohmann::ordered_json j;
+  j["command"] = "rom";
+  j["out_dir"] = dir.string();
+  j["complete"] = info.complete;
+  j["nodes"] = nodes.size();
+  j["nodes_planned"] = grid.nodes();
+  j["feasible_nodes"] = feasible;
+  j["evaluations"] = evaluations;
+  j["seconds_in_nodes"] = node_seconds;
+  nlohmann::ordered_json r;  // null while incomplete
+  if (region) {
+    r["any_feasible"] = region->any_feasible;
+    r["threshold"] = region->threshold;
+    if (region->any_feasible) {
+      r["best_f"] = region->best_f;
+      r["inside_nodes"] = region->inside_count;
+      r["boundary_nodes"] = region->boundary.size();
+      for (int a = 0; a < 2; ++a) {
+        const RomAxis& ax = grid.axes[a];
+        r["extent"][std::string(DofName(ax.dof)) + "_" + std::string(DofUnit(ax.dof))] = {ax.FileUnit(region->min[a]),
+                                                                                          ax.FileUnit(region->max[a])};
+      }
+    }
+  }
+  j["region"] = r;
+  j["rom_csv"] = (dir / "rom.csv").string();
+  j["rom_json"] = (dir / "rom.json").string();
+  j["index_html"] = (dir / "index.html").string();
+  std::printf("%s\n", j.dump().c_str());
+}
+
+}  // namespace
 
 int RomMain(int argc, char** argv) {
   CLI::App app{
@@ -31,7 +78,7 @@ int RomMain(int argc, char** argv) {
       "jointsynth rom"};
   std::string scene_file, out_dir, data_dir;
   std::vector<std::string> grid_args;
-  bool resume = false, force = false, no_cull = false, quiet = false, no_boundary = false;
+  bool resume = false, force = false, no_cull = false, quiet = false, no_boundary = false, json = false;
   int threads = DefaultThreadCount(), max_nodes = -1;
   double threshold = 0.5;
   app.add_option("SCENE", scene_file, "scene file (TOML)")->required();
@@ -50,6 +97,7 @@ int RomMain(int argc, char** argv) {
   app.add_option("--data", data_dir, "what ${JOINTSYNTH_DATA} expands to in the scene's paths");
   app.add_flag("--no-boundary", no_boundary, "skip boundary/ (the .vtp series: a few MB per boundary node on real bones)");
   app.add_flag("--quiet", quiet, "no summary on stdout");
+  app.add_flag("--json", json, "the summary as one JSON object on stdout (progress stays on stderr)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -141,7 +189,9 @@ int RomMain(int argc, char** argv) {
   if (Expected<bool> ok = WriteRomIndexHtml(dir, *scene, *grid, nodes, region ? &*region : nullptr, info); !ok.ok())
     return ReportError(ok.error());
 
-  if (!quiet) {
+  if (json) {
+    PrintRomSummaryJson(*grid, nodes, region ? &*region : nullptr, info, dir);
+  } else if (!quiet) {
     int feasible = 0;
     long evaluations = 0;
     double node_seconds = 0;

@@ -586,6 +586,23 @@ TEST_F(CliRom, MapFilesResumeAndBadGrids) {
     EXPECT_TRUE(fs::exists(whole / f)) << f;
   const std::vector<std::vector<std::string>> rows = RomRows(whole / "rom.csv");
   ASSERT_EQ(rows.size(), 10u);  // header + 9 nodes
+  // --json: one object whose counts are rom.csv's and whose region is rom.json's.
+  const ProcessResult json_run = Run({"rom", scene.string(), "--out", (dir() / "json").string(), "--threads", "2",
+                                      "--json", "--no-boundary", grid[0], grid[1], grid[2], grid[3]});
+  ASSERT_EQ(json_run.exit_code, 0) << json_run.err;
+  ASSERT_EQ(Lines(json_run.out).size(), 1u) << json_run.out;
+  const nlohmann::json summary = ParseOneJsonObject(json_run.out);
+  const nlohmann::json map = nlohmann::json::parse(ReadFile(dir() / "json" / "rom.json"));
+  int feasible_rows = 0;
+  for (size_t r = 1; r < rows.size(); ++r) feasible_rows += rows[r][14] == "1";
+  EXPECT_EQ(summary["nodes"], 9);
+  EXPECT_EQ(summary["nodes_planned"], 9);
+  EXPECT_EQ(summary["complete"], true);
+  EXPECT_EQ(summary["feasible_nodes"], feasible_rows);
+  EXPECT_EQ(summary["region"]["best_f"], map["region"]["best"]["f"]);
+  EXPECT_EQ(summary["region"]["inside_nodes"], map["region"]["inside_nodes"]);
+  EXPECT_EQ(summary["region"]["extent"], map["region"]["extent"]);
+  EXPECT_EQ(summary["index_html"], (dir() / "json" / "index.html").string());
   // The grid columns are named apart from the pose columns of the same DOFs: no name twice.
   EXPECT_EQ(rows[0][2], "grid_horizontal_mm");
   EXPECT_EQ(rows[0][3], "grid_depth_mm");
