@@ -31,7 +31,7 @@ int InvivoMain(int argc, char** argv) {
       "(whether the model beats both baselines by min(0.5 deg, 25%)).",
       "jointsynth invivo"};
   std::string scene_file, fixed_file, moving_file, out_dir, data_dir;
-  bool force = false, no_cull = false;
+  bool force = false, no_cull = false, json = false;
   int threads = DefaultThreadCount();
   app.add_option("SCENE", scene_file, "scene file (TOML); its [motion] step, by and method are used")->required();
   app.add_option("--fixed-kinematics", fixed_file, "pose series of the fixed body (calcaneus)")->required();
@@ -43,6 +43,7 @@ int InvivoMain(int argc, char** argv) {
       ->default_val(threads)->check(CLI::Range(1, 256));
   app.add_flag("--force", force, "replace an earlier invivo result in --out");
   app.add_flag("--no-cull", no_cull, "run the plain narrow phase without FCL brick culling");
+  app.add_flag("--json", json, "print invivo.json (the errors, the baselines, the verdict) on stdout instead of the table");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -89,6 +90,10 @@ int InvivoMain(int argc, char** argv) {
   Expected<std::vector<std::filesystem::path>> written = WriteInvivoFolder(dir, *scene, result, info);
   if (!written.ok()) return ReportError(written.error());
 
+  if (json) {
+    std::printf("%s", InvivoJson(*scene, result, info).c_str());
+    return kExitOk;
+  }
   std::printf("%s", InvivoMarkdown(*scene, result, info).substr(std::string("# In-vivo validation\n\n").size()).c_str());
   std::printf("wrote %s (index.html, invivo.json, invivo.csv, invivo.md, dofs.svg/png, f.svg/png, run/) in %.1f s\n",
               dir.c_str(), info.total_seconds);

@@ -175,6 +175,29 @@ TEST_F(InvivoCli, TwoCubesWritesTheFolderAndRefusesTheFixedAxisForATranslationSt
   EXPECT_EQ(lines[0].rfind("frame,step,measured_x_mm,", 0), 0u);
   EXPECT_EQ(lines[1].rfind("7,", 0), 0u) << lines[1];  // the CSV's frame label
   EXPECT_NEAR(std::stod(lines[1].substr(2, lines[1].find(',', 2) - 2)), 0.1, 1e-12) << lines[1];
+  // The joint coordinates appended: the default anatomy's medial is −x, so the talus cube slid +0.1 mm
+  // in x is 0.1 mm lateral: measured_medial_lateral_mm = −0.1, and no rotation.
+  const auto split = [](const std::string& line) {
+    std::vector<std::string> fields;
+    std::string field;
+    std::istringstream in(line + ",");
+    while (std::getline(in, field, ',')) fields.push_back(field);
+    return fields;
+  };
+  const std::vector<std::string> header = split(lines[0]), first = split(lines[1]);
+  ASSERT_EQ(header.size(), first.size());
+  const auto column = [&](const std::string& name) {
+    const auto it = std::find(header.begin(), header.end(), name);
+    EXPECT_NE(it, header.end()) << name;
+    return it == header.end() ? std::string() : first[it - header.begin()];
+  };
+  EXPECT_NEAR(std::stod(column("measured_medial_lateral_mm")), -0.1, 1e-9);
+  EXPECT_NEAR(std::stod(column("measured_inversion_eversion_deg")), 0, 1e-9);
+  EXPECT_FALSE(column("model_superior_inferior_mm").empty());
+  // The page, verdict first.
+  const std::string page = Slurp(out / "index.html");
+  EXPECT_NE(page.find("Verdict: the model"), std::string::npos);
+  EXPECT_LT(page.find("id=\"verdict\""), page.find("Errors against the measured motion"));
   // The run folder's path.csv has the 5 steps.
   std::istringstream path(Slurp(out / "run" / "path.csv"));
   int rows = -1;
@@ -187,6 +210,11 @@ TEST_F(InvivoCli, TwoCubesWritesTheFolderAndRefusesTheFixedAxisForATranslationSt
   std::vector<std::string> forced = args;
   forced.push_back("--force");
   EXPECT_EQ(Run(forced).exit_code, 0);
+  // --json prints invivo.json itself.
+  forced.push_back("--json");
+  const Outcome json = Run(forced);
+  EXPECT_EQ(json.exit_code, 0) << json.err;
+  EXPECT_EQ(json.out, Slurp(out / "invivo.json"));
 }
 
 // ------------------------------------------------------------------------------------------------
