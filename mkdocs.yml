@@ -20,6 +20,9 @@ nav:
   - Commands: commands.md
   - Outputs: outputs.md
   - Joint coordinates: coordinates.md
+  - Python: python.md
+  - OpenSim: opensim.md
+  - Install: install.md
   - Validation: validation.md
   - Performance: performance.md
   - Development: development.md

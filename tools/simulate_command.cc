@@ -12,6 +12,7 @@
 
 #include "sim/run/run_files.h"
 #include "sim/run/run_report.h"
+#include "sim/run/simulation.h"
 #include "tools/cli_util.h"
 #include "tools/command.h"
 #include "voxel/support/parallel.h"
@@ -40,10 +41,10 @@ std::optional<SearchArgs> ParseSearchArgs(int argc, char** argv, SearchKind kind
   app.add_flag("--resume", resume, "continue an interrupted run in --out from its last finished step");
   app.add_flag("--force", force, "replace an earlier run in --out");
   app.add_option("--threads", threads, "worker threads (results do not depend on it)")
-      ->default_val(threads);
+      ->default_val(threads)->check(Checked(ThreadsRule()));
   app.add_flag("--no-cull", no_cull, "run the plain narrow phase without FCL brick culling");
   app.add_option("--max-steps", max_steps, "stop after this many new steps (resumable); -1: all")
-      ->default_val(-1);
+      ->default_val(-1)->check(Checked(CountRule(kMaxCountOption, true, "steps")));
   app.add_option("--data", data_dir, "what ${JOINTSYNTH_DATA} expands to in the scene's paths");
   app.add_flag("--quiet", quiet, "no summary on stdout");
   app.add_flag("--json", json, "the summary as one JSON object on stdout (progress and warnings stay on stderr)");
@@ -52,15 +53,6 @@ std::optional<SearchArgs> ParseSearchArgs(int argc, char** argv, SearchKind kind
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     *exit_code = ExitForParse(app, e);
-    return std::nullopt;
-  }
-  if (auto bad = CheckThreads(threads)) {
-    *exit_code = ReportError(*bad);
-    return std::nullopt;
-  }
-  if (max_steps < -1) {
-    *exit_code = ReportError(Error{"", 0, "--max-steps", "expected an integer >= 0, or -1 for all steps; got " +
-                                                            std::to_string(max_steps)});
     return std::nullopt;
   }
   return a;
@@ -157,54 +149,32 @@ int RunSearch(int argc, char** argv, SearchKind kind) {
   if (!scene.ok()) return ReportError(scene.error());
 
   const std::filesystem::path dir(out_dir);
-  std::vector<StepRecord> done;
-  if (resume) {
-    Expected<std::vector<StepRecord>> earlier = ReadRunForResume(dir, *scene);
-    if (!earlier.ok()) return ReportError(earlier.error());
-    done = std::move(earlier).value();
-    Note("resuming %s after %zu finished steps\n", dir.c_str(), done.size());
-  } else if (std::filesystem::exists(dir / "path.csv") && !force) {
-    return ReportError(Error{(dir / "path.csv").string(), 0, "",
-                             "an earlier run is there; pass --resume to continue it or --force to replace it"});
-  }
-
-  const ContactModel model(*scene, threads);
-  RunInfo info;
-  info.command = fr ? "simulate" : "exhaustive";
-  info.version = JOINTSYNTH_VERSION;
-  info.threads = threads;
-  info.cull = !no_cull;
-  ProgressBar progress(fr ? "simulate" : "exhaustive");
-  std::optional<Error> write_error;
-  PathSearchOptions options;
+  SimulationOptions options;
   options.kind = kind;
   options.threads = threads;
-  options.evaluator.cull = !no_cull;
+  options.cull = !no_cull;
   options.max_new_steps = max_steps;
+  options.out = dir;
+  options.resume = resume;
+  options.force = force;
+  options.start = t0;
+  ProgressBar progress(fr ? "simulate" : "exhaustive");
+  options.on_resume = [&](size_t finished) { Note("resuming %s after %zu finished steps\n", dir.c_str(), finished); };
   options.on_step = [&](const std::vector<StepRecord>& steps, size_t total) {
-    const StepRecord& s = steps.back();
-    const std::string detail = StepProgressText(scene->spec.motion, JointFrameOf(*scene), s);
     std::vector<double> seconds;
     for (const StepRecord& step : steps) seconds.push_back(step.seconds);
-    progress.Update(steps.size(), total, detail, RemainingSecondsEstimate(seconds, total));
-    info.complete = steps.size() == total;
-    info.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (!write_error) {
-      Expected<bool> ok = WriteRunFolder(dir, *scene, steps, info);
-      if (!ok.ok()) write_error = ok.error();
-    }
+    progress.Update(steps.size(), total, StepProgressText(scene->spec.motion, JointFrameOf(*scene), steps.back()),
+                    RemainingSecondsEstimate(seconds, total));
   };
   InstallStopSignals();  // Ctrl-C / SIGTERM: stop after the step in progress is written
   options.stop_requested = [] { return StopSignal() != 0; };
-  const std::vector<StepRecord> steps = RunPathSearch(model, options, std::move(done));
+  Expected<Simulation> run = Simulate(*scene, options);
   progress.Finish();
-  if (write_error) return ReportError(*write_error);
-  if (StopSignal() && steps.size() < StepValues(scene->spec.motion).size())
+  if (!run.ok()) return ReportError(run.error());
+  const std::vector<StepRecord>& steps = run->steps;
+  const RunInfo& info = run->info;
+  if (run->stopped && StopSignal())
     return ExitForStop("jointsynth " + info.command + " " + scene_file + " --out " + out_dir + " --resume");
-  // A resumed run with nothing left still refreshes its files.
-  info.complete = steps.size() == StepValues(scene->spec.motion).size();
-  info.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (Expected<bool> ok = WriteRunFolder(dir, *scene, steps, info); !ok.ok()) return ReportError(ok.error());
   if (const std::string summary = WarningSummary(steps); !summary.empty()) Note("%s", summary.c_str());
 
   std::optional<RunReport> report;

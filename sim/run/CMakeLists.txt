@@ -4,10 +4,14 @@ jointsynth_add_room(
     bench.cc
     body_surfaces.cc
     method_comparison.cc
+    opensim_export.cc
+    output_folder.cc
     report_html.cc
     run_files.cc
     run_page.cc
     run_report.cc
+    scene_surfaces.cc
+    simulation.cc
     transforms_csv.cc
     vtk_export.cc
   PUBLIC jointsynth::sim::search jointsynth::bridge::render

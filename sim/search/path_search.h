@@ -116,8 +116,9 @@ struct PathSearchOptions {
   std::function<void(const std::vector<StepRecord>& done, size_t total)> on_step;
   /// Stop after this many *new* steps (−1: run to the end). The run can be resumed later.
   int max_new_steps = -1;
-  /// Asked before each new step (may be empty): true stops the run there, after the step in progress
-  /// and its on_step (e.g. on SIGINT). The run can be resumed later.
+  /// Asked before each new step (on the calling thread, after on_step of the step before): true
+  /// stops the loop there, as max_new_steps does, leaving a prefix of the path that can be resumed.
+  /// Empty: never stop. The Python module connects it to Ctrl-C and to its progress callback.
   std::function<bool()> stop_requested;
 };
 
