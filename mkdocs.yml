@@ -19,6 +19,7 @@ nav:
   - Scenes: scenes.md
   - Commands: commands.md
   - Outputs: outputs.md
+  - Joint coordinates: coordinates.md
   - Python: python.md
   - OpenSim: opensim.md
   - Install: install.md

@@ -1,10 +1,12 @@
 #include "tools/cli_util.h"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <cctype>
 #include <cerrno>
 #include <cmath>
+#include <csignal>
 #include <cstdlib>
 #include <cstdarg>
 #include <cstdio>
@@ -212,17 +214,40 @@ int ExitForParse(const CLI::App& app, const CLI::ParseError& e) {
   return kExitUsage;
 }
 
+namespace {
+volatile std::sig_atomic_t g_stop_signal = 0;
+extern "C" void OnStopSignal(int signal) { g_stop_signal = signal; }
+}  // namespace
+
+void InstallStopSignals() {
+  struct sigaction action = {};
+  action.sa_handler = OnStopSignal;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = SA_RESETHAND | SA_RESTART;  // once; then the default (terminate) again
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+}
+
+int StopSignal() { return g_stop_signal; }
+
+int ExitForStop(const std::string& resume_command) {
+  const int signal = g_stop_signal;
+  Note("interrupted by %s: the finished steps are written; continue with: %s", signal == SIGTERM ? "SIGTERM" : "SIGINT",
+       resume_command.c_str());
+  return 128 + signal;
+}
+
 ProgressBar::ProgressBar(std::string label)
     : label_(std::move(label)), enabled_(::isatty(STDERR_FILENO) != 0),
       start_(std::chrono::steady_clock::now()) {}
 
-void ProgressBar::Update(size_t done, size_t total, const std::string& detail) {
+void ProgressBar::Update(size_t done, size_t total, const std::string& detail, double left_s) {
   if (!enabled_ || total == 0) return;
   const int width = 28;
   const int filled = static_cast<int>(width * done / total);
   const double elapsed =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-  const double left = done > 0 ? elapsed * (total - done) / done : 0;
+  const double left = left_s >= 0 ? left_s : done > 0 ? elapsed * (total - done) / done : 0;
   std::string bar(filled, '#');
   bar += std::string(width - filled, '.');
   std::fprintf(stderr, "\r%s [%s] %zu/%zu  %s  elapsed %.1fs, left ~%.1fs   ", label_.c_str(),

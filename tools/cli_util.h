@@ -73,11 +73,22 @@ Expected<LabelImage> ReadStartLabels(const ScalarImage& image, const std::string
 Expected<ScalarImage> ReadFiniteScalarImage(const std::string& path);
 
 /// A one-line progress bar on stderr, drawn only when stderr is a terminal.
+/// SIGINT and SIGTERM ask a long command to stop after its current step (or node), once it is written:
+/// InstallStopSignals sets the handlers (each fires once; a second Ctrl-C ends the process at once),
+/// StopSignal() is the signal received (0: none), and ExitForStop prints
+/// "interrupted by SIGINT: the finished steps are written; continue with: RESUME" and returns
+/// 128 + the signal (130 for SIGINT, 143 for SIGTERM), the shells' convention.
+void InstallStopSignals();
+int StopSignal();
+int ExitForStop(const std::string& resume_command);
+
 class ProgressBar {
  public:
   explicit ProgressBar(std::string label);
-  /// done of total finished; `detail` is shown after the bar (e.g. "roll=2.5 f=19.8").
-  void Update(size_t done, size_t total, const std::string& detail);
+  /// done of total finished; `detail` is shown after the bar (e.g. "roll=2.5 f=19.8"). `left_s`: the
+  /// time left (e.g. RemainingSecondsEstimate of the steps' own times); negative: the elapsed time
+  /// since construction per item done, times the items left.
+  void Update(size_t done, size_t total, const std::string& detail, double left_s = -1);
   /// Ends the line (if one was drawn).
   void Finish();
 

@@ -33,7 +33,7 @@ constexpr const char* kInvivoDescription =
 int InvivoMain(int argc, char** argv) {
   CLI::App app{kInvivoDescription, "jointsynth invivo"};
   std::string scene_file, fixed_file, moving_file, out_dir, data_dir;
-  bool force = false, no_cull = false, stability = false, allow_far = false;
+  bool force = false, no_cull = false, stability = false, allow_far = false, json = false;
   int threads = DefaultThreadCount();
   app.add_option("SCENE", scene_file, "scene file (TOML); its [motion] step, by and method are used")->required();
   app.add_option("--fixed-kinematics", fixed_file, "pose series of the fixed body (calcaneus)")->required();
@@ -54,6 +54,7 @@ int InvivoMain(int argc, char** argv) {
                "compare even when the measured moving bone lies on average more than " +
                    FormatDouble(kFarMeanDistanceMm) + " mm or " + FormatDouble(kFarMeanAngleDeg) +
                    " deg from its scanned pose (refused otherwise: kinematics of another subject?)");
+  app.add_flag("--json", json, "print invivo.json (the errors, the baselines, the verdict) on stdout instead of the table");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -81,15 +82,12 @@ int InvivoMain(int argc, char** argv) {
   InvivoOptions options;
   options.threads = threads;
   options.evaluator.cull = !no_cull;
-  const Dof step = scene->spec.motion.step;
   options.on_step = [&](const std::vector<StepRecord>& steps, size_t total) {
-    const StepRecord& s = steps.back();
-    std::string detail = std::string(DofName(step)) + "=" + FormatDouble(DofToFileUnit(step, s.step_value)) +
-                         " " + std::string(DofUnit(step));
-    detail += s.measures.feasible ? "  " + std::string(s.measures.congruence ? "U=" : "f=") +
-                                        FormatShort(ReportedCriterion(s.measures), 5)
-                                  : "  infeasible";
-    progress.Update(steps.size(), total, detail);
+    // RunInvivo has set the scene's motion to the path's range by now.
+    std::vector<double> seconds;
+    for (const StepRecord& step : steps) seconds.push_back(step.seconds);
+    progress.Update(steps.size(), total, StepProgressText(scene->spec.motion, JointFrameOf(*scene), steps.back()),
+                    RemainingSecondsEstimate(seconds, total));
   };
   options.stability = stability;
   std::optional<ProgressBar> variants_progress;  // started when the first variant begins (its own ETA)
@@ -116,9 +114,13 @@ int InvivoMain(int argc, char** argv) {
   Expected<std::vector<std::filesystem::path>> written = WriteInvivoFolder(dir, *scene, result, info);
   if (!written.ok()) return ReportError(written.error());
 
+  if (json) {
+    std::printf("%s", InvivoJson(*scene, result, info).c_str());
+    return kExitOk;
+  }
   std::printf("%s", InvivoMarkdown(*scene, result, info).substr(std::string("# In-vivo validation\n\n").size()).c_str());
-  std::printf("wrote %s (invivo.json, invivo.csv, invivo.md, dofs.svg, f.svg, run/) in %.1f s\n", dir.c_str(),
-              info.total_seconds);
+  std::printf("wrote %s (index.html, invivo.json, invivo.csv, invivo.md, dofs.svg/png, f.svg/png, run/) in %.1f s\n",
+              dir.c_str(), info.total_seconds);
   return kExitOk;
 }
 

@@ -8,6 +8,7 @@
 #include <string>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include "sim/run/run_files.h"
 #include "sim/run/run_report.h"
@@ -22,7 +23,7 @@ namespace {
 
 struct SearchArgs {
   std::string scene_file, out_dir, data_dir;
-  bool resume = false, force = false, no_cull = false, quiet = false, no_report = false;
+  bool resume = false, force = false, no_cull = false, quiet = false, no_report = false, json = false;
   int threads = DefaultThreadCount(), max_steps = -1;
   bool stability = false;
 };
@@ -31,7 +32,7 @@ struct SearchArgs {
 std::optional<SearchArgs> ParseSearchArgs(int argc, char** argv, SearchKind kind, int* exit_code) {
   const bool fr = kind == SearchKind::kFletcherReeves;
   SearchArgs a;
-  auto& [scene_file, out_dir, data_dir, resume, force, no_cull, quiet, no_report, threads, max_steps, stability] = a;
+  auto& [scene_file, out_dir, data_dir, resume, force, no_cull, quiet, no_report, json, threads, max_steps, stability] = a;
   CLI::App app{fr ? "Synthesise the path of motion: step one DOF and optimise the others with "
                     "Fletcher–Reeves at each step (DESIGN §9)."
                   : "The exhaustive baseline: at each step, sample every free DOF on the scene's "
@@ -48,6 +49,7 @@ std::optional<SearchArgs> ParseSearchArgs(int argc, char** argv, SearchKind kind
       ->default_val(-1)->check(Checked(CountRule(kMaxCountOption, true, "steps")));
   app.add_option("--data", data_dir, "what ${JOINTSYNTH_DATA} expands to in the scene's paths");
   app.add_flag("--quiet", quiet, "no summary on stdout");
+  app.add_flag("--json", json, "the summary as one JSON object on stdout (progress and warnings stay on stderr)");
   app.add_flag("--no-report", no_report, "skip the animation, plots and index.html (sim/run_report.h)");
   if (fr)
     app.add_flag("--stability", stability,
@@ -90,6 +92,43 @@ void PrintSummary(const Scene& scene, const std::vector<StepRecord>& steps, cons
                 report->frames, report->render_seconds, report->plot_seconds);
 }
 
+// The summary as one JSON object (--json): the counts, the axis (null fields when undefined), whether
+// the run is complete, the warnings' total, and the files a script opens next.
+void PrintSummaryJson(const Scene& scene, const std::vector<StepRecord>& steps, const RunInfo& info,
+                      const std::filesystem::path& dir, const std::optional<RunReport>& report) {
+  int feasible = 0, evaluations = 0, warnings = 0;
+  double seconds = 0;
+  for (const StepRecord& s : steps) {
+    feasible += s.measures.feasible;
+    evaluations += s.evaluations;
+    seconds += s.seconds;
+    warnings += s.warnings.total();
+  }
+  const AxisFit axis = FitPathAxis(scene, steps);
+  nlohmann::ordered_json j;
+  j["command"] = info.command;
+  j["run_dir"] = dir.string();
+  j["complete"] = info.complete;
+  j["steps"] = steps.size();
+  j["feasible_steps"] = feasible;
+  j["evaluations"] = evaluations;
+  j["seconds_in_steps"] = seconds;
+  j["warnings"] = warnings;
+  nlohmann::ordered_json a;
+  a["valid"] = axis.valid;
+  if (axis.valid) {
+    a["direction"] = {axis.direction_W.x(), axis.direction_W.y(), axis.direction_W.z()};
+    a["inclination_deg"] = axis.inclination_deg;
+    a["deviation_deg"] = axis.deviation_deg;
+    a["dispersion_deg"] = axis.dispersion_deg;
+  }
+  j["axis"] = a;
+  j["path_csv"] = (dir / "path.csv").string();
+  j["run_json"] = (dir / "run.json").string();
+  j["index_html"] = report ? nlohmann::ordered_json(report->index_html.string()) : nlohmann::ordered_json();
+  std::printf("%s\n", j.dump().c_str());
+}
+
 // The animation, plots and index.html, with a progress bar.
 Expected<RunReport> WriteReport(const Scene& scene, const std::filesystem::path& dir, int threads,
                                 std::chrono::steady_clock::time_point invocation_start) {
@@ -110,7 +149,7 @@ int RunSearch(int argc, char** argv, SearchKind kind) {
   int exit_code = kExitOk;
   const std::optional<SearchArgs> args = ParseSearchArgs(argc, argv, kind, &exit_code);
   if (!args) return exit_code;
-  const auto& [scene_file, out_dir, data_dir, resume, force, no_cull, quiet, no_report, threads, max_steps,
+  const auto& [scene_file, out_dir, data_dir, resume, force, no_cull, quiet, no_report, json, threads, max_steps,
                stability] = *args;
   const auto t0 = std::chrono::steady_clock::now();
   SceneLoadOptions load;
@@ -131,14 +170,21 @@ int RunSearch(int argc, char** argv, SearchKind kind) {
   ProgressBar progress(fr ? "simulate" : "exhaustive");
   options.on_resume = [&](size_t finished) { Note("resuming %s after %zu finished steps\n", dir.c_str(), finished); };
   options.on_step = [&](const std::vector<StepRecord>& steps, size_t total) {
-    progress.Update(steps.size(), total, StepProgressText(scene->spec.motion, steps.back()));
+    std::vector<double> seconds;
+    for (const StepRecord& step : steps) seconds.push_back(step.seconds);
+    progress.Update(steps.size(), total, StepProgressText(scene->spec.motion, JointFrameOf(*scene), steps.back()),
+                    RemainingSecondsEstimate(seconds, total));
   };
+  InstallStopSignals();  // Ctrl-C / SIGTERM: stop after the step in progress is written
+  options.stop_requested = [] { return StopSignal() != 0; };
   Expected<Simulation> run = Simulate(*scene, options);
   progress.Finish();
   if (!run.ok()) return ReportError(run.error());
   const std::vector<StepRecord>& steps = run->steps;
   const RunInfo& info = run->info;
-  if (const std::string summary = WarningSummary(steps); !summary.empty()) std::fprintf(stderr, "%s\n", summary.c_str());
+  if (run->stopped && StopSignal())
+    return ExitForStop("jointsynth " + info.command + " " + scene_file + " --out " + out_dir + " --resume");
+  if (const std::string summary = WarningSummary(steps); !summary.empty()) Note("%s", summary.c_str());
   if (stability && info.complete) {
     ProgressBar variants_progress("simulate --stability");
     StabilityOptions stability_options;
@@ -152,7 +198,7 @@ int RunSearch(int argc, char** argv, SearchKind kind) {
     if (!band.ok()) return ReportError(band.error());
     if (Expected<std::vector<std::filesystem::path>> ok = WriteStabilityFiles(dir, *scene, steps, *band); !ok.ok())
       return ReportError(ok.error());
-    if (!quiet)
+    if (!quiet && !json)
       std::printf("stability: band %.2f deg over %zu variants (%s; threshold %.0f deg) -> %s\n", band->band_deg,
                   band->variants.size(), band->stable() ? "stable" : "UNSTABLE", kStableBandDeg,
                   (dir / "stability.json").c_str());
@@ -165,7 +211,8 @@ int RunSearch(int argc, char** argv, SearchKind kind) {
     report = std::move(written).value();
   }
 
-  if (!quiet) PrintSummary(*scene, steps, info, dir, report);
+  if (json) PrintSummaryJson(*scene, steps, info, dir, report);
+  else if (!quiet) PrintSummary(*scene, steps, info, dir, report);
   return kExitOk;
 }
 

@@ -60,7 +60,7 @@ Expected<RomRun> MapRangeOfMotion(const Scene& scene, const RomGrid& grid, const
   };
   map.on_node = [&](const std::vector<RomNode>& nodes, size_t total) {
     if (options.out) {
-      Expected<bool> ok = AppendRomNode(*options.out, grid, nodes.back(), nodes.size() - 1, &journal);
+      Expected<bool> ok = AppendRomNode(*options.out, scene, grid, nodes.back(), nodes.size() - 1, &journal);
       if (!ok.ok()) {
         write_error = ok.error();
         return;

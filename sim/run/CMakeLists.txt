@@ -6,7 +6,9 @@ jointsynth_add_room(
     method_comparison.cc
     opensim_export.cc
     output_folder.cc
+    report_html.cc
     run_files.cc
+    run_page.cc
     run_report.cc
     scene_surfaces.cc
     simulation.cc

@@ -49,15 +49,36 @@ std::string_view StepDecisionName(StepDecision decision) { return NameOf(kStepDe
 std::optional<StepStop> ParseStepStop(std::string_view name) { return ValueOf(kStepStopNames, name); }
 std::optional<StepDecision> ParseStepDecision(std::string_view name) { return ValueOf(kStepDecisionNames, name); }
 
-std::string PathCsv(const MotionSpec& motion, const std::vector<StepRecord>& steps) {
+std::string PoseFields(const PoseVector& pose, std::span<const std::pair<Dof, double>> exact) {
+  std::string out;
+  for (int d = 0; d < kNumDofs; ++d) {
+    double value = DofToFileUnit(Dof(d), pose[d]);
+    for (const auto& [dof, printed] : exact)
+      if (dof == Dof(d)) value = printed;
+    out.append(",").append(FormatDouble(value));
+  }
+  return out;
+}
+
+std::string JointCoordinateFields(const JointFrame& joint, const PoseVector& pose) {
+  std::string out;
+  for (double v : joint.OfPose(pose)) out.append(",").append(FormatDouble(v));
+  return out;
+}
+
+std::string PathCsv(const MotionSpec& motion, const JointFrame& joint, const std::vector<StepRecord>& steps) {
   std::string out = kPathCsvHeader;
   out.append("\n");
   for (const StepRecord& s : steps) {
-    out += FormatDouble(motion.StepValueInFileUnit(s.step_value));
+    // The stepped DOF's column holds exactly from + k·by: printed like `step`, without the
+    // degree/radian round trip's noise (−11, not −10.999999999999998).
+    const double step = motion.StepValueInFileUnit(s.step_value);
+    out += FormatDouble(step);
     const PoseMeasures& m = s.measures;
     const bool congruence = m.feasible && m.congruence.has_value();
     if (m.feasible) {
-      for (int d = 0; d < kNumDofs; ++d) out.append(",").append(FormatDouble(DofToFileUnit(Dof(d), m.pose[d])));
+      const std::pair<Dof, double> exact[] = {{motion.step, step}};
+      out.append(PoseFields(m.pose, exact));
       if (congruence) out += ",,,,";
       else
         out.append(",").append(FormatDouble(m.volume_mm3) + "," + FormatDouble(m.D_mm) + "," +
@@ -78,17 +99,29 @@ std::string PathCsv(const MotionSpec& motion, const std::vector<StepRecord>& ste
     } else {
       out += ",,,,,,,,";
     }
-    out += "\n";
+    out.append(m.feasible ? JointCoordinateFields(joint, m.pose) : std::string(",,,,,,"));
+    out.append("\n");
   }
   return out;
 }
 
-std::string StepProgressText(const MotionSpec& motion, const StepRecord& s) {
+std::string StepProgressText(const MotionSpec& motion, const JointFrame& joint, const StepRecord& s) {
   std::string text = std::string(DofName(motion.step)) + "=" + FormatDouble(motion.StepValueInFileUnit(s.step_value)) +
                      " " + std::string(DofUnit(motion.step));
   if (!s.measures.feasible) return text + "  infeasible";
-  if (s.measures.congruence) return text + "  U=" + FormatShort(s.measures.congruence->energy_mm4, 5) + " mm4";
-  return text + "  f=" + FormatShort(s.measures.f, 5);
+  if (s.measures.congruence)
+    text += "  U=" + FormatShort(s.measures.congruence->energy_mm4, 4) + " mm4";
+  else
+    text += "  f=" + FormatShort(s.measures.f, 4) + (motion.criterion == Criterion::kHamilton ? " mm" : " mm2");
+  const JointCoordinates q = joint.OfPose(s.measures.pose);
+  return text + "  DF " + FormatFixed(q[0], 1) + " INV " + FormatFixed(q[1], 1) + " IR " + FormatFixed(q[2], 1) + " deg";
+}
+
+double RemainingSecondsEstimate(std::span<const double> step_seconds, size_t total) {
+  if (step_seconds.empty() || step_seconds.size() >= total) return 0;
+  double sum = 0;
+  for (double s : step_seconds) sum += s;
+  return sum / static_cast<double>(step_seconds.size()) * static_cast<double>(total - step_seconds.size());
 }
 
 std::string TransformsCsv(const Scene& scene, const std::vector<StepRecord>& steps) {
@@ -392,7 +425,7 @@ std::vector<std::pair<std::string, std::string>> RunFolderTexts(const Scene& sce
   std::vector<std::pair<std::string, std::string>> files = {
       {"scene.toml", PrintSceneToml(scene.spec)},
       {"state.txt", StateText(steps)},
-      {"path.csv", PathCsv(scene.spec.motion, steps)},
+      {"path.csv", PathCsv(scene.spec.motion, JointFrameOf(scene), steps)},
       {"transforms.csv", TransformsCsv(scene, steps)},
   };
   RunInfo with_hashes = info;
@@ -420,7 +453,7 @@ std::string WarningSummary(const std::vector<StepRecord>& steps) {
     warned += s.warnings.total() > 0;
   }
   if (total.total() == 0) return "";
-  std::string out = "jointsynth: warnings:";
+  std::string out = "warnings:";
   const char* sep = " ";
   for (int w = 0; w < kNumWarnings; ++w) {
     if (total.count[w] == 0) continue;

@@ -2,6 +2,7 @@
 jointsynth_add_room(
   SOURCES
     congruence_bodies.cc
+    joint_coordinates.cc
     joint_scene.cc
     pose.cc
     scene.cc

@@ -40,6 +40,7 @@
 
 #include <Eigen/Core>
 
+#include "sim/scene/joint_coordinates.h"  // FootSide
 #include "sim/scene/scene.h"
 #include "sim/scene/scene_spec.h"
 #include "voxel/base/error.h"
@@ -47,7 +48,6 @@
 
 namespace jointsynth {
 
-enum class FootSide { kRight, kLeft };
 /// kScanner (default): horizontal = the scanner axis nearest to medial. kAnatomy: horizontal = medial.
 enum class FrameChoice { kScanner, kAnatomy };
 

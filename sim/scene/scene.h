@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 
+#include "sim/scene/joint_coordinates.h"
 #include "sim/scene/scene_file.h"
 #include "sim/scene/scene_spec.h"
 #include "voxel/base/body.h"
@@ -49,6 +50,9 @@ struct Scene {
   TriangleMesh fixed_surface_W, moving_surface_W;
   std::optional<CongruenceBodies> congruence;  // criterion = "congruence" only
 };
+
+/// The scene's joint coordinate frame (sim/scene/joint_coordinates.h).
+inline JointFrame JointFrameOf(const Scene& scene) { return {scene.origin_W_mm, scene.R_WN, scene.spec.anatomy}; }
 
 /// Builds both bodies of `spec` (shapes, label maps or meshes), and for the congruence criterion their
 /// distance field, samples and load direction (sim/scene/congruence_bodies.h) on `threads` workers

@@ -410,6 +410,39 @@ TEST_F(CliSimulate, RunFolderFiles) {
     EXPECT_TRUE(fs::exists(run / name)) << name;
 }
 
+// simulate --json: one JSON object on stdout whose counts are path.csv's (rows, rows with an f, the
+// sum of `evaluations`) and whose axis is run.json's; nothing else on stdout.
+TEST_F(CliSimulate, JsonSummaryMatchesTheRunFolder) {
+  const fs::path out = dir() / "json";
+  const ProcessResult r = Run({"simulate", (kScenes / "two_cubes.toml").string(), "--out", out.string(), "--no-report",
+                               "--json", "--threads", "2"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ASSERT_EQ(Lines(r.out).size(), 1u) << r.out;
+  const nlohmann::json j = ParseOneJsonObject(r.out);
+  const std::vector<std::string> path = Lines(ReadFile(out / "path.csv"));
+  int feasible = 0, evaluations = 0;
+  for (size_t i = 1; i < path.size(); ++i) {
+    const std::vector<std::string> f = Split(path[i]);
+    feasible += !f[10].empty();
+    evaluations += std::stoi(f[12]);
+  }
+  EXPECT_EQ(j["command"], "simulate");
+  EXPECT_EQ(j["run_dir"], out.string());
+  EXPECT_EQ(j["complete"], true);
+  EXPECT_EQ(j["steps"], 5);  // from 0 to 1 by 0.25
+  EXPECT_EQ(j["steps"].get<size_t>(), path.size() - 1);
+  EXPECT_EQ(j["feasible_steps"], feasible);
+  EXPECT_EQ(j["evaluations"], evaluations);
+  EXPECT_EQ(j["path_csv"], (out / "path.csv").string());
+  EXPECT_TRUE(j["index_html"].is_null());  // --no-report
+  const nlohmann::json run = nlohmann::json::parse(ReadFile(out / "run.json"));
+  EXPECT_EQ(j["axis"]["valid"], run["axis"].contains("direction"));
+  if (run["axis"].contains("direction")) {
+    EXPECT_EQ(j["axis"]["direction"], run["axis"]["direction"]);
+    EXPECT_EQ(j["axis"]["dispersion_deg"], run["axis"]["dispersion_deg"]);
+  }
+}
+
 // ---------------------------------------------------------------------------------------------------
 // resume
 
@@ -465,8 +498,11 @@ TEST_F(CliResume, ExistingRunNeedsResumeOrForceAndTheSameScene) {
 
 // Starts `command scene --out dir/killed`, SIGKILLs it once path.csv has ≥ 2 rows, resumes it, and
 // compares with an uninterrupted run.
+// Interrupts `command` with `signal` after its second step is written, resumes it, and compares with
+// an uninterrupted run. SIGKILL ends the process at once; SIGINT and SIGTERM let it finish the step in
+// progress, then it says how to resume and exits 128 + signal (130, 143).
 void KillAndResume(CliTest& t, const std::string& command, const fs::path& scene, size_t total_steps,
-                   const std::string& threads) {
+                   const std::string& threads, int signal = SIGKILL) {
   const fs::path& dir = t.dir();
   const auto run = [&t](const std::vector<std::string>& args) { return t.Run(args); };
   const fs::path killed = dir / "killed";
@@ -480,9 +516,18 @@ void KillAndResume(CliTest& t, const std::string& command, const fs::path& scene
     if (rows >= 2) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
-  ::kill(pid, SIGKILL);
+  ::kill(pid, signal);
   const int status = Wait(pid);
-  ASSERT_EQ(status, -SIGKILL) << "the run ended before it could be interrupted (" << rows << " rows)";
+  ASSERT_EQ(status, signal == SIGKILL ? -SIGKILL : 128 + signal)
+      << "the run ended before it could be interrupted (" << rows << " rows): " << ReadFile(dir / "killed_stderr.txt");
+  if (signal != SIGKILL) {
+    const std::string resume = "jointsynth " + command + " " + scene.string() + " --out " + killed.string() + " --resume";
+    EXPECT_EQ(ReadFile(dir / "killed_stderr.txt"),
+              "jointsynth " + command + ": interrupted by " + (signal == SIGINT ? "SIGINT" : "SIGTERM") +
+                  ": the finished steps are written; continue with: " + resume + "\n");
+    // The folder says it is incomplete, and every row written is a finished step.
+    EXPECT_EQ(nlohmann::json::parse(ReadFile(killed / "run.json"))["complete"], false);
+  }
   const size_t rows_at_kill = DataRows(killed / "path.csv");
   ASSERT_GE(rows_at_kill, 2u);
   ASSERT_LT(rows_at_kill, total_steps) << "interrupted too late to test resuming";
@@ -502,6 +547,14 @@ void KillAndResume(CliTest& t, const std::string& command, const fs::path& scene
 TEST_F(CliResume, KilledRunResumesIdentically) {
   // One thread so that the 16 steps take long enough to interrupt after the second.
   KillAndResume(*this, "simulate", kScenes / "ellipsoid_in_track.toml", 16, "1");
+}
+
+TEST_F(CliResume, CtrlCFinishesTheStepSaysHowToResumeAndExits130) {
+  KillAndResume(*this, "simulate", kScenes / "ellipsoid_in_track.toml", 16, "1", SIGINT);
+}
+
+TEST_F(CliResume, SigtermFinishesTheStepAndExits143) {
+  KillAndResume(*this, "simulate", kScenes / "ellipsoid_in_track.toml", 16, "1", SIGTERM);
 }
 
 using ValidateCliResume = CliTest;
@@ -529,12 +582,36 @@ TEST_F(CliRom, MapFilesResumeAndBadGrids) {
   args.insert(args.end(), {"--threads", "2"});
   const fs::path whole = RunSearch("rom", scene, "whole", args);
   for (const char* f : {"rom.csv", "rom.json", "state.txt", "scene.toml", "f.png", "f.svg", "feasible.png",
-                        "feasible.svg", "dofs.png", "dofs.svg", "boundary/boundary.pvd"})
+                        "feasible.svg", "dofs.png", "dofs.svg", "boundary/boundary.pvd", "index.html"})
     EXPECT_TRUE(fs::exists(whole / f)) << f;
   const std::vector<std::vector<std::string>> rows = RomRows(whole / "rom.csv");
   ASSERT_EQ(rows.size(), 10u);  // header + 9 nodes
-  EXPECT_EQ(rows[0][2], "horizontal_mm");
-  EXPECT_EQ(rows[0][3], "depth_mm");
+  // --json: one object whose counts are rom.csv's and whose region is rom.json's.
+  const ProcessResult json_run = Run({"rom", scene.string(), "--out", (dir() / "json").string(), "--threads", "2",
+                                      "--json", "--no-boundary", grid[0], grid[1], grid[2], grid[3]});
+  ASSERT_EQ(json_run.exit_code, 0) << json_run.err;
+  ASSERT_EQ(Lines(json_run.out).size(), 1u) << json_run.out;
+  const nlohmann::json summary = ParseOneJsonObject(json_run.out);
+  const nlohmann::json map = nlohmann::json::parse(ReadFile(dir() / "json" / "rom.json"));
+  int feasible_rows = 0;
+  for (size_t r = 1; r < rows.size(); ++r) feasible_rows += rows[r][14] == "1";
+  EXPECT_EQ(summary["nodes"], 9);
+  EXPECT_EQ(summary["nodes_planned"], 9);
+  EXPECT_EQ(summary["complete"], true);
+  EXPECT_EQ(summary["feasible_nodes"], feasible_rows);
+  EXPECT_EQ(summary["region"]["best_f"], map["region"]["best"]["f"]);
+  EXPECT_EQ(summary["region"]["inside_nodes"], map["region"]["inside_nodes"]);
+  EXPECT_EQ(summary["region"]["extent"], map["region"]["extent"]);
+  EXPECT_EQ(summary["index_html"], (dir() / "json" / "index.html").string());
+  // The grid columns are named apart from the pose columns of the same DOFs: no name twice.
+  EXPECT_EQ(rows[0][2], "grid_horizontal_mm");
+  EXPECT_EQ(rows[0][3], "grid_depth_mm");
+  EXPECT_EQ(std::set<std::string>(rows[0].begin(), rows[0].end()).size(), rows[0].size());
+  // The grid values print as written: 0, 2, 4 and -1, 0, 1 (never 7.95e-16 for 0).
+  for (size_t r = 1; r < rows.size(); ++r) {
+    EXPECT_TRUE(rows[r][2] == "0" || rows[r][2] == "2" || rows[r][2] == "4") << rows[r][2];
+    EXPECT_TRUE(rows[r][3] == "-1" || rows[r][3] == "0" || rows[r][3] == "1") << rows[r][3];
+  }
   const nlohmann::json j = nlohmann::json::parse(ReadFile(whole / "rom.json"));
   EXPECT_EQ(j["complete"], true);
   EXPECT_EQ(j["grid"]["nodes"], 9);
@@ -771,6 +848,17 @@ TEST_F(CliDefaultMethod, SimulateWithReportRenderExportPlotCompare) {
   const ProcessResult plot = Run({"plot", run.string(), "--out", (dir() / "plots").string()});
   EXPECT_EQ(plot.exit_code, 0) << plot.err;
   EXPECT_TRUE(fs::exists(dir() / "plots" / "dofs.svg"));
+  // Plotting again into the same folder, or into the run's plots/ (the default, where the report put
+  // its own), needs --force; nothing is written to the run folder's top level.
+  const ProcessResult replot = Run({"plot", run.string(), "--out", (dir() / "plots").string()});
+  EXPECT_EQ(replot.exit_code, 1);
+  EXPECT_EQ(replot.err, "jointsynth plot: " + (dir() / "plots" / "dofs.svg").string() +
+                           ": exists; pass --force to replace it\n");
+  EXPECT_EQ(Run({"plot", run.string()}).exit_code, 1);
+  const ProcessResult forced = Run({"plot", run.string(), "--force"});
+  EXPECT_EQ(forced.exit_code, 0) << forced.err;
+  EXPECT_EQ(forced.out, (run / "plots" / "dofs.svg").string() + "\n" + (run / "plots" / "measures.svg").string() + "\n");
+  EXPECT_FALSE(fs::exists(run / "dofs.svg"));
   const ProcessResult compare =
       Run({"compare", scene.string(), "--out", (dir() / "compare").string(), "--threads", "2", "--quiet"});
   EXPECT_EQ(compare.exit_code, 0) << compare.err;
@@ -796,6 +884,14 @@ TEST_F(CliManners, VersionFlags) {
     EXPECT_EQ(Lines(r.out).size(), 1u) << r.out;
     EXPECT_TRUE(r.err.empty()) << r.err;
   }
+  // `version --help` gives the command's usage, not the version; an argument is a usage error.
+  const ProcessResult help = Run({"version", "--help"});
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_NE(help.out.find("Usage: jointsynth version"), std::string::npos) << help.out;
+  EXPECT_NE(help.out.rfind("jointsynth ", 0), 0u) << help.out;  // not the version line
+  const ProcessResult extra = Run({"version", "--bogus"});
+  EXPECT_EQ(extra.exit_code, 2);
+  EXPECT_EQ(extra.err, "jointsynth version: unexpected argument '--bogus': version takes none (see jointsynth version --help)\n");
 }
 
 // The renderer's and the MP4 writer's back ends (OSMesa with LLVM, FFmpeg with its codecs) are

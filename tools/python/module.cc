@@ -184,7 +184,7 @@ py::dict SimulateScene(const PyScene& s, const std::optional<fs::path>& out, int
   options.start = std::chrono::steady_clock::now();
   Interruptible calls(progress);
   options.on_step = [&](const std::vector<StepRecord>& steps, size_t total) {
-    calls.Progress(steps.size(), total, StepProgressText(scene.spec.motion, steps.back()));
+    calls.Progress(steps.size(), total, StepProgressText(scene.spec.motion, JointFrameOf(scene), steps.back()));
   };
   options.stop_requested = [&] { return calls.StopRequested(); };
   std::optional<Error> report_error;

@@ -87,7 +87,7 @@ py::dict Invivo(const PyScene& s, const fs::path& fixed_kinematics, const fs::pa
   options.threads = threads;
   options.evaluator.cull = cull;
   options.on_step = [&](const std::vector<StepRecord>& steps, size_t total) {
-    calls.Progress(steps.size(), total, StepProgressText(scene.spec.motion, steps.back()));
+    calls.Progress(steps.size(), total, StepProgressText(scene.spec.motion, JointFrameOf(scene), steps.back()));
   };
   options.stop_requested = [&] { return calls.StopRequested(); };
   InvivoRunInfo info;
