@@ -1,6 +1,7 @@
 #include "sim/scene/joint_scene.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -95,6 +96,22 @@ std::string BoneText(const BoneInput& bone, const std::optional<fs::path>& data_
 
 Error OptionError(const std::string& flag, std::string message) { return Error{"", 0, flag, std::move(message)}; }
 
+/// `text` as a message shows it: whole up to 80 characters, else its first 60 and its length (a
+/// 309-digit label or a pasted path is not echoed back whole).
+std::string ShownValue(const std::string& text) {
+  if (text.size() <= 80) return text;
+  return text.substr(0, 60) + "… (" + std::to_string(text.size()) + " characters)";
+}
+
+/// Whether `path` names a volume the label-map reader takes (NIfTI, NRRD, MetaImage), by its extension.
+bool IsVolumePath(const std::string& path) {
+  std::string lower = path;
+  std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
+  for (std::string_view ext : {".nii", ".nii.gz", ".nrrd", ".nhdr", ".mha", ".mhd"})
+    if (lower.size() > ext.size() && lower.ends_with(ext)) return true;
+  return false;
+}
+
 /// A body-builder error (field "body[i]....", message with the file's own error) as one naming the flag.
 Error BoneError(const Error& e, const JointSceneOptions& options) {
   const bool fixed = e.field.rfind("body[0]", 0) == 0;
@@ -125,22 +142,31 @@ Expected<BoneInput> ParseBoneArgument(const std::string& text, const std::string
   BoneInput bone;
   std::string path = text;
   const size_t colon = text.rfind(':');
-  if (colon != std::string::npos && colon > 0 && colon + 1 < text.size() &&
-      text.find_first_not_of("0123456789,", colon + 1) == std::string::npos) {
+  const std::string after = colon == std::string::npos ? "" : text.substr(colon + 1);
+  if (colon != std::string::npos && colon > 0 && !after.empty() &&
+      after.find_first_not_of("0123456789,") == std::string::npos) {
     path = text.substr(0, colon);
-    std::string list = text.substr(colon + 1);
     size_t start = 0;
-    while (start <= list.size()) {
-      const size_t end = std::min(list.find(',', start), list.size());
-      const std::string item = list.substr(start, end - start);
+    while (start <= after.size()) {
+      const size_t end = std::min(after.find(',', start), after.size());
+      const std::string item = after.substr(start, end - start);
       const long value = item.empty() || item.size() > 6 ? -1 : std::strtol(item.c_str(), nullptr, 10);
       if (value < 1 || value > 65535)
-        return OptionError(flag, "expected label values from 1 to 65535 after ':' in '" + text + "', got '" + item + "'");
+        return OptionError(flag, "expected label values from 1 to 65535 after ':' in '" + ShownValue(text) + "', got '" +
+                                     ShownValue(item) + "'");
       if (std::find(bone.labels.begin(), bone.labels.end(), int(value)) != bone.labels.end())
-        return OptionError(flag, "label " + item + " is listed twice in '" + text + "'");
+        return OptionError(flag, "label " + item + " is listed twice in '" + ShownValue(text) + "'");
       bone.labels.push_back(static_cast<int>(value));
       start = end + 1;
     }
+  } else if (colon != std::string::npos && IsVolumePath(text.substr(0, colon))) {
+    // A label map whose list is not labels ("map.nii.gz:talus", "map.nii.gz:", "map.nii.gz:-1"):
+    // named as such, not read as a mesh with the extension ".gz:talus".
+    return OptionError(flag, "expected label values from 1 to 65535 after ':' in '" + ShownValue(text) + "', got " +
+                                 (after.empty() ? std::string("nothing") : "'" + ShownValue(after) + "'"));
+  } else if (IsVolumePath(text)) {
+    return OptionError(flag, "'" + ShownValue(text) + "' is a volume; a label map needs the bone's labels: FILE:LABEL[,LABEL] (e.g. '" +
+                                 ShownValue(text) + ":3')");
   }
   if (path.starts_with(kDataVariable)) {
     fs::path data;

@@ -397,6 +397,33 @@ TEST_F(JointSceneTest, BadInputIsOneErrorNamingTheFlag) {
   const Expected<BoneInput> windows = ParseBoneArgument("C:mesh.stl", "--fixed", std::nullopt);
   ASSERT_TRUE(windows.ok());
   EXPECT_TRUE(windows->labels.empty());
+  // A label map whose labels are missing or not labels is named as one, never read as a mesh with
+  // the extension ".gz:talus" ("unknown mesh extension").
+  const auto message_of = [](const std::string& text) {
+    const Expected<BoneInput> b = ParseBoneArgument(text, "--moving", std::nullopt);
+    EXPECT_FALSE(b.ok()) << text;
+    if (b.ok()) return std::string();
+    EXPECT_EQ(b.error().field, "--moving");
+    return b.error().message;
+  };
+  EXPECT_EQ(message_of("a.nii.gz:talus"), "expected label values from 1 to 65535 after ':' in 'a.nii.gz:talus', got 'talus'");
+  EXPECT_EQ(message_of("a.nii.gz:"), "expected label values from 1 to 65535 after ':' in 'a.nii.gz:', got nothing");
+  EXPECT_EQ(message_of("maps/A.NRRD:-1"), "expected label values from 1 to 65535 after ':' in 'maps/A.NRRD:-1', got '-1'");
+  EXPECT_EQ(message_of("a.mha: 3"), "expected label values from 1 to 65535 after ':' in 'a.mha: 3', got ' 3'");
+  EXPECT_EQ(message_of("bones.nii.gz"),
+            "'bones.nii.gz' is a volume; a label map needs the bone's labels: FILE:LABEL[,LABEL] (e.g. 'bones.nii.gz:3')");
+  for (const std::string& text : {std::string("a.nii.gz:talus"), std::string("a.nii"), std::string("a.nhdr:x,y")})
+    EXPECT_EQ(message_of(text).find("mesh extension"), std::string::npos) << text;
+  // A 309-digit label is shown by its first digits and its length, not echoed whole.
+  const std::string digits = "1" + std::string(308, '0');
+  const std::string long_label = message_of("a.nii.gz:" + digits);
+  EXPECT_NE(long_label.find("(309 characters)"), std::string::npos) << long_label;
+  EXPECT_EQ(long_label.find(digits), std::string::npos);
+  EXPECT_LT(long_label.size(), 250u) << long_label;
+  // Meshes keep their extension check (a path with a colon in it, too).
+  const Expected<BoneInput> mesh = ParseBoneArgument("dir:x/talus.stl", "--moving", std::nullopt);
+  ASSERT_TRUE(mesh.ok());
+  EXPECT_TRUE(mesh->labels.empty());
 }
 
 // ---- the committed real scenes are what joint-scene makes ------------------------------------
