@@ -103,6 +103,18 @@ messages | NIfTI header error names the field | {js} resample {w}/bad_dim.nii {w
 messages | slice --out DIR | mkdir -p {w}/slice_dir && {js} slice {w}/ph.nii.gz --plane axial --index 3 --out {w}/slice_dir --force | 1 | is a directory; expected the path of a file |
 messages | plot --width -5 leaves no folder | {js} plot {w}/run --width -5 --out {w}/plot_bad | 1 | --width: expected an integer 100 … 8000 (pixels), got -5 | plot_bad
 messages | render --size 100000x100000 leaves no folder | {js} render {w}/run --size 100000x100000 --format png --out {w}/frames_bad | 1 | --size: expected an image size within 1..8192 | frames_bad
+messages | joint-scene label map with a word for a label | {js} joint-scene --fixed {w}/calc.stl --side right --voxel-mm 1 --moving {w}/ph.nii.gz:talus --out {w}/m_js.toml | 1 | ph.nii.gz:talus', got 'talus' | m_js.toml
+messages | joint-scene label map with an empty label list | {js} joint-scene --fixed {w}/calc.stl --side right --voxel-mm 1 --moving {w}/ph.nii.gz: --out {w}/m_js.toml | 1 | ph.nii.gz:', got nothing | m_js.toml
+messages | joint-scene label map without labels | {js} joint-scene --fixed {w}/calc.stl --side right --voxel-mm 1 --moving {w}/ph.nii.gz --out {w}/m_js.toml | 1 | is a volume; a label map needs the bone's labels: FILE:LABEL[,LABEL] | m_js.toml
+messages | joint-scene label 309 digits | {js} joint-scene --fixed {w}/calc.stl --side right --voxel-mm 1 --moving {w}/ph.nii.gz:1$(printf '0%.0s' $(seq 308)) --out {w}/m_js.toml | 1 | (309 characters) | m_js.toml
+messages | NRRD bad type names the value | {js} resample {w}/m_type.nrrd {w}/m_out.nii | 1 | banana | m_out.nii
+messages | NRRD raw shorts without endian | {js} resample {w}/m_endian.nrrd {w}/m_out.nii | 1 | endian | m_out.nii
+messages | NRRD detached data file missing | {js} resample {w}/m_detached.nhdr {w}/m_out.nii | 1 | nowhere.raw | m_out.nii
+messages | NIfTI datatype 999 | {js} resample {w}/m_datatype.nii {w}/m_out.nii | 1 | datatype: expected a NIfTI-1 datatype code | m_out.nii
+messages | MetaImage ElementType unknown | {js} resample {w}/m_type.mha {w}/m_out.nii | 1 | ElementType: expected a MetaIO element type | m_out.nii
+messages | MetaImage DimSize shorter than NDims | {js} resample {w}/m_dims.mha {w}/m_out.nii | 1 | DimSize: expected 3 sizes (NDims), got 2 | m_out.nii
+messages | no ITK object address in a reader error | ! {js} resample {w}/m_kinds.nrrd {w}/m_out.nii 2>&1 | grep -q '(0x' | 0 | | m_out.nii
+messages | resample to a doubled extension | {js} resample {w}/ph.nii.gz {w}/m_double.nii.nii | 0 | |
 """
 
 # Cases added with the atomic plots, the numeric option rule, the file-system errors, the in-vivo
@@ -338,6 +350,15 @@ def make_fixtures(js, w, scenes):
     write("v.raw", struct.pack("<24f", *vals), "wb")
     write("nan.mhd", "ObjectType = Image\nNDims = 3\nBinaryData = True\nBinaryDataByteOrderMSB = False\n"
           "ElementSpacing = nan 1 1\nDimSize = 4 3 2\nElementType = MET_FLOAT\nElementDataFile = v.raw\n")
+    head = "NRRD0004\ndimension: 3\nsizes: 2 2 2\n"
+    write("m_type.nrrd", head + "type: banana\nencoding: raw\n\n" + "\0" * 16)
+    write("m_endian.nrrd", head + "type: short\nencoding: raw\n\n" + "\0" * 16)
+    write("m_kinds.nrrd", head + "type: uchar\nkinds: domain domain banana\nencoding: raw\n\n" + "\0" * 8)
+    write("m_detached.nhdr", head + "type: uchar\nencoding: raw\ndata file: nowhere.raw\n")
+    write("m_datatype.nii", nifti_bytes((4, 3, 2), vals)[:70] + struct.pack("<h", 999) + nifti_bytes((4, 3, 2), vals)[72:], "wb")
+    mha = "ObjectType = Image\nNDims = 3\n"
+    write("m_type.mha", mha + "DimSize = 2 2 2\nElementType = MET_BANANA\nElementDataFile = LOCAL\n" + "\0" * 8)
+    write("m_dims.mha", mha + "DimSize = 2 2\nElementType = MET_UCHAR\nElementDataFile = LOCAL\n" + "\0" * 8)
     write("bad_sizes.nrrd", "NRRD0004\ntype: float\ndimension: 3\nsizes: 4 3\nencoding: raw\n\n" + "\0" * 96)
     write("ops_small.toml", 'version = 1\n[[op]]\ntool = "paint"\nplane = "axial"\nseed = [1, 1, 0]\nstructure = 1\n')
     write("ops.toml", 'version = 1\n[[op]]\ntool = "paint"\nplane = "axial"\nseed = [60, 60, 20]\nstructure = 1\n')

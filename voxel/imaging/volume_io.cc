@@ -113,7 +113,8 @@ Expected<bool> WriteAtomic(const Image<T>& image, const std::string& path) {
   // what reached the disk, as a reader would, before it replaces the destination.
   if (auto bad = CheckWritten(tmp.string())) {
     DiscardTemporary(tmp);
-    return FileError(path, "write failed (disk full or file size limit?): the written file is incomplete");
+    return FileError(path, "write failed (disk full or file size limit?): the written file is incomplete (" +
+                               (bad->field.empty() ? "" : bad->field + ": ") + bad->message + ")");
   }
   return CommitTemporary(tmp, path);
 }
@@ -221,13 +222,26 @@ int MetaElementBytes(const std::string& type) {
   return 0;  // unknown here: leave the check to ITK
 }
 
+// Whether `type` is one of MetaIO's element type names (MET_ValueTypeName): the scalar ones, their
+// _ARRAY forms and the few others. ITK reports any other as "Unknown component type" without the value.
+bool IsMetaElementType(const std::string& type) {
+  static const char* kScalars[] = {"MET_ASCII_CHAR", "MET_CHAR", "MET_UCHAR", "MET_SHORT", "MET_USHORT", "MET_INT",
+                                   "MET_UINT", "MET_LONG", "MET_ULONG", "MET_LONG_LONG", "MET_ULONG_LONG",
+                                   "MET_FLOAT", "MET_DOUBLE", "MET_STRING", "MET_FLOAT_MATRIX", "MET_OTHER", "MET_NONE"};
+  std::string base = type;
+  if (EndsWith(base, "_ARRAY")) base.resize(base.size() - 6);
+  for (const char* name : kScalars)
+    if (base == name) return true;
+  return false;
+}
+
 std::optional<Error> CheckMetaImageComplete(const std::string& path) {
   const std::string lower = Lower(path);
   if (!EndsWith(lower, ".mha") && !EndsWith(lower, ".mhd")) return std::nullopt;
   std::ifstream in(path, std::ios::binary);
   if (!in) return std::nullopt;  // ITK reports the unreadable file
   bool compressed = false;
-  long long compressed_size = -1, header_size = 0, channels = 1, voxels = 1;
+  long long compressed_size = -1, header_size = 0, channels = 1, voxels = 1, ndims = 0;
   int element_bytes = 0;
   std::string line;
   for (int lines = 0; lines < 200 && std::getline(in, line); ++lines) {
@@ -253,11 +267,26 @@ std::optional<Error> CheckMetaImageComplete(const std::string& path) {
     if (key == "CompressedDataSize") compressed_size = std::atoll(value.c_str());
     if (key == "HeaderSize") header_size = std::atoll(value.c_str());
     if (key == "ElementNumberOfChannels") channels = std::atoll(value.c_str());
-    if (key == "ElementType") element_bytes = MetaElementBytes(value);
+    if (key == "ElementType") {
+      if (!IsMetaElementType(value))
+        return FieldError(path, key, "expected a MetaIO element type (MET_UCHAR, MET_SHORT, MET_USHORT, MET_FLOAT, "
+                                     "MET_DOUBLE, ...), got \"" + value.substr(0, 40) + "\"");
+      element_bytes = MetaElementBytes(value);
+    }
+    if (key == "NDims") ndims = std::atoll(value.c_str());
     if (key == "DimSize") {
       std::istringstream dims(value);
       voxels = 1;
-      for (long long d; dims >> d;) voxels *= d;
+      int count = 0;
+      for (std::string token; dims >> token; ++count) {
+        char* end = nullptr;
+        const long long d = std::strtoll(token.c_str(), &end, 10);
+        if (*end != '\0' || d < 1)
+          return FieldError(path, key, "expected integers >= 1, got \"" + value.substr(0, 60) + "\"");
+        voxels *= d;
+      }
+      if (ndims > 0 && count != ndims)
+        return FieldError(path, key, "expected " + std::to_string(ndims) + " sizes (NDims), got " + std::to_string(count));
     }
     if (key != "ElementDataFile") continue;
     long long expected = compressed ? compressed_size : voxels * channels * element_bytes;
@@ -304,6 +333,14 @@ int NiftiDatatypeBits(int datatype) {
   }
 }
 
+// The datatype codes of nifti1.h (DT_UINT8 … DT_RGBA32); ITK reports any other as "not recognized as a
+// NIFTI file".
+bool IsNiftiDatatype(int datatype) {
+  for (int code : {2, 4, 8, 16, 32, 64, 128, 256, 512, 768, 1024, 1280, 1536, 1792, 2048, 2304})
+    if (datatype == code) return true;
+  return false;
+}
+
 std::optional<Error> CheckNiftiFile(const std::string& path) {
   const std::string lower = Lower(path);
   const bool gz = EndsWith(lower, ".nii.gz");
@@ -345,6 +382,9 @@ std::optional<Error> CheckNiftiFile(const std::string& path) {
     voxels *= static_cast<uint64_t>(n);
   }
   const int datatype = i16(70), bitpix = i16(72);
+  if (!IsNiftiDatatype(datatype))
+    return fail("datatype", "expected a NIfTI-1 datatype code (2, 4, 8, 16, 64, 256, 512, 768, 1024, 1280 for "
+                            "scalars), got " + std::to_string(datatype));
   const int bits = NiftiDatatypeBits(datatype);
   if (bits != 0 && bitpix != bits)
     return fail("bitpix", "datatype " + std::to_string(datatype) + " has " + std::to_string(bits) +

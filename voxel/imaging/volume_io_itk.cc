@@ -8,11 +8,15 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <mutex>
 #include <sstream>
+#include <string>
+#include <string_view>
+#include <vector>
 
 #include <gdcmTrace.h>
 #include <itkGDCMImageIO.h>
@@ -101,19 +105,47 @@ constexpr unsigned kDim = 3;
 template <class T>
 using ItkImage = itk::Image<T, kDim>;
 
-// The first non-empty line of an ITK exception's description, trimmed: ITK's descriptions run over
-// several lines and start with the source location, which the user does not need.
+// `line` without a leading "Name: " (an identifier, then ": "), if it has one and more follows.
+std::string DropLeadingName(const std::string& line) {
+  size_t i = 0;
+  while (i < line.size() && (std::isalnum(static_cast<unsigned char>(line[i])) || line[i] == '_')) ++i;
+  if (i == 0 || line.compare(i, 2, ": ") != 0 || i + 2 >= line.size()) return line;
+  return line.substr(i + 2);
+}
+
+// An ITK exception's description as one line that says what is wrong. ITK's text starts with the
+// severity, the class and the object's address ("itk::ERROR: NrrdImageIO(0x55d0...): ReadImageInformation:
+// Error reading F:"); for NRRD, teem's reasons follow on their own lines ("[nrrd] nrrdLoad: trouble
+// reading ...", ..., "[nrrd] _nrrdReadNrrdParse_type: couldn't parse type \"banana\""), the innermost
+// last. The severity, address and method are dropped, and the innermost reason (without its function
+// name) replaces a bare "Error reading F:" or follows the first line.
 std::string OneLine(const itk::ExceptionObject& e) {
-  std::string text = e.GetDescription() ? e.GetDescription() : "";
-  std::istringstream in(text);
-  std::string line;
-  while (std::getline(in, line)) {
+  std::istringstream in(e.GetDescription() ? e.GetDescription() : "");
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) {
     const size_t a = line.find_first_not_of(" \t\r");
     if (a == std::string::npos) continue;
     const size_t b = line.find_last_not_of(" \t\r");
-    return line.substr(a, b - a + 1);
+    lines.push_back(line.substr(a, b - a + 1));
   }
-  return "unknown ITK error";
+  if (lines.empty()) return "unknown ITK error";
+  std::string first = lines.front();
+  for (std::string_view prefix : {"itk::ERROR: ", "ITK ERROR: ", "itk::WARNING: "})
+    if (first.starts_with(prefix)) first.erase(0, prefix.size());
+  if (const size_t open = first.find("(0x"); open != std::string::npos) {
+    const size_t close = first.find("): ", open);
+    if (close != std::string::npos && first.find(' ') > open) first.erase(0, close + 3);
+  }
+  first = DropLeadingName(first);
+  std::string reason;
+  for (size_t i = lines.size(); i-- > 1 && reason.empty();) {
+    if (lines[i].front() != '[') continue;
+    const size_t tag = lines[i].find("] ");
+    if (tag != std::string::npos) reason = DropLeadingName(lines[i].substr(tag + 2));
+  }
+  if (reason.empty()) return first;
+  if (first.rfind("Error reading ", 0) == 0 && first.back() == ':') return reason;
+  return first + ": " + reason;
 }
 
 template <class T>

@@ -6,8 +6,10 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
+#include <cctype>
 #include <cerrno>
 #include <csignal>
 #include <cstdio>
@@ -16,6 +18,7 @@
 #include <fstream>
 #include <mutex>
 #include <regex>
+#include <string_view>
 
 namespace jointsynth {
 namespace {
@@ -86,8 +89,17 @@ void DiscardTemporary(const std::filesystem::path& temporary) {
 
 std::filesystem::path TemporarySibling(const std::filesystem::path& destination) {
   static std::atomic<int> counter{0};
+  // The temporary ends in the extension that names the format: ".nii.gz" and ".seg.nrrd" whole, else
+  // the last one; the rest of the name goes before ".tmp-". So "scan.nii.nii" has the temporary
+  // ".scan.nii.tmp-P-N.nii": with the doubled ".nii.nii" kept, the NIfTI library (which strips one
+  // ".nii") wrote ".scan.tmp-P-N.nii" beside it instead.
   const std::string name = destination.filename().string();
-  const size_t dot = name.find('.', 1);  // keep every extension: ".nii.gz", ".seg.nrrd"
+  std::string lower = name;
+  std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
+  size_t dot = name.rfind('.');
+  if (dot == 0) dot = std::string::npos;  // a dot file without an extension
+  for (std::string_view compound : {".nii.gz", ".seg.nrrd"})
+    if (lower.size() > compound.size() && lower.ends_with(compound)) dot = name.size() - compound.size();
   const std::string stem = dot == std::string::npos ? name : name.substr(0, dot);
   const std::string ext = dot == std::string::npos ? "" : name.substr(dot);
   const std::string tmp = "." + stem + ".tmp-" + std::to_string(::getpid()) + "-" +

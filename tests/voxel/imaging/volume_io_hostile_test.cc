@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -138,6 +139,66 @@ TEST_F(VolumeIoHostile, NrrdHeaderErrorsNameTheField) {
   EXPECT_EQ(nrrd("org.nrrd", base + "space: left-posterior-superior\nspace origin: (0,nan,0)\n").error().field,
             "space origin");
   EXPECT_EQ(nrrd("magic.nrrd", "NRRX0004\ntype: float\n").error().field, "magic");
+}
+
+// Errors that ITK and teem raise, as the reader reports them: the reason, never ITK's object address
+// ("NrrdImageIO(0x55d0...)") or a bare "Error reading FILE:" with the reason left on teem's later lines.
+TEST_F(VolumeIoHostile, ItkAndTeemErrorsSayWhatIsWrong) {
+  const auto read = [&](const std::string& name, const std::string& text) {
+    std::ofstream out(Path(name), std::ios::binary);
+    out << text;
+    out.close();
+    const Expected<ScalarImage> img = ReadScalarImage(Path(name));
+    EXPECT_FALSE(img.ok()) << name;
+    if (img.ok()) return std::string();
+    const std::string message = img.error().ToString();
+    EXPECT_EQ(message.find("0x"), std::string::npos) << message;
+    EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+    EXPECT_NE(message.back(), ':') << message;
+    return message;
+  };
+  const std::string head = "NRRD0004\ndimension: 3\nsizes: 2 2 2\n";
+  const std::string voxels(16, '\0');
+  EXPECT_NE(read("type.nrrd", head + "type: banana\nencoding: raw\n\n" + voxels).find("banana"), std::string::npos);
+  EXPECT_NE(read("endian.nrrd", head + "type: short\nencoding: raw\n\n" + voxels).find("endian"), std::string::npos);
+  EXPECT_NE(read("kinds.nrrd", head + "type: uchar\nkinds: domain domain banana\nencoding: raw\n\n" + voxels).find("banana"),
+            std::string::npos);
+  EXPECT_NE(read("detached.nhdr", head + "type: uchar\nencoding: raw\ndata file: nowhere.raw\n").find("nowhere.raw"),
+            std::string::npos);
+  read("short.nrrd", "NRRD0004\ndimension: 3\nsizes: 20 20 20\ntype: uchar\nencoding: raw\n\n" + voxels);
+  EXPECT_NE(read("gzip.nrrd", head + "type: uchar\nencoding: gzip\n\nzzzz").find("expected 8 bytes"), std::string::npos);
+  // NIfTI: a datatype code that nifti1.h does not define is named (ITK: "not recognized as a NIFTI file").
+  std::vector<char> bytes = GoodNifti();
+  Poke<int16_t>(bytes, 70, 999);
+  EXPECT_EQ(ReadScalarImage(Write("datatype.nii", bytes)).error().field, "datatype");
+  Poke<int16_t>(bytes, 70, 0);
+  EXPECT_EQ(ReadScalarImage(Write("datatype0.nii", bytes)).error().field, "datatype");
+  // MetaImage: an unknown ElementType and a DimSize that disagrees with NDims, named.
+  const std::string mha = "ObjectType = Image\nNDims = 3\n";
+  EXPECT_EQ(read("type.mha", mha + "DimSize = 2 2 2\nElementType = MET_BANANA\nElementDataFile = LOCAL\n" + voxels),
+            Path("type.mha") + ": ElementType: expected a MetaIO element type (MET_UCHAR, MET_SHORT, MET_USHORT, "
+                               "MET_FLOAT, MET_DOUBLE, ...), got \"MET_BANANA\"");
+  EXPECT_EQ(read("dims.mha", mha + "DimSize = 2 2\nElementType = MET_UCHAR\nElementDataFile = LOCAL\n" + voxels),
+            Path("dims.mha") + ": DimSize: expected 3 sizes (NDims), got 2");
+  EXPECT_EQ(read("dims0.mha", mha + "DimSize = 2 0 2\nElementType = MET_UCHAR\nElementDataFile = LOCAL\n" + voxels),
+            Path("dims0.mha") + ": DimSize: expected integers >= 1, got \"2 0 2\"");
+  // The other MetaIO types still read (an array type, a long).
+  std::ofstream(Path("long.mha"), std::ios::binary) << mha << "DimSize = 2 2 2\nElementType = MET_INT\nElementDataFile = LOCAL\n"
+                                                    << std::string(32, '\0');
+  EXPECT_TRUE(ReadScalarImage(Path("long.mha")).ok());
+}
+
+// A file name with a doubled extension ("scan.nii.nii") is written and read back like any other.
+TEST_F(VolumeIoHostile, DoubledExtensionWritesAndReadsBack) {
+  ScalarImage img;
+  img.geometry.dims = {4, 3, 2};
+  img.geometry.spacing_mm = {0.5, 0.75, 2.0};
+  img.data.assign(24, 3.f);
+  const Expected<bool> written = WriteScalarImage(img, Path("scan.nii.nii"));
+  ASSERT_TRUE(written.ok()) << written.error().ToString();
+  const Expected<ScalarImage> back = ReadScalarImage(Path("scan.nii.nii"));
+  ASSERT_TRUE(back.ok()) << back.error().ToString();
+  EXPECT_EQ(back->data, img.data);
 }
 
 }  // namespace

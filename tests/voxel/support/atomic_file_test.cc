@@ -52,6 +52,25 @@ TEST(AtomicFileTest, TemporaryKeepsEveryExtension) {
   DiscardTemporary(t);
 }
 
+// Only the format's extension follows ".tmp-": a doubled ".nii.nii" there made the NIfTI library
+// write another file than the temporary (it strips one ".nii").
+TEST(AtomicFileTest, TemporaryEndsInTheFormatsExtension) {
+  const auto name = [](const std::string& destination) {
+    const fs::path t = TemporarySibling(destination);
+    DiscardTemporary(t);
+    const std::string n = t.filename().string();
+    return n.substr(0, n.find(".tmp-")) + "|" + n.substr(n.find('.', n.find(".tmp-") + 1));
+  };
+  EXPECT_EQ(name("scan.nii.nii"), ".scan.nii|.nii");
+  EXPECT_EQ(name("a/b.v2.nii.gz"), ".b.v2|.nii.gz");
+  EXPECT_EQ(name("labels.SEG.NRRD"), ".labels|.SEG.NRRD");
+  EXPECT_EQ(name("plot.dofs.svg"), ".plot.dofs|.svg");
+  const fs::path plain = TemporarySibling("state");
+  EXPECT_EQ(plain.filename().string().rfind(".state.tmp-", 0), 0u) << plain;
+  EXPECT_EQ(plain.filename().string().find('.', 1), std::string(".state").size()) << plain;
+  DiscardTemporary(plain);
+}
+
 TEST(AtomicFileTest, DiscardRemovesTheFile) {
   const fs::path dir = FreshDir("discard");
   const fs::path t = TemporarySibling(dir / "x.bin");
