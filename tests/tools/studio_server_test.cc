@@ -11,10 +11,16 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <chrono>
+#include <condition_variable>
 #include <cstring>
 #include <filesystem>
+#include <functional>
+#include <mutex>
 #include <random>
 #include <thread>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -46,12 +52,14 @@ LabelImage Empty(const ScalarImage& image) {
 
 class StudioServerTest : public ::testing::Test {
  protected:
-  void Start(const std::string& ops_log = "") {
+  void Start(const std::string& ops_log = "", std::function<void()> before_render = {}) {
     session_ = std::make_unique<SegSession>(SmallImage(), Empty(SmallImage()), DefaultStructures());
     if (!ops_log.empty()) {
       ASSERT_TRUE(session_->OpenOpsLog(ops_log, true).ok());
     }
-    server_ = std::make_unique<StudioServer>(*session_, StudioOptions{0, Dir() + "/saved.seg.nrrd"});
+    StudioOptions options{0, Dir() + "/saved.seg.nrrd"};
+    options.before_render = std::move(before_render);
+    server_ = std::make_unique<StudioServer>(*session_, std::move(options));
     Expected<int> port = server_->Bind();
     ASSERT_TRUE(port.ok());
     port_ = *port;
@@ -158,6 +166,36 @@ TEST_F(StudioServerTest, ASecondServerOnTheSamePortFailsToBind) {
                                           ": the port is in use (another studio or program listens there); pick "
                                           "another --port, or 0 for a free one");
   EXPECT_EQ(Get("/api/info"), 200) << "the first server still serves";
+}
+
+// Slices render in parallel: four slice requests at once are all inside the renderer together. Each
+// waits in before_render until all four have arrived (or 20 s have passed); a server that rendered
+// one slice at a time (one worker, or an exclusive lock around the render) lets only one in, and the
+// peak stays 1.
+TEST_F(StudioServerTest, SlicesRenderInParallel) {
+  constexpr int kClients = 4;
+  std::mutex m;
+  std::condition_variable arrived;
+  int inside = 0, peak = 0;
+  Start("", [&] {
+    std::unique_lock lock(m);
+    peak = std::max(peak, ++inside);
+    arrived.notify_all();
+    arrived.wait_for(lock, std::chrono::seconds(20), [&] { return peak >= kClients; });
+    --inside;
+  });
+  std::vector<int> status(kClients, -1);
+  std::vector<std::thread> clients;
+  for (int c = 0; c < kClients; ++c)
+    clients.emplace_back([&, c] {
+      httplib::Client client("127.0.0.1", port_);
+      client.set_read_timeout(60);
+      const auto res = client.Get(("/api/slice?plane=axial&index=" + std::to_string(c) + "&width=64").c_str());
+      status[c] = res ? res->status : -1;
+    });
+  for (std::thread& t : clients) t.join();
+  EXPECT_EQ(peak, kClients) << "slices rendered at once";
+  for (int c = 0; c < kClients; ++c) EXPECT_EQ(status[c], 200) << "client " << c;
 }
 
 // A few seconds: in a Validate suite (STYLE: long tests).

@@ -211,6 +211,7 @@ struct StudioServer::Impl {
     o.highlight_label = display.highlight_label;
     o.highlight_gain = display.highlight_gain;
     o.structures = session.structures();
+    if (options.before_render) options.before_render();
     Expected<RgbImage> img = RenderSlice(session.image(), &session.labels(), o, range);
     lock.unlock();  // the PNG is encoded outside the lock
     if (!img) return SendError(res, 400, img.error());

@@ -18,6 +18,7 @@
 //   POST /api/display   DisplaySettings JSON (voxel/segmentation/seg_session.h)
 
 #include <cstddef>
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -30,6 +31,9 @@ struct StudioOptions {
   int port = 0;                       // 0: the OS picks a free port
   std::string save_path;              // where POST /api/save writes the label map (segmentation_io.h)
   size_t max_body_bytes = 64 * 1024;  // larger POST bodies get 413
+  // Called by every GET /api/slice while it holds the session (shared, as every slice does) just
+  // before it renders; empty: nothing. Tests use it to see how many slices render at once.
+  std::function<void()> before_render{};
 };
 
 class StudioServer {
