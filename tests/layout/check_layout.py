@@ -224,7 +224,10 @@ def run_paths(source):
                 first = token.split("/")[0]
                 if first in tops:
                     base = source
-                elif first and os.path.isdir(os.path.join(here, first)) and "." in token.split("/")[-1]:
+                elif (first and first not in SKIP_DIRS and os.path.isdir(os.path.join(here, first))
+                      and "." in token.split("/")[-1]):
+                    # A path relative to the file's own folder; never one into an output folder (runs/,
+                    # out/: the README's main job makes runs/track, and runs/subject is an example).
                     base = here
                 else:
                     continue

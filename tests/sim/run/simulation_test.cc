@@ -4,10 +4,12 @@
 // path.csv (apart from seconds) and state as an uninterrupted run; a resume needs a folder.
 #include "sim/run/simulation.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <vector>
 
 #include <unistd.h>
 
@@ -26,16 +28,30 @@ std::string Read(const fs::path& file) {
 }
 
 // path.csv without its `seconds` column (the only column that differs between runs).
+// path.csv without its `seconds` column (the only one that differs between runs), found by its name
+// in the header.
 std::string WithoutSeconds(const std::string& csv) {
-  std::string out, line;
+  const auto fields = [](const std::string& line) {
+    std::vector<std::string> out;
+    size_t at = 0;
+    for (size_t comma; (comma = line.find(',', at)) != std::string::npos; at = comma + 1)
+      out.push_back(line.substr(at, comma - at));
+    out.push_back(line.substr(at));
+    return out;
+  };
+  std::string out;
+  size_t seconds = std::string::npos;
   for (size_t at = 0; at < csv.size();) {
     const size_t end = csv.find('\n', at);
-    line = csv.substr(at, end - at);
+    const std::vector<std::string> row = fields(csv.substr(at, end - at));
     at = end == std::string::npos ? csv.size() : end + 1;
-    // seconds is the second-to-last column
-    const size_t last = line.rfind(',');
-    const size_t before = line.rfind(',', last - 1);
-    out += line.substr(0, before) + line.substr(last) + "\n";
+    if (seconds == std::string::npos) {
+      seconds = static_cast<size_t>(std::find(row.begin(), row.end(), "seconds") - row.begin());
+      EXPECT_LT(seconds, row.size()) << "no seconds column in the header";
+    }
+    for (size_t c = 0; c < row.size(); ++c)
+      if (c != seconds) out += row[c] + (c + 1 < row.size() ? "," : "");
+    out += "\n";
   }
   return out;
 }
