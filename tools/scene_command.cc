@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 
 #include "sim/scene/scene_file.h"
+#include "sim/search/method.h"
 #include "tools/cli_util.h"
 #include "tools/command.h"
 
@@ -19,7 +20,9 @@ int SceneMain(int argc, char** argv) {
   std::string scene_file, data_dir;
   bool print = false, json = false;
   app.add_option("SCENE", scene_file, "scene file (TOML)")->required();
-  app.add_flag("--print", print, "print the resolved scene as TOML on stdout (it reads back to the same scene)");
+  app.add_flag("--print", print,
+               "print the resolved scene as TOML on stdout (it reads back to the same scene), then the resolved "
+               "method as comments");
   app.add_flag("--json", json, "print the resolved scene as one JSON object on stdout instead");
   app.add_option("--data", data_dir,
                  "what ${JOINTSYNTH_DATA} expands to in the scene's paths (default: the environment "
@@ -35,7 +38,7 @@ int SceneMain(int argc, char** argv) {
   const Expected<SceneSpec> scene = LoadSceneFile(scene_file, options);
   if (!scene.ok()) return ReportError(scene.error());
   if (json) std::fputs(SceneToJson(*scene).c_str(), stdout);
-  else if (print) std::fputs(PrintSceneToml(*scene).c_str(), stdout);
+  else if (print) std::fputs((PrintSceneToml(*scene) + "\n" + MethodTomlComment(ResolveMethod(*scene))).c_str(), stdout);
   else std::printf("%s: ok\n", scene_file.c_str());
   return kExitOk;
 }

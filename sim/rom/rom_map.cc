@@ -152,7 +152,7 @@ std::vector<RomNode> RunRomMap(const ContactModel& model, const RomGrid& grid, c
   for (size_t k = 0; k < done.size(); ++k) JOINTSYNTH_DEMAND(done[k].i == plan[k].i && done[k].j == plan[k].j);
   EvaluatorPool pool(model, options.threads, options.evaluator);
   const std::vector<Dof> free = RomFreeDofs(grid);
-  const bool tracking = spec.optimizer.tracking;
+  const bool tracking = ResolveMethod(spec).linear_prediction;
   const int d0 = static_cast<int>(grid.axes[0].dof), d1 = static_cast<int>(grid.axes[1].dof);
 
   // Lead-in: from the scanned pose to the first node by |by| along axis 0, then axis 1, when the

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "sim/scene/scene_file.h"
+#include "sim/search/method.h"
 #include "voxel/support/atomic_file.h"
 #include "voxel/base/demand.h"
 #include "voxel/support/hash.h"
@@ -314,6 +315,7 @@ std::string RunJson(const Scene& scene, const std::vector<StepRecord>& steps, co
   j["cull"] = info.cull;
   j["scene_file"] = scene.spec.file.string();
   j["scene"] = nlohmann::ordered_json::parse(SceneToJson(scene.spec));
+  j["method"] = nlohmann::ordered_json::parse(MethodJson(ResolveMethod(scene.spec, info.kind)));
   j["bodies"] = {
       {"fixed", {{"name", scene.fixed.name()}, {"voxels", scene.fixed.voxel_count()}, {"voxel_mm", scene.fixed.voxel_mm()}}},
       {"moving", {{"name", scene.moving.name()}, {"voxels", scene.moving.voxel_count()}, {"voxel_mm", scene.moving.voxel_mm()}}}};

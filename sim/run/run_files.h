@@ -12,7 +12,8 @@
 //    Numbers are printed in the shortest form that reads back to the same double.
 //  - transforms.csv: `step,m00,m01,...,m33`: the rigid motion (row-major 4×4, world mm) applied to the
 //    moving body's placed geometry at each feasible step, for ParaView, OpenSim or MATLAB.
-//  - run.json: the resolved scene, the tool version, the search, totals and timings, and the axis:
+//  - run.json: the resolved scene, the resolved method (sim/search/method.h: MethodJson), the tool
+//    version, the search, totals and timings, and the axis:
 //    "axis": {"direction": [..], "point_mm": [..], "inclination_deg": .., "deviation_deg": .., ...},
 //    "warnings": {"d_floor": N, "trust_region": N, "non_finite": N, "per_step": [{"step": .., ...}]}.
 //  - scene.toml: the fully resolved scene (absolute paths), so that `render`/`plot`/`export` can
@@ -85,6 +86,7 @@ AxisFit FitPathAxis(const Scene& scene, const std::vector<StepRecord>& steps);
 
 struct RunInfo {
   std::string command;      // "simulate" | "exhaustive"
+  SearchKind kind = SearchKind::kFletcherReeves;  // the command's search: run.json's "method" is ResolveMethod's for it
   std::string version;      // the tool version
   int threads = 1;
   bool cull = true;

@@ -32,6 +32,7 @@ Expected<Simulation> Simulate(const Scene& scene, const SimulationOptions& optio
   const ContactModel model(scene, options.threads);
   RunInfo& info = run.info;
   info.command = options.kind == SearchKind::kFletcherReeves ? "simulate" : "exhaustive";
+  info.kind = options.kind;
   info.version = JOINTSYNTH_VERSION;
   info.threads = options.threads;
   info.cull = options.cull;

@@ -31,7 +31,7 @@ std::vector<StabilityVariant> StabilityVariants(const SceneSpec& spec) {
     change(v.spec);
     out.push_back(std::move(v));
   };
-  if (spec.motion.criterion == Criterion::kCongruence) {
+  if (ResolveMethod(spec).energy == EnergyModel::kWinklerLayer) {
     // The layer ± 0.5 mm: the uniform layer's thickness, or what is added to the scanned gap.
     const bool uniform = spec.congruence.layer == CongruenceSpec::Layer::kUniform;
     for (const double dh : {0.5, -0.5}) {

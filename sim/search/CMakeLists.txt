@@ -5,6 +5,7 @@ jointsynth_add_room(
     contact_evaluator.cc
     fletcher_reeves.cc
     load_solve.cc
+    method.cc
     path_search.cc
     pose_measure_fields.cc
     press_v0.cc

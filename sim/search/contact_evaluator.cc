@@ -28,12 +28,11 @@ namespace {
 constexpr double kAlongReachMm = 1.0;
 }  // namespace
 
-ContactModel::ContactModel(const Scene& s, int threads) : scene(s) {
+ContactModel::ContactModel(const Scene& s, int threads) : scene(s), method(ResolveMethod(s.spec)) {
   const SceneSpec& spec = scene.spec;
   scene_hash = Fnv1a64(PrintSceneToml(spec));
-  if (spec.motion.criterion == Criterion::kCongruence) {
+  if (method.press == PressSolve::kLoad) {
     JOINTSYNTH_DEMAND(scene.congruence.has_value());
-    congruence = true;
     load_options.load_mm3 = spec.load.load_mm3;
     load_options.layer.thickness_mm = spec.congruence.cartilage_mm;
     load_options.layer.onset_mm = spec.congruence.onset_mm;
@@ -49,7 +48,7 @@ ContactModel::ContactModel(const Scene& s, int threads) : scene(s) {
   const bool over_static = spec.motion.area_over == AreaOver::kStatic;
   const VoxelBody& measured = over_static ? scene.fixed : scene.moving;
   const VoxelBody& other = over_static ? scene.moving : scene.fixed;
-  if (spec.contact_area.model == AreaModel::kThesis) {
+  if (method.area == AreaMeasure::kThesisVoxelSets) {
     surface = ContactSurface::Build(measured, area_options);
   } else {
     SmoothContactOptions smooth;
@@ -61,7 +60,7 @@ ContactModel::ContactModel(const Scene& s, int threads) : scene(s) {
   // voxel beyond it: the broad phase keeps everything within that reach.
   const int n = spec.contact_volume.subsamples;
   double volume_reach_vox = 1.0 + std::sqrt(3.0) * (n - 1) / (2.0 * n);
-  if (spec.contact_volume.model == VolumeModel::kSmooth) {
+  if (method.volume == VolumeMeasure::kSmooth) {
     smooth_overlap = SmoothOverlap::Build(scene.fixed, scene.moving, spec.contact_volume.smoothing_vox, n, threads);
     volume_reach_vox = smooth_overlap.reach_vox();
   }
@@ -72,8 +71,6 @@ ContactModel::ContactModel(const Scene& s, int threads) : scene(s) {
   volume_options.accuracy_mm = spec.contact_volume.accuracy_mm;
   volume_options.noncontact_fraction = spec.contact_volume.noncontact_fraction;
   volume_options.volume_tolerance = spec.contact_volume.volume_tolerance;
-  newton_v0 = spec.contact_volume.model == VolumeModel::kSmooth && volume_options.volume_tolerance > 0 &&
-              volume_options.noncontact_fraction > 0 && volume_options.noncontact_fraction < 1;
 }
 
 // One FCL pass serves the poses within this many voxels of it (CullOptions::reuse_within_mm): a V0
@@ -89,10 +86,10 @@ constexpr double kCullReuseVox = 4.0;
 constexpr double kCullAlongVox = 8.0;
 
 // The press direction in the fixed grid frame: the motion frame's vertical (world R_WN column 1), or
-// the congruence criterion's load direction.
+// the load solve's load direction.
 Eigen::Vector3d PressDirection_F(const ContactModel& model) {
   const Scene& scene = model.scene;
-  const Eigen::Vector3d press_W = model.congruence ? scene.congruence->load_direction_W : Eigen::Vector3d(scene.R_WN.col(1));
+  const Eigen::Vector3d press_W = model.method.press == PressSolve::kLoad ? scene.congruence->load_direction_W : Eigen::Vector3d(scene.R_WN.col(1));
   return (scene.fixed.grid().X_WG().linear().transpose() * press_W).normalized();
 }
 
@@ -143,7 +140,7 @@ struct ContactEvaluator::Impl {
     const CullResult& cull = broad_phase.Update(X_WM);
     if (!cull.near) return 0.0;
     const Eigen::Isometry3d X_FM = scene.fixed.grid().X_WG().inverse() * X_WM;
-    if (scene.spec.contact_volume.model == VolumeModel::kSmooth && !model.congruence) {
+    if (model.method.volume == VolumeMeasure::kSmooth) {
       SmoothOverlap::Query query;
       query.moving_brick_mask = cull.moving_brick_mask;
       query.team = team;
@@ -178,7 +175,8 @@ struct ContactEvaluator::Impl {
     const Eigen::Isometry3d X_WM = MovingGridPose(pose);
     const Eigen::Isometry3d X_WF = scene.fixed.grid().X_WG();
     const bool over_static = scene.spec.motion.area_over == AreaOver::kStatic;
-    if (scene.spec.contact_area.model == AreaModel::kSmooth) {
+    JOINTSYNTH_DEMAND(model.method.area != AreaMeasure::kLayer);
+    if (model.method.area == AreaMeasure::kSmooth) {
       // X_OM: measured grid frame → other grid frame.
       return over_static ? model.smooth_surface.Area_mm2(X_WM.inverse() * X_WF, team)
                          : model.smooth_surface.Area_mm2(X_WF.inverse() * X_WM, team);
@@ -319,7 +317,7 @@ double ContactEvaluator::Overlap_mm3(const PoseVector& pose) { return impl_->Ove
 double ContactEvaluator::Area_mm2(const PoseVector& pose) { return impl_->Area(pose); }
 
 PoseMeasures ContactEvaluator::EvaluateAtFixedY(const PoseVector& pose) {
-  JOINTSYNTH_DEMAND(!impl_->model.congruence);
+  JOINTSYNTH_DEMAND(impl_->model.method.press != PressSolve::kLoad);
   PoseMeasures m;
   m.pose = pose;
   m.volume_mm3 = impl_->Overlap(pose);
@@ -361,7 +359,8 @@ WarningCounts ContactEvaluator::TakeWarnings() { return std::exchange(impl_->war
 PoseMeasures ContactEvaluator::Evaluate(const PoseVector& pose) {
   const EvaluationContext context{&impl_->model, &pose};
   const internal::ScopedDemandContext scoped(&PrintEvaluationContext, &context);
-  if (impl_->model.congruence) return impl_->EvaluateCongruence(pose);
+  const ResolvedMethod& method = impl_->model.method;
+  if (method.press == PressSolve::kLoad) return impl_->EvaluateCongruence(pose);
   PoseMeasures m;
   m.pose = pose;
   PoseVector trial = pose;
@@ -372,7 +371,7 @@ PoseMeasures ContactEvaluator::Evaluate(const PoseVector& pose) {
     return impl_->ClearTravel(swept);
   };
   const VolumeConstraintResult v =
-      impl_->model.newton_v0
+      method.press == PressSolve::kV0Newton
           ? SolveVolumeConstraintNewton(
                 [&](double y) {
                   trial[1] = y;
@@ -400,16 +399,15 @@ PoseMeasures ContactEvaluator::Evaluate(const PoseVector& pose) {
   m.D_mm = v.D_mm;
   m.area_mm2 = impl_->Area(m.pose);
   // D is only known to the search's accuracy; dividing by at least that keeps f = A/D finite.
-  const bool hamilton = impl_->model.scene.spec.motion.criterion == Criterion::kHamilton;
+  const bool hamilton = method.objective == Objective::kAreaOverDepth;
   const double accuracy_mm = impl_->model.volume_options.accuracy_mm;
   if (hamilton && v.D_mm < accuracy_mm) impl_->warnings.Add(Warning::kDFloor);
   const double D_floor_mm = std::max(v.D_mm, accuracy_mm);
   m.f = hamilton ? m.area_mm2 / D_floor_mm : m.area_mm2;
-  // The origin restraint (MotionSpec::restraint_mm; robust method only): a Gaussian well of width σ
-  // about the scanned place, so that f keeps its unit and scale.
-  const SceneSpec& spec = impl_->model.scene.spec;
-  if (spec.method == Method::kRobust && spec.motion.restraint_mm > 0) {
-    const double sigma = spec.motion.restraint_mm;
+  // The origin restraint (ResolvedMethod::restraint_mm): a Gaussian well of width σ about the scanned
+  // place, so that f keeps its unit and scale.
+  if (method.restraint_mm > 0) {
+    const double sigma = method.restraint_mm;
     m.f *= std::exp(-m.pose.head<3>().squaredNorm() / (2.0 * sigma * sigma));
   }
   if (!std::isfinite(m.f) || !std::isfinite(m.area_mm2) || !std::isfinite(m.volume_mm3) || !std::isfinite(m.D_mm)) {

@@ -22,6 +22,7 @@
 #include "sim/scene/pose.h"
 #include "sim/scene/scene.h"
 #include "sim/search/load_solve.h"
+#include "sim/search/method.h"
 #include "sim/search/volume_constraint.h"
 #include "voxel/support/parallel.h"
 #include "voxel/contact/contact_area.h"
@@ -36,27 +37,28 @@ namespace jointsynth {
 /// model: the render and export surfaces (sim/run/body_surfaces.h) use them for both methods.
 ContactAreaOptions ThesisAreaOptions(const SceneSpec& spec);
 
-/// What the measures need beyond the Scene, computed once per scene.
+/// What the measures need beyond the Scene, computed once per scene. Every choice of what to measure
+/// and how is read from `method` (ResolveMethod of the scene); the members below are the data of the
+/// measures it names, and stay empty for those it does not.
 struct ContactModel {
   /// The per-scene work (blurs, sub-samples, flags, surfaces) on `threads` workers; the model is
   /// bitwise the same whatever the count.
   explicit ContactModel(const Scene& scene, int threads = 1);
   const Scene& scene;
+  /// ResolveMethod(scene.spec): the press solve, the volume, area and energy models, the objective
+  /// and the restraint (sim/search/method.h). press_v0.h sets press to kV0Stepping for first touch.
+  ResolvedMethod method;
   ContactAreaOptions area_options;
-  ContactSurface surface;                // thesis area model: over the body chosen by motion.area_over
-  SmoothContactSurface smooth_surface;   // smooth area model (the robust method)
-  OverlapOptions overlap_options;
-  SmoothOverlap smooth_overlap;          // smooth volume model (the robust method)
+  ContactSurface surface;                // area kThesisVoxelSets: over the body chosen by motion.area_over
+  SmoothContactSurface smooth_surface;   // area kSmooth
+  OverlapOptions overlap_options;        // volume kThesisKernel (defaults with kNone)
+  SmoothOverlap smooth_overlap;          // volume kSmooth
   VolumeConstraintOptions volume_options;
   double reach_vox = 1;                  // what the broad phase must keep: the measures' reach
-  /// The robust V0 search (SolveVolumeConstraintNewton): the smooth volume model with a volume
-  /// tolerance and a non-contact fraction (the robust method). The thesis keeps SolveVolumeConstraint.
-  bool newton_v0 = false;
   /// FNV-1a of the resolved scene text (PrintSceneToml): names the scene in internal-error reports.
   uint64_t scene_hash = 0;
-  /// The congruence criterion (criterion = "congruence", scene.congruence set): the load solve's
-  /// options (W/k, h, the bracket) and the lateral spring κ (per mm).
-  bool congruence = false;
+  /// press kLoad (the congruence criterion, scene.congruence set): the load solve's options (W/k, h,
+  /// the bracket) and the lateral spring κ (per mm).
   LoadSolveOptions load_options;
   double lateral_stiffness = 0;
 };
@@ -114,15 +116,16 @@ class ContactEvaluator {
   ContactEvaluator(ContactEvaluator&&) noexcept;
   ContactEvaluator& operator=(ContactEvaluator&&) = delete;
 
-  /// Kernel overlap at exactly `pose` (the scene's volume model; a congruence scene, which builds no
-  /// volume model, gives the thesis kernel's overlap).
+  /// Kernel overlap at exactly `pose` (method.volume; VolumeMeasure::kNone, the congruence
+  /// criterion's, gives the one-sample thesis kernel's overlap).
   double Overlap_mm3(const PoseVector& pose);
-  /// Contact area at exactly `pose` (over the body chosen by motion.area_over), by the scene's
-  /// area model (thesis voxel sets, or the smooth robust measure).
+  /// Contact area at exactly `pose` (over the body chosen by motion.area_over), by method.area
+  /// (thesis voxel sets, or the smooth robust measure). Pre: not AreaMeasure::kLayer (the congruence
+  /// criterion's area is PoseMeasures::congruence's).
   double Area_mm2(const PoseVector& pose);
   /// Measures at exactly `pose`; D and f are undefined (feasible = true only means V > 0 here;
   /// `f` is then A, `D_mm` 0).
-  /// Pre: not a congruence model (its translation along the load is always solved).
+  /// Pre: method.press is not kLoad (the congruence criterion's translation along the load is always solved).
   PoseMeasures EvaluateAtFixedY(const PoseVector& pose);
   /// Solves y for V0 starting from pose[1] (docs/method.md#volume-constraint), then measures A, D and f. Counts a D-floor
   /// clamp (D < the V0 search's accuracy) and non-finite measures (the pose is then infeasible) in

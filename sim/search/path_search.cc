@@ -54,15 +54,6 @@ std::vector<double> StepValues(const MotionSpec& motion) {
   return values;
 }
 
-std::vector<Dof> FreeDofs(const MotionSpec& motion) {
-  std::vector<Dof> free;
-  for (int d = 0; d < kNumDofs; ++d)
-    if (Dof(d) != motion.step && Dof(d) != Dof::kY &&
-        std::find(motion.held.begin(), motion.held.end(), Dof(d)) == motion.held.end())
-      free.push_back(Dof(d));
-  return free;
-}
-
 std::vector<double> LeadInValues(const MotionSpec& motion) {
   std::vector<double> values;
   const std::vector<double> stepped = StepValues(motion);
@@ -328,14 +319,23 @@ StepRecord RunExhaustiveStep(const ContactModel& model, EvaluatorPool& pool, con
   return record;
 }
 
+StepRecord RunStepSearch(const ContactModel& model, EvaluatorPool& pool, StepSearch search,
+                         const std::vector<Dof>& free, const PoseVector& start) {
+  switch (search) {
+    case StepSearch::kExhaustive: return RunExhaustiveStep(model, pool, free, start);
+    case StepSearch::kOutwardSweep: return RunCongruenceStep(model, pool, free, start);
+    case StepSearch::kTracking: return RunTrackingStep(model, pool, free, start);
+    case StepSearch::kWarmStart: return RunFletcherReevesStep(model, pool, free, start);
+  }
+  JOINTSYNTH_DEMAND(false);
+  return {};
+}
+
 }  // namespace
 
 StepRecord OptimizeStep(const ContactModel& model, EvaluatorPool& pool, SearchKind kind,
                         const std::vector<Dof>& free, const PoseVector& start) {
-  if (kind == SearchKind::kExhaustive) return RunExhaustiveStep(model, pool, free, start);
-  if (model.congruence) return RunCongruenceStep(model, pool, free, start);
-  if (model.scene.spec.optimizer.tracking) return RunTrackingStep(model, pool, free, start);
-  return RunFletcherReevesStep(model, pool, free, start);
+  return RunStepSearch(model, pool, ResolveMethod(model.scene.spec, kind).step_search, free, start);
 }
 
 namespace {
@@ -399,22 +399,22 @@ std::vector<StepRecord> RunPathSearch(const ContactModel& model, const PathSearc
   JOINTSYNTH_DEMAND(done.size() <= values.size());
   EvaluatorPool pool(model, options.threads, options.evaluator);
   const int step_dof = static_cast<int>(spec.motion.step);
-  const bool fr = options.kind == SearchKind::kFletcherReeves;
-  const bool tracking = fr && spec.optimizer.tracking;
-  const std::vector<Dof> free = FreeDofs(spec.motion);
+  const ResolvedMethod method = ResolveMethod(spec, options.kind);
+  const bool warm_started = method.step_search != StepSearch::kExhaustive;
+  const std::vector<Dof>& free = method.free;
 
   // One step of the chosen search from the history `previous` (the steps before it, lead-in included).
   const auto run_step = [&](const std::vector<StepRecord>& previous, double value) {
-    // Warm start: the last feasible step's pose (its y is where the V0 search starts). Tracking
-    // extrapolates linearly from the last two steps when both are feasible.
+    // Warm start: the last feasible step's pose (its y is where the V0 search starts). A linear
+    // prediction extrapolates from the last two steps when both are feasible.
     PoseVector start = spec.motion.initial;
     const size_t k = previous.size();
-    if (fr) {
+    if (warm_started) {
       if (k >= 1 && previous[k - 1].measures.feasible) {
         start = previous[k - 1].measures.pose;
         // Linear in the stepped value, so that a reversal (the lead-in walks away from the first
         // stepped value's side, the path then comes back) extrapolates the right way.
-        if (tracking && k >= 2 && previous[k - 2].measures.feasible) {
+        if (method.linear_prediction && k >= 2 && previous[k - 2].measures.feasible) {
           const double dv = previous[k - 1].step_value - previous[k - 2].step_value;
           if (dv != 0)
             start += (value - previous[k - 1].step_value) / dv *
@@ -430,14 +430,14 @@ std::vector<StepRecord> RunPathSearch(const ContactModel& model, const PathSearc
     }
     start[step_dof] = value;
     const int64_t overlaps_before = pool.overlap_evaluations();
-    StepRecord record = OptimizeStep(model, pool, options.kind, free, start);
+    StepRecord record = RunStepSearch(model, pool, method.step_search, free, start);
     record.step_value = value;
     record.overlap_evaluations = pool.overlap_evaluations() - overlaps_before;
     record.warnings += pool.TakeWarnings();
     return record;
   };
 
-  if (model.congruence && fr) return RunOutwardFromTheScan(values, spec.motion.initial[step_dof], std::move(done), options, run_step);
+  if (method.step_search == StepSearch::kOutwardSweep) return RunOutwardFromTheScan(values, spec.motion.initial[step_dof], std::move(done), options, run_step);
 
   // Lead-in (tracking only): when the first stepped value is more than half a step from the stepped
   // DOF's initial value (the scanned pose), the tracker first walks there by |by|, so that it is
@@ -445,7 +445,7 @@ std::vector<StepRecord> RunPathSearch(const ContactModel& model, const PathSearc
   // history for the predictor, not part of the path. They are recomputed on --resume too
   // (deterministically), so a resumed run predicts exactly as an uninterrupted one.
   std::vector<StepRecord> history;
-  if (tracking && !values.empty())
+  if (method.lead_in && !values.empty())
     for (const double value : LeadInValues(spec.motion)) history.push_back(run_step(history, value));
   history.insert(history.end(), done.begin(), done.end());
 

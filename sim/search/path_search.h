@@ -2,6 +2,8 @@
 // The step loop (docs/method.md#step-loop, thesis §4.2.1 Figure 20) and the exhaustive baseline (§5.1).
 //
 // One DOF (motion.step) is stepped from `from` to `to` by `by` (inclusive, to within half a step).
+// Which of the searches below runs, and whether steps are predicted linearly or led in, is
+// ResolveMethod's choice (sim/search/method.h: StepSearch, linear_prediction, lead_in).
 // At each step the free DOFs (all but the stepped DOF and vertical) are optimised to maximise f,
 // every evaluation solving y for V0 first:
 //  - Fletcher–Reeves (sim/search/fletcher_reeves.h), warm-started from the previous step's solution (the
@@ -98,8 +100,6 @@ class EvaluatorPool {
 
 /// The stepped values from..to by `by`, inclusive to within half a step.
 std::vector<double> StepValues(const MotionSpec& motion);
-/// The free DOFs in pose order: every DOF except motion.step, vertical and motion.held.
-std::vector<Dof> FreeDofs(const MotionSpec& motion);
 /// The tracker's lead-in (tracking only): when the first stepped value is more than half a step from
 /// the stepped DOF's initial value, the values initial ± k·|by| (k = 1, 2, …, towards `from`) that
 /// are more than half a step short of it. Empty otherwise.
@@ -111,8 +111,6 @@ std::vector<PoseVector> CaptureCross(const SceneSpec& spec, const PoseVector& pr
 /// The same over an explicit list of free DOFs (a range-of-motion map steps two DOFs).
 std::vector<PoseVector> CaptureCross(const SceneSpec& spec, const std::vector<Dof>& free,
                                      const PoseVector& prediction);
-
-enum class SearchKind { kFletcherReeves, kExhaustive };
 
 struct PathSearchOptions {
   SearchKind kind = SearchKind::kFletcherReeves;
@@ -131,10 +129,11 @@ struct PathSearchOptions {
 /// The step loop's per-step optimiser on its own (the path calls it once per step; sim/rom calls it
 /// once per node of a range-of-motion map, with two DOFs held): the DOFs in `free` are optimised from
 /// `start`, every other DOF is held at start's value, and every evaluation solves y for V0 from
-/// start's y. Fletcher–Reeves with the scene's [optimizer] tracking treats `start` as the prediction
-/// (capture cross, polish within the trust region, never worse than the prediction); without
-/// tracking it warm-starts Fletcher–Reeves at `start`; kExhaustive samples the [exhaustive] ranges
-/// of the DOFs in `free`. `free` must not hold vertical. step_value and seconds are left 0.
+/// start's y. The step search is ResolveMethod(spec, kind)'s (sim/search/method.h): kTracking treats
+/// `start` as the prediction (capture cross, polish within the trust region, never worse than the
+/// prediction); kWarmStart warm-starts Fletcher–Reeves at `start`; kOutwardSweep polishes `start` by
+/// Fletcher–Reeves on U's total derivative; kExhaustive samples the [exhaustive] ranges of the DOFs
+/// in `free`. `free` must not hold vertical. step_value and seconds are left 0.
 StepRecord OptimizeStep(const ContactModel& model, EvaluatorPool& pool, SearchKind kind,
                         const std::vector<Dof>& free, const PoseVector& start);
 

@@ -14,7 +14,8 @@ Expected<PressMeasurement> MeasurePressV0(const Scene& scene, double press_past_
   model.volume_options.v0_mm3 = 1e-12;
   model.volume_options.noncontact_fraction = 0;
   model.volume_options.volume_tolerance = 0;
-  model.newton_v0 = false;  // first touch by the plain stepping search of docs/method.md#volume-constraint (Newton needs a volume tolerance)
+  // First touch by the plain stepping search of docs/method.md#volume-constraint (Newton needs a volume tolerance).
+  if (model.method.press == PressSolve::kV0Newton) model.method.press = PressSolve::kV0Stepping;
   model.volume_options.accuracy_mm = 1e-3;
   ContactEvaluator evaluator(model);
   const PoseMeasures touch = evaluator.Evaluate(PoseVector::Zero());

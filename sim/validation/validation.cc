@@ -135,6 +135,7 @@ Expected<std::vector<ValidationCase>> RunSyntheticValidation(const ValidationOpt
       if (!options.out_dir.empty()) {
         RunInfo info;
         info.command = fr ? "simulate" : "exhaustive";
+        info.kind = kind;
         info.version = JOINTSYNTH_VERSION;
         info.threads = options.threads;
         info.total_seconds = seconds;

@@ -30,7 +30,12 @@ def test_load_properties_and_print(two_cubes):
     out = io.StringIO()
     scene.print(file=out)
     assert out.getvalue() == scene.toml
-    assert out.getvalue() == cli("scene", str(two_cubes), "--print").stdout
+    # `scene --print` is the same TOML, then the resolved method as comments only.
+    printed = cli("scene", str(two_cubes), "--print").stdout
+    assert printed.startswith(out.getvalue())
+    block = printed[len(out.getvalue()):].splitlines()
+    assert all(line == "" or line.startswith("#") for line in block)
+    assert "#   step_search = \"warm_started_fletcher_reeves\"" in block  # method = "thesis"
     assert "two_cubes.toml" in repr(scene)
     assert js.Scene.load(two_cubes, method="robust").method == "robust"
 
