@@ -28,14 +28,7 @@ namespace {
 // units, and the files a script opens next).
 void PrintRomSummaryJson(const RomGrid& grid, const std::vector<RomNode>& nodes, const RomRegion* region,
                          const RomInfo& info, const std::filesystem::path& dir) {
-  int feasible = 0;
-  long evaluations = 0;
-  double node_seconds = 0;
-  for (const RomNode& n : nodes) {
-    feasible += n.record.measures.feasible;
-    evaluations += n.record.evaluations;
-    node_seconds += n.record.seconds;
-  }
+  const auto [feasible, evaluations, node_seconds] = SumRomNodes(nodes);
   nlohmann::ordered_json j;
   j["command"] = "rom";
   j["out_dir"] = dir.string();

@@ -177,14 +177,7 @@ std::string RomJson(const Scene& scene, const RomGrid& grid, const std::vector<R
                 "first the node nearest the scanned pose; then its row along axis 0 (up, then down), each "
                 "node seeded by its neighbour towards the first node; then every column along axis 1 (up, then "
                 "down from the scanned row), each node seeded by its neighbour towards the scanned row"}};
-  int feasible = 0;
-  long evaluations = 0;
-  double node_seconds = 0;
-  for (const RomNode& n : nodes) {
-    feasible += n.record.measures.feasible;
-    evaluations += n.record.evaluations;
-    node_seconds += n.record.seconds;
-  }
+  const auto [feasible, evaluations, node_seconds] = SumRomNodes(nodes);
   j["totals"] = {{"nodes", nodes.size()},
                  {"nodes_planned", grid.nodes()},
                  {"feasible_nodes", feasible},
@@ -489,6 +482,16 @@ Expected<std::vector<RomNode>> ReadRomForResume(const std::filesystem::path& dir
     journal = std::move(read).value();
   }
   return ParseRomState(*state, journal, grid, scene.spec.motion.initial, dir);
+}
+
+RomTotals SumRomNodes(const std::vector<RomNode>& nodes) {
+  RomTotals t;
+  for (const RomNode& n : nodes) {
+    t.feasible += n.record.measures.feasible;
+    t.evaluations += n.record.evaluations;
+    t.node_seconds += n.record.seconds;
+  }
+  return t;
 }
 
 }  // namespace jointsynth

@@ -117,4 +117,12 @@ OutputFolderRules RomFolderRules();
 Expected<std::vector<RomNode>> ReadRomForResume(const std::filesystem::path& dir, const Scene& scene,
                                                 const RomGrid& grid);
 
+/// The counts over a map's finished nodes, for rom.json's totals and `rom --json`.
+struct RomTotals {
+  int feasible = 0;
+  long evaluations = 0;
+  double node_seconds = 0;
+};
+RomTotals SumRomNodes(const std::vector<RomNode>& nodes);
+
 }  // namespace jointsynth
