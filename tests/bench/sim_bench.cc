@@ -23,13 +23,17 @@
 #include <cstdlib>
 #include <map>
 #include <memory>
+#include <numbers>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "bridge/collision/broad_phase.h"
+#include "sim/scene/pose.h"
 #include "sim/search/contact_evaluator.h"
 #include "sim/search/path_search.h"
 #include "sim/scene/scene.h"
+#include "voxel/contact/winkler_layer.h"
 
 namespace jointsynth {
 namespace {
@@ -227,6 +231,75 @@ void BM_RealPiece(benchmark::State& state) {
   state.counters[kArea ? "area_mm2" : "volume_mm3"] = value;
 }
 
+// The congruence criterion on Norm_01 (scenes/real/jma_norm01.toml, the scene joint-scene writes by
+// default): the scanned pose (where the path's outward sweep starts) with the load solved.
+Case& GetRealCongruenceCase() {
+  static Case c = [] {
+    const std::string file = std::string(JOINTSYNTH_SOURCE_DIR) + "/scenes/real/jma_norm01.toml";
+    Case r;
+    r.scene = std::make_unique<Scene>(LoadOrAbort(file));
+    r.model = std::make_unique<ContactModel>(*r.scene, 2);
+    r.start = r.scene->spec.motion.initial;
+    const PoseMeasures m = ContactEvaluator(*r.model).Evaluate(r.start);
+    if (!m.feasible) {
+      std::fprintf(stderr, "sim_bench: %s: the scanned pose is infeasible: %s\n", file.c_str(), m.reason.c_str());
+      std::abort();
+    }
+    r.solved = m.pose;
+    return r;
+  }();
+  return c;
+}
+
+// One load-solved evaluation (as `jointsynth bench` counts them) at a line search's trial point: the
+// balanced pose turned by 0.2 deg of roll and of pitch, so that the load solve starts off balance.
+void BM_RealCongruenceEvaluate(benchmark::State& state) {
+  Case& c = GetRealCongruenceCase();
+  EvaluatorPool pool(*c.model, static_cast<int>(state.range(0)));
+  PoseVector trial = c.solved;
+  trial[3] += 0.2 * std::numbers::pi / 180;
+  trial[4] += 0.2 * std::numbers::pi / 180;
+  int passes = 0;
+  for (auto _ : state) {
+    const std::vector<PoseMeasures> m = pool.Evaluate({trial});
+    passes = m[0].congruence ? m[0].congruence->layer_evaluations : 0;
+    benchmark::DoNotOptimize(m.data());
+  }
+  state.counters["layer_passes"] = passes;
+}
+
+// One layer pass at the balance (voxel/contact/winkler_layer.h, second derivatives and the load
+// solve's samples included), over the moving bricks the broad phase keeps.
+void BM_RealWinklerPass(benchmark::State& state) {
+  Case& c = GetRealCongruenceCase();
+  const Scene& scene = *c.scene;
+  const CongruenceBodies& bodies = *scene.congruence;
+  const int threads = static_cast<int>(state.range(0));
+  std::unique_ptr<WorkerTeam> team = threads > 1 ? std::make_unique<WorkerTeam>(threads) : nullptr;
+  BroadPhase broad_phase(scene.fixed, scene.moving, CullOptions{.enabled = true, .reach_vox = c.model->reach_vox});
+  const Eigen::Isometry3d X_WM = PoseToWorldMotion(c.solved, scene.origin_W_mm, scene.R_WN) * scene.moving.grid().X_WG();
+  const Eigen::Isometry3d X_FW = scene.fixed.grid().X_WG().inverse();
+  const CullResult& cull = broad_phase.Update(X_WM);
+  std::vector<LayerSampleAlong> along;
+  WinklerQuery q;
+  q.X_FM = X_FW * X_WM;
+  q.origin_F_mm = X_FW * (scene.origin_W_mm + scene.R_WN * c.solved.head<3>());
+  q.load_direction_F = X_FW.linear() * bodies.load_direction_W;
+  q.moving_brick_mask = &cull.moving_brick_mask;
+  q.along_reach_mm = 1.0;
+  q.along = &along;
+  q.team = team.get();
+  WinklerResult r;
+  for (auto _ : state) {
+    r = EvaluateWinklerLayer(*bodies.fixed_field_F, bodies.moving_samples_M, c.model->load_options.layer, q);
+    benchmark::DoNotOptimize(r.energy_mm4);
+  }
+  state.counters["samples"] = static_cast<double>(bodies.moving_samples_M.size());
+  state.counters["visited"] = static_cast<double>(r.samples_visited);
+  state.counters["near_layer"] = static_cast<double>(along.size());
+  state.counters["in_contact"] = static_cast<double>(r.samples_in_contact);
+}
+
 BENCHMARK(BM_Evaluate)->Apply(Args);
 BENCHMARK(BM_Area)->Apply(Args);
 BENCHMARK(BM_Overlap)->Apply(Args);
@@ -247,6 +320,8 @@ int main(int argc, char** argv) {
       add("BM_RealEvaluateFromInitial", BM_RealEvaluate<kInitial>, threads);
       add("BM_RealOverlap", BM_RealPiece<false>, threads);
       add("BM_RealArea", BM_RealPiece<true>, threads);
+      add("BM_RealCongruenceEvaluate", BM_RealCongruenceEvaluate, threads);
+      add("BM_RealWinklerPass", BM_RealWinklerPass, threads);
     }
   }
   benchmark::Initialize(&argc, argv);
