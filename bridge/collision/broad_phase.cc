@@ -164,11 +164,11 @@ struct BroadPhase::Impl {
     moving_manager->setup();
   }
 
-  const CullResult& Update(const Eigen::Isometry3d& X_WM) {
+  const CullResult& Update(const Eigen::Isometry3d& X_FM) {
     CullResult& r = result;
     // A non-finite pose is the caller's numerical trouble to report; culling must not turn it into
     // a clean zero, so it returns "every brick" and the narrow phase sees what it would unculled.
-    if (Bypasses() || !X_WM.matrix().allFinite()) {
+    if (Bypasses() || !X_FM.matrix().allFinite()) {
       have_reusable = false;
       r.pairs.clear();
       r.candidate_pairs = 0;
@@ -179,7 +179,6 @@ struct BroadPhase::Impl {
       r.bypassed = true;
       return r;
     }
-    const Eigen::Isometry3d X_FM = X_FW * X_WM;
     const double margin_mm = Reuses() ? options.reuse_within_mm : 0.0;
     if (Reuses()) {
       // 1e-9·h absorbs the rounding of the two transforms, as the exact cull's tolerance does.
@@ -240,7 +239,8 @@ BroadPhase::BroadPhase(BroadPhase&&) noexcept = default;
 BroadPhase& BroadPhase::operator=(BroadPhase&&) noexcept = default;
 BroadPhase::~BroadPhase() = default;
 
-const CullResult& BroadPhase::Update(const Eigen::Isometry3d& X_WM) { return impl_->Update(X_WM); }
+const CullResult& BroadPhase::Update(const Eigen::Isometry3d& X_WM) { return impl_->Update(impl_->X_FW * X_WM); }
+const CullResult& BroadPhase::UpdateInFixedFrame(const Eigen::Isometry3d& X_FM) { return impl_->Update(X_FM); }
 int BroadPhase::moving_brick_count() const { return static_cast<int>(impl_->moving_boxes.size()); }
 int BroadPhase::fixed_brick_count() const { return static_cast<int>(impl_->fixed_boxes.size()); }
 bool BroadPhase::bypasses() const { return impl_->Bypasses(); }

@@ -114,6 +114,9 @@ class BroadPhase {
   /// valid until the next Update or the BroadPhase's destruction. A pose with a NaN or infinity
   /// gives the bypassed result (empty masks = every brick), never a culled one.
   const CullResult& Update(const Eigen::Isometry3d& X_WM);
+  /// The same at the moving grid's pose in the fixed body's grid frame, X_FM = X_WF⁻¹·X_WM (X_WF the
+  /// fixed grid's X_WG), for a caller that holds it already (sim/search/placement.h).
+  const CullResult& UpdateInFixedFrame(const Eigen::Isometry3d& X_FM);
 
   int moving_brick_count() const;
   int fixed_brick_count() const;

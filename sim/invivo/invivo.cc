@@ -62,15 +62,6 @@ Eigen::Vector3d ManterAxis_W(const AnatomicalFrame& anatomy) {
   return d.normalized();
 }
 
-Eigen::Vector3d SteppedAxis_W(const Eigen::Matrix3d& R_WN, Dof step) {
-  switch (step) {
-    case Dof::kX: case Dof::kPitch: return R_WN.col(0);
-    case Dof::kY: case Dof::kRoll: return R_WN.col(1);
-    case Dof::kZ: case Dof::kYaw: return R_WN.col(2);
-  }
-  return R_WN.col(0);
-}
-
 MotionSpec InvivoPathMotion(const MotionSpec& motion, const std::vector<double>& stepped_values) {
   JOINTSYNTH_DEMAND(!stepped_values.empty() && motion.by != 0);
   const auto [lo, hi] = std::minmax_element(stepped_values.begin(), stepped_values.end());
@@ -199,7 +190,7 @@ void ComputeBaselines(const Scene& scene, std::vector<InvivoFrame>& frames, Pred
     refusal = "the stepped DOF (" + std::string(DofName(step)) +
               ") is a translation; the fixed-axis baseline needs a stepped rotation";
   } else {
-    const double alignment = std::abs(fixed_axis_W.dot(SteppedAxis_W(scene.R_WN, step)));
+    const double alignment = std::abs(fixed_axis_W.dot(DofAxis_W(scene.R_WN, step)));
     if (alignment < kFixedAxisMinAlignment) {
       char buf[256];
       std::snprintf(buf, sizeof buf,

@@ -97,10 +97,6 @@ std::optional<Error> CheckSubjectMatch(const Scene& scene, const std::vector<Mea
 /// d (unit, world) from the scene's anatomy (header).
 Eigen::Vector3d ManterAxis_W(const AnatomicalFrame& anatomy);
 
-/// The stepped DOF's axis in world: the motion frame's vertical (roll), horizontal (pitch) or depth
-/// (yaw) column, or the translation's direction for x/z.
-Eigen::Vector3d SteppedAxis_W(const Eigen::Matrix3d& R_WN, Dof step);
-
 /// The path's stepped range for measured stepped values (internal units): [floor(lo/b)·b, ceil(hi/b)·b]
 /// by b = |motion.by| (to within 1e-9 of a multiple). Every other field of `motion` is kept.
 /// Pre: values non-empty.

@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "sim/run/output_folder.h"
+#include "sim/search/method.h"
 #include "voxel/support/format.h"
 
 namespace jointsynth {
@@ -15,6 +16,13 @@ Expected<RomRun> MapRangeOfMotion(const Scene& scene, const RomGrid& grid, const
   const auto seconds = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
   if (!(options.threshold > 0 && options.threshold <= 1))
     return Error{"", 0, "threshold", "expected a fraction of the best f in (0, 1], got " + FormatDouble(options.threshold)};
+  // The map's heat maps and region are of f, which Hamilton's criterion and the contact area
+  // maximise. The congruence criterion minimises the layer energy U instead and has no f: refused,
+  // rather than mapped as f = 0 at every node.
+  if (ResolveMethod(scene.spec).objective == Objective::kLayerEnergy)
+    return Error{scene.spec.file, 0, "motion.criterion",
+                 "\"congruence\" cannot be mapped: rom maps f (criterion \"hamilton\" or \"contact_area\"); "
+                 "write a Hamilton scene with joint-scene --criterion hamilton"};
   if (options.resume && !options.out)
     return Error{"", 0, "resume", "a map can be resumed only from its folder (give the folder)"};
   RomRun run;

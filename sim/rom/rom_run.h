@@ -47,7 +47,8 @@ struct RomRun {
   bool stopped = false;             // stop_requested ended the map before its last node
 };
 
-/// Runs the map (header). Errors: resume without a folder, a folder path that OpenOutputFolder
+/// Runs the map (header). Errors: a scene of the congruence criterion (field "motion.criterion": it
+/// has no f to map), resume without a folder, a folder path that OpenOutputFolder
 /// refuses, an earlier map without resume or force,
 /// a folder that cannot be resumed (ReadRomForResume), a threshold outside (0, 1], a file that
 /// cannot be written (the error names it).

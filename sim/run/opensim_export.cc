@@ -43,16 +43,6 @@ std::string Vec(const Eigen::Vector3d& v) {
 // A DOF's value in OpenSim's units: radians stay, millimetres become metres.
 double OpenSimValue(Dof dof, double internal) { return IsAngular(dof) ? internal : internal * kMetresPerMm; }
 
-// The stepped DOF's axis in world (the motion frame's column it turns about or moves along).
-Eigen::Vector3d SteppedAxis_W(const Eigen::Matrix3d& R_WN, Dof step) {
-  switch (step) {
-    case Dof::kX: case Dof::kPitch: return R_WN.col(0);
-    case Dof::kY: case Dof::kRoll: return R_WN.col(1);
-    case Dof::kZ: case Dof::kYaw: return R_WN.col(2);
-  }
-  return R_WN.col(0);
-}
-
 struct CoordinateName {
   std::string name;     // without the joint prefix
   std::string comment;  // which anatomical direction the positive axis points, or why none
@@ -60,7 +50,7 @@ struct CoordinateName {
 
 CoordinateName NameCoordinate(const Scene& scene) {
   const Dof step = scene.spec.motion.step;
-  const Eigen::Vector3d axis = SteppedAxis_W(scene.R_WN, step).normalized();
+  const Eigen::Vector3d axis = DofAxis_W(scene.R_WN, step).normalized();
   const AnatomicalFrame& a = scene.spec.anatomy;
   struct Candidate {
     const char* rotation;

@@ -264,7 +264,7 @@ void HtmlTotals(std::ostream& h, const MotionSpec& motion, const RunSummary& run
     << "<tr><td>wall time (search and this report)</td><td>" << FormatDuration(wall_seconds) << "</td></tr>\n"
     << "<tr><td>threads</td><td>" << HtmlNumber(Get(run.root, "threads"), 0) << "</td></tr>\n"
     << "<tr><td>criterion</td><td>" << CriterionLabel(motion, false)
-    << (motion.criterion == Criterion::kHamilton ? " (Hamilton)" : " (contact area)") << "</td></tr>\n"
+    << " (" << CriterionName(motion) << ")</td></tr>\n"
     << "</table>\n<p class=\"note\">Files: " << HtmlLink(present, "path.csv", "path.csv") << " &middot; "
     << HtmlLink(present, "transforms.csv", "transforms.csv") << " &middot; " << HtmlLink(present, "run.json", "run.json")
     << " &middot; " << HtmlLink(present, "scene.toml", "scene.toml") << "</p>\n";

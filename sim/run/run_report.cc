@@ -75,9 +75,16 @@ std::string StepCaption(const Scene& scene, double step, const PathTable* path) 
   if (!path) return text;
   for (size_t i = 0; i < path->rows(); ++i) {
     if (std::abs(path->step[i] - step) > 1e-9 * std::max(1.0, std::abs(step))) continue;
-    if (!std::isfinite(path->f[i])) return text + "  infeasible";
-    text += "  f " + FormatShort(path->f[i], 4) + (motion.criterion == Criterion::kHamilton ? " mm" : " mm2") + "  A " +
-            Number(path->area_mm2[i], 1) + " mm2  D " + Number(path->D_mm[i], 2) + " mm";
+    // A congruence row has no f, A or D: its measures are the layer's energy, area and approach.
+    const bool layer = i < path->energy_mm4.size() && std::isfinite(path->energy_mm4[i]);
+    if (layer) {
+      text += "  U " + FormatShort(path->energy_mm4[i], 4) + " mm4  A " + Number(path->layer_area_mm2[i], 1) +
+              " mm2  approach " + Number(path->approach_mm[i], 2) + " mm";
+    } else {
+      if (!std::isfinite(path->f[i])) return text + "  infeasible";
+      text += "  f " + FormatShort(path->f[i], 4) + (motion.criterion == Criterion::kHamilton ? " mm" : " mm2") + "  A " +
+              Number(path->area_mm2[i], 1) + " mm2  D " + Number(path->D_mm[i], 2) + " mm";
+    }
     // The joint coordinates on a second line, when path.csv has them.
     std::string joint;
     for (int k = 0; k < kNumJointCoordinates; ++k) {
@@ -89,6 +96,15 @@ std::string StepCaption(const Scene& scene, double step, const PathTable* path) 
     return text + "\n" + joint + " mm";
   }
   return text;
+}
+
+std::string_view CriterionName(const MotionSpec& motion) {
+  switch (motion.criterion) {
+    case Criterion::kHamilton: return "Hamilton";
+    case Criterion::kContactArea: return "contact area";
+    case Criterion::kCongruence: return "congruence";
+  }
+  return "?";
 }
 
 std::string CriterionLabel(const MotionSpec& motion, bool plplot) {

@@ -28,6 +28,7 @@
 #include <functional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -58,9 +59,12 @@ std::string StepCaption(const Scene& scene, double step, const PathTable* path);
 /// eversion (deg)".
 std::string StepAxisLabel(const SceneSpec& spec);
 
-/// f's name with its unit: "f = A/D (mm)" (Hamilton) or "f = A (mm²)" (contact area); `plplot`
-/// spells the superscript for PLplot ("mm#u2#d"), else as HTML ("mm&sup2;").
+/// The reported criterion's name with its unit: "f = A/D (mm)" (Hamilton), "f = A (mm²)" (contact
+/// area) or "U (mm⁴)" (congruence); `plplot` spells the superscript for PLplot ("mm#u2#d"), else as
+/// HTML ("mm&sup2;").
 std::string CriterionLabel(const MotionSpec& motion, bool plplot);
+/// The criterion's name for people: "Hamilton", "contact area" or "congruence".
+std::string_view CriterionName(const MotionSpec& motion);
 
 /// A duration for people: "3.1 ms", "52 ms", "1.25 s", "73.4 s", "412 s" (three significant digits,
 /// in ms below one second).

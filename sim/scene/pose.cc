@@ -66,4 +66,13 @@ PoseVector WorldMotionToPose(const Eigen::Isometry3d& motion_W, const Eigen::Vec
   return pose;
 }
 
+Eigen::Vector3d DofAxis_W(const Eigen::Matrix3d& R_WN, Dof dof) {
+  switch (dof) {
+    case Dof::kX: case Dof::kPitch: return R_WN.col(0);
+    case Dof::kY: case Dof::kRoll: return R_WN.col(1);
+    case Dof::kZ: case Dof::kYaw: return R_WN.col(2);
+  }
+  return R_WN.col(0);
+}
+
 }  // namespace jointsynth

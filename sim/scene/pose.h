@@ -46,6 +46,10 @@ Eigen::Matrix3d PoseRotation(double roll_rad, double pitch_rad, double yaw_rad);
 Eigen::Isometry3d PoseToWorldMotion(const PoseVector& pose, const Eigen::Vector3d& origin_W_mm,
                                     const Eigen::Matrix3d& R_WN);
 
+/// The world direction that `dof` moves along or turns about at the zero pose: the motion frame's
+/// column (x and pitch: horizontal, y and roll: vertical, z and yaw: depth).
+Eigen::Vector3d DofAxis_W(const Eigen::Matrix3d& R_WN, Dof dof);
+
 /// Inverse of PoseToWorldMotion for rotations away from gimbal lock (|yaw| < 90°).
 PoseVector WorldMotionToPose(const Eigen::Isometry3d& motion_W, const Eigen::Vector3d& origin_W_mm,
                              const Eigen::Matrix3d& R_WN);

@@ -9,6 +9,7 @@
 #include "bridge/collision/broad_phase.h"
 #include "bridge/collision/bullet_scene.h"
 #include "sim/scene/scene_file.h"
+#include "sim/search/placement.h"
 #include "voxel/support/hash.h"
 #include "voxel/contact/overlap_volume.h"
 
@@ -103,29 +104,31 @@ struct ContactEvaluator::Impl {
                                 .reuse_within_mm = kCullReuseVox * m.scene.fixed.voxel_mm(),
                                 .reuse_along_F = PressDirection_F(m),
                                 .reuse_along_mm = kCullAlongVox * m.scene.fixed.voxel_mm()}),
-        bullet(BulletScene::Create(m.scene.fixed, m.scene.moving).value()) {}
+        bullet(BulletScene::Create(m.scene.fixed, m.scene.moving).value()),
+        vertical(SlideDirectionOf(m.scene, m.scene.R_WN.col(1))) {}
 
+  // The shared, immutable model and options; everything below is this evaluator's (one thread's).
   const ContactModel& model;
   EvaluatorOptions options;
   BroadPhase broad_phase;
   BulletScene bullet;  // the bodies' world poses during a run live here
+  SlideDirection vertical;  // the motion frame's vertical (world R_WN column 1): the V0 search's press
   int sweeps = 0;
   ContactAreaScratch scratch;
   WorkerTeam* team = nullptr;
   WarningCounts warnings;
 
-  // X_WM of the moving grid at `pose`: placed in the BulletScene, and read back from it.
-  Eigen::Isometry3d MovingGridPose(const PoseVector& pose) {
-    const Scene& scene = model.scene;
-    bullet.SetMovingPose(PoseToWorldMotion(pose, scene.origin_W_mm, scene.R_WN) * scene.moving.grid().X_WG());
-    return bullet.moving_pose();
+  // Bullet hosts `p`: once per placement, before the measures at it.
+  const Placement& Host(const Placement& p) {
+    bullet.SetMovingPose(p.X_WM);
+    return p;
   }
+  Placement Place(const PoseVector& pose) { return Host(PlaceAtPose(model.scene, pose)); }
 
-  // How far the moving body at `pose` can travel along the press direction with V staying 0: the
-  // first brick contact of Bullet's sweep, the boxes grown by the measures' reach.
-  double ClearTravel(const PoseVector& pose) {
+  // How far the moving body at the hosted placement can travel along the press direction with V
+  // staying 0: the first brick contact of Bullet's sweep, the boxes grown by the measures' reach.
+  double ClearTravel() {
     const Scene& scene = model.scene;
-    MovingGridPose(pose);
     const double dir = model.volume_options.step_mm > 0 ? 1.0 : -1.0;
     const double reach_mm = model.reach_vox * scene.fixed.voxel_mm();
     ++sweeps;
@@ -134,62 +137,47 @@ struct ContactEvaluator::Impl {
     return std::max(0.0, travel - 1e-6);  // Bullet's cast is exact to round-off; keep a margin
   }
 
-  double Overlap(const PoseVector& pose) {
+  double Overlap(const Placement& p) {
     const Scene& scene = model.scene;
-    const Eigen::Isometry3d X_WM = MovingGridPose(pose);
-    const CullResult& cull = broad_phase.Update(X_WM);
+    const CullResult& cull = broad_phase.UpdateInFixedFrame(p.X_FM);
     if (!cull.near) return 0.0;
-    const Eigen::Isometry3d X_FM = scene.fixed.grid().X_WG().inverse() * X_WM;
     if (model.method.volume == VolumeMeasure::kSmooth) {
       SmoothOverlap::Query query;
       query.moving_brick_mask = cull.moving_brick_mask;
       query.team = team;
-      return model.smooth_overlap.Evaluate(X_FM, query).volume_mm3;
+      return model.smooth_overlap.Evaluate(p.X_FM, query).volume_mm3;
     }
-    return ComputeOverlapVolume(scene.fixed, scene.moving, X_FM, cull.moving_brick_mask,
-                                model.overlap_options)
+    return ComputeOverlapVolume(scene.fixed, scene.moving, p.X_FM, cull.moving_brick_mask, model.overlap_options)
         .volume_mm3;
   }
 
-  // The smooth overlap and its slope dV/dy (y: the motion frame's vertical, world R_WN column 1).
-  VolumeSample OverlapAndSlope(const PoseVector& pose) {
-    const Scene& scene = model.scene;
-    const Eigen::Isometry3d X_WM = MovingGridPose(pose);
-    const CullResult& cull = broad_phase.Update(X_WM);
+  // The smooth overlap and its slope dV/dy (y: the motion frame's vertical).
+  VolumeSample OverlapAndSlope(const Placement& p) {
+    const CullResult& cull = broad_phase.UpdateInFixedFrame(p.X_FM);
     if (!cull.near) return {};
-    const Eigen::Isometry3d X_WF = scene.fixed.grid().X_WG();
-    const Eigen::Isometry3d X_FM = X_WF.inverse() * X_WM;
-    const Eigen::Vector3d vertical_F = X_WF.linear().transpose() * scene.R_WN.col(1);
     SmoothOverlap::Query query;
     query.moving_brick_mask = cull.moving_brick_mask;
-    query.slope_direction_F = &vertical_F;
+    query.slope_direction_F = &vertical.d_F;
     query.team = team;
-    const SmoothOverlap::Result r = model.smooth_overlap.Evaluate(X_FM, query);
+    const SmoothOverlap::Result r = model.smooth_overlap.Evaluate(p.X_FM, query);
     return {r.volume_mm3, r.slope_mm2};
   }
 
   PoseMeasures EvaluateCongruence(const PoseVector& pose);
 
-  double Area(const PoseVector& pose) {
+  double Area(const Placement& p) {
     const Scene& scene = model.scene;
-    const Eigen::Isometry3d X_WM = MovingGridPose(pose);
-    const Eigen::Isometry3d X_WF = scene.fixed.grid().X_WG();
     const bool over_static = scene.spec.motion.area_over == AreaOver::kStatic;
     JOINTSYNTH_DEMAND(model.method.area != AreaMeasure::kLayer);
-    if (model.method.area == AreaMeasure::kSmooth) {
-      // X_OM: measured grid frame → other grid frame.
-      return over_static ? model.smooth_surface.Area_mm2(X_WM.inverse() * X_WF, team)
-                         : model.smooth_surface.Area_mm2(X_WF.inverse() * X_WM, team);
-    }
-    const CullResult& cull = broad_phase.Update(X_WM);
+    // The pose the measure takes maps the measured body's grid frame into the other body's: X_MF =
+    // X_FM⁻¹ over the fixed body (area over "static"), X_FM over the moving one.
+    if (model.method.area == AreaMeasure::kSmooth)
+      return over_static ? model.smooth_surface.Area_mm2(p.X_FM.inverse(), team) : model.smooth_surface.Area_mm2(p.X_FM, team);
+    const CullResult& cull = broad_phase.UpdateInFixedFrame(p.X_FM);
     if (!cull.near) return 0.0;
-    if (over_static) {
-      return ComputeContactArea(scene.fixed, model.surface, scene.moving, X_WF.inverse() * X_WM,
-                                scratch, cull.moving_brick_mask)
-          .area_mm2;
-    }
-    return ComputeContactArea(scene.moving, model.surface, scene.fixed, X_WM.inverse() * X_WF,
-                              scratch, cull.fixed_brick_mask)
+    if (over_static)
+      return ComputeContactArea(scene.fixed, model.surface, scene.moving, p.X_FM, scratch, cull.moving_brick_mask).area_mm2;
+    return ComputeContactArea(scene.moving, model.surface, scene.fixed, p.X_FM.inverse(), scratch, cull.fixed_brick_mask)
         .area_mm2;
   }
 };
@@ -221,23 +209,22 @@ PoseMeasures ContactEvaluator::Impl::EvaluateCongruence(const PoseVector& pose) 
   const double h = bodies.max_thickness_mm;
   const Eigen::Isometry3d X_WF = scene.fixed.grid().X_WG();
   const Eigen::Isometry3d X_FW = X_WF.inverse();
-  const Eigen::Vector3d d_W = bodies.load_direction_W;
-  const Eigen::Vector3d d_F = X_FW.linear() * d_W;
+  const SlideDirection load = SlideDirectionOf(scene, bodies.load_direction_W);
   // The placement at the given pose, slid along d by τ for each layer pass.
-  const Eigen::Isometry3d X_WM0 = PoseToWorldMotion(pose, scene.origin_W_mm, scene.R_WN) * scene.moving.grid().X_WG();
+  const Placement base = PlaceAtPose(scene, pose);
   const Eigen::Vector3d origin0_W = scene.origin_W_mm + scene.R_WN * pose.head<3>();
   const double reach_mm = model.reach_vox * scene.fixed.voxel_mm();
   WinklerResult last;
   const LoadFunction layer_at = [&](double tau) {
     LoadEvaluation e;
-    const Eigen::Isometry3d X_WM = Eigen::Translation3d(tau * d_W) * X_WM0;
-    const CullResult& cull = broad_phase.Update(X_WM);
+    const Placement p = base.Slid(load, tau);
+    const CullResult& cull = broad_phase.UpdateInFixedFrame(p.X_FM);
     last = WinklerResult{};
     if (cull.near) {
       WinklerQuery q;
-      q.X_FM = X_FW * X_WM;
-      q.origin_F_mm = X_FW * (origin0_W + tau * d_W);
-      q.load_direction_F = d_F;
+      q.X_FM = p.X_FM;
+      q.origin_F_mm = X_FW * (origin0_W + tau * load.d_W);
+      q.load_direction_F = load.d_F;
       q.moving_brick_mask = &cull.moving_brick_mask;
       q.along_reach_mm = kAlongReachMm;
       q.along = &e.along;
@@ -267,9 +254,9 @@ PoseMeasures ContactEvaluator::Impl::EvaluateCongruence(const PoseVector& pose) 
     m.reason = "layer_degenerate";  // the balance has no stiffness along the load
     return m;
   }
-  const Eigen::Vector3d d_N = scene.R_WN.transpose() * d_W;
+  const Eigen::Vector3d d_N = scene.R_WN.transpose() * load.d_W;
   m.pose.head<3>() += solve.tau_mm * d_N;
-  bullet.SetMovingPose(Eigen::Translation3d(solve.tau_mm * d_W) * X_WM0);  // Bullet hosts the placement
+  Host(base.Slid(load, solve.tau_mm));  // Bullet hosts the answer's placement
   // The total derivative in pose parameters (translations in N, then roll, pitch, yaw).
   const Eigen::Matrix3d R_NF = scene.R_WN.transpose() * X_WF.linear();
   const Eigen::Matrix3d axes_F = X_FW.linear() * scene.R_WN * RotationAxes_N(m.pose);
@@ -312,17 +299,18 @@ ContactEvaluator::ContactEvaluator(ContactEvaluator&&) noexcept = default;
 
 void ContactEvaluator::set_team(WorkerTeam* team) { impl_->team = team; }
 
-double ContactEvaluator::Overlap_mm3(const PoseVector& pose) { return impl_->Overlap(pose); }
+double ContactEvaluator::Overlap_mm3(const PoseVector& pose) { return impl_->Overlap(impl_->Place(pose)); }
 
-double ContactEvaluator::Area_mm2(const PoseVector& pose) { return impl_->Area(pose); }
+double ContactEvaluator::Area_mm2(const PoseVector& pose) { return impl_->Area(impl_->Place(pose)); }
 
 PoseMeasures ContactEvaluator::EvaluateAtFixedY(const PoseVector& pose) {
   JOINTSYNTH_DEMAND(impl_->model.method.press != PressSolve::kLoad);
   PoseMeasures m;
   m.pose = pose;
-  m.volume_mm3 = impl_->Overlap(pose);
+  const Placement placement = impl_->Place(pose);
+  m.volume_mm3 = impl_->Overlap(placement);
   m.overlap_evaluations = 1;
-  m.area_mm2 = impl_->Area(pose);
+  m.area_mm2 = impl_->Area(placement);
   m.y_contact_mm = pose[1];
   m.feasible = m.volume_mm3 > 0;
   if (!m.feasible) m.reason = "the bodies do not overlap at this pose";
@@ -363,28 +351,22 @@ PoseMeasures ContactEvaluator::Evaluate(const PoseVector& pose) {
   if (method.press == PressSolve::kLoad) return impl_->EvaluateCongruence(pose);
   PoseMeasures m;
   m.pose = pose;
-  PoseVector trial = pose;
   impl_->sweeps = 0;
-  PoseVector swept = pose;
+  // The pose placed once; the search slides it along the vertical to each y it tries, and Bullet
+  // hosts each of those placements once (its sweep reads the hosted one).
+  const Placement base = PlaceAtPose(impl_->model.scene, pose);
+  const auto at_y = [&](double y) { return impl_->Host(base.Slid(impl_->vertical, y - pose[1])); };
   const std::function<double(double)> clear = [&](double y) {
-    swept[1] = y;
-    return impl_->ClearTravel(swept);
+    at_y(y);
+    return impl_->ClearTravel();
   };
   const VolumeConstraintResult v =
       method.press == PressSolve::kV0Newton
-          ? SolveVolumeConstraintNewton(
-                [&](double y) {
-                  trial[1] = y;
-                  return impl_->OverlapAndSlope(trial);
-                },
-                pose[1], impl_->model.volume_options,
-                impl_->options.bullet_sweep ? clear : std::function<double(double)>())
-          : SolveVolumeConstraint(
-                [&](double y) {
-                  trial[1] = y;
-                  return impl_->Overlap(trial);
-                },
-                pose[1], impl_->model.volume_options);
+          ? SolveVolumeConstraintNewton([&](double y) { return impl_->OverlapAndSlope(at_y(y)); }, pose[1],
+                                        impl_->model.volume_options,
+                                        impl_->options.bullet_sweep ? clear : std::function<double(double)>())
+          : SolveVolumeConstraint([&](double y) { return impl_->Overlap(at_y(y)); }, pose[1],
+                                  impl_->model.volume_options);
   m.overlap_evaluations = v.evaluations;
   m.bullet_sweeps = impl_->sweeps;
   if (!v.feasible) {
@@ -397,7 +379,7 @@ PoseMeasures ContactEvaluator::Evaluate(const PoseVector& pose) {
   m.y_noncontact_mm = v.y_noncontact_mm;
   m.volume_mm3 = v.volume_mm3;
   m.D_mm = v.D_mm;
-  m.area_mm2 = impl_->Area(m.pose);
+  m.area_mm2 = impl_->Area(at_y(v.y_contact_mm));
   // D is only known to the search's accuracy; dividing by at least that keeps f = A/D finite.
   const bool hamilton = method.objective == Objective::kAreaOverDepth;
   const double accuracy_mm = impl_->model.volume_options.accuracy_mm;

@@ -6,11 +6,15 @@
 // runs in front of every narrow-phase call unless culling is switched off; culled and unculled
 // results are bitwise identical (tests/bridge).
 //
-// Threading: a ContactModel is immutable and shared; each thread owns its own ContactEvaluator
-// (which holds the broad phase's mutable state and scratch buffers, and a BulletScene).
+// Threading: a ContactModel is immutable and shared; each thread owns its own ContactEvaluator, which
+// holds only that thread's data: the broad phase's mutable state, scratch buffers, a BulletScene and
+// its warning counts.
 //
-// Bullet hosts the bodies (docs/method.md#broad-phase): each evaluator owns a BulletScene; every measure
-// places the moving body there first and reads its world pose back from it. In the robust V0 search,
+// Placement (sim/search/placement.h): a pose is placed once, X_WM and X_FM; the V0 and load searches
+// slide that placement along their press direction instead of rebuilding it from a changed pose.
+// Bullet hosts the bodies (docs/method.md#broad-phase): each evaluator owns a BulletScene, and every
+// placement the measures read is hosted there once (the load solve's passes host only the answer's).
+// In the robust V0 search,
 // wherever V = 0 Bullet sweeps the moving body's brick boxes (grown by the measures' reach) along
 // the press direction against the fixed compound, and the search jumps to the first brick contact
 // instead of stepping through the gap (EvaluatorOptions::bullet_sweep).

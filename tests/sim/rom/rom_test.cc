@@ -16,8 +16,10 @@
 #include <gtest/gtest.h>
 
 #include "sim/rom/rom_files.h"
+#include "sim/rom/rom_run.h"
 #include "sim/run/run_files.h"
 #include "sim/scene/scene.h"
+#include "sim/scene/scene_file.h"
 #include "sim/validation/screw_phantom.h"
 
 namespace jointsynth {
@@ -290,6 +292,49 @@ TEST(RomMap, IndependentOfThreadsAndResumesBitForBit) {
   Expected<std::vector<RomNode>> other = ReadRomForResume(dir / "map", *scene, Grid("yaw=-4:4:2", "roll=-4:4:4"));
   EXPECT_FALSE(other.ok());
   std::filesystem::remove_all(dir);
+}
+
+// The congruence criterion minimises the layer energy and has no f: a map of it is refused, naming the
+// scene file and the key, instead of a map of f = 0 at every node.
+TEST(RomMap, RefusesTheCongruenceCriterionNamingTheKey) {
+  constexpr const char* kLayerScene = R"(version = 1
+method = "robust"
+
+[[body]]
+name = "plate"
+fixed = true
+voxel_mm = 1.0
+shape = { box = [20, 6, 20] }
+center_mm = [0.0, 0.0, 0.0]
+
+[[body]]
+name = "ball"
+voxel_mm = 1.0
+shape = { ellipsoid = [6, 6, 6] }
+center_mm = [0.0, 5.5, 0.0]
+
+[motion]
+step = "yaw"
+from = -4.0
+to = 4.0
+by = 4.0
+criterion = "congruence"
+
+[congruence]
+layer = "uniform"
+
+[load]
+direction = [0.0, -1.0, 0.0]
+)";
+  Expected<SceneSpec> spec = ParseSceneString(kLayerScene, "layer.toml");
+  ASSERT_TRUE(spec.ok()) << spec.error().ToString();
+  Expected<Scene> scene = BuildScene(*std::move(spec), 1);
+  ASSERT_TRUE(scene.ok()) << scene.error().ToString();
+  const Expected<RomRun> run = MapRangeOfMotion(*scene, Grid("yaw=-4:4:4", "roll=-4:4:4"), RomRunOptions{});
+  ASSERT_FALSE(run.ok());
+  EXPECT_EQ(run.error().file, "layer.toml");
+  EXPECT_EQ(run.error().field, "motion.criterion");
+  EXPECT_NE(run.error().message.find("hamilton"), std::string::npos) << run.error().message;
 }
 
 // The ridge of best f over yaw × roll on a barrel (A = 42°, B = 16°): for each yaw the roll of

@@ -340,6 +340,33 @@ TEST_F(RunReportTest, PlotsOfATwentyFiveStepRunAreUnder100kB) {
   }
 }
 
+// A frame's caption shows the row's own measures: f, A and D for a Hamilton row; U, the layer's area
+// and the approach for a congruence row (which has no f: it used to be captioned "infeasible"); and
+// "infeasible" only for a row with neither.
+TEST_F(RunReportTest, CaptionShowsTheRowsMeasuresForEitherCriterion) {
+  const double nan = std::nan("");
+  PathTable path;
+  path.step = {0.0, 0.25, 0.5};
+  for (std::vector<double>& d : path.dof) d = {0.0, 0.0, 0.0};
+  path.volume_mm3 = {2.0, nan, nan};
+  path.D_mm = {0.5, nan, nan};
+  path.area_mm2 = {1.0, nan, nan};
+  path.f = {2.0, nan, nan};
+  path.energy_mm4 = {nan, 12.5, nan};
+  path.layer_area_mm2 = {nan, 66.75, nan};
+  path.approach_mm = {nan, 1.716, nan};
+  path.seconds = {0.1, 0.1, 0.1};
+  const std::string hamilton = StepCaption(*scene_, 0.0, &path);
+  EXPECT_NE(hamilton.find("f 2 mm"), std::string::npos) << hamilton;
+  EXPECT_NE(hamilton.find("D 0.50 mm"), std::string::npos) << hamilton;
+  const std::string layer = StepCaption(*scene_, 0.25, &path);
+  EXPECT_EQ(layer.find("infeasible"), std::string::npos) << layer;
+  EXPECT_NE(layer.find("U 12.5 mm4"), std::string::npos) << layer;
+  EXPECT_NE(layer.find("A 66.8 mm2"), std::string::npos) << layer;
+  EXPECT_NE(layer.find("approach 1.72 mm"), std::string::npos) << layer;
+  EXPECT_NE(StepCaption(*scene_, 0.5, &path).find("infeasible"), std::string::npos);
+}
+
 TEST_F(RunReportTest, MissingRunFilesAreErrorsNamingTheFile) {
   fs::remove(dir_ / "run.json");
   Expected<RunReport> report = WriteRunReport(*scene_, dir_, SmallOptions());

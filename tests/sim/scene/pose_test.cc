@@ -63,6 +63,28 @@ TEST(Pose, MotionFrameMapsPoseAxesToWorldDirections) {
   EXPECT_TRUE((r.linear() * Eigen::Vector3d::UnitX()).isApprox(-R_WN.col(2)));
 }
 
+TEST(Pose, DofAxisIsWhereASmallChangeOfTheDofMovesOrTurnsTheBody) {
+  // A tilted motion frame; the axis read off PoseToWorldMotion by central differences at the zero
+  // pose: a translation's velocity, or a rotation's angular velocity (the skew part of dR/dθ).
+  const Eigen::Matrix3d R_WN = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, -0.5).normalized()).toRotationMatrix();
+  const Eigen::Vector3d c(3, -1, 4);
+  const double e = 1e-6;
+  for (int d = 0; d < kNumDofs; ++d) {
+    PoseVector plus = PoseVector::Zero(), minus = PoseVector::Zero();
+    plus[d] = e;
+    minus[d] = -e;
+    const Eigen::Isometry3d a = PoseToWorldMotion(plus, c, R_WN), b = PoseToWorldMotion(minus, c, R_WN);
+    Eigen::Vector3d expected;
+    if (IsAngular(Dof(d))) {
+      const Eigen::Matrix3d W = (a.linear() - b.linear()) / (2 * e);
+      expected = Eigen::Vector3d(W(2, 1), W(0, 2), W(1, 0));
+    } else {
+      expected = (a * c - b * c) / (2 * e);
+    }
+    EXPECT_LT((DofAxis_W(R_WN, Dof(d)) - expected).norm(), 1e-8) << DofName(Dof(d));
+  }
+}
+
 TEST(Pose, WorldMotionRoundTrips) {
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(-1.2, 1.2);
