@@ -13,7 +13,8 @@ jointsynth_add_room(
     scene_surfaces.cc
     simulation.cc
     stability.cc
+    surface_export.cc
     transforms_csv.cc
     vtk_export.cc
   PUBLIC jointsynth::sim::search jointsynth::bridge::render
-  PRIVATE nlohmann_json::nlohmann_json)
+  PRIVATE nlohmann_json::nlohmann_json ZLIB::ZLIB)

@@ -6,7 +6,11 @@
 // measured body's display surface, computed with the thesis's contact-cell rule
 // (voxel/contact/contact_area.h, on its own unchanged surface) without re-running marching cubes.
 //
-// BodySurfaces builds and owns the thesis ContactSurface it needs, whatever area model the scene's
+// With PatchBodies::kBoth it also gives each body's own patch: the same rule with that body as the
+// measured one and the other as the other (the patch on the talus is the talus's cells that meet the
+// calcaneus), for exports that colour both bones.
+//
+// BodySurfaces builds and owns the thesis ContactSurfaces it needs, whatever area model the scene's
 // method measures with: the robust method's smooth area (voxel/contact/smooth_contact_area.h) has no
 // voxel-set surface, and the display must not depend on which model the run used.
 //
@@ -14,6 +18,7 @@
 // the moving one at a step by motion_W · X_WG(moving), where motion_W is the step's rigid motion
 // (transforms.csv, world → world).
 
+#include <optional>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -25,14 +30,25 @@
 
 namespace jointsynth {
 
+enum class SurfaceBody { kFixed, kMoving };
+/// Which bodies' patches a BodySurfaces can give: the measured body's only, or both.
+enum class PatchBodies { kMeasured, kBoth };
+
+/// One body's contact patch at a step, on its display surface: per triangle 1 when the triangle
+/// belongs to a counted cell, else 0; per vertex 1 on every vertex of those triangles, else 0.
+struct BodyPatch {
+  std::vector<float> vertex, triangle;
+};
+
 class BodySurfaces {
  public:
   static constexpr double kDisplayIso = 0.5;  // the occupancy level of the display surface
 
   /// `options` are the contact-area options of the thesis surface built over the measured body
-  /// (fixed unless measure_moving). Both bodies must outlive this object.
+  /// (fixed unless measure_moving), and over the other one too with PatchBodies::kBoth. Both bodies
+  /// must outlive this object.
   BodySurfaces(const VoxelBody& fixed, const VoxelBody& moving, const ContactAreaOptions& options,
-               bool measure_moving);
+               bool measure_moving, PatchBodies patches = PatchBodies::kMeasured);
 
   const TriangleMesh& fixed_G() const { return fixed_mesh_; }
   const TriangleMesh& moving_G() const { return moving_mesh_; }
@@ -45,6 +61,10 @@ class BodySurfaces {
   /// BuildContactPatchMeshes(...).surface.vertex_scalar). One value per measured-surface vertex.
   std::vector<float> PatchScalar(const Eigen::Isometry3d& motion_W, ContactAreaScratch& scratch) const;
 
+  /// `body`'s own patch at the step with motion `motion_W` (for the measured body, its vertex values
+  /// are PatchScalar's). Pre: `body` is the measured one, or PatchBodies::kBoth (demanded).
+  BodyPatch Patch(SurfaceBody body, const Eigen::Isometry3d& motion_W, ContactAreaScratch& scratch) const;
+
   /// World bounds of the fixed surface and of the moving surface at every motion in `motions_W`.
   Eigen::AlignedBox3d WorldBounds(const std::vector<Eigen::Isometry3d>& motions_W) const;
 
@@ -52,9 +72,9 @@ class BodySurfaces {
   const VoxelBody* fixed_;
   const VoxelBody* moving_;
   bool measure_moving_;
-  ContactSurface surface_;  // the thesis surface over the measured body, built here
+  std::optional<ContactSurface> surface_[2];  // the thesis surface over [fixed, moving], built here when needed
   TriangleMesh fixed_mesh_, moving_mesh_;
-  std::vector<MarchingCubesCell> measured_cells_;  // in CellLinearIndex order
+  std::vector<MarchingCubesCell> cells_[2];   // [fixed, moving], in CellLinearIndex order
 };
 
 }  // namespace jointsynth

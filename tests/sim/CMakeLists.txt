@@ -31,8 +31,9 @@ jointsynth_add_gtest(sim_run_tests
     run/run_report_test.cc
     run/simulation_test.cc
     run/stability_test.cc
+    run/surface_export_test.cc
     run/vtk_export_test.cc
-  LIBS jointsynth::sim::run GIF::GIF)
+  LIBS jointsynth::sim::run GIF::GIF ZLIB::ZLIB)
 jointsynth_add_gtest(sim_validation_tests
   SOURCES
     validation/phantom_validation_test.cc

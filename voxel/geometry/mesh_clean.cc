@@ -22,6 +22,14 @@ std::vector<float> CleanedMesh::MapScalar(std::span<const float> per_input_verte
   return out;
 }
 
+std::vector<float> CleanedMesh::MapTriangleScalar(std::span<const float> per_input_triangle) const {
+  JOINTSYNTH_DEMAND(per_input_triangle.size() == new_triangle.size());
+  std::vector<float> out(mesh.triangles.size(), 0.0f);
+  for (size_t t = 0; t < new_triangle.size(); ++t)
+    if (new_triangle[t] >= 0) out[new_triangle[t]] = per_input_triangle[t];
+  return out;
+}
+
 CleanedMesh CleanMesh(const TriangleMesh& mesh) {
   const size_t nv = mesh.vertices.size();
   CleanedMesh out;
@@ -39,7 +47,9 @@ CleanedMesh CleanMesh(const TriangleMesh& mesh) {
   // 2. Keep the non-degenerate triangles (on representatives).
   std::vector<std::array<int32_t, 3>> kept;
   kept.reserve(mesh.triangles.size());
-  for (const auto& t : mesh.triangles) {
+  out.new_triangle.assign(mesh.triangles.size(), -1);
+  for (size_t ti = 0; ti < mesh.triangles.size(); ++ti) {
+    const std::array<int32_t, 3>& t = mesh.triangles[ti];
     for (int32_t v : t) JOINTSYNTH_DEMAND(v >= 0 && static_cast<size_t>(v) < nv);
     const std::array<int32_t, 3> r = {rep[t[0]], rep[t[1]], rep[t[2]]};
     const Eigen::Vector3d &a = mesh.vertices[r[0]], &b = mesh.vertices[r[1]], &c = mesh.vertices[r[2]];
@@ -50,6 +60,7 @@ CleanedMesh CleanMesh(const TriangleMesh& mesh) {
       ++out.dropped_triangles;
       continue;
     }
+    out.new_triangle[ti] = static_cast<int32_t>(kept.size());
     kept.push_back(r);
   }
   // 3. Number the used representatives in first-use order.

@@ -13,10 +13,13 @@ namespace jointsynth {
 struct CleanedMesh {
   TriangleMesh mesh;                // welded, without degenerate triangles or unused vertices
   std::vector<int32_t> new_index;   // per input vertex: its vertex in `mesh`, −1 when it was dropped
+  std::vector<int32_t> new_triangle;  // per input triangle: its triangle in `mesh`, −1 when it was dropped
   int64_t welded_vertices = 0;      // input vertices merged into an earlier one at the same position
   int64_t dropped_triangles = 0;    // triangles with a repeated vertex or zero area
   /// A per-input-vertex scalar carried over to `mesh` (welded vertices keep the largest value).
   std::vector<float> MapScalar(std::span<const float> per_input_vertex) const;
+  /// A per-input-triangle scalar carried over to `mesh` (dropped triangles' values are lost).
+  std::vector<float> MapTriangleScalar(std::span<const float> per_input_triangle) const;
 };
 
 /// Welds vertices at exactly the same position (in first-use order), then drops every triangle whose

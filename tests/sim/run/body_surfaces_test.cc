@@ -58,6 +58,41 @@ TEST(BodySurfacesTest, PatchScalarMatchesBuildContactPatchMeshes) {
   }
 }
 
+// With PatchBodies::kBoth each body's own patch (that body measured, the other one other) equals
+// BuildContactPatchMeshes's, per vertex and per triangle; the measured body's vertices are
+// PatchScalar's. Without kBoth only the measured body has one.
+TEST(BodySurfacesTest, BothBodiesPatchesMatchBuildContactPatchMeshes) {
+  const VoxelBody cube = ShapeBody("cube", ShapeSpec::Kind::kBox, 9, {0, 0, 0});
+  const VoxelBody sphere = ShapeBody("sphere", ShapeSpec::Kind::kSphere, 7, {0.5, 8, 0.5}, Eigen::Vector3i(8, 7, 8));
+  const ContactAreaOptions options;
+  const BodySurfaces s(cube, sphere, options, false, PatchBodies::kBoth);
+  ContactAreaScratch scratch;
+  int touching = 0;
+  for (const Eigen::Isometry3d& motion : {Motion({0, -1, 0}, 0), Motion({0.3, -2.2, 0.1}, 0.2), Motion({0, 5, 0}, 0)}) {
+    for (SurfaceBody body : {SurfaceBody::kFixed, SurfaceBody::kMoving}) {
+      const bool moving = body == SurfaceBody::kMoving;
+      const VoxelBody& measured = moving ? sphere : cube;
+      const VoxelBody& other = moving ? cube : sphere;
+      const Eigen::Isometry3d X_WM = moving ? s.X_WMoving(motion) : s.X_WFixed();
+      const Eigen::Isometry3d X_WO = moving ? s.X_WFixed() : s.X_WMoving(motion);
+      const ContactPatchMeshes reference =
+          BuildContactPatchMeshes(measured, ContactSurface::Build(measured, options), other, X_WM.inverse() * X_WO);
+      const BodyPatch patch = s.Patch(body, motion, scratch);
+      ASSERT_EQ(patch.vertex, reference.surface.vertex_scalar) << moving;
+      EXPECT_EQ(patch.triangle.size(), (moving ? s.moving_G() : s.fixed_G()).triangles.size());
+      EXPECT_EQ(static_cast<size_t>(std::count(patch.triangle.begin(), patch.triangle.end(), 1.0f)),
+                reference.patch.triangles.size());
+      if (!moving) {
+        EXPECT_EQ(patch.vertex, s.PatchScalar(motion, scratch));
+      }
+      touching += moving && !reference.patch.triangles.empty();
+    }
+  }
+  EXPECT_EQ(touching, 2) << "the sphere pressed into the cube has a patch of its own at the first two poses";
+  const BodySurfaces measured_only(cube, sphere, options, false);
+  EXPECT_DEATH(measured_only.Patch(SurfaceBody::kMoving, Motion({0, -1, 0}, 0), scratch), "");
+}
+
 TEST(BodySurfacesTest, WorldBoundsCoverEveryPlacedVertex) {
   const VoxelBody cube = ShapeBody("cube", ShapeSpec::Kind::kBox, 5, {0, 0, 0});
   const VoxelBody sphere = ShapeBody("sphere", ShapeSpec::Kind::kSphere, 5, {0, 6, 0});

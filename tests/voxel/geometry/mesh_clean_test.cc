@@ -31,6 +31,11 @@ TEST(MeshClean, WeldsDropsAndCarriesTheScalar) {
   EXPECT_EQ(c.new_index, expected_index);
   const std::vector<float> expected_scalar = {1, 0, 0.5f, 0};  // the largest of the welded values
   EXPECT_EQ(c.mesh.vertex_scalar, expected_scalar);
+  // Triangles: the two kept ones in order, the two dropped ones -1; a per-triangle scalar follows.
+  const std::vector<int32_t> expected_triangle = {0, 1, -1, -1};
+  EXPECT_EQ(c.new_triangle, expected_triangle);
+  const std::vector<float> per_triangle = {0.25f, 0.75f, 9, 9};
+  EXPECT_EQ(c.MapTriangleScalar(per_triangle), (std::vector<float>{0.25f, 0.75f}));
 }
 
 TEST(MeshClean, TheIsoOneSurfaceOfABoxBecomesClean) {
