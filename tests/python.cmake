@@ -1,5 +1,6 @@
 # The pytest suites (Debian's python3-pytest and python3-numpy), one ctest per file so that -j2 runs
 # them side by side: the OpenSim export's independent reader (tests/sim/run/opensim_export_test.py;
+# it runs the CLI), VTK's readers on the surface export (tests/sim/run/vtk_export_test.py;
 # it runs the CLI) and, with the Python module (JOINTSYNTH_PYTHON), the module's own
 # (tests/tools/python) and the install and package tests (tests/install). They run Debian's
 # /usr/bin/python3, where those packages install (a python3 earlier on PATH may lack them). Left out
@@ -27,6 +28,7 @@ function(jointsynth_add_pytest name file)
 endfunction()
 
 jointsynth_add_pytest(opensim_export_reader ${CMAKE_CURRENT_SOURCE_DIR}/sim/run/opensim_export_test.py)
+jointsynth_add_pytest(vtk_export_reader ${CMAKE_CURRENT_SOURCE_DIR}/sim/run/vtk_export_test.py)
 
 if(JOINTSYNTH_PYTHON)
   foreach(suite tables scene simulate studies export docs)

@@ -24,9 +24,9 @@ static_assert(std::endian::native == std::endian::little, "the binary .vtp write
 
 // vtkZLibDataCompressor's block size (vtkXMLWriter's default): readers allocate one block at a time.
 constexpr uint64_t kZlibBlockBytes = 32768;
-// zlib's level: 6 (its default) gives within a few per cent of 9's size on these arrays at a third
-// of the time; 1 is faster still but about 10% larger (docs/outputs.md has the figures).
-constexpr int kZlibLevel = 6;
+// zlib's level: 1, its fastest. On the real Norm_01 bones (25 steps, 22 MB in all) level 6 made the
+// files 1.5% smaller and the export about 0.5 s (10%) slower.
+constexpr int kZlibLevel = 1;
 
 // Shortest round-trip text (voxel/support/format.h).
 void AppendNumber(std::string& out, double v) { out += FormatDouble(v); }
