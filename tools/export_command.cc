@@ -46,9 +46,10 @@ int ExportMain(int argc, char** argv) {
   app.add_option("--format", format, "vtp (with path.pvd), stl, ply, or opensim (an OpenSim 4 model: docs/opensim.md)")
       ->default_val(format)->check(CLI::IsMember({"vtp", "stl", "ply", "opensim"}));
   app.add_option("--out", out_dir, "output folder (default: RUN_DIR/export, or RUN_DIR/opensim)");
-  app.add_option("--encoding", encoding, "VTP data arrays: zlib (compressed binary), raw (binary) or ascii")
-      ->default_val(encoding)->check(CLI::IsMember({"zlib", "raw", "ascii"}));
-  app.add_flag("--ascii", ascii, "VTP: ASCII data arrays (--encoding ascii)");
+  CLI::Option* encoding_option =
+      app.add_option("--encoding", encoding, "VTP data arrays: zlib (compressed binary), raw (binary) or ascii")
+          ->default_val(encoding)->check(CLI::IsMember({"zlib", "raw", "ascii"}));
+  app.add_flag("--ascii", ascii, "VTP: ASCII data arrays (--encoding ascii)")->excludes(encoding_option);
   app.add_flag("--force", force, "replace the files of an existing output folder");
   OpenSimExportOptions opensim;
   app.add_option("--joint-name", opensim.joint_name, "opensim: the CustomJoint's name (and its coordinate's prefix)")

@@ -33,7 +33,8 @@ std::vector<std::string> SplitFields(std::string_view line) {
   }
 }
 
-// The whole text is a number (std::from_chars: no spaces, no "inf" spelled otherwise).
+// The whole text is a number (std::from_chars: no leading space or '+'; path.csv's numbers are
+// shortest round-trip text, so the double read is the one written).
 std::optional<double> ParseNumber(const std::string& text) {
   double value = 0;
   const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);

@@ -195,15 +195,6 @@ void AppendFieldData(VtpBuilder& b, std::span<const VtpField> fields) {
 
 }  // namespace
 
-std::string_view VtpEncodingName(VtpEncoding encoding) {
-  switch (encoding) {
-    case VtpEncoding::kAscii: return "ascii";
-    case VtpEncoding::kBinaryAppended: return "raw";
-    case VtpEncoding::kZlibAppended: return "zlib";
-  }
-  return "zlib";
-}
-
 Expected<VtpResult> WriteVtp(const std::filesystem::path& path, const VtpSurface& surface, VtpEncoding encoding) {
   JOINTSYNTH_DEMAND(surface.mesh_B != nullptr);
   const TriangleMesh& mesh = *surface.mesh_B;

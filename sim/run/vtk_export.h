@@ -32,10 +32,8 @@
 
 namespace jointsynth {
 
+/// ASCII text, raw appended binary, or zlib-compressed appended binary (the default).
 enum class VtpEncoding { kAscii, kBinaryAppended, kZlibAppended };
-
-/// "ascii", "raw", "zlib" (the export command's --encoding values).
-std::string_view VtpEncodingName(VtpEncoding encoding);
 
 /// One value of a dataset's field data: a number (Float64), a count (Int64) or text (String). The
 /// name carries the unit (`x_mm`, `f_mm`) where the value has one.
