@@ -45,7 +45,7 @@ std::optional<SearchArgs> ParseSearchArgs(int argc, char** argv, SearchKind kind
   app.add_option("--threads", threads, "worker threads (results do not depend on it)")
       ->default_val(threads)->check(Checked(ThreadsRule()));
   app.add_flag("--no-cull", no_cull, "run the plain narrow phase without FCL brick culling");
-  app.add_option("--max-steps", max_steps, "stop after this many new steps (resumable); -1: all")
+  app.add_option("--max-steps", max_steps, "stop after this many new steps (resumable; a congruence path's first sweep, from the scan to `from`, runs whole); -1: all")
       ->default_val(-1)->check(Checked(CountRule(kMaxCountOption, true, "steps")));
   app.add_option("--data", data_dir, "what ${JOINTSYNTH_DATA} expands to in the scene's paths");
   app.add_flag("--quiet", quiet, "no summary on stdout");

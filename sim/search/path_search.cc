@@ -368,8 +368,9 @@ std::vector<StepRecord> RunOutwardFromTheScan(const std::vector<double>& values,
     return record;
   };
   if (done.size() < k0 + 1) {
+    // The sweep is one unit (its steps are predicted from each other and become the path's prefix
+    // together), so a max_new_steps below its length still runs it whole.
     const int sweep_steps = static_cast<int>(k0 + 1 - done.size());  // new steps of the path's prefix
-    if (options.max_new_steps >= 0 && options.max_new_steps < sweep_steps) return done;
     std::vector<StepRecord> sweep;  // values[k0], values[k0 − 1], ..., values[0]
     for (size_t k = k0 + 1; k-- > 0;) sweep.push_back(timed(sweep, values[k]));
     done.assign(sweep.rbegin(), sweep.rend());

@@ -118,7 +118,9 @@ struct PathSearchOptions {
   EvaluatorOptions evaluator;
   /// Called after each finished step (also for resumed ones: no), e.g. to write files and progress.
   std::function<void(const std::vector<StepRecord>& done, size_t total)> on_step;
-  /// Stop after this many *new* steps (−1: run to the end). The run can be resumed later.
+  /// Stop after this many *new* steps (−1: run to the end). The run can be resumed later. The
+  /// congruence criterion's first sweep (from the step nearest the scan to `from`) is one unit: a
+  /// smaller limit still runs it whole.
   int max_new_steps = -1;
   /// Asked before each new step (on the calling thread, after on_step of the step before): true
   /// stops the loop there, as max_new_steps does, leaving a prefix of the path that can be resumed.

@@ -113,6 +113,19 @@ TEST(CongruenceSearch, EllipsoidOnAPlateComesBackToTheKnownPoseAtEveryStep) {
     EXPECT_EQ(again[k].measures.pose, steps[k].measures.pose) << k;
     EXPECT_EQ(again[k].measures.congruence->energy_mm4, steps[k].measures.congruence->energy_mm4) << k;
   }
+
+  // A limit of one new step: the first sweep (yaw 0, −5, −10: the path's prefix up to the scanned
+  // yaw 0) is one unit and runs whole (it used to stop before it, with no step); resumed with the
+  // same limit, one step more; to the end, the same path.
+  options.max_new_steps = 1;
+  const std::vector<StepRecord> prefix = RunPathSearch(model, options);
+  ASSERT_EQ(prefix.size(), 3u);
+  const std::vector<StepRecord> four = RunPathSearch(model, options, prefix);
+  ASSERT_EQ(four.size(), 4u);
+  options.max_new_steps = -1;
+  const std::vector<StepRecord> resumed = RunPathSearch(model, options, four);
+  ASSERT_EQ(resumed.size(), steps.size());
+  for (size_t k = 0; k < steps.size(); ++k) EXPECT_EQ(resumed[k].measures.pose, steps[k].measures.pose) << k;
 }
 
 // dU/dq at a pose off the symmetric one (every term nonzero), against central differences of U,
