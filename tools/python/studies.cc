@@ -74,7 +74,7 @@ py::dict Rom(const PyScene& s, const std::vector<std::string>& axes, const std::
 
 py::dict Invivo(const PyScene& s, const fs::path& fixed_kinematics, const fs::path& moving_kinematics,
                 const std::optional<fs::path>& out, int threads, const py::object& progress, bool force, bool cull,
-                bool allow_far) {
+                bool allow_far, bool stability) {
   CheckThreads(threads);
   // As `jointsynth invivo`: the folder opened by its rules (an earlier result is kept unless forced,
   // sim/run/output_folder.h); the kinematics are read first, kinematics far from the scan refused.
@@ -90,6 +90,12 @@ py::dict Invivo(const PyScene& s, const fs::path& fixed_kinematics, const fs::pa
     calls.Progress(steps.size(), total, StepProgressText(scene.spec.motion, JointFrameOf(scene), steps.back()));
   };
   options.stop_requested = [&] { return calls.StopRequested(); };
+  // As `invivo --stability`: the variants rerun the path after it, each reported to the progress
+  // callback as "stability: <variant>" out of the variants' count.
+  options.stability = stability;
+  options.on_variant = [&](size_t done, size_t total, const std::string& name) {
+    calls.Progress(done, total, "stability: " + name);
+  };
   InvivoRunInfo info;
   info.scene_file = scene.spec.file.string();
   info.fixed_kinematics = fixed_kinematics.string();
@@ -162,7 +168,8 @@ void DefineStudies(py::module_& m) {
         py::arg("progress"), py::arg("resume"), py::arg("force"), py::arg("boundary"), py::arg("max_nodes"),
         py::arg("cull"));
   m.def("_invivo", &Invivo, py::arg("scene"), py::arg("fixed_kinematics"), py::arg("moving_kinematics"), py::arg("out"),
-        py::arg("threads"), py::arg("progress"), py::arg("force"), py::arg("cull"), py::arg("allow_far"));
+        py::arg("threads"), py::arg("progress"), py::arg("force"), py::arg("cull"), py::arg("allow_far"),
+        py::arg("stability"));
   m.def("_phantom_joint", &PhantomJoint, py::arg("out"), py::arg("kind"), py::arg("inclination_deg"),
         py::arg("deviation_deg"), py::arg("voxel_mm"), py::arg("force"));
 }

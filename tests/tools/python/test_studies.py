@@ -91,6 +91,18 @@ def test_invivo_equals_the_cli(two_cubes, tmp_path):
     assert mine.summary["fixed_axis"]["available"] is False
     bare = js.invivo(js.Scene.load(two_cubes), tmp_path / "c.csv", tmp_path / "t.csv")
     same_table(bare.frames, mine.frames)
+    # stability=True as --stability: the same band and variants as the CLI's, each variant seen by
+    # the progress callback.
+    cli("invivo", str(two_cubes), "--fixed-kinematics", str(tmp_path / "c.csv"), "--moving-kinematics",
+        str(tmp_path / "t.csv"), "--out", str(tmp_path / "cli_band"), "--threads", "1", "--stability")
+    theirs_band = js.read_invivo(tmp_path / "cli_band").summary["stability"]
+    seen = []
+    banded = js.invivo(js.Scene.load(two_cubes), tmp_path / "c.csv", tmp_path / "t.csv", threads=1, stability=True,
+                       progress=lambda done, total, text: seen.append(text))
+    assert banded.summary["stability"] == theirs_band
+    names = [v["name"] for v in theirs_band["variants"]]
+    assert len(names) >= 2 and all(("stability: " + n) in seen for n in names)
+    assert "stability" not in bare.summary or not bare.summary["stability"]
     with pytest.raises(js.Error) as e:
         js.invivo(js.Scene.load(two_cubes), tmp_path / "c.csv", tmp_path / "t.csv", out=tmp_path / "py")
     assert "invivo.json" in e.value.file

@@ -282,12 +282,15 @@ def rom(scene: Scene, grid: Sequence[Any] | Mapping[str, Sequence[float]], *, ou
 
 def invivo(scene: Scene, fixed_kinematics: PathLike, moving_kinematics: PathLike, *, out: PathLike | None = None,
            threads: int | None = None, progress: Progress | None = None, force: bool = False,
-           cull: bool = True, allow_far: bool = False) -> InVivo:
+           cull: bool = True, allow_far: bool = False, stability: bool = False) -> InVivo:
     """The synthesised path against measured kinematics, as `jointsynth invivo` (JMA text or
     `frame,m00..m33` CSV files, one 4x4 per frame). out: the result folder (None: nothing written).
-    allow_far: compare even kinematics far from the scanned pose (as --allow-far)."""
+    allow_far: compare even kinematics far from the scanned pose (as --allow-far). stability: rerun
+    the path with the model's uncertain inputs changed one at a time (as --stability); the band is
+    summary["stability"], and progress sees each variant as "stability: <name>"."""
     texts = _core._invivo(scene._core, Path(os.fspath(fixed_kinematics)), Path(os.fspath(moving_kinematics)),
-                          _path(out), _threads(threads), progress, bool(force), bool(cull), bool(allow_far))
+                          _path(out), _threads(threads), progress, bool(force), bool(cull), bool(allow_far),
+                          bool(stability))
     source = os.fspath(out) if out is not None else "<invivo>"
     run_dir = _path(out) / "run" if out is not None else None
     return InVivo(parse_table(texts["invivo_csv"], f"{source}/invivo.csv"), json.loads(texts["invivo_json"]),
