@@ -39,14 +39,24 @@ Eigen::Matrix3d PoseRotation(double roll_rad, double pitch_rad, double yaw_rad) 
       .toRotationMatrix();
 }
 
-Eigen::Isometry3d PoseToWorldMotion(const PoseVector& pose, const Eigen::Vector3d& origin_W_mm,
-                                    const Eigen::Matrix3d& R_WN) {
+Eigen::Isometry3d TurnAboutOrigin(const PoseVector& pose, const Eigen::Vector3d& origin_W_mm, const Eigen::Matrix3d& R_WN) {
   const Eigen::Matrix3d R_N = PoseRotation(pose[3], pose[4], pose[5]);
   Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();
   motion.linear() = R_WN * R_N * R_WN.transpose();
-  // p' = c + R (p − c) + t  (all world): translation = c − R c + t_W.
-  motion.translation() = origin_W_mm - motion.linear() * origin_W_mm + R_WN * pose.head<3>();
+  // p' = c + R (p − c) + t  (all world): translation = c − R c + t_W; here c − R c.
+  motion.translation() = origin_W_mm - motion.linear() * origin_W_mm;
   return motion;
+}
+
+Eigen::Isometry3d TranslatedBy(const Eigen::Isometry3d& turn_W, const PoseVector& pose, const Eigen::Matrix3d& R_WN) {
+  Eigen::Isometry3d motion = turn_W;
+  motion.translation() = turn_W.translation() + R_WN * pose.head<3>();
+  return motion;
+}
+
+Eigen::Isometry3d PoseToWorldMotion(const PoseVector& pose, const Eigen::Vector3d& origin_W_mm,
+                                    const Eigen::Matrix3d& R_WN) {
+  return TranslatedBy(TurnAboutOrigin(pose, origin_W_mm, R_WN), pose, R_WN);
 }
 
 PoseVector WorldMotionToPose(const Eigen::Isometry3d& motion_W, const Eigen::Vector3d& origin_W_mm,

@@ -46,6 +46,14 @@ Eigen::Matrix3d PoseRotation(double roll_rad, double pitch_rad, double yaw_rad);
 Eigen::Isometry3d PoseToWorldMotion(const PoseVector& pose, const Eigen::Vector3d& origin_W_mm,
                                     const Eigen::Matrix3d& R_WN);
 
+/// PoseToWorldMotion in two parts, for a caller that changes only the pose's translation (the V0
+/// search's slide along the vertical, sim/search/placement.h): the motion with its rotation and the
+/// translation's terms that do not hold t, c_W − R·c_W ...
+Eigen::Isometry3d TurnAboutOrigin(const PoseVector& pose, const Eigen::Vector3d& origin_W_mm, const Eigen::Matrix3d& R_WN);
+/// ... and that motion with the pose's translation t added: TranslatedBy(TurnAboutOrigin(pose, c, R_WN),
+/// pose, R_WN) is PoseToWorldMotion(pose, c, R_WN), bitwise; `pose`'s angles are not read.
+Eigen::Isometry3d TranslatedBy(const Eigen::Isometry3d& turn_W, const PoseVector& pose, const Eigen::Matrix3d& R_WN);
+
 /// The world direction that `dof` moves along or turns about at the zero pose: the motion frame's
 /// column (x and pitch: horizontal, y and roll: vertical, z and yaw: depth).
 Eigen::Vector3d DofAxis_W(const Eigen::Matrix3d& R_WN, Dof dof);

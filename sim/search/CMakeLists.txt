@@ -7,6 +7,7 @@ jointsynth_add_room(
     load_solve.cc
     method.cc
     path_search.cc
+    placement.cc
     pose_measure_fields.cc
     press_v0.cc
     volume_constraint.cc

@@ -105,14 +105,14 @@ struct ContactEvaluator::Impl {
                                 .reuse_along_F = PressDirection_F(m),
                                 .reuse_along_mm = kCullAlongVox * m.scene.fixed.voxel_mm()}),
         bullet(BulletScene::Create(m.scene.fixed, m.scene.moving).value()),
-        vertical(SlideDirectionOf(m.scene, m.scene.R_WN.col(1))) {}
+        vertical_F(m.scene.fixed.grid().X_WG().linear().transpose() * m.scene.R_WN.col(1)) {}
 
   // The shared, immutable model and options; everything below is this evaluator's (one thread's).
   const ContactModel& model;
   EvaluatorOptions options;
   BroadPhase broad_phase;
   BulletScene bullet;  // the bodies' world poses during a run live here
-  SlideDirection vertical;  // the motion frame's vertical (world R_WN column 1): the V0 search's press
+  Eigen::Vector3d vertical_F;  // the motion frame's vertical (world R_WN column 1) in F: the V0 search's press
   int sweeps = 0;
   ContactAreaScratch scratch;
   WorkerTeam* team = nullptr;
@@ -123,7 +123,7 @@ struct ContactEvaluator::Impl {
     bullet.SetMovingPose(p.X_WM);
     return p;
   }
-  Placement Place(const PoseVector& pose) { return Host(PlaceAtPose(model.scene, pose)); }
+  Placement Place(const PoseVector& pose) { return Host(PosePlacer(model.scene, pose).AtPose()); }
 
   // How far the moving body at the hosted placement can travel along the press direction with V
   // staying 0: the first brick contact of Bullet's sweep, the boxes grown by the measures' reach.
@@ -157,7 +157,7 @@ struct ContactEvaluator::Impl {
     if (!cull.near) return {};
     SmoothOverlap::Query query;
     query.moving_brick_mask = cull.moving_brick_mask;
-    query.slope_direction_F = &vertical.d_F;
+    query.slope_direction_F = &vertical_F;
     query.team = team;
     const SmoothOverlap::Result r = model.smooth_overlap.Evaluate(p.X_FM, query);
     return {r.volume_mm3, r.slope_mm2};
@@ -170,14 +170,16 @@ struct ContactEvaluator::Impl {
     const bool over_static = scene.spec.motion.area_over == AreaOver::kStatic;
     JOINTSYNTH_DEMAND(model.method.area != AreaMeasure::kLayer);
     // The pose the measure takes maps the measured body's grid frame into the other body's: X_MF =
-    // X_FM⁻¹ over the fixed body (area over "static"), X_FM over the moving one.
+    // X_WM⁻¹·X_WF over the fixed body (area over "static"), X_FM over the moving one.
+    const Eigen::Isometry3d X_WF = scene.fixed.grid().X_WG();
     if (model.method.area == AreaMeasure::kSmooth)
-      return over_static ? model.smooth_surface.Area_mm2(p.X_FM.inverse(), team) : model.smooth_surface.Area_mm2(p.X_FM, team);
+      return over_static ? model.smooth_surface.Area_mm2(p.X_WM.inverse() * X_WF, team) : model.smooth_surface.Area_mm2(p.X_FM, team);
     const CullResult& cull = broad_phase.UpdateInFixedFrame(p.X_FM);
     if (!cull.near) return 0.0;
     if (over_static)
       return ComputeContactArea(scene.fixed, model.surface, scene.moving, p.X_FM, scratch, cull.moving_brick_mask).area_mm2;
-    return ComputeContactArea(scene.moving, model.surface, scene.fixed, p.X_FM.inverse(), scratch, cull.fixed_brick_mask)
+    return ComputeContactArea(scene.moving, model.surface, scene.fixed, p.X_WM.inverse() * X_WF, scratch,
+                              cull.fixed_brick_mask)
         .area_mm2;
   }
 };
@@ -209,22 +211,24 @@ PoseMeasures ContactEvaluator::Impl::EvaluateCongruence(const PoseVector& pose) 
   const double h = bodies.max_thickness_mm;
   const Eigen::Isometry3d X_WF = scene.fixed.grid().X_WG();
   const Eigen::Isometry3d X_FW = X_WF.inverse();
-  const SlideDirection load = SlideDirectionOf(scene, bodies.load_direction_W);
+  const Eigen::Vector3d d_W = bodies.load_direction_W;
+  const Eigen::Vector3d d_F = X_FW.linear() * d_W;
   // The placement at the given pose, slid along d by τ for each layer pass.
-  const Placement base = PlaceAtPose(scene, pose);
+  const PosePlacer placer(scene, pose);
+  const Placement base = placer.AtPose();
   const Eigen::Vector3d origin0_W = scene.origin_W_mm + scene.R_WN * pose.head<3>();
   const double reach_mm = model.reach_vox * scene.fixed.voxel_mm();
   WinklerResult last;
   const LoadFunction layer_at = [&](double tau) {
     LoadEvaluation e;
-    const Placement p = base.Slid(load, tau);
+    const Placement p = placer.Slid(base, d_W, tau);
     const CullResult& cull = broad_phase.UpdateInFixedFrame(p.X_FM);
     last = WinklerResult{};
     if (cull.near) {
       WinklerQuery q;
       q.X_FM = p.X_FM;
-      q.origin_F_mm = X_FW * (origin0_W + tau * load.d_W);
-      q.load_direction_F = load.d_F;
+      q.origin_F_mm = X_FW * (origin0_W + tau * d_W);
+      q.load_direction_F = d_F;
       q.moving_brick_mask = &cull.moving_brick_mask;
       q.along_reach_mm = kAlongReachMm;
       q.along = &e.along;
@@ -254,9 +258,9 @@ PoseMeasures ContactEvaluator::Impl::EvaluateCongruence(const PoseVector& pose) 
     m.reason = "layer_degenerate";  // the balance has no stiffness along the load
     return m;
   }
-  const Eigen::Vector3d d_N = scene.R_WN.transpose() * load.d_W;
+  const Eigen::Vector3d d_N = scene.R_WN.transpose() * d_W;
   m.pose.head<3>() += solve.tau_mm * d_N;
-  Host(base.Slid(load, solve.tau_mm));  // Bullet hosts the answer's placement
+  Host(placer.Slid(base, d_W, solve.tau_mm));  // Bullet hosts the answer's placement
   // The total derivative in pose parameters (translations in N, then roll, pitch, yaw).
   const Eigen::Matrix3d R_NF = scene.R_WN.transpose() * X_WF.linear();
   const Eigen::Matrix3d axes_F = X_FW.linear() * scene.R_WN * RotationAxes_N(m.pose);
@@ -352,10 +356,11 @@ PoseMeasures ContactEvaluator::Evaluate(const PoseVector& pose) {
   PoseMeasures m;
   m.pose = pose;
   impl_->sweeps = 0;
-  // The pose placed once; the search slides it along the vertical to each y it tries, and Bullet
-  // hosts each of those placements once (its sweep reads the hosted one).
-  const Placement base = PlaceAtPose(impl_->model.scene, pose);
-  const auto at_y = [&](double y) { return impl_->Host(base.Slid(impl_->vertical, y - pose[1])); };
+  // The pose placed once; the search slides it along the vertical to each y it tries (bitwise the
+  // rebuilt pose, sim/search/placement.h), and Bullet hosts each of those placements once (its sweep
+  // reads the hosted one).
+  const PosePlacer placer(impl_->model.scene, pose);
+  const auto at_y = [&](double y) { return impl_->Host(placer.AtVertical(y)); };
   const std::function<double(double)> clear = [&](double y) {
     at_y(y);
     return impl_->ClearTravel();

@@ -1,12 +1,16 @@
 #pragma once
 // Placement: where the moving body is at one pose, in the two frames the measures read. X_WM is the
-// moving grid's world pose (what Bullet hosts, sim/scene/pose.h's PoseToWorldMotion composed with
-// the grid's X_WG); X_FM = X_WF⁻¹·X_WM is the same pose in the fixed body's grid frame F (what the
-// narrow phase and the broad phase read). Both are computed once per pose of the free DOFs
-// (PlaceAtPose); a V0 or load search that moves the body along its press direction slides the
-// placement (Slid) instead of rebuilding it from a changed pose, since a translation along a fixed
-// direction changes only the translation parts: X_WM(t) = T(t·d_W)·X_WM(0), X_FM(t) = T(t·d_F)·X_FM(0).
-// The slid placement equals the rebuilt one up to rounding (a few 1e-16 relative).
+// moving grid's world pose (what Bullet hosts: sim/scene/pose.h's PoseToWorldMotion composed with the
+// grid's X_WG); X_FM = X_WF⁻¹·X_WM is the same pose in the fixed body's grid frame F (what the narrow
+// and broad phases read).
+//
+// A PosePlacer places one pose of the free DOFs and its slides: along the motion frame's vertical
+// (the V0 search's y, AtVertical) and along a world direction (the load solve's τ, Slid). What does
+// not change along a slide (the rotation, its trigonometry, the terms of the translation that do not
+// hold the slid coordinate) is computed once, in the constructor. Each placement is bitwise the one
+// that rebuilding the slid pose gives (the translation is summed in the same order as
+// PoseToWorldMotion and Eigen's transform products sum it), so a search that slides reads exactly the
+// values of one that rebuilds: the paths do not change.
 
 #include <Eigen/Geometry>
 
@@ -15,36 +19,34 @@
 
 namespace jointsynth {
 
-/// A unit direction in both frames: d_W (world) and d_F = R_FW·d_W (the fixed grid frame).
-struct SlideDirection {
-  Eigen::Vector3d d_W = Eigen::Vector3d::Zero();
-  Eigen::Vector3d d_F = Eigen::Vector3d::Zero();
-};
-
 struct Placement {
   Eigen::Isometry3d X_WM = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d X_FM = Eigen::Isometry3d::Identity();
-
-  /// This placement moved by distance_mm along `direction`.
-  Placement Slid(const SlideDirection& direction, double distance_mm) const {
-    Placement p = *this;
-    p.X_WM.translation() += distance_mm * direction.d_W;
-    p.X_FM.translation() += distance_mm * direction.d_F;
-    return p;
-  }
 };
 
-/// The moving body of `scene` at `pose` (motion frame N: mm and rad, sim/scene/pose.h).
-inline Placement PlaceAtPose(const Scene& scene, const PoseVector& pose) {
-  Placement p;
-  p.X_WM = PoseToWorldMotion(pose, scene.origin_W_mm, scene.R_WN) * scene.moving.grid().X_WG();
-  p.X_FM = scene.fixed.grid().X_WG().inverse() * p.X_WM;
-  return p;
-}
+class PosePlacer {
+ public:
+  /// `pose` in the motion frame N of `scene` (mm and rad). The scene must outlive the placer.
+  PosePlacer(const Scene& scene, const PoseVector& pose);
 
-/// The unit world direction d_W in both frames of `scene`.
-inline SlideDirection SlideDirectionOf(const Scene& scene, const Eigen::Vector3d& d_W) {
-  return {d_W, scene.fixed.grid().X_WG().linear().transpose() * d_W};
-}
+  /// The pose itself: PoseToWorldMotion(pose)·X_WG, bitwise.
+  Placement AtPose() const { return AtVertical(pose_[1]); }
+  /// The pose with its vertical component (pose[1], mm) set to y_mm, bitwise as if rebuilt.
+  Placement AtVertical(double y_mm) const;
+  /// `p` moved by tau_mm along the unit world direction d_W: X_WM = T(τ·d_W)·p.X_WM, X_FM = X_WF⁻¹·X_WM.
+  Placement Slid(const Placement& p, const Eigen::Vector3d& d_W, double tau_mm) const;
+
+  /// X_WF⁻¹ = X_FW (the fixed grid's world pose, inverted once).
+  const Eigen::Isometry3d& X_FW() const { return X_FW_; }
+
+ private:
+  Placement Finish(const Eigen::Isometry3d& X_WM) const;
+
+  PoseVector pose_;
+  Eigen::Matrix3d R_WN_;
+  Eigen::Isometry3d turn_W_;  // TurnAboutOrigin(pose): the rotation, translation c − R·c
+  Eigen::Isometry3d X_WG_;    // the moving grid's placed pose
+  Eigen::Isometry3d X_FW_;
+};
 
 }  // namespace jointsynth

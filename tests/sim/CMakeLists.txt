@@ -18,6 +18,7 @@ jointsynth_add_gtest(sim_search_tests
     search/load_solve_test.cc
     search/method_test.cc
     search/path_search_test.cc
+    search/placement_test.cc
     search/pose_measure_fields_test.cc
     search/volume_constraint_limits_test.cc
     search/volume_constraint_test.cc
