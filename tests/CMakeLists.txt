@@ -62,12 +62,12 @@ if(JOINTSYNTH_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
 # The scripted synthetic validation (docs/method.md#synthetic-cases) through the CLI; ~5 s.
-add_test(NAME validate_synthetic COMMAND jointsynth validate --out ${PROJECT_BINARY_DIR}/validate_out)
+add_test(NAME validate_synthetic COMMAND jointsynth validate --out ${PROJECT_BINARY_DIR}/validate_out --force)
 set_tests_properties(validate_synthetic PROPERTIES LABELS validate)
 # The screw-joint phantoms: the robust method must recover all six
 # known axes within 3 degrees (exit 1 otherwise); ~45 s on 2 cores, run alone so it has both.
 add_test(NAME validate_phantoms
-         COMMAND jointsynth validate --phantoms --out ${PROJECT_BINARY_DIR}/validate_phantoms_out --threads 2)
+         COMMAND jointsynth validate --phantoms --out ${PROJECT_BINARY_DIR}/validate_phantoms_out --threads 2 --force)
 set_tests_properties(validate_phantoms PROPERTIES LABELS validate RUN_SERIAL TRUE TIMEOUT 1200)
 # The warning guard fails a test that raises an undeclared warning (tests/support/warning_guard.h).
 add_test(NAME warning_guard_fails_undeclared

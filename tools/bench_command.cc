@@ -18,7 +18,8 @@ namespace jointsynth::tools {
 int BenchMain(int argc, char** argv) {
   CLI::App app{"Time a scene on this machine: loading (voxelising, the contact model), one V0-solved "
                "evaluation at the initial pose, and N steps of the path from the scene's `from` at its `by`; "
-               "by default and with --threads 1 --no-cull. Prints a table; writes nothing.",
+               "by default and with --threads 1 --no-cull. Prints a table (or, with --json, one JSON object); "
+               "progress on stderr; writes nothing.",
                "jointsynth bench"};
   std::string scene_file, data_dir;
   int steps = -1, threads = DefaultThreadCount();
@@ -36,6 +37,8 @@ int BenchMain(int argc, char** argv) {
                  "robust or thesis: time the scene with this method instead of its own (its defaults applied, "
                  "as `jointsynth compare` runs it)")
       ->check(CLI::IsMember({"robust", "thesis"}));
+  bool json = false;
+  app.add_flag("--json", json, "the figures as one JSON object on stdout instead of the table (progress stays on stderr)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -49,9 +52,12 @@ int BenchMain(int argc, char** argv) {
   options.configs.push_back({"default", threads, true});
   if (with_threads_1) options.configs.push_back({"--threads 1", 1, true});
   options.configs.push_back({"--threads 1 --no-cull", 1, false});
+  options.on_config = [](const BenchConfig& config, size_t index, size_t total) {
+    Note("timing %zu of %zu: %s (%d threads)", index + 1, total, config.label.c_str(), config.threads);
+  };
   Expected<std::vector<BenchCase>> cases = RunBench(scene_file, options);
   if (!cases.ok()) return ReportError(cases.error());
-  std::fputs(FormatBenchTable(*cases, scene_file).c_str(), stdout);
+  std::fputs((json ? BenchJson(*cases, scene_file) : FormatBenchTable(*cases, scene_file)).c_str(), stdout);
   return kExitOk;
 }
 

@@ -13,6 +13,7 @@
 #include <sstream>
 #include <vector>
 
+#include "sim/run/run_files.h"
 #include "tools/command.h"
 #include "voxel/segmentation/seg_session.h"
 #include "voxel/imaging/volume_io.h"
@@ -173,6 +174,13 @@ Expected<bool> RefuseSegmentationVolume(const std::string& in, const std::string
   return true;
 }
 
+std::optional<Error> RefuseExistingOutput(const std::filesystem::path& path, bool force) {
+  std::error_code ec;
+  if (force || !std::filesystem::exists(path, ec)) return std::nullopt;
+  if (std::filesystem::is_directory(path, ec) && std::filesystem::is_empty(path, ec)) return std::nullopt;
+  return Error{path.string(), 0, "", "exists; pass --force to replace it"};
+}
+
 namespace {
 std::string& Prefix() {
   static std::string prefix = "jointsynth: ";
@@ -230,11 +238,32 @@ void InstallStopSignals() {
 
 int StopSignal() { return g_stop_signal; }
 
-int ExitForStop(const std::string& resume_command) {
+int ExitForStopSaying(const std::string& what) {
   const int signal = g_stop_signal;
-  Note("interrupted by %s: the finished steps are written; continue with: %s", signal == SIGTERM ? "SIGTERM" : "SIGINT",
-       resume_command.c_str());
+  Note("interrupted by %s: %s", signal == SIGTERM ? "SIGTERM" : "SIGINT", what.c_str());
   return 128 + signal;
+}
+
+int ExitForStop(const std::string& resume_command) {
+  return ExitForStopSaying("the finished steps are written; continue with: " + resume_command);
+}
+
+std::string CommandLine(int argc, char** argv) {
+  std::string line = "jointsynth";
+  for (int i = 0; i < argc; ++i) {
+    const std::string_view arg = argv[i];
+    const bool plain = !arg.empty() && arg.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                                             "0123456789_-+=.,:/@%") == std::string_view::npos;
+    line += ' ';
+    if (plain) {
+      line += arg;
+      continue;
+    }
+    line += '\'';
+    for (char c : arg) line += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    line += '\'';
+  }
+  return line;
 }
 
 ProgressBar::ProgressBar(std::string label)
@@ -247,11 +276,17 @@ void ProgressBar::Update(size_t done, size_t total, const std::string& detail, d
   const int filled = static_cast<int>(width * done / total);
   const double elapsed =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-  const double left = left_s >= 0 ? left_s : done > 0 ? elapsed * (total - done) / done : 0;
+  if (!first_seen_) {
+    first_seen_ = true;
+    first_done_ = done;
+    first_s_ = elapsed;
+  }
+  const double left = left_s >= 0 ? left_s : RemainingSecondsBetweenFinishes(first_done_, first_s_, done, elapsed, total);
   std::string bar(filled, '#');
   bar += std::string(width - filled, '.');
-  std::fprintf(stderr, "\r%s [%s] %zu/%zu  %s  elapsed %.1fs, left ~%.1fs   ", label_.c_str(),
-               bar.c_str(), done, total, detail.c_str(), elapsed, left);
+  const std::string eta = left >= 0 ? ", left ~" + FormatFixed(left, 1) + "s" : "";
+  std::fprintf(stderr, "\r%s [%s] %zu/%zu  %s  elapsed %.1fs%s   ", label_.c_str(), bar.c_str(), done, total,
+               detail.c_str(), elapsed, eta.c_str());
   std::fflush(stderr);
   drawn_ = true;
 }

@@ -81,13 +81,20 @@ Expected<ScalarImage> ReadFiniteScalarImage(const std::string& path);
 void InstallStopSignals();
 int StopSignal();
 int ExitForStop(const std::string& resume_command);
+/// The same for a command without --resume: "interrupted by SIGINT: <what>" (what is written, and
+/// how to go on), and 128 + the signal.
+int ExitForStopSaying(const std::string& what);
+/// The command line as the user can type it again: "jointsynth" and each argument (argv[0] is the
+/// command's name), single-quoted where the shell would split or expand it.
+std::string CommandLine(int argc, char** argv);
 
 class ProgressBar {
  public:
   explicit ProgressBar(std::string label);
   /// done of total finished; `detail` is shown after the bar (e.g. "roll=2.5 f=19.8"). `left_s`: the
-  /// time left (e.g. RemainingSecondsEstimate of the steps' own times); negative: the elapsed time
-  /// since construction per item done, times the items left.
+  /// time left (e.g. RemainingSecondsEstimate of the steps' own times); negative: estimated from the
+  /// times between updates after the first (RemainingSecondsBetweenFinishes), so that what ran before
+  /// the first item finished (loading, set-up) does not count; no estimate is shown until then.
   void Update(size_t done, size_t total, const std::string& detail, double left_s = -1);
   /// Ends the line (if one was drawn).
   void Finish();
@@ -97,6 +104,9 @@ class ProgressBar {
   bool enabled_ = false;
   bool drawn_ = false;
   std::chrono::steady_clock::time_point start_;
+  bool first_seen_ = false;  // the first Update: its time and count anchor the estimate
+  size_t first_done_ = 0;
+  double first_s_ = 0;
 };
 
 // ---------------------------------------------------------------------------------------------------
@@ -107,6 +117,11 @@ class ProgressBar {
 /// .seg.nrrd is refused (field "OUT"), and so is an IN ending in .seg.nrrd without --labels (its
 /// labels would be interpolated as floats; field "--labels"). One-line errors naming the file.
 Expected<bool> RefuseSegmentationVolume(const std::string& in, const std::string& out, bool labels);
+
+/// --force, the same in every command that writes files: an output that is already there (a file,
+/// or a folder that is not empty) is refused as "PATH: exists; pass --force to replace it" unless
+/// `force`, and replaced by the command's atomic write when it is given. nullopt: go on.
+std::optional<Error> RefuseExistingOutput(const std::filesystem::path& path, bool force);
 
 /// Names the running subcommand (main does this before dispatching).
 void SetCommandName(std::string_view name);

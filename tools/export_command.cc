@@ -74,7 +74,7 @@ int ExportMain(int argc, char** argv) {
   std::error_code ec;
   if (std::optional<Error> bad = CheckOutputPath(out)) return ReportError(*bad);
   if (fs::exists(out, ec) && !(fs::is_directory(out, ec) && fs::is_empty(out, ec)) && !force)
-    return ReportError(Error{out.string(), 0, "", "exists; pass --force to overwrite it"});
+    return ReportError(Error{out.string(), 0, "", "exists; pass --force to replace it"});
   if (Expected<bool> made = MakeOutputFolder(out); !made.ok()) return ReportError(made.error());
   if (format == "opensim") return ExportOpenSim(*scene, run, out, opensim);
 

@@ -98,11 +98,15 @@ int InvivoMain(int argc, char** argv) {
     }
     variants_progress->Update(done, total, name);
   };
+  InstallStopSignals();  // Ctrl-C / SIGTERM: stop after the step in progress; nothing is written then
+  options.stop_requested = [] { return StopSignal() != 0; };
   Expected<InvivoResult> run = RunInvivo(*scene, *measured, options);
   progress.Finish();
   if (variants_progress) variants_progress->Finish();
   if (!run.ok()) return ReportError(run.error());
   const InvivoResult& result = *run;
+  if (result.stopped)
+    return ExitForStopSaying("nothing is written (invivo has no --resume); run it again: " + CommandLine(argc, argv));
 
   InvivoRunInfo info;
   info.scene_file = scene_file;
@@ -113,6 +117,8 @@ int InvivoMain(int argc, char** argv) {
   info.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   Expected<std::vector<std::filesystem::path>> written = WriteInvivoFolder(dir, *scene, result, info);
   if (!written.ok()) return ReportError(written.error());
+  // A signal during the writes: they are finished (each file is written whole), the result is complete.
+  if (StopSignal()) return ExitForStopSaying("the result is written in full: " + dir.string());
 
   if (json) {
     std::printf("%s", InvivoJson(*scene, result, info).c_str());

@@ -128,7 +128,7 @@ int JointSceneMain(int argc, char** argv) {
   o.fixed = *fixed;
   o.moving = *moving;
   if (std::filesystem::exists(out) && !force)
-    return Fail("--out", out + " exists; pass --force to overwrite it");
+    return Fail("--out", out + " exists; pass --force to replace it");
 
   const Expected<JointScene> scene = MakeJointScene(o, &MeasurePressV0);
   if (!scene.ok()) return ReportError(scene.error());

@@ -45,11 +45,9 @@ int PhantomMain(int argc, char** argv) {
   if (!labels_out.empty() && (labels_out == out || std::filesystem::weakly_canonical(labels_out, ec) ==
                                                        std::filesystem::weakly_canonical(out, ec)))
     return ReportError(Error{labels_out, 0, "--labels-out", "is the same file as the volume OUT; give another path"});
-  for (const std::string& path : {out, labels_out}) {
-    if (!path.empty() && !force && std::filesystem::exists(path, ec)) {
-      return ReportError(Error{path, 0, "", "exists; pass --force to overwrite it"});
-    }
-  }
+  for (const std::string& path : {out, labels_out})
+    if (std::optional<Error> there = path.empty() ? std::nullopt : RefuseExistingOutput(path, force))
+      return ReportError(*there);
   Expected<ScanPhantom> phantom = MakeScanPhantom(options);
   if (!phantom.ok()) return ReportError(phantom.error());
   if (Expected<bool> w = WriteScalarImage(phantom->image, out); !w.ok()) return ReportError(w.error());

@@ -68,8 +68,7 @@ int PlotMain(int argc, char** argv) {
   const fs::path out = out_dir.empty() ? fs::path(run_dir) / "plots" : fs::path(out_dir);
   const std::string ext = *format == PlotFormat::kSvg ? ".svg" : ".png";
   for (const char* stem : {"dofs", "measures"})
-    if (!force && fs::exists(out / (stem + ext)))
-      return ReportError(Error{(out / (stem + ext)).string(), 0, "", "exists; pass --force to replace it"});
+    if (std::optional<Error> there = RefuseExistingOutput(out / (stem + ext), force)) return ReportError(*there);
   Expected<std::vector<fs::path>> written =
       WritePathPlots(runs, step_label, out, *format, width, height,
                      runs.size() == 1 ? runs[0].name : runs[0].name + " vs " + runs[1].name);

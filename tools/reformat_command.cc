@@ -70,10 +70,7 @@ int ReformatMain(int argc, char** argv) {
     return ExitForParse(app, e);
   }
   if (Expected<bool> ok = RefuseSegmentationVolume(in, out, labels); !ok) return ReportError(ok.error());
-  std::error_code ec;
-  if (!force && std::filesystem::exists(out, ec)) {
-    return ReportError(Error{out, 0, "", "exists; pass --force to overwrite it"});
-  }
+  if (std::optional<Error> there = RefuseExistingOutput(out, force)) return ReportError(*there);
   if (labels) return Run<LabelImage>(in, out, axes, ReadLabelImage, WriteLabelImage);
   return Run<ScalarImage>(in, out, axes, ReadScalarImage, WriteScalarImage);
 }

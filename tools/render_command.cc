@@ -100,10 +100,10 @@ std::optional<int> RunFrames(const Scene& scene, RenderArgs& a, std::vector<Path
   if (!read.ok()) return ReportError(read.error());
   if (read->empty()) return ReportError(Error{(in / "transforms.csv").string(), 0, "", "no feasible step to render"});
   frames = std::move(read).value();
+  // The default (the report's animation.mp4 or .gif, or frames/) is refused like any other --out.
   if (a.out.empty())
     a.out = (in / (a.format == VideoFormat::kPngSequence ? "frames" : "animation." + a.format_name)).string();
-  else if (fs::exists(a.out) && !a.force)
-    return ReportError(Error{a.out, 0, "", "exists; pass --force to overwrite it"});
+  if (std::optional<Error> there = RefuseExistingOutput(a.out, a.force)) return ReportError(*there);
   return std::nullopt;
 }
 
@@ -165,8 +165,8 @@ int RenderMain(int argc, char** argv) {
   if (!scene.ok()) return ReportError(scene.error());
   std::vector<PathFrame> frames;
   if (std::optional<int> exit = a.scene_mode() ? PoseFrame(*scene, a, frames) : RunFrames(*scene, a, frames)) return *exit;
-  if (a.scene_mode() && fs::exists(a.out) && !a.force)
-    return ReportError(Error{a.out, 0, "", "exists; pass --force to overwrite it"});
+  if (a.scene_mode())
+    if (std::optional<Error> there = RefuseExistingOutput(a.out, a.force)) return ReportError(*there);
 
   FrameRenderOptions options;
   options.width = a.width;

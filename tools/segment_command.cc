@@ -40,10 +40,8 @@ int SegmentMain(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return ExitForParse(app, e);
   }
-  std::error_code ec;
   for (const std::string& path : {out_path, LabelDescriptionPath(out_path)})
-    if (!force && std::filesystem::exists(path, ec))
-      return ReportError(Error{path, 0, "", "exists already (pass --force to overwrite it)"});
+    if (std::optional<Error> there = RefuseExistingOutput(path, force)) return ReportError(*there);
 
   Expected<SegScript> script = ReadSegScript(script_path);
   if (!script) return ReportError(script.error());

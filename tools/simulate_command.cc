@@ -193,9 +193,13 @@ int RunSearch(int argc, char** argv, SearchKind kind) {
     stability_options.on_variant = [&](size_t done_variants, size_t total, const std::string& name) {
       variants_progress.Update(done_variants, total, name);
     };
+    stability_options.search.stop_requested = [] { return StopSignal() != 0; };
     Expected<StabilityResult> band = RunStability(*scene, steps, stability_options);
     variants_progress.Finish();
     if (!band.ok()) return ReportError(band.error());
+    if (band->stopped)
+      return ExitForStopSaying("the path is written in full, the stability variants are not; run them with: jointsynth " +
+                               info.command + " " + scene_file + " --out " + out_dir + " --resume --stability");
     if (Expected<std::vector<std::filesystem::path>> ok = WriteStabilityFiles(dir, *scene, steps, *band); !ok.ok())
       return ReportError(ok.error());
     if (!quiet && !json)

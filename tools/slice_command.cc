@@ -105,9 +105,7 @@ int SliceMain(int argc, char** argv) {
       if (s.name == highlight || std::to_string(s.label) == highlight) o.highlight_label = s.label;
     if (o.highlight_label == 0) return usage_error("--highlight: no structure '" + highlight + "'");
   }
-  std::error_code ec;
-  if (!force && std::filesystem::exists(out_path, ec))
-    return ReportError(Error{out_path, 0, "", "exists already (pass --force to overwrite it)"});
+  if (std::optional<Error> there = RefuseExistingOutput(out_path, force)) return ReportError(*there);
 
   Expected<ScalarImage> image = ReadFiniteScalarImage(volume_path);
   if (!image) return ReportError(image.error());

@@ -31,6 +31,8 @@ int ValidateMain(int argc, char** argv) {
   app.add_flag("--true-path-only", true_path_only,
                "with --phantoms: only measure f along each phantom's true path (both methods), no path synthesis");
   app.add_option("--out", out_dir, "write each case's run folders under this folder");
+  bool force = false;
+  app.add_flag("--force", force, "write into an --out that is not empty (each case's files are replaced)");
   app.add_option("--scenes", scenes_dir, "the folder with cube_over_sphere.toml and ellipsoid_in_track.toml")
       ->default_val(scenes_dir);
   app.add_option("--threads", threads, "worker threads (results do not depend on it)")->default_val(threads)->check(Checked(ThreadsRule()));
@@ -39,6 +41,8 @@ int ValidateMain(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return ExitForParse(app, e);
   }
+  if (!out_dir.empty())
+    if (std::optional<Error> there = RefuseExistingOutput(out_dir, force)) return ReportError(*there);
   if (phantoms) {
     if (out_dir.empty()) {
       Note("--phantoms needs --out DIR for the phantoms and runs\n");

@@ -54,10 +54,7 @@ int VoxelizeMain(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return ExitForParse(app, e);
   }
-  std::error_code ec;
-  if (!force && std::filesystem::exists(out, ec)) {
-    return ReportError(Error{out, 0, "", "exists; pass --force to overwrite it"});
-  }
+  if (std::optional<Error> there = RefuseExistingOutput(out, force)) return ReportError(*there);
   Expected<TriangleMesh> mesh = ReadMesh(mesh_path);
   if (!mesh.ok()) return ReportError(mesh.error());
   Eigen::Matrix4d X_WF = Eigen::Matrix4d::Identity();

@@ -324,8 +324,10 @@ Expected<InvivoStability> RunInvivoStability(const Scene& scene, InvivoResult& r
   stability.search.threads = options.threads;
   stability.search.evaluator = options.evaluator;
   stability.on_variant = options.on_variant;
+  stability.search.stop_requested = options.stop_requested;
   Expected<StabilityResult> paths = RunStability(scene, result.steps, stability);
   if (!paths.ok()) return paths.error();
+  if (paths->stopped) result.stopped = true;
   InvivoStability out;
   for (StabilityVariantResult& path : paths->variants) {
     InvivoStabilityVariant v;
@@ -411,6 +413,7 @@ Expected<InvivoResult> RunInvivo(Scene& scene, const std::vector<MeasuredFrame>&
   if (options.stability) {
     Expected<InvivoStability> stability = RunInvivoStability(scene, result, options);
     if (!stability.ok()) return stability.error();
+    if (result.stopped) return result;  // stop_requested during the variants: nothing to score or write
     result.stability = std::move(stability).value();
     char band[64];
     std::snprintf(band, sizeof band, "%.2f", result.stability->band_deg);

@@ -194,8 +194,9 @@ struct InvivoOptions {
   bool stability = false;
   /// After each stability variant (index, count, name).
   std::function<void(size_t done, size_t total, const std::string& name)> on_variant;
-  /// Asked before each path step and before the evaluations at the measured poses: true stops the
-  /// comparison (InvivoResult::stopped; nothing in it is to be written or scored). Empty: never stop.
+  /// Asked before each path step, before the evaluations at the measured poses, and before each
+  /// stability variant and its steps: true stops the comparison (InvivoResult::stopped; nothing in it
+  /// is to be written or scored). Empty: never stop.
   std::function<bool()> stop_requested;
 };
 

@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cstdio>
 
+#include <nlohmann/json.hpp>
+
 #include "sim/scene/scene.h"
 
 namespace jointsynth {
@@ -23,6 +25,7 @@ std::string Format(const char* format, double v) {
 Expected<std::vector<BenchCase>> RunBench(const std::filesystem::path& scene_file, const BenchOptions& options) {
   std::vector<BenchCase> cases;
   for (const BenchConfig& config : options.configs) {
+    if (options.on_config) options.on_config(config, cases.size(), options.configs.size());
     BenchCase c;
     c.config = config;
     auto t0 = Clock::now();
@@ -107,6 +110,35 @@ std::string FormatBenchTable(const std::vector<BenchCase>& cases, const std::str
   out += all ? "yes\n" : "NO\n";
   out += "(the thesis: about one minute per contact evaluation, a day per simulation)\n";
   return out;
+}
+
+std::string BenchJson(const std::vector<BenchCase>& cases, const std::string& scene_name) {
+  nlohmann::ordered_json j;
+  j["scene"] = scene_name;
+  bool all = true;
+  for (const BenchCase& c : cases) all = all && c.identical_to_first;
+  j["identical"] = all;
+  nlohmann::ordered_json configs = nlohmann::ordered_json::array();
+  for (const BenchCase& c : cases) {
+    nlohmann::ordered_json o;
+    o["label"] = c.config.label;
+    o["threads"] = c.config.threads;
+    o["cull"] = c.config.cull;
+    o["load_s"] = c.load_s;
+    o["model_s"] = c.model_s;
+    o["evaluation_ms"] = c.evaluation_ms;
+    o["evaluation_overlaps"] = c.evaluation_overlaps;
+    o["steps"] = c.steps;
+    o["steps_s"] = c.steps_s;
+    o["evaluations"] = c.evaluations;
+    o["overlap_evaluations"] = c.overlap_evaluations;
+    o["ms_per_evaluation"] = c.evaluations ? nlohmann::ordered_json(1e3 * c.steps_s / c.evaluations) : nullptr;
+    o["total_s"] = c.load_s + c.model_s + c.steps_s;
+    o["identical_to_first"] = c.identical_to_first;
+    configs.push_back(std::move(o));
+  }
+  j["configs"] = std::move(configs);
+  return j.dump() + "\n";
 }
 
 }  // namespace jointsynth

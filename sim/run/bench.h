@@ -6,6 +6,7 @@
 // for bit. Wall-clock figures: they include whatever else the machine is doing.
 
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,8 @@ struct BenchOptions {
   int evaluation_repeats = 5;        // the one evaluation is timed this often (median)
   std::vector<BenchConfig> configs;  // in order; the first is the reference for "identical"
   SceneLoadOptions load;
+  /// Before each configuration is timed (its index in `configs`, their count), for progress.
+  std::function<void(const BenchConfig& config, size_t index, size_t total)> on_config;
 };
 
 struct BenchCase {
@@ -46,5 +49,12 @@ Expected<std::vector<BenchCase>> RunBench(const std::filesystem::path& scene_fil
 
 /// The table `jointsynth bench` prints (Markdown).
 std::string FormatBenchTable(const std::vector<BenchCase>& cases, const std::string& scene_name);
+
+/// What `jointsynth bench --json` prints: one JSON object (one line) with "scene", "identical" (every
+/// configuration's path bitwise equal to the first's) and "configs", one object per case with its
+/// label, threads, cull and the table's figures under their units' names (load_s, model_s,
+/// evaluation_ms, evaluation_overlaps, steps, steps_s, evaluations, overlap_evaluations,
+/// ms_per_evaluation (null without evaluations), total_s, identical_to_first). Unrounded.
+std::string BenchJson(const std::vector<BenchCase>& cases, const std::string& scene_name);
 
 }  // namespace jointsynth

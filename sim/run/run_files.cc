@@ -125,6 +125,12 @@ double RemainingSecondsEstimate(std::span<const double> step_seconds, size_t tot
   return sum / static_cast<double>(step_seconds.size()) * static_cast<double>(total - step_seconds.size());
 }
 
+double RemainingSecondsBetweenFinishes(size_t first_done, double first_s, size_t done, double now_s, size_t total) {
+  if (done >= total) return 0;
+  if (done <= first_done) return -1;
+  return (now_s - first_s) / static_cast<double>(done - first_done) * static_cast<double>(total - done);
+}
+
 std::string TransformsCsv(const Scene& scene, const std::vector<StepRecord>& steps) {
   std::string out = "step";
   for (int r = 0; r < 4; ++r)

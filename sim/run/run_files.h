@@ -80,6 +80,12 @@ std::string StepProgressText(const MotionSpec& motion, const JointFrame& joint, 
 /// (loading, set-up and resumed-run gaps do not count): their mean times the `total − seconds.size()`
 /// left; 0 with none finished or none left.
 double RemainingSecondsEstimate(std::span<const double> step_seconds, size_t total);
+/// The time left of a loop whose items' own times are not recorded (frames, exported files, a
+/// comparison's steps, stability variants), from the clock readings (s) at which items finished: the
+/// mean time between finishes after the first one (`first_done` items at `first_s`; that first
+/// finish also carries whatever ran before the loop: loading, the contact model, opening a video)
+/// times the items left. −1 (unknown) until more than first_done items have finished; 0 with none left.
+double RemainingSecondsBetweenFinishes(size_t first_done, double first_s, size_t done, double now_s, size_t total);
 std::string TransformsCsv(const Scene& scene, const std::vector<StepRecord>& steps);
 
 /// The first line of a run state (format v2).

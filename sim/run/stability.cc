@@ -78,8 +78,13 @@ Expected<StabilityResult> RunStability(const Scene& base, const std::vector<Step
   PathSearchOptions search = options.search;
   search.on_step = nullptr;
   search.max_new_steps = -1;
+  const auto stop = [&] { return search.stop_requested && search.stop_requested(); };
   for (size_t i = 0; i < variants.size(); ++i) {
     const StabilityVariant& v = variants[i];
+    if (stop()) {
+      result.stopped = true;
+      return result;
+    }
     Expected<Scene> scene = BuildScene(v.spec);
     if (!scene.ok()) {
       Error e = scene.error();
@@ -90,6 +95,10 @@ Expected<StabilityResult> RunStability(const Scene& base, const std::vector<Step
     StabilityVariantResult r;
     r.name = v.name;
     r.steps = RunPathSearch(model, search);
+    if (stop()) {  // the variant's path may be cut short
+      result.stopped = true;
+      return result;
+    }
     r.band_deg = PathBand_deg(base_steps, r.steps);
     for (const StepRecord& s : r.steps) r.infeasible_steps += !s.measures.feasible;
     result.band_deg = std::max(result.band_deg, r.band_deg);

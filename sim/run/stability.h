@@ -61,10 +61,13 @@ struct StabilityResult {
   std::vector<StabilityVariantResult> variants;
   double band_deg = 0;  // the largest variant band
   bool stable() const { return band_deg <= kStableBandDeg; }
+  bool stopped = false;  // search.stop_requested ended it before its last variant: nothing to report
 };
 
 struct StabilityOptions {
-  PathSearchOptions search;  // threads and evaluator options for every variant's path (on_step ignored)
+  PathSearchOptions search;  // threads and evaluator options for every variant's path (on_step ignored);
+                             // its stop_requested, asked before each variant and each step, ends the run
+                             // (StabilityResult::stopped)
   /// After each variant's path (index, count, the variant's name), e.g. for a progress line.
   std::function<void(size_t done, size_t total, const std::string& name)> on_variant;
 };

@@ -616,7 +616,7 @@ Expected<bool> WriteScrewPhantom(const ScrewPhantom& phantom, const std::filesys
   if (!force) {
     for (const auto& path : {labels, scene, truth}) {
       if (std::filesystem::exists(path, ec)) {
-        return Error{path.string(), 0, "", "exists; pass --force to overwrite it"};
+        return Error{path.string(), 0, "", "exists; pass --force to replace it"};
       }
     }
   }

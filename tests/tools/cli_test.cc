@@ -6,6 +6,8 @@
 // SIGKILLed run resumed, and the files' formats. The long exhaustive kill-and-resume is in the
 // `Validate` suite.
 #include <fcntl.h>
+#include <poll.h>
+#include <pty.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -960,6 +962,186 @@ TEST_F(CliManners, SegNrrdIsRefusedByResampleAndReformatAndSegmentNeedsForce) {
   EXPECT_NE(again.err.find("seg.label.txt"), std::string::npos) << again.err;
   EXPECT_EQ(ReadFile(txt), "mine\n");
   EXPECT_EQ(Run({"segment", volume.string(), "--script", script.string(), "--out", out.string(), "--force"}).exit_code, 0);
+}
+
+// No `.name.tmp-*` debris anywhere under `folder`.
+void ExpectNoTemporaryUnder(const fs::path& folder) {
+  for (const fs::directory_entry& e : fs::recursive_directory_iterator(folder))
+    EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
+}
+
+// --force, the same in every command that writes files: an output already there is refused with one
+// line naming it ("PATH: exists; pass --force to replace it", exit 1, the file unchanged), and
+// replaced with --force. The result-folder commands (simulate, exhaustive, rom, invivo, compare) have
+// their own rule (an earlier run, map or result needs --resume or --force), tested with each of them;
+// joint-scene names its --out field (JointSceneCli).
+TEST_F(CliManners, EveryWritingCommandRefusesAnExistingOutputWithoutForce) {
+  const fs::path volume = dir() / "ph.nii.gz", labels = dir() / "lab.nii.gz";
+  ASSERT_EQ(Run({"phantom", volume.string(), "--labels-out", labels.string()}).exit_code, 0);
+  const fs::path script = dir() / "ops.toml", mesh = dir() / "tet.stl";
+  WriteFile(script, "version = 1\n");
+  WriteFile(mesh, "solid t\n"
+                  "facet normal 0 0 -1\nouter loop\nvertex 0 0 0\nvertex 0 4 0\nvertex 4 0 0\nendloop\nendfacet\n"
+                  "facet normal 0 -1 0\nouter loop\nvertex 0 0 0\nvertex 4 0 0\nvertex 0 0 4\nendloop\nendfacet\n"
+                  "facet normal -1 0 0\nouter loop\nvertex 0 0 0\nvertex 0 0 4\nvertex 0 4 0\nendloop\nendfacet\n"
+                  "facet normal 1 1 1\nouter loop\nvertex 4 0 0\nvertex 0 4 0\nvertex 0 0 4\nendloop\nendfacet\n"
+                  "endsolid t\n");
+  const fs::path run = RunSearch("simulate", kScenes / "two_cubes.toml", "run", {"--no-report"});
+  const std::string scene = (kScenes / "two_cubes.toml").string();
+  struct Case {
+    std::vector<std::string> args;  // without --force
+    fs::path existing;              // the output that is already there
+  };
+  const std::vector<Case> cases = {
+      {{"phantom", (dir() / "p.nrrd").string()}, dir() / "p.nrrd"},
+      {{"resample", volume.string(), (dir() / "r.nrrd").string(), "--voxel-mm", "2"}, dir() / "r.nrrd"},
+      {{"reformat", labels.string(), (dir() / "f.nii.gz").string(), "--axes", "x,-z,y", "--labels"}, dir() / "f.nii.gz"},
+      {{"voxelize", mesh.string(), (dir() / "v.nii.gz").string(), "--voxel-mm", "1"}, dir() / "v.nii.gz"},
+      {{"segment", volume.string(), "--script", script.string(), "--out", (dir() / "s.nrrd").string()}, dir() / "s.nrrd"},
+      {{"slice", volume.string(), "--plane", "axial", "--index", "3", "--out", (dir() / "s.png").string()},
+       dir() / "s.png"},
+      {{"render", scene, "--pose", "0,2,0,0,0,0", "--format", "png", "--size", "64x48", "--out",
+        (dir() / "pose.png").string()},
+       dir() / "pose.png"},
+      // The default output in the run folder (where the report puts its animation) too.
+      {{"render", run.string(), "--format", "gif", "--size", "64x48"}, run / "animation.gif"},
+      {{"plot", run.string(), "--out", (dir() / "plots").string()}, dir() / "plots" / "dofs.svg"},
+      {{"export", run.string(), "--format", "stl", "--out", (dir() / "stl").string()}, dir() / "stl"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.args[0] + " " + c.existing.string());
+    fs::create_directories(c.existing.parent_path());
+    if (c.args[0] == "export") {  // a folder that is not empty
+      fs::create_directories(c.existing);
+      WriteFile(c.existing / "mine.txt", "mine\n");
+    } else {
+      WriteFile(c.existing, "mine\n");
+    }
+    const ProcessResult refused = Run(c.args);
+    EXPECT_EQ(refused.exit_code, 1) << refused.out;
+    EXPECT_EQ(refused.err, "jointsynth " + c.args[0] + ": " + c.existing.string() + ": exists; pass --force to replace it\n");
+    std::vector<std::string> forced_args = c.args;
+    forced_args.push_back("--force");
+    if (c.args[0] == "export") {
+      EXPECT_FALSE(fs::exists(c.existing / "fixed_0000.stl"));
+      const ProcessResult forced = Run(forced_args);
+      EXPECT_EQ(forced.exit_code, 0) << forced.err;
+      EXPECT_TRUE(fs::exists(c.existing / "fixed_0000.stl"));
+      continue;
+    }
+    EXPECT_EQ(ReadFile(c.existing), "mine\n");
+    const ProcessResult forced = Run(forced_args);
+    EXPECT_EQ(forced.exit_code, 0) << forced.err;
+    EXPECT_NE(ReadFile(c.existing), "mine\n") << "not replaced";
+    EXPECT_GT(fs::file_size(c.existing), 5u);
+  }
+  // validate --out: a folder that is not empty is refused (its --force run is ctest's validate_synthetic).
+  fs::create_directories(dir() / "val");
+  WriteFile(dir() / "val" / "mine.txt", "mine\n");
+  const ProcessResult validate = Run({"validate", "--out", (dir() / "val").string()});
+  EXPECT_EQ(validate.exit_code, 1);
+  EXPECT_EQ(validate.err, "jointsynth validate: " + (dir() / "val").string() + ": exists; pass --force to replace it\n");
+  ExpectNoTemporaryUnder(dir());
+}
+
+// bench --json: one JSON object on stdout (the table's figures, per configuration), progress on stderr.
+TEST_F(CliManners, BenchJsonIsOneObjectOnStdoutWithProgressOnStderr) {
+  const ProcessResult r = Run({"bench", (kScenes / "two_cubes.toml").string(), "--steps", "2", "--json", "--threads", "2"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ASSERT_EQ(Lines(r.out).size(), 1u) << r.out;
+  const nlohmann::json j = ParseOneJsonObject(r.out);
+  EXPECT_EQ(j["scene"], (kScenes / "two_cubes.toml").string());
+  EXPECT_EQ(j["identical"], true);
+  ASSERT_EQ(j["configs"].size(), 2u) << r.out;
+  EXPECT_EQ(j["configs"][0]["label"], "default");
+  EXPECT_EQ(j["configs"][0]["threads"], 2);
+  EXPECT_EQ(j["configs"][1]["label"], "--threads 1 --no-cull");
+  EXPECT_EQ(j["configs"][1]["cull"], false);
+  for (const nlohmann::json& c : j["configs"]) {
+    EXPECT_EQ(c["steps"], 2);
+    EXPECT_GT(c["evaluations"].get<int>(), 0);
+    EXPECT_DOUBLE_EQ(c["total_s"].get<double>(),
+                     c["load_s"].get<double>() + c["model_s"].get<double>() + c["steps_s"].get<double>());
+    EXPECT_DOUBLE_EQ(c["ms_per_evaluation"].get<double>(), 1e3 * c["steps_s"].get<double>() / c["evaluations"].get<int>());
+  }
+  // The same run without --json prints the table; the progress lines name each configuration.
+  EXPECT_EQ(Lines(r.err), (std::vector<std::string>{"jointsynth bench: timing 1 of 2: default (2 threads)",
+                                                      "jointsynth bench: timing 2 of 2: --threads 1 --no-cull (1 threads)"}));
+}
+
+// Runs jointsynth with stderr on a pseudo-terminal (so that the progress line is drawn) and stdout into
+// `out_file`; once `trigger` has appeared on the terminal, sends `signal`. Returns the exit status
+// (as Wait) and what the terminal showed.
+std::pair<int, std::string> RunOnTerminalAndSignal(const std::vector<std::string>& args, const fs::path& out_file,
+                                                   const std::string& trigger, int signal) {
+  std::vector<std::string> argv_text = {JOINTSYNTH_EXE};
+  argv_text.insert(argv_text.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& a : argv_text) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const std::string out_name = out_file.string();
+  int terminal = -1;
+  const pid_t pid = forkpty(&terminal, nullptr, nullptr, nullptr);
+  if (pid < 0) return {-1000, "forkpty failed"};
+  if (pid == 0) {  // the child: only async-signal-safe calls until exec
+    const int out = ::open(out_name.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int in = ::open("/dev/null", O_RDONLY);
+    ::dup2(out, 1);
+    ::dup2(in, 0);
+    ::execv(argv[0], argv.data());
+    ::_exit(127);
+  }
+  std::string shown;
+  bool sent = false;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(180);
+  while (std::chrono::steady_clock::now() < deadline) {
+    pollfd p{terminal, POLLIN, 0};
+    if (::poll(&p, 1, 100) <= 0) continue;
+    char buffer[4096];
+    const ssize_t n = ::read(terminal, buffer, sizeof buffer);
+    if (n <= 0) break;  // EIO: the child has closed the terminal
+    shown.append(buffer, static_cast<size_t>(n));
+    if (!sent && shown.find(trigger) != std::string::npos) {
+      ::kill(pid, signal);
+      sent = true;
+    }
+  }
+  ::close(terminal);
+  if (!sent) ::kill(pid, SIGKILL);
+  return {sent ? Wait(pid) : (Wait(pid), -2000), shown};
+}
+
+// invivo: SIGINT and SIGTERM stop it after the step in progress; it writes nothing (no half-written
+// folder), says so and how to run it again, and exits 130 / 143. The ellipsoid in its track, stepped
+// through 15 measured positions (about a second of steps on one thread), is interrupted once the first
+// step's progress line is drawn.
+TEST_F(CliManners, InvivoInterruptedWritesNothingSaysHowToRerunAndExits130Or143) {
+  std::string fixed, moving;
+  for (int k = 0; k < 15; ++k) {
+    fixed += "1,0,0,0,0,1,0,0,0,0,1,0,0,0,0,1\n";
+    moving += "1,0,0," + std::to_string(-7.5 + 1.5 * k) + ",0,1,0,0,0,0,1,0,0,0,0,1\n";
+  }
+  WriteFile(dir() / "fixed.txt", fixed);
+  WriteFile(dir() / "moving.txt", moving);
+  for (const int signal : {SIGINT, SIGTERM}) {
+    SCOPED_TRACE(signal == SIGINT ? "SIGINT" : "SIGTERM");
+    const fs::path out = dir() / ("out" + std::to_string(signal));
+    const std::vector<std::string> args = {"invivo", (kScenes / "ellipsoid_in_track.toml").string(),
+                                           "--fixed-kinematics", (dir() / "fixed.txt").string(),
+                                           "--moving-kinematics", (dir() / "moving.txt").string(), "--out",
+                                           out.string(), "--threads", "1", "--allow-far"};
+    const auto [status, shown] = RunOnTerminalAndSignal(args, dir() / "stdout.txt", "invivo [", signal);
+    ASSERT_EQ(status, 128 + signal) << shown;
+    std::string rerun = "jointsynth";
+    for (const std::string& a : args) rerun += " " + a;
+    EXPECT_NE(shown.find(std::string("jointsynth invivo: interrupted by ") + (signal == SIGINT ? "SIGINT" : "SIGTERM") +
+                         ": nothing is written (invivo has no --resume); run it again: " + rerun),
+              std::string::npos)
+        << shown;
+    EXPECT_TRUE(!fs::exists(out) || fs::is_empty(out)) << out;
+    EXPECT_EQ(ReadFile(dir() / "stdout.txt"), "");
+  }
+  ExpectNoTemporaryUnder(dir());
 }
 
 }  // namespace

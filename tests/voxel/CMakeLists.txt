@@ -49,7 +49,7 @@ jointsynth_add_gtest(voxel_imaging_tests
     imaging/scan_phantom_test.cc
     imaging/volume_io_hostile_test.cc
     imaging/volume_io_test.cc
-  LIBS jointsynth::voxel::imaging)
+  LIBS jointsynth::voxel::imaging ZLIB::ZLIB)
 jointsynth_add_gtest(voxel_segmentation_tests
   SOURCES
     segmentation/seg_script_test.cc

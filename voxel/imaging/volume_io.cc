@@ -3,7 +3,9 @@
 #include "voxel/imaging/volume_io.h"
 
 #include <algorithm>
+#include <bit>
 #include <cctype>
+#include <charconv>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -19,6 +21,7 @@
 #include <zlib.h>
 
 #include "voxel/support/atomic_file.h"
+#include "voxel/support/format.h"
 #include "voxel/imaging/volume_io_itk.h"
 
 namespace jointsynth {
@@ -33,6 +36,19 @@ Error FileError(const std::string& path, const std::string& message) {
 
 Error FieldError(const std::string& path, const std::string& field, const std::string& message) {
   return Error{path, 0, field, message};
+}
+
+// NIfTI-1 holds the origin and spacing as float32 (qoffset, srow, pixdim): the double of the
+// shortest decimal that reads back to the same float (volume_io.h). A value that is not a float
+// (ITK derived it from the qform's rotation or the sform's columns) is kept.
+double FromFloatField(double v) {
+  const float f = static_cast<float>(v);
+  if (static_cast<double>(f) != v || !std::isfinite(f)) return v;
+  char text[48];
+  const auto printed = std::to_chars(text, text + sizeof text, f);
+  double out = v;
+  std::from_chars(text, printed.ptr, out);
+  return out;
 }
 
 ImageGeometry FromRaw(const RawGeometry& r) {
@@ -85,10 +101,59 @@ std::optional<Error> CheckWritable(const ImageGeometry& g, const std::string& pa
 
 std::optional<Error> CheckWritten(const std::string& path);
 
+// gzip (RFC 1952) with zlib's default header (mtime 0, no name: the bytes are reproducible), in
+// chunks so that a volume of more than 4 GiB needs no single 32-bit length.
+std::string Gzip(const void* data, size_t size) {
+  z_stream z{};
+  JOINTSYNTH_DEMAND(deflateInit2(&z, 6, Z_DEFLATED, 15 + 16, 8, Z_DEFAULT_STRATEGY) == Z_OK);
+  std::string out;
+  const auto* in = static_cast<const unsigned char*>(data);
+  size_t left = size;
+  unsigned char chunk[1 << 16];
+  int rc = Z_OK;
+  do {
+    const size_t take = std::min<size_t>(left, 1u << 30);
+    z.next_in = const_cast<Bytef*>(in);
+    z.avail_in = static_cast<uInt>(take);
+    in += take;
+    left -= take;
+    const int flush = left == 0 ? Z_FINISH : Z_NO_FLUSH;
+    do {
+      z.next_out = chunk;
+      z.avail_out = sizeof chunk;
+      rc = deflate(&z, flush);
+      JOINTSYNTH_DEMAND(rc != Z_STREAM_ERROR);
+      out.append(reinterpret_cast<const char*>(chunk), sizeof chunk - z.avail_out);
+    } while (z.avail_out == 0);
+  } while (left > 0);
+  JOINTSYNTH_DEMAND(rc == Z_STREAM_END);
+  deflateEnd(&z);
+  return out;
+}
+
+bool IsNrrdPath(const std::string& path) { return EndsWith(Lower(fs::path(path).filename().string()), ".nrrd"); }
+
+bool IsNiftiPath(const std::string& path) {
+  const std::string lower = Lower(fs::path(path).filename().string());
+  return EndsWith(lower, ".nii") || EndsWith(lower, ".nii.gz") || EndsWith(lower, ".hdr") || EndsWith(lower, ".img");
+}
+
+// A whole NRRD file: NrrdHeader, the blank line, the voxels gzip-compressed (float32 or uint16,
+// little endian: x86 and ARM Linux are, checked at compile time).
+template <class T>
+std::string FormatNrrd(const Image<T>& image) {
+  static_assert(std::endian::native == std::endian::little);
+  const std::string type = std::is_same_v<T, float> ? "float" : "unsigned short";
+  return NrrdHeader(image.geometry, type) + "\n" + Gzip(image.data.data(), image.data.size() * sizeof(T));
+}
+
 template <class T>
 Expected<bool> WriteAtomic(const Image<T>& image, const std::string& path) {
   JOINTSYNTH_DEMAND(static_cast<int64_t>(image.data.size()) == image.geometry.size());
   if (auto err = CheckWritable(image.geometry, path)) return *err;
+  // NRRD: written here, so that its numbers are exact and its header carries the units
+  // (WriteFileAtomic checks every write and renames into place).
+  if (IsNrrdPath(path)) return WriteFileAtomic(path, FormatNrrd(image));
   const fs::path tmp = TemporarySibling(path);  // keeps ".nii.gz" etc.: ITK picks the format by it
   {
     // Create the temporary file here first: an unwritable or missing folder is then our one-line
@@ -578,6 +643,14 @@ std::optional<Error> CheckWritten(const std::string& path) {
   return CheckMetaImageComplete(path);
 }
 
+ImageGeometry FromNiftiFloats(ImageGeometry g) {
+  for (int a = 0; a < 3; ++a) {
+    g.origin_mm[a] = FromFloatField(g.origin_mm[a]);
+    g.spacing_mm[a] = FromFloatField(g.spacing_mm[a]);
+  }
+  return g;
+}
+
 // Spacing, origin and direction as read: a NaN or an infinity would reach VNL and abort there.
 std::optional<Error> CheckGeometry(const std::string& path, const ImageGeometry& g) {
   for (int a = 0; a < 3; ++a)
@@ -602,6 +675,7 @@ Expected<ScalarImage> ReadScalarImage(const std::string& path) {
     return FileError(path, err);
   }
   out.geometry = FromRaw(raw);
+  if (IsNiftiPath(path)) out.geometry = FromNiftiFloats(out.geometry);
   if (auto err = CheckGeometry(path, out.geometry)) return *err;
   return out;
 }
@@ -617,6 +691,7 @@ Expected<LabelImage> ReadLabelImage(const std::string& path) {
   }
   LabelImage out;
   out.geometry = FromRaw(raw);
+  if (IsNiftiPath(path)) out.geometry = FromNiftiFloats(out.geometry);
   if (auto err = CheckGeometry(path, out.geometry)) return *err;
   out.data.resize(values.size());
   for (size_t v = 0; v < values.size(); ++v) {
@@ -632,6 +707,21 @@ Expected<LabelImage> ReadLabelImage(const std::string& path) {
     out.data[v] = static_cast<uint16_t>(x);
   }
   return out;
+}
+
+std::string NrrdHeader(const ImageGeometry& g, const std::string& type) {
+  const auto vector = [](const Eigen::Vector3d& v) {
+    return "(" + FormatDouble(v.x()) + "," + FormatDouble(v.y()) + "," + FormatDouble(v.z()) + ")";
+  };
+  std::string h = "NRRD0004\n# Complete NRRD file format specification at:\n# http://teem.sourceforge.net/nrrd/format.html\n";
+  h += "type: " + type + "\ndimension: 3\nspace: left-posterior-superior\n";
+  h += "sizes: " + std::to_string(g.dims.x()) + " " + std::to_string(g.dims.y()) + " " + std::to_string(g.dims.z()) + "\n";
+  h += "space directions:";
+  for (int a = 0; a < 3; ++a) h += " " + vector(g.direction.col(a) * g.spacing_mm[a]);
+  h += "\nkinds: domain domain domain\nendian: little\nencoding: gzip\n";
+  h += "space units: \"mm\" \"mm\" \"mm\"\n";
+  h += "space origin: " + vector(g.origin_mm) + "\n";
+  return h;
 }
 
 Expected<bool> WriteScalarImage(const ScalarImage& image, const std::string& path) {

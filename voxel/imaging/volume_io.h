@@ -11,9 +11,18 @@
 //    atomically; a DICOM series of 2D slices is written by WriteDicomSeries.
 //
 // Geometry: spacing, origin and the direction cosines are kept, in the LPS world of voxel/imaging/volume.h.
-// NIfTI stores RAS (+x Right, +y Anterior); ITK's NIfTI IO negates the first two rows of the
-// sform/qform on reading and on writing, so a NIfTI and a DICOM of one patient agree here. Both
-// the qform and the sform are written (codes: scanner).
+//  - NRRD is written here (not by ITK), in 3D Slicer's and ITK's convention: `space:
+//    left-posterior-superior`, `space directions` (the direction columns times the spacing), `space
+//    origin` and `space units: "mm" "mm" "mm"`, every number in the shortest text that reads back to
+//    the same double (-24.675, not teem's -24.675000000000001), gzip-encoded. An axis-aligned
+//    volume (directions of 0 and ±1) reads back with the same origin and spacing to the bit.
+//  - NIfTI stores RAS (+x Right, +y Anterior); ITK's NIfTI IO negates the first two rows of the
+//    sform/qform on reading and on writing, so a NIfTI and a DICOM of one patient agree here. Both
+//    the qform and the sform are written (codes: scanner), xyzt_units says mm. NIfTI-1 keeps the
+//    origin and the spacing as float32: on reading, each becomes the double of the shortest decimal
+//    that reads back to the same float (the float nearest -24.675 reads as -24.675, not
+//    -24.674999237060547), so a value of up to 7 significant digits comes back to the bit; a
+//    double with more (0.30000000000000004) comes back rounded to its float (0.3).
 //
 // Pixel types: any scalar pixel type reads into ScalarImage (float; values beyond float precision
 // are rounded). ReadLabelImage needs integer values in [0, 65535] and reports the first voxel
@@ -42,6 +51,13 @@ Expected<bool> WriteScalarImage(const ScalarImage& image, const std::string& pat
 
 /// Writes a label map as uint16. Pre: image.data.size() == image.geometry.size().
 Expected<bool> WriteLabelImage(const LabelImage& image, const std::string& path);
+
+/// The geometry lines of the NRRD header that the volume and .seg.nrrd writers share, from the magic
+/// line through `space origin` (each line ends in '\n'; the blank line that ends the header is not
+/// included): NRRD0004, `type` (e.g. "float", "unsigned short"), dimension 3, space
+/// left-posterior-superior, sizes, space directions, kinds, endian little, encoding gzip, space units
+/// mm, space origin; numbers as FormatDouble prints them.
+std::string NrrdHeader(const ImageGeometry& geometry, const std::string& type);
 
 /// Writes `image` as a DICOM series of 2D slices (one file per k, named slice_0000.dcm …, MR
 /// modality, one new series UID) into `folder`, which is created and must not already hold files.

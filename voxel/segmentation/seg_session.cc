@@ -300,7 +300,7 @@ Expected<bool> SegSession::Replay(const SegScript& script, const std::string& fi
 Expected<bool> SegSession::OpenOpsLog(const std::string& path, bool overwrite) {
   std::error_code ec;
   if (!overwrite && std::filesystem::exists(path, ec))
-    return Error{path, 0, "", "the ops log exists already (pass --force to overwrite it)"};
+    return Error{path, 0, "", "the ops log exists; pass --force to replace it"};
   std::FILE* f = std::fopen(path.c_str(), "wb");
   if (!f) return Error{path, 0, "", "cannot open the ops log for writing"};
   if (log_) std::fclose(log_);

@@ -78,19 +78,7 @@ std::string FormatSegNrrd(const LabelImage& labels, const std::vector<Structure>
   std::sort(segments.begin(), segments.end(),
             [](const Structure& a, const Structure& b) { return a.label < b.label; });
 
-  std::string h = "NRRD0004\n";
-  h += "# Complete NRRD file format specification at:\n# http://teem.sourceforge.net/nrrd/format.html\n";
-  h += "type: unsigned short\ndimension: 3\nspace: left-posterior-superior\n";
-  h += std::string("sizes: ") + std::to_string(g.dims.x()) + " " + std::to_string(g.dims.y()) + " " +
-       std::to_string(g.dims.z()) + "\n";
-  h += "space directions:";
-  for (int a = 0; a < 3; ++a) {
-    const Eigen::Vector3d d = g.direction.col(a) * g.spacing_mm[a];
-    h += std::string(" (") + Num(d.x()) + "," + Num(d.y()) + "," + Num(d.z()) + ")";
-  }
-  h += "\nkinds: domain domain domain\nendian: little\nencoding: gzip\n";
-  h += std::string("space origin: (") + Num(g.origin_mm.x()) + "," + Num(g.origin_mm.y()) + "," +
-       Num(g.origin_mm.z()) + ")\n";
+  std::string h = NrrdHeader(g, "unsigned short");  // the volume writer's geometry lines, units included
   for (size_t n = 0; n < segments.size(); ++n) {
     const Structure& s = segments[n];
     const std::string p = std::string("Segment") + std::to_string(n) + "_";

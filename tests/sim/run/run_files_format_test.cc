@@ -186,6 +186,18 @@ TEST(StepValueFormat, RemainingTimeCountsOnlyTheStepsOwnTimes) {
   EXPECT_EQ(RemainingSecondsEstimate(seconds, 3), 0.0);
 }
 
+// Without the items' own times: the rate between finishes after the first. The first item finished
+// at 10 s (after 9 s of loading and its own 1 s), the fourth at 13 s: 1 s each, 6 of 10 left: 6 s
+// (from the start instead: 13 s / 4 items x 6 = 19.5 s, the loading counted). Unknown (-1) after one
+// finish; 0 with none left.
+TEST(StepValueFormat, RemainingTimeBetweenFinishesLeavesOutWhatRanBefore) {
+  EXPECT_DOUBLE_EQ(RemainingSecondsBetweenFinishes(1, 10.0, 4, 13.0, 10), 6.0);
+  EXPECT_EQ(RemainingSecondsBetweenFinishes(1, 10.0, 1, 10.0, 10), -1.0);
+  EXPECT_EQ(RemainingSecondsBetweenFinishes(1, 10.0, 10, 19.0, 10), 0.0);
+  // A loop that reports several items at once (done jumps): the same rate per item.
+  EXPECT_DOUBLE_EQ(RemainingSecondsBetweenFinishes(2, 4.0, 6, 8.0, 10), 4.0);
+}
+
 TEST(NumberFormat, OneFormatter) {
   EXPECT_EQ(FormatDouble(-0.0), "0");
   EXPECT_EQ(FormatDouble(0.1), "0.1");

@@ -5,6 +5,8 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +15,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <zlib.h>
 
 namespace jointsynth {
 namespace {
@@ -255,6 +258,147 @@ TEST_F(VolumeIo, HandWrittenNrrdInRasAndMetaImageInLps) {
     ASSERT_TRUE(labels.ok()) << labels.error().ToString();
     EXPECT_EQ(labels->at(2, 1, 1), 112);
   }
+}
+
+// ---- Written headers: exact numbers, units and the ITK/Slicer conventions. ----
+
+// The phantom's geometry (0.625 x 0.625 x 1.05 mm, origin z = -24.675): teem printed that origin as
+// -24.675000000000001, and NIfTI's float32 read back as -24.674999237060547.
+ImageGeometry PhantomLikeGeometry() {
+  ImageGeometry g;
+  g.dims = {10, 4, 2};  // VTK 9.1's vtkNrrdReader takes a first axis of up to 9 entries for components
+  g.spacing_mm = {0.625, 0.625, 1.05};
+  g.origin_mm = {-39.6875, -39.6875, -24.675};
+  g.direction << -1, 0, 0, 0, 1, 0, 0, 0, -1;  // flipped i and k axes: directions of 0 and ±1
+  return g;
+}
+
+std::string Header(const std::string& nrrd) { return nrrd.substr(0, nrrd.find("\n\n") + 1); }
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// The NIfTI-1 header of a .nii or .nii.gz (gzread reads both).
+std::vector<char> NiftiHeader(const std::string& path) {
+  std::vector<char> h(348, 0);
+  gzFile f = gzopen(path.c_str(), "rb");
+  EXPECT_NE(f, nullptr) << path;
+  if (f) {
+    EXPECT_EQ(gzread(f, h.data(), 348), 348) << path;
+    gzclose(f);
+  }
+  return h;
+}
+
+TEST_F(VolumeIo, NrrdHeaderIsExactWithUnitsInSlicersConvention) {
+  const ScalarImage img = RandomScalar(PhantomLikeGeometry(), 5);
+  ASSERT_TRUE(WriteScalarImage(img, Path("v.nrrd")).ok());
+  const std::string header = Header(Slurp(Path("v.nrrd")));
+  // The lines as the NRRD specification and 3D Slicer write them, the numbers as typed above.
+  for (const char* line : {"NRRD0004\n", "\ntype: float\n", "\ndimension: 3\n", "\nspace: left-posterior-superior\n",
+                           "\nsizes: 10 4 2\n", "\nspace directions: (-0.625,0,0) (0,0.625,0) (0,0,-1.05)\n",
+                           "\nkinds: domain domain domain\n", "\nendian: little\n", "\nencoding: gzip\n",
+                           "\nspace units: \"mm\" \"mm\" \"mm\"\n", "\nspace origin: (-39.6875,-39.6875,-24.675)\n"})
+    EXPECT_NE(header.find(line), std::string::npos) << "no line " << line << " in\n" << header;
+  EXPECT_EQ(header.find("00000"), std::string::npos) << header;
+  // Read back to the bit: origin, spacing and direction, and every voxel.
+  auto back = ReadScalarImage(Path("v.nrrd"));
+  ASSERT_TRUE(back.ok()) << back.error().ToString();
+  EXPECT_EQ(back->geometry.dims, img.geometry.dims);
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_EQ(back->geometry.origin_mm[a], img.geometry.origin_mm[a]) << a;
+    EXPECT_EQ(back->geometry.spacing_mm[a], img.geometry.spacing_mm[a]) << a;
+  }
+  EXPECT_EQ(back->geometry.direction, img.geometry.direction);
+  EXPECT_EQ(back->data, img.data);
+  // A label map: unsigned short, the same geometry lines; a double of 17 digits stays exact in NRRD.
+  LabelImage labels = RandomLabels(PhantomLikeGeometry(), 9);
+  labels.geometry.origin_mm.x() = 0.1 + 0.2;  // 0.30000000000000004
+  ASSERT_TRUE(WriteLabelImage(labels, Path("l.nrrd")).ok());
+  const std::string label_header = Header(Slurp(Path("l.nrrd")));
+  EXPECT_NE(label_header.find("\ntype: unsigned short\n"), std::string::npos) << label_header;
+  EXPECT_NE(label_header.find("\nspace origin: (0.30000000000000004,-39.6875,-24.675)\n"), std::string::npos)
+      << label_header;
+  auto labels_back = ReadLabelImage(Path("l.nrrd"));
+  ASSERT_TRUE(labels_back.ok()) << labels_back.error().ToString();
+  EXPECT_EQ(labels_back->geometry.origin_mm, labels.geometry.origin_mm);
+  EXPECT_EQ(labels_back->data, labels.data);
+}
+
+TEST_F(VolumeIo, NiftiSaysMillimetresAndReadsBackItsFloatsAsWritten) {
+  for (const char* name : {"v.nii", "v.nii.gz"}) {
+    SCOPED_TRACE(name);
+    const ScalarImage img = RandomScalar(PhantomLikeGeometry(), 5);
+    ASSERT_TRUE(WriteScalarImage(img, Path(name)).ok());
+    const std::vector<char> h = NiftiHeader(Path(name));
+    EXPECT_EQ(h[123] & 0x07, 2) << "xyzt_units: spatial unit NIFTI_UNITS_MM (2), got " << int(h[123]);
+    // The float32 fields hold the floats nearest the values (RAS: x and y negated).
+    float qoffset[3], pixdim[4];
+    std::memcpy(qoffset, h.data() + 268, sizeof qoffset);
+    std::memcpy(pixdim, h.data() + 76, sizeof pixdim);
+    EXPECT_EQ(qoffset[0], 39.6875f);
+    EXPECT_EQ(qoffset[2], -24.675f);
+    EXPECT_EQ(pixdim[3], 1.05f);
+    // Read back: the decimal that the float was written from, to the bit (not -24.674999237060547).
+    auto back = ReadScalarImage(Path(name));
+    ASSERT_TRUE(back.ok()) << back.error().ToString();
+    for (int a = 0; a < 3; ++a) {
+      EXPECT_EQ(back->geometry.origin_mm[a], img.geometry.origin_mm[a]) << a;
+      EXPECT_EQ(back->geometry.spacing_mm[a], img.geometry.spacing_mm[a]) << a;
+    }
+    EXPECT_EQ(back->geometry.direction, img.geometry.direction);
+    EXPECT_EQ(back->data, img.data);
+  }
+  // A double that needs more than a float's digits comes back as its float's decimal (volume_io.h).
+  LabelImage labels = RandomLabels(PhantomLikeGeometry(), 9);
+  labels.geometry.origin_mm.x() = 0.1 + 0.2;
+  ASSERT_TRUE(WriteLabelImage(labels, Path("l.nii.gz")).ok());
+  auto labels_back = ReadLabelImage(Path("l.nii.gz"));
+  ASSERT_TRUE(labels_back.ok()) << labels_back.error().ToString();
+  EXPECT_EQ(labels_back->geometry.origin_mm.x(), 0.3);
+  EXPECT_EQ(labels_back->geometry.origin_mm.z(), -24.675);
+}
+
+// A third-party reader (VTK's vtkNrrdReader and vtkNIFTIImageReader, python3-vtk9) finds the same
+// origin and spacing: skipped without it, except in CI.
+TEST_F(VolumeIo, VtkReadsTheWrittenOriginAndSpacing) {
+  const char* ci = std::getenv("CI");
+  const bool in_ci = ci && std::string(ci) == "true";
+  const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+  if (std::system((python + " -c 'import vtkmodules.vtkIOImage' >/dev/null 2>&1").c_str()) != 0) {
+    if (in_ci) ADD_FAILURE() << "python3-vtk9 is missing (tools/install_deps.sh installs it)";
+    else GTEST_SKIP() << "python3-vtk9 not installed";
+  }
+  ImageGeometry g = PhantomLikeGeometry();
+  g.direction.setIdentity();  // VTK's image data has no direction: origin and spacing only
+  const ScalarImage img = RandomScalar(g, 5);
+  ASSERT_TRUE(WriteScalarImage(img, Path("v.nrrd")).ok());
+  ASSERT_TRUE(WriteScalarImage(img, Path("v.nii.gz")).ok());
+  // NRRD: VTK's origin and spacing as repr() (shortest round trip). NIfTI: VTK keeps the sform apart
+  // (RAS); its translation column and the spacing are the float32 values.
+  const std::string script =
+      "from vtkmodules.vtkIOImage import vtkNrrdReader, vtkNIFTIImageReader\n"
+      "r = vtkNrrdReader(); r.SetFileName('" + Path("v.nrrd") + "'); r.Update(); o = r.GetOutput()\n"
+      "print(*[repr(v) for v in o.GetOrigin() + o.GetSpacing() + o.GetDimensions()])\n"
+      "n = vtkNIFTIImageReader(); n.SetFileName('" + Path("v.nii.gz") + "'); n.Update(); m = n.GetSFormMatrix()\n"
+      "print(*[repr(m.GetElement(i, 3)) for i in range(3)], *[repr(v) for v in n.GetOutput().GetSpacing()],"
+      " n.GetNIFTIHeader().GetXYZTUnits() & 7)\n";
+  std::FILE* pipe = popen((python + " -c \"" + script + "\" 2>&1").c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  std::string printed;
+  char buffer[512];
+  while (size_t n = std::fread(buffer, 1, sizeof buffer, pipe)) printed.append(buffer, n);
+  EXPECT_EQ(pclose(pipe), 0) << printed;
+  // Expected: the values written above; for NIfTI the floats nearest them, printed as doubles.
+  const auto float_text = [](float f) {
+    char t[64];
+    std::snprintf(t, sizeof t, "%.17g", static_cast<double>(f));
+    return std::string(t);
+  };
+  EXPECT_EQ(printed, "-39.6875 -39.6875 -24.675 0.625 0.625 1.05 10 4 2\n39.6875 39.6875 " +
+                         float_text(-24.675f) + " 0.625 0.625 " + float_text(1.05f) + " 2\n");
 }
 
 TEST_F(VolumeIo, DicomSeriesReadsBackSortedByPositionNotByName) {

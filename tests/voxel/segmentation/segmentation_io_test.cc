@@ -46,6 +46,7 @@ TEST(SegmentationIoTest, SegNrrdCarriesSlicerSegmentMetadata) {
   EXPECT_NE(header.find("space: left-posterior-superior\n"), std::string::npos);
   EXPECT_NE(header.find("space directions: (0.5,0,0) (0,0.75,0) (0,0,1.25)\n"), std::string::npos);
   EXPECT_NE(header.find("space origin: (-10,20.5,3)\n"), std::string::npos);
+  EXPECT_NE(header.find("space units: \"mm\" \"mm\" \"mm\"\n"), std::string::npos);  // the volume writer's header
   // Five table structures (labels 1–5) then the unlisted label 9, all on layer 0.
   EXPECT_NE(header.find("Segment3_Name:=talus cartilage\n"), std::string::npos);
   EXPECT_NE(header.find("Segment3_LabelValue:=4\n"), std::string::npos);
