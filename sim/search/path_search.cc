@@ -367,9 +367,11 @@ std::vector<StepRecord> RunOutwardFromTheScan(const std::vector<double>& values,
     record.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
     return record;
   };
+  const auto stop = [&] { return options.stop_requested && options.stop_requested(); };
   if (done.size() < k0 + 1) {
     const int sweep_steps = static_cast<int>(k0 + 1 - done.size());  // new steps of the path's prefix
     if (options.max_new_steps >= 0 && options.max_new_steps < sweep_steps) return done;
+    if (stop()) return done;  // asked once before the sweep, which is computed whole or not at all
     std::vector<StepRecord> sweep;  // values[k0], values[k0 − 1], ..., values[0]
     for (size_t k = k0 + 1; k-- > 0;) sweep.push_back(timed(sweep, values[k]));
     done.assign(sweep.rbegin(), sweep.rend());
@@ -381,6 +383,7 @@ std::vector<StepRecord> RunOutwardFromTheScan(const std::vector<double>& values,
   history.insert(history.end(), done.begin() + static_cast<std::ptrdiff_t>(k0), done.end());
   for (size_t k = done.size(); k < values.size(); ++k) {
     if (options.max_new_steps >= 0 && new_steps >= options.max_new_steps) break;
+    if (stop()) break;
     StepRecord record = timed(history, values[k]);
     history.push_back(record);
     done.push_back(std::move(record));

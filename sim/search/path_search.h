@@ -122,7 +122,9 @@ struct PathSearchOptions {
   int max_new_steps = -1;
   /// Asked before each new step (on the calling thread, after on_step of the step before): true
   /// stops the loop there, as max_new_steps does, leaving a prefix of the path that can be resumed.
-  /// Empty: never stop. The Python module connects it to Ctrl-C and to its progress callback.
+  /// The outward sweep asks once before its first sweep back from the scan (computed whole) and then
+  /// before each step. Empty: never stop. The CLI connects it to SIGINT and SIGTERM, the Python
+  /// module to Ctrl-C and to its progress callback.
   std::function<bool()> stop_requested;
 };
 

@@ -115,6 +115,38 @@ TEST(CongruenceSearch, EllipsoidOnAPlateComesBackToTheKnownPoseAtEveryStep) {
   }
 }
 
+// stop_requested in the outward sweep: asked before the sweep back from the scan (yaw 0, -5, -10,
+// computed whole) and before each step after it; stopping once the sweep is done leaves its three
+// steps, which resume to the whole path bit for bit; a stop asked for at once leaves none.
+TEST(CongruenceSearch, StopRequestedEndsTheOutwardSweepAtAStepAndResumes) {
+  const Scene scene = PlateScene();
+  const ContactModel model(scene);
+  PathSearchOptions options;
+  options.threads = 2;
+  const std::vector<StepRecord> whole = RunPathSearch(model, options);
+  ASSERT_EQ(whole.size(), 5u);
+  size_t steps_seen = 0;
+  int asked = 0;
+  options.on_step = [&](const std::vector<StepRecord>& done, size_t) { steps_seen = done.size(); };
+  options.stop_requested = [&] {
+    ++asked;
+    return steps_seen >= 3;
+  };
+  std::vector<StepRecord> part = RunPathSearch(model, options);
+  ASSERT_EQ(part.size(), 3u);
+  EXPECT_EQ(asked, 2);  // before the sweep, then before yaw 5 (which stopped it)
+  options.stop_requested = nullptr;
+  const std::vector<StepRecord> resumed = RunPathSearch(model, options, std::move(part));
+  ASSERT_EQ(resumed.size(), whole.size());
+  for (size_t k = 0; k < whole.size(); ++k) {
+    EXPECT_EQ(resumed[k].step_value, whole[k].step_value) << k;
+    EXPECT_EQ(resumed[k].measures.pose, whole[k].measures.pose) << k;
+    EXPECT_EQ(resumed[k].measures.congruence->energy_mm4, whole[k].measures.congruence->energy_mm4) << k;
+  }
+  options.stop_requested = [] { return true; };
+  EXPECT_TRUE(RunPathSearch(model, options).empty());
+}
+
 // dU/dq at a pose off the symmetric one (every term nonzero), against central differences of U,
 // each side load-solved again: the balance τ* moves with q, which the total derivative accounts for.
 TEST(CongruenceSearch, TotalGradientMatchesFiniteDifferencesOfTheLoadSolvedEnergy) {
