@@ -284,7 +284,8 @@ void ProgressBar::Update(size_t done, size_t total, const std::string& detail, d
   const double left = left_s >= 0 ? left_s : RemainingSecondsBetweenFinishes(first_done_, first_s_, done, elapsed, total);
   std::string bar(filled, '#');
   bar += std::string(width - filled, '.');
-  const std::string eta = left >= 0 ? ", left ~" + FormatFixed(left, 1) + "s" : "";
+  std::string eta;
+  if (left >= 0) eta.append(", left ~").append(FormatFixed(left, 1)).append("s");
   std::fprintf(stderr, "\r%s [%s] %zu/%zu  %s  elapsed %.1fs%s   ", label_.c_str(), bar.c_str(), done, total,
                detail.c_str(), elapsed, eta.c_str());
   std::fflush(stderr);

@@ -101,11 +101,12 @@ std::optional<Error> CheckWritable(const ImageGeometry& g, const std::string& pa
 
 std::optional<Error> CheckWritten(const std::string& path);
 
-// gzip (RFC 1952) with zlib's default header (mtime 0, no name: the bytes are reproducible), in
-// chunks so that a volume of more than 4 GiB needs no single 32-bit length.
-std::string Gzip(const void* data, size_t size) {
+// Deflate in chunks, so that a volume of more than 4 GiB needs no single 32-bit length. `gzip`: the
+// gzip wrapper (RFC 1952, zlib's default header: mtime 0, no name, so the bytes are reproducible), as
+// NRRD's gzip encoding needs; else the zlib wrapper (RFC 1950), as MetaImage's CompressedData.
+std::string Deflate(const void* data, size_t size, bool gzip) {
   z_stream z{};
-  JOINTSYNTH_DEMAND(deflateInit2(&z, 6, Z_DEFLATED, 15 + 16, 8, Z_DEFAULT_STRATEGY) == Z_OK);
+  JOINTSYNTH_DEMAND(deflateInit2(&z, 6, Z_DEFLATED, gzip ? 15 + 16 : 15, 8, Z_DEFAULT_STRATEGY) == Z_OK);
   std::string out;
   const auto* in = static_cast<const unsigned char*>(data);
   size_t left = size;
@@ -144,16 +145,56 @@ template <class T>
 std::string FormatNrrd(const Image<T>& image) {
   static_assert(std::endian::native == std::endian::little);
   const std::string type = std::is_same_v<T, float> ? "float" : "unsigned short";
-  return NrrdHeader(image.geometry, type) + "\n" + Gzip(image.data.data(), image.data.size() * sizeof(T));
+  std::string file = NrrdHeader(image.geometry, type);
+  file.append("\n").append(Deflate(image.data.data(), image.data.size() * sizeof(T), true));
+  return file;
+}
+
+bool IsMetaImagePath(const std::string& path) { return EndsWith(Lower(fs::path(path).filename().string()), ".mha"); }
+
+// A whole MetaImage (.mha) in the keys and order of ITK's writer, every number as FormatDouble prints
+// it: TransformMatrix lists the i, j and k direction columns; AnatomicalOrientation names, as ITK
+// does, the side each voxel axis comes from along its largest direction component (the identity in
+// LPS is RAI); the voxels zlib-compressed, little endian.
+template <class T>
+std::string FormatMetaImage(const Image<T>& image) {
+  static_assert(std::endian::native == std::endian::little);
+  const ImageGeometry& g = image.geometry;
+  std::string h = "ObjectType = Image\nNDims = 3\nBinaryData = True\nBinaryDataByteOrderMSB = False\n";
+  const auto three = [&h](const Eigen::Vector3d& v) {
+    h.append(FormatDouble(v.x())).append(" ").append(FormatDouble(v.y())).append(" ").append(FormatDouble(v.z()));
+  };
+  std::string orientation;
+  for (int c = 0; c < 3; ++c) {
+    int r = 0;
+    g.direction.col(c).cwiseAbs().maxCoeff(&r);
+    orientation += (g.direction(r, c) > 0 ? "RAI" : "LPS")[r];
+  }
+  const std::string data = Deflate(image.data.data(), image.data.size() * sizeof(T), false);
+  h.append("CompressedData = True\nCompressedDataSize = ").append(std::to_string(data.size()));
+  h.append("\nTransformMatrix = ");
+  for (int c = 0; c < 3; ++c) {
+    if (c) h.append(" ");
+    three(g.direction.col(c));
+  }
+  h.append("\nOffset = ");
+  three(g.origin_mm);
+  h.append("\nCenterOfRotation = 0 0 0\nAnatomicalOrientation = ").append(orientation).append("\nElementSpacing = ");
+  three(g.spacing_mm);
+  h.append("\nDimSize = ").append(std::to_string(g.dims.x())).append(" ").append(std::to_string(g.dims.y()));
+  h.append(" ").append(std::to_string(g.dims.z())).append("\nElementType = ");
+  h.append(std::is_same_v<T, float> ? "MET_FLOAT" : "MET_USHORT").append("\nElementDataFile = LOCAL\n");
+  return h + data;
 }
 
 template <class T>
 Expected<bool> WriteAtomic(const Image<T>& image, const std::string& path) {
   JOINTSYNTH_DEMAND(static_cast<int64_t>(image.data.size()) == image.geometry.size());
   if (auto err = CheckWritable(image.geometry, path)) return *err;
-  // NRRD: written here, so that its numbers are exact and its header carries the units
-  // (WriteFileAtomic checks every write and renames into place).
+  // NRRD and MetaImage: written here, so that their numbers are exact and NRRD's header carries the
+  // units (WriteFileAtomic checks every write and renames into place).
   if (IsNrrdPath(path)) return WriteFileAtomic(path, FormatNrrd(image));
+  if (IsMetaImagePath(path)) return WriteFileAtomic(path, FormatMetaImage(image));
   const fs::path tmp = TemporarySibling(path);  // keeps ".nii.gz" etc.: ITK picks the format by it
   {
     // Create the temporary file here first: an unwritable or missing folder is then our one-line
@@ -709,18 +750,24 @@ Expected<LabelImage> ReadLabelImage(const std::string& path) {
   return out;
 }
 
+// Appends only: GCC 12's -Wrestrict misfires on `"literal" + std::string` at -O3.
 std::string NrrdHeader(const ImageGeometry& g, const std::string& type) {
-  const auto vector = [](const Eigen::Vector3d& v) {
-    return "(" + FormatDouble(v.x()) + "," + FormatDouble(v.y()) + "," + FormatDouble(v.z()) + ")";
-  };
   std::string h = "NRRD0004\n# Complete NRRD file format specification at:\n# http://teem.sourceforge.net/nrrd/format.html\n";
-  h += "type: " + type + "\ndimension: 3\nspace: left-posterior-superior\n";
-  h += "sizes: " + std::to_string(g.dims.x()) + " " + std::to_string(g.dims.y()) + " " + std::to_string(g.dims.z()) + "\n";
-  h += "space directions:";
-  for (int a = 0; a < 3; ++a) h += " " + vector(g.direction.col(a) * g.spacing_mm[a]);
-  h += "\nkinds: domain domain domain\nendian: little\nencoding: gzip\n";
-  h += "space units: \"mm\" \"mm\" \"mm\"\n";
-  h += "space origin: " + vector(g.origin_mm) + "\n";
+  const auto vector = [&h](const Eigen::Vector3d& v) {
+    h.append("(").append(FormatDouble(v.x())).append(",").append(FormatDouble(v.y())).append(",");
+    h.append(FormatDouble(v.z())).append(")");
+  };
+  h.append("type: ").append(type).append("\ndimension: 3\nspace: left-posterior-superior\nsizes: ");
+  h.append(std::to_string(g.dims.x())).append(" ").append(std::to_string(g.dims.y())).append(" ");
+  h.append(std::to_string(g.dims.z())).append("\nspace directions:");
+  for (int a = 0; a < 3; ++a) {
+    h.append(" ");
+    vector(g.direction.col(a) * g.spacing_mm[a]);
+  }
+  h.append("\nkinds: domain domain domain\nendian: little\nencoding: gzip\n");
+  h.append("space units: \"mm\" \"mm\" \"mm\"\nspace origin: ");
+  vector(g.origin_mm);
+  h.append("\n");
   return h;
 }
 

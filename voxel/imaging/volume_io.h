@@ -16,6 +16,8 @@
 //    origin` and `space units: "mm" "mm" "mm"`, every number in the shortest text that reads back to
 //    the same double (-24.675, not teem's -24.675000000000001), gzip-encoded. An axis-aligned
 //    volume (directions of 0 and ±1) reads back with the same origin and spacing to the bit.
+//  - MetaImage (.mha) is written here too, in ITK's keys (Offset, ElementSpacing, TransformMatrix,
+//    LPS; the format has no units key: mm by convention), its numbers as exact as NRRD's.
 //  - NIfTI stores RAS (+x Right, +y Anterior); ITK's NIfTI IO negates the first two rows of the
 //    sform/qform on reading and on writing, so a NIfTI and a DICOM of one patient agree here. Both
 //    the qform and the sform are written (codes: scanner), xyzt_units says mm. NIfTI-1 keeps the

@@ -327,6 +327,34 @@ TEST_F(VolumeIo, NrrdHeaderIsExactWithUnitsInSlicersConvention) {
   EXPECT_EQ(labels_back->data, labels.data);
 }
 
+// MetaImage: ITK's keys, the numbers as typed (ITK's writer printed Offset z as -24.675000000000001),
+// TransformMatrix column by column, AnatomicalOrientation as ITK names the flipped axes (from L, from
+// A, from S); read back to the bit.
+TEST_F(VolumeIo, MetaImageHeaderIsExact) {
+  const ScalarImage img = RandomScalar(PhantomLikeGeometry(), 5);
+  ASSERT_TRUE(WriteScalarImage(img, Path("v.mha")).ok());
+  const std::string file = Slurp(Path("v.mha"));
+  const std::string header = file.substr(0, file.find("ElementDataFile = LOCAL\n") + 24);
+  for (const char* line : {"ObjectType = Image\n", "\nNDims = 3\n", "\nCompressedData = True\n",
+                           "\nTransformMatrix = -1 0 0 0 1 0 0 0 -1\n", "\nOffset = -39.6875 -39.6875 -24.675\n",
+                           "\nAnatomicalOrientation = LAS\n", "\nElementSpacing = 0.625 0.625 1.05\n",
+                           "\nDimSize = 10 4 2\n", "\nElementType = MET_FLOAT\n", "\nElementDataFile = LOCAL\n"})
+    EXPECT_NE(header.find(line), std::string::npos) << "no line " << line << " in\n" << header;
+  EXPECT_EQ(header.find("00000"), std::string::npos) << header;
+  auto back = ReadScalarImage(Path("v.mha"));
+  ASSERT_TRUE(back.ok()) << back.error().ToString();
+  EXPECT_EQ(back->geometry.origin_mm, img.geometry.origin_mm);
+  EXPECT_EQ(back->geometry.spacing_mm, img.geometry.spacing_mm);
+  EXPECT_EQ(back->geometry.direction, img.geometry.direction);
+  EXPECT_EQ(back->data, img.data);
+  const LabelImage labels = RandomLabels(PhantomLikeGeometry(), 9);
+  ASSERT_TRUE(WriteLabelImage(labels, Path("l.mha")).ok());
+  EXPECT_NE(Slurp(Path("l.mha")).find("\nElementType = MET_USHORT\n"), std::string::npos);
+  auto labels_back = ReadLabelImage(Path("l.mha"));
+  ASSERT_TRUE(labels_back.ok()) << labels_back.error().ToString();
+  EXPECT_EQ(labels_back->data, labels.data);
+}
+
 TEST_F(VolumeIo, NiftiSaysMillimetresAndReadsBackItsFloatsAsWritten) {
   for (const char* name : {"v.nii", "v.nii.gz"}) {
     SCOPED_TRACE(name);
@@ -376,11 +404,14 @@ TEST_F(VolumeIo, VtkReadsTheWrittenOriginAndSpacing) {
   const ScalarImage img = RandomScalar(g, 5);
   ASSERT_TRUE(WriteScalarImage(img, Path("v.nrrd")).ok());
   ASSERT_TRUE(WriteScalarImage(img, Path("v.nii.gz")).ok());
-  // NRRD: VTK's origin and spacing as repr() (shortest round trip). NIfTI: VTK keeps the sform apart
+  ASSERT_TRUE(WriteScalarImage(img, Path("v.mha")).ok());
+  // NRRD and MetaImage: VTK's origin and spacing as repr() (shortest round trip). NIfTI: VTK keeps the sform apart
   // (RAS); its translation column and the spacing are the float32 values.
   const std::string script =
-      "from vtkmodules.vtkIOImage import vtkNrrdReader, vtkNIFTIImageReader\n"
+      "from vtkmodules.vtkIOImage import vtkNrrdReader, vtkNIFTIImageReader, vtkMetaImageReader\n"
       "r = vtkNrrdReader(); r.SetFileName('" + Path("v.nrrd") + "'); r.Update(); o = r.GetOutput()\n"
+      "print(*[repr(v) for v in o.GetOrigin() + o.GetSpacing() + o.GetDimensions()])\n"
+      "r = vtkMetaImageReader(); r.SetFileName('" + Path("v.mha") + "'); r.Update(); o = r.GetOutput()\n"
       "print(*[repr(v) for v in o.GetOrigin() + o.GetSpacing() + o.GetDimensions()])\n"
       "n = vtkNIFTIImageReader(); n.SetFileName('" + Path("v.nii.gz") + "'); n.Update(); m = n.GetSFormMatrix()\n"
       "print(*[repr(m.GetElement(i, 3)) for i in range(3)], *[repr(v) for v in n.GetOutput().GetSpacing()],"
@@ -397,7 +428,8 @@ TEST_F(VolumeIo, VtkReadsTheWrittenOriginAndSpacing) {
     std::snprintf(t, sizeof t, "%.17g", static_cast<double>(f));
     return std::string(t);
   };
-  EXPECT_EQ(printed, "-39.6875 -39.6875 -24.675 0.625 0.625 1.05 10 4 2\n39.6875 39.6875 " +
+  EXPECT_EQ(printed, "-39.6875 -39.6875 -24.675 0.625 0.625 1.05 10 4 2\n"
+                     "-39.6875 -39.6875 -24.675 0.625 0.625 1.05 10 4 2\n39.6875 39.6875 " +
                          float_text(-24.675f) + " 0.625 0.625 " + float_text(1.05f) + " 2\n");
 }
 
