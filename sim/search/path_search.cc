@@ -367,10 +367,12 @@ std::vector<StepRecord> RunOutwardFromTheScan(const std::vector<double>& values,
     record.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
     return record;
   };
+  const auto stop = [&] { return options.stop_requested && options.stop_requested(); };
   if (done.size() < k0 + 1) {
     // The sweep is one unit (its steps are predicted from each other and become the path's prefix
     // together), so a max_new_steps below its length still runs it whole.
     const int sweep_steps = static_cast<int>(k0 + 1 - done.size());  // new steps of the path's prefix
+    if (stop()) return done;  // asked once before the sweep, which is computed whole or not at all
     std::vector<StepRecord> sweep;  // values[k0], values[k0 − 1], ..., values[0]
     for (size_t k = k0 + 1; k-- > 0;) sweep.push_back(timed(sweep, values[k]));
     done.assign(sweep.rbegin(), sweep.rend());
@@ -382,6 +384,7 @@ std::vector<StepRecord> RunOutwardFromTheScan(const std::vector<double>& values,
   history.insert(history.end(), done.begin() + static_cast<std::ptrdiff_t>(k0), done.end());
   for (size_t k = done.size(); k < values.size(); ++k) {
     if (options.max_new_steps >= 0 && new_steps >= options.max_new_steps) break;
+    if (stop()) break;
     StepRecord record = timed(history, values[k]);
     history.push_back(record);
     done.push_back(std::move(record));
