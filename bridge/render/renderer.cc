@@ -6,7 +6,8 @@
 //     sharper than 60° (ShadingNormals), so that flat faces shade flat up to their edges. The
 //     highlight is a per-triangle flag in a texture buffer looked up with gl_PrimitiveID, so it is
 //     constant over a triangle (the patch's per-triangle rule) while normals stay smooth.
-//   - The caption is drawn on the CPU after read-back, with FreeType (bridge/render/caption.h).
+//   - The caption is drawn on the CPU after read-back, with FreeType (bridge/render/caption.h), and
+//     so is the triad (thick lines rasterised as discs along the arrow, labels with DrawCaption).
 #include "bridge/render/renderer.h"
 #include "voxel/support/format.h"
 
@@ -183,6 +184,53 @@ Expected<Basis> Orthonormalise(const AnatomicalFrame& frame) {
 }
 
 Eigen::Matrix4f ToFloat(const Eigen::Matrix4d& m) { return m.cast<float>(); }
+
+// A filled disc of radius r (pixels) at (x, y), clipped at the border.
+void FillDisc(RgbaImage& image, double x, double y, double r, const std::array<uint8_t, 3>& rgb) {
+  for (int py = static_cast<int>(std::floor(y - r)); py <= static_cast<int>(std::ceil(y + r)); ++py)
+    for (int px = static_cast<int>(std::floor(x - r)); px <= static_cast<int>(std::ceil(x + r)); ++px) {
+      if (px < 0 || py < 0 || px >= image.width || py >= image.height) continue;
+      const double dx = px + 0.5 - x, dy = py + 0.5 - y;
+      if (dx * dx + dy * dy > r * r) continue;
+      uint8_t* p = &image.rgba[4 * (static_cast<size_t>(py) * image.width + px)];
+      p[0] = rgb[0], p[1] = rgb[1], p[2] = rgb[2], p[3] = 255;
+    }
+}
+
+// The triad: each anatomical direction's eye-space projection (x right, y up) as an arrow from the
+// corner's centre, the ones pointing away from the viewer first so that the nearer ones stay on top;
+// labels S, A, M just past each tip.
+Expected<bool> DrawTriad(RgbaImage& image, const Camera& camera, const Basis& basis) {
+  const TriadPlacement at = TriadPlacementFor(image.width, image.height);
+  const Eigen::Vector3d dirs[3] = {basis.superior, basis.anterior, basis.medial};
+  const char* labels[3] = {"S", "A", "M"};
+  int order[3] = {0, 1, 2};
+  Eigen::Vector3d eye[3];
+  for (int k = 0; k < 3; ++k) eye[k] = camera.X_EW.linear() * dirs[k];
+  std::sort(order, order + 3, [&](int a, int b) { return eye[a].z() < eye[b].z(); });  // away (−z) first
+  const double thick = std::max(1.5, at.length_px / 14.0);
+  const int label_px = std::max(10, at.length_px / 3);
+  for (int k : order) {
+    const double dx = eye[k].x() * at.length_px, dy = -eye[k].y() * at.length_px;  // image y is down
+    const double len = std::hypot(dx, dy);
+    if (len < thick) {
+      FillDisc(image, at.centre_x, at.centre_y, 2 * thick, kTriadRgb[k]);  // along the line of sight
+    } else {
+      for (int s = 0, n = static_cast<int>(std::ceil(len)); s <= n; ++s)
+        FillDisc(image, at.centre_x + dx * s / n, at.centre_y + dy * s / n, thick, kTriadRgb[k]);
+      FillDisc(image, at.centre_x + dx, at.centre_y + dy, 2 * thick, kTriadRgb[k]);  // the arrow's head
+    }
+    Expected<std::pair<int, int>> box = CaptionBoxSize(labels[k], label_px);
+    if (!box) return box.error();
+    // The label's box centred past the tip (or beside the dot).
+    const double ux = len < thick ? 0.7 : dx / len, uy = len < thick ? -0.7 : dy / len;
+    const double reach = std::max(len, 2 * thick) + 0.6 * std::max(box->first, box->second);
+    Expected<bool> drawn = DrawCaption(image, labels[k], static_cast<int>(std::lround(at.centre_x + ux * reach - box->first / 2.0)),
+                                       static_cast<int>(std::lround(at.centre_y + uy * reach - box->second / 2.0)), label_px);
+    if (!drawn) return drawn.error();
+  }
+  return true;
+}
 
 GLuint CompileShader(GLenum type, const char* source, std::string& log) {
   const GLuint shader = osmesa->glCreateShader(type);
@@ -744,7 +792,22 @@ Expected<RenderResult> Renderer::Render(std::span<const RenderBody> bodies, cons
     Expected<bool> drawn = DrawCaption(result.image, options.caption, 4, 4, px);
     if (!drawn) return drawn.error();
   }
+  if (options.triad) {
+    Expected<Basis> basis = Orthonormalise(options.camera.anatomy);  // FrameCamera accepted it
+    if (!basis) return basis.error();
+    Expected<bool> drawn = DrawTriad(result.image, result.camera, *basis);
+    if (!drawn) return drawn.error();
+  }
   return result;
+}
+
+TriadPlacement TriadPlacementFor(int width, int height) {
+  TriadPlacement at;
+  at.length_px = std::max(16, std::min(width, height) / 10);
+  const int inset = static_cast<int>(std::lround(1.6 * at.length_px)) + 4;
+  at.centre_x = inset;
+  at.centre_y = height - 1 - inset;
+  return at;
 }
 
 }  // namespace jointsynth

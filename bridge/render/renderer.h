@@ -15,6 +15,9 @@
 //   - an optional caption in DejaVu Sans Mono through FreeType (bridge/render/caption.h), drawn on
 //     the CPU into the image's top-left corner (white on a darkened box), at one pixel size that the
 //     caller fixes per animation (it is never shrunk per frame).
+//   - an optional orientation triad in the bottom-left corner (RenderOptions::triad): the three
+//     anatomical directions as coloured arrows projected by the camera, labelled S, A and M (kTriad*
+//     colours), drawn on the CPU after the caption; a direction along the line of sight is a dot.
 //   - edges are anti-aliased by multisampling (4 samples by default; 0 turns it off).
 //
 // Cameras are named views in an anatomical frame given by the caller (world directions superior,
@@ -115,7 +118,19 @@ struct RenderOptions {
   bool lighting = true;                         // false: every fragment is its flat colour (tests)
   std::string caption;                          // empty: none; '\n' starts a new line
   int caption_px = 0;                           // font size in pixels; 0: DefaultCaptionPixels(height)
+  bool triad = false;                           // the anatomical triad in the bottom-left corner
 };
+
+/// The triad's arrow colours (RGB): superior, anterior, medial; none is the contact patch's red.
+inline constexpr std::array<std::array<uint8_t, 3>, 3> kTriadRgb = {{{30, 150, 50}, {40, 90, 220}, {200, 40, 200}}};
+
+/// Where the triad is drawn in an image of `width`×`height`: its centre (pixels) and its arrows'
+/// length (pixels): length = max(16, min(width, height)/10), the centre 1.6·length + 4 from the left
+/// and bottom edges.
+struct TriadPlacement {
+  int centre_x = 0, centre_y = 0, length_px = 0;
+};
+TriadPlacement TriadPlacementFor(int width, int height);
 
 struct RenderResult {
   RgbaImage image;

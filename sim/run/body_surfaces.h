@@ -40,6 +40,13 @@ struct BodyPatch {
   std::vector<float> vertex, triangle;
 };
 
+/// For every vertex of `mesh`, the index of the nearest vertex of `surface` (Euclidean distance,
+/// ties to the lower index; both in one frame, mm): how a mesh body's drawing takes the contact patch
+/// of its display surface (a mesh vertex is in the patch when its nearest display vertex is). Exact,
+/// by a uniform grid of cells of `cell_mm` (> 0) searched ring by ring. All −1 when `surface` has no
+/// vertex.
+std::vector<int32_t> NearestVertexIndices(const TriangleMesh& mesh, const TriangleMesh& surface, double cell_mm);
+
 class BodySurfaces {
  public:
   static constexpr double kDisplayIso = 0.5;  // the occupancy level of the display surface

@@ -1,6 +1,8 @@
 #include "sim/run/run_report.h"
 
 #include <algorithm>
+#include <array>
+#include <variant>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -134,6 +136,37 @@ Expected<std::vector<PathFrame>> ReadRunFrames(const Scene& scene, const fs::pat
   return frames;
 }
 
+namespace {
+
+// What a frame draws of one body: its mesh, its placement at the zero motion (the step's motion_W is
+// applied on the left), and for a mesh body the nearest display-surface vertex of each mesh vertex.
+struct DrawnBody {
+  const TriangleMesh* mesh = nullptr;
+  Eigen::Isometry3d X_WB0 = Eigen::Isometry3d::Identity();
+  std::vector<int32_t> nearest;  // empty: the display surface itself is drawn
+  bool from_file = false;
+};
+
+DrawnBody DrawnBodyOf(const BodySpec& spec, const TriangleMesh& surface_W, const TriangleMesh& display_G,
+                      const Eigen::Isometry3d& X_WG, const FrameRenderOptions& options) {
+  DrawnBody body;
+  if (!options.source_meshes || !std::holds_alternative<MeshSource>(spec.source) || surface_W.vertices.empty()) {
+    body.mesh = &display_G;
+    body.X_WB0 = X_WG;
+    return body;
+  }
+  body.mesh = &surface_W;  // world mm at the placed pose
+  body.from_file = true;
+  TriangleMesh in_G;
+  in_G.vertices.reserve(surface_W.vertices.size());
+  const Eigen::Isometry3d X_GW = X_WG.inverse();
+  for (const Eigen::Vector3d& p : surface_W.vertices) in_G.vertices.push_back(X_GW * p);
+  body.nearest = NearestVertexIndices(in_G, display_G, 2 * spec.voxel_mm);
+  return body;
+}
+
+}  // namespace
+
 Expected<FrameRenderStats> RenderPathFrames(const Scene& scene, std::span<const PathFrame> frames,
                                             const FrameRenderOptions& options, const FrameSink& sink) {
   JOINTSYNTH_DEMAND(!frames.empty());
@@ -144,10 +177,20 @@ Expected<FrameRenderStats> RenderPathFrames(const Scene& scene, std::span<const 
                               scene.spec.motion.area_over == AreaOver::kMoving);
   std::vector<Eigen::Isometry3d> motions;
   for (const PathFrame& f : frames) motions.push_back(f.motion_W);
+  const std::array<DrawnBody, 2> drawn = {
+      DrawnBodyOf(scene.spec.FixedBody(), scene.fixed_surface_W, surfaces.fixed_G(), surfaces.X_WFixed(), options),
+      DrawnBodyOf(scene.spec.MovingBody(), scene.moving_surface_W, surfaces.moving_G(),
+                  surfaces.X_WMoving(Eigen::Isometry3d::Identity()), options)};
   RenderOptions render_options;
   render_options.camera.view = *view;
   render_options.camera.anatomy = scene.spec.anatomy;
-  render_options.focus_W = surfaces.WorldBounds(motions);  // one camera for every frame
+  render_options.triad = options.triad;
+  // One camera for every frame: the bounds of what is drawn, the moving body at every motion.
+  Eigen::AlignedBox3d focus_W;
+  for (const Eigen::Vector3d& p : drawn[0].mesh->vertices) focus_W.extend(drawn[0].X_WB0 * p);
+  for (const Eigen::Isometry3d& motion : motions)
+    for (const Eigen::Vector3d& p : drawn[1].mesh->vertices) focus_W.extend(motion * drawn[1].X_WB0 * p);
+  render_options.focus_W = focus_W;
   // One caption size for every frame: the largest that fits the widest caption.
   std::vector<std::string> captions;
   for (const PathFrame& f : frames) captions.push_back(f.caption);
@@ -164,21 +207,28 @@ Expected<FrameRenderStats> RenderPathFrames(const Scene& scene, std::span<const 
   }
   std::vector<ContactAreaScratch> scratch(threads);
   const auto render = [&](int worker, const PathFrame& frame) -> Expected<RenderResult> {
-    const std::vector<float> patch = surfaces.PatchScalar(frame.motion_W, scratch[worker]);
+    const int measured = surfaces.measure_moving() ? 1 : 0;
+    std::vector<float> patch = surfaces.PatchScalar(frame.motion_W, scratch[worker]);
+    if (!drawn[measured].nearest.empty()) {  // a mesh body: its vertices take their display vertex's value
+      std::vector<float> on_mesh(drawn[measured].nearest.size(), 0.0f);
+      for (size_t v = 0; v < on_mesh.size(); ++v)
+        if (const int32_t d = drawn[measured].nearest[v]; d >= 0) on_mesh[v] = patch[d];
+      patch = std::move(on_mesh);
+    }
     RenderBody bodies[2];
-    bodies[0].mesh_B = &surfaces.fixed_G();
-    bodies[0].X_WB = surfaces.X_WFixed();
-    bodies[0].rgba = kFixedColour;
-    bodies[1].mesh_B = &surfaces.moving_G();
-    bodies[1].X_WB = surfaces.X_WMoving(frame.motion_W);
-    bodies[1].rgba = kMovingColour;
-    bodies[surfaces.measure_moving() ? 1 : 0].highlight = patch;
+    for (int b = 0; b < 2; ++b) {
+      bodies[b].mesh_B = drawn[b].mesh;
+      bodies[b].X_WB = b == 0 ? drawn[0].X_WB0 : frame.motion_W * drawn[1].X_WB0;
+      bodies[b].rgba = b == 0 ? kFixedColour : kMovingColour;
+    }
+    bodies[measured].highlight = patch;
     RenderOptions o = render_options;
     o.caption = frame.caption;
     return renderers[worker]->Render(std::span<const RenderBody>(bodies, options.fixed_only ? 1 : 2), o);
   };
   // Render a chunk in parallel (each worker its own OSMesa context), then hand it over in order.
   const size_t chunk = static_cast<size_t>(2 * threads);
+  int64_t first_triangles = 0;
   for (size_t first = 0; first < frames.size(); first += chunk) {
     const size_t n = std::min(chunk, frames.size() - first);
     std::vector<std::optional<Expected<RenderResult>>> results(n);
@@ -186,11 +236,19 @@ Expected<FrameRenderStats> RenderPathFrames(const Scene& scene, std::span<const 
                 [&](int worker, int64_t i) { results[i] = render(worker, frames[first + i]); });
     for (size_t i = 0; i < n; ++i) {
       if (!results[i]->ok()) return results[i]->error();
+      if (first + i == 0) first_triangles = (*results[i])->triangles;
       Expected<bool> taken = sink(first + i, (*results[i])->image);
       if (!taken.ok()) return taken.error();
     }
   }
-  return FrameRenderStats{static_cast<int>(frames.size()), threads, Seconds(t0)};
+  FrameRenderStats stats;
+  stats.frames = static_cast<int>(frames.size());
+  stats.threads = threads;
+  stats.triangles = first_triangles;
+  stats.fixed_mesh = drawn[0].from_file;
+  stats.moving_mesh = drawn[1].from_file;
+  stats.seconds = Seconds(t0);
+  return stats;
 }
 
 std::vector<PlotPanel> JointCoordinatePanels(std::span<const PathTable> runs, const std::string& step_label) {

@@ -13,8 +13,12 @@
 // the two path plots (PLplot, bridge/render/plot.h).
 //
 // Frames: the fixed body at its placement, the moving body at each step's world motion
-// (transforms.csv); the measured body's contact patch in red, the moving body semi-transparent. One
-// camera for every frame (framed on the union of all frames' bounds).
+// (transforms.csv); the measured body's contact patch in red, the moving body semi-transparent, the
+// anatomical triad (S, A, M) in the bottom-left corner. One camera for every frame (framed on the
+// union of all frames' bounds). A body read from a mesh file is drawn with the file's own triangles
+// (Scene::fixed_surface_W / moving_surface_W, moved by the step's motion), its contact patch taken
+// from the voxel display surface (sim/run/body_surfaces.h) at each mesh vertex's nearest display
+// vertex; a shape or label-map body is drawn as its display surface (marching cubes at ½).
 //
 // Every file appears atomically (temp + rename); a failure leaves the files written before it and
 // no temporary file. Frames and files do not depend on the thread count.
@@ -81,12 +85,16 @@ struct FrameRenderOptions {
   int threads = 1;                // OSMesa contexts rendering in parallel (pixels do not depend on it)
   int msaa = 4;                   // anti-aliasing samples per pixel, 0: off
   bool fixed_only = false;        // the moving body hidden: the fixed body and its contact patch alone
+  bool triad = true;              // the anatomical triad in the bottom-left corner
+  bool source_meshes = true;      // mesh bodies drawn with their own triangles (false: display surfaces)
 };
 
 struct FrameRenderStats {
   int frames = 0;
   int threads = 0;       // contexts actually used (≤ frames)
   double seconds = 0;    // wall time including the surfaces and the sink
+  int64_t triangles = 0; // triangles drawn in the first frame (every frame draws the same meshes)
+  bool fixed_mesh = false, moving_mesh = false;  // which bodies were drawn from their mesh files
 };
 
 /// Called with every image in frame order (index into `frames`). An error stops the rendering and is

@@ -377,6 +377,63 @@ TEST_F(RendererTest, SuperiorViewPutsAnteriorAtTheTop) {
   EXPECT_NEAR(red.sx / red.n, 50, 2);
 }
 
+// The triad in a frame with tilted anatomical directions: in the medial view the superior arrow
+// points straight up and the medial direction (towards the viewer) is a dot at the centre; in the
+// superior view the anterior arrow points up and superior is the dot. Without the option the corner
+// is background.
+TEST_F(RendererTest, TriadShowsTheAnatomicalDirectionsInTheCorner) {
+  auto renderer = MakeRenderer(200, 200);
+  ASSERT_TRUE(renderer);
+  const TriangleMesh box = BoxMesh({-5, -5, -5}, {5, 5, 5}, 1);
+  RenderBody body;
+  body.mesh_B = &box;
+  body.rgba = {0.5f, 0.5f, 0.5f, 1};
+  RenderOptions opt;
+  opt.lighting = false;
+  opt.background = {1, 1, 1, 1};
+  opt.focus_W = Eigen::AlignedBox3d(Eigen::Vector3d::Constant(-40), Eigen::Vector3d::Constant(40));  // the box small, mid-frame
+  const double c = std::cos(0.4), s = std::sin(0.4);  // the frame turned 0.4 rad about world x
+  opt.camera.anatomy.superior_W = {0, c, s};
+  opt.camera.anatomy.anterior_W = {0, -s, c};
+  opt.camera.anatomy.medial_W = {1, 0, 0};
+  const TriadPlacement at = TriadPlacementFor(200, 200);
+  EXPECT_EQ(at.length_px, 20);
+  const auto colour = [](const uint8_t* p, int k) { return Is(p, kTriadRgb[k][0], kTriadRgb[k][1], kTriadRgb[k][2]); };
+  const int half = at.length_px / 2;
+  for (CameraView view : {CameraView::kMedial, CameraView::kSuperior}) {
+    SCOPED_TRACE(std::string(CameraViewName(view)));
+    opt.camera.view = view;
+    opt.triad = false;
+    Expected<RenderResult> plain = renderer->Render(std::span<const RenderBody>(&body, 1), opt);
+    ASSERT_TRUE(plain.ok());
+    EXPECT_TRUE(Is(plain->image.Pixel(at.centre_x, at.centre_y - half), 255, 255, 255));
+    EXPECT_TRUE(Is(plain->image.Pixel(at.centre_x, at.centre_y), 255, 255, 255));
+    opt.triad = true;
+    Expected<RenderResult> r = renderer->Render(std::span<const RenderBody>(&body, 1), opt);
+    ASSERT_TRUE(r.ok()) << r.error().ToString();
+    const int up = view == CameraView::kMedial ? 0 : 1, toward = view == CameraView::kMedial ? 2 : 0;
+    EXPECT_TRUE(colour(r->image.Pixel(at.centre_x, at.centre_y - half), up));
+    EXPECT_TRUE(colour(r->image.Pixel(at.centre_x, at.centre_y), toward));
+    // Nothing of the up arrow below the centre; the third arrow is horizontal (left or right).
+    EXPECT_FALSE(colour(r->image.Pixel(at.centre_x, at.centre_y + half), up));
+    const int third = 3 - up - toward;
+    EXPECT_TRUE(colour(r->image.Pixel(at.centre_x - half, at.centre_y), third) ||
+                colour(r->image.Pixel(at.centre_x + half, at.centre_y), third));
+    // The body in the middle is untouched.
+    EXPECT_TRUE(Is(r->image.Pixel(100, 100), plain->image.Pixel(100, 100)[0], plain->image.Pixel(100, 100)[1],
+                   plain->image.Pixel(100, 100)[2]));
+    // The labels are white glyphs on a dark box next to the tips: some pure white-ish and dark pixels
+    // near the corner that the plain frame lacks.
+    int dark = 0;
+    for (int y = at.centre_y - 3 * at.length_px; y < 200; ++y)
+      for (int x = 0; x < at.centre_x + 3 * at.length_px; ++x)
+        if (r->image.Pixel(x, y)[0] < 120 && r->image.Pixel(x, y)[0] == r->image.Pixel(x, y)[1] &&
+            r->image.Pixel(x, y)[1] == r->image.Pixel(x, y)[2])
+          ++dark;
+    EXPECT_GT(dark, 20);
+  }
+}
+
 TEST_F(RendererTest, SmoothShadingIsBrightestFacingTheLight) {
   auto renderer = MakeRenderer(200, 200, 4);
   ASSERT_TRUE(renderer);

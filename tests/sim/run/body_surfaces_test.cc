@@ -179,5 +179,37 @@ TEST(TransformsCsvTest, ReadsRowsAndRejectsBadOnes) {
   std::filesystem::remove_all(dir);
 }
 
+// NearestVertexIndices against a brute-force search over every pair: random query points inside,
+// on the edge of and far outside the surface's box, several cell sizes, and exact ties (a duplicated
+// surface vertex) going to the lower index.
+TEST(NearestVertexIndices, MatchesBruteForceIncludingTiesAndFarPoints) {
+  uint64_t state = 12345;
+  const auto uniform = [&](double lo, double hi) {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return lo + (hi - lo) * static_cast<double>(state >> 11) / static_cast<double>(1ULL << 53);
+  };
+  TriangleMesh surface, mesh;
+  for (int i = 0; i < 400; ++i) surface.vertices.push_back({uniform(-5, 5), uniform(-2, 2), uniform(0, 8)});
+  surface.vertices.push_back(surface.vertices[17]);  // index 400 ties with 17
+  for (int i = 0; i < 300; ++i) mesh.vertices.push_back({uniform(-7, 7), uniform(-4, 4), uniform(-2, 10)});
+  mesh.vertices.push_back({60, -40, 90});              // far outside
+  mesh.vertices.push_back(surface.vertices[17]);       // on the tied pair
+  for (double cell : {0.3, 1.0, 4.0, 50.0}) {
+    const std::vector<int32_t> got = NearestVertexIndices(mesh, surface, cell);
+    ASSERT_EQ(got.size(), mesh.vertices.size());
+    for (size_t v = 0; v < mesh.vertices.size(); ++v) {
+      int32_t best = -1;
+      double best_d = 1e300;
+      for (size_t i = 0; i < surface.vertices.size(); ++i) {
+        const double d = (surface.vertices[i] - mesh.vertices[v]).squaredNorm();
+        if (d < best_d) best_d = d, best = static_cast<int32_t>(i);
+      }
+      EXPECT_EQ(got[v], best) << "cell " << cell << " vertex " << v;
+    }
+    EXPECT_EQ(got.back(), 17);
+  }
+  EXPECT_EQ(NearestVertexIndices(mesh, TriangleMesh{}, 1.0), std::vector<int32_t>(mesh.vertices.size(), -1));
+}
+
 }  // namespace
 }  // namespace jointsynth

@@ -10,6 +10,8 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
+#include <array>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -23,6 +25,8 @@
 #include "sim/search/path_search.h"
 #include "sim/run/run_files.h"
 #include "sim/run/run_page.h"
+#include "sim/run/body_surfaces.h"
+#include "sim/search/contact_evaluator.h"
 #include "voxel/base/warnings.h"
 
 namespace jointsynth {
@@ -383,6 +387,126 @@ TEST_F(RunReportTest, BadViewIsAnErrorAndLeavesNoPartialAnimation) {
   EXPECT_NE(report.error().ToString().find("view"), std::string::npos);
   const std::vector<std::string> expected = {"path.csv", "run.json", "scene.toml", "state.txt", "transforms.csv"};
   EXPECT_EQ(Listing(dir_), expected);
+}
+
+// The still views carry the triad: the report's medial view shows the superior arrow's colour
+// straight above the triad's centre and the medial direction (towards the viewer) as a dot on it.
+TEST_F(RunReportTest, StillViewsCarryTheAnatomicalTriad) {
+  Expected<RunReport> report = WriteRunReport(*scene_, dir_, SmallOptions());
+  ASSERT_TRUE(report.ok()) << report.error().ToString();
+  const TriadPlacement at = TriadPlacementFor(160, 120);
+  const auto is = [](const uint8_t* p, int k) {
+    return p[0] == kTriadRgb[k][0] && p[1] == kTriadRgb[k][1] && p[2] == kTriadRgb[k][2];
+  };
+  Expected<RgbaImage> medial = ReadPng(dir_ / "views/medial.png");
+  ASSERT_TRUE(medial.ok()) << medial.error().ToString();
+  EXPECT_TRUE(is(medial->Pixel(at.centre_x, at.centre_y - at.length_px / 2), 0));  // S up
+  EXPECT_TRUE(is(medial->Pixel(at.centre_x, at.centre_y), 2));                     // M towards the viewer
+  Expected<RgbaImage> superior = ReadPng(dir_ / "views/superior.png");
+  ASSERT_TRUE(superior.ok()) << superior.error().ToString();
+  EXPECT_TRUE(is(superior->Pixel(at.centre_x, at.centre_y - at.length_px / 2), 1));  // A up
+  EXPECT_TRUE(is(superior->Pixel(at.centre_x, at.centre_y), 0));                     // S towards the viewer
+}
+
+// A closed cube [-1, 1]³ as an OBJ file, each face split into n×n quads, welded (shared edges share
+// vertices), counter-clockwise from outside: 12·n² triangles.
+void WriteCubeObj(const fs::path& file, int n) {
+  std::map<std::array<int, 3>, int> index;  // lattice coordinates (0..n) → 1-based OBJ index
+  std::ostringstream v, f;
+  const auto id = [&](std::array<int, 3> q) {
+    auto [it, added] = index.emplace(q, static_cast<int>(index.size()) + 1);
+    if (added) v << "v " << (2.0 * q[0] / n - 1) << " " << (2.0 * q[1] / n - 1) << " " << (2.0 * q[2] / n - 1) << "\n";
+    return it->second;
+  };
+  for (int a = 0; a < 3; ++a)
+    for (int side = 0; side < 2; ++side) {
+      int u = (a + 1) % 3, w = (a + 2) % 3;  // e_u × e_w = e_a
+      if (side == 0) std::swap(u, w);
+      for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+          const auto at = [&](int di, int dj) {
+            std::array<int, 3> q{};
+            q[a] = side ? n : 0;
+            q[u] = i + di;
+            q[w] = j + dj;
+            return id(q);
+          };
+          f << "f " << at(0, 0) << " " << at(1, 0) << " " << at(1, 1) << "\n";
+          f << "f " << at(0, 0) << " " << at(1, 1) << " " << at(0, 1) << "\n";
+        }
+    }
+  std::ofstream(file) << v.str() << f.str();
+}
+
+// A scene whose bodies come from a mesh file is drawn with the file's triangles (the renderer is
+// given 2·12·n² of them, not the voxel surfaces'), its contact patch carried over to the mesh; with
+// source_meshes off, or for shape bodies, the display surfaces are drawn as before.
+TEST(RunReportMeshes, MeshBodiesAreDrawnFromTheirFiles) {
+  const fs::path dir = fs::temp_directory_path() / ("jointsynth_report_meshes_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const int n = 4;
+  WriteCubeObj(dir / "cube.obj", n);
+  std::string toml = ReadText(fs::path(JOINTSYNTH_SOURCE_DIR) / "scenes" / "two_cubes.toml");
+  for (size_t at; (at = toml.find("shape = { box = [2, 2, 2] }\ncenter_mm = [0.0, 0.0, 0.0]")) != std::string::npos;)
+    toml.replace(at, std::string("shape = { box = [2, 2, 2] }\ncenter_mm = [0.0, 0.0, 0.0]").size(), "mesh = { file = \"cube.obj\" }");
+  ASSERT_EQ(toml.find("shape"), std::string::npos);
+  std::ofstream(dir / "cubes.toml") << toml;
+  Expected<Scene> meshes = LoadScene(dir / "cubes.toml");
+  ASSERT_TRUE(meshes.ok()) << meshes.error().ToString();
+  ASSERT_EQ(meshes->fixed_surface_W.triangles.size(), size_t(12 * n * n));
+  Expected<Scene> shapes = LoadScene(fs::path(JOINTSYNTH_SOURCE_DIR) / "scenes" / "two_cubes.toml");
+  ASSERT_TRUE(shapes.ok()) << shapes.error().ToString();
+
+  // The moving cube 1.8 mm above the fixed one (its zero pose coincides with it): 0.2 mm overlap.
+  PathFrame frame;
+  frame.motion_W = Eigen::Translation3d(0, 1.8, 0);
+  FrameRenderOptions options;
+  options.width = 160;
+  options.height = 120;
+  options.msaa = 0;
+  const auto render = [&](const Scene& scene, const FrameRenderOptions& o, RgbaImage* image) {
+    Expected<FrameRenderStats> stats = RenderPathFrames(scene, std::span<const PathFrame>(&frame, 1), o,
+                                                        [&](size_t, const RgbaImage& im) -> Expected<bool> {
+                                                          *image = im;
+                                                          return true;
+                                                        });
+    EXPECT_TRUE(stats.ok()) << stats.error().ToString();
+    return stats.ok() ? *stats : FrameRenderStats{};
+  };
+  RgbaImage from_mesh, from_voxels, from_shape;
+  const FrameRenderStats mesh_stats = render(*meshes, options, &from_mesh);
+  EXPECT_EQ(mesh_stats.triangles, 2 * 12 * n * n);
+  EXPECT_TRUE(mesh_stats.fixed_mesh && mesh_stats.moving_mesh);
+  FrameRenderOptions voxel_options = options;
+  voxel_options.source_meshes = false;
+  const FrameRenderStats voxel_stats = render(*meshes, voxel_options, &from_voxels);
+  const BodySurfaces display(meshes->fixed, meshes->moving, ThesisAreaOptions(meshes->spec), false);
+  EXPECT_EQ(voxel_stats.triangles, static_cast<int64_t>(display.fixed_G().triangles.size() + display.moving_G().triangles.size()));
+  EXPECT_NE(voxel_stats.triangles, mesh_stats.triangles);
+  EXPECT_FALSE(voxel_stats.fixed_mesh || voxel_stats.moving_mesh);
+  EXPECT_NE(from_mesh.rgba, from_voxels.rgba);
+  const FrameRenderStats shape_stats = render(*shapes, options, &from_shape);
+  EXPECT_FALSE(shape_stats.fixed_mesh || shape_stats.moving_mesh);
+  const BodySurfaces shape_display(shapes->fixed, shapes->moving, ThesisAreaOptions(shapes->spec), false);
+  EXPECT_EQ(shape_stats.triangles,
+            static_cast<int64_t>(shape_display.fixed_G().triangles.size() + shape_display.moving_G().triangles.size()));
+
+  // The contact map of the mesh cubes: the fixed cube's top face from above is red where the patch
+  // lies (its interior vertices' nearest display vertices are on the top face's contact cells).
+  FrameRenderOptions map = options;
+  map.view = "superior";
+  map.fixed_only = true;
+  RgbaImage contact;
+  render(*meshes, map, &contact);
+  int red = 0;
+  for (int y = 0; y < contact.height; ++y)
+    for (int x = 0; x < contact.width; ++x) {
+      const uint8_t* p = contact.Pixel(x, y);
+      if (p[0] > 150 && p[1] < 90 && p[2] < 90) ++red;
+    }
+  EXPECT_GT(red, contact.width * contact.height / 10);
+  fs::remove_all(dir);
 }
 
 }  // namespace
