@@ -3,6 +3,7 @@ jointsynth_add_room(
   SOURCES
     axis_fit.cc
     contact_evaluator.cc
+    contact_model.cc
     fletcher_reeves.cc
     load_solve.cc
     method.cc

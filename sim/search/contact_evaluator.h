@@ -6,7 +6,8 @@
 // runs in front of every narrow-phase call unless culling is switched off; culled and unculled
 // results are bitwise identical (tests/bridge).
 //
-// Threading: a ContactModel is immutable and shared; each thread owns its own ContactEvaluator, which
+// Threading: a ContactModel (sim/search/contact_model.h) is immutable and shared; each thread owns its
+// own ContactEvaluator, which
 // holds only that thread's data: the broad phase's mutable state, scratch buffers, a BulletScene and
 // its warning counts.
 //
@@ -25,47 +26,12 @@
 
 #include "sim/scene/pose.h"
 #include "sim/scene/scene.h"
-#include "sim/search/load_solve.h"
-#include "sim/search/method.h"
+#include "sim/search/contact_model.h"
 #include "sim/search/volume_constraint.h"
 #include "voxel/support/parallel.h"
-#include "voxel/contact/contact_area.h"
-#include "voxel/contact/overlap_volume.h"
-#include "voxel/contact/smooth_contact_area.h"
 #include "voxel/base/warnings.h"
-#include "voxel/contact/smooth_overlap_volume.h"
 
 namespace jointsynth {
-
-/// The thesis contact-area options of a scene (iso, field distance, perimeter), whatever its area
-/// model: the render and export surfaces (sim/run/body_surfaces.h) use them for both methods.
-ContactAreaOptions ThesisAreaOptions(const SceneSpec& spec);
-
-/// What the measures need beyond the Scene, computed once per scene. Every choice of what to measure
-/// and how is read from `method` (ResolveMethod of the scene); the members below are the data of the
-/// measures it names, and stay empty for those it does not.
-struct ContactModel {
-  /// The per-scene work (blurs, sub-samples, flags, surfaces) on `threads` workers; the model is
-  /// bitwise the same whatever the count.
-  explicit ContactModel(const Scene& scene, int threads = 1);
-  const Scene& scene;
-  /// ResolveMethod(scene.spec): the press solve, the volume, area and energy models, the objective
-  /// and the restraint (sim/search/method.h). press_v0.h sets press to kV0Stepping for first touch.
-  ResolvedMethod method;
-  ContactAreaOptions area_options;
-  ContactSurface surface;                // area kThesisVoxelSets: over the body chosen by motion.area_over
-  SmoothContactSurface smooth_surface;   // area kSmooth
-  OverlapOptions overlap_options;        // volume kThesisKernel (defaults with kNone)
-  SmoothOverlap smooth_overlap;          // volume kSmooth
-  VolumeConstraintOptions volume_options;
-  double reach_vox = 1;                  // what the broad phase must keep: the measures' reach
-  /// FNV-1a of the resolved scene text (PrintSceneToml): names the scene in internal-error reports.
-  uint64_t scene_hash = 0;
-  /// press kLoad (the congruence criterion, scene.congruence set): the load solve's options (W/k, h,
-  /// the bracket) and the lateral spring κ (per mm).
-  LoadSolveOptions load_options;
-  double lateral_stiffness = 0;
-};
 
 struct EvaluatorOptions {
   bool cull = true;  // --no-cull: the plain narrow phase, for comparison
