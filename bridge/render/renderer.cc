@@ -4,10 +4,12 @@
 //     only there to make the context current.
 //   - Meshes are drawn indexed (shared vertices are shaded once), with vertices split at creases
 //     sharper than 60° (ShadingNormals), so that flat faces shade flat up to their edges. The
-//     highlight is a per-triangle flag in a texture buffer looked up with gl_PrimitiveID, so it is
-//     constant over a triangle (the patch's per-triangle rule) while normals stay smooth.
+//     highlight and the heat are one RGBA colour per triangle in a texture buffer looked up with
+//     gl_PrimitiveID, so they are constant over a triangle (the patch's per-triangle rule) while
+//     normals stay smooth.
 //   - The caption is drawn on the CPU after read-back, with FreeType (bridge/render/caption.h), and
-//     so is the triad (thick lines rasterised as discs along the arrow, labels with DrawCaption).
+//     so are the triad (thick lines rasterised as discs along the arrow, labels with DrawCaption) and
+//     the colour bar.
 #include "bridge/render/renderer.h"
 #include "voxel/support/format.h"
 
@@ -134,16 +136,15 @@ void main() {
 constexpr const char* kFragmentShader = R"(#version 330 core
 in vec3 position_E;
 in vec3 normal_E;
-uniform samplerBuffer highlight_flags;  // one R8 texel per triangle
-uniform int has_highlight;
+uniform samplerBuffer triangle_rgba;  // one RGBA8 texel per triangle: a > 0.5 replaces the colour
+uniform int has_triangle_rgba;
 uniform vec4 base_rgba;
-uniform vec3 highlight_rgb;
 uniform int lighting;
 uniform int orthographic;
 out vec4 colour;
 void main() {
-  bool lit = has_highlight != 0 && texelFetch(highlight_flags, gl_PrimitiveID).r > 0.5;
-  vec3 albedo = lit ? highlight_rgb : base_rgba.rgb;
+  vec4 own = has_triangle_rgba != 0 ? texelFetch(triangle_rgba, gl_PrimitiveID) : vec4(0.0);
+  vec3 albedo = own.a > 0.5 ? own.rgb : base_rgba.rgb;
   if (lighting == 0) {
     colour = vec4(albedo, base_rgba.a);
     return;
@@ -232,6 +233,38 @@ Expected<bool> DrawTriad(RgbaImage& image, const Camera& camera, const Basis& ba
   return true;
 }
 
+// The colour bar: the ramp (t = 1 at the top), a one-pixel dark frame, the high and low labels to its
+// left, level with its ends, and the title above it, right-aligned with the bar.
+Expected<bool> DrawColourBar(RgbaImage& image, const ColourBar& bar) {
+  const ColourBarPlacement at = ColourBarPlacementFor(image.width, image.height);
+  for (int y = at.y0; y < at.y1; ++y) {
+    const double t = at.y1 - 1 == at.y0 ? 1.0 : static_cast<double>(at.y1 - 1 - y) / (at.y1 - 1 - at.y0);
+    const std::array<uint8_t, 3> rgb = HeatRgb(t);
+    for (int x = at.x0; x < at.x1; ++x) {
+      uint8_t* p = &image.rgba[4 * (static_cast<size_t>(y) * image.width + x)];
+      const bool edge = x == at.x0 || x == at.x1 - 1 || y == at.y0 || y == at.y1 - 1;
+      for (int k = 0; k < 3; ++k) p[k] = edge ? 60 : rgb[k];
+      p[3] = 255;
+    }
+  }
+  const int px = std::max(10, DefaultCaptionPixels(image.height) * 4 / 5);
+  const auto label = [&](const std::string& text, int right_x, int centre_y) -> Expected<bool> {
+    if (text.empty()) return true;
+    Expected<std::pair<int, int>> box = CaptionBoxSize(text, px);
+    if (!box) return box.error();
+    return DrawCaption(image, text, std::max(0, right_x - box->first), std::max(0, centre_y - box->second / 2), px);
+  };
+  for (const auto& [text, y] : {std::pair{bar.high, at.y0}, std::pair{bar.low, at.y1 - 1}})
+    if (Expected<bool> drawn = label(text, at.x0 - 3, y); !drawn) return drawn.error();
+  if (!bar.title.empty()) {
+    Expected<std::pair<int, int>> box = CaptionBoxSize(bar.title, px);
+    if (!box) return box.error();
+    Expected<bool> drawn = DrawCaption(image, bar.title, std::max(0, at.x1 - box->first), std::max(0, at.y0 - box->second - 12 - px / 2), px);
+    if (!drawn) return drawn.error();
+  }
+  return true;
+}
+
 GLuint CompileShader(GLenum type, const char* source, std::string& log) {
   const GLuint shader = osmesa->glCreateShader(type);
   osmesa->glShaderSource(shader, 1, &source, nullptr);
@@ -255,10 +288,15 @@ struct MeshArrays {
   std::vector<float> positions;   // 3 per vertex
   std::vector<float> normals;     // 3 per vertex
   std::vector<uint32_t> indices;  // 3 per triangle
-  std::vector<uint8_t> flags;     // 1 per triangle: 255 when all three vertices have highlight ≥ 0.5
+  std::vector<uint8_t> colours;   // 4 per triangle: its own colour, alpha 255; alpha 0: the body's
+  bool own_colours = false;       // some triangle has its own colour
 };
 
-void Prepare(const TriangleMesh& mesh, std::span<const float> highlight, MeshArrays& out) {
+uint8_t ToByte(float c) { return static_cast<uint8_t>(std::lround(std::clamp(c, 0.0f, 1.0f) * 255.0f)); }
+
+void Prepare(const RenderBody& body, MeshArrays& out) {
+  const TriangleMesh& mesh = *body.mesh_B;
+  const std::span<const float> highlight = body.highlight, heat = body.heat;
   const ShadingMesh shading = ShadingNormals(mesh);
   const size_t v = shading.positions.size(), f = mesh.triangles.size();
   out.positions.resize(3 * v);
@@ -269,12 +307,31 @@ void Prepare(const TriangleMesh& mesh, std::span<const float> highlight, MeshArr
       out.normals[3 * i + k] = shading.normals[i][k];
     }
   out.indices = shading.indices;
-  out.flags.assign(f, 0);
-  for (size_t t = 0; t < f && !highlight.empty(); ++t) {
-    bool lit = true;
-    for (int c = 0; c < 3; ++c)
-      if (!(highlight[mesh.triangles[t][c]] >= 0.5f)) lit = false;
-    out.flags[t] = lit ? 255 : 0;
+  out.colours.assign(4 * f, 0);
+  out.own_colours = !highlight.empty() || !heat.empty();
+  const std::array<uint8_t, 3> patch = {ToByte(body.highlight_rgba[0]), ToByte(body.highlight_rgba[1]),
+                                        ToByte(body.highlight_rgba[2])};
+  for (size_t t = 0; t < f && out.own_colours; ++t) {
+    std::optional<std::array<uint8_t, 3>> rgb;
+    if (!heat.empty()) {
+      double sum = 0;
+      bool hot = true;
+      for (int c = 0; c < 3; ++c) {
+        const float h = heat[mesh.triangles[t][c]];
+        if (!(h > 0.0f)) hot = false;
+        sum += h;
+      }
+      if (hot) rgb = HeatRgb(sum / 3);
+    }
+    if (!rgb && !highlight.empty()) {
+      bool lit = true;
+      for (int c = 0; c < 3; ++c)
+        if (!(highlight[mesh.triangles[t][c]] >= 0.5f)) lit = false;
+      if (lit) rgb = patch;
+    }
+    if (!rgb) continue;
+    for (int k = 0; k < 3; ++k) out.colours[4 * t + k] = (*rgb)[k];
+    out.colours[4 * t + 3] = 255;
   }
 }
 
@@ -469,10 +526,11 @@ struct Renderer::Impl {
   GLuint fbo = 0, colour = 0, depth = 0;            // single-sample target / resolve
   std::vector<GLuint> buffers;                      // 4 per body slot: position, normal, index, flags
   std::vector<GLuint> textures;                     // 1 per body slot: the flags' buffer texture
-  GLint u_X_EB = -1, u_R_EB = -1, u_projection = -1, u_base = -1, u_highlight = -1, u_lighting = -1,
-        u_ortho = -1, u_flags = -1, u_has_highlight = -1;
+  GLint u_X_EB = -1, u_R_EB = -1, u_projection = -1, u_base = -1, u_lighting = -1, u_ortho = -1,
+        u_colours = -1, u_has_colours = -1;
   MeshArrays scratch;
   std::vector<GLsizei> index_counts;                // per body slot, of the current frame
+  std::vector<bool> has_colours;                    // per body slot: some triangle has its own colour
   std::vector<uint8_t> readback;
 
   void BeginFrame(const RenderOptions& options, const Camera& cam);  // clear, program, projection
@@ -545,11 +603,10 @@ Expected<std::unique_ptr<Renderer>> Renderer::Create(int width, int height, int 
   impl->u_R_EB = osmesa->glGetUniformLocation(prog, "R_EB");
   impl->u_projection = osmesa->glGetUniformLocation(prog, "projection");
   impl->u_base = osmesa->glGetUniformLocation(prog, "base_rgba");
-  impl->u_highlight = osmesa->glGetUniformLocation(prog, "highlight_rgb");
   impl->u_lighting = osmesa->glGetUniformLocation(prog, "lighting");
   impl->u_ortho = osmesa->glGetUniformLocation(prog, "orthographic");
-  impl->u_flags = osmesa->glGetUniformLocation(prog, "highlight_flags");
-  impl->u_has_highlight = osmesa->glGetUniformLocation(prog, "has_highlight");
+  impl->u_colours = osmesa->glGetUniformLocation(prog, "triangle_rgba");
+  impl->u_has_colours = osmesa->glGetUniformLocation(prog, "has_triangle_rgba");
   osmesa->glGenVertexArrays(1, &impl->vao);
 
   GLint max_samples = 0;
@@ -588,6 +645,10 @@ Expected<Eigen::AlignedBox3d> CheckBodies(std::span<const RenderBody> bodies) {
       return Error{"", 0, "highlight", "body " + std::to_string(i) + ": expected " +
                                            std::to_string(b.mesh_B->vertices.size()) + " values, got " +
                                            std::to_string(b.highlight.size())};
+    if (!b.heat.empty() && b.heat.size() != b.mesh_B->vertices.size())
+      return Error{"", 0, "heat", "body " + std::to_string(i) + ": expected " +
+                                      std::to_string(b.mesh_B->vertices.size()) + " values, got " +
+                                      std::to_string(b.heat.size())};
     if (!ColourInRange(b.rgba) || !ColourInRange(b.highlight_rgba))
       return Error{"", 0, "rgba", "body " + std::to_string(i) + ": colour components must lie in [0, 1]"};
     for (const Eigen::Vector3d& p : b.mesh_B->vertices) bounds_W.extend(b.X_WB * p);
@@ -669,7 +730,7 @@ void Renderer::Impl::BeginFrame(const RenderOptions& options, const Camera& cam)
   osmesa->glUniformMatrix4fv(u_projection, 1, GL_FALSE, Pf.data());  // Eigen is column-major, as GL
   osmesa->glUniform1i(u_lighting, options.lighting ? 1 : 0);
   osmesa->glUniform1i(u_ortho, cam.projection == Projection::kOrthographic ? 1 : 0);
-  osmesa->glUniform1i(u_flags, 0);  // texture unit 0
+  osmesa->glUniform1i(u_colours, 0);  // texture unit 0
 }
 
 int64_t Renderer::Impl::Upload(std::span<const RenderBody> bodies) {
@@ -681,9 +742,11 @@ int64_t Renderer::Impl::Upload(std::span<const RenderBody> bodies) {
     textures.push_back(tex);
   }
   index_counts.assign(bodies.size(), 0);
+  has_colours.assign(bodies.size(), false);
   int64_t triangles = 0;
   for (size_t i = 0; i < bodies.size(); ++i) {
-    Prepare(*bodies[i].mesh_B, bodies[i].highlight, scratch);
+    Prepare(bodies[i], scratch);
+    has_colours[i] = scratch.own_colours;
     index_counts[i] = static_cast<GLsizei>(scratch.indices.size());
     triangles += static_cast<int64_t>(bodies[i].mesh_B->triangles.size());
     const auto upload = [&](GLenum target, GLuint id, const auto& v) {
@@ -694,10 +757,10 @@ int64_t Renderer::Impl::Upload(std::span<const RenderBody> bodies) {
     upload(GL_ARRAY_BUFFER, buffers[4 * i + 1], scratch.normals);
     // The element buffer binding is VAO state; it is re-bound before each draw.
     upload(GL_ARRAY_BUFFER, buffers[4 * i + 2], scratch.indices);
-    if (scratch.flags.empty()) scratch.flags.push_back(0);  // a buffer texture needs ≥ 1 texel
-    upload(GL_TEXTURE_BUFFER, buffers[4 * i + 3], scratch.flags);
+    if (scratch.colours.empty()) scratch.colours.assign(4, 0);  // a buffer texture needs ≥ 1 texel
+    upload(GL_TEXTURE_BUFFER, buffers[4 * i + 3], scratch.colours);
     osmesa->glBindTexture(GL_TEXTURE_BUFFER, textures[i]);
-    osmesa->glTexBuffer(GL_TEXTURE_BUFFER, GL_R8, buffers[4 * i + 3]);
+    osmesa->glTexBuffer(GL_TEXTURE_BUFFER, GL_RGBA8, buffers[4 * i + 3]);
   }
   return triangles;
 }
@@ -709,8 +772,7 @@ void Renderer::Impl::Draw(const RenderBody& b, size_t slot, const Camera& cam) {
   osmesa->glUniformMatrix4fv(u_X_EB, 1, GL_FALSE, M.data());
   osmesa->glUniformMatrix3fv(u_R_EB, 1, GL_FALSE, R.data());
   osmesa->glUniform4f(u_base, b.rgba[0], b.rgba[1], b.rgba[2], b.rgba[3]);
-  osmesa->glUniform3f(u_highlight, b.highlight_rgba[0], b.highlight_rgba[1], b.highlight_rgba[2]);
-  osmesa->glUniform1i(u_has_highlight, b.highlight.empty() ? 0 : 1);
+  osmesa->glUniform1i(u_has_colours, has_colours[slot] ? 1 : 0);
   for (GLuint a = 0; a < 2; ++a) {
     osmesa->glBindBuffer(GL_ARRAY_BUFFER, buffers[4 * slot + a]);
     osmesa->glEnableVertexAttribArray(a);
@@ -798,7 +860,32 @@ Expected<RenderResult> Renderer::Render(std::span<const RenderBody> bodies, cons
     Expected<bool> drawn = DrawTriad(result.image, result.camera, *basis);
     if (!drawn) return drawn.error();
   }
+  if (options.colour_bar) {
+    Expected<bool> drawn = DrawColourBar(result.image, *options.colour_bar);
+    if (!drawn) return drawn.error();
+  }
   return result;
+}
+
+std::array<uint8_t, 3> HeatRgb(double t) {
+  const double u = std::isnan(t) ? 0.0 : 4 * std::clamp(t, 0.0, 1.0);
+  const int k = std::min(3, static_cast<int>(u));
+  const double w = u - k;
+  std::array<uint8_t, 3> rgb;
+  for (int c = 0; c < 3; ++c)
+    rgb[c] = static_cast<uint8_t>(std::lround((1 - w) * kHeatStops[k][c] + w * kHeatStops[k + 1][c]));
+  return rgb;
+}
+
+ColourBarPlacement ColourBarPlacementFor(int width, int height) {
+  ColourBarPlacement at;
+  const int bar_w = std::max(8, std::min(width, height) / 40);
+  const int inset = std::max(6, std::min(width, height) / 30);
+  at.x1 = std::max(1, width - inset);
+  at.x0 = std::max(0, at.x1 - bar_w);
+  at.y0 = std::min(height - 1, height / 4);
+  at.y1 = std::max(at.y0 + 1, height - height / 4);
+  return at;
 }
 
 TriadPlacement TriadPlacementFor(int width, int height) {

@@ -12,6 +12,9 @@
 //   - an optional per-vertex highlight scalar (the contact patch, docs/method.md#contact-area): a triangle is drawn in
 //     the highlight colour when all three of its vertices have highlight ≥ 0.5. This matches the
 //     patch's own rule (a triangle of the patch has all its vertices in the contact set);
+//   - an optional per-vertex heat scalar in [0, 1] (the contact map's penetration): a triangle whose
+//     three vertices all have heat > 0 is drawn in HeatRgb of their mean (flat per triangle, like the
+//     highlight), over the highlight; with RenderOptions::colour_bar the scale is drawn at the right;
 //   - an optional caption in DejaVu Sans Mono through FreeType (bridge/render/caption.h), drawn on
 //     the CPU into the image's top-left corner (white on a darkened box), at one pixel size that the
 //     caller fixes per animation (it is never shrunk per frame).
@@ -109,7 +112,29 @@ struct RenderBody {
   /// three values are all ≥ 0.5 is drawn in `highlight_rgba` (its alpha is ignored; the body's is used).
   std::span<const float> highlight;
   Eigen::Vector4f highlight_rgba{0.90f, 0.15f, 0.10f, 1.0f};
+  /// Per-vertex heat in [0, 1] (empty: none). Same length as mesh_B->vertices. A triangle whose three
+  /// values are all > 0 is drawn in HeatRgb(mean of the three), whatever its highlight.
+  std::span<const float> heat;
 };
+
+/// The heat colour scale (sRGB, 8 bits): a sequential ramp from pale yellow (t → 0) through orange
+/// and red to dark red (t = 1), monotone in lightness so that it reads in greyscale; t is clamped to
+/// [0, 1]. Piecewise linear between five stops at t = 0, ¼, ½, ¾, 1 (kHeatStops).
+std::array<uint8_t, 3> HeatRgb(double t);
+inline constexpr std::array<std::array<uint8_t, 3>, 5> kHeatStops = {
+    {{255, 237, 160}, {253, 174, 76}, {240, 90, 40}, {189, 0, 38}, {100, 0, 30}}};
+
+/// The heat scale drawn at the image's right edge: a vertical bar, t = 1 at its top, with `high` and
+/// `low` written beside its ends and `title` above it (each one line of text).
+struct ColourBar {
+  std::string title, low, high;
+};
+/// Where the colour bar lies in an image of `width`×`height` (pixels): the bar's box [x0, x1)×[y0, y1),
+/// row y0 showing t = 1 and row y1 − 1 t = 0; its labels lie to its left.
+struct ColourBarPlacement {
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+};
+ColourBarPlacement ColourBarPlacementFor(int width, int height);
 
 struct RenderOptions {
   CameraOptions camera;
@@ -119,6 +144,7 @@ struct RenderOptions {
   std::string caption;                          // empty: none; '\n' starts a new line
   int caption_px = 0;                           // font size in pixels; 0: DefaultCaptionPixels(height)
   bool triad = false;                           // the anatomical triad in the bottom-left corner
+  std::optional<ColourBar> colour_bar;          // the heat scale at the right edge
 };
 
 /// The triad's arrow colours (RGB): superior, anterior, medial; none is the contact patch's red.
@@ -153,7 +179,7 @@ class Renderer {
   int height() const;
 
   /// Draws `bodies` (at least one, each with a mesh; may be empty meshes) and returns the image.
-  /// Errors: a highlight of the wrong length (field "highlight"), a colour outside [0, 1] (field
+  /// Errors: a highlight or heat of the wrong length (field "highlight", "heat"), a colour outside [0, 1] (field
   /// "rgba"), no vertices at all and no focus box (field "focus"), and the camera's errors.
   Expected<RenderResult> Render(std::span<const RenderBody> bodies, const RenderOptions& options);
 

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <algorithm>
 #include <cstdlib>
 #include <map>
@@ -261,6 +262,93 @@ TEST_F(RendererTest, ASingleHighlightedVertexHighlightsNoTriangle) {
   Expected<RenderResult> r = renderer->Render(std::span(&body, 1), opt);
   ASSERT_TRUE(r.ok());
   EXPECT_EQ(CountPixels(r->image, [](const uint8_t* p) { return Is(p, 255, 0, 0); }).n, 0);
+}
+
+// The heat scale's stops, and its interpolation between them, computed here by hand.
+TEST(HeatRgb, RunsThroughItsStopsAndGetsDarkerAsItRises) {
+  EXPECT_EQ(HeatRgb(0), kHeatStops[0]);
+  EXPECT_EQ(HeatRgb(0.5), kHeatStops[2]);
+  EXPECT_EQ(HeatRgb(1), kHeatStops[4]);
+  EXPECT_EQ(HeatRgb(7), kHeatStops[4]);
+  EXPECT_EQ(HeatRgb(-1), kHeatStops[0]);
+  EXPECT_EQ(HeatRgb(std::nan("")), kHeatStops[0]);
+  // t = 1/8 lies halfway between the first two stops: (255+253)/2, (237+174)/2 = 205.5 → 206, (160+76)/2.
+  const std::array<uint8_t, 3> mid = HeatRgb(0.125);
+  EXPECT_EQ(mid[0], 254);
+  EXPECT_EQ(mid[1], 206);
+  EXPECT_EQ(mid[2], 118);
+  // Rec. 709 luma falls monotonically with t: the ramp reads in greyscale.
+  double last = 1e9;
+  for (int i = 0; i <= 100; ++i) {
+    const std::array<uint8_t, 3> c = HeatRgb(i / 100.0);
+    const double luma = 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2];
+    EXPECT_LT(luma, last + 1e-9) << i;
+    last = luma;
+  }
+}
+
+// Heat on the box's top face, seen from above without lighting: a quad whose four corners are hot
+// shows HeatRgb of its corners' mean, a triangle with one cold vertex keeps the highlight or the body
+// colour, and the colour bar's ramp runs from HeatRgb(1) at its top to HeatRgb(0) at its bottom.
+TEST_F(RendererTest, HeatColoursTrianglesWhoseVerticesAreAllHotAndTheBarShowsTheScale) {
+  const int W = 400, H = 300;
+  auto renderer = MakeRenderer(W, H);
+  ASSERT_TRUE(renderer);
+  const TriangleMesh box = BoxMesh({-40, -5, -30}, {40, 5, 30}, 8);  // top-face quads 10 × 7.5 mm
+  std::vector<float> heat(box.vertices.size(), 0.0f), highlight(box.vertices.size(), 0.0f);
+  for (size_t i = 0; i < box.vertices.size(); ++i) {
+    const Eigen::Vector3d& p = box.vertices[i];
+    if (p.y() != 5) continue;
+    highlight[i] = 1;                                                  // the whole top face
+    if (p.x() >= -40 && p.x() <= -30 && p.z() >= -30 && p.z() <= -22.5) heat[i] = 0.5f;  // one quad
+  }
+  RenderBody body;
+  body.mesh_B = &box;
+  body.rgba = {0.5f, 0.5f, 0.5f, 1};
+  body.highlight = highlight;
+  body.highlight_rgba = {0, 0, 1, 1};
+  body.heat = heat;
+  RenderOptions opt;
+  opt.camera.view = CameraView::kSuperior;
+  opt.camera.projection = Projection::kOrthographic;
+  opt.lighting = false;
+  opt.colour_bar = ColourBar{"penetration", "0", "1.2 mm"};
+  Expected<RenderResult> r = renderer->Render(std::span(&body, 1), opt);
+  ASSERT_TRUE(r.ok()) << r.error().ToString();
+  const std::array<uint8_t, 3> hot = HeatRgb(0.5);
+  const Eigen::Vector3d centre = r->camera.Project({-35, 5, -26.25}, W, H);
+  const uint8_t* p = r->image.Pixel(static_cast<int>(centre.x()), static_cast<int>(centre.y()));
+  EXPECT_TRUE(Is(p, hot[0], hot[1], hot[2])) << int(p[0]) << " " << int(p[1]) << " " << int(p[2]);
+  const Counts heated = CountPixels(r->image, [&](const uint8_t* q) { return Is(q, hot[0], hot[1], hot[2]); });
+  const double ppm = (r->camera.Project({10, 5, 0}, W, H) - r->camera.Project({0, 5, 0}, W, H)).norm() / 10;
+  EXPECT_NEAR(heated.n, 10 * 7.5 * ppm * ppm, 2 * 35 * ppm + 4);  // the one quad; no bar pixel is t = ½ exactly
+  // Elsewhere on the face the highlight, not the heat.
+  const Eigen::Vector3d other = r->camera.Project({5, 5, 3}, W, H);
+  EXPECT_TRUE(Is(r->image.Pixel(static_cast<int>(other.x()), static_cast<int>(other.y())), 0, 0, 255));
+  // The bar: inside its box, one pixel in from the frame, the top row is HeatRgb(1), the bottom HeatRgb(0).
+  const ColourBarPlacement bar = ColourBarPlacementFor(W, H);
+  ASSERT_LT(bar.x1, W);
+  ASSERT_GT(bar.y1 - bar.y0, 20);
+  const int x = (bar.x0 + bar.x1) / 2;
+  const std::array<uint8_t, 3> top = HeatRgb(static_cast<double>(bar.y1 - 2 - bar.y0) / (bar.y1 - 1 - bar.y0));
+  const std::array<uint8_t, 3> bottom = HeatRgb(1.0 / (bar.y1 - 1 - bar.y0));
+  EXPECT_TRUE(Is(r->image.Pixel(x, bar.y0 + 1), top[0], top[1], top[2]));
+  EXPECT_TRUE(Is(r->image.Pixel(x, bar.y1 - 2), bottom[0], bottom[1], bottom[2]));
+  // Its labels are drawn to the bar's left, level with each end: the image without the bar differs
+  // there (the labels' darkened boxes), and only there and in the bar (and the title above it).
+  opt.colour_bar.reset();
+  Expected<RenderResult> plain = renderer->Render(std::span(&body, 1), opt);
+  ASSERT_TRUE(plain.ok());
+  const auto changed = [&](int xa, int xb, int ya, int yb) {
+    int n = 0;
+    for (int y = std::max(0, ya); y < std::min(H, yb); ++y)
+      for (int xx = std::max(0, xa); xx < std::min(W, xb); ++xx)
+        if (std::memcmp(r->image.Pixel(xx, y), plain->image.Pixel(xx, y), 3) != 0) ++n;
+    return n;
+  };
+  EXPECT_GT(changed(bar.x0 - 80, bar.x0, bar.y0 - 10, bar.y0 + 10), 100);  // "1.2 mm"
+  EXPECT_GT(changed(bar.x0 - 80, bar.x0, bar.y1 - 10, bar.y1 + 10), 40);   // "0"
+  EXPECT_EQ(changed(0, W / 2, 0, H), 0);
 }
 
 // A transparent sphere in front of an opaque box: out = α·front + (1 − α)·behind, per channel.
@@ -674,6 +762,9 @@ TEST_F(RendererTest, BadInputsAreErrors) {
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().field, "highlight");
   body.highlight = {};
+  body.heat = wrong;
+  EXPECT_EQ(renderer->Render(std::span(&body, 1), {}).error().field, "heat");
+  body.heat = {};
   body.rgba = {2, 0, 0, 1};
   EXPECT_EQ(renderer->Render(std::span(&body, 1), {}).error().field, "rgba");
   const TriangleMesh empty;
