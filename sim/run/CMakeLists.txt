@@ -3,6 +3,7 @@ jointsynth_add_room(
   SOURCES
     bench.cc
     body_surfaces.cc
+    contact_depth.cc
     method_comparison.cc
     opensim_export.cc
     output_folder.cc

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "sim/run/body_surfaces.h"
+#include "sim/run/contact_depth.h"
 #include "sim/run/run_page.h"
 #include "bridge/render/caption.h"
 #include "bridge/render/renderer.h"
@@ -206,14 +207,42 @@ Expected<FrameRenderStats> RenderPathFrames(const Scene& scene, std::span<const 
     renderers.push_back(std::move(r).value());
   }
   std::vector<ContactAreaScratch> scratch(threads);
-  const auto render = [&](int worker, const PathFrame& frame) -> Expected<RenderResult> {
+  // The depth of the bodies' pressing (the contact map's colour, and the congruence criterion's patch:
+  // the voxel rule sees no overlap where the bones only compress the layer between them).
+  const ContactDepth depth(scene, surfaces);
+  const bool layer_patch = depth.measure() == DepthMeasure::kCompression;
+  std::array<std::vector<Eigen::Vector3d>, 2> drawn_W0;
+  for (int b = 0; b < 2; ++b)
+    for (const Eigen::Vector3d& p : drawn[b].mesh->vertices) drawn_W0[b].push_back(drawn[b].X_WB0 * p);
+  std::vector<double> frame_max_depth(frames.size(), 0.0);
+  const auto render = [&](int worker, size_t index) -> Expected<RenderResult> {
+    const PathFrame& frame = frames[index];
     const int measured = surfaces.measure_moving() ? 1 : 0;
-    std::vector<float> patch = surfaces.PatchScalar(frame.motion_W, scratch[worker]);
-    if (!drawn[measured].nearest.empty()) {  // a mesh body: its vertices take their display vertex's value
-      std::vector<float> on_mesh(drawn[measured].nearest.size(), 0.0f);
-      for (size_t v = 0; v < on_mesh.size(); ++v)
-        if (const int32_t d = drawn[measured].nearest[v]; d >= 0) on_mesh[v] = patch[d];
-      patch = std::move(on_mesh);
+    std::vector<float> patch;
+    if (layer_patch) {
+      patch = depth.Depth_mm(measured == 0 ? SurfaceBody::kFixed : SurfaceBody::kMoving, drawn_W0[measured], frame.motion_W);
+      for (float& v : patch) v = v > 0 ? 1.0f : 0.0f;
+    } else {
+      patch = surfaces.PatchScalar(frame.motion_W, scratch[worker]);
+      if (!drawn[measured].nearest.empty()) {  // a mesh body: its vertices take their display vertex's value
+        std::vector<float> on_mesh(drawn[measured].nearest.size(), 0.0f);
+        for (size_t v = 0; v < on_mesh.size(); ++v)
+          if (const int32_t d = drawn[measured].nearest[v]; d >= 0) on_mesh[v] = patch[d];
+        patch = std::move(on_mesh);
+      }
+    }
+    std::vector<float> heat;
+    std::optional<ColourBar> bar;
+    if (options.contact_map) {
+      heat = depth.Depth_mm(SurfaceBody::kFixed, drawn_W0[0], frame.motion_W);
+      const float most = heat.empty() ? 0.0f : *std::max_element(heat.begin(), heat.end());
+      frame_max_depth[index] = most;
+      const bool fixed_patch = measured == 0;
+      for (size_t v = 0; v < heat.size(); ++v) {
+        const bool in_patch = heat[v] > 0 || (fixed_patch && patch[v] >= 0.5f);
+        heat[v] = !in_patch ? 0.0f : std::max(1e-3f, most > 0 ? heat[v] / most : 0.0f);
+      }
+      bar = ColourBar{std::string(depth.quantity()) + " (mm)", "0", FormatFixed(most, 2)};
     }
     RenderBody bodies[2];
     for (int b = 0; b < 2; ++b) {
@@ -222,9 +251,11 @@ Expected<FrameRenderStats> RenderPathFrames(const Scene& scene, std::span<const 
       bodies[b].rgba = b == 0 ? kFixedColour : kMovingColour;
     }
     bodies[measured].highlight = patch;
+    bodies[0].heat = heat;
     RenderOptions o = render_options;
     o.caption = frame.caption;
-    return renderers[worker]->Render(std::span<const RenderBody>(bodies, options.fixed_only ? 1 : 2), o);
+    o.colour_bar = bar;
+    return renderers[worker]->Render(std::span<const RenderBody>(bodies, options.contact_map ? 1 : 2), o);
   };
   // Render a chunk in parallel (each worker its own OSMesa context), then hand it over in order.
   const size_t chunk = static_cast<size_t>(2 * threads);
@@ -233,7 +264,7 @@ Expected<FrameRenderStats> RenderPathFrames(const Scene& scene, std::span<const 
     const size_t n = std::min(chunk, frames.size() - first);
     std::vector<std::optional<Expected<RenderResult>>> results(n);
     ParallelFor(static_cast<int64_t>(n), threads,
-                [&](int worker, int64_t i) { results[i] = render(worker, frames[first + i]); });
+                [&](int worker, int64_t i) { results[i] = render(worker, first + i); });
     for (size_t i = 0; i < n; ++i) {
       if (!results[i]->ok()) return results[i]->error();
       if (first + i == 0) first_triangles = (*results[i])->triangles;
@@ -248,6 +279,10 @@ Expected<FrameRenderStats> RenderPathFrames(const Scene& scene, std::span<const 
   stats.fixed_mesh = drawn[0].from_file;
   stats.moving_mesh = drawn[1].from_file;
   stats.seconds = Seconds(t0);
+  if (options.contact_map) {
+    stats.max_depth_mm = *std::max_element(frame_max_depth.begin(), frame_max_depth.end());
+    stats.depth_quantity = depth.quantity();
+  }
   return stats;
 }
 
@@ -294,23 +329,30 @@ Expected<bool> WriteStillViews(const Scene& scene, const fs::path& run_dir, cons
   struct View {
     const char* file;
     const char* camera;
-    bool fixed_only;
+    bool contact_map;
     std::string caption;
   };
+  const bool layer = scene.spec.motion.criterion == Criterion::kCongruence;
+  const std::string patch = layer ? "red: the contact patch, where the cartilage layer is compressed."
+                                  : "red: the contact patch.";
   std::vector<View> views = {
-      {"medial", "medial", false, "The middle step from the medial side (superior up); red: the contact patch."},
-      {"superior", "superior", false, "The middle step from above (anterior up); red: the contact patch."}};
+      {"medial", "medial", false, "The middle step from the medial side (superior up); " + patch},
+      {"superior", "superior", false, "The middle step from above (anterior up); " + patch}};
   if (scene.spec.motion.area_over != AreaOver::kMoving)
-    views.push_back({"contact", "superior", true,
-                     "The contact map: " + fixed + " from above (anterior up) with " + moving +
-                         " hidden; red: the contact patch, the surface whose area is A."});
+    views.push_back(
+        {"contact", "superior", true,
+         "The contact map: " + fixed + " from above (anterior up) with " + moving + " hidden, coloured by " +
+             (layer ? "the cartilage layer's compression (the pressure is the layer's stiffness times it), "
+                      "carried from " + moving + "'s surface samples to their feet on " + fixed
+                    : "how deep " + fixed + " lies inside " + moving + " (the bones' overlap)") +
+             ", from pale yellow (0, in the contact patch) to dark red ("});
   std::error_code ec;
   fs::create_directories(run_dir / "views", ec);
   if (ec) return Error{(run_dir / "views").string(), 0, "", "cannot create the folder: " + ec.message()};
   for (const View& v : views) {
     FrameRenderOptions o = options.frames;
     o.view = v.camera;
-    o.fixed_only = v.fixed_only;
+    o.contact_map = v.contact_map;
     o.threads = 1;
     const fs::path file = run_dir / "views" / (std::string(v.file) + ".png");
     Expected<FrameRenderStats> stats =
@@ -321,7 +363,9 @@ Expected<bool> WriteStillViews(const Scene& scene, const fs::path& run_dir, cons
         });
     if (!stats.ok()) return stats.error();
     report.files.push_back(file);
-    report.views.push_back({"views/" + std::string(v.file) + ".png", v.caption});
+    const std::string caption =
+        v.contact_map ? v.caption + FormatFixed(stats->max_depth_mm, 2) + " mm, the largest at this step)." : v.caption;
+    report.views.push_back({"views/" + std::string(v.file) + ".png", caption});
   }
   return true;
 }

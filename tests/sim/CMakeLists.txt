@@ -26,6 +26,7 @@ jointsynth_add_gtest(sim_search_tests
 jointsynth_add_gtest(sim_run_tests
   SOURCES
     run/body_surfaces_test.cc
+    run/contact_depth_test.cc
     run/opensim_export_test.cc
     run/run_files_format_test.cc
     run/run_files_test.cc

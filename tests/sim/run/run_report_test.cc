@@ -492,20 +492,23 @@ TEST(RunReportMeshes, MeshBodiesAreDrawnFromTheirFiles) {
   EXPECT_EQ(shape_stats.triangles,
             static_cast<int64_t>(shape_display.fixed_G().triangles.size() + shape_display.moving_G().triangles.size()));
 
-  // The contact map of the mesh cubes: the fixed cube's top face from above is red where the patch
-  // lies (its interior vertices' nearest display vertices are on the top face's contact cells).
+  // The contact map of the mesh cubes: the fixed cube's top face from above, coloured by how deep it
+  // lies inside the moving cube. The faces overlap by 0.2 mm, so the largest depth is 0.2 mm (the
+  // meshes are exact) and the face is drawn in the heat scale's warm colours, the bar beside it.
   FrameRenderOptions map = options;
   map.view = "superior";
-  map.fixed_only = true;
+  map.contact_map = true;
   RgbaImage contact;
-  render(*meshes, map, &contact);
-  int red = 0;
+  const FrameRenderStats map_stats = render(*meshes, map, &contact);
+  EXPECT_NEAR(map_stats.max_depth_mm, 0.2, 1e-7);  // a float
+  EXPECT_EQ(map_stats.depth_quantity, "penetration");
+  int warm = 0;
   for (int y = 0; y < contact.height; ++y)
-    for (int x = 0; x < contact.width; ++x) {
+    for (int x = 0; x < ColourBarPlacementFor(contact.width, contact.height).x0 - 40; ++x) {
       const uint8_t* p = contact.Pixel(x, y);
-      if (p[0] > 150 && p[1] < 90 && p[2] < 90) ++red;
+      if (p[0] > p[1] + 40 && p[0] > p[2] + 20) ++warm;
     }
-  EXPECT_GT(red, contact.width * contact.height / 10);
+  EXPECT_GT(warm, contact.width * contact.height / 10);
   fs::remove_all(dir);
 }
 
