@@ -38,6 +38,7 @@ enum class PatchBodies { kMeasured, kBoth };
 /// belongs to a counted cell, else 0; per vertex 1 on every vertex of those triangles, else 0.
 struct BodyPatch {
   std::vector<float> vertex, triangle;
+  std::vector<float> depth;  // per vertex (mm), when the caller adds one (sim/run/contact_depth.h); else empty
 };
 
 /// For every vertex of `mesh`, the index of the nearest vertex of `surface` (Euclidean distance,

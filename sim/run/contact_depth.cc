@@ -74,35 +74,37 @@ std::vector<float> ContactDepth::Compression(SurfaceBody body, std::span<const E
   const Eigen::Isometry3d X_FM = X_WF.inverse() * motion_W * X_WM0;
   const bool per_sample = samples.has_layer_thickness();
   const double uniform_h = scene_.spec.congruence.cartilage_mm;
-  // Every sample's compression, and for the fixed body the compressed samples' feet on its surface.
-  std::vector<float> p(samples.size(), 0.0f);
+  std::vector<float> depth(points_W0.size(), 0.0f);
+  const double reach2 = kSampleReach_mm * kSampleReach_mm;
+  if (body == SurfaceBody::kMoving) {
+    // The layer's compression at each point itself, h − s(point), with the thickness of its nearest
+    // sample where the samples carry their own (a point with no sample within reach has no layer).
+    const Eigen::Isometry3d X_MW0 = X_WM0.inverse();
+    std::vector<Eigen::Vector3d> points_M;
+    points_M.reserve(points_W0.size());
+    for (const Eigen::Vector3d& q : points_W0) points_M.push_back(X_MW0 * q);
+    std::vector<int32_t> nearest;
+    if (per_sample) nearest = NearestVertexIndices(PointCloud(points_M), PointCloud(samples.points_G_mm()), kSampleReach_mm);
+    for (size_t v = 0; v < points_M.size(); ++v) {
+      double h = uniform_h;
+      if (per_sample) {
+        const int32_t s = nearest[v];
+        h = s >= 0 && (samples.points_G_mm()[s] - points_M[v]).squaredNorm() <= reach2 ? samples.layer_thickness_mm()[s] : 0.0;
+      }
+      depth[v] = static_cast<float>(std::max(0.0, h - c.fixed_field_F->Distance_mm(X_FM * points_M[v])));
+    }
+    return depth;
+  }
+  // The compressed samples' feet on the fixed surface, and their compressions.
   std::vector<Eigen::Vector3d> feet_W;
   std::vector<float> foot_p;
   for (int64_t i = 0; i < samples.size(); ++i) {
     const Eigen::Vector3d x_F = X_FM * samples.points_G_mm()[i];
     const double h = per_sample ? samples.layer_thickness_mm()[i] : uniform_h;
-    if (body == SurfaceBody::kMoving) {
-      p[i] = static_cast<float>(std::max(0.0, h - c.fixed_field_F->Distance_mm(x_F)));
-      continue;
-    }
     const DistanceSample d = c.fixed_field_F->Evaluate(x_F, false);
     if (!(h - d.distance_mm > 0)) continue;
     feet_W.push_back(X_WF * (x_F - d.distance_mm * d.gradient_F));
     foot_p.push_back(static_cast<float>(h - d.distance_mm));
-  }
-  std::vector<float> depth(points_W0.size(), 0.0f);
-  const double reach2 = kSampleReach_mm * kSampleReach_mm;
-  if (body == SurfaceBody::kMoving) {  // the body's points in its grid frame, against the samples
-    const Eigen::Isometry3d X_MW0 = X_WM0.inverse();
-    std::vector<Eigen::Vector3d> points_M;
-    points_M.reserve(points_W0.size());
-    for (const Eigen::Vector3d& q : points_W0) points_M.push_back(X_MW0 * q);
-    const std::vector<int32_t> nearest =
-        NearestVertexIndices(PointCloud(points_M), PointCloud(samples.points_G_mm()), kSampleReach_mm);
-    for (size_t v = 0; v < points_M.size(); ++v)
-      if (const int32_t s = nearest[v]; s >= 0 && (samples.points_G_mm()[s] - points_M[v]).squaredNorm() <= reach2)
-        depth[v] = p[s];
-    return depth;
   }
   if (feet_W.empty()) return depth;
   // Only points near the feet are searched (a far point would search ring after empty ring).

@@ -13,8 +13,9 @@
 //    (voxel/contact/winkler_layer.h), so the depth is the layer's compression p_i = max(0, h_i − s(x_i))
 //    at each moving-body sample x_i (s the fixed body's distance field, h_i the sample's layer
 //    thickness), exactly as the criterion's energy reads it; the pressure there is k·e'(p_i), about
-//    k·p_i. A point of the moving body takes the compression of its nearest sample (within
-//    kSampleReach_mm; a mesh body's own vertices are its samples). A point of the fixed body takes
+//    k·p_i. A point x of the moving body is compressed by max(0, h − s(x)) itself, h the layer's
+//    thickness there: the uniform cartilage_mm, or where the layer fills the scanned joint space the
+//    thickness of x's nearest sample (none, so 0, beyond kSampleReach_mm). A point of the fixed body takes
 //    that of the compressed sample whose foot on the fixed surface, x_i − s(x_i)·∇s(x_i), lies nearest
 //    to it, within kSampleReach_mm: the pressure a sample exerts acts on the fixed surface there.
 //

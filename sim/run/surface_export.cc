@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "sim/run/body_surfaces.h"
+#include "sim/run/contact_depth.h"
 #include "sim/run/run_files.h"
 #include "sim/run/transforms_csv.h"
 #include "sim/scene/joint_coordinates.h"
@@ -69,9 +70,10 @@ int RowOfStep(const PathCsvText& path, double step) {
 }
 
 // The triangles of `mesh` whose `triangle_flag` is non-zero, with the vertices they use (first-use
-// order), and `contact` 1 on all of them.
-TriangleMesh PatchSubmesh(const TriangleMesh& mesh, std::span<const float> triangle_flag) {
+// order; *source gets each one's index in `mesh`), and `contact` 1 on all of them.
+TriangleMesh PatchSubmesh(const TriangleMesh& mesh, std::span<const float> triangle_flag, std::vector<int32_t>* source) {
   TriangleMesh patch;
+  source->clear();
   std::vector<int32_t> index_of(mesh.vertices.size(), -1);
   for (size_t t = 0; t < mesh.triangles.size(); ++t) {
     if (triangle_flag[t] == 0.0f) continue;
@@ -81,6 +83,7 @@ TriangleMesh PatchSubmesh(const TriangleMesh& mesh, std::span<const float> trian
       if (j < 0) {
         j = static_cast<int32_t>(patch.vertices.size());
         patch.vertices.push_back(mesh.vertices[mesh.triangles[t][c]]);
+        source->push_back(mesh.triangles[t][c]);
       }
       tri[c] = j;
     }
@@ -106,6 +109,7 @@ struct FrameContext {
   SurfaceExport& result;
   std::vector<PvdDataSet>& datasets;
   std::string& index;
+  std::string depth_name;  // the VTP depth array's name: penetration_mm or compression_mm
 
   void Add(const fs::path& file, int64_t bytes) {
     result.files.push_back(file);
@@ -121,14 +125,21 @@ Expected<bool> WriteVtpFrame(FrameContext& c, size_t k, int row, double timestep
   fields[0].insert(fields[0].begin(), {"body", c.scene.fixed.name()});
   fields[1].insert(fields[1].begin(), {"body", c.scene.moving.name()});
   const std::string moving_name = FrameName("moving", k, "vtp"), patch_name = FrameName("fixed_contact", k, "vtp");
-  Expected<VtpResult> moving = WriteVtp(
-      c.out / moving_name, {&c.clean[1].mesh, X_WB[1], patch[1].vertex, patch[1].triangle, fields[1]}, c.options.encoding);
+  VtpSurface moving_surface(&c.clean[1].mesh, X_WB[1], patch[1].vertex, patch[1].triangle, fields[1]);
+  moving_surface.depth = patch[1].depth;
+  moving_surface.depth_name = c.depth_name;
+  Expected<VtpResult> moving = WriteVtp(c.out / moving_name, moving_surface, c.options.encoding);
   if (!moving.ok()) return moving.error();
   c.Add(moving->path, moving->bytes);
-  const TriangleMesh fixed_patch = PatchSubmesh(c.clean[0].mesh, patch[0].triangle);
+  std::vector<int32_t> source;
+  const TriangleMesh fixed_patch = PatchSubmesh(c.clean[0].mesh, patch[0].triangle, &source);
   const std::vector<float> ones(fixed_patch.triangles.size(), 1.0f);
-  Expected<VtpResult> contact =
-      WriteVtp(c.out / patch_name, {&fixed_patch, X_WB[0], {}, ones, fields[0]}, c.options.encoding);
+  std::vector<float> fixed_depth(source.size());
+  for (size_t v = 0; v < source.size(); ++v) fixed_depth[v] = patch[0].depth[source[v]];
+  VtpSurface contact_surface(&fixed_patch, X_WB[0], {}, ones, fields[0]);
+  contact_surface.depth = fixed_depth;
+  contact_surface.depth_name = c.depth_name;
+  Expected<VtpResult> contact = WriteVtp(c.out / patch_name, contact_surface, c.options.encoding);
   if (!contact.ok()) return contact.error();
   c.Add(contact->path, contact->bytes);
   c.datasets.push_back({timestep, 0, c.scene.fixed.name(), "fixed.vtp"});
@@ -143,6 +154,10 @@ Expected<bool> WriteMeshFrame(FrameContext& c, size_t k, int row, const Eigen::I
   const bool stl = c.options.format == SurfaceFormat::kStl;
   std::string line = std::to_string(k) + "," + c.path.rows[row][0];
   for (int b = 0; b < 2; ++b) {
+    if (stl && b == 0) {  // an STL has no per-vertex data: the fixed body is the same file every step
+      line += ",fixed.stl";
+      continue;
+    }
     const std::string name = FrameName(b == 0 ? "fixed" : "moving", k, stl ? "stl" : "ply");
     TriangleMesh world = c.clean[b].mesh;
     for (Eigen::Vector3d& v : world.vertices) v = X_WB[b] * v;
@@ -239,7 +254,8 @@ Expected<SurfaceExport> ExportRunSurfaces(const Scene& scene, const fs::path& ru
   SurfaceExport result;
   std::vector<PvdDataSet> datasets;
   std::string index = SurfaceIndexHeader(*path) + "\n";
-  FrameContext c{scene, out, options, clean, *path, result, datasets, index};
+  const ContactDepth depth(scene, surfaces);
+  FrameContext c{scene, out, options, clean, *path, result, datasets, index, std::string(depth.quantity()) + "_mm"};
   if (options.format == SurfaceFormat::kVtp) {
     const VtpField body[] = {{"body", scene.fixed.name()}};
     Expected<VtpResult> r = WriteVtp(out / "fixed.vtp", {&clean[0].mesh, surfaces.X_WFixed(), {}, {}, body},
@@ -247,13 +263,41 @@ Expected<SurfaceExport> ExportRunSurfaces(const Scene& scene, const fs::path& ru
     if (!r.ok()) return r.error();
     c.Add(r->path, r->bytes);
   }
+  if (options.format == SurfaceFormat::kStl) {
+    TriangleMesh world = clean[0].mesh;
+    for (Eigen::Vector3d& v : world.vertices) v = surfaces.X_WFixed() * v;
+    const std::string file = (out / "fixed.stl").string();
+    Expected<SurfaceWriteInfo> r = WriteStl(file, world);
+    if (!r.ok()) return r.error();
+    c.Add(file, r->bytes);
+  }
+  // Each body's clean vertices in world at the zero motion, where ContactDepth takes them.
+  std::vector<Eigen::Vector3d> clean_W0[2];
+  for (int b = 0; b < 2; ++b) {
+    const Eigen::Isometry3d X_WG = b == 0 ? surfaces.X_WFixed() : surfaces.X_WMoving(Eigen::Isometry3d::Identity());
+    for (const Eigen::Vector3d& v : clean[b].mesh.vertices) clean_W0[b].push_back(X_WG * v);
+  }
+  const bool layer_patch = depth.measure() == DepthMeasure::kCompression;
   ContactAreaScratch scratch;
   for (size_t k = 0; k < steps->size(); ++k) {
     const StepTransform& s = (*steps)[k];
     BodyPatch patch[2];
     for (int b = 0; b < 2; ++b) {
-      const BodyPatch raw = surfaces.Patch(b == 0 ? SurfaceBody::kFixed : SurfaceBody::kMoving, s.motion_W, scratch);
-      patch[b] = {clean[b].MapScalar(raw.vertex), clean[b].MapTriangleScalar(raw.triangle)};
+      const SurfaceBody body = b == 0 ? SurfaceBody::kFixed : SurfaceBody::kMoving;
+      patch[b].depth = depth.Depth_mm(body, clean_W0[b], s.motion_W);
+      if (layer_patch) {  // the congruence layer's patch: where it is compressed (the voxel rule sees no overlap)
+        patch[b].vertex.resize(patch[b].depth.size());
+        for (size_t v = 0; v < patch[b].depth.size(); ++v) patch[b].vertex[v] = patch[b].depth[v] > 0 ? 1.0f : 0.0f;
+        patch[b].triangle.assign(clean[b].mesh.triangles.size(), 0.0f);
+        for (size_t t = 0; t < clean[b].mesh.triangles.size(); ++t) {
+          const std::array<int32_t, 3>& tri = clean[b].mesh.triangles[t];
+          patch[b].triangle[t] = patch[b].vertex[tri[0]] * patch[b].vertex[tri[1]] * patch[b].vertex[tri[2]];
+        }
+      } else {
+        const BodyPatch raw = surfaces.Patch(body, s.motion_W, scratch);
+        patch[b].vertex = clean[b].MapScalar(raw.vertex);
+        patch[b].triangle = clean[b].MapTriangleScalar(raw.triangle);
+      }
       for (float v : patch[b].vertex) result.patch_vertices[b] += v != 0;
     }
     const Eigen::Isometry3d X_WB[2] = {surfaces.X_WFixed(), surfaces.X_WMoving(s.motion_W)};

@@ -4,16 +4,26 @@
 // in world mm, with each body's own contact patch (PatchBodies::kBoth: the talus's cells that meet
 // the calcaneus, and the calcaneus's that meet the talus).
 //
+// The patch: for Hamilton's and the contact-area criterion each body's own thesis patch (its contact
+// cells); for the congruence criterion, whose bones only compress the cartilage layer between them
+// (the voxel rule sees no overlap), the vertices where the layer is compressed and the triangles whose
+// three vertices are. The depth of the pressing (sim/run/contact_depth.h: the penetration into the
+// other bone, or the layer's compression) goes with it as a point array in the VTP files.
+//
 // VTP (sim/run/vtk_export.h), a ParaView time series in path.pvd over the stepped value:
 //   fixed.vtp                 the fixed body, once (it never moves): points, normals, no patch;
 //   moving_NNNN.vtp           the moving body at frame NNNN, its patch as the point and cell array
-//                             `contact`, and the step's field data (StepFieldData);
+//                             `contact`, its depth as the point array `penetration_mm` (or
+//                             `compression_mm`), and the step's field data (StepFieldData);
 //   fixed_contact_NNNN.vtp    the fixed body's patch at frame NNNN: its triangles of the fixed
-//                             surface alone (the same points, `contact` 1), and the step's field data;
+//                             surface alone (the same points, `contact` 1, the depth array), and the
+//                             step's field data;
 //   path.pvd                  per frame: part 0 fixed.vtp, part 1 moving_NNNN.vtp, part 2
 //                             fixed_contact_NNNN.vtp, each at timestep = the step as path.csv prints it.
-// STL and PLY: fixed_NNNN.EXT and moving_NNNN.EXT per frame (PLY: each body's patch as red vertex
-// colours and the vertex property `quality`; STL has no per-vertex data), and index.csv.
+// STL: fixed.stl once (an STL has no per-vertex data, so the fixed body's file never changes) and
+// moving_NNNN.stl per frame. PLY: fixed_NNNN.ply and moving_NNNN.ply per frame, each body's patch as
+// red vertex colours and the vertex property `quality`. Both: index.csv, a row per frame naming its
+// files (fixed.stl on every STL row).
 // NNNN is the frame: the row of transforms.csv (the k-th feasible step), from 0000.
 //
 // Every file appears atomically; the bytes depend on the run folder only.

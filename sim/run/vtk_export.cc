@@ -160,6 +160,11 @@ std::optional<Error> CheckSurface(const std::filesystem::path& path, const VtpSu
   if (!contact.empty() && contact.size() != nv)
     return Error{path.string(), 0, "contact", "expected " + std::to_string(nv) + " values (one per vertex), got " +
                                                   std::to_string(contact.size())};
+  if (!surface.depth.empty() && (surface.depth.size() != nv || surface.depth_name.empty() ||
+                                 surface.depth_name == "contact" || surface.depth_name == "Normals"))
+    return Error{path.string(), 0, "depth", "expected " + std::to_string(nv) + " values (one per vertex), got " +
+                                                std::to_string(surface.depth.size()) + ", named '" +
+                                                surface.depth_name + "' (neither empty, contact nor Normals)"};
   if (!surface.contact_cells.empty() && surface.contact_cells.size() != nf)
     return Error{path.string(), 0, "contact_cells", "expected " + std::to_string(nf) +
                                                         " values (one per triangle), got " +
@@ -241,6 +246,7 @@ Expected<VtpResult> WriteVtp(const std::filesystem::path& path, const VtpSurface
                          : "      <PointData Scalars=\"contact\">\n";
   b.Array<float>("contact", 1, scalar, "        ");
   if (surface.normals) b.Array<float>("Normals", 3, normals, "        ");
+  if (!surface.depth.empty()) b.Array<float>(surface.depth_name.c_str(), 1, surface.depth, "        ");
   out += "      </PointData>\n";
   if (!surface.contact_cells.empty()) {
     out += "      <CellData Scalars=\"contact\">\n";

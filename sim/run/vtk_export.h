@@ -7,6 +7,8 @@
 //     vertices, 0 elsewhere) and, unless switched off, `Normals` (Float32 × 3, unit, world frame: the
 //     area-weighted mean of the faces' outward normals, (v1 − v0) × (v2 − v0) for CCW-from-outside
 //     triangles; zero where no face of non-zero area meets), so that ParaView shades smoothly;
+//     and, when the caller gives one, a named depth array (Float32, one value per vertex, mm:
+//     `penetration_mm` or `compression_mm`, sim/run/contact_depth.h);
 //   - CellData: `contact` (Float32, one value per triangle) when the caller gives one;
 //   - Polys: connectivity and offsets, Int32 (Int64 once a count passes 2^31 − 1);
 //   - FieldData (the dataset's own values, one tuple each, before the Piece): Float64 numbers (kept
@@ -60,6 +62,10 @@ struct VtpSurface {
   /// The dataset's field data, in this order (names must be distinct and non-empty).
   std::span<const VtpField> fields;
   bool normals = true;  // write the point array `Normals`
+  /// An extra per-vertex array (V values) named `depth_name` (non-empty, not `contact` or `Normals`);
+  /// empty: none.
+  std::span<const float> depth;
+  std::string depth_name;
 };
 
 struct VtpResult {
@@ -68,8 +74,8 @@ struct VtpResult {
   int64_t bytes = 0;
 };
 
-/// Writes one surface as a .vtp. Errors: a contact array of the wrong length (field "contact" or
-/// "contact_cells"), a triangle index out of range (field "triangles"), an empty or repeated field
+/// Writes one surface as a .vtp. Errors: a contact or depth array of the wrong length (field "contact",
+/// "contact_cells" or "depth"; a depth array's name empty or taken also "depth"), a triangle index out of range (field "triangles"), an empty or repeated field
 /// name (field "fields"), an unwritable file (file = path).
 Expected<VtpResult> WriteVtp(const std::filesystem::path& path, const VtpSurface& surface,
                              VtpEncoding encoding = VtpEncoding::kZlibAppended);

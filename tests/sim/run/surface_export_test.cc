@@ -9,12 +9,15 @@
 
 #include <algorithm>
 #include <fstream>
+#include <limits>
 #include <set>
 
 #include "sim/run/simulation.h"
+#include "sim/scene/scene_file.h"
 #include "sim/run/transforms_csv.h"
 #include "sim/search/contact_evaluator.h"
 #include "tests/sim/run/vtp_test_reader.h"
+#include "tests/voxel/distance/distance_reference.h"
 #include "voxel/contact/contact_area.h"
 
 namespace jointsynth {
@@ -184,6 +187,14 @@ TEST_F(SurfaceExportTest, VtpSeriesFixedOnceFieldDataAndBothPatches) {
   EXPECT_FALSE(fixed.Has("FieldData", "frame")) << "the fixed body carries no step";
   Expected<PathCsvText> path = ReadPathCsvText(dir_ / "run" / "path.csv");
   ASSERT_TRUE(path.ok());
+  TriangleMesh fixed_mesh;
+  const std::vector<double>& fixed_points = fixed.Get("Points", "Points").values;
+  for (size_t v = 0; v + 2 < fixed_points.size(); v += 3)
+    fixed_mesh.vertices.push_back({fixed_points[v], fixed_points[v + 1], fixed_points[v + 2]});
+  const std::vector<double>& corners = fixed.Get("Polys", "connectivity").values;
+  for (size_t t = 0; t + 2 < corners.size(); t += 3)
+    fixed_mesh.triangles.push_back({static_cast<int32_t>(corners[t]), static_cast<int32_t>(corners[t + 1]),
+                                    static_cast<int32_t>(corners[t + 2])});
   int moving_patches = 0, fixed_patches = 0;
   for (size_t k = 0; k < n; ++k) {
     char moving_name[64], patch_name[64];
@@ -216,11 +227,99 @@ TEST_F(SurfaceExportTest, VtpSeriesFixedOnceFieldDataAndBothPatches) {
     EXPECT_EQ(std::count(point_contact.begin(), point_contact.end(), 1.0) > 0, moving_triangles > 0);
     moving_patches += moving_triangles > 0;
     fixed_patches += patch.polys > 0;
+    // penetration_mm: how far each moving point lies inside the fixed cube's surface (fixed.vtp's own
+    // triangles), against brute force: the distance to every triangle, the sign by the winding number.
+    const std::vector<double>& p_W = moving.Get("Points", "Points").values;
+    const std::vector<double>& depth = moving.Get("PointData", "penetration_mm").values;
+    ASSERT_EQ(depth.size() * 3, p_W.size());
+    double deepest = 0;
+    for (size_t v = 0; v < depth.size(); ++v) {
+      const Eigen::Vector3d q(p_W[3 * v], p_W[3 * v + 1], p_W[3 * v + 2]);
+      const double s = distance_test::BruteSignedDistance(fixed_mesh, q);
+      EXPECT_NEAR(depth[v], std::max(0.0, -s), 1e-4) << k << " " << v;  // the points are floats
+      deepest = std::max(deepest, depth[v]);
+    }
+    EXPECT_GT(deepest, 0) << k;
+    EXPECT_EQ(patch.Get("PointData", "penetration_mm").values.size(), static_cast<size_t>(patch.points));
   }
   EXPECT_EQ(moving_patches, static_cast<int>(n)) << "the cubes touch at every step: a patch on the moving cube";
   EXPECT_EQ(fixed_patches, static_cast<int>(n));
   EXPECT_GT(e->patch_vertices[0], 0);
   EXPECT_GT(e->patch_vertices[1], 0);
+}
+
+// A congruence run: the bones only compress the cartilage layer, so the voxel rule finds no patch;
+// the export's patch is where the layer is compressed, with its compression as `compression_mm`,
+// which for an ellipsoid on a flat plate (top at y = 4 mm, its distance field y − 4) is 1.5 − (y − 4)
+// at each moving point the layer reaches.
+TEST(SurfaceExportCongruence, ThePatchIsTheCompressedLayerWithItsCompression) {
+  const fs::path dir = fs::temp_directory_path() / ("jointsynth_surface_export_layer_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  Expected<SceneSpec> spec = ParseSceneString(R"(version = 1
+method = "robust"
+
+[[body]]
+name = "plate"
+fixed = true
+voxel_mm = 0.5
+shape = { box = [80, 16, 42] }
+center_mm = [0.0, 0.0, 0.0]
+
+[[body]]
+name = "ellipsoid"
+voxel_mm = 0.5
+shape = { ellipsoid = [30, 14, 18] }
+center_mm = [0.0, 6.5, 0.0]
+origin = "centre_of_mass"
+
+[motion]
+step = "yaw"
+from = 0.0
+to = 5.0
+by = 5.0
+criterion = "congruence"
+held = ["roll"]
+
+[congruence]
+layer = "uniform"
+cartilage_mm = 1.5
+
+[load]
+load_mm3 = 20.0
+direction = [0.0, -1.0, 0.0]
+)", "plate.toml");
+  ASSERT_TRUE(spec.ok()) << spec.error().ToString();
+  Expected<Scene> scene = BuildScene(*std::move(spec), 2);
+  ASSERT_TRUE(scene.ok()) << scene.error().ToString();
+  SimulationOptions run;
+  run.out = dir / "run";
+  run.threads = 2;
+  ASSERT_TRUE(Simulate(*scene, run).ok());
+  fs::create_directories(dir / "vtp");
+  Expected<SurfaceExport> e = ExportRunSurfaces(*scene, dir / "run", dir / "vtp", {});
+  ASSERT_TRUE(e.ok()) << e.error().ToString();
+  ASSERT_EQ(e->frames, 2u);
+  EXPECT_GT(e->patch_vertices[0], 0);
+  EXPECT_GT(e->patch_vertices[1], 0);
+  for (const char* name : {"moving_0000.vtp", "moving_0001.vtp"}) {
+    const ParsedVtp moving = ParseVtp(testing_vtp::ReadAll((dir / "vtp" / name).string()));
+    ASSERT_FALSE(moving.Has("PointData", "penetration_mm"));
+    const std::vector<double>& p_W = moving.Get("Points", "Points").values;
+    const std::vector<double>& c = moving.Get("PointData", "compression_mm").values;
+    const std::vector<double>& contact = moving.Get("PointData", "contact").values;
+    int compressed = 0;
+    for (size_t v = 0; v < c.size(); ++v) {
+      EXPECT_EQ(contact[v], c[v] > 0 ? 1.0 : 0.0) << v;
+      if (c[v] == 0) continue;
+      ++compressed;
+      EXPECT_NEAR(c[v], 1.5 - (p_W[3 * v + 1] - 4.0), 0.03) << name << " " << v;
+    }
+    EXPECT_GT(compressed, 10) << name;
+    const ParsedVtp patch = ParseVtp(testing_vtp::ReadAll((dir / "vtp" / ("fixed_contact_" + std::string(name).substr(7))).string()));
+    EXPECT_GT(patch.polys, 0) << name;
+    for (double d : patch.Get("PointData", "compression_mm").values) EXPECT_GT(d, 0) << name;
+  }
+  fs::remove_all(dir);
 }
 
 TEST_F(SurfaceExportTest, StlAndPlyWriteAnIndex) {
@@ -233,7 +332,10 @@ TEST_F(SurfaceExportTest, StlAndPlyWriteAnIndex) {
     Expected<SurfaceExport> e = ExportRunSurfaces(*scene_, dir_ / "run", out, options);
     ASSERT_TRUE(e.ok()) << e.error().ToString();
     EXPECT_EQ(e->series, out / "index.csv");
-    EXPECT_EQ(e->files.size(), 2 * e->frames + 1);
+    // STL: fixed.stl once (it carries no patch, so it never changes), moving_NNNN.stl per frame; PLY:
+    // both bodies per frame (the patch's colours change).
+    const bool stl = format == SurfaceFormat::kStl;
+    EXPECT_EQ(e->files.size(), stl ? e->frames + 2 : 2 * e->frames + 1);
     const std::vector<std::string> index = Lines(testing_vtp::ReadAll((out / "index.csv").string()));
     ASSERT_EQ(index.size(), 1 + e->frames);
     EXPECT_EQ(index[0],
@@ -249,6 +351,8 @@ TEST_F(SurfaceExportTest, StlAndPlyWriteAnIndex) {
       EXPECT_TRUE(fs::exists(out / row[2])) << row[2];
       EXPECT_TRUE(fs::exists(out / row[3])) << row[3];
       EXPECT_EQ(row[2].substr(row[2].size() - 3), ext);
+      if (stl) EXPECT_EQ(row[2], "fixed.stl");
+      else EXPECT_EQ(row[2], "fixed_" + std::string(4 - std::to_string(k).size(), '0') + std::to_string(k) + ".ply");
       // The pose as path.csv prints it, character for character.
       for (int c = 0; c < 6; ++c) EXPECT_EQ(row[4 + c], path->rows[k][1 + c]);
       EXPECT_EQ(row[15], path->rows[k][path->header.size() - 1]);
