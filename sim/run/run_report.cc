@@ -321,8 +321,7 @@ Expected<std::vector<fs::path>> WritePathPlots(std::span<const PathTable> runs, 
 namespace {
 
 // The still views of the middle frame into run_dir/views/ (report.files, report.views): from the
-// medial side, from above, and the contact map (the fixed body alone from above) when the patch lies
-// on the fixed body.
+// medial side, from above, and the contact map (the fixed body alone from above, coloured by depth).
 Expected<bool> WriteStillViews(const Scene& scene, const fs::path& run_dir, const PathFrame& middle,
                                const RunReportOptions& options, RunReport& report) {
   const std::string fixed = scene.fixed.name(), moving = scene.moving.name();
@@ -338,8 +337,9 @@ Expected<bool> WriteStillViews(const Scene& scene, const fs::path& run_dir, cons
   std::vector<View> views = {
       {"medial", "medial", false, "The middle step from the medial side (superior up); " + patch},
       {"superior", "superior", false, "The middle step from above (anterior up); " + patch}};
-  if (scene.spec.motion.area_over != AreaOver::kMoving)
-    views.push_back(
+  // The map needs no patch on the fixed body: the depth is the fixed surface's own (a scene that measures
+  // A on the moving body is coloured by the depth alone).
+  views.push_back(
         {"contact", "superior", true,
          "The contact map: " + fixed + " from above (anterior up) with " + moving + " hidden, coloured by " +
              (layer ? "the cartilage layer's compression (the pressure is the layer's stiffness times it), "

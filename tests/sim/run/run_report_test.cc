@@ -134,8 +134,8 @@ TEST_F(RunReportTest, WritesEveryFileAndTheGifHasOneFramePerFeasibleStep) {
   };
   EXPECT_EQ(be32(16), 160u);
   EXPECT_EQ(be32(20), 120u);
-  // The still views: the frame size; two_cubes measures A on the fixed cube, so there is a contact
-  // map, which hides the moving cube: it differs from the superior view of both bodies.
+  // The still views: the frame size; the contact map hides the moving cube: it differs from the
+  // superior view of both bodies.
   for (const char* view : {"views/medial.png", "views/superior.png", "views/contact.png"}) {
     Expected<RgbaImage> image = ReadPng(dir_ / view);
     ASSERT_TRUE(image.ok()) << view << ": " << image.error().ToString();
