@@ -214,7 +214,18 @@ Expected<FrameRenderStats> RenderPathFrames(const Scene& scene, std::span<const 
   std::array<std::vector<Eigen::Vector3d>, 2> drawn_W0;
   for (int b = 0; b < 2; ++b)
     for (const Eigen::Vector3d& p : drawn[b].mesh->vertices) drawn_W0[b].push_back(drawn[b].X_WB0 * p);
-  std::vector<double> frame_max_depth(frames.size(), 0.0);
+  // The contact map's scale is one for all frames (an animation's colours mean the same throughout):
+  // the largest depth over them, from a first pass over the frames.
+  // (Only the largest is kept, so that a long animation's memory does not grow with its frames.)
+  float most = 0;
+  if (options.contact_map) {
+    std::vector<float> frame_most(frames.size(), 0.0f);
+    ParallelFor(static_cast<int64_t>(frames.size()), threads, [&](int, int64_t i) {
+      const std::vector<float> d = depth.Depth_mm(SurfaceBody::kFixed, drawn_W0[0], frames[i].motion_W);
+      if (!d.empty()) frame_most[i] = *std::max_element(d.begin(), d.end());
+    });
+    most = *std::max_element(frame_most.begin(), frame_most.end());
+  }
   const auto render = [&](int worker, size_t index) -> Expected<RenderResult> {
     const PathFrame& frame = frames[index];
     const int measured = surfaces.measure_moving() ? 1 : 0;
@@ -235,8 +246,6 @@ Expected<FrameRenderStats> RenderPathFrames(const Scene& scene, std::span<const 
     std::optional<ColourBar> bar;
     if (options.contact_map) {
       heat = depth.Depth_mm(SurfaceBody::kFixed, drawn_W0[0], frame.motion_W);
-      const float most = heat.empty() ? 0.0f : *std::max_element(heat.begin(), heat.end());
-      frame_max_depth[index] = most;
       const bool fixed_patch = measured == 0;
       for (size_t v = 0; v < heat.size(); ++v) {
         const bool in_patch = heat[v] > 0 || (fixed_patch && patch[v] >= 0.5f);
@@ -280,7 +289,7 @@ Expected<FrameRenderStats> RenderPathFrames(const Scene& scene, std::span<const 
   stats.moving_mesh = drawn[1].from_file;
   stats.seconds = Seconds(t0);
   if (options.contact_map) {
-    stats.max_depth_mm = *std::max_element(frame_max_depth.begin(), frame_max_depth.end());
+    stats.max_depth_mm = most;
     stats.depth_quantity = depth.quantity();
   }
   return stats;

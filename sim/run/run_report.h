@@ -86,7 +86,8 @@ struct FrameRenderOptions {
   int msaa = 4;                   // anti-aliasing samples per pixel, 0: off
   /// The contact map: the moving body hidden, the fixed body alone with its contact patch coloured by
   /// how hard the bodies press there (sim/run/contact_depth.h: penetration, or the congruence layer's
-  /// compression; pale yellow where the patch has none) and a colour bar from 0 to the frame's largest.
+  /// compression; pale yellow where the patch has none) and a colour bar from 0 to the largest over
+  /// all the frames (one scale for an animation).
   bool contact_map = false;
   bool triad = true;              // the anatomical triad in the bottom-left corner
   bool source_meshes = true;      // mesh bodies drawn with their own triangles (false: display surfaces)
@@ -98,7 +99,8 @@ struct FrameRenderStats {
   double seconds = 0;    // wall time including the surfaces and the sink
   int64_t triangles = 0; // triangles drawn in the first frame (every frame draws the same meshes)
   bool fixed_mesh = false, moving_mesh = false;  // which bodies were drawn from their mesh files
-  /// contact_map: the largest depth (mm) on the fixed body over the frames, and its quantity's name.
+  /// contact_map: the largest depth (mm) on the fixed body over the frames (the colour bar's top), and
+  /// its quantity's name.
   double max_depth_mm = 0;
   std::string depth_quantity;
 };
