@@ -29,6 +29,8 @@ int ExportOpenSim(const Scene& scene, const std::filesystem::path& run, const st
   if (!steps.ok()) return ReportError(steps.error());
   Expected<std::vector<std::filesystem::path>> files = WriteOpenSimExport(out, scene, *steps, options);
   if (!files.ok()) return ReportError(files.error());
+  // The model is written in one go (each file whole); a signal during it ends the command after it.
+  if (StopSignal()) return ExitForStopSaying("the OpenSim model is written in full: " + files->front().string());
   std::printf("%s\n", files->front().c_str());
   Note("%zu files in %s\n", files->size(), out.c_str());
   return kExitOk;
@@ -74,6 +76,7 @@ int ExportMain(int argc, char** argv) {
   if (fs::exists(out, ec) && !(fs::is_directory(out, ec) && fs::is_empty(out, ec)) && !force)
     return ReportError(Error{out.string(), 0, "", "exists; pass --force to replace it"});
   if (Expected<bool> made = MakeOutputFolder(out); !made.ok()) return ReportError(made.error());
+  InstallStopSignals();  // Ctrl-C / SIGTERM: stop after the frame being written
   if (format == "opensim") return ExportOpenSim(*scene, run, out, opensim);
 
   SurfaceExportOptions options;
@@ -82,10 +85,27 @@ int ExportMain(int argc, char** argv) {
                      : encoding == "raw"          ? VtpEncoding::kBinaryAppended
                                                   : VtpEncoding::kZlibAppended;
   ProgressBar progress("export");
-  options.on_frame = [&](size_t done, size_t total) { progress.Update(done, total, ""); };
-  Expected<SurfaceExport> written = ExportRunSurfaces(*scene, run, out, options);
+  size_t frames_written = 0, frames_total = 0;
+  // A stop signal ends the export after the frame whose files are in place (ThrowIfStopSignal).
+  options.on_frame = [&](size_t done, size_t total) {
+    frames_written = done;
+    frames_total = total;
+    progress.Update(done, total, "");
+    ThrowIfStopSignal();
+  };
+  Expected<SurfaceExport> written = Error{};
+  try {
+    written = ExportRunSurfaces(*scene, run, out, options);
+  } catch (const StopSignalReceived&) {
+    progress.Finish();
+    return ExitForStopSaying(std::to_string(frames_written) + " of " + std::to_string(frames_total) +
+                             " frames are written in " + out.string() + ", not " +
+                             (format == "vtp" ? "path.pvd" : "index.csv") + "; run it again: " +
+                             CommandLineWithForce(argc, argv));
+  }
   progress.Finish();
   if (!written.ok()) return ReportError(written.error());
+  if (StopSignal()) return ExitForStopSaying("the export is written in full: " + written->series.string());
   std::printf("%s\n", written->series.c_str());
   Note("%zu files for %zu steps in %s, %.1f MB in all (contact vertices in all steps: %s %lld, %s %lld)\n",
        written->files.size(), written->frames, out.c_str(), static_cast<double>(written->bytes) / 1e6,

@@ -43,7 +43,9 @@ int InvivoMain(int argc, char** argv) {
   app.add_option("--data", data_dir, "what ${JOINTSYNTH_DATA} expands to in the scene's paths");
   app.add_option("--threads", threads, "worker threads (results do not depend on it)")
       ->default_val(threads)->check(Checked(ThreadsRule()));
-  app.add_flag("--force", force, "replace an earlier invivo result in --out");
+  app.add_flag("--force", force,
+               "replace an earlier invivo result in --out: its files are removed once the new result is ready to be "
+               "written, so an interrupted or failed rerun keeps the earlier one");
   app.add_flag("--no-cull", no_cull, "run the plain narrow phase without FCL brick culling");
   app.add_flag("--stability", stability,
                "also rerun the path with the model's uncertain inputs changed one at a time (congruence: cartilage "
@@ -62,7 +64,12 @@ int InvivoMain(int argc, char** argv) {
   }
   const auto t0 = std::chrono::steady_clock::now();
   const std::filesystem::path dir(out_dir);
-  if (Expected<bool> open = OpenOutputFolder(dir, InvivoFolderRules(), false, force); !open.ok())
+  // The folder is checked now (an earlier result is refused without --force) but the earlier result
+  // is removed only when the new one is ready to be written (below): an interrupted or failed
+  // --force rerun leaves it as it was.
+  OutputFolderRules check_only = InvivoFolderRules();
+  check_only.stale.clear();
+  if (Expected<bool> open = OpenOutputFolder(dir, check_only, false, force); !open.ok())
     return ReportError(open.error());
   // The kinematics first: a bad file is reported before the bodies are voxelised.
   Expected<PoseSeries> fixed = ReadPoseSeries(fixed_file);
@@ -82,7 +89,22 @@ int InvivoMain(int argc, char** argv) {
   InvivoOptions options;
   options.threads = threads;
   options.evaluator.cull = !no_cull;
+  // A congruence path's approach sweep (the scan to the range's lower end) is the path's prefix only
+  // when whole: its own bar until then, counted in the sweep's steps.
+  std::optional<ProgressBar> sweep_progress;
+  options.on_sweep_step = [&](const std::vector<StepRecord>& sweep, size_t total) {
+    if (!sweep_progress) sweep_progress.emplace("invivo approach sweep");
+    std::vector<double> seconds;
+    for (const StepRecord& step : sweep) seconds.push_back(step.seconds);
+    sweep_progress->Update(sweep.size(), total,
+                           StepProgressText(scene->spec.motion, JointFrameOf(*scene), sweep.back()),
+                           RemainingSecondsEstimate(seconds, total));
+  };
   options.on_step = [&](const std::vector<StepRecord>& steps, size_t total) {
+    if (sweep_progress) {
+      sweep_progress->Finish();
+      sweep_progress.reset();
+    }
     // RunInvivo has set the scene's motion to the path's range by now.
     std::vector<double> seconds;
     for (const StepRecord& step : steps) seconds.push_back(step.seconds);
@@ -101,12 +123,16 @@ int InvivoMain(int argc, char** argv) {
   InstallStopSignals();  // Ctrl-C / SIGTERM: stop after the step in progress; nothing is written then
   options.stop_requested = [] { return StopSignal() != 0; };
   Expected<InvivoResult> run = RunInvivo(*scene, *measured, options);
+  if (sweep_progress) sweep_progress->Finish();
   progress.Finish();
   if (variants_progress) variants_progress->Finish();
   if (!run.ok()) return ReportError(run.error());
   const InvivoResult& result = *run;
   if (result.stopped)
-    return ExitForStopSaying("nothing is written (invivo has no --resume); run it again: " + CommandLine(argc, argv));
+    return ExitForStopSaying(std::string(force && std::filesystem::exists(dir / InvivoFolderRules().marker)
+                                             ? "nothing is written, the earlier result in " + out_dir + " is kept"
+                                             : "nothing is written") +
+                             " (invivo has no --resume); run it again: " + CommandLine(argc, argv));
 
   InvivoRunInfo info;
   info.scene_file = scene_file;
@@ -115,6 +141,8 @@ int InvivoMain(int argc, char** argv) {
   info.version = JOINTSYNTH_VERSION;
   info.threads = threads;
   info.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (Expected<bool> open = OpenOutputFolder(dir, InvivoFolderRules(), false, force); !open.ok())
+    return ReportError(open.error());
   Expected<std::vector<std::filesystem::path>> written = WriteInvivoFolder(dir, *scene, result, info);
   if (!written.ok()) return ReportError(written.error());
   // A signal during the writes: they are finished (each file is written whole), the result is complete.

@@ -108,36 +108,49 @@ std::optional<int> RunFrames(const Scene& scene, RenderArgs& a, std::vector<Path
 }
 
 int RenderPng(const Scene& scene, const std::vector<PathFrame>& frames, const RenderArgs& a,
-              const FrameRenderOptions& options) {
+              const FrameRenderOptions& options, int argc, char** argv) {
   Expected<FrameRenderStats> r = RenderPathFrames(scene, frames, options, [&](size_t, const RgbaImage& image) -> Expected<bool> {
+    if (StopSignal()) return Error{"", 0, "", "stopped by a signal"};
     Expected<fs::path> written = WritePng(a.out, image);
     if (!written.ok()) return written.error();
     return true;
   });
+  if (StopSignal())
+    return ExitForStopSaying(r.ok() ? a.out + " is written in full"
+                                    : "nothing is written; run it again: " + CommandLine(argc, argv));
   if (!r.ok()) return ReportError(r.error());
   std::printf("%s\n", a.out.c_str());
   return kExitOk;
 }
 
 int RenderAnimation(const Scene& scene, const std::vector<PathFrame>& frames, const RenderArgs& a,
-                    const FrameRenderOptions& options) {
+                    const FrameRenderOptions& options, int argc, char** argv) {
   VideoOptions vo;
   vo.format = a.format;
   vo.fps = a.fps;
   Expected<std::unique_ptr<VideoWriter>> writer = VideoWriter::Open(a.out, a.width, a.height, vo);
   if (!writer.ok()) return ReportError(writer.error());
   ProgressBar progress("render");
+  // A stop signal ends the rendering before the next frame: the sink's error stops RenderPathFrames.
   Expected<FrameRenderStats> stats =
       RenderPathFrames(scene, frames, options, [&](size_t index, const RgbaImage& image) -> Expected<bool> {
+        if (StopSignal()) return Error{"", 0, "", "stopped by a signal"};
         Expected<int> added = (*writer)->AddFrame(image);
         if (!added.ok()) return added.error();
         progress.Update(index + 1, frames.size(), frames[index].caption);
         return true;
       });
-  if (!stats.ok()) return ReportError(stats.error());
+  if (!stats.ok()) {
+    progress.Finish();
+    (*writer).reset();  // unfinished: its temporary file (or the PNGs written so far) removed, no partial animation
+    if (StopSignal()) return ExitForStopSaying("no animation is written; run it again: " + CommandLine(argc, argv));
+    return ReportError(stats.error());
+  }
   Expected<VideoResult> done = (*writer)->Finish();
   progress.Finish();
   if (!done.ok()) return ReportError(done.error());
+  // A signal while the last frames were encoded: Finish wrote the animation whole.
+  if (StopSignal()) return ExitForStopSaying(done->path.string() + " is written in full");
   Note("%d frames %dx%d in %.2f s (%.0f ms per frame, %d threads)", done->frames, a.width, a.height, stats->seconds,
        1000 * stats->seconds / done->frames, stats->threads);
   std::printf("%s\n", done->path.c_str());
@@ -158,6 +171,7 @@ int RenderMain(int argc, char** argv) {
     return ExitForParse(app, e);
   }
   if (std::optional<int> exit = CheckArgs(a)) return *exit;
+  InstallStopSignals();  // Ctrl-C / SIGTERM: stop before the next frame; an unfinished animation leaves no file
   const fs::path in(a.input);
   if (!a.scene_mode())
     if (std::optional<Error> bad = CheckRunFolder(in)) return ReportError(*bad);  // the files as the run wrote them
@@ -174,7 +188,8 @@ int RenderMain(int argc, char** argv) {
   options.view = a.view_name;
   options.threads = a.threads;
   options.msaa = a.msaa;
-  return a.scene_mode() ? RenderPng(*scene, frames, a, options) : RenderAnimation(*scene, frames, a, options);
+  return a.scene_mode() ? RenderPng(*scene, frames, a, options, argc, argv)
+                        : RenderAnimation(*scene, frames, a, options, argc, argv);
 }
 
 }  // namespace jointsynth::tools

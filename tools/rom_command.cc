@@ -127,7 +127,8 @@ std::optional<RomArgs> ParseRomArgs(int argc, char** argv, int* exit_code) {
       ->default_val(-1)->check(Checked(CountRule(kMaxCountOption, true, "nodes")));
   app.add_flag("--no-cull", no_cull, "run the plain narrow phase without FCL brick culling");
   app.add_option("--data", data_dir, "what ${JOINTSYNTH_DATA} expands to in the scene's paths");
-  app.add_flag("--no-boundary", no_boundary, "skip boundary/ (the .vtp series: a few MB per boundary node on real bones)");
+  app.add_flag("--no-boundary", no_boundary, "skip boundary/ (the compressed .vtp series: on Norm_01's bones about 0.85 MB per boundary node, "
+                "and 0.94 MB for the fixed body once)");
   app.add_flag("--quiet", quiet, "no summary on stdout");
   app.add_flag("--json", json, "the summary as one JSON object on stdout (progress stays on stderr)");
   try {

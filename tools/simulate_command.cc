@@ -129,19 +129,29 @@ void PrintSummaryJson(const Scene& scene, const std::vector<StepRecord>& steps, 
   std::printf("%s\n", j.dump().c_str());
 }
 
-// The animation, plots and index.html, with a progress bar.
+// The animation, plots and index.html, with a progress bar. A stop signal ends it after the frame
+// being rendered (ThrowIfStopSignal: StopSignalReceived leaves WriteRunReport with no animation file,
+// no temporary and the files written before it whole); *stopped says so.
 Expected<RunReport> WriteReport(const Scene& scene, const std::filesystem::path& dir, int threads,
-                                std::chrono::steady_clock::time_point invocation_start) {
+                                std::chrono::steady_clock::time_point invocation_start, bool* stopped) {
   RunReportOptions report_options;
   report_options.frames.threads = threads;
   report_options.invocation_start = invocation_start;  // the page's wall time includes the report
   ProgressBar render_progress("report");
   report_options.on_frame = [&](size_t frames_done, size_t frames_total) {
     render_progress.Update(frames_done, frames_total, "rendering");
+    ThrowIfStopSignal();
   };
-  Expected<RunReport> written = WriteRunReport(scene, dir, report_options);
-  render_progress.Finish();
-  return written;
+  *stopped = false;
+  try {
+    Expected<RunReport> written = WriteRunReport(scene, dir, report_options);
+    render_progress.Finish();
+    return written;
+  } catch (const StopSignalReceived&) {
+    render_progress.Finish();
+    *stopped = true;
+    return Error{dir.string(), 0, "", "the report was stopped"};
+  }
 }
 
 int RunSearch(int argc, char** argv, SearchKind kind) {
@@ -169,7 +179,22 @@ int RunSearch(int argc, char** argv, SearchKind kind) {
   options.start = t0;
   ProgressBar progress(fr ? "simulate" : "exhaustive");
   options.on_resume = [&](size_t finished) { Note("resuming %s after %zu finished steps\n", dir.c_str(), finished); };
+  // A congruence path's approach sweep (the scan to `from`) is the path's prefix only when whole: its
+  // own bar until then, counted in the sweep's steps.
+  std::optional<ProgressBar> sweep_progress;
+  options.on_sweep_step = [&](const std::vector<StepRecord>& sweep, size_t total) {
+    if (!sweep_progress) sweep_progress.emplace(std::string(fr ? "simulate" : "exhaustive") + " approach sweep");
+    std::vector<double> seconds;
+    for (const StepRecord& step : sweep) seconds.push_back(step.seconds);
+    sweep_progress->Update(sweep.size(), total,
+                           StepProgressText(scene->spec.motion, JointFrameOf(*scene), sweep.back()),
+                           RemainingSecondsEstimate(seconds, total));
+  };
   options.on_step = [&](const std::vector<StepRecord>& steps, size_t total) {
+    if (sweep_progress) {
+      sweep_progress->Finish();
+      sweep_progress.reset();
+    }
     std::vector<double> seconds;
     for (const StepRecord& step : steps) seconds.push_back(step.seconds);
     progress.Update(steps.size(), total, StepProgressText(scene->spec.motion, JointFrameOf(*scene), steps.back()),
@@ -178,6 +203,7 @@ int RunSearch(int argc, char** argv, SearchKind kind) {
   InstallStopSignals();  // Ctrl-C / SIGTERM: stop after the step in progress is written
   options.stop_requested = [] { return StopSignal() != 0; };
   Expected<Simulation> run = Simulate(*scene, options);
+  if (sweep_progress) sweep_progress->Finish();
   progress.Finish();
   if (!run.ok()) return ReportError(run.error());
   const std::vector<StepRecord>& steps = run->steps;
@@ -210,10 +236,20 @@ int RunSearch(int argc, char** argv, SearchKind kind) {
 
   std::optional<RunReport> report;
   if (!no_report) {
-    Expected<RunReport> written = WriteReport(*scene, dir, threads, t0);
+    // A stop signal after the path (during the stability variants' writes, or before the report) or
+    // during the report: the path is complete and stays so; the report is made again by --resume.
+    const std::string rebuild = "the path is complete (path.csv, transforms.csv, run.json); the report (animation, "
+                                "plots, index.html) is not; make it with: jointsynth " +
+                                info.command + " " + scene_file + " --out " + out_dir + " --resume";
+    if (StopSignal()) return ExitForStopSaying(rebuild);
+    bool stopped = false;
+    Expected<RunReport> written = WriteReport(*scene, dir, threads, t0, &stopped);
+    if (stopped) return ExitForStopSaying(rebuild);
     if (!written.ok()) return ReportError(written.error());
     report = std::move(written).value();
   }
+  // A signal while the report's last files (plots, page) were written: they are whole, the run complete.
+  if (StopSignal()) return ExitForStopSaying("the path and its report are written in full: " + dir.string());
 
   if (json) PrintSummaryJson(*scene, steps, info, dir, report);
   else if (!quiet) PrintSummary(*scene, steps, info, dir, report);

@@ -17,7 +17,8 @@ namespace jointsynth::tools {
 int ValidateMain(int argc, char** argv) {
   CLI::App app{"Scripted validation on the thesis's synthetic cases: cube over sphere and ellipsoid in a\n"
                "track, each with Fletcher-Reeves and the exhaustive baseline. Exits 1 if an expected\n"
-               "behaviour fails.",
+               "behaviour fails. Ctrl-C or SIGTERM stops it after the step in progress (exit 130 or 143;\n"
+               "nothing is checked then, the finished cases' files stay in --out).",
                "jointsynth validate"};
   std::string out_dir, scenes_dir = BundledScenesDir().string();
   int threads = DefaultThreadCount();
@@ -43,6 +44,15 @@ int ValidateMain(int argc, char** argv) {
   }
   if (!out_dir.empty())
     if (std::optional<Error> there = RefuseExistingOutput(out_dir, force)) return ReportError(*there);
+  InstallStopSignals();  // Ctrl-C / SIGTERM: stop after the step in progress
+  // What an interrupted validation leaves, and how to go on (no --resume: the cases run again).
+  const auto stopped = [&] {
+    return ExitForStopSaying(std::string(out_dir.empty() ? "nothing is checked"
+                                                         : "the finished cases' files are written under " + out_dir +
+                                                               ", nothing is checked") +
+                             " (validate has no --resume); run it again: " +
+                             (out_dir.empty() ? CommandLine(argc, argv) : CommandLineWithForce(argc, argv)));
+  };
   if (phantoms) {
     if (out_dir.empty()) {
       Note("--phantoms needs --out DIR for the phantoms and runs\n");
@@ -61,21 +71,26 @@ int ValidateMain(int argc, char** argv) {
     }
     po.cases = selected;
     po.run_paths = !true_path_only;
+    po.stop_requested = [] { return StopSignal() != 0; };
     Expected<std::vector<PhantomResult>> results = RunPhantomValidation(po);
     if (!results.ok()) return ReportError(results.error());
+    if (results->size() < po.cases.size()) return stopped();
     std::printf("%s", FormatPhantomResults(*results).c_str());
     int passed = 0, failed = 0;
     for (const PhantomResult& r : *results) (r.passed() ? passed : failed)++;
     std::printf("validate --phantoms: %d passed, %d failed (robust axis within %.1f deg of the truth)\n", passed,
                 failed, kPhantomAxisTolerance_deg);
+    if (StopSignal()) return ExitForStopSaying("the validation is complete: the table above");
     return failed == 0 ? kExitOk : kExitBadInput;
   }
   ValidationOptions options;
   options.scenes_dir = scenes_dir;
   options.out_dir = out_dir;
   options.threads = threads;
+  options.stop_requested = [] { return StopSignal() != 0; };
   Expected<std::vector<ValidationCase>> cases = RunSyntheticValidation(options);
   if (!cases.ok()) return ReportError(cases.error());
+  if (cases->size() < 2) return stopped();  // RunSyntheticValidation's two cases, fewer when stopped
   bool all = true;
   int passed = 0, failed = 0, informational = 0;
   for (const ValidationCase& c : *cases) {
@@ -85,6 +100,7 @@ int ValidateMain(int argc, char** argv) {
     all = all && c.passed();
   }
   std::printf("validate: %d passed, %d failed (%d informational not met)\n", passed, failed, informational);
+  if (StopSignal()) return ExitForStopSaying("the validation is complete: the table above");
   return all ? kExitOk : kExitBadInput;
 }
 

@@ -366,6 +366,7 @@ Expected<InvivoResult> RunInvivo(Scene& scene, const std::vector<MeasuredFrame>&
   search.threads = options.threads;
   search.evaluator = options.evaluator;
   search.on_step = options.on_step;
+  search.on_sweep_step = options.on_sweep_step;
   search.stop_requested = options.stop_requested;
   result.steps = RunPathSearch(model, search);
   if (options.stop_requested && (result.steps.size() < StepValues(result.path_motion).size() ||
@@ -649,19 +650,20 @@ std::string InvivoMarkdown(const Scene& scene, const InvivoResult& result, const
   return md.str();
 }
 
-OutputFolderRules InvivoFolderRules() { return OutputFolderRules{"invivo.json", "result", false, {"dofs.svg", "f.svg", "run"}}; }
-
-namespace {
-
-}  // namespace
+OutputFolderRules InvivoFolderRules() {
+  return OutputFolderRules{"invivo.json", "result", false,
+                           {"invivo.json", "invivo.csv", "invivo.md", "index.html", "dofs.svg", "dofs.png", "f.svg",
+                            "f.png", "run"}};
+}
 
 Expected<std::vector<std::filesystem::path>> WriteInvivoFolder(const std::filesystem::path& dir, const Scene& scene,
                                                                const InvivoResult& result,
                                                                const InvivoRunInfo& info) {
   if (Expected<bool> made = MakeOutputFolder(dir); !made.ok()) return made.error();
   std::vector<std::filesystem::path> written;
+  // invivo.json, the folder's marker (InvivoFolderRules), is written last: a folder that has it holds
+  // a whole result, whatever stopped a write before it.
   const std::pair<const char*, std::string> texts[] = {
-      {"invivo.json", InvivoJson(scene, result, info)},
       {"invivo.csv", InvivoCsv(scene, result)},
       {"invivo.md", InvivoMarkdown(scene, result, info)},
   };
@@ -686,12 +688,15 @@ Expected<std::vector<std::filesystem::path>> WriteInvivoFolder(const std::filesy
   if (!plots.ok()) return plots.error();
   written.insert(written.end(), plots->begin(), plots->end());
   const auto present = [&](const std::string& rel) {
-    return std::find(written.begin(), written.end(), dir / rel) != written.end() ||
+    return rel == "invivo.json" || std::find(written.begin(), written.end(), dir / rel) != written.end() ||
            std::filesystem::is_regular_file(dir / rel);
   };
   if (Expected<bool> ok = WriteFileAtomic(dir / "index.html", InvivoIndexHtml(scene, result, info, present)); !ok.ok())
     return ok.error();
   written.push_back(dir / "index.html");
+  if (Expected<bool> ok = WriteFileAtomic(dir / "invivo.json", InvivoJson(scene, result, info)); !ok.ok())
+    return ok.error();
+  written.push_back(dir / "invivo.json");
   return written;
 }
 

@@ -183,6 +183,9 @@ struct InvivoOptions {
   EvaluatorOptions evaluator;
   /// After each path step (for the progress bar).
   std::function<void(const std::vector<StepRecord>& done, size_t total)> on_step;
+  /// Within a congruence path's first sweep, before its steps reach on_step
+  /// (PathSearchOptions::on_sweep_step).
+  std::function<void(const std::vector<StepRecord>& sweep, size_t total)> on_sweep_step;
   /// Also run the stability variants (sim/run/stability.h) and report each one's band: the largest
   /// difference of a rotational DOF of its prediction from the base model's over the frames (a frame
   /// that only one of them predicts: kUnpredictedBandDeg). A band above kStableBandDeg is said in the
@@ -254,10 +257,13 @@ std::string InvivoCsv(const Scene& scene, const InvivoResult& result);
 std::string InvivoMarkdown(const Scene& scene, const InvivoResult& result, const InvivoRunInfo& info);
 
 /// The lifecycle rules of an invivo folder (sim/run/output_folder.h): marker invivo.json, not
-/// resumable; --force removes the earlier plots and run/.
+/// resumable; --force removes the whole earlier result (every file WriteInvivoFolder writes). The
+/// command opens the folder with these rules only once the new result is ready to be written, so an
+/// interrupted or failed rerun leaves the earlier result as it was.
 OutputFolderRules InvivoFolderRules();
 
-/// Writes into `dir` (created if needed), each file atomically: invivo.json ("model", "no_coupling",
+/// Writes into `dir` (created if needed), each file atomically, invivo.json (the marker) last:
+/// invivo.json ("model", "no_coupling",
 /// "fixed_axis" objects with rotation_rmse_deg, rotation_max_deg, translation_rmse_mm, ...),
 /// invivo.csv (one row per frame), invivo.md (the table and the verdict), dofs.svg (every DOF,
 /// measured against predicted, against the stepped value), f.svg (synthesised against measured f),

@@ -36,7 +36,8 @@
 //  - when complete: f.png/svg and feasible.png/svg (heat maps over the grid, the scanned pose
 //    marked), dofs.png/svg (one heat map per other DOF: the coupled motion), and boundary/ (unless
 //    --no-boundary: the fixed body once and the moving body at each boundary node as .vtp,
-//    boundary.pvd a time series around the boundary; a few MB per node on real bones).
+//    boundary.pvd a time series around the boundary; compressed, about 0.85 MB per boundary node
+//    and 0.94 MB for the fixed body on Norm_01's bones).
 // Every file is written atomically, except the two appended ones: an append that fails (a full
 // disk) is cut back to the file's size before it, so neither holds a partial line.
 

@@ -20,9 +20,12 @@ Expected<MethodRun> RunOne(const std::filesystem::path& scene_file, Method metho
   load.method = method;
   Expected<Scene> scene = LoadScene(scene_file, load);
   if (!scene.ok()) return scene.error();
-  Expected<MethodRun> run = RunMethodToFolder(*scene, dir, options.threads, options.cull, [&](size_t done, size_t total) {
-    if (options.on_step) options.on_step(method, done, total);
-  });
+  Expected<MethodRun> run = RunMethodToFolder(
+      *scene, dir, options.threads, options.cull,
+      [&](size_t done, size_t total) {
+        if (options.on_step) options.on_step(method, done, total);
+      },
+      options.stop_requested);
   *scene_out = std::move(scene).value();
   return run;
 }
@@ -43,7 +46,8 @@ std::string Fixed(double v, int digits) {
 }  // namespace
 
 Expected<MethodRun> RunMethodToFolder(const Scene& scene, const std::filesystem::path& run_dir, int threads,
-                                      bool cull, const std::function<void(size_t done, size_t total)>& on_step) {
+                                      bool cull, const std::function<void(size_t done, size_t total)>& on_step,
+                                      const std::function<bool()>& stop_requested) {
   const ContactModel model(scene, threads);
   MethodRun run;
   run.method = scene.spec.method;
@@ -56,9 +60,11 @@ Expected<MethodRun> RunMethodToFolder(const Scene& scene, const std::filesystem:
   search.threads = threads;
   search.evaluator.cull = cull;
   if (on_step) search.on_step = [&](const std::vector<StepRecord>& done, size_t total) { on_step(done.size(), total); };
+  if (stop_requested) search.stop_requested = [&] { return run.stopped = run.stopped || stop_requested(); };
   const auto t0 = std::chrono::steady_clock::now();
   run.steps = RunPathSearch(model, search);
   run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (run.stopped) return run;
   info.total_seconds = run.seconds;
   if (Expected<bool> ok = WriteRunFolder(run_dir, scene, run.steps, info); !ok.ok()) return ok.error();
   long evaluations = 0;
@@ -74,7 +80,11 @@ Expected<MethodRun> RunMethodToFolder(const Scene& scene, const std::filesystem:
 }
 
 OutputFolderRules ComparisonFolderRules() {
-  return OutputFolderRules{"compare.md", "comparison", false, {"dofs.svg", "dofs.png", "measures.svg", "measures.png"}};
+  // --force removes the whole earlier comparison before the new one starts, so that an interrupted
+  // or failed comparison never leaves an earlier compare.md beside the new thesis/.
+  return OutputFolderRules{"compare.md", "comparison", false,
+                           {"compare.md", "compare.csv", "thesis", "robust", "dofs.svg", "dofs.png", "measures.svg",
+                            "measures.png"}};
 }
 
 Expected<MethodComparison> CompareMethods(const std::filesystem::path& scene_file,
@@ -84,10 +94,12 @@ Expected<MethodComparison> CompareMethods(const std::filesystem::path& scene_fil
   Scene thesis_scene, robust_scene;
   Expected<MethodRun> thesis = RunOne(scene_file, Method::kThesis, out_dir / "thesis", options, &thesis_scene);
   if (!thesis.ok()) return thesis.error();
+  c.thesis = std::move(thesis).value();
+  if ((c.stopped = c.thesis.stopped)) return c;
   Expected<MethodRun> robust = RunOne(scene_file, Method::kRobust, out_dir / "robust", options, &robust_scene);
   if (!robust.ok()) return robust.error();
-  c.thesis = std::move(thesis).value();
   c.robust = std::move(robust).value();
+  if ((c.stopped = c.robust.stopped)) return c;
   c.step_label = StepAxisLabel(robust_scene.spec);
   if (c.thesis.axis.valid && c.robust.axis.valid)
     c.axes_angle_deg = std::acos(std::min(1.0, std::abs(c.thesis.axis.direction_W.normalized().dot(

@@ -33,6 +33,7 @@ struct MethodRun {
   int feasible_steps = 0;
   double evaluations_per_step = 0;
   double seconds = 0, seconds_per_step = 0;  // wall time of the path search
+  bool stopped = false;  // stop_requested ended the search before its last step: no run folder written
 };
 
 struct MethodComparison {
@@ -41,6 +42,9 @@ struct MethodComparison {
   MethodRun thesis, robust;
   /// The angle between the two fitted axis lines (0–90°); meaningful when both axes are valid.
   double axes_angle_deg = 0;
+  /// CompareOptions::stop_requested ended it: thesis.stopped (nothing written) or robust.stopped
+  /// (thesis/ written, nothing else); the rest of the comparison is empty.
+  bool stopped = false;
 };
 
 struct CompareOptions {
@@ -49,16 +53,22 @@ struct CompareOptions {
   bool cull = true;
   /// Called after every finished step of either method (for a progress bar).
   std::function<void(Method method, size_t done, size_t total)> on_step;
+  /// Asked before every step of either method (PathSearchOptions::stop_requested): true ends the
+  /// comparison there (MethodComparison::stopped). Empty: never stop.
+  std::function<bool()> stop_requested;
 };
 
 /// Synthesises `scene`'s path (the search its spec selects) and writes the run folder `run_dir`:
 /// the one way `compare` and `validate --phantoms` run a method. on_step (may be empty) gets the
-/// steps done and the total.
+/// steps done and the total; stop_requested (may be empty) is asked before each step, and when it
+/// ends the search the run is returned with `stopped` and no folder is written.
 Expected<MethodRun> RunMethodToFolder(const Scene& scene, const std::filesystem::path& run_dir, int threads,
-                                      bool cull, const std::function<void(size_t done, size_t total)>& on_step = {});
+                                      bool cull, const std::function<void(size_t done, size_t total)>& on_step = {},
+                                      const std::function<bool()>& stop_requested = {});
 
 /// The lifecycle rules of a comparison folder (sim/run/output_folder.h): marker compare.md, not
-/// resumable; --force removes the earlier plots.
+/// resumable; --force removes the whole earlier comparison (compare.md, compare.csv, thesis/, robust/,
+/// the plots) before the new one starts.
 OutputFolderRules ComparisonFolderRules();
 
 /// Runs both methods (thesis first) and writes DIR's files. Errors: the scene's, or a file that

@@ -42,6 +42,7 @@ Expected<Simulation> Simulate(const Scene& scene, const SimulationOptions& optio
   search.threads = options.threads;
   search.evaluator.cull = options.cull;
   search.max_new_steps = options.max_new_steps;
+  search.on_sweep_step = options.on_sweep_step;
   search.stop_requested = [&] {
     // A failed write ends the run: every later step would fail to be saved too.
     if (write_error) return true;

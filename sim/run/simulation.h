@@ -36,6 +36,9 @@ struct SimulationOptions {
   std::optional<std::chrono::steady_clock::time_point> start;
   /// After the folder holds `steps` (or after each step without a folder): progress.
   std::function<void(const std::vector<StepRecord>& steps, size_t total)> on_step;
+  /// Progress within a congruence path's first sweep, before its steps reach on_step
+  /// (PathSearchOptions::on_sweep_step). May be empty.
+  std::function<void(const std::vector<StepRecord>& sweep, size_t total)> on_sweep_step;
   /// Once, before the first new step, when `resume` found finished steps.
   std::function<void(size_t finished_steps)> on_resume;
   /// Asked before each new step (PathSearchOptions::stop_requested): true ends the run there,

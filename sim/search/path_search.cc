@@ -374,7 +374,10 @@ std::vector<StepRecord> RunOutwardFromTheScan(const std::vector<double>& values,
     const int sweep_steps = static_cast<int>(k0 + 1 - done.size());  // new steps of the path's prefix
     if (stop()) return done;  // asked once before the sweep, which is computed whole or not at all
     std::vector<StepRecord> sweep;  // values[k0], values[k0 − 1], ..., values[0]
-    for (size_t k = k0 + 1; k-- > 0;) sweep.push_back(timed(sweep, values[k]));
+    for (size_t k = k0 + 1; k-- > 0;) {
+      sweep.push_back(timed(sweep, values[k]));
+      if (options.on_sweep_step) options.on_sweep_step(sweep, k0 + 1);
+    }
     done.assign(sweep.rbegin(), sweep.rend());
     new_steps += sweep_steps;
     if (options.on_step) options.on_step(done, values.size());

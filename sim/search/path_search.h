@@ -118,6 +118,11 @@ struct PathSearchOptions {
   EvaluatorOptions evaluator;
   /// Called after each finished step (also for resumed ones: no), e.g. to write files and progress.
   std::function<void(const std::vector<StepRecord>& done, size_t total)> on_step;
+  /// Progress within the congruence criterion's first sweep (the approach from the step nearest the
+  /// scan to `from`), which becomes the path's prefix only when it is whole (one on_step after it):
+  /// called after each of its steps with the sweep's steps so far, in the order computed (the step
+  /// nearest the scan first), and the sweep's length. Other searches never call it. Empty: none.
+  std::function<void(const std::vector<StepRecord>& sweep, size_t total)> on_sweep_step;
   /// Stop after this many *new* steps (−1: run to the end). The run can be resumed later. The
   /// congruence criterion's first sweep (from the step nearest the scan to `from`) is one unit: a
   /// smaller limit still runs it whole.

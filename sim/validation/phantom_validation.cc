@@ -43,10 +43,10 @@ Expected<Scene> LoadAsCongruence(const std::filesystem::path& scene_file, int th
 
 Expected<PhantomMethodResult> RunMethod(const std::filesystem::path& scene_file, Method method,
                                         const Eigen::Vector3d& true_axis, const std::filesystem::path& run_dir,
-                                        int threads, bool congruence = false) {
+                                        int threads, const std::function<bool()>& stop, bool congruence = false) {
   Expected<Scene> scene = congruence ? LoadAsCongruence(scene_file, threads) : LoadWithMethod(scene_file, method);
   if (!scene.ok()) return scene.error();
-  Expected<MethodRun> run = RunMethodToFolder(*scene, run_dir, threads, /*cull=*/true);
+  Expected<MethodRun> run = RunMethodToFolder(*scene, run_dir, threads, /*cull=*/true, {}, stop);
   if (!run.ok()) return run.error();
   PhantomMethodResult r;
   r.seconds = run->seconds;
@@ -135,7 +135,12 @@ std::string TruePathCsv(const TruePathProfile& robust, const TruePathProfile& th
 
 Expected<std::vector<PhantomResult>> RunPhantomValidation(const PhantomValidationOptions& options) {
   std::vector<PhantomResult> results;
+  bool stopped = false;  // once asked to stop, stay stopped
+  const std::function<bool()> stop = [&] {
+    return stopped = stopped || (options.stop_requested && options.stop_requested());
+  };
   for (const PhantomCase& c : options.cases) {
+    if (stop()) return results;
     ScrewPhantomOptions po;
     po.kind = c.kind;
     po.inclination_deg = c.inclination_deg;
@@ -152,17 +157,21 @@ Expected<std::vector<PhantomResult>> RunPhantomValidation(const PhantomValidatio
     result.static_voxels = phantom->static_voxels;
     result.moving_voxels = phantom->moving_voxels;
     if (options.run_paths) {
-      Expected<PhantomMethodResult> robust =
-          RunMethod(dir / "scene.toml", Method::kRobust, phantom->axis_direction_W, dir / "robust", options.threads);
+      Expected<PhantomMethodResult> robust = RunMethod(dir / "scene.toml", Method::kRobust, phantom->axis_direction_W,
+                                                       dir / "robust", options.threads, stop);
       if (!robust.ok()) return robust.error();
-      Expected<PhantomMethodResult> thesis =
-          RunMethod(dir / "scene.toml", Method::kThesis, phantom->axis_direction_W, dir / "thesis", options.threads);
+      if (stopped) return results;
+      Expected<PhantomMethodResult> thesis = RunMethod(dir / "scene.toml", Method::kThesis, phantom->axis_direction_W,
+                                                       dir / "thesis", options.threads, stop);
       if (!thesis.ok()) return thesis.error();
+      if (stopped) return results;
       result.robust = *robust;
       result.thesis = *thesis;
-      Expected<PhantomMethodResult> congruence = RunMethod(dir / "scene.toml", Method::kRobust, phantom->axis_direction_W,
-                                                           dir / "congruence", options.threads, /*congruence=*/true);
+      Expected<PhantomMethodResult> congruence =
+          RunMethod(dir / "scene.toml", Method::kRobust, phantom->axis_direction_W, dir / "congruence",
+                    options.threads, stop, /*congruence=*/true);
       if (!congruence.ok()) return congruence.error();
+      if (stopped) return results;
       result.congruence = *congruence;
     }
     Expected<TruePathProfile> robust_path =

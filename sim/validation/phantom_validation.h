@@ -7,6 +7,7 @@
 // method's error is printed beside it.
 
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -68,6 +69,10 @@ struct PhantomValidationOptions {
   std::vector<PhantomCase> cases = DefaultPhantomCases();
   double true_path_by_deg = 0.5;
   bool run_paths = true;          // false: only the true-path profiles (no path synthesis, no axes)  // sampling of the true-path profile (DIR/<phantom>/true_path.csv)
+  /// Asked before each phantom and before every step of its paths: true ends the validation there;
+  /// the phantoms finished before it are returned (fewer than `cases`), and the path it ended writes
+  /// no run folder. Empty: never stop.
+  std::function<bool()> stop_requested;
 };
 
 Expected<std::vector<PhantomResult>> RunPhantomValidation(const PhantomValidationOptions& options);

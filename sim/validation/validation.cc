@@ -118,6 +118,8 @@ bool ValidationCase::passed() const {
 
 Expected<std::vector<ValidationCase>> RunSyntheticValidation(const ValidationOptions& options) {
   std::vector<ValidationCase> cases;
+  bool stopped = false;  // once asked to stop, stay stopped
+  const auto stop = [&] { return stopped = stopped || (options.stop_requested && options.stop_requested()); };
   for (const char* name : {"cube_over_sphere", "ellipsoid_in_track"}) {
     Expected<Scene> scene = LoadScene(options.scenes_dir / (std::string(name) + ".toml"));
     if (!scene.ok()) return scene.error();
@@ -128,8 +130,10 @@ Expected<std::vector<ValidationCase>> RunSyntheticValidation(const ValidationOpt
       PathSearchOptions search;
       search.kind = kind;
       search.threads = options.threads;
+      search.stop_requested = stop;
       const auto t0 = std::chrono::steady_clock::now();
       std::vector<StepRecord> steps = RunPathSearch(model, search);
+      if (stopped) return cases;
       const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const bool fr = kind == SearchKind::kFletcherReeves;
       if (!options.out_dir.empty()) {

@@ -27,6 +27,7 @@
 //  - Fletcher–Reeves is smoother: the total variation of its yaw is at most the exhaustive path's.
 
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -55,9 +56,13 @@ struct ValidationOptions {
   std::filesystem::path scenes_dir;   // holds cube_over_sphere.toml and ellipsoid_in_track.toml
   std::filesystem::path out_dir;      // run folders are written under it (empty: none)
   int threads = 1;
+  /// Asked before every step of every search (PathSearchOptions::stop_requested): true ends the
+  /// validation there; the cases finished before it are returned (fewer than two), and the search it
+  /// ended writes no run folder. Empty: never stop.
+  std::function<bool()> stop_requested;
 };
 
-/// Runs both cases. Errors (a missing scene, an unwritable folder) name the file.
+/// Runs both cases (fewer when stopped). Errors (a missing scene, an unwritable folder) name the file.
 Expected<std::vector<ValidationCase>> RunSyntheticValidation(const ValidationOptions& options);
 
 /// The per-frame table and the checks of one case, as text.

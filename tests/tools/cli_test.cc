@@ -25,6 +25,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <tuple>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -1142,6 +1143,242 @@ TEST_F(CliManners, InvivoInterruptedWritesNothingSaysHowToRerunAndExits130Or143)
     EXPECT_EQ(ReadFile(dir() / "stdout.txt"), "");
   }
   ExpectNoTemporaryUnder(dir());
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Interrupted commands: SIGINT / SIGTERM finish the file being written, leave no half-written file
+// and no temporary, print one line saying what is written and how to go on, and exit 130 / 143.
+
+// "jointsynth" and `args` as typed (the tests' paths need no quoting).
+std::string Typed(const std::vector<std::string>& args) {
+  std::string line = "jointsynth";
+  for (const std::string& a : args) line += " " + a;
+  return line;
+}
+
+// The interruption line as a command prints it.
+std::string Interrupted(const std::string& command, int signal, const std::string& what) {
+  return "jointsynth " + command + ": interrupted by " + (signal == SIGINT ? "SIGINT" : "SIGTERM") + ": " + what;
+}
+
+// The ellipsoid in its track (16 feasible steps) as a run folder without a report.
+fs::path TrackRun(CliTest& t) {
+  return t.RunSearch("simulate", kScenes / "ellipsoid_in_track.toml", "track", {"--no-report", "--threads", "2"});
+}
+
+// render: stopped before the next frame; an unfinished MP4 or PNG sequence leaves nothing.
+TEST_F(CliManners, RenderInterruptedLeavesNoAnimationSaysHowToRerunAndExits130Or143) {
+  const fs::path run = TrackRun(*this);
+  for (const auto& [signal, format, out] : {std::tuple{SIGINT, "mp4", dir() / "a.mp4"}, std::tuple{SIGTERM, "png", dir() / "frames"}}) {
+    SCOPED_TRACE(format);
+    const std::vector<std::string> args = {"render", run.string(), "--format", format, "--threads", "1", "--out", out.string()};
+    const auto [status, shown] = RunOnTerminalAndSignal(args, dir() / "stdout.txt", "render [", signal);
+    ASSERT_EQ(status, 128 + signal) << shown;
+    EXPECT_NE(shown.find(Interrupted("render", signal, "no animation is written; run it again: " + Typed(args))),
+              std::string::npos)
+        << shown;
+    EXPECT_FALSE(fs::exists(out)) << out;
+    EXPECT_EQ(ReadFile(dir() / "stdout.txt"), "");
+  }
+  ExpectNoTemporaryUnder(dir());
+}
+
+// export: stopped after the frame whose files are written; no series file, so the folder is not
+// mistaken for an export; the line's command (with --force) finishes it.
+TEST_F(CliManners, ExportInterruptedKeepsWholeFramesWritesNoSeriesAndExits130) {
+  const fs::path run = TrackRun(*this);
+  const fs::path out = dir() / "vtp";
+  const std::vector<std::string> args = {"export", run.string(), "--encoding", "ascii", "--out", out.string()};
+  const auto [status, shown] = RunOnTerminalAndSignal(args, dir() / "stdout.txt", "export [", SIGINT);
+  ASSERT_EQ(status, 130) << shown;
+  std::smatch m;
+  const std::regex line("jointsynth export: interrupted by SIGINT: ([0-9]+) of 16 frames are written in " + out.string() +
+                        ", not path.pvd; run it again: ([^\r\n]*)");
+  ASSERT_TRUE(std::regex_search(shown, m, line)) << shown;
+  EXPECT_EQ(m[2].str(), Typed(args) + " --force");
+  const int written = std::stoi(m[1].str());
+  EXPECT_GE(written, 1);
+  EXPECT_LT(written, 16);
+  EXPECT_FALSE(fs::exists(out / "path.pvd"));
+  int moving = 0;
+  for (const fs::directory_entry& e : fs::directory_iterator(out))
+    if (e.path().filename().string().rfind("moving_", 0) == 0) {
+      ++moving;
+      const std::string text = ReadFile(e.path());
+      EXPECT_NE(text.find("</VTKFile>"), std::string::npos) << e.path() << " is not whole";
+    }
+  EXPECT_EQ(moving, written);
+  ExpectNoTemporaryUnder(dir());
+  std::vector<std::string> again = args;
+  again.push_back("--force");
+  const ProcessResult finished = Run(again);
+  ASSERT_EQ(finished.exit_code, 0) << finished.err;
+  EXPECT_TRUE(fs::exists(out / "path.pvd"));
+}
+
+// compare: a --force rerun removes the earlier comparison first; stopped in the robust run, it keeps
+// the finished thesis/ and writes nothing else, says so, and exits 143.
+TEST_F(CliManners, CompareInterruptedKeepsTheFinishedMethodOnlyAndExits143) {
+  const std::string scene = (kScenes / "ellipsoid_in_track.toml").string();
+  const fs::path out = dir() / "compare";
+  ASSERT_EQ(Run({"compare", scene, "--out", out.string(), "--threads", "2", "--quiet"}).exit_code, 0);
+  ASSERT_TRUE(fs::exists(out / "compare.md"));
+  const std::vector<std::string> args = {"compare", scene, "--out", out.string(), "--threads", "1", "--force"};
+  const auto [status, shown] = RunOnTerminalAndSignal(args, dir() / "stdout.txt", "robust [", SIGTERM);
+  ASSERT_EQ(status, 143) << shown;
+  EXPECT_NE(shown.find(Interrupted("compare", SIGTERM,
+                                   (out / "thesis").string() +
+                                       " is written, robust/ and compare.md are not (compare has no --resume); run it "
+                                       "again: " + Typed(args))),
+            std::string::npos)
+      << shown;
+  EXPECT_EQ(DataRows(out / "thesis" / "path.csv"), 16u);
+  for (const char* gone : {"compare.md", "compare.csv", "robust", "dofs.svg", "measures.png"})
+    EXPECT_FALSE(fs::exists(out / gone)) << gone;
+  EXPECT_EQ(ReadFile(dir() / "stdout.txt"), "");
+  ExpectNoTemporaryUnder(dir());
+}
+
+// validate: stopped in the exhaustive search of its first case (after the Fletcher-Reeves run folder
+// is written), it checks nothing and says how to run it again (--force: --out is not empty).
+TEST_F(CliManners, ValidateInterruptedChecksNothingSaysHowToRerunAndExits143) {
+  const fs::path out = dir() / "val";
+  const std::vector<std::string> args = {"validate", "--out", out.string(), "--threads", "1"};
+  const pid_t pid = Spawn(args, dir() / "out.txt", dir() / "err.txt");
+  ASSERT_GT(pid, 0);
+  const fs::path first = out / "cube_over_sphere" / "fletcher_reeves" / "path.csv";
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (!fs::exists(first) && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ::kill(pid, SIGTERM);
+  ASSERT_EQ(Wait(pid), 143) << ReadFile(dir() / "err.txt");
+  EXPECT_EQ(ReadFile(dir() / "err.txt"),
+            Interrupted("validate", SIGTERM,
+                        "the finished cases' files are written under " + out.string() +
+                            ", nothing is checked (validate has no --resume); run it again: " + Typed(args) +
+                            " --force\n"));
+  EXPECT_EQ(ReadFile(dir() / "out.txt"), "");
+  EXPECT_FALSE(fs::exists(out / "cube_over_sphere" / "exhaustive"));
+  EXPECT_FALSE(fs::exists(out / "ellipsoid_in_track"));
+  ExpectNoTemporaryUnder(dir());
+}
+
+// simulate: a signal while the report renders its frames stops the report at the next frame; the
+// path is complete, no animation or page is left, and the line's --resume makes the report.
+TEST_F(CliManners, SimulateInterruptedInTheReportKeepsThePathSaysHowToMakeTheReportAndExits130) {
+  const std::string scene = (kScenes / "ellipsoid_in_track.toml").string();
+  const fs::path out = dir() / "run";
+  const std::vector<std::string> args = {"simulate", scene, "--out", out.string(), "--threads", "1"};
+  const auto [status, shown] = RunOnTerminalAndSignal(args, dir() / "stdout.txt", "report [", SIGINT);
+  ASSERT_EQ(status, 130) << shown;
+  const std::string resume = "jointsynth simulate " + scene + " --out " + out.string() + " --resume";
+  EXPECT_NE(shown.find(Interrupted("simulate", SIGINT,
+                                   "the path is complete (path.csv, transforms.csv, run.json); the report (animation, "
+                                   "plots, index.html) is not; make it with: " + resume)),
+            std::string::npos)
+      << shown;
+  EXPECT_EQ(DataRows(out / "path.csv"), 16u);
+  EXPECT_EQ(nlohmann::json::parse(ReadFile(out / "run.json"))["complete"], true);
+  for (const char* gone : {"animation.mp4", "animation.gif", "poster.png", "index.html"})
+    EXPECT_FALSE(fs::exists(out / gone)) << gone;
+  ExpectNoTemporaryUnder(dir());
+  const ProcessResult made = Run({"simulate", scene, "--out", out.string(), "--resume", "--quiet", "--threads", "2"});
+  ASSERT_EQ(made.exit_code, 0) << made.err;
+  EXPECT_TRUE(fs::exists(out / "index.html"));
+  EXPECT_TRUE(fs::exists(out / "animation.gif"));
+}
+
+// Every regular file under `folder` with its bytes.
+std::map<std::string, std::string> FolderContents(const fs::path& folder) {
+  std::map<std::string, std::string> files;
+  for (const fs::directory_entry& e : fs::recursive_directory_iterator(folder))
+    if (e.is_regular_file()) files[fs::relative(e.path(), folder).string()] = ReadFile(e.path());
+  return files;
+}
+
+// invivo --force: the earlier result is replaced only when the new one is ready to be written, so a
+// rerun interrupted in its steps leaves the earlier folder exactly as it was (it used to remove the
+// plots and run/ at the start and keep invivo.json: a folder that looked finished).
+TEST_F(CliManners, InvivoForceInterruptedKeepsTheEarlierResultWhole) {
+  std::string fixed, moving;
+  for (int k = 0; k < 15; ++k) {
+    fixed += "1,0,0,0,0,1,0,0,0,0,1,0,0,0,0,1\n";
+    moving += "1,0,0," + std::to_string(-7.5 + 1.5 * k) + ",0,1,0,0,0,0,1,0,0,0,0,1\n";
+  }
+  WriteFile(dir() / "fixed.txt", fixed);
+  WriteFile(dir() / "moving.txt", moving);
+  const fs::path out = dir() / "out";
+  std::vector<std::string> args = {"invivo", (kScenes / "ellipsoid_in_track.toml").string(), "--fixed-kinematics",
+                                   (dir() / "fixed.txt").string(), "--moving-kinematics", (dir() / "moving.txt").string(),
+                                   "--out", out.string(), "--threads", "1", "--allow-far"};
+  const ProcessResult first = Run(args);
+  ASSERT_EQ(first.exit_code, 0) << first.err;
+  const std::map<std::string, std::string> earlier = FolderContents(out);
+  for (const char* f : {"invivo.json", "invivo.csv", "index.html", "dofs.svg", "f.png", "run/path.csv"})
+    EXPECT_EQ(earlier.count(f), 1u) << f;
+  args.push_back("--force");
+  const auto [status, shown] = RunOnTerminalAndSignal(args, dir() / "stdout.txt", "invivo [", SIGINT);
+  ASSERT_EQ(status, 130) << shown;
+  EXPECT_NE(shown.find(Interrupted("invivo", SIGINT,
+                                   "nothing is written, the earlier result in " + out.string() +
+                                       " is kept (invivo has no --resume); run it again: " + Typed(args))),
+            std::string::npos)
+      << shown;
+  EXPECT_EQ(FolderContents(out), earlier);
+  ExpectNoTemporaryUnder(dir());
+}
+
+// A congruence path's first sweep (from the step nearest the scan to `from`) has its own progress
+// line, "simulate approach sweep", counted in the sweep's steps, before the path's own line: the
+// plate phantom stepped yaw -10..10 by 2.5 from the scan at 0 sweeps 0, -2.5, ..., -10 (5 steps) first.
+TEST_F(CliManners, CongruenceApproachSweepShowsItsOwnProgressBeforeThePath) {
+  const fs::path scene = dir() / "plate.toml";
+  WriteFile(scene, R"(version = 1
+method = "robust"
+
+[[body]]
+name = "plate"
+fixed = true
+voxel_mm = 0.5
+shape = { box = [80, 16, 42] }
+center_mm = [0.0, 0.0, 0.0]
+
+[[body]]
+name = "ellipsoid"
+voxel_mm = 0.5
+shape = { ellipsoid = [30, 14, 18] }
+center_mm = [0.0, 6.5, 0.0]
+origin = "centre_of_mass"
+
+[motion]
+step = "yaw"
+from = -10.0
+to = 10.0
+by = 2.5
+criterion = "congruence"
+initial = { horizontal = 0.3, depth = 0.3, pitch = 1.5 }
+held = ["roll"]
+
+[congruence]
+layer = "uniform"
+cartilage_mm = 1.5
+
+[load]
+load_mm3 = 20.0
+)");
+  const std::vector<std::string> args = {"simulate", scene.string(), "--out", (dir() / "run").string(), "--threads", "1",
+                                         "--no-report"};
+  const auto [status, shown] = RunOnTerminalAndSignal(args, dir() / "stdout.txt", "simulate [", SIGINT);
+  ASSERT_EQ(status, 130) << shown;
+  const size_t path_line = shown.find("simulate [");
+  for (const char* count : {"] 1/5 ", "] 5/5 "}) {
+    const size_t at = shown.find(count);
+    ASSERT_NE(at, std::string::npos) << count << "\n" << shown;
+    EXPECT_LT(at, path_line) << count;
+    const size_t label = shown.rfind("simulate approach sweep [", at);
+    EXPECT_NE(label, std::string::npos) << count << "\n" << shown;
+  }
+  EXPECT_NE(shown.find("] 5/9 "), std::string::npos) << shown;  // the path's line starts with the sweep's 5 steps
 }
 
 }  // namespace
