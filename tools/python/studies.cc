@@ -76,10 +76,14 @@ py::dict Invivo(const PyScene& s, const fs::path& fixed_kinematics, const fs::pa
                 const std::optional<fs::path>& out, int threads, const py::object& progress, bool force, bool cull,
                 bool allow_far, bool stability) {
   CheckThreads(threads);
-  // As `jointsynth invivo`: the folder opened by its rules (an earlier result is kept unless forced,
-  // sim/run/output_folder.h); the kinematics are read first, kinematics far from the scan refused.
+  // As `jointsynth invivo`: the folder checked by its rules now (an earlier result is kept unless
+  // forced, sim/run/output_folder.h) and the earlier result removed only when the new one is ready to be
+  // written, so an interrupted or failed rerun leaves it whole; the kinematics are read first,
+  // kinematics far from the scan refused.
+  OutputFolderRules check_only = InvivoFolderRules();
+  check_only.stale.clear();
   if (out)
-    if (Expected<bool> open = OpenOutputFolder(*out, InvivoFolderRules(), false, force); !open.ok()) Raise(open.error());
+    if (Expected<bool> open = OpenOutputFolder(*out, check_only, false, force); !open.ok()) Raise(open.error());
   const auto t0 = std::chrono::steady_clock::now();
   Scene scene = *s.scene;  // RunInvivo sets the copy's motion to the measured range
   Interruptible calls(progress);
@@ -116,9 +120,12 @@ py::dict Invivo(const PyScene& s, const fs::path& fixed_kinematics, const fs::pa
     if (!ran.ok()) return ran.error();
     InvivoResult result = std::move(ran).value();
     info.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (!result.stopped && out)
+    if (!result.stopped && out) {
+      if (Expected<bool> open = OpenOutputFolder(*out, InvivoFolderRules(), false, force); !open.ok())
+        return open.error();
       if (Expected<std::vector<fs::path>> written = WriteInvivoFolder(*out, scene, result, info); !written.ok())
         return written.error();
+    }
     return result;
   }();
   calls.RethrowIfPending();

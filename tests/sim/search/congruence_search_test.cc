@@ -160,6 +160,34 @@ TEST(CongruenceSearch, StopRequestedEndsTheOutwardSweepAtAStepAndResumes) {
   EXPECT_TRUE(RunPathSearch(model, options).empty());
 }
 
+// The first sweep's progress (on_sweep_step): yaw -10..10 by 5 from the scan at 0 sweeps 0, -5, -10,
+// one call per step with the sweep so far (nearest the scan first) and its length 3, all before the
+// path's first on_step, which then holds those three steps; the callback changes no step.
+TEST(CongruenceSearch, FirstSweepReportsEachOfItsStepsBeforeThePath) {
+  const Scene scene = PlateScene();
+  const ContactModel model(scene);
+  PathSearchOptions options;
+  const std::vector<StepRecord> plain = RunPathSearch(model, options);
+  std::vector<std::vector<double>> sweeps;  // the sweep's stepped values (deg) at each call
+  std::vector<size_t> totals, path_sizes;
+  size_t path_calls_before_last_sweep_call = 0;
+  options.on_sweep_step = [&](const std::vector<StepRecord>& sweep, size_t total) {
+    std::vector<double> values;
+    for (const StepRecord& s : sweep) values.push_back(std::round(s.step_value * 180 / M_PI));
+    sweeps.push_back(values);
+    totals.push_back(total);
+    path_calls_before_last_sweep_call = path_sizes.size();
+  };
+  options.on_step = [&](const std::vector<StepRecord>& done, size_t) { path_sizes.push_back(done.size()); };
+  const std::vector<StepRecord> reported = RunPathSearch(model, options);
+  EXPECT_EQ(sweeps, (std::vector<std::vector<double>>{{0}, {0, -5}, {0, -5, -10}}));
+  EXPECT_EQ(totals, (std::vector<size_t>{3, 3, 3}));
+  EXPECT_EQ(path_calls_before_last_sweep_call, 0u);
+  EXPECT_EQ(path_sizes, (std::vector<size_t>{3, 4, 5}));
+  ASSERT_EQ(reported.size(), plain.size());
+  for (size_t k = 0; k < plain.size(); ++k) EXPECT_EQ(reported[k].measures.pose, plain[k].measures.pose) << k;
+}
+
 // dU/dq at a pose off the symmetric one (every term nonzero), against central differences of U,
 // each side load-solved again: the balance τ* moves with q, which the total derivative accounts for.
 TEST(CongruenceSearch, TotalGradientMatchesFiniteDifferencesOfTheLoadSolvedEnergy) {
