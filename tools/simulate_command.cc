@@ -237,9 +237,11 @@ int RunSearch(int argc, char** argv, SearchKind kind) {
   std::optional<RunReport> report;
   if (!no_report) {
     // A stop signal after the path (during the stability variants' writes, or before the report) or
-    // during the report: the path is complete and stays so; the report is made again by --resume.
-    const std::string rebuild = "the path is complete (path.csv, transforms.csv, run.json); the report (animation, "
-                                "plots, index.html) is not; make it with: jointsynth " +
+    // during the report: the path's files stay as they are; --resume makes the report (and continues
+    // a path that --max-steps cut short).
+    const std::string rebuild = std::string(info.complete ? "the path is complete" : "the path's finished steps are written") +
+                                " (path.csv, transforms.csv, run.json); the report (animation, plots, index.html) is "
+                                "not; make it with: jointsynth " +
                                 info.command + " " + scene_file + " --out " + out_dir + " --resume";
     if (StopSignal()) return ExitForStopSaying(rebuild);
     bool stopped = false;
