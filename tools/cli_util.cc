@@ -307,4 +307,34 @@ void ProgressBar::Finish() {
   drawn_ = false;
 }
 
+namespace {
+void ShowSteps(ProgressBar& bar, const Scene& scene, const std::vector<StepRecord>& steps, size_t total) {
+  std::vector<double> seconds;
+  for (const StepRecord& step : steps) seconds.push_back(step.seconds);
+  bar.Update(steps.size(), total, StepProgressText(scene.spec.motion, JointFrameOf(scene), steps.back()),
+             RemainingSecondsEstimate(seconds, total));
+}
+}  // namespace
+
+PathProgress::PathProgress(std::string label, const Scene& scene)
+    : label_(std::move(label)), scene_(scene), path_(label_) {}
+
+void PathProgress::Sweep(const std::vector<StepRecord>& sweep, size_t total) {
+  if (!sweep_) sweep_.emplace(label_ + " approach sweep");
+  ShowSteps(*sweep_, scene_, sweep, total);
+}
+
+void PathProgress::Step(const std::vector<StepRecord>& steps, size_t total) {
+  if (sweep_) {
+    sweep_->Finish();
+    sweep_.reset();
+  }
+  ShowSteps(path_, scene_, steps, total);
+}
+
+void PathProgress::Finish() {
+  if (sweep_) sweep_->Finish();
+  path_.Finish();
+}
+
 }  // namespace jointsynth::tools

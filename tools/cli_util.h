@@ -6,10 +6,13 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
 #include "sim/scene/pose.h"
+#include "sim/scene/scene.h"
+#include "sim/search/path_search.h"
 #include "voxel/base/error.h"
 #include "voxel/imaging/volume.h"
 
@@ -123,6 +126,28 @@ class ProgressBar {
   bool first_seen_ = false;  // the first Update: its time and count anchor the estimate
   size_t first_done_ = 0;
   double first_s_ = 0;
+};
+
+/// The progress of a path search (simulate, exhaustive, invivo) on stderr: a congruence path's first
+/// sweep (PathSearchOptions::on_sweep_step, the approach from the scan to `from`) on its own line,
+/// "<label> approach sweep", counted in the sweep's steps; then the path's steps on "<label>"'s line.
+/// Each shows StepProgressText of the last step and the time left from the steps' own times.
+/// `scene` is read at every update (invivo sets its motion to the path's range before the first step).
+class PathProgress {
+ public:
+  PathProgress(std::string label, const Scene& scene);
+  /// For on_sweep_step.
+  void Sweep(const std::vector<StepRecord>& sweep, size_t total);
+  /// For on_step: ends the sweep's line first.
+  void Step(const std::vector<StepRecord>& steps, size_t total);
+  /// Ends whichever line is drawn.
+  void Finish();
+
+ private:
+  std::string label_;
+  const Scene& scene_;
+  ProgressBar path_;
+  std::optional<ProgressBar> sweep_;
 };
 
 // ---------------------------------------------------------------------------------------------------

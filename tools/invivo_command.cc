@@ -30,6 +30,30 @@ constexpr const char* kInvivoDescription =
       "invivo.md, dofs.svg, f.svg and the path's run folder DIR/run, and prints the table and the verdict "
       "(whether the model beats both baselines by min(0.5 deg, 25%)).";
 
+namespace {
+
+// The result into `dir`, replacing an earlier one (--force: removed only now that the new one is
+// ready), then the table or invivo.json on stdout.
+int WriteAndPrint(const std::filesystem::path& dir, const Scene& scene, const InvivoResult& result,
+                  const InvivoRunInfo& info, bool force, bool json) {
+  if (Expected<bool> open = OpenOutputFolder(dir, InvivoFolderRules(), false, force); !open.ok())
+    return ReportError(open.error());
+  Expected<std::vector<std::filesystem::path>> written = WriteInvivoFolder(dir, scene, result, info);
+  if (!written.ok()) return ReportError(written.error());
+  // A signal during the writes: they are finished (each file is written whole), the result is complete.
+  if (StopSignal()) return ExitForStopSaying("the result is written in full: " + dir.string());
+  if (json) {
+    std::printf("%s", InvivoJson(scene, result, info).c_str());
+    return kExitOk;
+  }
+  std::printf("%s", InvivoMarkdown(scene, result, info).substr(std::string("# In-vivo validation\n\n").size()).c_str());
+  std::printf("wrote %s (index.html, invivo.json, invivo.csv, invivo.md, dofs.svg/png, f.svg/png, run/) in %.1f s\n",
+              dir.c_str(), info.total_seconds);
+  return kExitOk;
+}
+
+}  // namespace
+
 int InvivoMain(int argc, char** argv) {
   CLI::App app{kInvivoDescription, "jointsynth invivo"};
   std::string scene_file, fixed_file, moving_file, out_dir, data_dir;
@@ -85,32 +109,12 @@ int InvivoMain(int argc, char** argv) {
   if (!allow_far)
     if (std::optional<Error> far = CheckSubjectMatch(*scene, *measured, moving_file)) return ReportError(*far);
 
-  ProgressBar progress("invivo");
+  PathProgress progress("invivo", *scene);  // RunInvivo sets the scene's motion to the path's range
   InvivoOptions options;
   options.threads = threads;
   options.evaluator.cull = !no_cull;
-  // A congruence path's approach sweep (the scan to the range's lower end) is the path's prefix only
-  // when whole: its own bar until then, counted in the sweep's steps.
-  std::optional<ProgressBar> sweep_progress;
-  options.on_sweep_step = [&](const std::vector<StepRecord>& sweep, size_t total) {
-    if (!sweep_progress) sweep_progress.emplace("invivo approach sweep");
-    std::vector<double> seconds;
-    for (const StepRecord& step : sweep) seconds.push_back(step.seconds);
-    sweep_progress->Update(sweep.size(), total,
-                           StepProgressText(scene->spec.motion, JointFrameOf(*scene), sweep.back()),
-                           RemainingSecondsEstimate(seconds, total));
-  };
-  options.on_step = [&](const std::vector<StepRecord>& steps, size_t total) {
-    if (sweep_progress) {
-      sweep_progress->Finish();
-      sweep_progress.reset();
-    }
-    // RunInvivo has set the scene's motion to the path's range by now.
-    std::vector<double> seconds;
-    for (const StepRecord& step : steps) seconds.push_back(step.seconds);
-    progress.Update(steps.size(), total, StepProgressText(scene->spec.motion, JointFrameOf(*scene), steps.back()),
-                    RemainingSecondsEstimate(seconds, total));
-  };
+  options.on_sweep_step = [&](const std::vector<StepRecord>& sweep, size_t total) { progress.Sweep(sweep, total); };
+  options.on_step = [&](const std::vector<StepRecord>& steps, size_t total) { progress.Step(steps, total); };
   options.stability = stability;
   std::optional<ProgressBar> variants_progress;  // started when the first variant begins (its own ETA)
   options.on_variant = [&](size_t done, size_t total, const std::string& name) {
@@ -123,7 +127,6 @@ int InvivoMain(int argc, char** argv) {
   InstallStopSignals();  // Ctrl-C / SIGTERM: stop after the step in progress; nothing is written then
   options.stop_requested = [] { return StopSignal() != 0; };
   Expected<InvivoResult> run = RunInvivo(*scene, *measured, options);
-  if (sweep_progress) sweep_progress->Finish();
   progress.Finish();
   if (variants_progress) variants_progress->Finish();
   if (!run.ok()) return ReportError(run.error());
@@ -141,21 +144,7 @@ int InvivoMain(int argc, char** argv) {
   info.version = JOINTSYNTH_VERSION;
   info.threads = threads;
   info.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (Expected<bool> open = OpenOutputFolder(dir, InvivoFolderRules(), false, force); !open.ok())
-    return ReportError(open.error());
-  Expected<std::vector<std::filesystem::path>> written = WriteInvivoFolder(dir, *scene, result, info);
-  if (!written.ok()) return ReportError(written.error());
-  // A signal during the writes: they are finished (each file is written whole), the result is complete.
-  if (StopSignal()) return ExitForStopSaying("the result is written in full: " + dir.string());
-
-  if (json) {
-    std::printf("%s", InvivoJson(*scene, result, info).c_str());
-    return kExitOk;
-  }
-  std::printf("%s", InvivoMarkdown(*scene, result, info).substr(std::string("# In-vivo validation\n\n").size()).c_str());
-  std::printf("wrote %s (index.html, invivo.json, invivo.csv, invivo.md, dofs.svg/png, f.svg/png, run/) in %.1f s\n",
-              dir.c_str(), info.total_seconds);
-  return kExitOk;
+  return WriteAndPrint(dir, *scene, result, info, force, json);
 }
 
 }  // namespace jointsynth::tools

@@ -177,33 +177,13 @@ int RunSearch(int argc, char** argv, SearchKind kind) {
   options.resume = resume;
   options.force = force;
   options.start = t0;
-  ProgressBar progress(fr ? "simulate" : "exhaustive");
+  PathProgress progress(fr ? "simulate" : "exhaustive", *scene);
   options.on_resume = [&](size_t finished) { Note("resuming %s after %zu finished steps\n", dir.c_str(), finished); };
-  // A congruence path's approach sweep (the scan to `from`) is the path's prefix only when whole: its
-  // own bar until then, counted in the sweep's steps.
-  std::optional<ProgressBar> sweep_progress;
-  options.on_sweep_step = [&](const std::vector<StepRecord>& sweep, size_t total) {
-    if (!sweep_progress) sweep_progress.emplace(std::string(fr ? "simulate" : "exhaustive") + " approach sweep");
-    std::vector<double> seconds;
-    for (const StepRecord& step : sweep) seconds.push_back(step.seconds);
-    sweep_progress->Update(sweep.size(), total,
-                           StepProgressText(scene->spec.motion, JointFrameOf(*scene), sweep.back()),
-                           RemainingSecondsEstimate(seconds, total));
-  };
-  options.on_step = [&](const std::vector<StepRecord>& steps, size_t total) {
-    if (sweep_progress) {
-      sweep_progress->Finish();
-      sweep_progress.reset();
-    }
-    std::vector<double> seconds;
-    for (const StepRecord& step : steps) seconds.push_back(step.seconds);
-    progress.Update(steps.size(), total, StepProgressText(scene->spec.motion, JointFrameOf(*scene), steps.back()),
-                    RemainingSecondsEstimate(seconds, total));
-  };
+  options.on_sweep_step = [&](const std::vector<StepRecord>& sweep, size_t total) { progress.Sweep(sweep, total); };
+  options.on_step = [&](const std::vector<StepRecord>& steps, size_t total) { progress.Step(steps, total); };
   InstallStopSignals();  // Ctrl-C / SIGTERM: stop after the step in progress is written
   options.stop_requested = [] { return StopSignal() != 0; };
   Expected<Simulation> run = Simulate(*scene, options);
-  if (sweep_progress) sweep_progress->Finish();
   progress.Finish();
   if (!run.ok()) return ReportError(run.error());
   const std::vector<StepRecord>& steps = run->steps;
