@@ -372,9 +372,9 @@ std::vector<StepRecord> RunOutwardFromTheScan(const std::vector<double>& values,
     // The sweep is one unit (its steps are predicted from each other and become the path's prefix
     // together), so a max_new_steps below its length still runs it whole.
     const int sweep_steps = static_cast<int>(k0 + 1 - done.size());  // new steps of the path's prefix
-    if (stop()) return done;  // asked once before the sweep, which is computed whole or not at all
     std::vector<StepRecord> sweep;  // values[k0], values[k0 − 1], ..., values[0]
     for (size_t k = k0 + 1; k-- > 0;) {
+      if (stop()) return done;  // the sweep is computed whole or not at all: a stop drops its steps
       sweep.push_back(timed(sweep, values[k]));
       if (options.on_sweep_step) options.on_sweep_step(sweep, k0 + 1);
     }

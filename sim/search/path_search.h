@@ -129,8 +129,9 @@ struct PathSearchOptions {
   int max_new_steps = -1;
   /// Asked before each new step (on the calling thread, after on_step of the step before): true
   /// stops the loop there, as max_new_steps does, leaving a prefix of the path that can be resumed.
-  /// The outward sweep asks once before its first sweep back from the scan (computed whole) and then
-  /// before each step. Empty: never stop. The CLI connects it to SIGINT and SIGTERM, the Python
+  /// The outward sweep asks before each step of its first sweep back from the scan too: that sweep is
+  /// the path's prefix only when whole, so a stop within it drops the sweep's steps (the path stops
+  /// where it was before the sweep, and a resume computes the sweep again). Empty: never stop. The CLI connects it to SIGINT and SIGTERM, the Python
   /// module to Ctrl-C and to its progress callback.
   std::function<bool()> stop_requested;
 };

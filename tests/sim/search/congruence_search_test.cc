@@ -147,7 +147,7 @@ TEST(CongruenceSearch, StopRequestedEndsTheOutwardSweepAtAStepAndResumes) {
   };
   std::vector<StepRecord> part = RunPathSearch(model, options);
   ASSERT_EQ(part.size(), 3u);
-  EXPECT_EQ(asked, 2);  // before the sweep, then before yaw 5 (which stopped it)
+  EXPECT_EQ(asked, 4);  // before each of the sweep's 3 steps, then before yaw 5 (which stopped it)
   options.stop_requested = nullptr;
   const std::vector<StepRecord> resumed = RunPathSearch(model, options, std::move(part));
   ASSERT_EQ(resumed.size(), whole.size());
@@ -158,6 +158,17 @@ TEST(CongruenceSearch, StopRequestedEndsTheOutwardSweepAtAStepAndResumes) {
   }
   options.stop_requested = [] { return true; };
   EXPECT_TRUE(RunPathSearch(model, options).empty());
+  // A stop within the first sweep (after its second step, yaw -5) drops the sweep: no step, and a
+  // resume from there is the whole path again.
+  size_t swept = 0;
+  options.on_sweep_step = [&](const std::vector<StepRecord>& sweep, size_t) { swept = sweep.size(); };
+  options.stop_requested = [&] { return swept == 2; };
+  EXPECT_TRUE(RunPathSearch(model, options).empty());
+  EXPECT_EQ(swept, 2u);
+  options.stop_requested = nullptr;
+  const std::vector<StepRecord> again = RunPathSearch(model, options, {});
+  ASSERT_EQ(again.size(), whole.size());
+  for (size_t k = 0; k < whole.size(); ++k) EXPECT_EQ(again[k].measures.pose, whole[k].measures.pose) << k;
 }
 
 // The first sweep's progress (on_sweep_step): yaw -10..10 by 5 from the scan at 0 sweeps 0, -5, -10,
