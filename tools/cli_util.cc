@@ -266,6 +266,16 @@ std::string CommandLine(int argc, char** argv) {
   return line;
 }
 
+std::string CommandLineWithForce(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i)
+    if (std::string_view(argv[i]) == "--force") return CommandLine(argc, argv);
+  return CommandLine(argc, argv) + " --force";
+}
+
+void ThrowIfStopSignal() {
+  if (const int signal = g_stop_signal; signal != 0) throw StopSignalReceived{signal};
+}
+
 ProgressBar::ProgressBar(std::string label)
     : label_(std::move(label)), enabled_(::isatty(STDERR_FILENO) != 0),
       start_(std::chrono::steady_clock::now()) {}
@@ -295,6 +305,36 @@ void ProgressBar::Update(size_t done, size_t total, const std::string& detail, d
 void ProgressBar::Finish() {
   if (drawn_) std::fprintf(stderr, "\n");
   drawn_ = false;
+}
+
+namespace {
+void ShowSteps(ProgressBar& bar, const Scene& scene, const std::vector<StepRecord>& steps, size_t total) {
+  std::vector<double> seconds;
+  for (const StepRecord& step : steps) seconds.push_back(step.seconds);
+  bar.Update(steps.size(), total, StepProgressText(scene.spec.motion, JointFrameOf(scene), steps.back()),
+             RemainingSecondsEstimate(seconds, total));
+}
+}  // namespace
+
+PathProgress::PathProgress(std::string label, const Scene& scene)
+    : label_(std::move(label)), scene_(scene), path_(label_) {}
+
+void PathProgress::Sweep(const std::vector<StepRecord>& sweep, size_t total) {
+  if (!sweep_) sweep_.emplace(label_ + " approach sweep");
+  ShowSteps(*sweep_, scene_, sweep, total);
+}
+
+void PathProgress::Step(const std::vector<StepRecord>& steps, size_t total) {
+  if (sweep_) {
+    sweep_->Finish();
+    sweep_.reset();
+  }
+  ShowSteps(path_, scene_, steps, total);
+}
+
+void PathProgress::Finish() {
+  if (sweep_) sweep_->Finish();
+  path_.Finish();
 }
 
 }  // namespace jointsynth::tools

@@ -30,6 +30,30 @@ constexpr const char* kInvivoDescription =
       "invivo.md, dofs.svg, f.svg and the path's run folder DIR/run, and prints the table and the verdict "
       "(whether the model beats both baselines by min(0.5 deg, 25%)).";
 
+namespace {
+
+// The result into `dir`, replacing an earlier one (--force: removed only now that the new one is
+// ready), then the table or invivo.json on stdout.
+int WriteAndPrint(const std::filesystem::path& dir, const Scene& scene, const InvivoResult& result,
+                  const InvivoRunInfo& info, bool force, bool json) {
+  if (Expected<bool> open = OpenOutputFolder(dir, InvivoFolderRules(), false, force); !open.ok())
+    return ReportError(open.error());
+  Expected<std::vector<std::filesystem::path>> written = WriteInvivoFolder(dir, scene, result, info);
+  if (!written.ok()) return ReportError(written.error());
+  // A signal during the writes: they are finished (each file is written whole), the result is complete.
+  if (StopSignal()) return ExitForStopSaying("the result is written in full: " + dir.string());
+  if (json) {
+    std::printf("%s", InvivoJson(scene, result, info).c_str());
+    return kExitOk;
+  }
+  std::printf("%s", InvivoMarkdown(scene, result, info).substr(std::string("# In-vivo validation\n\n").size()).c_str());
+  std::printf("wrote %s (index.html, invivo.json, invivo.csv, invivo.md, dofs.svg/png, f.svg/png, run/) in %.1f s\n",
+              dir.c_str(), info.total_seconds);
+  return kExitOk;
+}
+
+}  // namespace
+
 int InvivoMain(int argc, char** argv) {
   CLI::App app{kInvivoDescription, "jointsynth invivo"};
   std::string scene_file, fixed_file, moving_file, out_dir, data_dir;
@@ -43,7 +67,9 @@ int InvivoMain(int argc, char** argv) {
   app.add_option("--data", data_dir, "what ${JOINTSYNTH_DATA} expands to in the scene's paths");
   app.add_option("--threads", threads, "worker threads (results do not depend on it)")
       ->default_val(threads)->check(Checked(ThreadsRule()));
-  app.add_flag("--force", force, "replace an earlier invivo result in --out");
+  app.add_flag("--force", force,
+               "replace an earlier invivo result in --out: its files are removed once the new result is ready to be "
+               "written, so an interrupted or failed rerun keeps the earlier one");
   app.add_flag("--no-cull", no_cull, "run the plain narrow phase without FCL brick culling");
   app.add_flag("--stability", stability,
                "also rerun the path with the model's uncertain inputs changed one at a time (congruence: cartilage "
@@ -62,7 +88,12 @@ int InvivoMain(int argc, char** argv) {
   }
   const auto t0 = std::chrono::steady_clock::now();
   const std::filesystem::path dir(out_dir);
-  if (Expected<bool> open = OpenOutputFolder(dir, InvivoFolderRules(), false, force); !open.ok())
+  // The folder is checked now (an earlier result is refused without --force) but the earlier result
+  // is removed only when the new one is ready to be written (below): an interrupted or failed
+  // --force rerun leaves it as it was.
+  OutputFolderRules check_only = InvivoFolderRules();
+  check_only.stale.clear();
+  if (Expected<bool> open = OpenOutputFolder(dir, check_only, false, force); !open.ok())
     return ReportError(open.error());
   // The kinematics first: a bad file is reported before the bodies are voxelised.
   Expected<PoseSeries> fixed = ReadPoseSeries(fixed_file);
@@ -78,17 +109,12 @@ int InvivoMain(int argc, char** argv) {
   if (!allow_far)
     if (std::optional<Error> far = CheckSubjectMatch(*scene, *measured, moving_file)) return ReportError(*far);
 
-  ProgressBar progress("invivo");
+  PathProgress progress("invivo", *scene);  // RunInvivo sets the scene's motion to the path's range
   InvivoOptions options;
   options.threads = threads;
   options.evaluator.cull = !no_cull;
-  options.on_step = [&](const std::vector<StepRecord>& steps, size_t total) {
-    // RunInvivo has set the scene's motion to the path's range by now.
-    std::vector<double> seconds;
-    for (const StepRecord& step : steps) seconds.push_back(step.seconds);
-    progress.Update(steps.size(), total, StepProgressText(scene->spec.motion, JointFrameOf(*scene), steps.back()),
-                    RemainingSecondsEstimate(seconds, total));
-  };
+  options.on_sweep_step = [&](const std::vector<StepRecord>& sweep, size_t total) { progress.Sweep(sweep, total); };
+  options.on_step = [&](const std::vector<StepRecord>& steps, size_t total) { progress.Step(steps, total); };
   options.stability = stability;
   std::optional<ProgressBar> variants_progress;  // started when the first variant begins (its own ETA)
   options.on_variant = [&](size_t done, size_t total, const std::string& name) {
@@ -106,7 +132,10 @@ int InvivoMain(int argc, char** argv) {
   if (!run.ok()) return ReportError(run.error());
   const InvivoResult& result = *run;
   if (result.stopped)
-    return ExitForStopSaying("nothing is written (invivo has no --resume); run it again: " + CommandLine(argc, argv));
+    return ExitForStopSaying(std::string(force && std::filesystem::exists(dir / InvivoFolderRules().marker)
+                                             ? "nothing is written, the earlier result in " + out_dir + " is kept"
+                                             : "nothing is written") +
+                             " (invivo has no --resume); run it again: " + CommandLine(argc, argv));
 
   InvivoRunInfo info;
   info.scene_file = scene_file;
@@ -115,19 +144,7 @@ int InvivoMain(int argc, char** argv) {
   info.version = JOINTSYNTH_VERSION;
   info.threads = threads;
   info.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  Expected<std::vector<std::filesystem::path>> written = WriteInvivoFolder(dir, *scene, result, info);
-  if (!written.ok()) return ReportError(written.error());
-  // A signal during the writes: they are finished (each file is written whole), the result is complete.
-  if (StopSignal()) return ExitForStopSaying("the result is written in full: " + dir.string());
-
-  if (json) {
-    std::printf("%s", InvivoJson(*scene, result, info).c_str());
-    return kExitOk;
-  }
-  std::printf("%s", InvivoMarkdown(*scene, result, info).substr(std::string("# In-vivo validation\n\n").size()).c_str());
-  std::printf("wrote %s (index.html, invivo.json, invivo.csv, invivo.md, dofs.svg/png, f.svg/png, run/) in %.1f s\n",
-              dir.c_str(), info.total_seconds);
-  return kExitOk;
+  return WriteAndPrint(dir, *scene, result, info, force, json);
 }
 
 }  // namespace jointsynth::tools

@@ -118,14 +118,20 @@ struct PathSearchOptions {
   EvaluatorOptions evaluator;
   /// Called after each finished step (also for resumed ones: no), e.g. to write files and progress.
   std::function<void(const std::vector<StepRecord>& done, size_t total)> on_step;
+  /// Progress within the congruence criterion's first sweep (the approach from the step nearest the
+  /// scan to `from`), which becomes the path's prefix only when it is whole (one on_step after it):
+  /// called after each of its steps with the sweep's steps so far, in the order computed (the step
+  /// nearest the scan first), and the sweep's length. Other searches never call it. Empty: none.
+  std::function<void(const std::vector<StepRecord>& sweep, size_t total)> on_sweep_step;
   /// Stop after this many *new* steps (−1: run to the end). The run can be resumed later. The
   /// congruence criterion's first sweep (from the step nearest the scan to `from`) is one unit: a
   /// smaller limit still runs it whole.
   int max_new_steps = -1;
   /// Asked before each new step (on the calling thread, after on_step of the step before): true
   /// stops the loop there, as max_new_steps does, leaving a prefix of the path that can be resumed.
-  /// The outward sweep asks once before its first sweep back from the scan (computed whole) and then
-  /// before each step. Empty: never stop. The CLI connects it to SIGINT and SIGTERM, the Python
+  /// The outward sweep asks before each step of its first sweep back from the scan too: that sweep is
+  /// the path's prefix only when whole, so a stop within it drops the sweep's steps (the path stops
+  /// where it was before the sweep, and a resume computes the sweep again). Empty: never stop. The CLI connects it to SIGINT and SIGTERM, the Python
   /// module to Ctrl-C and to its progress callback.
   std::function<bool()> stop_requested;
 };
