@@ -272,10 +272,6 @@ std::string CommandLineWithForce(int argc, char** argv) {
   return CommandLine(argc, argv) + " --force";
 }
 
-void ThrowIfStopSignal() {
-  if (const int signal = g_stop_signal; signal != 0) throw StopSignalReceived{signal};
-}
-
 ProgressBar::ProgressBar(std::string label)
     : label_(std::move(label)), enabled_(::isatty(STDERR_FILENO) != 0),
       start_(std::chrono::steady_clock::now()) {}

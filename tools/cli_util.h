@@ -94,18 +94,6 @@ std::string CommandLine(int argc, char** argv);
 /// interrupted run left files that the rerun must replace.
 std::string CommandLineWithForce(int argc, char** argv);
 
-/// What ThrowIfStopSignal throws: the stop signal received (SIGINT or SIGTERM).
-struct StopSignalReceived {
-  int signal = 0;
-};
-/// For a progress callback of a library loop that has no stop hook of its own (the report's frames,
-/// the export's frames): throws StopSignalReceived when StopSignal() is set, so that the command leaves
-/// the loop at the boundary the callback marks and reports what is written. Only for callbacks that the
-/// library calls on the command's thread after an item's files are in place: the files are renamed
-/// into place whole (voxel/support/atomic_file.h) and an unfinished animation's writer removes its
-/// temporary file when it is destroyed (bridge/render/video_writer.h), so the unwinding leaves whole
-/// files and no temporary.
-void ThrowIfStopSignal();
 
 class ProgressBar {
  public:

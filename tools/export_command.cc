@@ -85,26 +85,21 @@ int ExportMain(int argc, char** argv) {
                      : encoding == "raw"          ? VtpEncoding::kBinaryAppended
                                                   : VtpEncoding::kZlibAppended;
   ProgressBar progress("export");
-  size_t frames_written = 0, frames_total = 0;
-  // A stop signal ends the export after the frame whose files are in place (ThrowIfStopSignal).
+  // A stop signal ends the export after the frame whose files are in place, without the series file.
+  size_t frames_total = 0;
   options.on_frame = [&](size_t done, size_t total) {
-    frames_written = done;
     frames_total = total;
     progress.Update(done, total, "");
-    ThrowIfStopSignal();
   };
-  Expected<SurfaceExport> written = Error{};
-  try {
-    written = ExportRunSurfaces(*scene, run, out, options);
-  } catch (const StopSignalReceived&) {
-    progress.Finish();
-    return ExitForStopSaying(std::to_string(frames_written) + " of " + std::to_string(frames_total) +
+  options.stop_requested = [] { return StopSignal() != 0; };
+  Expected<SurfaceExport> written = ExportRunSurfaces(*scene, run, out, options);
+  progress.Finish();
+  if (!written.ok()) return ReportError(written.error());
+  if (written->stopped)
+    return ExitForStopSaying(std::to_string(written->frames) + " of " + std::to_string(frames_total) +
                              " frames are written in " + out.string() + ", not " +
                              (format == "vtp" ? "path.pvd" : "index.csv") + "; run it again: " +
                              CommandLineWithForce(argc, argv));
-  }
-  progress.Finish();
-  if (!written.ok()) return ReportError(written.error());
   if (StopSignal()) return ExitForStopSaying("the export is written in full: " + written->series.string());
   std::printf("%s\n", written->series.c_str());
   Note("%zu files for %zu steps in %s, %.1f MB in all (contact vertices in all steps: %s %lld, %s %lld)\n",

@@ -108,17 +108,14 @@ std::optional<int> RunFrames(const Scene& scene, RenderArgs& a, std::vector<Path
 }
 
 int RenderPng(const Scene& scene, const std::vector<PathFrame>& frames, const RenderArgs& a,
-              const FrameRenderOptions& options, int argc, char** argv) {
+              const FrameRenderOptions& options) {
   Expected<FrameRenderStats> r = RenderPathFrames(scene, frames, options, [&](size_t, const RgbaImage& image) -> Expected<bool> {
-    if (StopSignal()) return Error{"", 0, "", "stopped by a signal"};
     Expected<fs::path> written = WritePng(a.out, image);
     if (!written.ok()) return written.error();
     return true;
   });
-  if (StopSignal())
-    return ExitForStopSaying(r.ok() ? a.out + " is written in full"
-                                    : "nothing is written; run it again: " + CommandLine(argc, argv));
   if (!r.ok()) return ReportError(r.error());
+  if (StopSignal()) return ExitForStopSaying(a.out + " is written in full");
   std::printf("%s\n", a.out.c_str());
   return kExitOk;
 }
@@ -131,20 +128,19 @@ int RenderAnimation(const Scene& scene, const std::vector<PathFrame>& frames, co
   Expected<std::unique_ptr<VideoWriter>> writer = VideoWriter::Open(a.out, a.width, a.height, vo);
   if (!writer.ok()) return ReportError(writer.error());
   ProgressBar progress("render");
-  // A stop signal ends the rendering before the next frame: the sink's error stops RenderPathFrames.
+  // A stop signal ends the rendering after the frame in progress (the sink's false).
   Expected<FrameRenderStats> stats =
       RenderPathFrames(scene, frames, options, [&](size_t index, const RgbaImage& image) -> Expected<bool> {
-        if (StopSignal()) return Error{"", 0, "", "stopped by a signal"};
         Expected<int> added = (*writer)->AddFrame(image);
         if (!added.ok()) return added.error();
         progress.Update(index + 1, frames.size(), frames[index].caption);
-        return true;
+        return StopSignal() == 0 || index + 1 == frames.size();
       });
-  if (!stats.ok()) {
+  if (!stats.ok() || stats->stopped) {
     progress.Finish();
     (*writer).reset();  // unfinished: its temporary file (or the PNGs written so far) removed, no partial animation
-    if (StopSignal()) return ExitForStopSaying("no animation is written; run it again: " + CommandLine(argc, argv));
-    return ReportError(stats.error());
+    if (!stats.ok()) return ReportError(stats.error());
+    return ExitForStopSaying("no animation is written; run it again: " + CommandLine(argc, argv));
   }
   Expected<VideoResult> done = (*writer)->Finish();
   progress.Finish();
@@ -188,7 +184,7 @@ int RenderMain(int argc, char** argv) {
   options.view = a.view_name;
   options.threads = a.threads;
   options.msaa = a.msaa;
-  return a.scene_mode() ? RenderPng(*scene, frames, a, options, argc, argv)
+  return a.scene_mode() ? RenderPng(*scene, frames, a, options)
                         : RenderAnimation(*scene, frames, a, options, argc, argv);
 }
 

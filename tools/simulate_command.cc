@@ -130,28 +130,20 @@ void PrintSummaryJson(const Scene& scene, const std::vector<StepRecord>& steps, 
 }
 
 // The animation, plots and index.html, with a progress bar. A stop signal ends it after the frame
-// being rendered (ThrowIfStopSignal: StopSignalReceived leaves WriteRunReport with no animation file,
-// no temporary and the files written before it whole); *stopped says so.
+// being rendered (RunReport::stopped: no animation file, no temporary, nothing of this report).
 Expected<RunReport> WriteReport(const Scene& scene, const std::filesystem::path& dir, int threads,
-                                std::chrono::steady_clock::time_point invocation_start, bool* stopped) {
+                                std::chrono::steady_clock::time_point invocation_start) {
   RunReportOptions report_options;
   report_options.frames.threads = threads;
   report_options.invocation_start = invocation_start;  // the page's wall time includes the report
   ProgressBar render_progress("report");
   report_options.on_frame = [&](size_t frames_done, size_t frames_total) {
     render_progress.Update(frames_done, frames_total, "rendering");
-    ThrowIfStopSignal();
   };
-  *stopped = false;
-  try {
-    Expected<RunReport> written = WriteRunReport(scene, dir, report_options);
-    render_progress.Finish();
-    return written;
-  } catch (const StopSignalReceived&) {
-    render_progress.Finish();
-    *stopped = true;
-    return Error{dir.string(), 0, "", "the report was stopped"};
-  }
+  report_options.stop_requested = [] { return StopSignal() != 0; };
+  Expected<RunReport> written = WriteRunReport(scene, dir, report_options);
+  render_progress.Finish();
+  return written;
 }
 
 int RunSearch(int argc, char** argv, SearchKind kind) {
@@ -224,10 +216,9 @@ int RunSearch(int argc, char** argv, SearchKind kind) {
                                 "not; make it with: jointsynth " +
                                 info.command + " " + scene_file + " --out " + out_dir + " --resume";
     if (StopSignal()) return ExitForStopSaying(rebuild);
-    bool stopped = false;
-    Expected<RunReport> written = WriteReport(*scene, dir, threads, t0, &stopped);
-    if (stopped) return ExitForStopSaying(rebuild);
+    Expected<RunReport> written = WriteReport(*scene, dir, threads, t0);
     if (!written.ok()) return ReportError(written.error());
+    if (written->stopped) return ExitForStopSaying(rebuild);
     report = std::move(written).value();
   }
   // A signal while the report's last files (plots, page) were written: they are whole, the run complete.

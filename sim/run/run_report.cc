@@ -279,6 +279,14 @@ Expected<FrameRenderStats> RenderPathFrames(const Scene& scene, std::span<const 
       if (first + i == 0) first_triangles = (*results[i])->triangles;
       Expected<bool> taken = sink(first + i, (*results[i])->image);
       if (!taken.ok()) return taken.error();
+      if (!*taken) {
+        FrameRenderStats stopped;
+        stopped.frames = static_cast<int>(first + i + 1);
+        stopped.threads = threads;
+        stopped.stopped = true;
+        stopped.seconds = Seconds(t0);
+        return stopped;
+      }
     }
   }
   FrameRenderStats stats;
@@ -409,9 +417,13 @@ Expected<bool> WriteAnimation(const Scene& scene, const fs::path& run_dir, const
         }
         if (index == middle) poster = image;
         if (options.on_frame) options.on_frame(index + 1, frames->size());
-        return true;
+        return !(options.stop_requested && options.stop_requested());
       });
   if (!stats.ok()) return stats.error();  // the writers are destroyed unfinished: no file
+  if (stats->stopped) {  // likewise: the writers remove their temporary files, nothing is renamed
+    report.stopped = true;
+    return true;
+  }
   for (const std::unique_ptr<VideoWriter>& writer : writers) {
     Expected<VideoResult> done = writer->Finish();
     if (!done.ok()) return done.error();
@@ -440,8 +452,10 @@ Expected<RunReport> WriteRunReport(const Scene& scene, const fs::path& run_dir, 
   Expected<std::string> run_json = ReadRunJsonText(run_dir / "run.json");
   if (!run_json.ok()) return run_json.error();
   RunReport report;
-  if (options.render && (options.mp4 || options.gif))
+  if (options.render && (options.mp4 || options.gif)) {
     if (Expected<bool> ok = WriteAnimation(scene, run_dir, *path, options, report); !ok.ok()) return ok.error();
+    if (report.stopped) return report;
+  }
 
   const auto t1 = std::chrono::steady_clock::now();
   const std::vector<PathTable> runs{*path};

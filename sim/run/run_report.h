@@ -103,10 +103,11 @@ struct FrameRenderStats {
   /// its quantity's name.
   double max_depth_mm = 0;
   std::string depth_quantity;
+  bool stopped = false;  // the sink returned false: the frames after that one were not rendered
 };
 
-/// Called with every image in frame order (index into `frames`). An error stops the rendering and is
-/// returned.
+/// Called with every image in frame order (index into `frames`). false stops the rendering after this
+/// frame (FrameRenderStats::stopped); an error stops it and is returned.
 using FrameSink = std::function<Expected<bool>(size_t index, const RgbaImage& image)>;
 
 /// Builds the two bodies' surfaces once and renders `frames` (at least one) in order, in parallel
@@ -141,6 +142,9 @@ struct RunReportOptions {
   std::optional<std::chrono::steady_clock::time_point> invocation_start;
   /// Progress: called after each rendered frame (done, total). May be empty.
   std::function<void(size_t done, size_t total)> on_frame;
+  /// Asked after each rendered frame: true stops the report there (RunReport::stopped), leaving no
+  /// animation, poster, plot or page of this report (the files an earlier report wrote stay). May be empty.
+  std::function<bool()> stop_requested;
 };
 
 struct RunReport {
@@ -150,9 +154,10 @@ struct RunReport {
   double render_seconds = 0;                 // rendering + encoding
   double plot_seconds = 0;
   /// The still views of the middle feasible step (relative paths under views/, with captions in
-  /// plain text): medial.png and superior.png, and contact.png (the fixed body from superior with the
-  /// moving body hidden, its contact patch in red) when the patch is measured on the fixed body.
+  /// plain text): medial.png, superior.png and contact.png (the contact map: the fixed body from
+  /// superior with the moving body hidden, coloured by the depth of the pressing).
   std::vector<std::pair<std::string, std::string>> views;
+  bool stopped = false;  // stop_requested ended it: nothing of this report is written
 };
 
 /// Reads run_dir's path.csv, transforms.csv and run.json (written by WriteRunFolder for `scene`) and

@@ -307,6 +307,11 @@ Expected<SurfaceExport> ExportRunSurfaces(const Scene& scene, const fs::path& ru
                                                                     : WriteMeshFrame(c, k, rows[k], X_WB, patch);
     if (!written.ok()) return written.error();
     if (options.on_frame) options.on_frame(k + 1, steps->size());
+    if (options.stop_requested && options.stop_requested() && k + 1 < steps->size()) {
+      result.frames = k + 1;
+      result.stopped = true;
+      return result;
+    }
   }
   result.frames = steps->size();
   if (options.format == SurfaceFormat::kVtp) {

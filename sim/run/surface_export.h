@@ -71,6 +71,9 @@ struct SurfaceExportOptions {
   VtpEncoding encoding = VtpEncoding::kZlibAppended;  // VTP only
   /// Progress: called after each frame (done, total). May be empty.
   std::function<void(size_t done, size_t total)> on_frame;
+  /// Asked after each frame's files are in place: true stops the export there (SurfaceExport::stopped)
+  /// without the series file (path.pvd, index.csv), so that the folder does not read as finished.
+  std::function<bool()> stop_requested;
 };
 
 struct SurfaceExport {
@@ -79,6 +82,7 @@ struct SurfaceExport {
   size_t frames = 0;
   int64_t bytes = 0;                          // all files together
   int64_t patch_vertices[2] = {0, 0};         // [fixed, moving]: patch vertices summed over the frames
+  bool stopped = false;                       // stop_requested ended it after `frames` frames; no series file
 };
 
 /// Writes the files listed at the top for the run folder `run_dir` (scene.toml loaded as `scene`,

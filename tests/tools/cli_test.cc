@@ -1024,10 +1024,10 @@ TEST_F(CliManners, EveryWritingCommandRefusesAnExistingOutputWithoutForce) {
     std::vector<std::string> forced_args = c.args;
     forced_args.push_back("--force");
     if (c.args[0] == "export") {
-      EXPECT_FALSE(fs::exists(c.existing / "fixed_0000.stl"));
+      EXPECT_FALSE(fs::exists(c.existing / "fixed.stl"));
       const ProcessResult forced = Run(forced_args);
       EXPECT_EQ(forced.exit_code, 0) << forced.err;
-      EXPECT_TRUE(fs::exists(c.existing / "fixed_0000.stl"));
+      EXPECT_TRUE(fs::exists(c.existing / "fixed.stl"));
       continue;
     }
     EXPECT_EQ(ReadFile(c.existing), "mine\n");

@@ -195,6 +195,7 @@ py::dict SimulateScene(const PyScene& s, const std::optional<fs::path>& out, int
       RunReportOptions report_options;
       report_options.frames.threads = threads;
       report_options.invocation_start = options.start;
+      report_options.stop_requested = [&] { return calls.StopRequested(); };  // KeyboardInterrupt: no report
       Expected<RunReport> written = WriteRunReport(scene, *out, report_options);
       if (!written.ok()) report_error = written.error();
     }
