@@ -30,7 +30,7 @@ namespace fs = std::filesystem;
 struct RenderArgs {
   std::string input, view_name = "oblique", size_text = "640x480", format_name = "mp4", out, pose_text;
   int threads = DefaultThreadCount(), fps = 8, msaa = 4;
-  bool force = false;
+  bool force = false, contact_map = false;
   int width = 0, height = 0;
   VideoFormat format = VideoFormat::kMp4;
   bool scene_mode() const { return !pose_text.empty(); }
@@ -46,6 +46,10 @@ void AddOptions(CLI::App& app, RenderArgs& a) {
   app.add_option("--threads", a.threads, "render threads (frames do not depend on it)")->default_val(a.threads)->check(Checked(ThreadsRule()));
   app.add_option("--fps", a.fps, "frames per second of the animation")->default_val(a.fps)->check(Checked(NumberRule{1, 120, true, false, false, "frames per second"}));
   app.add_option("--msaa", a.msaa, "anti-aliasing samples per pixel (0: off)")->default_val(a.msaa)->check(Checked(CountRule(16, false, "samples per pixel")));
+  app.add_flag("--contact-map", a.contact_map,
+               "draw the contact map: the fixed body alone (seen from superior unless --view says otherwise), its "
+               "contact patch coloured by the depth of the pressing (penetration, or the congruence layer's "
+               "compression) on one colour scale over all the frames; default output contact_map.EXT / contact_frames/");
   app.add_flag("--force", a.force, "overwrite an existing --out");
 }
 
@@ -101,8 +105,11 @@ std::optional<int> RunFrames(const Scene& scene, RenderArgs& a, std::vector<Path
   if (read->empty()) return ReportError(Error{(in / "transforms.csv").string(), 0, "", "no feasible step to render"});
   frames = std::move(read).value();
   // The default (the report's animation.mp4 or .gif, or frames/) is refused like any other --out.
-  if (a.out.empty())
-    a.out = (in / (a.format == VideoFormat::kPngSequence ? "frames" : "animation." + a.format_name)).string();
+  if (a.out.empty()) {
+    const std::string stem = a.contact_map ? "contact_map." : "animation.";
+    const std::string folder = a.contact_map ? "contact_frames" : "frames";
+    a.out = (in / (a.format == VideoFormat::kPngSequence ? folder : stem + a.format_name)).string();
+  }
   if (std::optional<Error> there = RefuseExistingOutput(a.out, a.force)) return ReportError(*there);
   return std::nullopt;
 }
@@ -167,6 +174,7 @@ int RenderMain(int argc, char** argv) {
     return ExitForParse(app, e);
   }
   if (std::optional<int> exit = CheckArgs(a)) return *exit;
+  if (a.contact_map && app.count("--view") == 0) a.view_name = "superior";
   InstallStopSignals();  // Ctrl-C / SIGTERM: stop before the next frame; an unfinished animation leaves no file
   const fs::path in(a.input);
   if (!a.scene_mode())
@@ -184,6 +192,7 @@ int RenderMain(int argc, char** argv) {
   options.view = a.view_name;
   options.threads = a.threads;
   options.msaa = a.msaa;
+  options.contact_map = a.contact_map;
   return a.scene_mode() ? RenderPng(*scene, frames, a, options)
                         : RenderAnimation(*scene, frames, a, options, argc, argv);
 }

@@ -226,54 +226,67 @@ Expected<FrameRenderStats> RenderPathFrames(const Scene& scene, std::span<const 
     });
     most = *std::max_element(frame_most.begin(), frame_most.end());
   }
-  const auto render = [&](int worker, size_t index) -> Expected<RenderResult> {
+  // What a frame colours: the measured body's patch and the contact map's heat, computed for a chunk of
+  // frames before the chunk is drawn. (With the depth computed inside the drawing workers,
+  // `render RUN --contact-map --format png` of a 25-step Norm_01 congruence run crashed in llvmpipe's
+  // glDrawElements in most two-thread runs, in the other worker's draw, and never with one thread or
+  // under valgrind; computed apart, in none of 15. The cause inside OSMesa was not found.)
+  struct FrameColours {
+    std::vector<float> patch, heat;
+  };
+  const int measured = surfaces.measure_moving() ? 1 : 0;
+  const auto colours = [&](int worker, size_t index) {
     const PathFrame& frame = frames[index];
-    const int measured = surfaces.measure_moving() ? 1 : 0;
-    std::vector<float> patch;
+    FrameColours c;
     if (layer_patch) {
-      patch = depth.Depth_mm(measured == 0 ? SurfaceBody::kFixed : SurfaceBody::kMoving, drawn_W0[measured], frame.motion_W);
-      for (float& v : patch) v = v > 0 ? 1.0f : 0.0f;
+      c.patch = depth.Depth_mm(measured == 0 ? SurfaceBody::kFixed : SurfaceBody::kMoving, drawn_W0[measured], frame.motion_W);
+      for (float& v : c.patch) v = v > 0 ? 1.0f : 0.0f;
     } else {
-      patch = surfaces.PatchScalar(frame.motion_W, scratch[worker]);
+      c.patch = surfaces.PatchScalar(frame.motion_W, scratch[worker]);
       if (!drawn[measured].nearest.empty()) {  // a mesh body: its vertices take their display vertex's value
         std::vector<float> on_mesh(drawn[measured].nearest.size(), 0.0f);
         for (size_t v = 0; v < on_mesh.size(); ++v)
-          if (const int32_t d = drawn[measured].nearest[v]; d >= 0) on_mesh[v] = patch[d];
-        patch = std::move(on_mesh);
+          if (const int32_t d = drawn[measured].nearest[v]; d >= 0) on_mesh[v] = c.patch[d];
+        c.patch = std::move(on_mesh);
       }
     }
-    std::vector<float> heat;
-    std::optional<ColourBar> bar;
     if (options.contact_map) {
-      heat = depth.Depth_mm(SurfaceBody::kFixed, drawn_W0[0], frame.motion_W);
-      const bool fixed_patch = measured == 0;
-      for (size_t v = 0; v < heat.size(); ++v) {
-        const bool in_patch = heat[v] > 0 || (fixed_patch && patch[v] >= 0.5f);
-        heat[v] = !in_patch ? 0.0f : std::max(1e-3f, most > 0 ? heat[v] / most : 0.0f);
+      c.heat = depth.Depth_mm(SurfaceBody::kFixed, drawn_W0[0], frame.motion_W);
+      for (size_t v = 0; v < c.heat.size(); ++v) {
+        const bool in_patch = c.heat[v] > 0 || (measured == 0 && c.patch[v] >= 0.5f);
+        c.heat[v] = !in_patch ? 0.0f : std::max(1e-3f, most > 0 ? c.heat[v] / most : 0.0f);
       }
-      bar = ColourBar{std::string(depth.quantity()) + " (mm)", "0", FormatFixed(most, 2)};
     }
+    return c;
+  };
+  std::optional<ColourBar> bar;
+  if (options.contact_map) bar = ColourBar{std::string(depth.quantity()) + " (mm)", "0", FormatFixed(most, 2)};
+  const auto render = [&](int worker, size_t index, const FrameColours& c) -> Expected<RenderResult> {
+    const PathFrame& frame = frames[index];
     RenderBody bodies[2];
     for (int b = 0; b < 2; ++b) {
       bodies[b].mesh_B = drawn[b].mesh;
       bodies[b].X_WB = b == 0 ? drawn[0].X_WB0 : frame.motion_W * drawn[1].X_WB0;
       bodies[b].rgba = b == 0 ? kFixedColour : kMovingColour;
     }
-    bodies[measured].highlight = patch;
-    bodies[0].heat = heat;
+    bodies[measured].highlight = c.patch;
+    bodies[0].heat = c.heat;
     RenderOptions o = render_options;
     o.caption = frame.caption;
     o.colour_bar = bar;
     return renderers[worker]->Render(std::span<const RenderBody>(bodies, options.contact_map ? 1 : 2), o);
   };
-  // Render a chunk in parallel (each worker its own OSMesa context), then hand it over in order.
+  // Colour and then render a chunk in parallel (each worker its own OSMesa context), then hand it over
+  // in order.
   const size_t chunk = static_cast<size_t>(2 * threads);
   int64_t first_triangles = 0;
   for (size_t first = 0; first < frames.size(); first += chunk) {
     const size_t n = std::min(chunk, frames.size() - first);
+    std::vector<FrameColours> coloured(n);
+    ParallelFor(static_cast<int64_t>(n), threads, [&](int worker, int64_t i) { coloured[i] = colours(worker, first + i); });
     std::vector<std::optional<Expected<RenderResult>>> results(n);
     ParallelFor(static_cast<int64_t>(n), threads,
-                [&](int worker, int64_t i) { results[i] = render(worker, first + i); });
+                [&](int worker, int64_t i) { results[i] = render(worker, first + i, coloured[i]); });
     for (size_t i = 0; i < n; ++i) {
       if (!results[i]->ok()) return results[i]->error();
       if (first + i == 0) first_triangles = (*results[i])->triangles;

@@ -26,8 +26,10 @@
 #include "sim/run/run_files.h"
 #include "sim/run/run_page.h"
 #include "sim/run/body_surfaces.h"
+#include "sim/run/contact_depth.h"
 #include "sim/search/contact_evaluator.h"
 #include "voxel/base/warnings.h"
+#include "tests/real_data.h"
 
 namespace jointsynth {
 namespace {
@@ -510,6 +512,57 @@ TEST(RunReportMeshes, MeshBodiesAreDrawnFromTheirFiles) {
     }
   EXPECT_GT(warm, contact.width * contact.height / 10);
   fs::remove_all(dir);
+}
+
+// The contact map of a congruence path on real bones, on two render threads: the calcaneus coloured by
+// the cartilage layer's compression, one scale over the frames, the talus pressed 0.03 mm further along
+// the load at each frame.
+TEST(RealContactMap, CongruenceLayerCompressionOnNorm01OnTwoThreads) {
+  JOINTSYNTH_REQUIRE_DATA();
+  SceneLoadOptions load;
+  load.data_dir = jointsynth::testing::RealDataDir();
+  Expected<Scene> scene = LoadScene(fs::path(JOINTSYNTH_SOURCE_DIR) / "scenes" / "real" / "jma_norm01.toml", load, 2);
+  ASSERT_TRUE(scene.ok()) << scene.error().ToString();
+  ASSERT_TRUE(scene->congruence);
+  const Eigen::Vector3d d_W = scene->congruence->load_direction_W;
+  std::vector<PathFrame> frames;
+  for (int k = 0; k < 24; ++k) {
+    PathFrame f;
+    f.motion_W = Eigen::Translation3d(0.03 * k * d_W) * Eigen::Isometry3d::Identity();
+    f.caption = "frame " + std::to_string(k);
+    frames.push_back(f);
+  }
+  FrameRenderOptions options;
+  options.width = 480;
+  options.height = 360;
+  options.view = "superior";
+  options.threads = 2;
+  options.contact_map = true;
+  std::vector<RgbaImage> images;
+  Expected<FrameRenderStats> stats = RenderPathFrames(*scene, frames, options, [&](size_t, const RgbaImage& image) -> Expected<bool> {
+    images.push_back(image);
+    return true;
+  });
+  ASSERT_TRUE(stats.ok()) << stats.error().ToString();
+  ASSERT_EQ(images.size(), frames.size());
+  EXPECT_EQ(stats->depth_quantity, "compression");
+  // The layer fills the scanned joint space, so at the scanned pose it is just touched everywhere
+  // (compression 0). After the last frame's 0.69 mm along the load a sample's distance has fallen by at
+  // most 0.69 mm (a distance closes no faster than the body moves), and by nearly that where the facets
+  // face the load (the load is their mean normal).
+  EXPECT_GT(stats->max_depth_mm, 0.5);
+  EXPECT_LT(stats->max_depth_mm, 0.8);
+  // The last frame is the most compressed: more of its pixels are warm than the first's.
+  const auto warm = [](const RgbaImage& im) {
+    int n = 0;
+    for (int y = 0; y < im.height; ++y)
+      for (int x = 0; x < ColourBarPlacementFor(im.width, im.height).x0 - 30; ++x) {
+        const uint8_t* p = im.Pixel(x, y);
+        if (p[0] > p[1] + 60 && p[0] > p[2] + 40) ++n;
+      }
+    return n;
+  };
+  EXPECT_GT(warm(images.back()), warm(images.front()));
 }
 
 }  // namespace
