@@ -810,6 +810,16 @@ TEST_F(CliDefaultMethod, SimulateWithReportRenderExportPlotCompare) {
                                  (dir() / "pose.png").string(), "--size", "160x120"});
   EXPECT_EQ(png.exit_code, 0) << png.err;
   EXPECT_GT(fs::file_size(dir() / "pose.png"), 0u);
+  // render --contact-map: PNG frames into the run folder's contact_frames/ by default, on two threads,
+  // beside the report's animation (untouched).
+  const auto animation_before = fs::last_write_time(run / "animation.gif");
+  const ProcessResult map = Run({"render", run.string(), "--contact-map", "--format", "png", "--size", "160x120",
+                                 "--threads", "2"});
+  EXPECT_EQ(map.exit_code, 0) << map.err;
+  EXPECT_EQ(map.out, (run / "contact_frames").string() + "\n");
+  EXPECT_EQ(std::distance(fs::directory_iterator(run / "contact_frames"), fs::directory_iterator()), 3);
+  EXPECT_EQ(fs::last_write_time(run / "animation.gif"), animation_before);
+  fs::remove_all(run / "contact_frames");  // not a file simulate writes (the folder's listing is checked below)
 
   // export in every format.
   for (const char* format : {"vtp", "stl", "ply"}) {
