@@ -166,6 +166,82 @@ DrawnBody DrawnBodyOf(const BodySpec& spec, const TriangleMesh& surface_W, const
   return body;
 }
 
+// What a frame colours: the measured body's patch and the contact map's heat. They are computed for a
+// chunk of frames before the chunk is drawn. (With the depth computed inside the drawing workers,
+// `render RUN --contact-map --format png` of a 25-step Norm_01 congruence run crashed in llvmpipe's
+// glDrawElements in most two-thread runs, in the other worker's draw, and never with one thread or
+// under valgrind; computed apart, in none of 15. The cause inside OSMesa was not found.)
+struct FrameColours {
+  std::vector<float> patch, heat;
+};
+
+class FrameColourer {
+ public:
+  FrameColourer(const Scene& scene, const BodySurfaces& surfaces, const std::array<DrawnBody, 2>& drawn,
+                bool contact_map, int threads)
+      : surfaces_(surfaces), drawn_(drawn), contact_map_(contact_map), threads_(threads), scratch_(threads),
+        // The depth of the bodies' pressing: the contact map's colour, and the congruence criterion's
+        // patch (the voxel rule sees no overlap where the bones only compress the layer between them).
+        depth_(scene, surfaces), layer_patch_(depth_.measure() == DepthMeasure::kCompression),
+        measured_(surfaces.measure_moving() ? 1 : 0) {
+    for (int b = 0; b < 2; ++b)
+      for (const Eigen::Vector3d& p : drawn[b].mesh->vertices) drawn_W0_[b].push_back(drawn[b].X_WB0 * p);
+  }
+
+  const char* quantity() const { return depth_.quantity(); }
+
+  /// The contact map's scale, one for all frames (an animation's colours mean the same throughout): the
+  /// largest depth over them (only the largest is kept, so that memory does not grow with the frames).
+  float FindScale(std::span<const PathFrame> frames) {
+    if (!contact_map_) return 0;
+    std::vector<float> frame_most(frames.size(), 0.0f);
+    ParallelFor(static_cast<int64_t>(frames.size()), threads_, [&](int, int64_t i) {
+      const std::vector<float> d = depth_.Depth_mm(SurfaceBody::kFixed, drawn_W0_[0], frames[i].motion_W);
+      if (!d.empty()) frame_most[i] = *std::max_element(d.begin(), d.end());
+    });
+    most_ = *std::max_element(frame_most.begin(), frame_most.end());
+    return most_;
+  }
+
+  /// The colours at motion_W, on `worker`'s scratch (worker < threads).
+  FrameColours Colours(int worker, const Eigen::Isometry3d& motion_W) {
+    FrameColours c;
+    const int m = measured_;
+    if (layer_patch_) {
+      c.patch = depth_.Depth_mm(m == 0 ? SurfaceBody::kFixed : SurfaceBody::kMoving, drawn_W0_[m], motion_W);
+      for (float& v : c.patch) v = v > 0 ? 1.0f : 0.0f;
+    } else {
+      c.patch = surfaces_.PatchScalar(motion_W, scratch_[worker]);
+      if (!drawn_[m].nearest.empty()) {  // a mesh body: its vertices take their display vertex's value
+        std::vector<float> on_mesh(drawn_[m].nearest.size(), 0.0f);
+        for (size_t v = 0; v < on_mesh.size(); ++v)
+          if (const int32_t d = drawn_[m].nearest[v]; d >= 0) on_mesh[v] = c.patch[d];
+        c.patch = std::move(on_mesh);
+      }
+    }
+    if (contact_map_) {
+      c.heat = depth_.Depth_mm(SurfaceBody::kFixed, drawn_W0_[0], motion_W);
+      for (size_t v = 0; v < c.heat.size(); ++v) {
+        const bool in_patch = c.heat[v] > 0 || (m == 0 && c.patch[v] >= 0.5f);
+        c.heat[v] = !in_patch ? 0.0f : std::max(1e-3f, most_ > 0 ? c.heat[v] / most_ : 0.0f);
+      }
+    }
+    return c;
+  }
+
+ private:
+  const BodySurfaces& surfaces_;
+  const std::array<DrawnBody, 2>& drawn_;
+  bool contact_map_;
+  int threads_;
+  std::vector<ContactAreaScratch> scratch_;
+  ContactDepth depth_;
+  bool layer_patch_;
+  int measured_;
+  std::array<std::vector<Eigen::Vector3d>, 2> drawn_W0_;
+  float most_ = 0;
+};
+
 }  // namespace
 
 Expected<FrameRenderStats> RenderPathFrames(const Scene& scene, std::span<const PathFrame> frames,
@@ -206,61 +282,11 @@ Expected<FrameRenderStats> RenderPathFrames(const Scene& scene, std::span<const 
     if (!r.ok()) return r.error();
     renderers.push_back(std::move(r).value());
   }
-  std::vector<ContactAreaScratch> scratch(threads);
-  // The depth of the bodies' pressing (the contact map's colour, and the congruence criterion's patch:
-  // the voxel rule sees no overlap where the bones only compress the layer between them).
-  const ContactDepth depth(scene, surfaces);
-  const bool layer_patch = depth.measure() == DepthMeasure::kCompression;
-  std::array<std::vector<Eigen::Vector3d>, 2> drawn_W0;
-  for (int b = 0; b < 2; ++b)
-    for (const Eigen::Vector3d& p : drawn[b].mesh->vertices) drawn_W0[b].push_back(drawn[b].X_WB0 * p);
-  // The contact map's scale is one for all frames (an animation's colours mean the same throughout):
-  // the largest depth over them, from a first pass over the frames.
-  // (Only the largest is kept, so that a long animation's memory does not grow with its frames.)
-  float most = 0;
-  if (options.contact_map) {
-    std::vector<float> frame_most(frames.size(), 0.0f);
-    ParallelFor(static_cast<int64_t>(frames.size()), threads, [&](int, int64_t i) {
-      const std::vector<float> d = depth.Depth_mm(SurfaceBody::kFixed, drawn_W0[0], frames[i].motion_W);
-      if (!d.empty()) frame_most[i] = *std::max_element(d.begin(), d.end());
-    });
-    most = *std::max_element(frame_most.begin(), frame_most.end());
-  }
-  // What a frame colours: the measured body's patch and the contact map's heat, computed for a chunk of
-  // frames before the chunk is drawn. (With the depth computed inside the drawing workers,
-  // `render RUN --contact-map --format png` of a 25-step Norm_01 congruence run crashed in llvmpipe's
-  // glDrawElements in most two-thread runs, in the other worker's draw, and never with one thread or
-  // under valgrind; computed apart, in none of 15. The cause inside OSMesa was not found.)
-  struct FrameColours {
-    std::vector<float> patch, heat;
-  };
-  const int measured = surfaces.measure_moving() ? 1 : 0;
-  const auto colours = [&](int worker, size_t index) {
-    const PathFrame& frame = frames[index];
-    FrameColours c;
-    if (layer_patch) {
-      c.patch = depth.Depth_mm(measured == 0 ? SurfaceBody::kFixed : SurfaceBody::kMoving, drawn_W0[measured], frame.motion_W);
-      for (float& v : c.patch) v = v > 0 ? 1.0f : 0.0f;
-    } else {
-      c.patch = surfaces.PatchScalar(frame.motion_W, scratch[worker]);
-      if (!drawn[measured].nearest.empty()) {  // a mesh body: its vertices take their display vertex's value
-        std::vector<float> on_mesh(drawn[measured].nearest.size(), 0.0f);
-        for (size_t v = 0; v < on_mesh.size(); ++v)
-          if (const int32_t d = drawn[measured].nearest[v]; d >= 0) on_mesh[v] = c.patch[d];
-        c.patch = std::move(on_mesh);
-      }
-    }
-    if (options.contact_map) {
-      c.heat = depth.Depth_mm(SurfaceBody::kFixed, drawn_W0[0], frame.motion_W);
-      for (size_t v = 0; v < c.heat.size(); ++v) {
-        const bool in_patch = c.heat[v] > 0 || (measured == 0 && c.patch[v] >= 0.5f);
-        c.heat[v] = !in_patch ? 0.0f : std::max(1e-3f, most > 0 ? c.heat[v] / most : 0.0f);
-      }
-    }
-    return c;
-  };
+  FrameColourer colourer(scene, surfaces, drawn, options.contact_map, threads);
+  const float most = colourer.FindScale(frames);
   std::optional<ColourBar> bar;
-  if (options.contact_map) bar = ColourBar{std::string(depth.quantity()) + " (mm)", "0", FormatFixed(most, 2)};
+  if (options.contact_map) bar = ColourBar{std::string(colourer.quantity()) + " (mm)", "0", FormatFixed(most, 2)};
+  const int measured = surfaces.measure_moving() ? 1 : 0;
   const auto render = [&](int worker, size_t index, const FrameColours& c) -> Expected<RenderResult> {
     const PathFrame& frame = frames[index];
     RenderBody bodies[2];
@@ -283,7 +309,8 @@ Expected<FrameRenderStats> RenderPathFrames(const Scene& scene, std::span<const 
   for (size_t first = 0; first < frames.size(); first += chunk) {
     const size_t n = std::min(chunk, frames.size() - first);
     std::vector<FrameColours> coloured(n);
-    ParallelFor(static_cast<int64_t>(n), threads, [&](int worker, int64_t i) { coloured[i] = colours(worker, first + i); });
+    ParallelFor(static_cast<int64_t>(n), threads,
+                [&](int worker, int64_t i) { coloured[i] = colourer.Colours(worker, frames[first + i].motion_W); });
     std::vector<std::optional<Expected<RenderResult>>> results(n);
     ParallelFor(static_cast<int64_t>(n), threads,
                 [&](int worker, int64_t i) { results[i] = render(worker, first + i, coloured[i]); });
@@ -311,7 +338,7 @@ Expected<FrameRenderStats> RenderPathFrames(const Scene& scene, std::span<const 
   stats.seconds = Seconds(t0);
   if (options.contact_map) {
     stats.max_depth_mm = most;
-    stats.depth_quantity = depth.quantity();
+    stats.depth_quantity = colourer.quantity();
   }
   return stats;
 }

@@ -168,6 +168,11 @@ def test_the_contact_patch_is_on_both_bodies(exported):
         moving = read(vtkXMLPolyDataReader, d / "vtp" / f"moving_{k:04d}.vtp")
         contact = vtk_to_numpy(moving.GetPointData().GetArray("contact"))
         assert contact.sum() > 0, f"step {k}: no patch on the moving cube"
+        # The penetration as VTK reads it: one float per point, ≥ 0, some point inside the other cube.
+        depth = moving.GetPointData().GetArray("penetration_mm")
+        assert depth is not None and depth.GetDataTypeAsString() == "float", f"step {k}"
+        depth = vtk_to_numpy(depth)
+        assert depth.shape == (moving.GetNumberOfPoints(),) and depth.min() >= 0 and depth.max() > 0, f"step {k}"
         ply = read(vtkPLYReader, d / "ply" / f"moving_{k:04d}.ply")
         assert np.allclose(vtk_to_numpy(ply.GetPoints().GetData()), vtk_to_numpy(moving.GetPoints().GetData()))
         assert np.array_equal(np.all(vtk_to_numpy(ply.GetPointData().GetArray("RGB")) == red, axis=1), contact == 1)
@@ -186,13 +191,16 @@ def test_stl_and_ply_print_and_write_an_index(exported):
     for fmt in ("stl", "ply"):
         index = d / fmt / "index.csv"
         assert printed[fmt].stdout == f"{index}\n"
-        assert f"{2 * len(path) + 1} files for {len(path)} steps in {d / fmt}" in printed[fmt].stderr
+        # STL: fixed.stl once (it has no per-vertex data to change); PLY: both bodies every frame.
+        files = len(path) + 2 if fmt == "stl" else 2 * len(path) + 1
+        assert f"{files} files for {len(path)} steps in {d / fmt}" in printed[fmt].stderr
         with open(index) as f:
             rows = list(csv.DictReader(f))
         assert len(rows) == len(path)
         for k, (row, step) in enumerate(zip(rows, path)):
             assert row["frame"] == str(k) and row["step"] == step["step"]
-            assert row["fixed_file"] == f"fixed_{k:04d}.{fmt}" and row["moving_file"] == f"moving_{k:04d}.{fmt}"
+            fixed_file = "fixed.stl" if fmt == "stl" else f"fixed_{k:04d}.{fmt}"
+            assert row["fixed_file"] == fixed_file and row["moving_file"] == f"moving_{k:04d}.{fmt}"
             assert (d / fmt / row["fixed_file"]).is_file() and (d / fmt / row["moving_file"]).is_file()
             for column in ("x_mm", "y_mm", "z_mm", "roll_deg", "pitch_deg", "yaw_deg", "dorsi_plantar_deg",
                            "superior_inferior_mm"):
