@@ -32,6 +32,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "tests/support/plate_phantom.h"
+
 extern char** environ;
 
 namespace jointsynth {
@@ -1343,39 +1345,9 @@ TEST_F(CliManners, InvivoForceInterruptedKeepsTheEarlierResultWhole) {
 // plate phantom stepped yaw -10..10 by 2.5 from the scan at 0 sweeps 0, -2.5, ..., -10 (5 steps) first.
 TEST_F(CliManners, CongruenceApproachSweepShowsItsOwnProgressBeforeThePath) {
   const fs::path scene = dir() / "plate.toml";
-  WriteFile(scene, R"(version = 1
-method = "robust"
+  WriteFile(scene, testing::PlatePhantomToml("-10.0", "10.0", "2.5",
+                                             "initial = { horizontal = 0.3, depth = 0.3, pitch = 1.5 }\n"));
 
-[[body]]
-name = "plate"
-fixed = true
-voxel_mm = 0.5
-shape = { box = [80, 16, 42] }
-center_mm = [0.0, 0.0, 0.0]
-
-[[body]]
-name = "ellipsoid"
-voxel_mm = 0.5
-shape = { ellipsoid = [30, 14, 18] }
-center_mm = [0.0, 6.5, 0.0]
-origin = "centre_of_mass"
-
-[motion]
-step = "yaw"
-from = -10.0
-to = 10.0
-by = 2.5
-criterion = "congruence"
-initial = { horizontal = 0.3, depth = 0.3, pitch = 1.5 }
-held = ["roll"]
-
-[congruence]
-layer = "uniform"
-cartilage_mm = 1.5
-
-[load]
-load_mm3 = 20.0
-)");
   const std::vector<std::string> args = {"simulate", scene.string(), "--out", (dir() / "run").string(), "--threads", "1",
                                          "--no-report"};
   const auto [status, shown] = RunOnTerminalAndSignal(args, dir() / "stdout.txt", "simulate [", SIGINT);

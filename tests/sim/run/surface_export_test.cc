@@ -17,6 +17,7 @@
 #include "sim/run/transforms_csv.h"
 #include "sim/search/contact_evaluator.h"
 #include "tests/sim/run/vtp_test_reader.h"
+#include "tests/support/plate_phantom.h"
 #include "tests/voxel/distance/distance_reference.h"
 #include "voxel/contact/contact_area.h"
 
@@ -255,39 +256,8 @@ TEST_F(SurfaceExportTest, VtpSeriesFixedOnceFieldDataAndBothPatches) {
 TEST(SurfaceExportCongruence, ThePatchIsTheCompressedLayerWithItsCompression) {
   const fs::path dir = fs::temp_directory_path() / ("jointsynth_surface_export_layer_" + std::to_string(::getpid()));
   fs::remove_all(dir);
-  Expected<SceneSpec> spec = ParseSceneString(R"(version = 1
-method = "robust"
-
-[[body]]
-name = "plate"
-fixed = true
-voxel_mm = 0.5
-shape = { box = [80, 16, 42] }
-center_mm = [0.0, 0.0, 0.0]
-
-[[body]]
-name = "ellipsoid"
-voxel_mm = 0.5
-shape = { ellipsoid = [30, 14, 18] }
-center_mm = [0.0, 6.5, 0.0]
-origin = "centre_of_mass"
-
-[motion]
-step = "yaw"
-from = 0.0
-to = 5.0
-by = 5.0
-criterion = "congruence"
-held = ["roll"]
-
-[congruence]
-layer = "uniform"
-cartilage_mm = 1.5
-
-[load]
-load_mm3 = 20.0
-direction = [0.0, -1.0, 0.0]
-)", "plate.toml");
+  Expected<SceneSpec> spec =
+      ParseSceneString(testing::PlatePhantomToml("0.0", "5.0", "5.0", "", "direction = [0.0, -1.0, 0.0]\n"), "plate.toml");
   ASSERT_TRUE(spec.ok()) << spec.error().ToString();
   Expected<Scene> scene = BuildScene(*std::move(spec), 2);
   ASSERT_TRUE(scene.ok()) << scene.error().ToString();

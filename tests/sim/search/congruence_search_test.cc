@@ -22,45 +22,14 @@
 #include "sim/scene/scene_file.h"
 #include "sim/search/contact_evaluator.h"
 #include "sim/search/path_search.h"
+#include "tests/support/plate_phantom.h"
 
 namespace jointsynth {
 namespace {
 
-constexpr const char* kPlateScene = R"(version = 1
-method = "robust"
-
-[[body]]
-name = "plate"
-fixed = true
-voxel_mm = 0.5
-shape = { box = [80, 16, 42] }
-center_mm = [0.0, 0.0, 0.0]
-
-[[body]]
-name = "ellipsoid"
-voxel_mm = 0.5
-shape = { ellipsoid = [30, 14, 18] }
-center_mm = [0.0, 6.5, 0.0]
-origin = "centre_of_mass"
-
-[motion]
-step = "yaw"
-from = -10.0
-to = 10.0
-by = 5.0
-criterion = "congruence"
-initial = { horizontal = 0.3, depth = 0.3, pitch = 1.5 }
-held = ["roll"]
-
-[congruence]
-layer = "uniform"
-cartilage_mm = 1.5
-
-[load]
-load_mm3 = 20.0
-direction = [0.0, -1.0, 0.0]
-lateral_stiffness = 0.1
-)";
+const std::string kPlateScene = testing::PlatePhantomToml(
+    "-10.0", "10.0", "5.0", "initial = { horizontal = 0.3, depth = 0.3, pitch = 1.5 }\n",
+    "direction = [0.0, -1.0, 0.0]\nlateral_stiffness = 0.1\n");
 
 Scene PlateScene() {
   Expected<SceneSpec> spec = ParseSceneString(kPlateScene, "plate.toml");
