@@ -1124,18 +1124,24 @@ std::pair<int, std::string> RunOnTerminalAndSignal(const std::vector<std::string
   return {sent ? Wait(pid) : (Wait(pid), -2000), shown};
 }
 
-// invivo: SIGINT and SIGTERM stop it after the step in progress; it writes nothing (no half-written
-// folder), says so and how to run it again, and exits 130 / 143. The ellipsoid in its track, stepped
-// through 15 measured positions (about a second of steps on one thread), is interrupted once the first
-// step's progress line is drawn.
-TEST_F(CliManners, InvivoInterruptedWritesNothingSaysHowToRerunAndExits130Or143) {
+// 15 measured positions for the ellipsoid in its track, each a 4×4 matrix row by row: the fixed body still,
+// the moving one stepped −7.5 … 13.5 mm along x (dir/fixed.txt, dir/moving.txt).
+void WriteTrackKinematics(const fs::path& dir) {
   std::string fixed, moving;
   for (int k = 0; k < 15; ++k) {
     fixed += "1,0,0,0,0,1,0,0,0,0,1,0,0,0,0,1\n";
     moving += "1,0,0," + std::to_string(-7.5 + 1.5 * k) + ",0,1,0,0,0,0,1,0,0,0,0,1\n";
   }
-  WriteFile(dir() / "fixed.txt", fixed);
-  WriteFile(dir() / "moving.txt", moving);
+  WriteFile(dir / "fixed.txt", fixed);
+  WriteFile(dir / "moving.txt", moving);
+}
+
+// invivo: SIGINT and SIGTERM stop it after the step in progress; it writes nothing (no half-written
+// folder), says so and how to run it again, and exits 130 / 143. The ellipsoid in its track, stepped
+// through 15 measured positions (about a second of steps on one thread), is interrupted once the first
+// step's progress line is drawn.
+TEST_F(CliManners, InvivoInterruptedWritesNothingSaysHowToRerunAndExits130Or143) {
+  WriteTrackKinematics(dir());
   for (const int signal : {SIGINT, SIGTERM}) {
     SCOPED_TRACE(signal == SIGINT ? "SIGINT" : "SIGTERM");
     const fs::path out = dir() / ("out" + std::to_string(signal));
@@ -1312,13 +1318,7 @@ std::map<std::string, std::string> FolderContents(const fs::path& folder) {
 // rerun interrupted in its steps leaves the earlier folder exactly as it was (it used to remove the
 // plots and run/ at the start and keep invivo.json: a folder that looked finished).
 TEST_F(CliManners, InvivoForceInterruptedKeepsTheEarlierResultWhole) {
-  std::string fixed, moving;
-  for (int k = 0; k < 15; ++k) {
-    fixed += "1,0,0,0,0,1,0,0,0,0,1,0,0,0,0,1\n";
-    moving += "1,0,0," + std::to_string(-7.5 + 1.5 * k) + ",0,1,0,0,0,0,1,0,0,0,0,1\n";
-  }
-  WriteFile(dir() / "fixed.txt", fixed);
-  WriteFile(dir() / "moving.txt", moving);
+  WriteTrackKinematics(dir());
   const fs::path out = dir() / "out";
   std::vector<std::string> args = {"invivo", (kScenes / "ellipsoid_in_track.toml").string(), "--fixed-kinematics",
                                    (dir() / "fixed.txt").string(), "--moving-kinematics", (dir() / "moving.txt").string(),
