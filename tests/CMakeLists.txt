@@ -17,7 +17,7 @@ set(jointsynth_test_pch_headers
   <sstream> <string> <vector>)
 # JOINTSYNTH_DATA points the `real` tests at ../shared/data; they skip cleanly without it.
 function(jointsynth_add_gtest target)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS;ENV" ${ARGN})
   add_executable(${target} ${ARG_SOURCES})
   target_link_libraries(${target} PRIVATE ${ARG_LIBS} jointsynth_test_warning_guard GTest::gtest_main jointsynth_warnings)
   # ASan stays (one __SANITIZE_ADDRESS__ for all files); UBSan checks the libraries under test.
@@ -37,6 +37,11 @@ function(jointsynth_add_gtest target)
   endif()
   set(validate_filter "Validate*:*/Validate*")
   set(real_filter "Real*:*/Real*")
+  # ENV: one ENVIRONMENT_MODIFICATION entry (VAR=op:value) for this binary's tests.
+  set(extra_properties "")
+  if(ARG_ENV)
+    set(extra_properties ENVIRONMENT_MODIFICATION "${ARG_ENV}")
+  endif()
   foreach(group IN ITEMS validate real default)
     if(group STREQUAL "validate")
       set(filter "${validate_filter}")
@@ -49,7 +54,7 @@ function(jointsynth_add_gtest target)
       set(labels "${default_labels}")
     endif()
     gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 TEST_FILTER "${filter}"
-      PROPERTIES LABELS "${labels}" ENVIRONMENT "JOINTSYNTH_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+      PROPERTIES LABELS "${labels}" ENVIRONMENT "JOINTSYNTH_SOURCE_DIR=${PROJECT_SOURCE_DIR}" ${extra_properties})
   endforeach()
 endfunction()
 

@@ -4,8 +4,9 @@
 //     only there to make the context current.
 //   - Meshes are drawn indexed (shared vertices are shaded once), with vertices split at creases
 //     sharper than 60° (ShadingNormals), so that flat faces shade flat up to their edges. The
-//     highlight and the heat are one RGBA colour per triangle in a texture buffer looked up with
-//     gl_PrimitiveID, so they are constant over a triangle (the patch's per-triangle rule) while
+//     highlight is a per-triangle flag, and the heat one RGBA colour per triangle (four R8 texels,
+//     drawn by a second program), in a texture buffer looked up with gl_PrimitiveID, so they are
+//     constant over a triangle (the patch's per-triangle rule) while
 //     normals stay smooth.
 //   - The caption is drawn on the CPU after read-back, with FreeType (bridge/render/caption.h), and
 //     so are the triad (thick lines rasterised as discs along the arrow, labels with DrawCaption) and
@@ -136,15 +137,48 @@ void main() {
 constexpr const char* kFragmentShader = R"(#version 330 core
 in vec3 position_E;
 in vec3 normal_E;
-uniform samplerBuffer triangle_rgba;  // one RGBA8 texel per triangle: a > 0.5 replaces the colour
+uniform samplerBuffer highlight_flags;  // one R8 texel per triangle
+uniform int has_highlight;
+uniform vec4 base_rgba;
+uniform vec3 highlight_rgb;
+uniform int lighting;
+uniform int orthographic;
+out vec4 colour;
+void main() {
+  bool lit = has_highlight != 0 && texelFetch(highlight_flags, gl_PrimitiveID).r > 0.5;
+  vec3 albedo = lit ? highlight_rgb : base_rgba.rgb;
+  if (lighting == 0) {
+    colour = vec4(albedo, base_rgba.a);
+    return;
+  }
+  vec3 n = normalize(normal_E);
+  if (!gl_FrontFacing) n = -n;                       // two-sided: inside faces lit too
+  vec3 v = orthographic != 0 ? vec3(0.0, 0.0, 1.0) : normalize(-position_E);
+  vec3 l = normalize(vec3(-0.35, 0.45, 1.0));        // head light, a little up and left
+  float diffuse = max(dot(n, l), 0.0);
+  float specular = pow(max(dot(n, normalize(l + v)), 0.0), 32.0);
+  vec3 rgb = albedo * (0.28 + 0.72 * diffuse) + vec3(0.12 * specular);
+  colour = vec4(min(rgb, vec3(1.0)), base_rgba.a);
+}
+)";
+
+// A body with per-triangle colours (the heat) draws with this one; the others with kFragmentShader.
+constexpr const char* kColourFragmentShader = R"(#version 330 core
+in vec3 position_E;
+in vec3 normal_E;
+uniform samplerBuffer triangle_rgba;  // four R8 texels per triangle, R, G, B, A: A > 0.5 replaces the colour
 uniform int has_triangle_rgba;
 uniform vec4 base_rgba;
 uniform int lighting;
 uniform int orthographic;
 out vec4 colour;
 void main() {
-  vec4 own = has_triangle_rgba != 0 ? texelFetch(triangle_rgba, gl_PrimitiveID) : vec4(0.0);
-  vec3 albedo = own.a > 0.5 ? own.rgb : base_rgba.rgb;
+  vec3 albedo = base_rgba.rgb;
+  if (has_triangle_rgba != 0) {
+    int t = 4 * gl_PrimitiveID;
+    if (texelFetch(triangle_rgba, t + 3).r > 0.5)
+      albedo = vec3(texelFetch(triangle_rgba, t).r, texelFetch(triangle_rgba, t + 1).r, texelFetch(triangle_rgba, t + 2).r);
+  }
   if (lighting == 0) {
     colour = vec4(albedo, base_rgba.a);
     return;
@@ -288,8 +322,11 @@ struct MeshArrays {
   std::vector<float> positions;   // 3 per vertex
   std::vector<float> normals;     // 3 per vertex
   std::vector<uint32_t> indices;  // 3 per triangle
-  std::vector<uint8_t> colours;   // 4 per triangle: its own colour, alpha 255; alpha 0: the body's
-  bool own_colours = false;       // some triangle has its own colour
+  // kFragmentShader: 1 per triangle, 255 when all three vertices have highlight ≥ 0.5. With heat
+  // (kColourFragmentShader): 4 per triangle, its own colour R, G, B and 255 (0: the body's colour).
+  std::vector<uint8_t> texels;
+  bool own_colours = false;       // some triangle has its own colour (the highlight's or the heat's)
+  bool colour_program = false;    // drawn with kColourFragmentShader (the body has heat)
 };
 
 uint8_t ToByte(float c) { return static_cast<uint8_t>(std::lround(std::clamp(c, 0.0f, 1.0f) * 255.0f)); }
@@ -307,11 +344,22 @@ void Prepare(const RenderBody& body, MeshArrays& out) {
       out.normals[3 * i + k] = shading.normals[i][k];
     }
   out.indices = shading.indices;
-  out.colours.assign(4 * f, 0);
   out.own_colours = !highlight.empty() || !heat.empty();
+  out.colour_program = !heat.empty();
+  if (!out.colour_program) {  // the highlight flags alone
+    out.texels.assign(f, 0);
+    for (size_t t = 0; t < f && !highlight.empty(); ++t) {
+      bool lit = true;
+      for (int c = 0; c < 3; ++c)
+        if (!(highlight[mesh.triangles[t][c]] >= 0.5f)) lit = false;
+      out.texels[t] = lit ? 255 : 0;
+    }
+    return;
+  }
+  out.texels.assign(4 * f, 0);
   const std::array<uint8_t, 3> patch = {ToByte(body.highlight_rgba[0]), ToByte(body.highlight_rgba[1]),
                                         ToByte(body.highlight_rgba[2])};
-  for (size_t t = 0; t < f && out.own_colours; ++t) {
+  for (size_t t = 0; t < f; ++t) {
     std::optional<std::array<uint8_t, 3>> rgb;
     if (!heat.empty()) {
       double sum = 0;
@@ -330,8 +378,8 @@ void Prepare(const RenderBody& body, MeshArrays& out) {
       if (lit) rgb = patch;
     }
     if (!rgb) continue;
-    for (int k = 0; k < 3; ++k) out.colours[4 * t + k] = (*rgb)[k];
-    out.colours[4 * t + 3] = 255;
+    for (int k = 0; k < 3; ++k) out.texels[4 * t + k] = (*rgb)[k];
+    out.texels[4 * t + 3] = 255;
   }
 }
 
@@ -521,16 +569,22 @@ struct Renderer::Impl {
   int width = 0, height = 0, samples = 0;
   OSMesaContext context = nullptr;
   std::vector<uint8_t> osmesa_buffer;  // OSMesa's own colour buffer (unused for drawing)
-  GLuint program = 0, vao = 0;
+  // [0] kFragmentShader (the highlight flags), [1] kColourFragmentShader (per-triangle colours).
+  struct Program {
+    GLuint id = 0;
+    GLint u_X_EB = -1, u_R_EB = -1, u_projection = -1, u_base = -1, u_lighting = -1, u_ortho = -1,
+          u_texels = -1, u_has_texels = -1, u_highlight = -1;
+  };
+  Program programs[2];
+  GLuint vao = 0;
   GLuint ms_fbo = 0, ms_colour = 0, ms_depth = 0;   // multisampled target (samples > 0)
   GLuint fbo = 0, colour = 0, depth = 0;            // single-sample target / resolve
   std::vector<GLuint> buffers;                      // 4 per body slot: position, normal, index, flags
   std::vector<GLuint> textures;                     // 1 per body slot: the flags' buffer texture
-  GLint u_X_EB = -1, u_R_EB = -1, u_projection = -1, u_base = -1, u_lighting = -1, u_ortho = -1,
-        u_colours = -1, u_has_colours = -1;
   MeshArrays scratch;
   std::vector<GLsizei> index_counts;                // per body slot, of the current frame
   std::vector<bool> has_colours;                    // per body slot: some triangle has its own colour
+  std::vector<int> program_of;                      // per body slot: 0 or 1 (programs)
   std::vector<uint8_t> readback;
 
   void BeginFrame(const RenderOptions& options, const Camera& cam);  // clear, program, projection
@@ -548,7 +602,7 @@ struct Renderer::Impl {
       if (!buffers.empty()) osmesa->glDeleteBuffers(static_cast<GLsizei>(buffers.size()), buffers.data());
       if (!textures.empty()) osmesa->glDeleteTextures(static_cast<GLsizei>(textures.size()), textures.data());
       osmesa->glDeleteVertexArrays(1, &vao);
-      osmesa->glDeleteProgram(program);
+      for (const Program& p : programs) osmesa->glDeleteProgram(p.id);
       osmesa->glDeleteFramebuffers(1, &fbo);
       osmesa->glDeleteRenderbuffers(1, &colour);
       osmesa->glDeleteRenderbuffers(1, &depth);
@@ -585,28 +639,31 @@ Expected<std::unique_ptr<Renderer>> Renderer::Create(int width, int height, int 
   impl->osmesa_buffer.assign(static_cast<size_t>(width) * height * 4, 0);
   if (!impl->MakeCurrent()) return Error{"", 0, "renderer", "OSMesaMakeCurrent failed"};
 
-  std::string log;
-  const GLuint vs = CompileShader(GL_VERTEX_SHADER, kVertexShader, log);
-  const GLuint fs = vs ? CompileShader(GL_FRAGMENT_SHADER, kFragmentShader, log) : 0;
-  if (!vs || !fs) return Error{"", 0, "renderer", "shader compilation failed: " + log};
-  impl->program = osmesa->glCreateProgram();
-  osmesa->glAttachShader(impl->program, vs);
-  osmesa->glAttachShader(impl->program, fs);
-  osmesa->glLinkProgram(impl->program);
-  osmesa->glDeleteShader(vs);
-  osmesa->glDeleteShader(fs);
-  GLint linked = 0;
-  osmesa->glGetProgramiv(impl->program, GL_LINK_STATUS, &linked);
-  if (!linked) return Error{"", 0, "renderer", "shader link failed"};
-  const GLuint prog = impl->program;
-  impl->u_X_EB = osmesa->glGetUniformLocation(prog, "X_EB");
-  impl->u_R_EB = osmesa->glGetUniformLocation(prog, "R_EB");
-  impl->u_projection = osmesa->glGetUniformLocation(prog, "projection");
-  impl->u_base = osmesa->glGetUniformLocation(prog, "base_rgba");
-  impl->u_lighting = osmesa->glGetUniformLocation(prog, "lighting");
-  impl->u_ortho = osmesa->glGetUniformLocation(prog, "orthographic");
-  impl->u_colours = osmesa->glGetUniformLocation(prog, "triangle_rgba");
-  impl->u_has_colours = osmesa->glGetUniformLocation(prog, "has_triangle_rgba");
+  for (int k = 0; k < 2; ++k) {
+    std::string log;
+    const GLuint vs = CompileShader(GL_VERTEX_SHADER, kVertexShader, log);
+    const GLuint fs = vs ? CompileShader(GL_FRAGMENT_SHADER, k == 0 ? kFragmentShader : kColourFragmentShader, log) : 0;
+    if (!vs || !fs) return Error{"", 0, "renderer", "shader compilation failed: " + log};
+    Impl::Program& p = impl->programs[k];
+    p.id = osmesa->glCreateProgram();
+    osmesa->glAttachShader(p.id, vs);
+    osmesa->glAttachShader(p.id, fs);
+    osmesa->glLinkProgram(p.id);
+    osmesa->glDeleteShader(vs);
+    osmesa->glDeleteShader(fs);
+    GLint linked = 0;
+    osmesa->glGetProgramiv(p.id, GL_LINK_STATUS, &linked);
+    if (!linked) return Error{"", 0, "renderer", "shader link failed"};
+    p.u_X_EB = osmesa->glGetUniformLocation(p.id, "X_EB");
+    p.u_R_EB = osmesa->glGetUniformLocation(p.id, "R_EB");
+    p.u_projection = osmesa->glGetUniformLocation(p.id, "projection");
+    p.u_base = osmesa->glGetUniformLocation(p.id, "base_rgba");
+    p.u_lighting = osmesa->glGetUniformLocation(p.id, "lighting");
+    p.u_ortho = osmesa->glGetUniformLocation(p.id, "orthographic");
+    p.u_texels = osmesa->glGetUniformLocation(p.id, k == 0 ? "highlight_flags" : "triangle_rgba");
+    p.u_has_texels = osmesa->glGetUniformLocation(p.id, k == 0 ? "has_highlight" : "has_triangle_rgba");
+    p.u_highlight = k == 0 ? osmesa->glGetUniformLocation(p.id, "highlight_rgb") : -1;
+  }
   osmesa->glGenVertexArrays(1, &impl->vao);
 
   GLint max_samples = 0;
@@ -724,13 +781,15 @@ void Renderer::Impl::BeginFrame(const RenderOptions& options, const Camera& cam)
   osmesa->glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   osmesa->glEnable(GL_DEPTH_TEST);
   osmesa->glDisable(GL_CULL_FACE);
-  osmesa->glUseProgram(program);
   osmesa->glBindVertexArray(vao);
   const Eigen::Matrix4f Pf = ToFloat(ProjectionMatrix(cam));
-  osmesa->glUniformMatrix4fv(u_projection, 1, GL_FALSE, Pf.data());  // Eigen is column-major, as GL
-  osmesa->glUniform1i(u_lighting, options.lighting ? 1 : 0);
-  osmesa->glUniform1i(u_ortho, cam.projection == Projection::kOrthographic ? 1 : 0);
-  osmesa->glUniform1i(u_colours, 0);  // texture unit 0
+  for (const Program& p : programs) {
+    osmesa->glUseProgram(p.id);
+    osmesa->glUniformMatrix4fv(p.u_projection, 1, GL_FALSE, Pf.data());  // Eigen is column-major, as GL
+    osmesa->glUniform1i(p.u_lighting, options.lighting ? 1 : 0);
+    osmesa->glUniform1i(p.u_ortho, cam.projection == Projection::kOrthographic ? 1 : 0);
+    osmesa->glUniform1i(p.u_texels, 0);  // texture unit 0
+  }
 }
 
 int64_t Renderer::Impl::Upload(std::span<const RenderBody> bodies) {
@@ -743,10 +802,12 @@ int64_t Renderer::Impl::Upload(std::span<const RenderBody> bodies) {
   }
   index_counts.assign(bodies.size(), 0);
   has_colours.assign(bodies.size(), false);
+  program_of.assign(bodies.size(), 0);
   int64_t triangles = 0;
   for (size_t i = 0; i < bodies.size(); ++i) {
     Prepare(bodies[i], scratch);
     has_colours[i] = scratch.own_colours;
+    program_of[i] = scratch.colour_program ? 1 : 0;
     index_counts[i] = static_cast<GLsizei>(scratch.indices.size());
     triangles += static_cast<int64_t>(bodies[i].mesh_B->triangles.size());
     const auto upload = [&](GLenum target, GLuint id, const auto& v) {
@@ -757,10 +818,10 @@ int64_t Renderer::Impl::Upload(std::span<const RenderBody> bodies) {
     upload(GL_ARRAY_BUFFER, buffers[4 * i + 1], scratch.normals);
     // The element buffer binding is VAO state; it is re-bound before each draw.
     upload(GL_ARRAY_BUFFER, buffers[4 * i + 2], scratch.indices);
-    if (scratch.colours.empty()) scratch.colours.assign(4, 0);  // a buffer texture needs ≥ 1 texel
-    upload(GL_TEXTURE_BUFFER, buffers[4 * i + 3], scratch.colours);
+    if (scratch.texels.empty()) scratch.texels.assign(4, 0);  // a buffer texture needs ≥ 1 texel
+    upload(GL_TEXTURE_BUFFER, buffers[4 * i + 3], scratch.texels);
     osmesa->glBindTexture(GL_TEXTURE_BUFFER, textures[i]);
-    osmesa->glTexBuffer(GL_TEXTURE_BUFFER, GL_RGBA8, buffers[4 * i + 3]);
+    osmesa->glTexBuffer(GL_TEXTURE_BUFFER, GL_R8, buffers[4 * i + 3]);
   }
   return triangles;
 }
@@ -769,10 +830,13 @@ void Renderer::Impl::Draw(const RenderBody& b, size_t slot, const Camera& cam) {
   const Eigen::Isometry3d X_EB = cam.X_EW * b.X_WB;
   const Eigen::Matrix4f M = ToFloat(X_EB.matrix());
   const Eigen::Matrix3f R = X_EB.linear().cast<float>();
-  osmesa->glUniformMatrix4fv(u_X_EB, 1, GL_FALSE, M.data());
-  osmesa->glUniformMatrix3fv(u_R_EB, 1, GL_FALSE, R.data());
-  osmesa->glUniform4f(u_base, b.rgba[0], b.rgba[1], b.rgba[2], b.rgba[3]);
-  osmesa->glUniform1i(u_has_colours, has_colours[slot] ? 1 : 0);
+  const Program& p = programs[program_of[slot]];
+  osmesa->glUseProgram(p.id);
+  osmesa->glUniformMatrix4fv(p.u_X_EB, 1, GL_FALSE, M.data());
+  osmesa->glUniformMatrix3fv(p.u_R_EB, 1, GL_FALSE, R.data());
+  osmesa->glUniform4f(p.u_base, b.rgba[0], b.rgba[1], b.rgba[2], b.rgba[3]);
+  if (p.u_highlight >= 0) osmesa->glUniform3f(p.u_highlight, b.highlight_rgba[0], b.highlight_rgba[1], b.highlight_rgba[2]);
+  osmesa->glUniform1i(p.u_has_texels, has_colours[slot] ? 1 : 0);
   for (GLuint a = 0; a < 2; ++a) {
     osmesa->glBindBuffer(GL_ARRAY_BUFFER, buffers[4 * slot + a]);
     osmesa->glEnableVertexAttribArray(a);
