@@ -58,6 +58,18 @@ function(jointsynth_add_gtest target)
   endforeach()
 endfunction()
 
+# The test binaries that render with OSMesa (bridge_render_tests, sim_run_tests, cli_tests) run without
+# LeakSanitizer's leak check under the sanitizers: its tracer crashed ("Tracer caught signal 11", while
+# it suspends the process's threads at exit, llvmpipe's among them) in one or two of their tests after
+# they had passed, which tests moving with the code's layout (a renderer test, then a CLI test that
+# runs `render`); the same tests passed outside ctest and with detect_leaks=0, and LP_NUM_THREADS=0,
+# use_tls=0, use_stacks=0 or an earlier check did not help. The crash is in the sanitizer; ASan's
+# memory-error checks still run there, and every other binary keeps the leak check.
+set(jointsynth_render_test_environment "")
+if(JOINTSYNTH_SANITIZE)
+  set(jointsynth_render_test_environment "ASAN_OPTIONS=set:detect_leaks=0:abort_on_error=1")
+endif()
+
 add_subdirectory(voxel)
 add_subdirectory(sim)
 add_subdirectory(bridge)

@@ -35,7 +35,8 @@ jointsynth_add_gtest(sim_run_tests
     run/stability_test.cc
     run/surface_export_test.cc
     run/vtk_export_test.cc
-  LIBS jointsynth::sim::run GIF::GIF ZLIB::ZLIB)
+  LIBS jointsynth::sim::run GIF::GIF ZLIB::ZLIB
+  ENV "${jointsynth_render_test_environment}")
 jointsynth_add_gtest(sim_validation_tests
   SOURCES
     validation/phantom_validation_test.cc

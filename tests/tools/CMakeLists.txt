@@ -13,6 +13,7 @@ jointsynth_add_gtest(cli_tests
     invivo_cli_test.cc
     joint_scene_cli_test.cc
   LIBS nlohmann_json::nlohmann_json Eigen3::Eigen
-  LABELS unit)
+  LABELS unit
+  ENV "${jointsynth_render_test_environment}")
 target_compile_definitions(cli_tests PRIVATE JOINTSYNTH_EXE="$<TARGET_FILE:jointsynth>")
 add_dependencies(cli_tests jointsynth)
