@@ -134,19 +134,16 @@ void main() {
 }
 )";
 
-constexpr const char* kFragmentShader = R"(#version 330 core
+// The fragment shaders: what they share (the inputs and the two-sided head-light shading of a
+// fragment's albedo), then each one's own way of choosing the albedo.
+constexpr const char* kFragmentCommon = R"(#version 330 core
 in vec3 position_E;
 in vec3 normal_E;
-uniform samplerBuffer highlight_flags;  // one R8 texel per triangle
-uniform int has_highlight;
 uniform vec4 base_rgba;
-uniform vec3 highlight_rgb;
 uniform int lighting;
 uniform int orthographic;
 out vec4 colour;
-void main() {
-  bool lit = has_highlight != 0 && texelFetch(highlight_flags, gl_PrimitiveID).r > 0.5;
-  vec3 albedo = lit ? highlight_rgb : base_rgba.rgb;
+void Shade(vec3 albedo) {
   if (lighting == 0) {
     colour = vec4(albedo, base_rgba.a);
     return;
@@ -162,16 +159,22 @@ void main() {
 }
 )";
 
-// A body with per-triangle colours (the heat) draws with this one; the others with kFragmentShader.
-constexpr const char* kColourFragmentShader = R"(#version 330 core
-in vec3 position_E;
-in vec3 normal_E;
-uniform samplerBuffer triangle_rgba;  // four R8 texels per triangle, R, G, B, A: A > 0.5 replaces the colour
+// The highlight flags: one R8 texel per triangle.
+constexpr const char* kFragmentMain = R"(
+uniform samplerBuffer highlight_flags;
+uniform int has_highlight;
+uniform vec3 highlight_rgb;
+void main() {
+  bool lit = has_highlight != 0 && texelFetch(highlight_flags, gl_PrimitiveID).r > 0.5;
+  Shade(lit ? highlight_rgb : base_rgba.rgb);
+}
+)";
+
+// A body with per-triangle colours (the heat): four R8 texels per triangle, R, G, B, A; A > 0.5
+// replaces the body's colour.
+constexpr const char* kColourFragmentMain = R"(
+uniform samplerBuffer triangle_rgba;
 uniform int has_triangle_rgba;
-uniform vec4 base_rgba;
-uniform int lighting;
-uniform int orthographic;
-out vec4 colour;
 void main() {
   vec3 albedo = base_rgba.rgb;
   if (has_triangle_rgba != 0) {
@@ -179,18 +182,7 @@ void main() {
     if (texelFetch(triangle_rgba, t + 3).r > 0.5)
       albedo = vec3(texelFetch(triangle_rgba, t).r, texelFetch(triangle_rgba, t + 1).r, texelFetch(triangle_rgba, t + 2).r);
   }
-  if (lighting == 0) {
-    colour = vec4(albedo, base_rgba.a);
-    return;
-  }
-  vec3 n = normalize(normal_E);
-  if (!gl_FrontFacing) n = -n;                       // two-sided: inside faces lit too
-  vec3 v = orthographic != 0 ? vec3(0.0, 0.0, 1.0) : normalize(-position_E);
-  vec3 l = normalize(vec3(-0.35, 0.45, 1.0));        // head light, a little up and left
-  float diffuse = max(dot(n, l), 0.0);
-  float specular = pow(max(dot(n, normalize(l + v)), 0.0), 32.0);
-  vec3 rgb = albedo * (0.28 + 0.72 * diffuse) + vec3(0.12 * specular);
-  colour = vec4(min(rgb, vec3(1.0)), base_rgba.a);
+  Shade(albedo);
 }
 )";
 
@@ -322,11 +314,11 @@ struct MeshArrays {
   std::vector<float> positions;   // 3 per vertex
   std::vector<float> normals;     // 3 per vertex
   std::vector<uint32_t> indices;  // 3 per triangle
-  // kFragmentShader: 1 per triangle, 255 when all three vertices have highlight ≥ 0.5. With heat
-  // (kColourFragmentShader): 4 per triangle, its own colour R, G, B and 255 (0: the body's colour).
+  // kFragmentMain: 1 per triangle, 255 when all three vertices have highlight ≥ 0.5. With heat
+  // (kColourFragmentMain): 4 per triangle, its own colour R, G, B and 255 (0: the body's colour).
   std::vector<uint8_t> texels;
   bool own_colours = false;       // some triangle has its own colour (the highlight's or the heat's)
-  bool colour_program = false;    // drawn with kColourFragmentShader (the body has heat)
+  bool colour_program = false;    // drawn with kColourFragmentMain (the body has heat)
 };
 
 uint8_t ToByte(float c) { return static_cast<uint8_t>(std::lround(std::clamp(c, 0.0f, 1.0f) * 255.0f)); }
@@ -569,7 +561,7 @@ struct Renderer::Impl {
   int width = 0, height = 0, samples = 0;
   OSMesaContext context = nullptr;
   std::vector<uint8_t> osmesa_buffer;  // OSMesa's own colour buffer (unused for drawing)
-  // [0] kFragmentShader (the highlight flags), [1] kColourFragmentShader (per-triangle colours).
+  // [0] kFragmentMain (the highlight flags), [1] kColourFragmentMain (per-triangle colours).
   struct Program {
     GLuint id = 0;
     GLint u_X_EB = -1, u_R_EB = -1, u_projection = -1, u_base = -1, u_lighting = -1, u_ortho = -1,
@@ -642,7 +634,8 @@ Expected<std::unique_ptr<Renderer>> Renderer::Create(int width, int height, int 
   for (int k = 0; k < 2; ++k) {
     std::string log;
     const GLuint vs = CompileShader(GL_VERTEX_SHADER, kVertexShader, log);
-    const GLuint fs = vs ? CompileShader(GL_FRAGMENT_SHADER, k == 0 ? kFragmentShader : kColourFragmentShader, log) : 0;
+    const std::string fragment = std::string(kFragmentCommon) + (k == 0 ? kFragmentMain : kColourFragmentMain);
+    const GLuint fs = vs ? CompileShader(GL_FRAGMENT_SHADER, fragment.c_str(), log) : 0;
     if (!vs || !fs) return Error{"", 0, "renderer", "shader compilation failed: " + log};
     Impl::Program& p = impl->programs[k];
     p.id = osmesa->glCreateProgram();
