@@ -17,6 +17,9 @@ class SignedDistanceFieldView final : public DistanceField {
     return field_.Evaluate(p_F_mm, want_hessian);
   }
   double Distance_mm(const Eigen::Vector3d& p_F_mm) const override { return field_.Distance_mm(p_F_mm); }
+  double DistanceLowerBound_mm(const Eigen::Vector3d& p_F_mm) const override {
+    return field_.DistanceLowerBound_mm(p_F_mm);
+  }
   double band_inside_mm() const override { return field_.band_inside_mm(); }
   double band_outside_mm() const override { return field_.band_outside_mm(); }
   const SignedDistanceField& field() const { return field_; }

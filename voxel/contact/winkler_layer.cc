@@ -13,6 +13,7 @@ namespace {
 struct Partial {
   WinklerResult r;
   std::vector<LayerSampleAlong> along;
+  double bounded_gap_mm = std::numeric_limits<double>::infinity();  // min (bound − h) of the skipped
 };
 
 void AccumulateBrick(const DistanceField& field, const SurfaceSamples& samples, const WinklerLayer& layer,
@@ -22,15 +23,30 @@ void AccumulateBrick(const DistanceField& field, const SurfaceSamples& samples, 
   const double reach_mm = std::max(0.0, q.along_reach_mm);
   const double inside_mm = -field.band_inside_mm();
   const bool per_sample = samples.has_layer_thickness();
+  const bool same_hessian = q.want_second == (q.along != nullptr);
   for (int32_t i = first; i < last; ++i) {
     const Eigen::Vector3d x = q.X_FM * samples.points_G_mm()[i];
     const double h = per_sample ? samples.layer_thickness_mm()[i] : layer.thickness_mm;
     ++r.samples_visited;
-    const double s0 = field.Distance_mm(x);
+    const double bound = field.DistanceLowerBound_mm(x);
+    if (bound >= h + reach_mm) {  // s ≥ bound: beyond, contributes nothing
+      out.bounded_gap_mm = std::min(out.bounded_gap_mm, bound - h);
+      continue;
+    }
+    // Where the Hessian is wanted whether or not the sample is in contact (the load solve's passes),
+    // the one interpolation gives s too (bitwise Distance_mm's value).
+    DistanceSample f;
+    double s0;
+    if (same_hessian) {
+      f = field.Evaluate(x, q.want_second);
+      s0 = f.distance_mm;
+    } else {
+      s0 = field.Distance_mm(x);
+    }
     r.min_gap_mm = std::min(r.min_gap_mm, s0 - h);
     if (s0 >= h + reach_mm) continue;  // beyond: contributes nothing
     const bool in_contact = s0 < h;
-    const DistanceSample f = field.Evaluate(x, in_contact ? q.want_second : q.along != nullptr);
+    if (!same_hessian) f = field.Evaluate(x, in_contact ? q.want_second : q.along != nullptr);
     const double a = samples.areas_mm2()[i];
     if (f.distance_mm <= inside_mm) r.below_band = true;
     if (q.along && f.distance_mm < h + q.along_reach_mm)
@@ -97,10 +113,25 @@ WinklerResult EvaluateWinklerLayer(const DistanceField& field, const SurfaceSamp
     for (int64_t k = 0; k < static_cast<int64_t>(kept.size()); ++k) one(k);
   }
   WinklerResult sum;
+  double bounded_gap_mm = std::numeric_limits<double>::infinity();
   if (query.along) query.along->clear();
   for (const Partial& part : parts) {
     Add(sum, part.r);
+    bounded_gap_mm = std::min(bounded_gap_mm, part.bounded_gap_mm);
     if (query.along) query.along->insert(query.along->end(), part.along.begin(), part.along.end());
+  }
+  // The smallest gap may lie among the skipped samples (only when none came near the layer): those
+  // whose bound is below the gap found are interpolated, so that the minimum is exact.
+  if (bounded_gap_mm < sum.min_gap_mm) {
+    const bool per_sample = samples.has_layer_thickness();
+    for (const int32_t b : kept) {
+      for (int32_t i = first[b]; i < first[b + 1]; ++i) {
+        const Eigen::Vector3d x = query.X_FM * samples.points_G_mm()[i];
+        const double h = per_sample ? samples.layer_thickness_mm()[i] : layer.thickness_mm;
+        if (field.DistanceLowerBound_mm(x) - h < sum.min_gap_mm)
+          sum.min_gap_mm = std::min(sum.min_gap_mm, field.Distance_mm(x) - h);
+      }
+    }
   }
   sum.load_mm3 = -sum.force_F_mm3.dot(query.load_direction_F);
   return sum;

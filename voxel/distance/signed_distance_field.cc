@@ -182,8 +182,25 @@ double SignedDistanceField::Distance_mm(const Eigen::Vector3d& p_F) const {
   return std::clamp(v, -options_.band_inside_mm, options_.band_outside_mm);
 }
 
+double SignedDistanceField::DistanceLowerBound_mm(const Eigen::Vector3d& p_F) const {
+  if (values_.empty()) return options_.band_outside_mm;
+  int cell[3], brick[3];
+  for (int a = 0; a < 3; ++a) {
+    const double fa = std::floor(p_F[a] * inverse_spacing_ - origin_cell_[a]);
+    if (!(fa >= 0 && fa < static_cast<double>(brick_dims_[a]) * kBrickCells)) return options_.band_outside_mm;
+    cell[a] = static_cast<int>(fa);
+    brick[a] = cell[a] / kBrickCells;
+    cell[a] -= brick[a] * kBrickCells;
+  }
+  const int32_t slot =
+      brick_slot_[brick[0] + static_cast<int64_t>(brick_dims_[0]) * (brick[1] + static_cast<int64_t>(brick_dims_[1]) * brick[2])];
+  if (slot < 0) return slot == kInside ? -options_.band_inside_mm : options_.band_outside_mm;
+  return cell_lower_mm_[slot * kCellsPerBrick + cell[0] + kBrickCells * (cell[1] + kBrickCells * cell[2])];
+}
+
 int64_t SignedDistanceField::MemoryBytes() const {
-  return static_cast<int64_t>(values_.capacity() * sizeof(float) + cell_flags_.capacity() + brick_slot_.capacity() * sizeof(int32_t));
+  return static_cast<int64_t>(values_.capacity() * sizeof(float) + cell_flags_.capacity() +
+                              cell_lower_mm_.capacity() * sizeof(float) + brick_slot_.capacity() * sizeof(int32_t));
 }
 
 TriangleMesh OccupancySurface_G(const VoxelGrid& grid) {

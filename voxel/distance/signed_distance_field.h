@@ -29,8 +29,13 @@
 // points are kept (a dense table of brick slots over the mesh's box grown by the outer band; a
 // brick wholly beyond the band is marked outside or inside). A kept brick stores its
 // (kBrickCells + 3)³ node values as floats (cells 0..7 read nodes −1..9, so a query reads one
-// brick) and one flag per cell: exact (its 64 nodes are exact) or beyond the band on one side. On
-// the Norm_01 calcaneus at the default options: 2,022 bricks, 11.8 MB.
+// brick), one flag per cell: exact (its 64 nodes are exact) or beyond the band on one side, and one
+// float per cell: a lower bound of the interpolant over the cell. Along each axis a cell's
+// Catmull-Rom cubic through nodes v₋₁, v₀, v₁, v₂ has the Bézier control points
+//   v₀,  v₀ + (v₁ − v₋₁)/6,  v₁ − (v₂ − v₀)/6,  v₁
+// (its end values and end slopes (v₁ − v₋₁)/2, (v₂ − v₀)/2 per cell); the tensor product's 4³
+// control points bound it over the cell (the convex hull property), so their minimum, rounded down
+// to float, is the bound. On the Norm_01 calcaneus at the default options: 2,022 bricks, 16 MB.
 //
 // Build: (1) the exact distance at every brick's centre chooses the bricks (s is 1-Lipschitz);
 // (2) exact distances at every other node of a kept brick bound s over each cell (from the eight
@@ -99,6 +104,12 @@ class SignedDistanceField {
   DistanceSample Evaluate(const Eigen::Vector3d& p_F, bool want_hessian = false) const;
   /// Evaluate(p_F).distance_mm, without the derivatives.
   double Distance_mm(const Eigen::Vector3d& p_F) const;
+  /// A lower bound of Distance_mm over p_F's whole lattice cell, read from one stored float: for a
+  /// cell of exact nodes the smallest Bernstein coefficient of its tricubic (below), else the clamp
+  /// value. Distance_mm(p) ≥ DistanceLowerBound_mm(p) for every p; the bound is within about
+  /// (√3/2)·h·|∇s| of Distance_mm (it holds over the cell, not at the point). For culling samples
+  /// that cannot reach a threshold without interpolating (voxel/contact/winkler_layer.h).
+  double DistanceLowerBound_mm(const Eigen::Vector3d& p_F) const;
 
   const SignedDistanceFieldOptions& options() const { return options_; }
   double spacing_mm() const { return options_.spacing_mm; }
@@ -119,6 +130,7 @@ class SignedDistanceField {
   std::vector<int32_t> brick_slot_;  // x fastest; ≥ 0: kept brick, kOutside / kInside: beyond the band
   std::vector<float> values_;        // kept brick b's nodes at [b·kBrickNodes³, (b + 1)·kBrickNodes³), x fastest
   std::vector<uint8_t> cell_flags_;  // kept brick b's cells at [b·kCellsPerBrick, ...), x fastest
+  std::vector<float> cell_lower_mm_;  // ... and each cell's lower bound (DistanceLowerBound_mm), clamped
   SignedDistanceFieldStats stats_;
 
   static constexpr int kCellsPerBrick = kBrickCells * kBrickCells * kBrickCells;

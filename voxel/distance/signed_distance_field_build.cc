@@ -63,6 +63,7 @@ class SignedDistanceFieldBuilder {
     b.GatherNeeds();
     b.ComputeNodes();
     b.Assemble();
+    b.BoundCells();
     return std::move(b.field_);
   }
 
@@ -476,6 +477,63 @@ class SignedDistanceFieldBuilder {
     field_.stats_.bricks_kept = nk_;
     field_.stats_.nodes_computed = computed;
     field_.stats_.brick_queries = bricks_;
+  }
+
+  // 6. Each cell's lower bound (signed_distance_field.h): the smallest of the 4³ Bézier control points
+  // of its tricubic, clamped as Distance_mm clamps, rounded down to float; the clamp value for a cell
+  // beyond the band.
+  void BoundCells() {
+    field_.cell_lower_mm_.assign(nk_ * kOwnValues, 0.0f);
+    ParallelFor(nk_, threads_, [&](int, int64_t k) {
+      const float* block = &field_.values_[k * kBrickValues];
+      const uint8_t* flags = &field_.cell_flags_[k * kOwnValues];
+      float* out = &field_.cell_lower_mm_[k * kOwnValues];
+      for (int i = 0; i < kOwnValues; ++i) {
+        if (flags[i] != SignedDistanceField::kCellExact) {
+          out[i] = static_cast<float>(flags[i] == SignedDistanceField::kCellInside ? -bi_ : bo_);
+          continue;
+        }
+        const int x = i % kB, y = (i / kB) % kB, z = i / (kB * kB);
+        const float* c = block + x + kN * (y + kN * z);  // node −1 of the cell along each axis
+        out[i] = CellLowerBound(c);
+      }
+    });
+  }
+  float CellLowerBound(const float* c) const {
+    // Along each axis the four nodes become the four Bézier control points (the header), x, then y,
+    // then z; the minimum of the 64 is the bound.
+    const auto bezier = [](double v_1, double v0, double v1, double v2, double* b) {
+      b[0] = v0;
+      b[1] = v0 + (v1 - v_1) / 6;
+      b[2] = v1 - (v2 - v0) / 6;
+      b[3] = v1;
+    };
+    double bx[4][4][4];  // [z node][y node][x control point]
+    for (int k = 0; k < 4; ++k)
+      for (int j = 0; j < 4; ++j) {
+        const float* r = c + kN * (j + kN * k);
+        bezier(r[0], r[1], r[2], r[3], bx[k][j]);
+      }
+    double bxy[4][4][4];  // [z node][y control point][x control point]
+    for (int k = 0; k < 4; ++k)
+      for (int a = 0; a < 4; ++a) {
+        double b[4];
+        bezier(bx[k][0][a], bx[k][1][a], bx[k][2][a], bx[k][3][a], b);
+        for (int j = 0; j < 4; ++j) bxy[k][j][a] = b[j];
+      }
+    double lower = std::numeric_limits<double>::infinity();
+    for (int j = 0; j < 4; ++j)
+      for (int a = 0; a < 4; ++a) {
+        double b[4];
+        bezier(bxy[0][j][a], bxy[1][j][a], bxy[2][j][a], bxy[3][j][a], b);
+        lower = std::min({lower, b[0], b[1], b[2], b[3]});
+      }
+    // Rounding: the interpolant and the control points are sums of a few dozen products of floats in
+    // double, each within ~1e-15 mm of exact; 1e-9 mm covers both before rounding down to float.
+    lower = std::clamp(lower - 1e-9, -bi_, bo_);
+    float f = static_cast<float>(lower);
+    if (static_cast<double>(f) > lower) f = std::nextafter(f, -std::numeric_limits<float>::infinity());
+    return f;
   }
 
   const TriangleMesh& mesh_;

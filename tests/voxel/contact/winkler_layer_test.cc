@@ -5,6 +5,8 @@
 #include <cmath>
 
 #include "tests/voxel/contact/winkler_fixtures.h"
+#include "voxel/contact/signed_distance_field_view.h"
+#include "voxel/distance/signed_distance_field.h"
 #include "voxel/support/parallel.h"
 #include "voxel/geometry/mesh_voxelize.h"
 
@@ -247,6 +249,96 @@ TEST_P(Derivatives, BitwiseTheSameOnAnyTeamAndWithAMaskThatKeepsTheContact) {
 }
 
 INSTANTIATE_TEST_SUITE_P(PlainAndSoftOnset, Derivatives, ::testing::Values(0.0, 0.1));
+
+// The same field without its cell bound: DistanceLowerBound_mm falls back to Distance_mm, so every
+// sample is interpolated (the layer as it was before the bound).
+class UnboundedView final : public DistanceField {
+ public:
+  explicit UnboundedView(const SignedDistanceField& f) : f_(f) {}
+  DistanceSample Evaluate(const Eigen::Vector3d& p, bool want_hessian) const override { return f_.Evaluate(p, want_hessian); }
+  double Distance_mm(const Eigen::Vector3d& p) const override { return f_.Distance_mm(p); }
+  double band_inside_mm() const override { return f_.band_inside_mm(); }
+  double band_outside_mm() const override { return f_.band_outside_mm(); }
+
+ private:
+  const SignedDistanceField& f_;
+};
+
+void ExpectSameBits(const WinklerResult& a, const WinklerResult& b, const std::vector<LayerSampleAlong>& along_a,
+                    const std::vector<LayerSampleAlong>& along_b) {
+  EXPECT_EQ(a.energy_mm4, b.energy_mm4);
+  EXPECT_EQ(a.force_F_mm3, b.force_F_mm3);
+  EXPECT_EQ(a.moment_F_mm4, b.moment_F_mm4);
+  EXPECT_EQ(a.load_mm3, b.load_mm3);
+  EXPECT_EQ(a.load_slope_mm2, b.load_slope_mm2);
+  EXPECT_EQ(a.load_slope_force_F_mm2, b.load_slope_force_F_mm2);
+  EXPECT_EQ(a.load_slope_moment_F_mm3, b.load_slope_moment_F_mm3);
+  EXPECT_EQ(a.contact_area_mm2, b.contact_area_mm2);
+  EXPECT_EQ(a.penetration_area_mm3, b.penetration_area_mm3);
+  EXPECT_EQ(a.peak_penetration_mm, b.peak_penetration_mm);
+  EXPECT_EQ(a.min_gap_mm, b.min_gap_mm);
+  EXPECT_EQ(a.samples_visited, b.samples_visited);
+  EXPECT_EQ(a.samples_in_contact, b.samples_in_contact);
+  EXPECT_EQ(a.below_band, b.below_band);
+  ASSERT_EQ(along_a.size(), along_b.size());
+  for (size_t i = 0; i < along_a.size(); ++i) {
+    EXPECT_EQ(along_a[i].distance_mm, along_b[i].distance_mm);
+    EXPECT_EQ(along_a[i].slope, along_b[i].slope);
+    EXPECT_EQ(along_a[i].curvature_mm, along_b[i].curvature_mm);
+  }
+}
+
+// Skipping the samples whose cell bound puts them beyond the layer's reach changes no bit of any
+// result, in contact and out of it, with and without the load solve's model, the smallest gap
+// included: against the same field read without the bound. A sphere over a ball's distance field.
+TEST(WinklerLayer, CellBoundCullingChangesNoBit) {
+  const double R = 6.0, h = 1.5, reach = 1.0;
+  const auto s = MakeSphereBody(R, 4, 0.5);
+  mesh_test::SubdividedIcosahedron ico = mesh_test::SubdivideIcosahedron(4);
+  TriangleMesh ball;
+  for (const auto& v : ico.vertices) ball.vertices.push_back(Eigen::Vector3d(0.3, -0.2, -9.0) + 9.0 * v.normalized());
+  ball.triangles = ico.triangles;
+  const SignedDistanceFieldView bounded(SignedDistanceField::FromMesh(ball, SignedDistanceFieldOptions{}, 2).value());
+  const UnboundedView unbounded(bounded.field());
+  const WinklerLayer layer{h, 0.1};
+  int skipped_nearest = 0, gap_cases = 0;
+  // From pressed 0.8 mm into the layer to 2.2 mm clear of it.
+  for (double clear = -0.8; clear <= 2.2; clear += 0.1) {
+    const Eigen::Vector3d centre(0.7, 0.4, R + h + clear);
+    WinklerQuery q;
+    q.X_FM = PlaceCentre(s, centre);
+    q.X_FM.rotate(Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, -2, 1).normalized()));
+    q.origin_F_mm = centre;
+    q.load_direction_F = Eigen::Vector3d(0.1, 0.2, -1.0).normalized();
+    for (const bool with_model : {false, true}) {
+      for (const bool second : {false, true}) {
+        std::vector<LayerSampleAlong> along_a, along_b;
+        q.want_second = second;
+        q.along_reach_mm = with_model ? reach : -1;
+        q.along = with_model ? &along_a : nullptr;
+        const WinklerResult a = EvaluateWinklerLayer(bounded, s.samples, layer, q);
+        q.along = with_model ? &along_b : nullptr;
+        const WinklerResult b = EvaluateWinklerLayer(unbounded, s.samples, layer, q);
+        SCOPED_TRACE(testing::Message() << "clear " << clear << " model " << with_model << " second " << second);
+        ExpectSameBits(a, b, along_a, along_b);
+      }
+    }
+    // Is the nearest sample one whose bound skips it (the smallest gap then comes from the second look)?
+    double nearest = std::numeric_limits<double>::infinity(), nearest_bound = nearest;
+    for (const Eigen::Vector3d& p_G : s.samples.points_G_mm()) {
+      const Eigen::Vector3d x = q.X_FM * p_G;
+      const double d = bounded.Distance_mm(x);
+      if (d < nearest) {
+        nearest = d;
+        nearest_bound = bounded.DistanceLowerBound_mm(x);
+      }
+    }
+    ++gap_cases;
+    if (nearest_bound >= h + reach) ++skipped_nearest;
+  }
+  EXPECT_GT(gap_cases, 25);
+  EXPECT_GT(skipped_nearest, 3);  // the second look was exercised
+}
 
 // The soft onset on the sphere and plane: with p = h − z linear along the sphere's 2πR·dz area element,
 // F = 2πR·e(δ) and U = 2πR·∫₀^δ e(p) dp, which for δ ≥ ε are

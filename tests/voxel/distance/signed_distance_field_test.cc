@@ -1,7 +1,8 @@
 // SignedDistanceField (voxel/distance/signed_distance_field.h): the field against exact distances on
 // an icosphere (brute force with the winding-number sign, and the analytic sphere within its
 // tessellation), on a box (closed form), on a voxel body's surface and on a real calcaneus; its
-// derivatives against central differences of the interpolant itself; determinism; errors.
+// derivatives against central differences of the interpolant itself; its per-cell lower bound against
+// a dense sampling of the cell; determinism; errors.
 #include "voxel/distance/signed_distance_field.h"
 
 #include <algorithm>
@@ -266,6 +267,60 @@ TEST(SignedDistanceField, UnitGradientInTheBand) {
   // Measured 0.017: the icosphere's own kinks (3.8° between neighbouring triangles) rounded off.
   std::printf("sphere, h = 0.5 mm: max | |grad s| - 1 | = %.4f\n", worst);
   EXPECT_LT(worst, 0.03);
+}
+
+// DistanceLowerBound_mm bounds the interpolant over the whole cell: checked against a dense brute-force
+// sampling of Distance_mm over the cell (9³ points, corners included) on the sphere and on the box,
+// whose edges and corners are kinks; and it is tight to the cell's extent.
+TEST(SignedDistanceField, LowerBoundHoldsOverTheWholeCell) {
+  const Eigen::Vector3d centre(0.3, -0.2, 0.45), half(6.0, 5.0, 4.0);
+  Expected<SignedDistanceField> box = SignedDistanceField::FromMesh(BoxMesh(centre, half), SignedDistanceFieldOptions{}, 2);
+  ASSERT_TRUE(box.ok()) << box.error().ToString();
+  struct Case {
+    const SignedDistanceField* field;
+    Eigen::Vector3d lo, hi;  // where the cells are drawn
+  };
+  const Eigen::Vector3d reach = Eigen::Vector3d::Constant(kSphereRadius + 4.0);
+  for (const Case& c : {Case{&SphereField(), kSphereCentre - reach, kSphereCentre + reach},
+                        Case{&*box, centre - half - Eigen::Vector3d::Constant(4.0), centre + half + Eigen::Vector3d::Constant(4.0)}}) {
+    const SignedDistanceField& f = *c.field;
+    const double h = f.spacing_mm();
+    std::mt19937_64 rng(29);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    int in_band_cells = 0;
+    double worst_gap = 0;  // the largest (cell minimum − bound) over cells inside the band
+    for (int n = 0; n < 1500; ++n) {
+      const Eigen::Vector3d p = c.lo + (c.hi - c.lo).cwiseProduct(Eigen::Vector3d(u(rng), u(rng), u(rng)));
+      const Eigen::Vector3d corner = (p / h).array().floor().matrix() * h;  // the cell: nodes sit at ijk·h
+      const double bound = f.DistanceLowerBound_mm(p);
+      double cell_min = std::numeric_limits<double>::infinity();
+      for (int k = 0; k < 9; ++k)
+        for (int j = 0; j < 9; ++j)
+          for (int i = 0; i < 9; ++i) {
+            // Strictly inside the cell (the faces belong to the neighbours' cells by the floor).
+            const Eigen::Vector3d q = corner + h * (Eigen::Vector3d(i, j, k) * (0.999 / 8) + Eigen::Vector3d::Constant(0.0005));
+            cell_min = std::min(cell_min, f.Distance_mm(q));
+            ASSERT_EQ(f.DistanceLowerBound_mm(q), bound) << "one bound per cell";
+          }
+      ASSERT_LE(bound, cell_min) << p.transpose();
+      if (cell_min > -f.band_inside_mm() + h && cell_min < f.band_outside_mm() - 2 * h) {
+        ++in_band_cells;
+        worst_gap = std::max(worst_gap, cell_min - bound);
+      }
+    }
+    std::printf("lower bound: %d cells in the band, worst (cell minimum - bound) %.4f mm\n", in_band_cells, worst_gap);
+    EXPECT_GT(in_band_cells, 50);
+    // The control points of a linear function lie on it, so for a nearly linear distance the bound is
+    // close to the cell's minimum; near a kink (the box's edges) the rounding lowers it a little more.
+    EXPECT_LE(worst_gap, 0.25 * h);
+  }
+  // The load solve reads s from Evaluate where the layer would read Distance_mm: the same bits.
+  std::mt19937_64 rng(31);
+  for (int i = 0; i < 2000; ++i) {
+    const Eigen::Vector3d p = RandomAroundSphere(rng, kSphereRadius - 2.5, kSphereRadius + 3.5);
+    ASSERT_EQ(SphereField().Evaluate(p, true).distance_mm, SphereField().Distance_mm(p));
+    ASSERT_EQ(SphereField().Evaluate(p, false).distance_mm, SphereField().Distance_mm(p));
+  }
 }
 
 TEST(SignedDistanceField, SameBitsWhateverTheThreadCount) {
