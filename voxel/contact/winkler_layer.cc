@@ -12,7 +12,10 @@ namespace {
 // One brick's share of the sums (added in brick order afterwards, whatever thread computed it).
 struct Partial {
   WinklerResult r;
-  std::vector<LayerSampleAlong> along;
+  // Its samples for the load solve's model, written at along_out[0 .. along_count) (the brick's own
+  // stretch of a buffer with a place for every sample, so that no brick allocates).
+  LayerSampleAlong* along_out = nullptr;
+  int32_t along_count = 0;
   double bounded_gap_mm = std::numeric_limits<double>::infinity();  // min (bound − h) of the skipped
 };
 
@@ -50,7 +53,7 @@ void AccumulateBrick(const DistanceField& field, const SurfaceSamples& samples, 
     const double a = samples.areas_mm2()[i];
     if (f.distance_mm <= inside_mm) r.below_band = true;
     if (q.along && f.distance_mm < h + q.along_reach_mm)
-      out.along.push_back({a, h, f.distance_mm, f.gradient_F.dot(d), d.dot(f.hessian_F * d)});
+      out.along_out[out.along_count++] = {a, h, f.distance_mm, f.gradient_F.dot(d), d.dot(f.hessian_F * d)};
     const double p = h - f.distance_mm;
     if (!in_contact || !(p > 0)) continue;
     const double pressure = layer.Pressure(p);
@@ -103,6 +106,12 @@ WinklerResult EvaluateWinklerLayer(const DistanceField& field, const SurfaceSamp
   for (int32_t b = 0; b < bricks; ++b)
     if ((!mask || mask->empty() || (*mask)[b]) && first[b + 1] > first[b]) kept.push_back(b);
   std::vector<Partial> parts(kept.size());
+  // One place per sample for the model's samples, kept by the calling thread between calls.
+  static thread_local std::vector<LayerSampleAlong> along_buffer;
+  if (query.along) {
+    if (along_buffer.size() < samples.points_G_mm().size()) along_buffer.resize(samples.points_G_mm().size());
+    for (size_t k = 0; k < kept.size(); ++k) parts[k].along_out = along_buffer.data() + first[kept[k]];
+  }
   const auto one = [&](int64_t k) {
     const int32_t b = kept[static_cast<size_t>(k)];
     AccumulateBrick(field, samples, layer, query, first[b], first[b + 1], parts[static_cast<size_t>(k)]);
@@ -118,7 +127,7 @@ WinklerResult EvaluateWinklerLayer(const DistanceField& field, const SurfaceSamp
   for (const Partial& part : parts) {
     Add(sum, part.r);
     bounded_gap_mm = std::min(bounded_gap_mm, part.bounded_gap_mm);
-    if (query.along) query.along->insert(query.along->end(), part.along.begin(), part.along.end());
+    if (query.along) query.along->insert(query.along->end(), part.along_out, part.along_out + part.along_count);
   }
   // The smallest gap may lie among the skipped samples (only when none came near the layer): those
   // whose bound is below the gap found are interpolated, so that the minimum is exact.
