@@ -38,12 +38,12 @@
 // result: a brick mask over the moving body's bricks (bridge/collision/broad_phase.h) skips samples
 // that cannot reach the layer, and within a visited brick a sample whose field lower bound
 // (DistanceField::DistanceLowerBound_mm: one stored float per lattice cell) already puts it beyond
-// h + along_reach_mm is not interpolated (on Norm_01 about four samples in five). Such samples add
-// nothing to any sum; the smallest gap is exact all the same (when no interpolated sample is nearer
-// than a skipped sample's bound, those samples are interpolated afterwards). The sums run brick by
-// brick in brick order (on a WorkerTeam: per-brick partial sums added in brick order), so the result
-// is bitwise the same whatever the team's size and whatever bricks the mask keeps beyond those that
-// contribute.
+// h + along_reach_mm is not interpolated (on Norm_01, 5,000 of the 7,400 visited at the scanned
+// pose, six in seven over a path). Such samples add nothing to any sum; the smallest gap is exact all
+// the same (when no interpolated sample is nearer than a skipped sample's bound, those samples are
+// interpolated afterwards). The sums run brick by brick in brick order (on a WorkerTeam: per-brick
+// partial sums added in brick order), so the result is bitwise the same whatever the team's size and
+// whatever bricks the mask keeps beyond those that contribute.
 
 #include <cstdint>
 #include <limits>

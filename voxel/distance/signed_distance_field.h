@@ -40,7 +40,8 @@
 // Build: (1) the exact distance at every brick's centre chooses the bricks (s is 1-Lipschitz);
 // (2) exact distances at every other node of a kept brick bound s over each cell (from the eight
 // around it), which chooses the exact cells; (3) the nodes those cells read are computed, each once,
-// by the brick that owns it. Deterministic and bitwise independent of the thread count.
+// by the brick that owns it; (4) each exact cell's lower bound from its nodes. Deterministic and
+// bitwise independent of the thread count.
 
 #include <cstdint>
 #include <vector>
@@ -105,10 +106,10 @@ class SignedDistanceField {
   /// Evaluate(p_F).distance_mm, without the derivatives.
   double Distance_mm(const Eigen::Vector3d& p_F) const;
   /// A lower bound of Distance_mm over p_F's whole lattice cell, read from one stored float: for a
-  /// cell of exact nodes the smallest Bernstein coefficient of its tricubic (below), else the clamp
-  /// value. Distance_mm(p) ≥ DistanceLowerBound_mm(p) for every p; the bound is within about
-  /// (√3/2)·h·|∇s| of Distance_mm (it holds over the cell, not at the point). For culling samples
-  /// that cannot reach a threshold without interpolating (voxel/contact/winkler_layer.h).
+  /// cell of exact nodes the smallest Bézier control point of its tricubic (above), else the clamp
+  /// value. Distance_mm(p) ≥ DistanceLowerBound_mm(p) for every p; the bound is within about the
+  /// cell's diagonal √3·h times |∇s| of Distance_mm (it holds over the cell, not at the point). For
+  /// culling samples that cannot reach a threshold without interpolating (voxel/contact/winkler_layer.h).
   double DistanceLowerBound_mm(const Eigen::Vector3d& p_F) const;
 
   const SignedDistanceFieldOptions& options() const { return options_; }

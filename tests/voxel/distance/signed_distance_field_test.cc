@@ -348,6 +348,7 @@ TEST(SignedDistanceField, SameBitsWhateverTheThreadCount) {
       ASSERT_EQ(a.distance_mm, b.distance_mm);
       ASSERT_EQ(a.gradient_F, b.gradient_F);
       ASSERT_EQ(a.hessian_F, b.hessian_F);
+      ASSERT_EQ(one->DistanceLowerBound_mm(p), many->DistanceLowerBound_mm(p));
     }
   }
 }
