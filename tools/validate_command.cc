@@ -78,8 +78,9 @@ int ValidateMain(int argc, char** argv) {
     std::printf("%s", FormatPhantomResults(*results).c_str());
     int passed = 0, failed = 0;
     for (const PhantomResult& r : *results) (r.passed() ? passed : failed)++;
-    std::printf("validate --phantoms: %d passed, %d failed (robust axis within %.1f deg of the truth)\n", passed,
-                failed, kPhantomAxisTolerance_deg);
+    std::printf("validate --phantoms: %d passed, %d failed (the robust method's axis and the uniform-layer congruence "
+                "axis within %.1f deg of the truth)\n",
+                passed, failed, kPhantomAxisTolerance_deg);
     if (StopSignal()) return ExitForStopSaying("the validation is complete: the table above");
     return failed == 0 ? kExitOk : kExitBadInput;
   }

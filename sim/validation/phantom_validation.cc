@@ -1,7 +1,9 @@
 #include "sim/validation/phantom_validation.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
 #include "sim/run/run_files.h"
 #include "sim/run/method_comparison.h"
@@ -27,10 +29,11 @@ Expected<Scene> LoadWithMethod(const std::filesystem::path& scene_file, Method m
   return LoadScene(scene_file, load);
 }
 
-// The phantom's scene with the congruence criterion instead of Hamilton's (robust method): every
-// [congruence] and [load] key at its default, so the load follows the facets' normal and the layer fills
-// the scanned gap, as joint-scene writes a real joint.
-Expected<Scene> LoadAsCongruence(const std::filesystem::path& scene_file, int threads) {
+}  // namespace
+
+// The header says why the ideal form keeps the true path congruent.
+Expected<Scene> LoadPhantomAsCongruence(const std::filesystem::path& scene_file, int threads,
+                                       std::optional<double> uniform_mm) {
   SceneLoadOptions load;
   load.method = Method::kRobust;
   Expected<SceneSpec> spec = LoadSceneFile(scene_file, load);
@@ -38,13 +41,29 @@ Expected<Scene> LoadAsCongruence(const std::filesystem::path& scene_file, int th
   spec->motion.criterion = Criterion::kCongruence;
   spec->congruence = CongruenceSpec{};
   spec->load = LoadSpec{};
+  if (uniform_mm) {
+    spec->congruence.layer = CongruenceSpec::Layer::kUniform;
+    spec->congruence.cartilage_mm = *uniform_mm;
+    spec->congruence.onset_mm = std::min(spec->congruence.onset_mm, 0.4 * *uniform_mm);
+    spec->load.lateral_stiffness = 0.0;
+  }
   return BuildScene(*std::move(spec), threads);
 }
 
+namespace {
+
+// Which criterion RunMethod runs: the scene's own (Hamilton's), or the congruence criterion at its
+// defaults or in its ideal form for the phantom (LoadPhantomAsCongruence).
+struct CriterionChoice {
+  bool congruence = false;
+  std::optional<double> uniform_mm;
+};
+
 Expected<PhantomMethodResult> RunMethod(const std::filesystem::path& scene_file, Method method,
                                         const Eigen::Vector3d& true_axis, const std::filesystem::path& run_dir,
-                                        int threads, const std::function<bool()>& stop, bool congruence = false) {
-  Expected<Scene> scene = congruence ? LoadAsCongruence(scene_file, threads) : LoadWithMethod(scene_file, method);
+                                        int threads, const std::function<bool()>& stop, CriterionChoice criterion = {}) {
+  Expected<Scene> scene = criterion.congruence ? LoadPhantomAsCongruence(scene_file, threads, criterion.uniform_mm)
+                                               : LoadWithMethod(scene_file, method);
   if (!scene.ok()) return scene.error();
   Expected<MethodRun> run = RunMethodToFolder(*scene, run_dir, threads, /*cull=*/true, {}, stop);
   if (!run.ok()) return run.error();
@@ -169,10 +188,16 @@ Expected<std::vector<PhantomResult>> RunPhantomValidation(const PhantomValidatio
       result.thesis = *thesis;
       Expected<PhantomMethodResult> congruence =
           RunMethod(dir / "scene.toml", Method::kRobust, phantom->axis_direction_W, dir / "congruence",
-                    options.threads, stop, /*congruence=*/true);
+                    options.threads, stop, {.congruence = true, .uniform_mm = std::nullopt});
       if (!congruence.ok()) return congruence.error();
       if (stopped) return results;
       result.congruence = *congruence;
+      Expected<PhantomMethodResult> ideal =
+          RunMethod(dir / "scene.toml", Method::kRobust, phantom->axis_direction_W, dir / "congruence_uniform",
+                    options.threads, stop, {.congruence = true, .uniform_mm = phantom->gap_mm});
+      if (!ideal.ok()) return ideal.error();
+      if (stopped) return results;
+      result.congruence_uniform = *ideal;
     }
     Expected<TruePathProfile> robust_path =
         MeasureTruePath(*phantom, dir / "scene.toml", Method::kRobust, options.true_path_by_deg, options.threads);
@@ -192,7 +217,7 @@ Expected<std::vector<PhantomResult>> RunPhantomValidation(const PhantomValidatio
 std::string FormatPhantomResults(const std::vector<PhantomResult>& results) {
   std::string out =
       "phantom            true A/B      | robust: A/B        error  disp.  feas.  eval/step  s/step | thesis: A/B       "
-      " error  feas.  eval/step  s/step | congruence: A/B  error  feas. | verdict\n";
+      " error  feas.  eval/step  s/step | congruence: A/B  error  feas. | uniform layer: A/B  error  feas. | verdict\n";
   for (const PhantomResult& r : results) {
     char line[512];
     const auto ab = [](const PhantomMethodResult& m, char* buf, size_t n) {
@@ -201,19 +226,21 @@ std::string FormatPhantomResults(const std::vector<PhantomResult>& results) {
       else
         std::snprintf(buf, n, "%11s", "none");
     };
-    char rab[32], tab[32], cab[32];
+    char rab[32], tab[32], cab[32], uab[32];
     ab(r.robust, rab, sizeof rab);
     ab(r.thesis, tab, sizeof tab);
     ab(r.congruence, cab, sizeof cab);
+    ab(r.congruence_uniform, uab, sizeof uab);
     std::snprintf(line, sizeof line,
                   "%-8s A%2.0f B%2.0f   %5.1f/%5.1f   |  %s  %6.2f %6.2f  %2d/%-2d  %8.1f  %6.2f |  %s  %6.2f  %2d/%-2d  %8.1f  %6.2f |"
-                  "  %s %6.2f  %2d/%-2d | %s\n",
+                  "  %s %6.2f  %2d/%-2d |     %s %6.2f  %2d/%-2d | %s\n",
                   ScrewKindName(r.phantom.kind), r.phantom.inclination_deg, r.phantom.deviation_deg,
                   r.phantom.inclination_deg, r.phantom.deviation_deg, rab, r.robust.axis_error_deg,
                   r.robust.dispersion_deg, r.robust.feasible_steps, r.robust.steps, r.robust.evaluations_per_step,
                   r.robust.seconds_per_step, tab, r.thesis.axis_error_deg, r.thesis.feasible_steps, r.thesis.steps,
                   r.thesis.evaluations_per_step, r.thesis.seconds_per_step, cab, r.congruence.axis_error_deg,
-                  r.congruence.feasible_steps, r.congruence.steps, r.passed() ? "PASS" : "FAIL");
+                  r.congruence.feasible_steps, r.congruence.steps, uab, r.congruence_uniform.axis_error_deg,
+                  r.congruence_uniform.feasible_steps, r.congruence_uniform.steps, r.passed() ? "PASS" : "FAIL");
     out += line;
   }
   out += "\nf along the true path (every pose congruent: an ideal criterion is constant; contract: step "

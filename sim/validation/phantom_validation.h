@@ -2,15 +2,18 @@
 // `jointsynth validate --phantoms` (docs/method.md#robust-method): screw-joint
 // phantoms with known axes (sim/validation/screw_phantom.h), each run with method = "robust" and with
 // method = "thesis" on the same scene, warm-started from the scanned pose, and with the congruence
-// criterion (reported, not judged). The axis fitted to the
-// robust path must be within kPhantomAxisTolerance of the true axis for every phantom; the thesis
-// method's error is printed beside it.
+// criterion twice: at the defaults written for real joints (reported, not judged) and in its ideal
+// form for a screw joint (LoadPhantomAsCongruence). The axes fitted to the robust path and to the
+// ideal-form congruence path must be within kPhantomAxisTolerance of the true axis for every phantom;
+// the thesis method's error and the default congruence error are printed beside them.
 
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "sim/scene/scene.h"
 #include "sim/search/contact_evaluator.h"
 #include "sim/scene/scene_spec.h"
 #include "sim/validation/screw_phantom.h"
@@ -27,6 +30,21 @@ struct PhantomCase {
 
 /// Barrel and torus, three axes each, inclinations 25–60°, deviations 5–30°.
 std::vector<PhantomCase> DefaultPhantomCases();
+
+/// A phantom's scene (its scene.toml) with the congruence criterion instead of Hamilton's (robust method).
+///  - Without uniform_mm: every [congruence] and [load] key at its default, so the load follows the
+///    facets' normal and the layer fills the scanned gap, as joint-scene writes a real joint.
+///  - With uniform_mm (the phantom's gap g, ScrewPhantom::gap_mm): the criterion's ideal form for a
+///    screw joint, a uniform layer of thickness g and no lateral spring. Every pose on the true path is
+///    then exactly as congruent as the scanned one: the rotation about the axis maps the groove, and a
+///    uniform layer on the moving surface, onto themselves. Neither default keeps that: the scan-gap
+///    layer's thickness belongs to the moving samples, so a barrel turning in its groove carries the
+///    samples beside the groove's lip (whose scanned gap is their distance to the lip, up to
+///    joint_space_max_mm) into the groove; and the spring pulls the origin back to its scanned place,
+///    which a torus arc's true path moves. The onset stays at its default unless that exceeds 0.4·g
+///    (it must stay below half the layer).
+Expected<Scene> LoadPhantomAsCongruence(const std::filesystem::path& scene_file, int threads,
+                                       std::optional<double> uniform_mm);
 
 struct PhantomMethodResult {
   bool axis_valid = false;
@@ -58,8 +76,17 @@ struct PhantomResult {
   /// Hamilton methods, not part of the verdict (whether the congruence criterion recovers a screw axis
   /// is a measurement, docs/validation.md#screw-joint-phantoms).
   PhantomMethodResult congruence;
+  /// The congruence criterion in its ideal form for a screw joint: a uniform layer as thick as the
+  /// phantom's gap and no lateral spring, under which every pose on the true path is exactly as
+  /// congruent as the scanned one (phantom_validation.cc, LoadAsCongruence). Part of the verdict.
+  PhantomMethodResult congruence_uniform;
   TruePathProfile robust_true_path, thesis_true_path;  // f along the true path, each method's measures
-  bool passed() const { return robust.axis_valid && robust.axis_error_deg <= kPhantomAxisTolerance_deg; }
+  /// The robust method (Hamilton's criterion) and the ideal-form congruence criterion both recover the
+  /// axis within kPhantomAxisTolerance_deg.
+  bool passed() const {
+    return robust.axis_valid && robust.axis_error_deg <= kPhantomAxisTolerance_deg && congruence_uniform.axis_valid &&
+           congruence_uniform.axis_error_deg <= kPhantomAxisTolerance_deg;
+  }
 };
 
 struct PhantomValidationOptions {

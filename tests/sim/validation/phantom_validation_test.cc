@@ -7,11 +7,17 @@
 //  - tracking never returns a step worse than its prediction, and decides something else than the
 //    prediction on some steps;
 //  - the robust path does not depend on the thread count.
-// The axis recovery itself (every phantom within 3°) is the `validate_phantoms` ctest.
+//  - the congruence criterion's ideal form keeps the true path congruent (U constant along it), and the
+//    scan-gap layer of the real-joint defaults does not.
+// The axis recovery itself (every phantom within 3°, by the robust method and by the ideal-form
+// congruence criterion) is the `validate_phantoms` ctest.
 #include "sim/validation/phantom_validation.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include <unistd.h>
@@ -69,6 +75,40 @@ std::vector<StepRecord> RunRobust(const std::filesystem::path& scene_file, int t
   search.threads = threads;
   search.evaluator.cull = cull;
   return RunPathSearch(model, search);
+}
+
+// The congruence criterion's ideal form for a screw joint (LoadPhantomAsCongruence with the phantom's
+// gap): U along the true path of the default barrel is as it is at the scanned pose, to within the
+// surface's discretisation (the samples turn against the distance field's lattice); at the defaults
+// written for real joints (the scan-gap layer) turning the barrel in its groove raises U by far more,
+// which is why those defaults miss the barrel's axis (docs/validation.md#screw-joint-phantoms).
+TEST(CongruencePhantom, TheTruePathIsCongruentWithAUniformLayerAndNotWithTheScanGapLayer) {
+  ScrewPhantomOptions o;
+  Expected<ScrewPhantom> p = MakeScrewPhantom(o);
+  ASSERT_TRUE(p.ok()) << p.error().ToString();
+  const std::filesystem::path dir = WritePhantom(*p, "congruence");
+  const auto energy_spread = [&](std::optional<double> uniform_mm) {
+    Expected<Scene> scene = LoadPhantomAsCongruence(dir / "scene.toml", 2, uniform_mm);
+    EXPECT_TRUE(scene.ok()) << scene.error().ToString();
+    const ContactModel model(*scene, 2);
+    EvaluatorPool pool(model, 2);
+    std::vector<PoseVector> poses;
+    for (double roll_deg = -10; roll_deg <= 10; roll_deg += 5)
+      poses.push_back(TruePoseForRoll(p->axis_direction_W, p->axis_point_W_mm, p->origin_W_mm, roll_deg * M_PI / 180));
+    double lo = HUGE_VAL, hi = 0;
+    for (const PoseMeasures& m : pool.Evaluate(poses)) {
+      EXPECT_TRUE(m.feasible) << m.reason;
+      if (!m.feasible) return HUGE_VAL;
+      lo = std::min(lo, m.congruence->elastic_energy_mm4);
+      hi = std::max(hi, m.congruence->elastic_energy_mm4);
+    }
+    return hi / lo;
+  };
+  const double uniform = energy_spread(p->gap_mm), scan_gap = energy_spread(std::nullopt);
+  std::printf("U along the true path, max/min over roll -10..10 deg: uniform layer %.4f, scan-gap layer %.4f\n", uniform,
+              scan_gap);
+  EXPECT_LT(uniform, 1.10);  // measured 1.041
+  EXPECT_GT(scan_gap, 2.0);  // measured 9.68
 }
 
 TEST(RobustTracking, NeverWorseThanThePredictionAndIndependentOfThreads) {
