@@ -23,6 +23,7 @@ const $ = (id) => document.getElementById(id);
 function setStatus(text, error) {
   const s = $('status');
   s.textContent = text;
+  s.title = text;  // the whole text, where the header cuts it short
   s.className = error ? 'error' : '';
 }
 
@@ -328,6 +329,7 @@ async function main() {
   const info = state.info;
   $('volume-info').textContent =
     `${info.dims.join('×')} voxels, ${info.spacing_mm.map((x) => x.toFixed(3)).join('×')} mm → ${info.save_path}`;
+  $('volume-info').title = $('volume-info').textContent;
   $('wlo').value = Math.round(info.range[0]);
   $('whi').value = Math.round(info.range[1]);
   for (const plane of PLANES) state.views[plane] = makeView(plane);
