@@ -26,6 +26,12 @@ constexpr double kCullReuseVox = 4.0;
 // voxels, 4.07 s at 8, and noisy at 16; bitwise the same results at any reach.
 constexpr double kCullAlongVox = 8.0;
 
+// The congruence load solve's candidates for its later passes (WinklerCandidates::margin_mm): the
+// samples within h + kAlongReachMm + this of the layer at its last full pass. Those passes serve a
+// slide of up to margin / (2 · 4.1) = 0.061 mm on a distance field; the load solve's Newton steps
+// after its first pass are smaller (the model's root is exact to third order).
+constexpr double kCandidateMarginMm = 0.5;
+
 // The press direction in the fixed grid frame: the motion frame's vertical (world R_WN column 1), or
 // the load solve's load direction.
 Eigen::Vector3d PressDirection_F(const ContactModel& model) {
@@ -55,6 +61,8 @@ struct ContactEvaluator::Impl {
   Eigen::Vector3d vertical_F;  // the motion frame's vertical (world R_WN column 1) in F: the V0 search's press
   int sweeps = 0;
   ContactAreaScratch scratch;
+  // The congruence load solve's candidates (storage only: every evaluation starts with none).
+  WinklerCandidates candidates;
   WorkerTeam* team = nullptr;
   WarningCounts warnings;
 
@@ -105,6 +113,27 @@ struct ContactEvaluator::Impl {
 
   PoseMeasures EvaluateCongruence(const PoseVector& pose);
 
+  // One layer pass of the load solve at τ (the query placed there). Passes after the first read
+  // only the samples the last full pass recorded as able to come near the layer (WinklerCandidates:
+  // bitwise the full pass's result) while the body has slid less than their margin serves since
+  // `recorded_tau`; otherwise, or when such a pass finds no sample near the layer, a full pass,
+  // which records them anew at τ.
+  WinklerResult LayerPass(WinklerQuery& q, double tau, double& recorded_tau) {
+    const CongruenceBodies& bodies = *model.scene.congruence;
+    const WinklerLayer& layer = model.load_options.layer;
+    q.candidates = &candidates;
+    const double travel_mm = std::abs(tau - recorded_tau);
+    WinklerResult r;
+    if (!candidates.empty() && 2 * bodies.fixed_field_F->GradientBound() * travel_mm <= candidates.margin_mm) {
+      q.candidates_travel_mm = travel_mm;
+      r = EvaluateWinklerLayer(*bodies.fixed_field_F, bodies.moving_samples_M, layer, q);
+      if (r.min_gap_mm < kAlongReachMm) return r;
+    }
+    q.candidates_travel_mm = -1;
+    recorded_tau = tau;
+    return EvaluateWinklerLayer(*bodies.fixed_field_F, bodies.moving_samples_M, layer, q);
+  }
+
   double Area(const Placement& p) {
     const Scene& scene = model.scene;
     const bool over_static = scene.spec.motion.area_over == AreaOver::kStatic;
@@ -147,7 +176,6 @@ Eigen::Matrix3d RotationAxes_N(const PoseVector& pose) {
 PoseMeasures ContactEvaluator::Impl::EvaluateCongruence(const PoseVector& pose) {
   const Scene& scene = model.scene;
   const CongruenceBodies& bodies = *scene.congruence;
-  const WinklerLayer& layer = model.load_options.layer;
   const double h = bodies.max_thickness_mm;
   const Eigen::Isometry3d X_WF = scene.fixed.grid().X_WG();
   const Eigen::Isometry3d X_FW = X_WF.inverse();
@@ -159,6 +187,9 @@ PoseMeasures ContactEvaluator::Impl::EvaluateCongruence(const PoseVector& pose) 
   const Eigen::Vector3d origin0_W = scene.origin_W_mm + scene.R_WN * pose.head<3>();
   const double reach_mm = model.reach_vox * scene.fixed.voxel_mm();
   WinklerResult last;
+  candidates.margin_mm = kCandidateMarginMm;
+  candidates.group_brick.clear();  // this evaluation's first pass is a full one
+  double recorded_tau = 0;
   const LoadFunction layer_at = [&](double tau) {
     LoadEvaluation e;
     const Placement p = placer.Slid(base, d_W, tau);
@@ -173,7 +204,7 @@ PoseMeasures ContactEvaluator::Impl::EvaluateCongruence(const PoseVector& pose) 
       q.along_reach_mm = kAlongReachMm;
       q.along = &e.along;
       q.team = team;
-      last = EvaluateWinklerLayer(*bodies.fixed_field_F, bodies.moving_samples_M, layer, q);
+      last = LayerPass(q, tau, recorded_tau);
     }
     e.load_mm3 = last.load_mm3;
     e.slope_mm2 = last.load_slope_mm2;

@@ -20,6 +20,7 @@ class SignedDistanceFieldView final : public DistanceField {
   double DistanceLowerBound_mm(const Eigen::Vector3d& p_F_mm) const override {
     return field_.DistanceLowerBound_mm(p_F_mm);
   }
+  double GradientBound() const override { return SignedDistanceField::kGradientBound; }
   double band_inside_mm() const override { return field_.band_inside_mm(); }
   double band_outside_mm() const override { return field_.band_outside_mm(); }
   const SignedDistanceField& field() const { return field_; }

@@ -41,9 +41,12 @@
 // h + along_reach_mm is not interpolated (on Norm_01, 5,000 of the 7,400 visited at the scanned
 // pose, six in seven over a path). Such samples add nothing to any sum; the smallest gap is exact all
 // the same (when no interpolated sample is nearer than a skipped sample's bound, those samples are
-// interpolated afterwards). The sums run brick by brick in brick order (on a WorkerTeam: per-brick
-// partial sums added in brick order), so the result is bitwise the same whatever the team's size and
-// whatever bricks the mask keeps beyond those that contribute.
+// interpolated afterwards). A third stage serves the load solve's later passes at the same rotation:
+// a full pass records the samples that can come near the layer within a short slide along d
+// (WinklerCandidates), and a pass over those alone gives the same bits. The sums run brick by brick
+// in brick order (on a WorkerTeam: per-brick partial sums, the bricks handed out in runs of
+// consecutive ones, added in brick order), so the result is bitwise the same whatever the team's size
+// and whatever bricks the mask keeps beyond those that contribute.
 
 #include <cstdint>
 #include <limits>
@@ -69,6 +72,9 @@ class DistanceField {
   /// A cheap lower bound of Distance_mm(p_F) (a field may bound a neighbourhood of p_F at once);
   /// by default Distance_mm itself.
   virtual double DistanceLowerBound_mm(const Eigen::Vector3d& p_F_mm) const { return Distance_mm(p_F_mm); }
+  /// A bound L on |∇s| over the whole field (s changes by at most L·|Δp|), for culling a later pass
+  /// by how far the samples have moved (WinklerCandidates); +inf, the default, disables that culling.
+  virtual double GradientBound() const { return std::numeric_limits<double>::infinity(); }
   /// The band where s is exact: [−band_inside_mm, band_outside_mm].
   virtual double band_inside_mm() const = 0;
   virtual double band_outside_mm() const = 0;
@@ -106,6 +112,27 @@ struct LayerSampleAlong {
   double curvature_mm = 0;   // dᵀHd, 1/mm
 };
 
+/// The samples a later pass of the same load solve needs (the body only slid along d, the rotation
+/// unchanged): a full pass records every sample whose distance s, or its cell bound when s was not
+/// read, lay below h + along_reach_mm + margin_mm, with that value less h. Moved by a distance t since,
+/// a sample's s has fallen by at most L·t (L = DistanceField::GradientBound()), so while L·t ≤ margin_mm
+/// no other sample can have come within h + along_reach_mm: a pass that reads only these (those whose
+/// recorded value less L·t is still below along_reach_mm) gives bitwise the full pass's sums, model
+/// samples and counts of contact — the samples it leaves out contribute nothing in the full pass
+/// either, and it adds the rest brick by brick in the same order. It is used only while 2·L·t ≤
+/// margin_mm: the other half of the margin covers the small steps a clamped field may take where its
+/// band ends (voxel/distance/signed_distance_field.h). Its smallest gap is the full pass's
+/// when it is below along_reach_mm (the nearest sample is then a candidate); otherwise it is not to be
+/// used (the caller makes a full pass). samples_visited counts the candidates it examined.
+struct WinklerCandidates {
+  double margin_mm = 0.5;
+  std::vector<int32_t> index;        // the samples, ascending
+  std::vector<double> floor_mm;      // each one's recorded s − h (or cell bound − h)
+  std::vector<int32_t> group_brick;  // candidates [group_first[g], group_first[g + 1]) lie in brick group_brick[g]
+  std::vector<int32_t> group_first;
+  bool empty() const { return group_brick.empty(); }
+};
+
 struct WinklerQuery {
   Eigen::Isometry3d X_FM = Eigen::Isometry3d::Identity();
   Eigen::Vector3d origin_F_mm = Eigen::Vector3d::Zero();  // c, the moment's reference point
@@ -117,6 +144,11 @@ struct WinklerQuery {
   /// ≥ 0: collect into *along every sample with s < h + along_reach_mm (the load solve's model).
   double along_reach_mm = -1;
   std::vector<LayerSampleAlong>* along = nullptr;
+  /// Not null: with candidates_travel_mm < 0 a full pass that records the candidates here; with
+  /// candidates_travel_mm = t ≥ 0 a pass over these alone, the samples moved by t since they were
+  /// recorded (pre: 2·GradientBound()·t ≤ margin_mm; along_reach_mm as when they were recorded).
+  WinklerCandidates* candidates = nullptr;
+  double candidates_travel_mm = -1;
   WorkerTeam* team = nullptr;
 };
 

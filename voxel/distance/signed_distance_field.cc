@@ -5,6 +5,10 @@
 #include <algorithm>
 #include <cmath>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "voxel/geometry/marching_cubes.h"
 
 namespace jointsynth {
@@ -35,6 +39,131 @@ inline void CatmullRomSecond(double t, double* dd) {
   dd[1] = 9 * t - 5;
   dd[2] = 4 - 9 * t;
   dd[3] = 3 * t - 1;
+}
+
+// The tricubic's sums over x and y for each of the four z-planes k of the 4×4×4 nodes at `block`
+// (row (j, k) at block + kN·(j + kN·k)): the plane's value Σⱼ wyⱼ Σᵢ wxᵢ nᵢⱼₖ and the derivatives
+// asked for. Every sum runs in the order written in the scalar version; the SSE2 version computes two
+// planes at once, one per lane, with the same operations in the same order, so both give the same
+// bits (x86-64 has no fused multiply-add without -mfma, which the build does not ask for).
+#if defined(__SSE2__)
+// Rows (j, k) and (j, k + 1) as four lane pairs: (n₀ⱼₖ, n₀ⱼₖ₊₁) … (n₃ⱼₖ, n₃ⱼₖ₊₁), in double.
+inline void LoadRowPair(const float* row_k, const float* row_k1, __m128d r[4]) {
+  const __m128 a = _mm_loadu_ps(row_k), b = _mm_loadu_ps(row_k1);
+  const __m128d a01 = _mm_cvtps_pd(a), a23 = _mm_cvtps_pd(_mm_movehl_ps(a, a));
+  const __m128d b01 = _mm_cvtps_pd(b), b23 = _mm_cvtps_pd(_mm_movehl_ps(b, b));
+  r[0] = _mm_unpacklo_pd(a01, b01);
+  r[1] = _mm_unpackhi_pd(a01, b01);
+  r[2] = _mm_unpacklo_pd(a23, b23);
+  r[3] = _mm_unpackhi_pd(a23, b23);
+}
+// ((w₀n₀ + w₁n₁) + w₂n₂) + w₃n₃, per lane.
+inline __m128d Dot4(const double* w, const __m128d r[4]) {
+  __m128d sum = _mm_add_pd(_mm_mul_pd(_mm_set1_pd(w[0]), r[0]), _mm_mul_pd(_mm_set1_pd(w[1]), r[1]));
+  sum = _mm_add_pd(sum, _mm_mul_pd(_mm_set1_pd(w[2]), r[2]));
+  return _mm_add_pd(sum, _mm_mul_pd(_mm_set1_pd(w[3]), r[3]));
+}
+// acc + w·x, per lane.
+inline __m128d AddScaled(__m128d acc, double w, __m128d x) { return _mm_add_pd(acc, _mm_mul_pd(_mm_set1_pd(w), x)); }
+#endif
+
+inline void PlaneValues(const float* block, const double* wx, const double* wy, double* pv) {
+#if defined(__SSE2__)
+  for (int k = 0; k < 4; k += 2) {
+    __m128d v = _mm_setzero_pd();
+    for (int j = 0; j < 4; ++j) {
+      __m128d r[4];
+      LoadRowPair(block + kN * (j + kN * k), block + kN * (j + kN * (k + 1)), r);
+      v = AddScaled(v, wy[j], Dot4(wx, r));
+    }
+    _mm_storeu_pd(pv + k, v);
+  }
+#else
+  for (int k = 0; k < 4; ++k) {
+    pv[k] = 0;
+    for (int j = 0; j < 4; ++j) {
+      const float* row = block + kN * (j + kN * k);
+      pv[k] += wy[j] * (wx[0] * row[0] + wx[1] * row[1] + wx[2] * row[2] + wx[3] * row[3]);
+    }
+  }
+#endif
+}
+
+inline void PlaneSums(const float* block, const double* wx, const double* dx, const double* wy, const double* dy,
+                      double* pv, double* px, double* py) {
+#if defined(__SSE2__)
+  for (int k = 0; k < 4; k += 2) {
+    __m128d v = _mm_setzero_pd(), x = v, y = v;
+    for (int j = 0; j < 4; ++j) {
+      __m128d r[4];
+      LoadRowPair(block + kN * (j + kN * k), block + kN * (j + kN * (k + 1)), r);
+      const __m128d rv = Dot4(wx, r), rd = Dot4(dx, r);
+      v = AddScaled(v, wy[j], rv);
+      x = AddScaled(x, wy[j], rd);
+      y = AddScaled(y, dy[j], rv);
+    }
+    _mm_storeu_pd(pv + k, v);
+    _mm_storeu_pd(px + k, x);
+    _mm_storeu_pd(py + k, y);
+  }
+#else
+  for (int k = 0; k < 4; ++k) {
+    pv[k] = px[k] = py[k] = 0;
+    for (int j = 0; j < 4; ++j) {
+      const float* row = block + kN * (j + kN * k);
+      const double r0 = row[0], r1 = row[1], r2 = row[2], r3 = row[3];
+      const double rv = wx[0] * r0 + wx[1] * r1 + wx[2] * r2 + wx[3] * r3;
+      const double rd = dx[0] * r0 + dx[1] * r1 + dx[2] * r2 + dx[3] * r3;
+      pv[k] += wy[j] * rv;
+      px[k] += wy[j] * rd;
+      py[k] += dy[j] * rv;
+    }
+  }
+#endif
+}
+
+inline void PlaneSumsSecond(const float* block, const double* wx, const double* dx, const double* ddx, const double* wy,
+                            const double* dy, const double* ddy, double* pv, double* px, double* py, double* pxx,
+                            double* pyy, double* pxy) {
+#if defined(__SSE2__)
+  for (int k = 0; k < 4; k += 2) {
+    __m128d v = _mm_setzero_pd(), x = v, y = v, xx = v, yy = v, xy = v;
+    for (int j = 0; j < 4; ++j) {
+      __m128d r[4];
+      LoadRowPair(block + kN * (j + kN * k), block + kN * (j + kN * (k + 1)), r);
+      const __m128d rv = Dot4(wx, r), rd = Dot4(dx, r), rdd = Dot4(ddx, r);
+      v = AddScaled(v, wy[j], rv);
+      x = AddScaled(x, wy[j], rd);
+      y = AddScaled(y, dy[j], rv);
+      xx = AddScaled(xx, wy[j], rdd);
+      yy = AddScaled(yy, ddy[j], rv);
+      xy = AddScaled(xy, dy[j], rd);
+    }
+    _mm_storeu_pd(pv + k, v);
+    _mm_storeu_pd(px + k, x);
+    _mm_storeu_pd(py + k, y);
+    _mm_storeu_pd(pxx + k, xx);
+    _mm_storeu_pd(pyy + k, yy);
+    _mm_storeu_pd(pxy + k, xy);
+  }
+#else
+  for (int k = 0; k < 4; ++k) {
+    pv[k] = px[k] = py[k] = pxx[k] = pyy[k] = pxy[k] = 0;
+    for (int j = 0; j < 4; ++j) {
+      const float* row = block + kN * (j + kN * k);
+      const double r0 = row[0], r1 = row[1], r2 = row[2], r3 = row[3];
+      const double rv = wx[0] * r0 + wx[1] * r1 + wx[2] * r2 + wx[3] * r3;
+      const double rd = dx[0] * r0 + dx[1] * r1 + dx[2] * r2 + dx[3] * r3;
+      const double rdd = ddx[0] * r0 + ddx[1] * r1 + ddx[2] * r2 + ddx[3] * r3;
+      pv[k] += wy[j] * rv;
+      px[k] += wy[j] * rd;
+      py[k] += dy[j] * rv;
+      pxx[k] += wy[j] * rdd;
+      pyy[k] += ddy[j] * rv;
+      pxy[k] += dy[j] * rd;
+    }
+  }
+#endif
 }
 
 }  // namespace
@@ -82,21 +211,13 @@ DistanceSample SignedDistanceField::Evaluate(const Eigen::Vector3d& p_F, bool wa
   DistanceSample s;
   if (!want_hessian) {
     double v = 0, gx = 0, gy = 0, gz = 0;
+    double pv[4], px[4], py[4];  // each z-plane's value, x- and y-derivative
+    PlaneSums(block, wx, dx, wy, dy, pv, px, py);
     for (int k = 0; k < 4; ++k) {
-      double pv = 0, px = 0, py = 0;  // this z-plane's value, x- and y-derivative
-      for (int j = 0; j < 4; ++j) {
-        const float* row = block + kN * (j + kN * k);
-        const double r0 = row[0], r1 = row[1], r2 = row[2], r3 = row[3];
-        const double rv = wx[0] * r0 + wx[1] * r1 + wx[2] * r2 + wx[3] * r3;
-        const double rd = dx[0] * r0 + dx[1] * r1 + dx[2] * r2 + dx[3] * r3;
-        pv += wy[j] * rv;
-        px += wy[j] * rd;
-        py += dy[j] * rv;
-      }
-      v += wz[k] * pv;
-      gx += wz[k] * px;
-      gy += wz[k] * py;
-      gz += dz[k] * pv;
+      v += wz[k] * pv[k];
+      gx += wz[k] * px[k];
+      gy += wz[k] * py[k];
+      gz += dz[k] * pv[k];
     }
     if (v > options_.band_outside_mm) return Clamped(false);
     if (v < -options_.band_inside_mm) return Clamped(true);
@@ -110,31 +231,19 @@ DistanceSample SignedDistanceField::Evaluate(const Eigen::Vector3d& p_F, bool wa
   CatmullRomSecond(u[1], ddy);
   CatmullRomSecond(u[2], ddz);
   double v = 0, gx = 0, gy = 0, gz = 0, hxx = 0, hyy = 0, hzz = 0, hxy = 0, hxz = 0, hyz = 0;
+  double pv[4], px[4], py[4], pxx[4], pyy[4], pxy[4];
+  PlaneSumsSecond(block, wx, dx, ddx, wy, dy, ddy, pv, px, py, pxx, pyy, pxy);
   for (int k = 0; k < 4; ++k) {
-    double pv = 0, px = 0, py = 0, pxx = 0, pyy = 0, pxy = 0;
-    for (int j = 0; j < 4; ++j) {
-      const float* row = block + kN * (j + kN * k);
-      const double r0 = row[0], r1 = row[1], r2 = row[2], r3 = row[3];
-      const double rv = wx[0] * r0 + wx[1] * r1 + wx[2] * r2 + wx[3] * r3;
-      const double rd = dx[0] * r0 + dx[1] * r1 + dx[2] * r2 + dx[3] * r3;
-      const double rdd = ddx[0] * r0 + ddx[1] * r1 + ddx[2] * r2 + ddx[3] * r3;
-      pv += wy[j] * rv;
-      px += wy[j] * rd;
-      py += dy[j] * rv;
-      pxx += wy[j] * rdd;
-      pyy += ddy[j] * rv;
-      pxy += dy[j] * rd;
-    }
-    v += wz[k] * pv;
-    gx += wz[k] * px;
-    gy += wz[k] * py;
-    gz += dz[k] * pv;
-    hxx += wz[k] * pxx;
-    hyy += wz[k] * pyy;
-    hzz += ddz[k] * pv;
-    hxy += wz[k] * pxy;
-    hxz += dz[k] * px;
-    hyz += dz[k] * py;
+    v += wz[k] * pv[k];
+    gx += wz[k] * px[k];
+    gy += wz[k] * py[k];
+    gz += dz[k] * pv[k];
+    hxx += wz[k] * pxx[k];
+    hyy += wz[k] * pyy[k];
+    hzz += ddz[k] * pv[k];
+    hxy += wz[k] * pxy[k];
+    hxz += dz[k] * px[k];
+    hyz += dz[k] * py[k];
   }
   if (v > options_.band_outside_mm) return Clamped(false);
   if (v < -options_.band_inside_mm) return Clamped(true);
@@ -170,15 +279,10 @@ double SignedDistanceField::Distance_mm(const Eigen::Vector3d& p_F) const {
   CatmullRom(u[0], wx);
   CatmullRom(u[1], wy);
   CatmullRom(u[2], wz);
+  double pv[4];
+  PlaneValues(block, wx, wy, pv);
   double v = 0;
-  for (int k = 0; k < 4; ++k) {
-    double pv = 0;
-    for (int j = 0; j < 4; ++j) {
-      const float* row = block + kN * (j + kN * k);
-      pv += wy[j] * (wx[0] * row[0] + wx[1] * row[1] + wx[2] * row[2] + wx[3] * row[3]);
-    }
-    v += wz[k] * pv;
-  }
+  for (int k = 0; k < 4; ++k) v += wz[k] * pv[k];
   return std::clamp(v, -options_.band_inside_mm, options_.band_outside_mm);
 }
 

@@ -111,6 +111,14 @@ class SignedDistanceField {
   /// cell's diagonal √3·h times |∇s| of Distance_mm (it holds over the cell, not at the point). For
   /// culling samples that cannot reach a threshold without interpolating (voxel/contact/winkler_layer.h).
   double DistanceLowerBound_mm(const Eigen::Vector3d& p_F) const;
+  /// A bound on |∇s| over the whole field, from the interpolant's weights alone: along an axis the
+  /// Catmull-Rom derivative is a combination of the three node differences it spans with absolute
+  /// coefficients summing to at most 3/2 (at mid-cell), the other two axes' weights have absolute sums
+  /// at most 5/4 each, and the nodes are distances (1-Lipschitz, so a difference is at most h): each
+  /// partial derivative is at most 3/2 · (5/4)² = 2.34, |∇s| at most √3 times that, 4.06, rounded up
+  /// to 4.1 for the nodes' float rounding. The clamp can only lower it; where a cell beyond the band
+  /// meets an exact one, s steps by at most the interpolation error (header).
+  static constexpr double kGradientBound = 4.1;
 
   const SignedDistanceFieldOptions& options() const { return options_; }
   double spacing_mm() const { return options_.spacing_mm; }

@@ -28,6 +28,7 @@ class PlaneField final : public DistanceField {
     return s;
   }
   double Distance_mm(const Eigen::Vector3d& p) const override { return n_.dot(p) - offset_; }
+  double GradientBound() const override { return 1.0; }
   double band_inside_mm() const override { return std::numeric_limits<double>::infinity(); }
   double band_outside_mm() const override { return std::numeric_limits<double>::infinity(); }
 
@@ -51,6 +52,7 @@ class BallField final : public DistanceField {
     return s;
   }
   double Distance_mm(const Eigen::Vector3d& p) const override { return (p - c_).norm() - r_; }
+  double GradientBound() const override { return 1.0; }
   double band_inside_mm() const override { return r_; }
   double band_outside_mm() const override { return std::numeric_limits<double>::infinity(); }
 

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "tests/voxel/contact/winkler_fixtures.h"
 #include "voxel/contact/signed_distance_field_view.h"
@@ -338,6 +339,78 @@ TEST(WinklerLayer, CellBoundCullingChangesNoBit) {
   }
   EXPECT_GT(gap_cases, 25);
   EXPECT_GT(skipped_nearest, 3);  // the second look was exercised
+}
+
+// A pass over the candidates a full pass recorded (WinklerCandidates) gives bitwise the full pass's
+// result at every slide along d that the margin serves, in both directions, on one thread and on a
+// team, with the model and with the Hessian: the sums, the model samples and the contact counts; the
+// smallest gap wherever it is below the model's reach (the only place it is used). A sphere over a
+// ball's tricubic field, from pressed 0.7 mm into the layer to 0.9 mm clear of it.
+TEST(WinklerLayer, CandidatePassGivesTheFullPassBits) {
+  const double R = 6.0, h = 1.5, reach = 1.0;
+  const auto s = MakeSphereBody(R, 4, 0.5);
+  mesh_test::SubdividedIcosahedron ico = mesh_test::SubdivideIcosahedron(4);
+  TriangleMesh ball;
+  for (const auto& v : ico.vertices) ball.vertices.push_back(Eigen::Vector3d(0.3, -0.2, -9.0) + 9.0 * v.normalized());
+  ball.triangles = ico.triangles;
+  const SignedDistanceFieldView field(SignedDistanceField::FromMesh(ball, SignedDistanceFieldOptions{}, 2).value());
+  const WinklerLayer layer{h, 0.1};
+  const Eigen::Vector3d d = Eigen::Vector3d(0.1, 0.2, -1.0).normalized();
+  WorkerTeam team(2);
+  WinklerCandidates candidates;
+  const double limit_mm = candidates.margin_mm / (2 * field.GradientBound());
+  int compared = 0, gaps_compared = 0;
+  int64_t read_full = 0, read_candidates = 0;
+  for (int step = 0; step <= 8; ++step) {
+    const double clear = -0.7 + 0.2 * step;
+    const Eigen::Vector3d centre(0.7, 0.4, R + h + clear);
+    // The sphere turned about its centre (its samples are not symmetric).
+    const Eigen::Isometry3d X_FM = Eigen::Translation3d(centre) *
+                                   Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, -2, 1).normalized()) *
+                                   Eigen::Translation3d(-centre) * PlaceCentre(s, centre);
+    for (WorkerTeam* on : {static_cast<WorkerTeam*>(nullptr), &team}) {
+      WinklerQuery q;
+      q.X_FM = X_FM;
+      q.origin_F_mm = centre;
+      q.load_direction_F = d;
+      q.along_reach_mm = reach;
+      q.team = on;
+      std::vector<LayerSampleAlong> along_record, along_full, along_candidates;
+      q.along = &along_record;
+      q.candidates = &candidates;
+      EvaluateWinklerLayer(field, s.samples, layer, q);  // records the candidates at this pose
+      ASSERT_FALSE(candidates.empty());
+      for (const double t : {0.0, 0.004, -0.004, 0.02, -0.02, 0.045, -0.045, limit_mm, -limit_mm}) {
+        WinklerQuery slid = q;
+        slid.X_FM = Eigen::Translation3d(t * d) * X_FM;
+        slid.origin_F_mm = centre + t * d;
+        slid.candidates = nullptr;
+        slid.along = &along_full;
+        const WinklerResult full = EvaluateWinklerLayer(field, s.samples, layer, slid);
+        slid.candidates = &candidates;
+        slid.candidates_travel_mm = std::abs(t);
+        slid.along = &along_candidates;
+        const WinklerResult part = EvaluateWinklerLayer(field, s.samples, layer, slid);
+        SCOPED_TRACE(testing::Message() << "clear " << clear << " slide " << t << " team " << (on != nullptr));
+        WinklerResult same = part;
+        same.samples_visited = full.samples_visited;
+        if (full.min_gap_mm < reach) {
+          ++gaps_compared;
+        } else {
+          same.min_gap_mm = full.min_gap_mm;  // not used there: the caller makes a full pass
+        }
+        ExpectSameBits(full, same, along_full, along_candidates);
+        ++compared;
+        read_full += full.samples_visited;
+        read_candidates += part.samples_visited;
+      }
+    }
+  }
+  EXPECT_EQ(compared, 9 * 9 * 2);
+  EXPECT_GT(gaps_compared, compared * 3 / 4);
+  std::printf("candidate passes examined %lld samples where the full passes visited %lld\n",
+              static_cast<long long>(read_candidates), static_cast<long long>(read_full));
+  EXPECT_LT(read_candidates, read_full);
 }
 
 // The soft onset on the sphere and plane: with p = h − z linear along the sphere's 2πR·dz area element,

@@ -323,6 +323,50 @@ TEST(SignedDistanceField, LowerBoundHoldsOverTheWholeCell) {
   }
 }
 
+// kGradientBound bounds |∇s| everywhere: its constant re-derived here by brute force over the
+// Catmull-Rom weights (the largest absolute sum of the derivative's coefficients on the node
+// differences, and of the weights), and checked against the gradient and the difference quotients
+// of the sphere's and the box's fields (the box's edges and corners are kinks).
+TEST(SignedDistanceField, GradientStaysWithinItsBound) {
+  double derivative_sum = 0, weight_sum = 0;
+  for (int i = 0; i <= 100000; ++i) {
+    const double t = i / 100000.0, t2 = t * t, t3 = t2 * t;
+    const double d[4] = {0.5 * (-3 * t2 + 4 * t - 1), 0.5 * (9 * t2 - 10 * t), 0.5 * (-9 * t2 + 8 * t + 1), 0.5 * (3 * t2 - 2 * t)};
+    const double w[4] = {0.5 * (-t3 + 2 * t2 - t), 0.5 * (3 * t3 - 5 * t2 + 2), 0.5 * (-3 * t3 + 4 * t2 + t), 0.5 * (t3 - t2)};
+    // Σₐ dₐvₐ = Σₖ (Σ_{a>k} dₐ)(v_{k+1} − v_k): the coefficients of the three differences.
+    derivative_sum = std::max(derivative_sum, std::abs(d[1] + d[2] + d[3]) + std::abs(d[2] + d[3]) + std::abs(d[3]));
+    weight_sum = std::max(weight_sum, std::abs(w[0]) + std::abs(w[1]) + std::abs(w[2]) + std::abs(w[3]));
+  }
+  EXPECT_NEAR(derivative_sum, 1.5, 1e-9);
+  EXPECT_NEAR(weight_sum, 1.25, 1e-9);
+  EXPECT_LE(std::sqrt(3.0) * derivative_sum * weight_sum * weight_sum, SignedDistanceField::kGradientBound);
+
+  const Eigen::Vector3d centre(0.3, -0.2, 0.45), half(6.0, 5.0, 4.0);
+  Expected<SignedDistanceField> box = SignedDistanceField::FromMesh(BoxMesh(centre, half), SignedDistanceFieldOptions{}, 2);
+  ASSERT_TRUE(box.ok()) << box.error().ToString();
+  const Eigen::Vector3d reach = Eigen::Vector3d::Constant(kSphereRadius + 4.0);
+  const std::pair<const SignedDistanceField*, std::pair<Eigen::Vector3d, Eigen::Vector3d>> cases[] = {
+      {&SphereField(), {kSphereCentre - reach, kSphereCentre + reach}},
+      {&*box, {centre - half - Eigen::Vector3d::Constant(4.0), centre + half + Eigen::Vector3d::Constant(4.0)}}};
+  for (const auto& [field, box_lo_hi] : cases) {
+    const auto& [lo, hi] = box_lo_hi;
+    std::mt19937_64 rng(37);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    double worst_gradient = 0, worst_quotient = 0;
+    for (int n = 0; n < 20000; ++n) {
+      const Eigen::Vector3d p = lo + (hi - lo).cwiseProduct(Eigen::Vector3d(u(rng), u(rng), u(rng)));
+      worst_gradient = std::max(worst_gradient, field->Evaluate(p, false).gradient_F.norm());
+      const Eigen::Vector3d step = 0.05 * Eigen::Vector3d(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5);
+      worst_quotient = std::max(worst_quotient, std::abs(field->Distance_mm(p + step) - field->Distance_mm(p)) / step.norm());
+    }
+    std::printf("largest |grad s| %.4f, largest difference quotient %.4f (bound %.2f)\n", worst_gradient, worst_quotient,
+                SignedDistanceField::kGradientBound);
+    EXPECT_LE(worst_gradient, SignedDistanceField::kGradientBound);
+    EXPECT_LE(worst_quotient, SignedDistanceField::kGradientBound);
+    EXPECT_GT(worst_gradient, 0.9);  // the points did reach the band
+  }
+}
+
 TEST(SignedDistanceField, SameBitsWhateverTheThreadCount) {
   TriangleMesh blob = IcoSphere(3, 1.0, Eigen::Vector3d::Zero());
   for (Eigen::Vector3d& v : blob.vertices) {
