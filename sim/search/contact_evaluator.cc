@@ -30,7 +30,7 @@ constexpr double kCullAlongVox = 8.0;
 // samples within h + kAlongReachMm + this of the layer at its last full pass. Those passes serve a
 // slide of up to margin / (2 · 4.1) = 0.061 mm on a distance field; the load solve's Newton steps
 // after its first pass are smaller (the model's root is exact to third order).
-constexpr double kCandidateMarginMm = 0.5;
+constexpr double kCandidateMarginMm = 1.0;
 
 // The press direction in the fixed grid frame: the motion frame's vertical (world R_WN column 1), or
 // the load solve's load direction.
@@ -242,6 +242,7 @@ PoseMeasures ContactEvaluator::Impl::EvaluateCongruence(const PoseVector& pose) 
   d2U_dtau.tail<3>() = axes_F.transpose() * last.load_slope_moment_F_mm3;
   CongruenceMeasures c;
   c.gradient = dU - (last.load_mm3 / last.load_slope_mm2) * d2U_dtau;
+  c.balance_gradient = -d2U_dtau / last.load_slope_mm2;
   // The lateral spring on t⊥ = (I − d dᵀ)·t (t: the origin's displacement, N): no τ in it.
   const double W = model.load_options.load_mm3, kappa = model.lateral_stiffness;
   const Eigen::Vector3d t_perp = m.pose.head<3>() - d_N.dot(m.pose.head<3>()) * d_N;
@@ -256,7 +257,7 @@ PoseMeasures ContactEvaluator::Impl::EvaluateCongruence(const PoseVector& pose) 
   c.approach_mm = solve.approach_mm;
   c.load_travel_mm = solve.tau_mm;
   c.layer_evaluations = solve.evaluations;
-  if (!std::isfinite(c.energy_mm4) || !c.gradient.allFinite()) {
+  if (!std::isfinite(c.energy_mm4) || !c.gradient.allFinite() || !c.balance_gradient.allFinite()) {
     warnings.Add(Warning::kNonFinite);
     m.reason = "a measure is not finite (U or its gradient)";
     return m;

@@ -57,6 +57,9 @@ struct CongruenceMeasures {
   /// d(energy_mm4)/d(pose) (mm⁴ per mm or per rad), the total derivative: the balance τ*(pose) moves
   /// with the pose, dU/dq = ∂U/∂q + (∂U/∂τ)·(∂τ*/∂q), ∂τ*/∂q = −(∂²U/∂τ∂q)/(∂²U/∂τ²).
   PoseVector gradient = PoseVector::Zero();
+  /// ∂τ*/∂q (mm per mm or per rad): how the balance along the load moves with the given pose; a search
+  /// uses it to start a nearby pose's load solve close to that pose's balance.
+  PoseVector balance_gradient = PoseVector::Zero();
 };
 
 /// The measures at one pose. When !feasible, only `reason` (and the pose as given) mean anything;

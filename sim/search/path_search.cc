@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <map>
 
 #include "sim/search/fletcher_reeves.h"
@@ -218,6 +219,14 @@ StepRecord RunTrackingStep(const ContactModel& model, EvaluatorPool& pool, const
 // the layer's energy at the load over the free DOFs. Tracking applies as its prediction only: U is
 // smooth in the pose, so there are no ridges for a capture cross to choose between and no trust
 // region is needed; the step is never worse than the prediction (Fletcher–Reeves is monotone).
+// Each trial pose's load solve starts from the balance predicted by the last feasible evaluation
+// before it (its balance moved by ∂τ*/∂q times the change of pose, CongruenceMeasures::
+// balance_gradient): the same balance to the load solve's tolerance, in fewer and cheaper layer
+// passes than from the trial pose as composed (a line search's trial turns the talus, and its
+// balance moves by tenths of a millimetre). The prediction depends only on the search's own
+// sequence of evaluations, so the path stays the same whatever the thread count.
+// Poses are compared in mm, a turn counting as the motion it gives at this distance from the origin.
+constexpr double kTurnLengthMm = 25.0;
 StepRecord RunCongruenceStep(const ContactModel& model, EvaluatorPool& pool, const std::vector<Dof>& free,
                              const PoseVector& start) {
   const SceneSpec& spec = model.scene.spec;
@@ -226,8 +235,38 @@ StepRecord RunCongruenceStep(const ContactModel& model, EvaluatorPool& pool, con
   Eigen::VectorXd x0(n);
   for (Eigen::Index i = 0; i < n; ++i) x0[i] = start[static_cast<int>(free[i])];
   std::map<std::vector<double>, PoseMeasures> seen;
-  seen[key_of(x0)] = pool.Evaluate({ComposePose(start, free, x0)})[0];
+  const Eigen::Vector3d d_N = model.scene.R_WN.transpose() * model.scene.congruence->load_direction_W;
+  // The feasible evaluations so far: the pose the search composed, and its measures.
+  std::vector<std::pair<PoseVector, const PoseMeasures*>> references;
+  // The composed pose moved along the load to the balance the nearest reference predicts for it; the
+  // load travel is then counted from the composed pose, as without the prediction.
+  const auto evaluate = [&](const std::vector<PoseVector>& composed) {
+    std::vector<double> shift_mm(composed.size(), 0.0);
+    std::vector<PoseVector> poses = composed;
+    for (size_t i = 0; i < poses.size() && !references.empty(); ++i) {
+      size_t best = 0;
+      double best_distance = std::numeric_limits<double>::infinity();
+      for (size_t r = 0; r < references.size(); ++r) {
+        const PoseVector delta = composed[i] - references[r].first;
+        const double distance = delta.head<3>().squaredNorm() + kTurnLengthMm * kTurnLengthMm * delta.tail<3>().squaredNorm();
+        if (distance < best_distance) {
+          best_distance = distance;
+          best = r;
+        }
+      }
+      const auto& [reference_pose, reference] = references[best];
+      const double balance_mm = d_N.dot(reference->pose.head<3>() - reference_pose.head<3>());
+      shift_mm[i] = balance_mm + reference->congruence->balance_gradient.dot(composed[i] - reference_pose);
+      poses[i].head<3>() += shift_mm[i] * d_N;
+    }
+    std::vector<PoseMeasures> measures = pool.Evaluate(poses);
+    for (size_t i = 0; i < measures.size(); ++i)
+      if (measures[i].congruence) measures[i].congruence->load_travel_mm += shift_mm[i];
+    return measures;
+  };
+  seen[key_of(x0)] = evaluate({ComposePose(start, free, x0)})[0];
   const PoseMeasures& predicted = seen[key_of(x0)];
+  if (predicted.feasible) references.emplace_back(ComposePose(start, free, x0), &predicted);
   StepRecord record;
   record.evaluations = 1;
   if (!predicted.feasible) {
@@ -246,8 +285,12 @@ StepRecord RunCongruenceStep(const ContactModel& model, EvaluatorPool& pool, con
         poses.push_back(ComposePose(start, free, xs[i]));
         fresh.push_back(i);
       }
-    std::vector<PoseMeasures> measures = pool.Evaluate(poses);
-    for (size_t k = 0; k < fresh.size(); ++k) seen[key_of(xs[fresh[k]])] = std::move(measures[k]);
+    std::vector<PoseMeasures> measures = evaluate(poses);
+    for (size_t k = 0; k < fresh.size(); ++k) {
+      PoseMeasures& m = seen[key_of(xs[fresh[k]])];
+      m = std::move(measures[k]);
+      if (m.feasible) references.emplace_back(poses[k], &m);  // std::map: the element stays where it is
+    }
     std::vector<ValueAndGradient> out(xs.size());
     for (size_t i = 0; i < xs.size(); ++i) {
       const PoseMeasures& m = seen.at(key_of(xs[i]));

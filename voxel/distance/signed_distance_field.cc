@@ -8,6 +8,10 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>
+#define JOINTSYNTH_SDF_AVX 1
+#endif
 
 #include "voxel/geometry/marching_cubes.h"
 
@@ -67,7 +71,86 @@ inline __m128d Dot4(const double* w, const __m128d r[4]) {
 inline __m128d AddScaled(__m128d acc, double w, __m128d x) { return _mm_add_pd(acc, _mm_mul_pd(_mm_set1_pd(w), x)); }
 #endif
 
+#if defined(JOINTSYNTH_SDF_AVX)
+// The same sums for all four planes at once, one per lane of 256-bit AVX registers, on processors
+// that have it (chosen at run time; AVX alone, without FMA, so the compiler cannot fuse a multiply
+// and an add, and each lane does exactly the scalar operations: the same bits). Rows (j, 0..3) are
+// loaded as four floats each and transposed, so that lane k holds plane k's node.
+bool avx_enabled = [] {
+  __builtin_cpu_init();  // this runs as a static initialiser, perhaps before libgcc's own
+  return __builtin_cpu_supports("avx") != 0;
+}();
+
+__attribute__((target("avx"))) inline void LoadRowQuad(const float* block, int j, __m256d r[4]) {
+  __m128 a = _mm_loadu_ps(block + kN * (j + kN * 0)), b = _mm_loadu_ps(block + kN * (j + kN * 1));
+  __m128 c = _mm_loadu_ps(block + kN * (j + kN * 2)), d = _mm_loadu_ps(block + kN * (j + kN * 3));
+  _MM_TRANSPOSE4_PS(a, b, c, d);
+  r[0] = _mm256_cvtps_pd(a);
+  r[1] = _mm256_cvtps_pd(b);
+  r[2] = _mm256_cvtps_pd(c);
+  r[3] = _mm256_cvtps_pd(d);
+}
+__attribute__((target("avx"))) inline __m256d Dot4Quad(const double* w, const __m256d r[4]) {
+  __m256d sum = _mm256_add_pd(_mm256_mul_pd(_mm256_set1_pd(w[0]), r[0]), _mm256_mul_pd(_mm256_set1_pd(w[1]), r[1]));
+  sum = _mm256_add_pd(sum, _mm256_mul_pd(_mm256_set1_pd(w[2]), r[2]));
+  return _mm256_add_pd(sum, _mm256_mul_pd(_mm256_set1_pd(w[3]), r[3]));
+}
+__attribute__((target("avx"))) inline __m256d AddScaledQuad(__m256d acc, double w, __m256d x) {
+  return _mm256_add_pd(acc, _mm256_mul_pd(_mm256_set1_pd(w), x));
+}
+__attribute__((target("avx"))) void PlaneValuesAvx(const float* block, const double* wx, const double* wy, double* pv) {
+  __m256d v = _mm256_setzero_pd();
+  for (int j = 0; j < 4; ++j) {
+    __m256d r[4];
+    LoadRowQuad(block, j, r);
+    v = AddScaledQuad(v, wy[j], Dot4Quad(wx, r));
+  }
+  _mm256_storeu_pd(pv, v);
+}
+__attribute__((target("avx"))) void PlaneSumsAvx(const float* block, const double* wx, const double* dx, const double* wy,
+                                                 const double* dy, double* pv, double* px, double* py) {
+  __m256d v = _mm256_setzero_pd(), x = v, y = v;
+  for (int j = 0; j < 4; ++j) {
+    __m256d r[4];
+    LoadRowQuad(block, j, r);
+    const __m256d rv = Dot4Quad(wx, r), rd = Dot4Quad(dx, r);
+    v = AddScaledQuad(v, wy[j], rv);
+    x = AddScaledQuad(x, wy[j], rd);
+    y = AddScaledQuad(y, dy[j], rv);
+  }
+  _mm256_storeu_pd(pv, v);
+  _mm256_storeu_pd(px, x);
+  _mm256_storeu_pd(py, y);
+}
+__attribute__((target("avx"))) void PlaneSumsSecondAvx(const float* block, const double* wx, const double* dx,
+                                                       const double* ddx, const double* wy, const double* dy,
+                                                       const double* ddy, double* pv, double* px, double* py,
+                                                       double* pxx, double* pyy, double* pxy) {
+  __m256d v = _mm256_setzero_pd(), x = v, y = v, xx = v, yy = v, xy = v;
+  for (int j = 0; j < 4; ++j) {
+    __m256d r[4];
+    LoadRowQuad(block, j, r);
+    const __m256d rv = Dot4Quad(wx, r), rd = Dot4Quad(dx, r), rdd = Dot4Quad(ddx, r);
+    v = AddScaledQuad(v, wy[j], rv);
+    x = AddScaledQuad(x, wy[j], rd);
+    y = AddScaledQuad(y, dy[j], rv);
+    xx = AddScaledQuad(xx, wy[j], rdd);
+    yy = AddScaledQuad(yy, ddy[j], rv);
+    xy = AddScaledQuad(xy, dy[j], rd);
+  }
+  _mm256_storeu_pd(pv, v);
+  _mm256_storeu_pd(px, x);
+  _mm256_storeu_pd(py, y);
+  _mm256_storeu_pd(pxx, xx);
+  _mm256_storeu_pd(pyy, yy);
+  _mm256_storeu_pd(pxy, xy);
+}
+#endif
+
 inline void PlaneValues(const float* block, const double* wx, const double* wy, double* pv) {
+#if defined(JOINTSYNTH_SDF_AVX)
+  if (avx_enabled) return PlaneValuesAvx(block, wx, wy, pv);
+#endif
 #if defined(__SSE2__)
   for (int k = 0; k < 4; k += 2) {
     __m128d v = _mm_setzero_pd();
@@ -91,6 +174,9 @@ inline void PlaneValues(const float* block, const double* wx, const double* wy, 
 
 inline void PlaneSums(const float* block, const double* wx, const double* dx, const double* wy, const double* dy,
                       double* pv, double* px, double* py) {
+#if defined(JOINTSYNTH_SDF_AVX)
+  if (avx_enabled) return PlaneSumsAvx(block, wx, dx, wy, dy, pv, px, py);
+#endif
 #if defined(__SSE2__)
   for (int k = 0; k < 4; k += 2) {
     __m128d v = _mm_setzero_pd(), x = v, y = v;
@@ -125,6 +211,9 @@ inline void PlaneSums(const float* block, const double* wx, const double* dx, co
 inline void PlaneSumsSecond(const float* block, const double* wx, const double* dx, const double* ddx, const double* wy,
                             const double* dy, const double* ddy, double* pv, double* px, double* py, double* pxx,
                             double* pyy, double* pxy) {
+#if defined(JOINTSYNTH_SDF_AVX)
+  if (avx_enabled) return PlaneSumsSecondAvx(block, wx, dx, ddx, wy, dy, ddy, pv, px, py, pxx, pyy, pxy);
+#endif
 #if defined(__SSE2__)
   for (int k = 0; k < 4; k += 2) {
     __m128d v = _mm_setzero_pd(), x = v, y = v, xx = v, yy = v, xy = v;
@@ -312,5 +401,18 @@ TriangleMesh OccupancySurface_G(const VoxelGrid& grid) {
   mc.iso = 0.5;
   return RunMarchingCubes(grid, mc).mesh;
 }
+
+namespace internal {
+bool SetTricubicAvx(bool enabled) {
+#if defined(JOINTSYNTH_SDF_AVX)
+  const bool before = avx_enabled;
+  avx_enabled = enabled && __builtin_cpu_supports("avx") != 0;
+  return before;
+#else
+  (void)enabled;
+  return false;
+#endif
+}
+}  // namespace internal
 
 }  // namespace jointsynth

@@ -156,4 +156,10 @@ class SignedDistanceField {
 /// without zero-area triangles; empty when no voxel is occupied.
 TriangleMesh OccupancySurface_G(const VoxelGrid& grid);
 
+namespace internal {
+/// For tests: whether the tricubic may use AVX where the processor has it (it does by default; the
+/// SSE2 and the AVX sums give the same bits). Returns the previous setting.
+bool SetTricubicAvx(bool enabled);
+}  // namespace internal
+
 }  // namespace jointsynth

@@ -367,6 +367,83 @@ TEST(SignedDistanceField, GradientStaysWithinItsBound) {
   }
 }
 
+// The tricubic's value, gradient and Hessian are the scalar sums of the header bit for bit, with the
+// wide instructions the processor offers and without them: recomputed here from the 4×4×4 node values
+// (read back as the field's values at the nodes, where the weights are 0, 1, 0, 0), summed along x,
+// then y, then z in the order written. Points on a 2⁻²⁰-cell grid: the cell coordinates are exact
+// (in the field as here), the weights and their products are not, so a change of order would show.
+TEST(SignedDistanceField, TricubicSumsAreTheScalarSumsBitForBit) {
+  const SignedDistanceField& field = SphereField();
+  const double h = field.spacing_mm();
+  ASSERT_EQ(h, 0.5);
+  const auto weights = [](double t, double* w, double* d, double* dd) {
+    const double t2 = t * t, t3 = t2 * t;
+    w[0] = 0.5 * (-t3 + 2 * t2 - t), w[1] = 0.5 * (3 * t3 - 5 * t2 + 2), w[2] = 0.5 * (-3 * t3 + 4 * t2 + t), w[3] = 0.5 * (t3 - t2);
+    d[0] = 0.5 * (-3 * t2 + 4 * t - 1), d[1] = 0.5 * (9 * t2 - 10 * t), d[2] = 0.5 * (-9 * t2 + 8 * t + 1), d[3] = 0.5 * (3 * t2 - 2 * t);
+    dd[0] = 2 - 3 * t, dd[1] = 9 * t - 5, dd[2] = 4 - 9 * t, dd[3] = 3 * t - 1;
+  };
+  const bool avx_before = internal::SetTricubicAvx(true);
+  int compared = 0;
+  for (const bool avx : {false, true}) {
+    internal::SetTricubicAvx(avx);
+    std::mt19937_64 rng(41);
+    std::uniform_int_distribution<int> fraction(0, (1 << 20) - 1);
+    for (int n = 0; n < 1500; ++n) {
+      const Eigen::Vector3d near = RandomAroundSphere(rng, kSphereRadius - 0.8, kSphereRadius + 0.8);
+      int cell[3], fine[3];
+      Eigen::Vector3d p;
+      double w[3][4], d[3][4], dd[3][4];
+      for (int a = 0; a < 3; ++a) {
+        cell[a] = static_cast<int>(std::floor(near[a] / h));
+        fine[a] = fraction(rng);
+        p[a] = h * (cell[a] + fine[a] / 1048576.0);
+        weights(fine[a] / 1048576.0, w[a], d[a], dd[a]);
+      }
+      double node[4][4][4];  // [z][y][x], offsets −1..2
+      bool in_band = true;  // a node read back beyond the band is clamped (the field stores it exact)
+      for (int k = 0; k < 4; ++k)
+        for (int j = 0; j < 4; ++j)
+          for (int i = 0; i < 4; ++i) {
+            node[k][j][i] = field.Distance_mm(h * Eigen::Vector3d(cell[0] + i - 1, cell[1] + j - 1, cell[2] + k - 1));
+            in_band = in_band && node[k][j][i] > -field.band_inside_mm() && node[k][j][i] < field.band_outside_mm();
+          }
+      if (!in_band) continue;
+      ++compared;
+      double v = 0, gx = 0, gy = 0, gz = 0, hxx = 0, hyy = 0, hzz = 0, hxy = 0, hxz = 0, hyz = 0;
+      for (int k = 0; k < 4; ++k) {
+        double pv = 0, px = 0, py = 0, pxx = 0, pyy = 0, pxy = 0;
+        for (int j = 0; j < 4; ++j) {
+          const double* r = node[k][j];
+          const double rv = w[0][0] * r[0] + w[0][1] * r[1] + w[0][2] * r[2] + w[0][3] * r[3];
+          const double rd = d[0][0] * r[0] + d[0][1] * r[1] + d[0][2] * r[2] + d[0][3] * r[3];
+          const double rdd = dd[0][0] * r[0] + dd[0][1] * r[1] + dd[0][2] * r[2] + dd[0][3] * r[3];
+          pv += w[1][j] * rv, px += w[1][j] * rd, py += d[1][j] * rv;
+          pxx += w[1][j] * rdd, pyy += dd[1][j] * rv, pxy += d[1][j] * rd;
+        }
+        v += w[2][k] * pv, gx += w[2][k] * px, gy += w[2][k] * py, gz += d[2][k] * pv;
+        hxx += w[2][k] * pxx, hyy += w[2][k] * pyy, hzz += dd[2][k] * pv;
+        hxy += w[2][k] * pxy, hxz += d[2][k] * px, hyz += d[2][k] * py;
+      }
+      const double inverse = 1 / h, i2 = inverse * inverse;
+      SCOPED_TRACE(::testing::Message() << "avx " << avx << " point " << p.transpose());
+      const DistanceSample with = field.Evaluate(p, true), without = field.Evaluate(p, false);
+      ASSERT_TRUE(with.in_band);
+      ASSERT_EQ(field.Distance_mm(p), v);
+      ASSERT_EQ(with.distance_mm, v);
+      ASSERT_EQ(without.distance_mm, v);
+      const Eigen::Vector3d gradient = Eigen::Vector3d(gx, gy, gz) * inverse;
+      ASSERT_EQ(with.gradient_F, gradient);
+      ASSERT_EQ(without.gradient_F, gradient);
+      Eigen::Matrix3d hessian;
+      hessian << hxx, hxy, hxz, hxy, hyy, hyz, hxz, hyz, hzz;
+      hessian *= i2;
+      ASSERT_EQ(with.hessian_F, hessian);
+    }
+  }
+  internal::SetTricubicAvx(avx_before);
+  EXPECT_GT(compared, 2 * 1200);
+}
+
 TEST(SignedDistanceField, SameBitsWhateverTheThreadCount) {
   TriangleMesh blob = IcoSphere(3, 1.0, Eigen::Vector3d::Zero());
   for (Eigen::Vector3d& v : blob.vertices) {
