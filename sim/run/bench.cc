@@ -35,6 +35,12 @@ Expected<std::vector<BenchCase>> RunBench(const std::filesystem::path& scene_fil
     t0 = Clock::now();
     const ContactModel model(*scene, config.threads);
     c.model_s = Since(t0);
+    switch (scene->spec.motion.criterion) {  // as the scene file names it
+      case Criterion::kHamilton: c.criterion = "hamilton"; break;
+      case Criterion::kContactArea: c.criterion = "contact_area"; break;
+      case Criterion::kCongruence: c.criterion = "congruence"; break;
+    }
+    c.congruence = scene->spec.motion.criterion == Criterion::kCongruence;
 
     // One V0-solved evaluation at the initial pose, on the configuration's workers.
     {
@@ -45,6 +51,7 @@ Expected<std::vector<BenchCase>> RunBench(const std::filesystem::path& scene_fil
         const std::vector<PoseMeasures> m = pool.Evaluate({scene->spec.motion.initial});
         ms.push_back(1e3 * Since(t));
         c.evaluation_overlaps = m[0].overlap_evaluations;
+        c.evaluation_layer_passes = m[0].layer_passes;
       }
       std::sort(ms.begin(), ms.end());
       c.evaluation_ms = ms[ms.size() / 2];
@@ -61,6 +68,7 @@ Expected<std::vector<BenchCase>> RunBench(const std::filesystem::path& scene_fil
     for (const StepRecord& s : c.records) {
       c.evaluations += s.evaluations;
       c.overlap_evaluations += s.overlap_evaluations;
+      c.layer_passes += s.layer_passes;
     }
     if (!cases.empty()) {
       const std::vector<StepRecord>& first = cases.front().records;
@@ -94,14 +102,27 @@ std::string FormatBenchTable(const std::vector<BenchCase>& cases, const std::str
     }
     out += "\n";
   };
-  row("load: scene + voxelise, s", [](const BenchCase& c) { return c.load_s; }, "%.2f");
-  row("contact model (blur, surfaces), s", [](const BenchCase& c) { return c.model_s; }, "%.2f");
+  // The congruence criterion's scene loads its distance field and surface samples with the bodies,
+  // and solves each pose for the load in layer passes rather than for V0 in overlap evaluations.
+  const bool congruence = !cases.empty() && cases.front().congruence;
+  row(congruence ? "load: scene + voxelise + distance field and samples, s" : "load: scene + voxelise, s",
+      [](const BenchCase& c) { return c.load_s; }, "%.2f");
+  row(congruence ? "contact model (load options), s" : "contact model (blur, surfaces), s", [](const BenchCase& c) { return c.model_s; }, "%.2f");
   row("one evaluation at the initial pose, ms", [](const BenchCase& c) { return c.evaluation_ms; }, "%.1f");
-  row("  its overlap evaluations", [](const BenchCase& c) { return c.evaluation_overlaps; }, "%.0f");
+  if (congruence) {
+    row("  its layer passes", [](const BenchCase& c) { return c.evaluation_layer_passes; }, "%.0f");
+  } else {
+    row("  its overlap evaluations", [](const BenchCase& c) { return c.evaluation_overlaps; }, "%.0f");
+  }
   row("steps", [](const BenchCase& c) { return c.steps; }, "%.0f");
   row("steps, s", [](const BenchCase& c) { return c.steps_s; }, "%.2f");
-  row("V0-solved evaluations", [](const BenchCase& c) { return c.evaluations; }, "%.0f");
-  row("overlap evaluations", [](const BenchCase& c) { return c.overlap_evaluations; }, "%.0f");
+  if (congruence) {
+    row("load-solved evaluations", [](const BenchCase& c) { return c.evaluations; }, "%.0f");
+    row("layer passes", [](const BenchCase& c) { return c.layer_passes; }, "%.0f");
+  } else {
+    row("V0-solved evaluations", [](const BenchCase& c) { return c.evaluations; }, "%.0f");
+    row("overlap evaluations", [](const BenchCase& c) { return c.overlap_evaluations; }, "%.0f");
+  }
   row("ms per evaluation (steps)", [](const BenchCase& c) { return c.evaluations ? 1e3 * c.steps_s / c.evaluations : 0.0; }, "%.1f");
   row("total: load + model + steps, s", [](const BenchCase& c) { return c.load_s + c.model_s + c.steps_s; }, "%.2f");
   out += "\npaths bitwise identical to the first column: ";
@@ -118,6 +139,7 @@ std::string BenchJson(const std::vector<BenchCase>& cases, const std::string& sc
   bool all = true;
   for (const BenchCase& c : cases) all = all && c.identical_to_first;
   j["identical"] = all;
+  j["criterion"] = cases.empty() ? std::string() : cases.front().criterion;
   nlohmann::ordered_json configs = nlohmann::ordered_json::array();
   for (const BenchCase& c : cases) {
     nlohmann::ordered_json o;
@@ -128,10 +150,12 @@ std::string BenchJson(const std::vector<BenchCase>& cases, const std::string& sc
     o["model_s"] = c.model_s;
     o["evaluation_ms"] = c.evaluation_ms;
     o["evaluation_overlaps"] = c.evaluation_overlaps;
+    o["evaluation_layer_passes"] = c.evaluation_layer_passes;
     o["steps"] = c.steps;
     o["steps_s"] = c.steps_s;
     o["evaluations"] = c.evaluations;
     o["overlap_evaluations"] = c.overlap_evaluations;
+    o["layer_passes"] = c.layer_passes;
     o["ms_per_evaluation"] = c.evaluations ? nlohmann::ordered_json(1e3 * c.steps_s / c.evaluations) : nullptr;
     o["total_s"] = c.load_s + c.model_s + c.steps_s;
     o["identical_to_first"] = c.identical_to_first;

@@ -35,12 +35,16 @@ struct BenchCase {
   BenchConfig config;
   double load_s = 0;             // scene file + voxelising both bodies
   double model_s = 0;            // the contact model (blurred fields, surfaces, masks)
-  double evaluation_ms = 0;      // one V0-solved evaluation at the initial pose (median)
+  std::string criterion;         // the scene's: "hamilton", "contact_area" or "congruence" (load solves, not V0 searches)
+  bool congruence = false;       // criterion == "congruence"
+  double evaluation_ms = 0;      // one V0-solved (or load-solved) evaluation at the initial pose (median)
   int evaluation_overlaps = 0;   // overlap evaluations of that V0 solve
+  int evaluation_layer_passes = 0;  // layer passes of that load solve
   double steps_s = 0;            // the N steps
   int steps = 0;
   int evaluations = 0;           // V0-solved evaluations in the N steps
   int64_t overlap_evaluations = 0;  // overlap calls of all the V0 searches in them
+  int64_t layer_passes = 0;         // layer passes of all the load solves in them
   bool identical_to_first = true;   // every step's pose and f bitwise equal to the first config's
   std::vector<StepRecord> records;
 };
@@ -53,8 +57,9 @@ std::string FormatBenchTable(const std::vector<BenchCase>& cases, const std::str
 /// What `jointsynth bench --json` prints: one JSON object (one line) with "scene", "identical" (every
 /// configuration's path bitwise equal to the first's) and "configs", one object per case with its
 /// label, threads, cull and the table's figures under their units' names (load_s, model_s,
-/// evaluation_ms, evaluation_overlaps, steps, steps_s, evaluations, overlap_evaluations,
-/// ms_per_evaluation (null without evaluations), total_s, identical_to_first). Unrounded.
+/// evaluation_ms, evaluation_overlaps, evaluation_layer_passes, steps, steps_s, evaluations,
+/// overlap_evaluations, layer_passes, ms_per_evaluation (null without evaluations), total_s,
+/// identical_to_first); and the scene's "criterion". Unrounded.
 std::string BenchJson(const std::vector<BenchCase>& cases, const std::string& scene_name);
 
 }  // namespace jointsynth

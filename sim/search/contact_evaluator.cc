@@ -217,6 +217,7 @@ PoseMeasures ContactEvaluator::Impl::EvaluateCongruence(const PoseVector& pose) 
   const LoadSolveResult solve = SolveLoad(layer_at, model.load_options);
   PoseMeasures m;
   m.pose = pose;
+  m.layer_passes = solve.evaluations;
   if (!solve.feasible) {
     m.reason = solve.reason;
     return m;

@@ -76,6 +76,7 @@ struct PoseMeasures {
   std::optional<CongruenceMeasures> congruence;  // the congruence criterion only (V, D, A, f are 0)
   int overlap_evaluations = 0;           // kernel-overlap calls made by the V0 search
   int bullet_sweeps = 0;                 // Bullet brick sweeps made by the V0 search
+  int layer_passes = 0;                  // exact layer passes of the load solve, feasible or not (congruence)
 };
 
 /// The criterion's value as reported: f (Hamilton's A/D, or A) or the congruence criterion's layer

@@ -36,7 +36,10 @@ std::vector<PoseMeasures> EvaluatorPool::Evaluate(const std::vector<PoseVector>&
     for (int64_t i = whole; i < n; ++i) out[i] = evaluators_[0].Evaluate(poses[i]);
     for (ContactEvaluator& e : evaluators_) e.set_team(nullptr);
   }
-  for (const PoseMeasures& m : out) overlap_evaluations_ += m.overlap_evaluations;
+  for (const PoseMeasures& m : out) {
+    overlap_evaluations_ += m.overlap_evaluations;
+    layer_passes_ += m.layer_passes;
+  }
   return out;
 }
 
@@ -479,10 +482,11 @@ std::vector<StepRecord> RunPathSearch(const ContactModel& model, const PathSearc
       }
     }
     start[step_dof] = value;
-    const int64_t overlaps_before = pool.overlap_evaluations();
+    const int64_t overlaps_before = pool.overlap_evaluations(), passes_before = pool.layer_passes();
     StepRecord record = RunStepSearch(model, pool, method.step_search, free, start);
     record.step_value = value;
     record.overlap_evaluations = pool.overlap_evaluations() - overlaps_before;
+    record.layer_passes = pool.layer_passes() - passes_before;
     record.warnings += pool.TakeWarnings();
     return record;
   };

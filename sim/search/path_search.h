@@ -68,6 +68,7 @@ struct StepRecord {
   int iterations = 0;      // Fletcher–Reeves line searches (0 for the exhaustive search)
   int evaluations = 0;     // V0-solved contact evaluations this step
   int64_t overlap_evaluations = 0;  // overlap calls of all their V0 searches (not saved in path.csv)
+  int64_t layer_passes = 0;  // congruence: exact layer passes of all their load solves (not saved either)
   StepStop stop_reason = StepStop::kInfeasible;
   StepDecision decision = StepDecision::kNone;
   double seconds = 0;      // wall time of this step
@@ -89,11 +90,14 @@ class EvaluatorPool {
   ContactEvaluator& evaluator(int worker) { return evaluators_[worker]; }
   /// Overlap calls of every V0 search this pool has run.
   int64_t overlap_evaluations() const { return overlap_evaluations_; }
+  /// Exact layer passes of every load solve this pool has run (the congruence criterion).
+  int64_t layer_passes() const { return layer_passes_; }
   /// The warnings of every worker's evaluations since the last call (a sum: thread-count independent).
   WarningCounts TakeWarnings();
 
  private:
   int64_t overlap_evaluations_ = 0;
+  int64_t layer_passes_ = 0;
   std::vector<ContactEvaluator> evaluators_;
   std::unique_ptr<WorkerTeam> team_;  // threads > 1: the workers of a batch, or of one pose's bricks and bins
 };

@@ -1082,6 +1082,34 @@ TEST_F(CliManners, BenchJsonIsOneObjectOnStdoutWithProgressOnStderr) {
                                                       "jointsynth bench: timing 2 of 2: --threads 1 --no-cull (1 threads)"}));
 }
 
+// bench on a congruence scene (the plate phantom) names what that criterion counts: load-solved
+// evaluations and their layer passes, at least one per evaluation, and no overlap evaluations.
+TEST_F(CliManners, BenchOnACongruenceSceneCountsLayerPasses) {
+  const fs::path scene = dir() / "plate.toml";
+  WriteFile(scene, testing::PlatePhantomToml("-2.0", "2.0", "2.0", ""));
+  const ProcessResult r = Run({"bench", scene.string(), "--steps", "3", "--json", "--threads", "2"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = ParseOneJsonObject(r.out);
+  EXPECT_EQ(j["criterion"], "congruence");
+  EXPECT_EQ(j["identical"], true);
+  for (const nlohmann::json& c : j["configs"]) {
+    EXPECT_EQ(c["steps"], 3);
+    EXPECT_EQ(c["overlap_evaluations"], 0);
+    EXPECT_GE(c["evaluation_layer_passes"].get<int>(), 1);
+    EXPECT_GE(c["layer_passes"].get<int64_t>(), c["evaluations"].get<int64_t>());
+    EXPECT_GE(c["evaluations"].get<int>(), 3);  // one at least per step
+  }
+  const ProcessResult table = Run({"bench", scene.string(), "--steps", "3", "--threads", "2"});
+  ASSERT_EQ(table.exit_code, 0) << table.err;
+  for (const char* row : {"| load-solved evaluations |", "| layer passes |", "|   its layer passes |"})
+    EXPECT_NE(table.out.find(row), std::string::npos) << row << "\n" << table.out;
+  EXPECT_EQ(table.out.find("overlap evaluations"), std::string::npos) << table.out;
+  // A Hamilton scene keeps its rows and says so.
+  const ProcessResult hamilton = Run({"bench", (kScenes / "two_cubes.toml").string(), "--steps", "1", "--json"});
+  ASSERT_EQ(hamilton.exit_code, 0) << hamilton.err;
+  EXPECT_EQ(ParseOneJsonObject(hamilton.out)["criterion"], "hamilton");
+}
+
 // Runs jointsynth with stderr on a pseudo-terminal (so that the progress line is drawn) and stdout into
 // `out_file`; once `trigger` has appeared on the terminal, sends `signal`. Returns the exit status
 // (as Wait) and what the terminal showed.
