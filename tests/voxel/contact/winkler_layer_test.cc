@@ -265,6 +265,16 @@ class UnboundedView final : public DistanceField {
   const SignedDistanceField& f_;
 };
 
+// The fixed body of the culling tests: a ball of radius 9 mm whose top is at the origin (an
+// icosphere, so that its tricubic field has the kinks of a real mesh).
+TriangleMesh BallUnderTheSphere() {
+  mesh_test::SubdividedIcosahedron ico = mesh_test::SubdivideIcosahedron(4);
+  TriangleMesh ball;
+  for (const auto& v : ico.vertices) ball.vertices.push_back(Eigen::Vector3d(0.3, -0.2, -9.0) + 9.0 * v.normalized());
+  ball.triangles = ico.triangles;
+  return ball;
+}
+
 void ExpectSameBits(const WinklerResult& a, const WinklerResult& b, const std::vector<LayerSampleAlong>& along_a,
                     const std::vector<LayerSampleAlong>& along_b) {
   EXPECT_EQ(a.energy_mm4, b.energy_mm4);
@@ -295,10 +305,7 @@ void ExpectSameBits(const WinklerResult& a, const WinklerResult& b, const std::v
 TEST(WinklerLayer, CellBoundCullingChangesNoBit) {
   const double R = 6.0, h = 1.5, reach = 1.0;
   const auto s = MakeSphereBody(R, 4, 0.5);
-  mesh_test::SubdividedIcosahedron ico = mesh_test::SubdivideIcosahedron(4);
-  TriangleMesh ball;
-  for (const auto& v : ico.vertices) ball.vertices.push_back(Eigen::Vector3d(0.3, -0.2, -9.0) + 9.0 * v.normalized());
-  ball.triangles = ico.triangles;
+  const TriangleMesh ball = BallUnderTheSphere();
   const SignedDistanceFieldView bounded(SignedDistanceField::FromMesh(ball, SignedDistanceFieldOptions{}, 2).value());
   const UnboundedView unbounded(bounded.field());
   const WinklerLayer layer{h, 0.1};
@@ -349,10 +356,7 @@ TEST(WinklerLayer, CellBoundCullingChangesNoBit) {
 TEST(WinklerLayer, CandidatePassGivesTheFullPassBits) {
   const double R = 6.0, h = 1.5, reach = 1.0;
   const auto s = MakeSphereBody(R, 4, 0.5);
-  mesh_test::SubdividedIcosahedron ico = mesh_test::SubdivideIcosahedron(4);
-  TriangleMesh ball;
-  for (const auto& v : ico.vertices) ball.vertices.push_back(Eigen::Vector3d(0.3, -0.2, -9.0) + 9.0 * v.normalized());
-  ball.triangles = ico.triangles;
+  const TriangleMesh ball = BallUnderTheSphere();
   const SignedDistanceFieldView field(SignedDistanceField::FromMesh(ball, SignedDistanceFieldOptions{}, 2).value());
   const WinklerLayer layer{h, 0.1};
   const Eigen::Vector3d d = Eigen::Vector3d(0.1, 0.2, -1.0).normalized();
