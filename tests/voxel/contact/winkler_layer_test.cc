@@ -311,11 +311,14 @@ TEST(WinklerLayer, CellBoundCullingChangesNoBit) {
   const WinklerLayer layer{h, 0.1};
   int skipped_nearest = 0, gap_cases = 0;
   // From pressed 0.8 mm into the layer to 2.2 mm clear of it.
-  for (double clear = -0.8; clear <= 2.2; clear += 0.1) {
+  int in_contact = 0;
+  for (int step = 0; step <= 30; ++step) {
+    const double clear = -0.8 + 0.1 * step;
     const Eigen::Vector3d centre(0.7, 0.4, R + h + clear);
     WinklerQuery q;
-    q.X_FM = PlaceCentre(s, centre);
-    q.X_FM.rotate(Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, -2, 1).normalized()));
+    // The sphere turned about its centre (its samples are not symmetric).
+    q.X_FM = Eigen::Translation3d(centre) * Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, -2, 1).normalized()) *
+             Eigen::Translation3d(-centre) * PlaceCentre(s, centre);
     q.origin_F_mm = centre;
     q.load_direction_F = Eigen::Vector3d(0.1, 0.2, -1.0).normalized();
     for (const bool with_model : {false, true}) {
@@ -329,6 +332,7 @@ TEST(WinklerLayer, CellBoundCullingChangesNoBit) {
         const WinklerResult b = EvaluateWinklerLayer(unbounded, s.samples, layer, q);
         SCOPED_TRACE(testing::Message() << "clear " << clear << " model " << with_model << " second " << second);
         ExpectSameBits(a, b, along_a, along_b);
+        if (with_model && second && a.samples_in_contact > 0) ++in_contact;
       }
     }
     // Is the nearest sample one whose bound skips it (the smallest gap then comes from the second look)?
@@ -344,7 +348,8 @@ TEST(WinklerLayer, CellBoundCullingChangesNoBit) {
     ++gap_cases;
     if (nearest_bound >= h + reach) ++skipped_nearest;
   }
-  EXPECT_GT(gap_cases, 25);
+  EXPECT_EQ(gap_cases, 31);
+  EXPECT_GE(in_contact, 8);       // pressed into the layer at the first eight heights at least
   EXPECT_GT(skipped_nearest, 3);  // the second look was exercised
 }
 
