@@ -28,8 +28,10 @@ constexpr double kCullAlongVox = 8.0;
 
 // The congruence load solve's candidates for its later passes (WinklerCandidates::margin_mm): the
 // samples within h + kAlongReachMm + this of the layer at its last full pass. Those passes serve a
-// slide of up to margin / (2 · 4.1) = 0.061 mm on a distance field; the load solve's Newton steps
-// after its first pass are smaller (the model's root is exact to third order).
+// slide of up to margin / (2 · 4.1) = 0.12 mm on a distance field, which covers the load solve's
+// steps after its first pass in most evaluations (on Norm_01, 0.5 mm served 62% of them, 1 mm 65%,
+// and with the start predicted by the step search 1 mm leaves 0.12 full passes per evaluation beyond
+// the first).
 constexpr double kCandidateMarginMm = 1.0;
 
 // The press direction in the fixed grid frame: the motion frame's vertical (world R_WN column 1), or
