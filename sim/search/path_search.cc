@@ -222,8 +222,8 @@ StepRecord RunTrackingStep(const ContactModel& model, EvaluatorPool& pool, const
 // the layer's energy at the load over the free DOFs. Tracking applies as its prediction only: U is
 // smooth in the pose, so there are no ridges for a capture cross to choose between and no trust
 // region is needed; the step is never worse than the prediction (Fletcher–Reeves is monotone).
-// Each trial pose's load solve starts from the balance predicted by the last feasible evaluation
-// before it (its balance moved by ∂τ*/∂q times the change of pose, CongruenceMeasures::
+// Each trial pose's load solve starts from the balance predicted by the nearest earlier feasible
+// evaluation of the step (its balance moved by ∂τ*/∂q times the change of pose, CongruenceMeasures::
 // balance_gradient): the same balance to the load solve's tolerance, in fewer and cheaper layer
 // passes than from the trial pose as composed (a line search's trial turns the talus, and its
 // balance moves by tenths of a millimetre). The prediction depends only on the search's own
@@ -267,9 +267,10 @@ StepRecord RunCongruenceStep(const ContactModel& model, EvaluatorPool& pool, con
       if (measures[i].congruence) measures[i].congruence->load_travel_mm += shift_mm[i];
     return measures;
   };
-  seen[key_of(x0)] = evaluate({ComposePose(start, free, x0)})[0];
+  const PoseVector pose0 = ComposePose(start, free, x0);
+  seen[key_of(x0)] = evaluate({pose0})[0];
   const PoseMeasures& predicted = seen[key_of(x0)];
-  if (predicted.feasible) references.emplace_back(ComposePose(start, free, x0), &predicted);
+  if (predicted.feasible) references.emplace_back(pose0, &predicted);
   StepRecord record;
   record.evaluations = 1;
   if (!predicted.feasible) {
