@@ -42,11 +42,12 @@ Expected<std::vector<BenchCase>> RunBench(const std::filesystem::path& scene_fil
     }
     c.congruence = scene->spec.motion.criterion == Criterion::kCongruence;
 
-    // One V0-solved evaluation at the initial pose, on the configuration's workers.
+    // One V0-solved (or load-solved) evaluation at the initial pose, on the configuration's workers;
+    // each repeat on a new pool, whose evaluators have no earlier pass to read candidates from.
     {
-      EvaluatorPool pool(model, config.threads, EvaluatorOptions{.cull = config.cull});
       std::vector<double> ms;
       for (int r = 0; r < std::max(1, options.evaluation_repeats); ++r) {
+        EvaluatorPool pool(model, config.threads, EvaluatorOptions{.cull = config.cull});
         const auto t = Clock::now();
         const std::vector<PoseMeasures> m = pool.Evaluate({scene->spec.motion.initial});
         ms.push_back(1e3 * Since(t));
@@ -69,6 +70,7 @@ Expected<std::vector<BenchCase>> RunBench(const std::filesystem::path& scene_fil
       c.evaluations += s.evaluations;
       c.overlap_evaluations += s.overlap_evaluations;
       c.layer_passes += s.layer_passes;
+      c.full_layer_passes += s.full_layer_passes;
     }
     if (!cases.empty()) {
       const std::vector<StepRecord>& first = cases.front().records;
@@ -119,6 +121,7 @@ std::string FormatBenchTable(const std::vector<BenchCase>& cases, const std::str
   if (congruence) {
     row("load-solved evaluations", [](const BenchCase& c) { return c.evaluations; }, "%.0f");
     row("layer passes", [](const BenchCase& c) { return c.layer_passes; }, "%.0f");
+    row("  of them full", [](const BenchCase& c) { return c.full_layer_passes; }, "%.0f");
   } else {
     row("V0-solved evaluations", [](const BenchCase& c) { return c.evaluations; }, "%.0f");
     row("overlap evaluations", [](const BenchCase& c) { return c.overlap_evaluations; }, "%.0f");
@@ -156,6 +159,7 @@ std::string BenchJson(const std::vector<BenchCase>& cases, const std::string& sc
     o["evaluations"] = c.evaluations;
     o["overlap_evaluations"] = c.overlap_evaluations;
     o["layer_passes"] = c.layer_passes;
+    o["full_layer_passes"] = c.full_layer_passes;
     o["ms_per_evaluation"] = c.evaluations ? nlohmann::ordered_json(1e3 * c.steps_s / c.evaluations) : nullptr;
     o["total_s"] = c.load_s + c.model_s + c.steps_s;
     o["identical_to_first"] = c.identical_to_first;

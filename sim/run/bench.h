@@ -45,6 +45,7 @@ struct BenchCase {
   int evaluations = 0;           // V0-solved evaluations in the N steps
   int64_t overlap_evaluations = 0;  // overlap calls of all the V0 searches in them
   int64_t layer_passes = 0;         // layer passes of all the load solves in them
+  int64_t full_layer_passes = 0;    // of them, the full ones (the rest read an earlier pass's candidates)
   bool identical_to_first = true;   // every step's pose and f bitwise equal to the first config's
   std::vector<StepRecord> records;
 };
@@ -58,7 +59,7 @@ std::string FormatBenchTable(const std::vector<BenchCase>& cases, const std::str
 /// configuration's path bitwise equal to the first's) and "configs", one object per case with its
 /// label, threads, cull and the table's figures under their units' names (load_s, model_s,
 /// evaluation_ms, evaluation_overlaps, evaluation_layer_passes, steps, steps_s, evaluations,
-/// overlap_evaluations, layer_passes, ms_per_evaluation (null without evaluations), total_s,
+/// overlap_evaluations, layer_passes, full_layer_passes, ms_per_evaluation (null without evaluations), total_s,
 /// identical_to_first); and the scene's "criterion". Unrounded.
 std::string BenchJson(const std::vector<BenchCase>& cases, const std::string& scene_name);
 

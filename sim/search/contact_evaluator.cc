@@ -26,12 +26,13 @@ constexpr double kCullReuseVox = 4.0;
 // voxels, 4.07 s at 8, and noisy at 16; bitwise the same results at any reach.
 constexpr double kCullAlongVox = 8.0;
 
-// The congruence load solve's candidates for its later passes (WinklerCandidates::margin_mm): the
-// samples within h + kAlongReachMm + this of the layer at its last full pass. Those passes serve a
-// slide of up to margin / (2 · 4.1) = 0.12 mm on a distance field, which covers the load solve's
-// steps after its first pass in most evaluations (on Norm_01, 0.5 mm served 62% of them, 1 mm 65%,
-// and with the start predicted by the step search 1 mm leaves 0.12 full passes per evaluation beyond
-// the first).
+// The congruence criterion's candidates (WinklerCandidates::margin_mm): the samples within
+// h + kAlongReachMm + this of the layer at the last full pass. They serve any pass whose samples have
+// all moved less than margin / (2 · 4.1) = 0.12 mm since, on a distance field: the load solve's steps
+// after its first pass in most evaluations (on Norm_01, 0.5 mm served 62% of them, 1 mm 65%, and with
+// the start predicted by the step search 1 mm leaves 0.12 full passes per evaluation beyond the
+// first), and the first pass of about a fifth of the evaluations, a line search's trial close to the
+// one before (0.89 full passes per evaluation in all).
 constexpr double kCandidateMarginMm = 1.0;
 
 // The press direction in the fixed grid frame: the motion frame's vertical (world R_WN column 1), or
@@ -53,7 +54,18 @@ struct ContactEvaluator::Impl {
                                 .reuse_along_F = PressDirection_F(m),
                                 .reuse_along_mm = kCullAlongVox * m.scene.fixed.voxel_mm()}),
         bullet(BulletScene::Create(m.scene.fixed, m.scene.moving).value()),
-        vertical_F(m.scene.fixed.grid().X_WG().linear().transpose() * m.scene.R_WN.col(1)) {}
+        vertical_F(m.scene.fixed.grid().X_WG().linear().transpose() * m.scene.R_WN.col(1)) {
+    if (m.scene.congruence) {
+      // The moving samples' bounding sphere, for SampleTravel_mm.
+      Eigen::AlignedBox3d box;
+      for (const Eigen::Vector3d& x : m.scene.congruence->moving_samples_M.points_G_mm()) box.extend(x);
+      if (!box.isEmpty()) {
+        samples_centre_G_mm = box.center();
+        for (const Eigen::Vector3d& x : m.scene.congruence->moving_samples_M.points_G_mm())
+          samples_radius_mm = std::max(samples_radius_mm, (x - samples_centre_G_mm).norm());
+      }
+    }
+  }
 
   // The shared, immutable model and options; everything below is this evaluator's (one thread's).
   const ContactModel& model;
@@ -63,8 +75,16 @@ struct ContactEvaluator::Impl {
   Eigen::Vector3d vertical_F;  // the motion frame's vertical (world R_WN column 1) in F: the V0 search's press
   int sweeps = 0;
   ContactAreaScratch scratch;
-  // The congruence load solve's candidates (storage only: every evaluation starts with none).
+  // The congruence criterion's candidates (WinklerCandidates), recorded by the last full layer pass at
+  // the placement recorded_X_FM, of this evaluation or an earlier one. They decide only which passes
+  // are full: a candidate pass gives the full pass's bits, so no result depends on what this
+  // evaluator did before.
   WinklerCandidates candidates;
+  Eigen::Isometry3d recorded_X_FM = Eigen::Isometry3d::Identity();
+  // A sphere about every moving sample (moving grid frame).
+  Eigen::Vector3d samples_centre_G_mm = Eigen::Vector3d::Zero();
+  double samples_radius_mm = 0;
+  int64_t full_passes = 0;  // full layer passes so far
   WorkerTeam* team = nullptr;
   WarningCounts warnings;
 
@@ -115,24 +135,35 @@ struct ContactEvaluator::Impl {
 
   PoseMeasures EvaluateCongruence(const PoseVector& pose);
 
-  // One layer pass of the load solve at τ (the query placed there). Passes after the first read
-  // only the samples the last full pass recorded as able to come near the layer (WinklerCandidates:
-  // bitwise the full pass's result) while the body has slid less than their margin serves since
-  // `recorded_tau`; otherwise, or when such a pass finds no sample near the layer, a full pass,
-  // which records them anew at τ.
-  WinklerResult LayerPass(WinklerQuery& q, double tau, double& recorded_tau) {
+  // An upper bound on how far any moving sample lies from where it lay at X0 when placed at X1: a
+  // turn by θ moves a point at r from the sphere's centre by 2·sin(θ/2)·r ≤ θ·r, and the centre moves
+  // as it moves. (Inflated past the rounding of its terms.)
+  double SampleTravel_mm(const Eigen::Isometry3d& X0_FM, const Eigen::Isometry3d& X1_FM) const {
+    const double angle = Eigen::AngleAxisd(X0_FM.linear().transpose() * X1_FM.linear()).angle();
+    const double centre = (X1_FM * samples_centre_G_mm - X0_FM * samples_centre_G_mm).norm();
+    return (angle * samples_radius_mm + centre) * (1 + 1e-12) + 1e-12;
+  }
+
+  // One layer pass of the load solve at the query's placement. It reads only the samples the last
+  // full pass recorded as able to come near the layer (WinklerCandidates: bitwise the full pass's
+  // result) while no sample has moved farther than their margin serves since that pass, within this
+  // evaluation or since an earlier one (a line search's trials lie close together); otherwise, or when
+  // such a pass finds no sample near the layer, a full pass, which records them anew.
+  WinklerResult LayerPass(WinklerQuery& q) {
     const CongruenceBodies& bodies = *model.scene.congruence;
     const WinklerLayer& layer = model.load_options.layer;
     q.candidates = &candidates;
-    const double travel_mm = std::abs(tau - recorded_tau);
-    WinklerResult r;
-    if (!candidates.empty() && 2 * bodies.fixed_field_F->GradientBound() * travel_mm <= candidates.margin_mm) {
-      q.candidates_travel_mm = travel_mm;
-      r = EvaluateWinklerLayer(*bodies.fixed_field_F, bodies.moving_samples_M, layer, q);
-      if (r.min_gap_mm < kAlongReachMm) return r;
+    if (!candidates.empty()) {
+      const double travel_mm = SampleTravel_mm(recorded_X_FM, q.X_FM);
+      if (2 * bodies.fixed_field_F->GradientBound() * travel_mm <= candidates.margin_mm) {
+        q.candidates_travel_mm = travel_mm;
+        const WinklerResult r = EvaluateWinklerLayer(*bodies.fixed_field_F, bodies.moving_samples_M, layer, q);
+        if (r.min_gap_mm < kAlongReachMm) return r;
+      }
     }
     q.candidates_travel_mm = -1;
-    recorded_tau = tau;
+    recorded_X_FM = q.X_FM;
+    ++full_passes;
     return EvaluateWinklerLayer(*bodies.fixed_field_F, bodies.moving_samples_M, layer, q);
   }
 
@@ -190,8 +221,6 @@ PoseMeasures ContactEvaluator::Impl::EvaluateCongruence(const PoseVector& pose) 
   const double reach_mm = model.reach_vox * scene.fixed.voxel_mm();
   WinklerResult last;
   candidates.margin_mm = kCandidateMarginMm;
-  candidates.group_brick.clear();  // this evaluation's first pass is a full one
-  double recorded_tau = 0;
   const LoadFunction layer_at = [&](double tau) {
     LoadEvaluation e;
     const Placement p = placer.Slid(base, d_W, tau);
@@ -206,7 +235,7 @@ PoseMeasures ContactEvaluator::Impl::EvaluateCongruence(const PoseVector& pose) 
       q.along_reach_mm = kAlongReachMm;
       q.along = &e.along;
       q.team = team;
-      last = LayerPass(q, tau, recorded_tau);
+      last = LayerPass(q);
     }
     e.load_mm3 = last.load_mm3;
     e.slope_mm2 = last.load_slope_mm2;
@@ -216,10 +245,12 @@ PoseMeasures ContactEvaluator::Impl::EvaluateCongruence(const PoseVector& pose) 
     if (!cull.bypassed && last.samples_visited == 0) e.min_gap_mm = culled_gap_mm;
     return e;
   };
+  const int64_t full_before = full_passes;
   const LoadSolveResult solve = SolveLoad(layer_at, model.load_options);
   PoseMeasures m;
   m.pose = pose;
   m.layer_passes = solve.evaluations;
+  m.full_layer_passes = static_cast<int>(full_passes - full_before);
   if (!solve.feasible) {
     m.reason = solve.reason;
     return m;

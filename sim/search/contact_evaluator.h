@@ -77,6 +77,10 @@ struct PoseMeasures {
   int overlap_evaluations = 0;           // kernel-overlap calls made by the V0 search
   int bullet_sweeps = 0;                 // Bullet brick sweeps made by the V0 search
   int layer_passes = 0;                  // exact layer passes of the load solve, feasible or not (congruence)
+  /// Of them, the full passes: the others read only the candidates of an earlier pass of the same
+  /// evaluator (WinklerCandidates), which give the same bits. This count alone depends on what the
+  /// evaluator evaluated before, and so on the thread count.
+  int full_layer_passes = 0;
 };
 
 /// The criterion's value as reported: f (Hamilton's A/D, or A) or the congruence criterion's layer

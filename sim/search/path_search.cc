@@ -39,6 +39,7 @@ std::vector<PoseMeasures> EvaluatorPool::Evaluate(const std::vector<PoseVector>&
   for (const PoseMeasures& m : out) {
     overlap_evaluations_ += m.overlap_evaluations;
     layer_passes_ += m.layer_passes;
+    full_layer_passes_ += m.full_layer_passes;
   }
   return out;
 }
@@ -483,11 +484,13 @@ std::vector<StepRecord> RunPathSearch(const ContactModel& model, const PathSearc
       }
     }
     start[step_dof] = value;
-    const int64_t overlaps_before = pool.overlap_evaluations(), passes_before = pool.layer_passes();
+    const int64_t overlaps_before = pool.overlap_evaluations(), passes_before = pool.layer_passes(),
+                  full_before = pool.full_layer_passes();
     StepRecord record = RunStepSearch(model, pool, method.step_search, free, start);
     record.step_value = value;
     record.overlap_evaluations = pool.overlap_evaluations() - overlaps_before;
     record.layer_passes = pool.layer_passes() - passes_before;
+    record.full_layer_passes = pool.full_layer_passes() - full_before;
     record.warnings += pool.TakeWarnings();
     return record;
   };

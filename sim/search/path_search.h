@@ -69,6 +69,7 @@ struct StepRecord {
   int evaluations = 0;     // V0-solved contact evaluations this step
   int64_t overlap_evaluations = 0;  // overlap calls of all their V0 searches (not saved in path.csv)
   int64_t layer_passes = 0;  // congruence: exact layer passes of all their load solves (not saved either)
+  int64_t full_layer_passes = 0;  // of them, the full ones (PoseMeasures::full_layer_passes)
   StepStop stop_reason = StepStop::kInfeasible;
   StepDecision decision = StepDecision::kNone;
   double seconds = 0;      // wall time of this step
@@ -92,12 +93,15 @@ class EvaluatorPool {
   int64_t overlap_evaluations() const { return overlap_evaluations_; }
   /// Exact layer passes of every load solve this pool has run (the congruence criterion).
   int64_t layer_passes() const { return layer_passes_; }
+  /// Of them, the full passes (PoseMeasures::full_layer_passes: this count depends on the thread count).
+  int64_t full_layer_passes() const { return full_layer_passes_; }
   /// The warnings of every worker's evaluations since the last call (a sum: thread-count independent).
   WarningCounts TakeWarnings();
 
  private:
   int64_t overlap_evaluations_ = 0;
   int64_t layer_passes_ = 0;
+  int64_t full_layer_passes_ = 0;
   std::vector<ContactEvaluator> evaluators_;
   std::unique_ptr<WorkerTeam> team_;  // threads > 1: the workers of a batch, or of one pose's bricks and bins
 };

@@ -253,19 +253,31 @@ Case& GetRealCongruenceCase() {
 
 // One load-solved evaluation (as `jointsynth bench` counts them) at a line search's trial point: the
 // balanced pose turned by 0.2 deg of roll and of pitch, so that the load solve starts off balance.
+// kCold alternates it with the pose turned by -0.2 deg, so far (samples move up to 0.3 mm) that each
+// evaluation starts with a full layer pass; kNear alternates it with a pose 0.002 deg away, whose
+// passes read the candidates of the one before (a line search's last trials).
+enum class Trial { kCold, kNear };
+template <Trial kTrial>
 void BM_RealCongruenceEvaluate(benchmark::State& state) {
   Case& c = GetRealCongruenceCase();
   EvaluatorPool pool(*c.model, static_cast<int>(state.range(0)));
-  PoseVector trial = c.solved;
-  trial[3] += 0.2 * std::numbers::pi / 180;
-  trial[4] += 0.2 * std::numbers::pi / 180;
-  int passes = 0;
+  const double deg = std::numbers::pi / 180;
+  PoseVector trials[2] = {c.solved, c.solved};
+  trials[0][3] += 0.2 * deg;
+  trials[0][4] += 0.2 * deg;
+  const double other = kTrial == Trial::kCold ? -0.2 : 0.202;
+  trials[1][3] += other * deg;
+  trials[1][4] += other * deg;
+  int64_t evaluations = 0, passes = 0, full = 0;
   for (auto _ : state) {
-    const std::vector<PoseMeasures> m = pool.Evaluate({trial});
-    passes = m[0].congruence ? m[0].congruence->layer_evaluations : 0;
+    const std::vector<PoseMeasures> m = pool.Evaluate({trials[evaluations % 2]});
+    ++evaluations;
+    passes += m[0].layer_passes;
+    full += m[0].full_layer_passes;
     benchmark::DoNotOptimize(m.data());
   }
-  state.counters["layer_passes"] = passes;
+  state.counters["layer_passes"] = benchmark::Counter(static_cast<double>(passes) / std::max<int64_t>(1, evaluations));
+  state.counters["full_passes"] = benchmark::Counter(static_cast<double>(full) / std::max<int64_t>(1, evaluations));
 }
 
 // One layer pass at the balance (voxel/contact/winkler_layer.h, second derivatives and the load
@@ -320,7 +332,8 @@ int main(int argc, char** argv) {
       add("BM_RealEvaluateFromInitial", BM_RealEvaluate<kInitial>, threads);
       add("BM_RealOverlap", BM_RealPiece<false>, threads);
       add("BM_RealArea", BM_RealPiece<true>, threads);
-      add("BM_RealCongruenceEvaluate", BM_RealCongruenceEvaluate, threads);
+      add("BM_RealCongruenceEvaluate", BM_RealCongruenceEvaluate<Trial::kCold>, threads);
+      add("BM_RealCongruenceEvaluateNear", BM_RealCongruenceEvaluate<Trial::kNear>, threads);
       add("BM_RealWinklerPass", BM_RealWinklerPass, threads);
     }
   }

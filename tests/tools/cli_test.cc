@@ -1083,7 +1083,8 @@ TEST_F(CliManners, BenchJsonIsOneObjectOnStdoutWithProgressOnStderr) {
 }
 
 // bench on a congruence scene (the plate phantom) names what that criterion counts: load-solved
-// evaluations and their layer passes, at least one per evaluation, and no overlap evaluations.
+// evaluations and their layer passes, at least one per evaluation, of them the full ones, and no
+// overlap evaluations.
 TEST_F(CliManners, BenchOnACongruenceSceneCountsLayerPasses) {
   const fs::path scene = dir() / "plate.toml";
   WriteFile(scene, testing::PlatePhantomToml("-2.0", "2.0", "2.0", ""));
@@ -1097,11 +1098,14 @@ TEST_F(CliManners, BenchOnACongruenceSceneCountsLayerPasses) {
     EXPECT_EQ(c["overlap_evaluations"], 0);
     EXPECT_GE(c["evaluation_layer_passes"].get<int>(), 1);
     EXPECT_GE(c["layer_passes"].get<int64_t>(), c["evaluations"].get<int64_t>());
+    // The first evaluation's first pass is a full one; later evaluations may read its candidates.
+    EXPECT_GE(c["full_layer_passes"].get<int64_t>(), 1);
+    EXPECT_LE(c["full_layer_passes"].get<int64_t>(), c["layer_passes"].get<int64_t>());
     EXPECT_GE(c["evaluations"].get<int>(), 3);  // one at least per step
   }
   const ProcessResult table = Run({"bench", scene.string(), "--steps", "3", "--threads", "2"});
   ASSERT_EQ(table.exit_code, 0) << table.err;
-  for (const char* row : {"| load-solved evaluations |", "| layer passes |", "|   its layer passes |"})
+  for (const char* row : {"| load-solved evaluations |", "| layer passes |", "|   of them full |", "|   its layer passes |"})
     EXPECT_NE(table.out.find(row), std::string::npos) << row << "\n" << table.out;
   EXPECT_EQ(table.out.find("overlap evaluations"), std::string::npos) << table.out;
   // A Hamilton scene keeps its rows and says so.

@@ -41,9 +41,10 @@
 // h + along_reach_mm is not interpolated (on Norm_01, 5,000 of the 7,400 visited at the scanned
 // pose, six in seven over a path). Such samples add nothing to any sum; the smallest gap is exact all
 // the same (when no interpolated sample is nearer than a skipped sample's bound, those samples are
-// interpolated afterwards). A third stage serves the load solve's later passes at the same rotation:
-// a full pass records the samples that can come near the layer within a short slide along d
-// (WinklerCandidates), and a pass over those alone gives the same bits. The sums run brick by brick
+// interpolated afterwards). A third stage serves later passes at nearby placements (the load solve's
+// slides along d, a line search's close trials): a full pass records the samples that can come near
+// the layer while no sample moves far (WinklerCandidates), and a pass over those alone gives the
+// same bits. The sums run brick by brick
 // in brick order (on a WorkerTeam: per-brick partial sums, the bricks handed out in runs of
 // consecutive ones, added in brick order), so the result is bitwise the same whatever the team's size
 // and whatever bricks the mask keeps beyond those that contribute.
@@ -112,10 +113,11 @@ struct LayerSampleAlong {
   double curvature_mm = 0;   // dᵀHd, 1/mm
 };
 
-/// The samples a later pass of the same load solve needs (the body only slid along d, the rotation
-/// unchanged): a full pass records every sample whose distance s, or its cell bound when s was not
-/// read, lay below h + along_reach_mm + margin_mm, with that value less h. Moved by a distance t since,
-/// a sample's s has fallen by at most L·t (L = DistanceField::GradientBound()), so while L·t ≤ margin_mm
+/// The samples a later pass at a nearby placement needs: a full pass records every sample whose
+/// distance s, or its cell bound when s was not read, lay below h + along_reach_mm + margin_mm, with
+/// that value less h. With no sample moved farther than t since (WinklerQuery::candidates_travel_mm:
+/// the caller's bound over every sample, for a slide along d or any rigid motion), a sample's s has
+/// fallen by at most L·t (L = DistanceField::GradientBound()), so while L·t ≤ margin_mm
 /// no other sample can have come within h + along_reach_mm: a pass that reads only these (those whose
 /// recorded value less L·t is still below along_reach_mm) gives bitwise the full pass's sums, model
 /// samples and counts of contact — the samples it leaves out contribute nothing in the full pass
@@ -145,8 +147,9 @@ struct WinklerQuery {
   double along_reach_mm = -1;
   std::vector<LayerSampleAlong>* along = nullptr;
   /// Not null: with candidates_travel_mm < 0 a full pass that records the candidates here; with
-  /// candidates_travel_mm = t ≥ 0 a pass over these alone, the samples moved by t since they were
-  /// recorded (pre: 2·GradientBound()·t ≤ margin_mm; along_reach_mm as when they were recorded).
+  /// candidates_travel_mm = t ≥ 0 a pass over these alone, no sample moved farther than t since they
+  /// were recorded (pre: 2·GradientBound()·t ≤ margin_mm; the same field, samples, layer and
+  /// along_reach_mm as when they were recorded).
   WinklerCandidates* candidates = nullptr;
   double candidates_travel_mm = -1;
   WorkerTeam* team = nullptr;
