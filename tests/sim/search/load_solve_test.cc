@@ -3,6 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+#include <random>
+#include <string>
+#include <vector>
 
 #include "tests/voxel/contact/winkler_fixtures.h"
 
@@ -153,6 +157,50 @@ TEST(LoadSolve, TakesTheFirstRootOfANonMonotoneLoad) {
     }
   EXPECT_NEAR(r.tau_mm, first, 2e-6);
   EXPECT_LT(r.tau_mm, 0.5);
+}
+
+// ModelLoad's sums against the two plain scalar sums written out here, bit for bit: 2,000 random
+// samples (in the layer below and above its onset, and clear of it) at travels that compress none,
+// some and most of them, with and without an onset.
+TEST(LoadSolve, ModelLoadGivesThePlainScalarSumsBitForBit) {
+  std::mt19937_64 rng(20261224);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<LayerSampleAlong> along(2000);
+  for (LayerSampleAlong& s : along) {
+    s.area_mm2 = 0.05 + 0.2 * u(rng);
+    s.thickness_mm = 1.0 + u(rng);
+    s.distance_mm = s.thickness_mm - 0.5 + 2.0 * u(rng);
+    s.slope = -1.2 + 1.5 * u(rng);
+    s.curvature_mm = -0.5 + u(rng);
+  }
+  for (const double onset : {0.0, 0.1})
+    for (const double delta : {-0.3, 0.0, 1e-3, 0.05, 0.4, 1.3}) {
+      const WinklerLayer layer{1.5, onset};
+      double F = 0, dF = 0;
+      int compressed = 0, soft = 0;
+      for (const LayerSampleAlong& s : along) {
+        const double p = s.thickness_mm - (s.distance_mm + delta * (s.slope + 0.5 * s.curvature_mm * delta));
+        if (!(p > 0)) continue;
+        ++compressed;
+        soft += p < onset;
+        const double g = s.slope + s.curvature_mm * delta;
+        const double pressure = p < onset ? p * p / (2 * onset) : p - 0.5 * onset;
+        const double stiffness = p < onset ? p / onset : 1.0;
+        F = F + s.area_mm2 * pressure * (-g);
+        dF = dF + s.area_mm2 * (stiffness * g * g - pressure * s.curvature_mm);
+      }
+      const auto [model_F, model_dF] = ModelLoad(along, layer, delta);
+      SCOPED_TRACE("onset " + std::to_string(onset) + ", delta " + std::to_string(delta) + ": " +
+                   std::to_string(compressed) + " compressed, " + std::to_string(soft) + " below the onset");
+      EXPECT_EQ(std::memcmp(&model_F, &F, sizeof F), 0) << model_F << " against " << F;
+      EXPECT_EQ(std::memcmp(&model_dF, &dF, sizeof dF), 0) << model_dF << " against " << dF;
+      if (delta >= 0.4) {
+        EXPECT_GT(compressed, 500);
+      }
+      if (onset > 0 && delta >= 0) {
+        EXPECT_GT(soft, 10);
+      }
+    }
 }
 
 }  // namespace
