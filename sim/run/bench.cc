@@ -43,11 +43,12 @@ Expected<std::vector<BenchCase>> RunBench(const std::filesystem::path& scene_fil
     c.congruence = scene->spec.motion.criterion == Criterion::kCongruence;
 
     // One V0-solved (or load-solved) evaluation at the initial pose, on the configuration's workers;
-    // each repeat on a new pool, whose evaluators have no earlier pass to read candidates from.
+    // each repeat cold (no earlier pass to read candidates from).
     {
+      EvaluatorPool pool(model, config.threads, EvaluatorOptions{.cull = config.cull});
       std::vector<double> ms;
       for (int r = 0; r < std::max(1, options.evaluation_repeats); ++r) {
-        EvaluatorPool pool(model, config.threads, EvaluatorOptions{.cull = config.cull});
+        pool.ForgetEarlierPasses();
         const auto t = Clock::now();
         const std::vector<PoseMeasures> m = pool.Evaluate({scene->spec.motion.initial});
         ms.push_back(1e3 * Since(t));

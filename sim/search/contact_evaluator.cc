@@ -309,6 +309,8 @@ ContactEvaluator::ContactEvaluator(ContactEvaluator&&) noexcept = default;
 
 void ContactEvaluator::set_team(WorkerTeam* team) { impl_->team = team; }
 
+void ContactEvaluator::ForgetEarlierPasses() { impl_->candidates = WinklerCandidates{}; }
+
 double ContactEvaluator::Overlap_mm3(const PoseVector& pose) { return impl_->Overlap(impl_->Place(pose)); }
 
 double ContactEvaluator::Area_mm2(const PoseVector& pose) { return impl_->Area(impl_->Place(pose)); }

@@ -112,6 +112,10 @@ class ContactEvaluator {
   /// Helper threads for the smooth overlap's brick loop (nullptr: none). Results are bitwise the
   /// same with or without; the pool lends its team for a batch of one pose.
   void set_team(WorkerTeam* team);
+  /// Forgets the candidates of its earlier layer passes (the congruence criterion), so that the next
+  /// evaluation starts with a full pass, as a fresh evaluator's does: for timing a cold evaluation.
+  /// No result depends on it.
+  void ForgetEarlierPasses();
 
   /// Warnings counted by the evaluations since the last TakeWarnings().
   const WarningCounts& warnings() const;

@@ -89,6 +89,10 @@ class EvaluatorPool {
   /// Evaluate(pose) for each pose (V0 solved from each pose's y); result[i] belongs to poses[i].
   std::vector<PoseMeasures> Evaluate(const std::vector<PoseVector>& poses);
   ContactEvaluator& evaluator(int worker) { return evaluators_[worker]; }
+  /// ContactEvaluator::ForgetEarlierPasses on every worker's evaluator.
+  void ForgetEarlierPasses() {
+    for (ContactEvaluator& e : evaluators_) e.ForgetEarlierPasses();
+  }
   /// Overlap calls of every V0 search this pool has run.
   int64_t overlap_evaluations() const { return overlap_evaluations_; }
   /// Exact layer passes of every load solve this pool has run (the congruence criterion).

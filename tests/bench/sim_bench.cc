@@ -253,9 +253,9 @@ Case& GetRealCongruenceCase() {
 
 // One load-solved evaluation (as `jointsynth bench` counts them) at a line search's trial point: the
 // balanced pose turned by 0.2 deg of roll and of pitch, so that the load solve starts off balance.
-// kCold alternates it with the pose turned by -0.2 deg, so far (samples move up to 0.3 mm) that each
-// evaluation starts with a full layer pass; kNear alternates it with a pose 0.002 deg away, whose
-// passes read the candidates of the one before (a line search's last trials).
+// kCold forgets the evaluator's earlier passes before each evaluation, so that it starts with a full
+// layer pass; kNear alternates it with a pose 0.002 deg away, whose passes read the candidates of the
+// one before (a line search's last trials).
 enum class Trial { kCold, kNear };
 template <Trial kTrial>
 void BM_RealCongruenceEvaluate(benchmark::State& state) {
@@ -265,12 +265,12 @@ void BM_RealCongruenceEvaluate(benchmark::State& state) {
   PoseVector trials[2] = {c.solved, c.solved};
   trials[0][3] += 0.2 * deg;
   trials[0][4] += 0.2 * deg;
-  const double other = kTrial == Trial::kCold ? -0.2 : 0.202;
-  trials[1][3] += other * deg;
-  trials[1][4] += other * deg;
+  trials[1][3] += 0.202 * deg;
+  trials[1][4] += 0.202 * deg;
   int64_t evaluations = 0, passes = 0, full = 0;
   for (auto _ : state) {
-    const std::vector<PoseMeasures> m = pool.Evaluate({trials[evaluations % 2]});
+    if (kTrial == Trial::kCold) pool.ForgetEarlierPasses();
+    const std::vector<PoseMeasures> m = pool.Evaluate({trials[kTrial == Trial::kCold ? 0 : evaluations % 2]});
     ++evaluations;
     passes += m[0].layer_passes;
     full += m[0].full_layer_passes;
