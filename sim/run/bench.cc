@@ -40,7 +40,6 @@ Expected<std::vector<BenchCase>> RunBench(const std::filesystem::path& scene_fil
       case Criterion::kContactArea: c.criterion = "contact_area"; break;
       case Criterion::kCongruence: c.criterion = "congruence"; break;
     }
-    c.congruence = scene->spec.motion.criterion == Criterion::kCongruence;
 
     // One V0-solved (or load-solved) evaluation at the initial pose, on the configuration's workers;
     // each repeat cold (no earlier pass to read candidates from).
@@ -107,7 +106,7 @@ std::string FormatBenchTable(const std::vector<BenchCase>& cases, const std::str
   };
   // The congruence criterion's scene loads its distance field and surface samples with the bodies,
   // and solves each pose for the load in layer passes rather than for V0 in overlap evaluations.
-  const bool congruence = !cases.empty() && cases.front().congruence;
+  const bool congruence = !cases.empty() && cases.front().criterion == "congruence";
   row(congruence ? "load: scene + voxelise + distance field and samples, s" : "load: scene + voxelise, s",
       [](const BenchCase& c) { return c.load_s; }, "%.2f");
   row(congruence ? "contact model (load options), s" : "contact model (blur, surfaces), s", [](const BenchCase& c) { return c.model_s; }, "%.2f");

@@ -36,7 +36,6 @@ struct BenchCase {
   double load_s = 0;             // scene file + voxelising both bodies
   double model_s = 0;            // the contact model (blurred fields, surfaces, masks)
   std::string criterion;         // the scene's: "hamilton", "contact_area" or "congruence" (load solves, not V0 searches)
-  bool congruence = false;       // criterion == "congruence"
   double evaluation_ms = 0;      // one V0-solved (or load-solved) evaluation at the initial pose (median)
   int evaluation_overlaps = 0;   // overlap evaluations of that V0 solve
   int evaluation_layer_passes = 0;  // layer passes of that load solve
