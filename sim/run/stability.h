@@ -50,6 +50,17 @@ std::vector<StabilityVariant> StabilityVariants(const SceneSpec& spec);
 /// values (pre: the same sizes). A step feasible in one path only counts kUnpredictedBandDeg.
 double PathBand_deg(const std::vector<StepRecord>& base, const std::vector<StepRecord>& variant);
 
+/// A variant's name and its band (degrees), for UnstableVariantsText.
+struct NamedBand {
+  std::string name;
+  double band_deg = 0;
+};
+
+/// The variants whose band exceeds kStableBandDeg, largest band first (equal bands in the given order),
+/// each as "name band deg" with two decimals: "thickness_offset_mm+0.5 9.33 deg, load_mm3/2 9.18 deg";
+/// empty when none does. What the unstable verdicts of simulate and invivo name.
+std::string UnstableVariantsText(std::vector<NamedBand> bands);
+
 struct StabilityVariantResult {
   std::string name;
   std::vector<StepRecord> steps;  // its path

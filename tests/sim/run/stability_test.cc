@@ -78,5 +78,17 @@ TEST(Stability, TheBandIsTheLargestRotationalDifferenceAndAnUnpredictedStepCount
   EXPECT_EQ(PathBand_deg(both_infeasible, other), 0.0);
 }
 
+TEST(Stability, UnstableVariantsTextNamesTheVariantsAboveTheThresholdLargestFirst) {
+  // Exactly 1 deg is stable (the band must exceed kStableBandDeg); equal bands keep their order.
+  const std::vector<NamedBand> bands = {{"load_mm3*2", 1.3849},      {"thickness_offset_mm+0.5", 9.331},
+                                        {"initial.roll+1deg", 0.04}, {"load_mm3/2", 9.18},
+                                        {"initial.x+0.3mm", 1.0},    {"thickness_offset_mm-0.5", 9.18}};
+  EXPECT_EQ(UnstableVariantsText(bands),
+            "thickness_offset_mm+0.5 9.33 deg, load_mm3/2 9.18 deg, thickness_offset_mm-0.5 9.18 deg, "
+            "load_mm3*2 1.38 deg");
+  EXPECT_EQ(UnstableVariantsText({{"initial.roll+1deg", 0.04}, {"load_mm3/2", 1.0}}), "");
+  EXPECT_EQ(UnstableVariantsText({}), "");
+}
+
 }  // namespace
 }  // namespace jointsynth
