@@ -102,6 +102,9 @@ def test_invivo_equals_the_cli(two_cubes, tmp_path):
     assert banded.summary["stability"] == theirs_band
     names = [v["name"] for v in theirs_band["variants"]]
     assert len(names) >= 2 and all(("stability: " + n) in seen for n in names)
+    # The verdict names exactly the variants whose band exceeds 1 deg.
+    for v in theirs_band["variants"]:
+        assert ((v["name"] + " ") in banded.verdict["text"]) == (v["band_deg"] > 1.0), (v["name"], banded.verdict["text"])
     assert "stability" not in bare.summary or not bare.summary["stability"]
     with pytest.raises(js.Error) as e:
         js.invivo(js.Scene.load(two_cubes), tmp_path / "c.csv", tmp_path / "t.csv", out=tmp_path / "py")
