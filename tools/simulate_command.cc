@@ -201,9 +201,7 @@ int RunSearch(int argc, char** argv, SearchKind kind) {
     if (Expected<std::vector<std::filesystem::path>> ok = WriteStabilityFiles(dir, *scene, steps, *band); !ok.ok())
       return ReportError(ok.error());
     if (!quiet && !json) {
-      std::vector<NamedBand> bands;
-      for (const StabilityVariantResult& v : band->variants) bands.push_back({v.name, v.band_deg});
-      const std::string above = UnstableVariantsText(std::move(bands));
+      const std::string above = UnstableVariantsText(band->variants);
       std::printf("stability: band %.2f deg over %zu variants (%s; threshold %.0f deg%s%s) -> %s\n", band->band_deg,
                   band->variants.size(), band->stable() ? "stable" : "UNSTABLE", kStableBandDeg,
                   above.empty() ? "" : "; above it: ", above.c_str(), (dir / "stability.json").c_str());

@@ -409,12 +409,10 @@ Expected<InvivoResult> RunInvivo(Scene& scene, const std::vector<MeasuredFrame>&
     result.stability = std::move(stability).value();
     char band[64];
     std::snprintf(band, sizeof band, "%.2f", result.stability->band_deg);
-    std::vector<NamedBand> bands;
-    for (const InvivoStabilityVariant& v : result.stability->variants) bands.push_back({v.name, v.band_deg});
     result.verdict.text += result.stability->band_deg > kStableBandDeg
                                ? std::string("; UNSTABLE: the stability band is ") + band + " deg (above " +
                                      Fixed(kStableBandDeg, 0) + " deg): the prediction moves with the model's inputs (" +
-                                     UnstableVariantsText(std::move(bands)) + ")"
+                                     UnstableVariantsText(result.stability->variants) + ")"
                                : std::string("; stable: the stability band is ") + band + " deg";
   }
   return result;

@@ -71,18 +71,6 @@ double PathBand_deg(const std::vector<StepRecord>& base, const std::vector<StepR
   return band;
 }
 
-std::string UnstableVariantsText(std::vector<NamedBand> bands) {
-  std::erase_if(bands, [](const NamedBand& b) { return !(b.band_deg > kStableBandDeg); });
-  std::stable_sort(bands.begin(), bands.end(),
-                   [](const NamedBand& a, const NamedBand& b) { return a.band_deg > b.band_deg; });
-  std::string text;
-  for (const NamedBand& b : bands) {
-    if (!text.empty()) text += ", ";
-    text += b.name + " " + FormatFixed(b.band_deg, 2) + " deg";
-  }
-  return text;
-}
-
 Expected<StabilityResult> RunStability(const Scene& base, const std::vector<StepRecord>& base_steps,
                                        const StabilityOptions& options) {
   const std::vector<StabilityVariant> variants = StabilityVariants(base.spec);

@@ -19,6 +19,7 @@
 // Each variant is a whole new path from the scene's start, run like the base path (the same stepped
 // values, lead-in and threads), so a run with stability costs one path per variant more.
 
+#include <algorithm>
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -27,6 +28,7 @@
 #include "sim/scene/scene.h"
 #include "sim/search/path_search.h"
 #include "voxel/base/error.h"
+#include "voxel/support/format.h"
 
 namespace jointsynth {
 
@@ -50,17 +52,6 @@ std::vector<StabilityVariant> StabilityVariants(const SceneSpec& spec);
 /// values (pre: the same sizes). A step feasible in one path only counts kUnpredictedBandDeg.
 double PathBand_deg(const std::vector<StepRecord>& base, const std::vector<StepRecord>& variant);
 
-/// A variant's name and its band (degrees), for UnstableVariantsText.
-struct NamedBand {
-  std::string name;
-  double band_deg = 0;
-};
-
-/// The variants whose band exceeds kStableBandDeg, largest band first (equal bands in the given order),
-/// each as "name band deg" with two decimals: "thickness_offset_mm+0.5 9.33 deg, load_mm3/2 9.18 deg";
-/// empty when none does. What the unstable verdicts of simulate and invivo name.
-std::string UnstableVariantsText(std::vector<NamedBand> bands);
-
 struct StabilityVariantResult {
   std::string name;
   std::vector<StepRecord> steps;  // its path
@@ -74,6 +65,24 @@ struct StabilityResult {
   bool stable() const { return band_deg <= kStableBandDeg; }
   bool stopped = false;  // search.stop_requested ended it before its last variant: nothing to report
 };
+
+/// The variants whose band exceeds kStableBandDeg, largest band first (equal bands in the given order),
+/// each as "name band deg" with two decimals: "thickness_offset_mm+0.5 9.33 deg, load_mm3/2 9.18 deg";
+/// empty when none does. What the unstable verdicts of simulate and invivo name. `Variant` is any type
+/// with `name` and `band_deg` (StabilityVariantResult, InvivoStabilityVariant).
+template <class Variant>
+std::string UnstableVariantsText(const std::vector<Variant>& variants) {
+  std::vector<const Variant*> above;
+  for (const Variant& v : variants)
+    if (v.band_deg > kStableBandDeg) above.push_back(&v);
+  std::stable_sort(above.begin(), above.end(), [](const Variant* a, const Variant* b) { return a->band_deg > b->band_deg; });
+  std::string text;
+  for (const Variant* v : above) {
+    if (!text.empty()) text += ", ";
+    text += v->name + " " + FormatFixed(v->band_deg, 2) + " deg";
+  }
+  return text;
+}
 
 struct StabilityOptions {
   PathSearchOptions search;  // threads and evaluator options for every variant's path (on_step ignored);

@@ -4,6 +4,9 @@
 
 #include <cmath>
 #include <set>
+#include <string>
+#include <utility>
+#include <vector>
 
 namespace jointsynth {
 namespace {
@@ -79,15 +82,27 @@ TEST(Stability, TheBandIsTheLargestRotationalDifferenceAndAnUnpredictedStepCount
 }
 
 TEST(Stability, UnstableVariantsTextNamesTheVariantsAboveTheThresholdLargestFirst) {
+  const auto variants = [](std::vector<std::pair<std::string, double>> name_band) {
+    std::vector<StabilityVariantResult> out;
+    for (auto& [name, band] : name_band) {
+      StabilityVariantResult v;
+      v.name = name;
+      v.band_deg = band;
+      out.push_back(std::move(v));
+    }
+    return out;
+  };
   // Exactly 1 deg is stable (the band must exceed kStableBandDeg); equal bands keep their order.
-  const std::vector<NamedBand> bands = {{"load_mm3*2", 1.3849},      {"thickness_offset_mm+0.5", 9.331},
-                                        {"initial.roll+1deg", 0.04}, {"load_mm3/2", 9.18},
-                                        {"initial.x+0.3mm", 1.0},    {"thickness_offset_mm-0.5", 9.18}};
-  EXPECT_EQ(UnstableVariantsText(bands),
+  EXPECT_EQ(UnstableVariantsText(variants({{"load_mm3*2", 1.3849},
+                                           {"thickness_offset_mm+0.5", 9.331},
+                                           {"initial.roll+1deg", 0.04},
+                                           {"load_mm3/2", 9.18},
+                                           {"initial.x+0.3mm", 1.0},
+                                           {"thickness_offset_mm-0.5", 9.18}})),
             "thickness_offset_mm+0.5 9.33 deg, load_mm3/2 9.18 deg, thickness_offset_mm-0.5 9.18 deg, "
             "load_mm3*2 1.38 deg");
-  EXPECT_EQ(UnstableVariantsText({{"initial.roll+1deg", 0.04}, {"load_mm3/2", 1.0}}), "");
-  EXPECT_EQ(UnstableVariantsText({}), "");
+  EXPECT_EQ(UnstableVariantsText(variants({{"initial.roll+1deg", 0.04}, {"load_mm3/2", 1.0}})), "");
+  EXPECT_EQ(UnstableVariantsText(std::vector<StabilityVariantResult>{}), "");
 }
 
 }  // namespace
